@@ -1,0 +1,187 @@
+// The `drcmpc` command: plan one request, make the fixture model, or run the demo.
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "core/planner/planner.h"
+#include "io/model_json.h"
+#include "io/plan_json.h"
+#include "io/planner_config_json.h"
+#include "trainer/fixture_model.h"
+
+using namespace drcmpc;
+
+namespace {
+
+const char* kHelp = R"(drcmpc - distributionally robust contextual MPC
+
+Usage:
+  drcmpc plan --model MODEL.json [--config PLANNER.json] REQUEST.json
+      Plan one request (JSON, see docs/api.md) and print the response as JSON.
+      --model is needed for cmpc and drcmpc; use - for REQUEST.json to read stdin.
+      Exit code 0 for solved/solved_soft/fallback, 2 for an invalid request or files.
+  drcmpc fixture-model --out MODEL.json [--samples N] [--seed S] [--episodes E]
+      Write the small CKME model made from simulated obstacle motion (the tests' fixture).
+  drcmpc demo [--model MODEL.json] [--config PLANNER.json]
+      Plan a Scenario I snapshot (ego (0, 0.5, 0, 10), obstacle (10, 0.5, 0, 1)) with each
+      planner, 10 receding-horizon steps, and print a table.
+  drcmpc --help | --version
+)";
+
+[[noreturn]] void usage(const std::string& why) {
+  std::fprintf(stderr, "drcmpc: %s\n(see drcmpc --help)\n", why.c_str());
+  std::exit(2);
+}
+
+struct Args {
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> options;
+};
+
+Args parse(int argc, char** argv, int from, const std::vector<std::string>& valued) {
+  Args a;
+  for (int k = from; k < argc; ++k) {
+    const std::string s = argv[k];
+    if (s.rfind("--", 0) == 0) {
+      if (std::find(valued.begin(), valued.end(), s) == valued.end()) usage("unknown option " + s);
+      if (k + 1 >= argc) usage(s + " needs a value");
+      a.options[s] = argv[++k];
+    } else {
+      a.positional.push_back(s);
+    }
+  }
+  return a;
+}
+
+PlannerConfig configFrom(const Args& a) {
+  auto it = a.options.find("--config");
+  return it == a.options.end() ? PlannerConfig{} : loadPlannerConfigFile(it->second);
+}
+
+std::shared_ptr<const FittedCkme> modelFrom(const Args& a, const PlannerConfig& c) {
+  auto it = a.options.find("--model");
+  if (it == a.options.end()) return nullptr;
+  return std::make_shared<const FittedCkme>(loadModelFile(it->second), c.features);
+}
+
+int cmdPlan(const Args& a) {
+  if (a.positional.size() != 1) usage("plan needs exactly one REQUEST.json");
+  const PlannerConfig config = configFrom(a);
+  auto model = modelFrom(a, config);
+  nlohmann::json req_json;
+  try {
+    if (a.positional[0] == "-") {
+      req_json = nlohmann::json::parse(std::cin);
+    } else {
+      std::ifstream in(a.positional[0]);
+      if (!in) usage("cannot open " + a.positional[0]);
+      req_json = nlohmann::json::parse(in);
+    }
+  } catch (const nlohmann::json::parse_error& e) {
+    std::cout << nlohmann::json{{"status", "invalid"}, {"field", "request"},
+                                {"message", std::string("request is not valid JSON: ") + e.what()}}
+                     .dump(2)
+              << "\n";
+    return 2;
+  }
+  PlanResponse resp;
+  try {
+    const PlanRequest req = planRequestFromJson(req_json);
+    PlannerSuite suite(config, model);
+    resp = suite.plan(req);
+  } catch (const FieldError& e) {
+    resp.status = PlanStatus::Invalid;
+    resp.field = e.field();
+    resp.message = e.what();
+    if (req_json.is_object() && req_json.contains("request_id") && req_json["request_id"].is_string())
+      resp.request_id = req_json["request_id"];
+  }
+  std::cout << toJson(resp).dump(2) << "\n";
+  return resp.status == PlanStatus::Invalid ? 2 : 0;
+}
+
+int cmdFixture(const Args& a) {
+  auto it = a.options.find("--out");
+  if (it == a.options.end()) usage("fixture-model needs --out MODEL.json");
+  FixtureOptions opt;
+  if (auto s = a.options.find("--samples"); s != a.options.end()) opt.samples = std::stoi(s->second);
+  if (auto s = a.options.find("--seed"); s != a.options.end()) opt.seed = std::stoull(s->second);
+  if (auto s = a.options.find("--episodes"); s != a.options.end()) opt.episodes = std::stoi(s->second);
+  if (opt.samples < 1 || opt.episodes < 1) usage("--samples and --episodes must be >= 1");
+  saveModelFile(makeFixtureModel(opt), it->second);
+  std::printf("wrote %s (N_s = %d, seed = %llu)\n", it->second.c_str(), opt.samples,
+              static_cast<unsigned long long>(opt.seed));
+  return 0;
+}
+
+int cmdDemo(const Args& a) {
+  const PlannerConfig config = configFrom(a);
+  auto model = modelFrom(a, config);
+  if (!model) model = std::make_shared<const FittedCkme>(makeFixtureModel({}), config.features);
+  std::printf("Scenario I snapshot: ego (0, 0.5, 0, 10), obstacle (10, 0.5, 0, 1); model '%s' N_s=%d\n",
+              model->model().name.c_str(), model->step(1).samples());
+  std::printf("%-7s %-12s %6s %9s %9s %10s %10s %12s\n", "planner", "status", "iters",
+              "ms(first)", "ms(warm)", "a(0)", "delta(0)", "max DR bound");
+  for (const char* name : {"nmpc", "cmpc", "drcmpc"}) {
+    PlannerSuite suite(config, model);
+    PlanRequest r;
+    r.planner = name;
+    r.ego = State(0.0, 0.5, 0.0, 10.0);
+    r.obstacles.push_back({"obstacle-1", State(10.0, 0.5, 0.0, 1.0)});
+    PlanResponse first, last;
+    double warm_ms = 0.0;
+    const int steps = 10;
+    for (int k = 0; k < steps; ++k) {
+      const PlanResponse resp = suite.plan(r);
+      if (k == 0) first = resp;
+      else warm_ms += resp.solve_ms / (steps - 1);
+      last = resp;
+      if (resp.status == PlanStatus::Invalid) break;
+      // Receding horizon: apply u(0), move the obstacle at constant velocity.
+      r.ego = resp.states[1];
+      r.u_prev = resp.controls[0];
+      r.obstacles[0].state = config.model.step(r.obstacles[0].state, Control::Zero());
+    }
+    double max_bound = -1e300;
+    for (const auto& row : first.risk)
+      for (double b : row) max_bound = std::max(max_bound, b);
+    char bound[32] = "-";
+    if (!first.risk.empty()) std::snprintf(bound, sizeof bound, "%.3g", max_bound);
+    std::printf("%-7s %-12s %6d %9.2f %9.2f %10.3f %10.3f %12s\n", name, toString(first.status),
+                first.iterations, first.solve_ms, warm_ms,
+                first.controls.empty() ? 0.0 : first.controls[0][0],
+                first.controls.empty() ? 0.0 : first.controls[0][1], bound);
+    if (last.status == PlanStatus::Invalid) std::printf("  %s\n", last.message.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
+      !std::strcmp(argv[1], "help")) {
+    std::fputs(kHelp, argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  if (!std::strcmp(argv[1], "--version")) {
+    std::printf("drcmpc %s\n", DRCMPC_VERSION);
+    return 0;
+  }
+  const std::string cmd = argv[1];
+  try {
+    if (cmd == "plan") return cmdPlan(parse(argc, argv, 2, {"--model", "--config"}));
+    if (cmd == "fixture-model")
+      return cmdFixture(parse(argc, argv, 2, {"--out", "--samples", "--seed", "--episodes"}));
+    if (cmd == "demo") return cmdDemo(parse(argc, argv, 2, {"--model", "--config"}));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "drcmpc %s: %s\n", cmd.c_str(), e.what());
+    return 2;
+  }
+  usage("unknown command '" + cmd + "'");
+}

@@ -1,0 +1,23 @@
+# The planning library. Links Eigen and Ipopt only: no DDS, HTTP or JSON in here.
+add_library(drcmpc_core
+  model/bicycle.cpp
+  predict/rbf_kernel.cpp
+  predict/ckme_model.cpp
+  predict/ckme_step.cpp
+  predict/context.cpp
+  predict/obstacle_predictor.cpp
+  predict/fitted_ckme.cpp
+  risk/embedding_features.cpp
+  risk/certified_bound.cpp
+  risk/dr_cvar_constraint.cpp
+  ocp/nlp.cpp
+  ocp/ocp_layout.cpp
+  ocp/tracking_cost.cpp
+  ocp/dynamics_constraint.cpp
+  ocp/safety_constraint.cpp
+  solver/ipopt_solver.cpp
+  planner/request_validation.cpp
+  planner/mpc_planner.cpp
+)
+target_include_directories(drcmpc_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(drcmpc_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT)

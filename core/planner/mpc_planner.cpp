@@ -1,0 +1,432 @@
+// The one receding-horizon planner that NMPC, CMPC and DRCMPC share; they differ only in the
+// predictor of each obstacle and in the safety constraint set (point or DR-CVaR).
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "core/ocp/dynamics_constraint.h"
+#include "core/ocp/nlp.h"
+#include "core/ocp/safety_constraint.h"
+#include "core/ocp/tracking_cost.h"
+#include "core/planner/planner.h"
+#include "core/planner/request_validation.h"
+#include "core/risk/certified_bound.h"
+#include "core/risk/dr_cvar_constraint.h"
+#include "core/solver/ipopt_solver.h"
+
+namespace drcmpc {
+
+const char* toString(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::Solved: return "solved";
+    case PlanStatus::SolvedSoft: return "solved_soft";
+    case PlanStatus::Fallback: return "fallback";
+    case PlanStatus::Invalid: return "invalid";
+  }
+  return "invalid";
+}
+
+const char* toString(PlannerKind k) {
+  switch (k) {
+    case PlannerKind::Nmpc: return "nmpc";
+    case PlannerKind::Cmpc: return "cmpc";
+    case PlannerKind::Drcmpc: return "drcmpc";
+  }
+  return "nmpc";
+}
+
+PlannerKind plannerKindFromName(const std::string& n) {
+  if (n == "nmpc") return PlannerKind::Nmpc;
+  if (n == "cmpc") return PlannerKind::Cmpc;
+  if (n == "drcmpc") return PlannerKind::Drcmpc;
+  throw std::invalid_argument("unknown planner '" + n + "' (expected nmpc, cmpc or drcmpc)");
+}
+
+void brakingPlan(const PlannerConfig& c, const State& x0, std::vector<Control>& controls,
+                 std::vector<State>& states) {
+  controls.clear();
+  states.assign(1, x0);
+  for (int k = 0; k < c.horizon; ++k) {
+    const State& x = states.back();
+    // Stop exactly at v = 0 rather than integrating into reverse.
+    const Control u(std::max(c.control_bounds.lo[kAccel], -x[kV] / c.model.dt), 0.0);
+    controls.push_back(u);
+    states.push_back(c.model.step(x, u));
+  }
+}
+
+namespace {
+
+// One NLP (hard or soft) for a fixed obstacle count, with its solver and last solution.
+struct Problem {
+  OcpLayout layout;
+  std::unique_ptr<Nlp> nlp;
+  TrackingCost* cost = nullptr;
+  DynamicsConstraint* dynamics = nullptr;
+  std::vector<SafetyConstraint*> safety;
+  std::vector<DrCvarConstraint*> dr;
+  std::unique_ptr<IpoptSolver> solver;
+  std::vector<int> var_successor, row_successor;
+  PrimalDual point;
+  bool has_last = false;
+  State last_x1 = State::Zero();
+};
+
+// Everything for one obstacle count: the obstacles' predictors, shared by both problems.
+struct Instance {
+  std::vector<std::unique_ptr<ObstaclePredictor>> predictors;
+  Problem hard, soft;
+};
+
+class MpcPlanner final : public Planner {
+ public:
+  MpcPlanner(PlannerKind kind, const PlannerConfig& config, std::shared_ptr<const FittedCkme> m)
+      : kind_(kind), c_(config), model_(std::move(m)) {
+    std::string err;
+    if (!c_.solver.isValid(&err)) throw std::invalid_argument("solver options: " + err);
+    if (kind_ != PlannerKind::Nmpc && !model_)
+      throw std::invalid_argument(std::string(toString(kind_)) + " needs a CKME model");
+    if (model_ && model_->horizon() != c_.horizon)
+      throw std::invalid_argument("model horizon " + std::to_string(model_->horizon()) +
+                                  " differs from the planner's " + std::to_string(c_.horizon));
+  }
+  PlannerKind kind() const override { return kind_; }
+  void resetWarmStart() override {
+    for (auto& [n, inst] : instances_) inst->hard.has_last = inst->soft.has_last = false;
+  }
+  PlanResponse plan(const PlanRequest& request) noexcept override;
+
+ private:
+  Instance& instance(int obstacles);
+  void buildProblem(Instance& inst, Problem& p, int obstacles, bool soft);
+  void setParameters(Problem& p, const PlanRequest& r, double d_safe, double alpha, double v_ref,
+                     const Eigen::VectorXd& eps);
+  bool startPoint(Problem& p, const PlanRequest& r, Instance& inst, double d_safe);
+  void fillPlan(const Problem& p, const Instance& inst, const PlanRequest& r, double d_safe,
+                double alpha, const Eigen::VectorXd& eps, PlanResponse& out);
+
+  PlannerKind kind_;
+  PlannerConfig c_;
+  std::shared_ptr<const FittedCkme> model_;
+  std::map<int, std::unique_ptr<Instance>> instances_;
+};
+
+Instance& MpcPlanner::instance(int n_obs) {
+  auto it = instances_.find(n_obs);
+  if (it != instances_.end()) return *it->second;
+  auto inst = std::make_unique<Instance>();
+  for (int o = 0; o < n_obs; ++o) {
+    if (kind_ == PlannerKind::Nmpc)
+      inst->predictors.push_back(std::make_unique<ConstantVelocityPredictor>(c_.model.dt));
+    else
+      inst->predictors.push_back(std::make_unique<CkmePredictor>(model_));
+  }
+  buildProblem(*inst, inst->hard, n_obs, false);
+  buildProblem(*inst, inst->soft, n_obs, true);
+  return *instances_.emplace(n_obs, std::move(inst)).first->second;
+}
+
+void MpcPlanner::buildProblem(Instance& inst, Problem& p, int n_obs, bool soft) {
+  const int N = c_.horizon;
+  std::vector<int> ranks;
+  if (kind_ == PlannerKind::Drcmpc)
+    for (int i = 1; i <= N; ++i) ranks.push_back(static_cast<int>(model_->dr(i).phi.cols()));
+  p.layout = OcpLayout(N, n_obs, ranks, soft);
+  const OcpLayout& L = p.layout;
+  p.nlp = std::make_unique<Nlp>(L.size());
+  Eigen::VectorXd& lo = p.nlp->lowerBounds();
+  Eigen::VectorXd& hi = p.nlp->upperBounds();
+  for (int k = 0; k < N; ++k) {
+    lo.segment<2>(L.u(k, 0)) = c_.control_bounds.lo;
+    hi.segment<2>(L.u(k, 0)) = c_.control_bounds.hi;
+    lo.segment<4>(L.x(k + 1, 0)) = c_.state_bounds.lo;
+    hi.segment<4>(L.x(k + 1, 0)) = c_.state_bounds.hi;
+  }
+  // Wide boxes on the DR certificate variables only restrict the certificates (conservative) and
+  // keep Ipopt from drifting along directions the bound does not care about.
+  constexpr double kBox = 1e3;
+  for (int v = 6 * N; v < L.size(); ++v) {
+    lo[v] = -kBox;
+    hi[v] = kBox;
+  }
+  for (int o = 0; o < n_obs && L.hasDr(); ++o)
+    for (int i = 1; i <= N; ++i) lo[L.drS(o, i)] = 0.0;
+  for (int o = 0; o < n_obs && soft; ++o)
+    for (int i = 1; i <= N; ++i) lo[L.slack(o, i)] = 0.0;
+
+  p.cost = p.nlp->addCost(std::make_unique<TrackingCost>(L, c_.weights));
+  if (soft) p.nlp->addCost(std::make_unique<L1PenaltyCost>(L, c_.soft_penalty));
+  p.dynamics = p.nlp->addConstraintSet(std::make_unique<DynamicsConstraint>(L, c_.model));
+  for (int o = 0; o < n_obs; ++o) {
+    if (kind_ == PlannerKind::Drcmpc)
+      p.dr.push_back(p.nlp->addConstraintSet(std::make_unique<DrCvarConstraint>(
+          L, o, static_cast<const CkmePredictor&>(*inst.predictors[static_cast<size_t>(o)]))));
+    else
+      p.safety.push_back(p.nlp->addConstraintSet(
+          std::make_unique<SafetyConstraint>(L, o, *inst.predictors[static_cast<size_t>(o)])));
+  }
+  p.nlp->finalize();
+  p.solver = std::make_unique<IpoptSolver>(*p.nlp, c_.solver);
+
+  p.var_successor = L.successors();
+  // Constraint rows shift by one step within each set of per-step rows.
+  p.row_successor.resize(static_cast<size_t>(p.nlp->constraints()));
+  for (int r = 0; r < p.nlp->constraints(); ++r) p.row_successor[static_cast<size_t>(r)] = r;
+  const int dyn0 = p.nlp->rowOffset(p.dynamics);
+  for (int r = 0; r < 4 * (N - 1); ++r) p.row_successor[static_cast<size_t>(dyn0 + r)] = dyn0 + r + 4;
+  for (SafetyConstraint* s : p.safety) {
+    const int r0 = p.nlp->rowOffset(s);
+    for (int r = 0; r < N - 1; ++r) p.row_successor[static_cast<size_t>(r0 + r)] = r0 + r + 1;
+  }
+  for (DrCvarConstraint* d : p.dr) {
+    const int r0 = p.nlp->rowOffset(d);
+    for (int i = 1; i < N; ++i) {
+      if (d->samples(i) != d->samples(i + 1)) continue;
+      const int rows = 2 * d->samples(i) + 2, a = r0 + d->rowOfStep(i), b = r0 + d->rowOfStep(i + 1);
+      for (int r = 0; r < rows; ++r) p.row_successor[static_cast<size_t>(a + r)] = b + r;
+    }
+  }
+}
+
+void MpcPlanner::setParameters(Problem& p, const PlanRequest& r, double d_safe, double alpha,
+                               double v_ref, const Eigen::VectorXd& eps) {
+  p.cost->setParameters(r.u_prev, Eigen::Vector4d(r.ego[kPx], c_.y_ref, 0.0, v_ref));
+  p.dynamics->setInitialState(r.ego);
+  for (SafetyConstraint* s : p.safety) s->setSafeDistance(d_safe);
+  for (DrCvarConstraint* d : p.dr) d->setParameters(d_safe, alpha, eps);
+}
+
+// Fills p.point with a start; returns whether it is a warm start.
+bool MpcPlanner::startPoint(Problem& p, const PlanRequest& r, Instance& inst, double d_safe) {
+  const OcpLayout& L = p.layout;
+  const int N = L.horizon;
+  const Eigen::Vector4d scale(1.0, 1.0, 0.2, 1.0);  // [m, m, rad, m/s] per unit of radius
+  const bool warm = p.has_last && c_.solver.warm_start &&
+                    ((r.ego - p.last_x1).cwiseAbs().cwiseQuotient(scale).maxCoeff() <=
+                     c_.warm_start_radius);
+  PrimalDual& pt = p.point;
+  if (warm) {
+    auto shift = [](Eigen::VectorXd& v, const std::vector<int>& succ) {
+      const Eigen::VectorXd old = v;
+      for (size_t k = 0; k < succ.size(); ++k) v[static_cast<Eigen::Index>(k)] = old[succ[k]];
+    };
+    shift(pt.x, p.var_successor);
+    shift(pt.z_L, p.var_successor);
+    shift(pt.z_U, p.var_successor);
+    shift(pt.lambda, p.row_successor);
+    // The step the shift leaves open: hold the last control and propagate the model.
+    const State xN = pt.x.segment<4>(L.x(N, 0));
+    pt.x.segment<4>(L.x(N, 0)) =
+        c_.model.step(xN, pt.x.segment<2>(L.u(N - 1, 0)))
+            .cwiseMax(c_.state_bounds.lo)
+            .cwiseMin(c_.state_bounds.hi);
+  } else {
+    pt.x.setZero(L.size());
+    pt.has_multipliers = false;
+    State x = r.ego;
+    const Control u = r.u_prev;
+    for (int k = 0; k < N; ++k) {
+      pt.x.segment<2>(L.u(k, 0)) = u;
+      x = c_.model.step(x, u).cwiseMax(c_.state_bounds.lo).cwiseMin(c_.state_bounds.hi);
+      pt.x.segment<4>(L.x(k + 1, 0)) = x;
+    }
+    for (DrCvarConstraint* d : p.dr) d->initialGuess(pt.x);
+    if (L.soft) {
+      Eigen::VectorXd plan;
+      for (int o = 0; o < L.obstacles; ++o)
+        for (int i = 1; i <= N; ++i) {
+          const ObstaclePredictor& pr = *inst.predictors[static_cast<size_t>(o)];
+          stackPlan(L, pt.x, pr.dependence(i), plan);
+          const double gap =
+              d_safe - (pt.x.segment<2>(L.x(i, kPx)) - pr.mean(i, plan, nullptr)).squaredNorm();
+          pt.x[L.slack(o, i)] = std::max(gap, 0.0) + 1e-3;
+        }
+    }
+  }
+  return warm;
+}
+
+void MpcPlanner::fillPlan(const Problem& p, const Instance& inst, const PlanRequest& r,
+                          double d_safe, double alpha, const Eigen::VectorXd& eps,
+                          PlanResponse& out) {
+  const OcpLayout& L = p.layout;
+  const Eigen::VectorXd& x = p.point.x;
+  const int N = L.horizon;
+  out.states.assign(1, r.ego);
+  out.controls.clear();
+  for (int k = 0; k < N; ++k) {
+    out.controls.emplace_back(x.segment<2>(L.u(k, 0)));
+    out.states.emplace_back(x.segment<4>(L.x(k + 1, 0)));
+  }
+  out.cost = p.cost->value(x);
+  out.max_slack = 0.0;
+  if (L.soft) out.max_slack = x.segment(L.slack(0, 1), L.obstacles * N).maxCoeff();
+  Eigen::VectorXd plan;
+  out.obstacles.clear();
+  for (int o = 0; o < L.obstacles; ++o) {
+    const ObstaclePredictor& pr = *inst.predictors[static_cast<size_t>(o)];
+    ObstaclePrediction pred{r.obstacles[static_cast<size_t>(o)].id, pr.name(), {}};
+    for (int i = 1; i <= N; ++i) {
+      stackPlan(L, x, pr.dependence(i), plan);
+      pred.predicted.push_back(pr.mean(i, plan, nullptr));
+    }
+    out.obstacles.push_back(std::move(pred));
+  }
+  out.risk.clear();
+  if (kind_ != PlannerKind::Drcmpc) return;
+  out.epsilon.assign(eps.data(), eps.data() + eps.size());
+  for (int o = 0; o < L.obstacles; ++o) {
+    const auto& cp = static_cast<const CkmePredictor&>(*inst.predictors[static_cast<size_t>(o)]);
+    std::vector<double> bounds;
+    for (int i = 1; i <= N; ++i) {
+      stackPlan(L, x, i - 1, plan);
+      Eigen::VectorXd z;
+      cp.context(i, plan, z);
+      const DrStepData& dr = model_->dr(i);
+      const Eigen::MatrixXd ph = dr.Y.rowwise() + cp.base(i).transpose();
+      CertifiedBoundInput in;
+      in.c = (ph.rowwise() - x.segment<2>(L.x(i, kPx)).transpose()).rowwise().squaredNorm();
+      in.c = (d_safe - in.c.array()).matrix();
+      in.beta = model_->sampleWeights(model_->step(i).beta(z));
+      in.phi = dr.phi;
+      in.epsilon = eps[i - 1];
+      in.alpha = alpha;
+      bounds.push_back(certifiedBound(in).bound);
+    }
+    out.risk.push_back(std::move(bounds));
+  }
+}
+
+PlanResponse MpcPlanner::plan(const PlanRequest& r) noexcept {
+  const auto t0 = std::chrono::steady_clock::now();
+  PlanResponse out;
+  out.request_id = r.request_id;
+  out.planner = toString(kind_);
+  if (model_) {
+    out.model_name = model_->model().name;
+    out.model_version = model_->model().version;
+  }
+  auto finish = [&]() -> PlanResponse {
+    out.solve_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+  };
+  auto invalid = [&](const std::string& field, const std::string& msg) {
+    out.status = PlanStatus::Invalid;
+    out.field = field;
+    out.message = field + ": " + msg;
+    return finish();
+  };
+  Instance* inst = nullptr;
+  try {
+    if (auto err = validateRequest(r, c_)) return invalid(err->field, err->message);
+    const double d_safe = r.d_safe.value_or(c_.d_safe);
+    const double alpha = r.alpha.value_or(c_.alpha);
+    const double v_ref = r.v_ref.value_or(c_.v_ref);
+    Eigen::VectorXd eps = Eigen::VectorXd::Constant(c_.horizon, r.epsilon.value_or(c_.epsilon));
+    if (r.epsilon_from_model && kind_ == PlannerKind::Drcmpc) {
+      for (int i = 1; i <= c_.horizon; ++i) {
+        const auto& e = model_->model().steps[static_cast<size_t>(i - 1)].epsilon;
+        if (!e)
+          return invalid("epsilon", "is \"model\" but model '" + model_->model().name +
+                                        "' has no calibrated epsilon for step " +
+                                        std::to_string(i));
+        eps[i - 1] = *e;
+      }
+    }
+    inst = &instance(static_cast<int>(r.obstacles.size()));
+    for (size_t o = 0; o < r.obstacles.size(); ++o)
+      inst->predictors[o]->prepare(r.ego, r.obstacles[o].state);
+
+    for (Problem* p : {&inst->hard, &inst->soft}) {
+      setParameters(*p, r, d_safe, alpha, v_ref, eps);
+      const bool warm = startPoint(*p, r, *inst, d_safe);
+      const SolveSummary s = p->solver->solve(p->point, warm);
+      out.iterations += s.iterations;
+      out.solver_status = toString(s.status);
+      if (p == &inst->hard) out.warm_started = warm;
+      if (!s.usable()) {
+        p->has_last = false;
+        out.message += std::string(p == &inst->hard ? "hard" : "soft") + " problem: " +
+                       toString(s.status) + " after " + std::to_string(s.iterations) +
+                       " iterations; ";
+        continue;
+      }
+      p->has_last = true;
+      p->last_x1 = p->point.x.segment<4>(p->layout.x(1, 0));
+      out.status = p == &inst->hard ? PlanStatus::Solved : PlanStatus::SolvedSoft;
+      fillPlan(*p, *inst, r, d_safe, alpha, eps, out);
+      if (out.status == PlanStatus::Solved) {
+        // A fresh soft solve after a hard success would start cold; keep it consistent.
+        inst->soft.has_last = false;
+        out.message = "converged (" + std::string(toString(s.status)) + ")";
+      } else {
+        out.message += "softened safety constraints converged, largest slack " +
+                       std::to_string(out.max_slack) + " m^2";
+      }
+      return finish();
+    }
+  } catch (const std::exception& e) {
+    out.message += std::string("internal error: ") + e.what() + "; ";
+  } catch (...) {
+    out.message += "internal error; ";
+  }
+  // Neither problem converged: brake.
+  out.status = PlanStatus::Fallback;
+  out.message += "braking plan";
+  brakingPlan(c_, r.ego, out.controls, out.states);
+  out.obstacles.clear();
+  out.risk.clear();
+  for (const ObstacleObservation& ob : r.obstacles) {
+    ObstaclePrediction pred{ob.id, "constant_velocity", {}};
+    for (int i = 1; i <= c_.horizon; ++i)
+      pred.predicted.push_back(constantVelocityPosition(ob.state, i, c_.model.dt));
+    out.obstacles.push_back(std::move(pred));
+  }
+  (void)inst;
+  return finish();
+}
+
+}  // namespace
+
+std::unique_ptr<Planner> makePlanner(PlannerKind kind, const PlannerConfig& config,
+                                     std::shared_ptr<const FittedCkme> model) {
+  return std::make_unique<MpcPlanner>(kind, config, std::move(model));
+}
+
+PlannerSuite::PlannerSuite(const PlannerConfig& config, std::shared_ptr<const FittedCkme> model)
+    : config_(config), model_(std::move(model)) {
+  planners_[PlannerKind::Nmpc] = makePlanner(PlannerKind::Nmpc, config_);
+  if (model_) {
+    planners_[PlannerKind::Cmpc] = makePlanner(PlannerKind::Cmpc, config_, model_);
+    planners_[PlannerKind::Drcmpc] = makePlanner(PlannerKind::Drcmpc, config_, model_);
+  }
+}
+
+PlanResponse PlannerSuite::plan(const PlanRequest& r) noexcept {
+  PlannerKind kind;
+  try {
+    kind = plannerKindFromName(r.planner);
+  } catch (const std::exception& e) {
+    PlanResponse out;
+    out.request_id = r.request_id;
+    out.planner = r.planner;
+    out.status = PlanStatus::Invalid;
+    out.field = "planner";
+    out.message = std::string("planner: ") + e.what();
+    return out;
+  }
+  auto it = planners_.find(kind);
+  if (it == planners_.end()) {
+    PlanResponse out;
+    out.request_id = r.request_id;
+    out.planner = r.planner;
+    out.status = PlanStatus::Invalid;
+    out.field = "planner";
+    out.message = "planner: '" + r.planner + "' needs a CKME model and none is loaded";
+    return out;
+  }
+  return it->second->plan(r);
+}
+
+}  // namespace drcmpc

@@ -1,0 +1,63 @@
+#pragma once
+// A plan request and its response: the same fields as the JSON API (docs/api.md) and, later, the
+// DDS types. Units: SI, angles in rad.
+#include <Eigen/Dense>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/model/bicycle.h"
+
+namespace drcmpc {
+
+struct ObstacleObservation {
+  std::string id;
+  State state = State::Zero();  // [px, py, theta, v] as observed now
+};
+
+struct PlanRequest {
+  std::string request_id;
+  std::string planner = "nmpc";  // nmpc | cmpc | drcmpc
+  State ego = State::Zero();
+  Control u_prev = Control::Zero();
+  std::vector<ObstacleObservation> obstacles;
+  std::optional<double> v_ref;    // [m/s]; configuration default when absent
+  std::optional<double> epsilon;  // MMD radius; configuration default when absent
+  bool epsilon_from_model = false;  // "epsilon": "model": the model's per-step values
+  std::optional<double> alpha;    // CVaR level in (0, 1)
+  std::optional<double> d_safe;   // [m^2] squared safety distance
+};
+
+enum class PlanStatus { Solved, SolvedSoft, Fallback, Invalid };
+const char* toString(PlanStatus s);
+
+struct ObstaclePrediction {
+  std::string id;
+  std::string predictor;               // constant_velocity | ckme
+  std::vector<Eigen::Vector2d> predicted;  // p_obs(1..N) [m]
+};
+
+struct PlanResponse {
+  std::string request_id;
+  PlanStatus status = PlanStatus::Invalid;
+  std::string message;
+  std::string field;  // for invalid requests: the offending field (e.g. "obstacles[1].v")
+  std::string planner;
+  std::string model_name;  // empty for NMPC
+  int model_version = 0;
+  std::vector<Control> controls;  // u(0..N-1)
+  std::vector<State> states;      // x(0..N); x(0) is the request's state
+  std::vector<ObstaclePrediction> obstacles;
+  // DRCMPC: certified DR-CVaR bound per obstacle and step at the returned positions
+  // (<= 0: the constraint holds; -inf: the ball holds no distribution, vacuous).
+  std::vector<std::vector<double>> risk;
+  std::vector<double> epsilon;  // the radii used per step (DRCMPC)
+  int iterations = 0;           // Ipopt iterations, all attempts
+  double solve_ms = 0.0;        // wall time of plan()
+  double cost = 0.0;            // tracking cost of the returned plan
+  double max_slack = 0.0;       // solved_soft: largest L1 slack [m^2]
+  std::string solver_status;    // the last Ipopt attempt's status
+  bool warm_started = false;
+};
+
+}  // namespace drcmpc

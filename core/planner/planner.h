@@ -1,0 +1,56 @@
+#pragma once
+// The planners behind one interface (SPEC section 1): NMPC (constant-velocity predictions), CMPC
+// (CKME predictions conditioned on the ego's plan) and DRCMPC (CVaR of the collision constraint
+// bounded over the MMD ball around the CKME). plan() never throws: every outcome is a status.
+//
+//   solved       Ipopt converged on the problem as posed
+//   solved_soft  it did not; the safety rows softened by an exact L1 penalty did converge
+//   fallback     neither did: a braking plan (maximum deceleration, straight wheels)
+//   invalid      the request failed validation (field and message say why); nothing solved
+#include <map>
+#include <memory>
+#include <string>
+
+#include "core/planner/plan_types.h"
+#include "core/planner/planner_config.h"
+#include "core/predict/fitted_ckme.h"
+
+namespace drcmpc {
+
+enum class PlannerKind { Nmpc, Cmpc, Drcmpc };
+const char* toString(PlannerKind k);
+// Throws std::invalid_argument for an unknown name.
+PlannerKind plannerKindFromName(const std::string& name);
+
+class Planner {
+ public:
+  virtual ~Planner() = default;
+  virtual PlannerKind kind() const = 0;
+  virtual PlanResponse plan(const PlanRequest& request) noexcept = 0;
+  // Forget the previous solution: the next plan() starts cold.
+  virtual void resetWarmStart() = 0;
+};
+
+// Builds a planner. CMPC and DRCMPC need a model (std::invalid_argument otherwise).
+std::unique_ptr<Planner> makePlanner(PlannerKind kind, const PlannerConfig& config,
+                                     std::shared_ptr<const FittedCkme> model = nullptr);
+
+// One planner of each kind that the model allows, dispatched on request.planner.
+class PlannerSuite {
+ public:
+  PlannerSuite(const PlannerConfig& config, std::shared_ptr<const FittedCkme> model);
+  PlanResponse plan(const PlanRequest& request) noexcept;
+  const PlannerConfig& config() const { return config_; }
+  bool hasModel() const { return model_ != nullptr; }
+
+ private:
+  PlannerConfig config_;
+  std::shared_ptr<const FittedCkme> model_;
+  std::map<PlannerKind, std::unique_ptr<Planner>> planners_;
+};
+
+// The braking plan of the fallback path (also used by tests): a = max(a_min, -v/Ts), delta = 0.
+void brakingPlan(const PlannerConfig& config, const State& x0, std::vector<Control>& controls,
+                 std::vector<State>& states);
+
+}  // namespace drcmpc

@@ -1,0 +1,41 @@
+#pragma once
+// Everything a planner is configured with, defaults in one place (SPEC sections 2, 3, 5).
+#include <string>
+
+#include "core/model/bicycle.h"
+#include "core/ocp/tracking_cost.h"
+#include "core/risk/embedding_features.h"
+#include "core/solver/solver_options.h"
+
+namespace drcmpc {
+
+struct StateBox {
+  State lo{-1e19, 0.0, 0.0, 0.0};               // px free, py >= 0, theta >= 0, v >= 0
+  State hi{1e19, 2.0, 2.0 * 3.14159265358979323846, 15.0};  // py <= 2, theta <= 2 pi, v <= 15
+};
+struct ControlBox {
+  Control lo{-4.0, -0.5};  // a [m/s^2], delta [rad]
+  Control hi{4.0, 0.5};
+};
+
+struct PlannerConfig {
+  int horizon = 8;  // N
+  BicycleModel model;
+  StateBox state_bounds;
+  ControlBox control_bounds;
+  CostWeights weights;
+  double y_ref = 0.5;      // [m] lateral reference (only matters with a weight on py)
+  double v_ref = 15.0;     // [m/s] default target speed
+  double d_safe = 0.5;     // [m^2] default squared safety distance
+  double alpha = 0.1;      // default CVaR level
+  double epsilon = 0.1;    // default MMD radius
+  int max_obstacles = 16;  // requests with more are invalid
+  double soft_penalty = 1e4;  // rho of the exact L1 penalty on softened safety rows
+  // Warm start only when the new x(0) is within this distance of the previous plan's x(1)
+  // (weighted max-norm over [px, py, theta, v]): otherwise the previous plan is unrelated.
+  double warm_start_radius = 1.0;
+  EmbeddingFeatureOptions features;
+  SolverOptions solver;
+};
+
+}  // namespace drcmpc

@@ -1,0 +1,66 @@
+#include "core/planner/request_validation.h"
+
+#include <cmath>
+#include <set>
+
+namespace drcmpc {
+namespace {
+
+const char* kStateNames[] = {"px", "py", "theta", "v"};
+const char* kControlNames[] = {"a", "delta"};
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+}  // namespace
+
+std::optional<ValidationError> validateRequest(const PlanRequest& r, const PlannerConfig& c) {
+  for (int k = 0; k < 4; ++k) {
+    const std::string f = std::string("ego.") + kStateNames[k];
+    if (!std::isfinite(r.ego[k])) return ValidationError{f, "must be a finite number"};
+    if (r.ego[k] < c.state_bounds.lo[k] || r.ego[k] > c.state_bounds.hi[k])
+      return ValidationError{f, "is " + num(r.ego[k]) + ", outside the state bounds [" +
+                                    num(c.state_bounds.lo[k]) + ", " + num(c.state_bounds.hi[k]) +
+                                    "]"};
+  }
+  for (int k = 0; k < 2; ++k) {
+    const std::string f = std::string("u_prev.") + kControlNames[k];
+    if (!std::isfinite(r.u_prev[k])) return ValidationError{f, "must be a finite number"};
+    if (r.u_prev[k] < c.control_bounds.lo[k] || r.u_prev[k] > c.control_bounds.hi[k])
+      return ValidationError{f, "is " + num(r.u_prev[k]) + ", outside the input bounds [" +
+                                    num(c.control_bounds.lo[k]) + ", " +
+                                    num(c.control_bounds.hi[k]) + "]"};
+  }
+  if (static_cast<int>(r.obstacles.size()) > c.max_obstacles)
+    return ValidationError{"obstacles", "has " + std::to_string(r.obstacles.size()) +
+                                            " entries, at most " +
+                                            std::to_string(c.max_obstacles) + " are allowed"};
+  std::set<std::string> ids;
+  for (size_t o = 0; o < r.obstacles.size(); ++o) {
+    const std::string base = "obstacles[" + std::to_string(o) + "]";
+    if (!ids.insert(r.obstacles[o].id).second)
+      return ValidationError{base + ".id", "'" + r.obstacles[o].id + "' is not unique"};
+    for (int k = 0; k < 4; ++k)
+      if (!std::isfinite(r.obstacles[o].state[k]))
+        return ValidationError{base + "." + kStateNames[k], "must be a finite number"};
+    if (r.obstacles[o].state[kV] < 0.0)
+      return ValidationError{base + ".v", "must be >= 0 (reversing is not modelled)"};
+  }
+  if (r.v_ref && (!std::isfinite(*r.v_ref) || *r.v_ref < c.state_bounds.lo[kV] ||
+                  *r.v_ref > c.state_bounds.hi[kV]))
+    return ValidationError{"v_ref", "must be a finite speed within the state bounds [" +
+                                        num(c.state_bounds.lo[kV]) + ", " +
+                                        num(c.state_bounds.hi[kV]) + "]"};
+  if (r.d_safe && (!std::isfinite(*r.d_safe) || *r.d_safe <= 0.0))
+    return ValidationError{"d_safe", "must be a finite number > 0 [m^2]"};
+  if (r.alpha && (!std::isfinite(*r.alpha) || *r.alpha <= 0.0 || *r.alpha >= 1.0))
+    return ValidationError{"alpha", "must be in the open interval (0, 1)"};
+  if (r.epsilon && (!std::isfinite(*r.epsilon) || *r.epsilon < 0.0))
+    return ValidationError{"epsilon", "must be a finite number >= 0 or \"model\""};
+  return std::nullopt;
+}
+
+}  // namespace drcmpc

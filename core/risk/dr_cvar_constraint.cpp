@@ -1,0 +1,191 @@
+#include "core/risk/dr_cvar_constraint.h"
+
+#include <limits>
+
+#include "core/ocp/safety_constraint.h"
+
+namespace drcmpc {
+
+DrCvarConstraint::DrCvarConstraint(const OcpLayout& layout, int obstacle,
+                                   const CkmePredictor& predictor)
+    : L_(layout), obstacle_(obstacle), pred_(predictor), eps_(Eigen::VectorXd::Zero(layout.horizon)) {
+  for (int i = 1; i <= L_.horizon; ++i) {
+    step_row_.push_back(rows_);
+    rows_ += 2 * samples(i) + 2;
+  }
+}
+
+Eigen::MatrixXd DrCvarConstraint::samplePositions(int i) const {
+  return pred_.ckme().dr(i).Y.rowwise() + pred_.base(i).transpose();
+}
+
+void DrCvarConstraint::bounds(Eigen::Ref<Eigen::VectorXd> lo, Eigen::Ref<Eigen::VectorXd> hi) const {
+  lo.setConstant(-std::numeric_limits<double>::infinity());
+  hi.setZero();
+  for (int i = 1; i <= L_.horizon; ++i)
+    hi.segment(rowOfStep(i) + 1, samples(i)).setConstant(-d_safe_);
+}
+
+void DrCvarConstraint::values(const Eigen::VectorXd& x, Eigen::Ref<Eigen::VectorXd> g) const {
+  for (int i = 1; i <= L_.horizon; ++i) {
+    const DrStepData& dr = pred_.ckme().dr(i);
+    const int m = samples(i), r = static_cast<int>(dr.phi.cols()), row = rowOfStep(i);
+    const auto w = x.segment(L_.drW(obstacle_, i, 0), r);
+    const double t = x[L_.drT(obstacle_, i)], g0 = x[L_.drG0(obstacle_, i)],
+                 s = x[L_.drS(obstacle_, i)];
+    stackPlan(L_, x, i - 1, plan_);
+    pred_.context(i, plan_, z_);
+    pred_.ckme().step(i).kernelVector(z_, k_);
+    g[row] = g0 + dr.e.dot(w) + k_.dot(dr.M * w) + eps_[i - 1] * s - alpha_ * t;
+    if (L_.soft) g[row] -= x[L_.slack(obstacle_, i)];
+    const Eigen::Vector2d p = x.segment<2>(L_.x(i, kPx));
+    const Eigen::Vector2d base = pred_.base(i);
+    for (int j = 0; j < m; ++j) {
+      const double f = dr.phi.row(j).dot(w);
+      g[row + 1 + j] = -(p - base - dr.Y.row(j).transpose()).squaredNorm() + t - g0 - f;
+      g[row + 1 + m + j] = -g0 - f;
+    }
+    g[row + 1 + 2 * m] = w.squaredNorm() - s * s;
+  }
+}
+
+void DrCvarConstraint::jacobianStructure(std::vector<SparseEntry>& out) const {
+  for (int i = 1; i <= L_.horizon; ++i) {
+    const int m = samples(i), r = static_cast<int>(pred_.ckme().dr(i).phi.cols());
+    const int row = rowOfStep(i), W = L_.drW(obstacle_, i, 0);
+    const int T = L_.drT(obstacle_, i), G0 = L_.drG0(obstacle_, i), S = L_.drS(obstacle_, i);
+    for (int k = 1; k < i; ++k) {
+      out.push_back({row, L_.x(k, kPx)});
+      out.push_back({row, L_.x(k, kPy)});
+    }
+    for (int j = 0; j < r; ++j) out.push_back({row, W + j});
+    out.push_back({row, T});
+    out.push_back({row, G0});
+    out.push_back({row, S});
+    if (L_.soft) out.push_back({row, L_.slack(obstacle_, i)});
+    for (int j = 0; j < m; ++j) {
+      const int b = row + 1 + j;
+      out.push_back({b, L_.x(i, kPx)});
+      out.push_back({b, L_.x(i, kPy)});
+      out.push_back({b, T});
+      out.push_back({b, G0});
+      for (int q = 0; q < r; ++q) out.push_back({b, W + q});
+    }
+    for (int j = 0; j < m; ++j) {
+      const int c = row + 1 + m + j;
+      out.push_back({c, G0});
+      for (int q = 0; q < r; ++q) out.push_back({c, W + q});
+    }
+    for (int q = 0; q < r; ++q) out.push_back({row + 1 + 2 * m, W + q});
+    out.push_back({row + 1 + 2 * m, S});
+  }
+}
+
+void DrCvarConstraint::jacobianValues(const Eigen::VectorXd& x, double* v) const {
+  int n = 0;
+  for (int i = 1; i <= L_.horizon; ++i) {
+    const DrStepData& dr = pred_.ckme().dr(i);
+    const CkmeStep& st = pred_.ckme().step(i);
+    const int m = samples(i), r = static_cast<int>(dr.phi.cols());
+    const auto w = x.segment(L_.drW(obstacle_, i, 0), r);
+    stackPlan(L_, x, i - 1, plan_);
+    pred_.context(i, plan_, z_);
+    st.kernelVector(z_, k_);
+    // (A): d/dplan = G_plan^T M w, d/dw = e + M^T k
+    if (i > 1) {
+      st.inputKernel().jacobian(st.contexts(), z_, k_, G_);
+      Mw_.noalias() = dr.M * w;
+      const Eigen::VectorXd d_plan = G_.middleCols(2, 2 * (i - 1)).transpose() * Mw_;
+      for (Eigen::Index k = 0; k < d_plan.size(); ++k) v[n++] = d_plan[k];
+    }
+    const Eigen::VectorXd d_w = dr.e + dr.M.transpose() * k_;
+    for (int q = 0; q < r; ++q) v[n++] = d_w[q];
+    v[n++] = -alpha_;
+    v[n++] = 1.0;
+    v[n++] = eps_[i - 1];
+    if (L_.soft) v[n++] = -1.0;
+    const Eigen::Vector2d p = x.segment<2>(L_.x(i, kPx));
+    const Eigen::Vector2d base = pred_.base(i);
+    for (int j = 0; j < m; ++j) {
+      const Eigen::Vector2d d = p - base - dr.Y.row(j).transpose();
+      v[n++] = -2.0 * d[0];
+      v[n++] = -2.0 * d[1];
+      v[n++] = 1.0;
+      v[n++] = -1.0;
+      for (int q = 0; q < r; ++q) v[n++] = -dr.phi(j, q);
+    }
+    for (int j = 0; j < m; ++j) {
+      v[n++] = -1.0;
+      for (int q = 0; q < r; ++q) v[n++] = -dr.phi(j, q);
+    }
+    for (int q = 0; q < r; ++q) v[n++] = 2.0 * w[q];
+    v[n++] = -2.0 * x[L_.drS(obstacle_, i)];
+  }
+}
+
+void DrCvarConstraint::hessianStructure(std::vector<SparseEntry>& out) const {
+  for (int i = 1; i <= L_.horizon; ++i) {
+    const int r = static_cast<int>(pred_.ckme().dr(i).phi.cols()), W = L_.drW(obstacle_, i, 0);
+    std::vector<int> plan_idx;
+    for (int k = 1; k < i; ++k) {
+      plan_idx.push_back(L_.x(k, kPx));
+      plan_idx.push_back(L_.x(k, kPy));
+    }
+    appendLowerBlock(plan_idx, out);  // (A): plan x plan
+    for (int a : plan_idx)
+      for (int q = 0; q < r; ++q) out.push_back(lowerEntry(a, W + q));  // (A): plan x w
+    out.push_back({L_.x(i, kPx), L_.x(i, kPx)});                       // (B): -2 I on p(i)
+    out.push_back({L_.x(i, kPy), L_.x(i, kPy)});
+    for (int q = 0; q < r; ++q) out.push_back({W + q, W + q});  // (D)
+    out.push_back({L_.drS(obstacle_, i), L_.drS(obstacle_, i)});
+  }
+}
+
+void DrCvarConstraint::hessianValues(const Eigen::VectorXd& x,
+                                     const Eigen::Ref<const Eigen::VectorXd>& lambda,
+                                     double* v) const {
+  int n = 0;
+  for (int i = 1; i <= L_.horizon; ++i) {
+    const DrStepData& dr = pred_.ckme().dr(i);
+    const CkmeStep& st = pred_.ckme().step(i);
+    const int m = samples(i), r = static_cast<int>(dr.phi.cols()), row = rowOfStep(i);
+    const double lA = lambda[row], lD = lambda[row + 1 + 2 * m];
+    if (i > 1) {
+      const int np = 2 * (i - 1);
+      const auto w = x.segment(L_.drW(obstacle_, i, 0), r);
+      stackPlan(L_, x, i - 1, plan_);
+      pred_.context(i, plan_, z_);
+      st.kernelVector(z_, k_);
+      Mw_.noalias() = dr.M * w;
+      st.inputKernel().weightedHessian(st.contexts(), z_, k_, Mw_, Hz_);
+      n += fillLowerBlock(lA * Hz_.block(2, 2, np, np), v + n);
+      st.inputKernel().jacobian(st.contexts(), z_, k_, G_);
+      const Eigen::MatrixXd cross = lA * G_.middleCols(2, np).transpose() * dr.M;  // np x r
+      for (int a = 0; a < np; ++a)
+        for (int q = 0; q < r; ++q) v[n++] = cross(a, q);
+    }
+    const double lB = lambda.segment(row + 1, m).sum();
+    v[n++] = -2.0 * lB;
+    v[n++] = -2.0 * lB;
+    for (int q = 0; q < r; ++q) v[n++] = 2.0 * lD;
+    v[n++] = -2.0 * lD;
+  }
+}
+
+void DrCvarConstraint::initialGuess(Eigen::VectorXd& x) const {
+  for (int i = 1; i <= L_.horizon; ++i) {
+    const DrStepData& dr = pred_.ckme().dr(i);
+    const int r = static_cast<int>(dr.phi.cols());
+    const Eigen::MatrixXd ph = samplePositions(i);
+    const Eigen::Vector2d p = x.segment<2>(L_.x(i, kPx));
+    double cmax = 0.0;
+    for (Eigen::Index j = 0; j < ph.rows(); ++j)
+      cmax = std::max(cmax, d_safe_ - (p - ph.row(j).transpose()).squaredNorm());
+    x.segment(L_.drW(obstacle_, i, 0), r).setZero();
+    x[L_.drT(obstacle_, i)] = 0.0;
+    x[L_.drG0(obstacle_, i)] = cmax + 0.1;
+    x[L_.drS(obstacle_, i)] = 0.1;
+  }
+}
+
+}  // namespace drcmpc

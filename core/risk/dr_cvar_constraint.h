@@ -1,0 +1,60 @@
+#pragma once
+// The distributionally robust CVaR collision constraint (paper eq:dro_cvar_safety, reformulation
+// after_approx; SPEC section 5) for one obstacle, in the well-posed parametrisation of
+// core/risk/embedding_features.h. Per step i = 1..N, with samples p_hat_j(i) = base_i + Y_j,
+// c_j = d_safe - ||p(i) - p_hat_j(i)||^2, f_j = (Phi w)_j and ||f||_H = ||w||:
+//
+//   (A)   g0 + e^T w + k(z_i)^T M w + eps_i s - alpha t [- sigma_i] <= 0      (1 row)
+//   (B_j) c_j + t - g0 - f_j <= 0            written  -||p(i) - p_hat_j||^2 + t - g0 - f_j <= -d_safe
+//   (C_j) -g0 - f_j <= 0                                                       (m rows each)
+//   (D)   ||w||^2 - s^2 <= 0,  s >= 0                                          (1 row)
+//
+// (B) and (C) split (c_j + t)_+ <= g0 + f_j into smooth rows; (D) is the epigraph of the norm.
+// sum_j beta_j f_j = e^T w + k(z)^T M w (fitted_ckme.h) depends on the plan through z_i, whose
+// exact derivatives enter (A)'s Jacobian and Hessian. Rows per step: 2m + 2; Jacobian entries
+// grow as m (r + 4): linear in N_s for the bounded feature rank r.
+#include "core/ocp/nlp.h"
+#include "core/ocp/ocp_layout.h"
+#include "core/predict/fitted_ckme.h"
+
+namespace drcmpc {
+
+class DrCvarConstraint final : public ConstraintSet {
+ public:
+  DrCvarConstraint(const OcpLayout& layout, int obstacle, const CkmePredictor& predictor);
+  std::string name() const override { return "dr_cvar[" + std::to_string(obstacle_) + "]"; }
+  int rows() const override { return rows_; }
+  void setParameters(double d_safe, double alpha, const Eigen::VectorXd& epsilon_per_step) {
+    d_safe_ = d_safe;
+    alpha_ = alpha;
+    eps_ = epsilon_per_step;
+  }
+  void bounds(Eigen::Ref<Eigen::VectorXd> lo, Eigen::Ref<Eigen::VectorXd> hi) const override;
+  void values(const Eigen::VectorXd& x, Eigen::Ref<Eigen::VectorXd> g) const override;
+  void jacobianStructure(std::vector<SparseEntry>& out) const override;
+  void jacobianValues(const Eigen::VectorXd& x, double* vals) const override;
+  void hessianStructure(std::vector<SparseEntry>& out) const override;
+  void hessianValues(const Eigen::VectorXd& x, const Eigen::Ref<const Eigen::VectorXd>& lambda,
+                     double* vals) const override;
+
+  int samples(int i) const { return static_cast<int>(pred_.ckme().dr(i).Y.rows()); }
+  int rowOfStep(int i) const { return step_row_[static_cast<size_t>(i - 1)]; }
+  // Sample positions p_hat_j(i) in the world (m x 2), for the solve's situation.
+  Eigen::MatrixXd samplePositions(int i) const;
+  // A suitable start for (w, t, g0, s) given the positions in x: w = 0, t = 0,
+  // g0 = max_j (c_j)_+ + margin, s small.
+  void initialGuess(Eigen::VectorXd& x) const;
+
+ private:
+  OcpLayout L_;
+  int obstacle_;
+  const CkmePredictor& pred_;
+  int rows_ = 0;
+  std::vector<int> step_row_;
+  double d_safe_ = 0.5, alpha_ = 0.1;
+  Eigen::VectorXd eps_;
+  mutable Eigen::VectorXd plan_, z_, k_, Mw_;
+  mutable Eigen::MatrixXd G_, Hz_;
+};
+
+}  // namespace drcmpc

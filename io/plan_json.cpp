@@ -1,0 +1,153 @@
+#include "io/plan_json.h"
+
+#include <cmath>
+#include <set>
+
+namespace drcmpc {
+namespace {
+
+using nlohmann::json;
+
+double number(const json& obj, const std::string& key, const std::string& field) {
+  auto it = obj.find(key);
+  if (it == obj.end()) throw FieldError(field, "is missing");
+  if (!it->is_number()) throw FieldError(field, "must be a number");
+  const double v = it->get<double>();
+  if (!std::isfinite(v)) throw FieldError(field, "must be a finite number");
+  return v;
+}
+
+std::optional<double> optionalNumber(const json& obj, const std::string& key) {
+  auto it = obj.find(key);
+  if (it == obj.end() || it->is_null()) return std::nullopt;
+  if (!it->is_number()) throw FieldError(key, "must be a number");
+  return it->get<double>();
+}
+
+const json& object(const json& obj, const std::string& key, const std::string& field) {
+  auto it = obj.find(key);
+  if (it == obj.end()) throw FieldError(field, "is missing");
+  if (!it->is_object()) throw FieldError(field, "must be an object");
+  return *it;
+}
+
+State stateFrom(const json& j, const std::string& field) {
+  return {number(j, "px", field + ".px"), number(j, "py", field + ".py"),
+          number(j, "theta", field + ".theta"), number(j, "v", field + ".v")};
+}
+
+json vec(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  json a = json::array();
+  for (Eigen::Index k = 0; k < v.size(); ++k) a.push_back(v[k]);
+  return a;
+}
+
+}  // namespace
+
+PlanRequest planRequestFromJson(const json& j) {
+  if (!j.is_object()) throw FieldError("request", "must be a JSON object");
+  static const std::set<std::string> known = {"request_id", "planner", "ego",   "u_prev",
+                                              "obstacles",  "v_ref",   "epsilon", "alpha",
+                                              "d_safe",     "model",   "client_id"};
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (!known.count(it.key())) throw FieldError(it.key(), "is not a known request field");
+  PlanRequest r;
+  if (auto it = j.find("request_id"); it != j.end()) {
+    if (!it->is_string()) throw FieldError("request_id", "must be a string");
+    r.request_id = it->get<std::string>();
+  }
+  if (auto it = j.find("planner"); it != j.end()) {
+    if (!it->is_string()) throw FieldError("planner", "must be a string");
+    r.planner = it->get<std::string>();
+  }
+  r.ego = stateFrom(object(j, "ego", "ego"), "ego");
+  if (j.contains("u_prev")) {
+    const json& u = object(j, "u_prev", "u_prev");
+    r.u_prev = {number(u, "a", "u_prev.a"), number(u, "delta", "u_prev.delta")};
+  }
+  if (auto it = j.find("obstacles"); it != j.end()) {
+    if (!it->is_array()) throw FieldError("obstacles", "must be an array");
+    for (size_t o = 0; o < it->size(); ++o) {
+      const std::string f = "obstacles[" + std::to_string(o) + "]";
+      const json& ob = (*it)[o];
+      if (!ob.is_object()) throw FieldError(f, "must be an object");
+      ObstacleObservation obs;
+      obs.id = std::to_string(o);
+      if (auto id = ob.find("id"); id != ob.end()) {
+        if (id->is_string()) obs.id = id->get<std::string>();
+        else if (id->is_number_integer()) obs.id = std::to_string(id->get<long long>());
+        else throw FieldError(f + ".id", "must be a string or an integer");
+      }
+      obs.state = stateFrom(ob, f);
+      r.obstacles.push_back(obs);
+    }
+  }
+  r.v_ref = optionalNumber(j, "v_ref");
+  r.alpha = optionalNumber(j, "alpha");
+  r.d_safe = optionalNumber(j, "d_safe");
+  if (auto it = j.find("epsilon"); it != j.end() && !it->is_null()) {
+    if (it->is_string()) {
+      if (it->get<std::string>() != "model")
+        throw FieldError("epsilon", "must be a number or the string \"model\"");
+      r.epsilon_from_model = true;
+    } else if (it->is_number()) {
+      r.epsilon = it->get<double>();
+    } else {
+      throw FieldError("epsilon", "must be a number or the string \"model\"");
+    }
+  }
+  return r;
+}
+
+json toJson(const PlanRequest& r) {
+  json obs = json::array();
+  for (const auto& o : r.obstacles)
+    obs.push_back({{"id", o.id},
+                   {"px", o.state[kPx]},
+                   {"py", o.state[kPy]},
+                   {"theta", o.state[kTheta]},
+                   {"v", o.state[kV]}});
+  json j = {{"request_id", r.request_id},
+            {"planner", r.planner},
+            {"ego", {{"px", r.ego[kPx]}, {"py", r.ego[kPy]}, {"theta", r.ego[kTheta]}, {"v", r.ego[kV]}}},
+            {"u_prev", {{"a", r.u_prev[kAccel]}, {"delta", r.u_prev[kSteer]}}},
+            {"obstacles", obs}};
+  if (r.v_ref) j["v_ref"] = *r.v_ref;
+  if (r.epsilon_from_model) j["epsilon"] = "model";
+  else if (r.epsilon) j["epsilon"] = *r.epsilon;
+  if (r.alpha) j["alpha"] = *r.alpha;
+  if (r.d_safe) j["d_safe"] = *r.d_safe;
+  return j;
+}
+
+json toJson(const PlanResponse& r) {
+  json controls = json::array(), states = json::array(), obstacles = json::array();
+  for (const Control& u : r.controls) controls.push_back(vec(u));
+  for (const State& x : r.states) states.push_back(vec(x));
+  for (const ObstaclePrediction& o : r.obstacles) {
+    json pts = json::array();
+    for (const Eigen::Vector2d& p : o.predicted) pts.push_back(vec(p));
+    obstacles.push_back({{"id", o.id}, {"predictor", o.predictor}, {"predicted", pts}});
+  }
+  json j = {{"request_id", r.request_id},
+            {"status", toString(r.status)},
+            {"message", r.message},
+            {"planner", r.planner},
+            {"model", r.model_name.empty() ? json(nullptr)
+                                           : json{{"name", r.model_name}, {"version", r.model_version}}},
+            {"controls", controls},
+            {"states", states},
+            {"obstacles", obstacles},
+            {"risk", r.risk},  // -inf (vacuous bound) is written as null
+            {"iterations", r.iterations},
+            {"solve_ms", r.solve_ms},
+            {"cost", r.cost},
+            {"solver_status", r.solver_status},
+            {"warm_started", r.warm_started}};
+  if (!r.field.empty()) j["field"] = r.field;
+  if (!r.epsilon.empty()) j["epsilon"] = r.epsilon;
+  if (r.status == PlanStatus::SolvedSoft) j["max_slack"] = r.max_slack;
+  return j;
+}
+
+}  // namespace drcmpc

@@ -1,0 +1,16 @@
+#pragma once
+// Plan requests and responses as JSON (docs/api.md). The readers throw FieldError naming the
+// field; numbers must be JSON numbers (no strings), and unknown top-level fields are rejected so
+// that typos do not silently fall back to defaults.
+#include <nlohmann/json.hpp>
+
+#include "core/planner/plan_types.h"
+#include "io/json_field_error.h"
+
+namespace drcmpc {
+
+PlanRequest planRequestFromJson(const nlohmann::json& j);
+nlohmann::json toJson(const PlanRequest& r);
+nlohmann::json toJson(const PlanResponse& r);
+
+}  // namespace drcmpc

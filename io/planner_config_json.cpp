@@ -1,0 +1,129 @@
+#include "io/planner_config_json.h"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+
+namespace drcmpc {
+namespace {
+
+using nlohmann::json;
+
+void rejectUnknown(const json& j, const std::set<std::string>& known, const std::string& prefix) {
+  if (!j.is_object()) throw FieldError(prefix.empty() ? "config" : prefix, "must be an object");
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (!known.count(it.key()))
+      throw FieldError(prefix + it.key(), "is not a known configuration field");
+}
+
+void read(const json& j, const char* key, const std::string& prefix, double& v, double lo,
+          double hi) {
+  auto it = j.find(key);
+  if (it == j.end()) return;
+  if (!it->is_number()) throw FieldError(prefix + key, "must be a number");
+  const double x = it->get<double>();
+  if (!std::isfinite(x) || x < lo || x > hi)
+    throw FieldError(prefix + key, "must be in [" + std::to_string(lo) + ", " +
+                                       std::to_string(hi) + "]");
+  v = x;
+}
+
+void read(const json& j, const char* key, const std::string& prefix, int& v, int lo, int hi) {
+  auto it = j.find(key);
+  if (it == j.end()) return;
+  if (!it->is_number_integer()) throw FieldError(prefix + key, "must be an integer");
+  const long long x = it->get<long long>();
+  if (x < lo || x > hi)
+    throw FieldError(prefix + key,
+                     "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  v = static_cast<int>(x);
+}
+
+template <int n>
+void readVec(const json& j, const char* key, const std::string& prefix,
+             Eigen::Matrix<double, n, 1>& v) {
+  auto it = j.find(key);
+  if (it == j.end()) return;
+  if (!it->is_array() || it->size() != n)
+    throw FieldError(prefix + key, "must be an array of " + std::to_string(n) + " numbers");
+  for (int k = 0; k < n; ++k) {
+    if (!(*it)[k].is_number() || !((*it)[k].get<double>() >= 0.0))
+      throw FieldError(prefix + key, "entries must be numbers >= 0");
+    v[k] = (*it)[k].get<double>();
+  }
+}
+
+}  // namespace
+
+PlannerConfig plannerConfigFromJson(const json& j) {
+  PlannerConfig c;
+  rejectUnknown(j, {"horizon", "wheelbase", "dt", "v_ref", "y_ref", "d_safe", "alpha", "epsilon",
+                    "max_obstacles", "soft_penalty", "warm_start_radius", "weights", "solver",
+                    "features", "comment"},
+                "");
+  read(j, "horizon", "", c.horizon, 1, 50);
+  read(j, "wheelbase", "", c.model.wheelbase, 1e-3, 100.0);
+  read(j, "dt", "", c.model.dt, 1e-4, 10.0);
+  read(j, "v_ref", "", c.v_ref, 0.0, c.state_bounds.hi[kV]);
+  read(j, "y_ref", "", c.y_ref, c.state_bounds.lo[kPy], c.state_bounds.hi[kPy]);
+  read(j, "d_safe", "", c.d_safe, 1e-9, 1e6);
+  read(j, "alpha", "", c.alpha, 1e-9, 1.0 - 1e-9);
+  read(j, "epsilon", "", c.epsilon, 0.0, 1e6);
+  read(j, "max_obstacles", "", c.max_obstacles, 0, 256);
+  read(j, "soft_penalty", "", c.soft_penalty, 1e-9, 1e12);
+  read(j, "warm_start_radius", "", c.warm_start_radius, 0.0, 1e9);
+  if (auto w = j.find("weights"); w != j.end()) {
+    rejectUnknown(*w, {"R1", "R2", "Q_stage", "Q_terminal"}, "weights.");
+    readVec<2>(*w, "R1", "weights.", c.weights.R1);
+    readVec<2>(*w, "R2", "weights.", c.weights.R2);
+    readVec<4>(*w, "Q_stage", "weights.", c.weights.Q_stage);
+    readVec<4>(*w, "Q_terminal", "weights.", c.weights.Q_terminal);
+  }
+  if (auto f = j.find("features"); f != j.end()) {
+    rejectUnknown(*f, {"rel_tol", "max_rank"}, "features.");
+    read(*f, "rel_tol", "features.", c.features.rel_tol, 0.0, 1.0);
+    read(*f, "max_rank", "features.", c.features.max_rank, 1, 1024);
+  }
+  if (auto s = j.find("solver"); s != j.end()) {
+    const std::string p = "solver.";
+    rejectUnknown(*s, {"tolerance", "constraint_tolerance", "acceptable_tolerance",
+                       "max_iterations", "max_cpu_time", "mu_strategy", "mu_init_warm",
+                       "warm_start_bound_push", "mumps_mem_percent", "mumps_pivtol",
+                       "print_level", "warm_start"},
+                  p);
+    SolverOptions& o = c.solver;
+    read(*s, "tolerance", p, o.tolerance, 1e-14, 1.0);
+    read(*s, "constraint_tolerance", p, o.constraint_tolerance, 1e-14, 1.0);
+    read(*s, "acceptable_tolerance", p, o.acceptable_tolerance, 1e-14, 1.0);
+    read(*s, "max_iterations", p, o.max_iterations, 1, 100000);
+    read(*s, "max_cpu_time", p, o.max_cpu_time, 1e-6, 3600.0);
+    read(*s, "mu_init_warm", p, o.mu_init_warm, 1e-14, 1.0);
+    read(*s, "warm_start_bound_push", p, o.warm_start_bound_push, 1e-14, 1.0);
+    read(*s, "mumps_mem_percent", p, o.mumps_mem_percent, 0, 100000);
+    read(*s, "mumps_pivtol", p, o.mumps_pivtol, 0.0, 1.0);
+    read(*s, "print_level", p, o.print_level, 0, 12);
+    if (auto m = s->find("mu_strategy"); m != s->end()) {
+      if (!m->is_string()) throw FieldError(p + "mu_strategy", "must be a string");
+      o.mu_strategy = m->get<std::string>();
+    }
+    if (auto w = s->find("warm_start"); w != s->end()) {
+      if (!w->is_boolean()) throw FieldError(p + "warm_start", "must be true or false");
+      o.warm_start = w->get<bool>();
+    }
+    std::string err;
+    if (!o.isValid(&err)) throw FieldError(p + err.substr(0, err.find(':')), err.substr(err.find(':') + 2));
+  }
+  return c;
+}
+
+PlannerConfig loadPlannerConfigFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FieldError("config", "cannot open '" + path + "'");
+  try {
+    return plannerConfigFromJson(json::parse(in));
+  } catch (const json::parse_error& e) {
+    throw FieldError("config", "'" + path + "' is not valid JSON: " + e.what());
+  }
+}
+
+}  // namespace drcmpc

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Install the Debian packages listed in scripts/packages.txt that are not installed yet.
+# Idempotent: when everything is present it touches nothing (no apt-get at all).
+set -euo pipefail
+
+script_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+pkg_file="${script_dir}/packages.txt"
+
+if [[ ! -r "${pkg_file}" ]]; then
+  echo "install-deps: cannot read ${pkg_file}" >&2
+  exit 1
+fi
+
+# Package names: strip comments and whitespace, drop blank lines.
+mapfile -t packages < <(sed -e 's/#.*//' -e 's/[[:space:]]//g' -e '/^$/d' "${pkg_file}")
+if [[ ${#packages[@]} -eq 0 ]]; then
+  echo "install-deps: ${pkg_file} lists no packages; nothing to do"
+  exit 0
+fi
+
+missing=()
+for pkg in "${packages[@]}"; do
+  status="$(dpkg-query -W -f='${Status}' "${pkg}" 2>/dev/null || true)"
+  if [[ "${status}" != "install ok installed" ]]; then
+    missing+=("${pkg}")
+  fi
+done
+
+if [[ ${#missing[@]} -eq 0 ]]; then
+  echo "install-deps: all ${#packages[@]} packages already installed; nothing to do"
+  exit 0
+fi
+
+# Root runs apt-get directly; anyone else goes through sudo (non-interactive without a tty,
+# so CI fails fast instead of hanging on a password prompt).
+as_root=()
+if [[ "$(id -u)" -ne 0 ]]; then
+  if ! command -v sudo >/dev/null 2>&1; then
+    echo "install-deps: missing packages (${missing[*]}) and not root, but sudo is not available" >&2
+    exit 1
+  fi
+  if [[ -t 0 ]]; then
+    as_root=(sudo)
+  else
+    as_root=(sudo -n)
+  fi
+fi
+
+"${as_root[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -q
+"${as_root[@]}" env DEBIAN_FRONTEND=noninteractive \
+  apt-get install -y -q --no-install-recommends "${missing[@]}"
+
+echo "install-deps: installed ${#missing[@]} missing package(s): ${missing[*]}"

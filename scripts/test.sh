@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# The test command: build, check formatting, run the whole ctest suite.
+# Exit status: the format check's (if it fails) or ctest's.
+set -euo pipefail
+
+repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "${repo_root}"
+
+echo "=== build"
+bash scripts/build.sh
+
+echo "=== format check (clang-format --dry-run --Werror)"
+source_dirs=(core io cli trainer tests bench service clients)
+if git rev-parse --is-inside-work-tree >/dev/null 2>&1; then
+  # Tracked files plus untracked files that are not ignored.
+  mapfile -t candidates < <(git ls-files --cached --others --exclude-standard -- "${source_dirs[@]}")
+else
+  # Not a git checkout (e.g. an exported tarball): fall back to every file on disk.
+  echo "(not a git work tree: checking every file under ${source_dirs[*]})"
+  existing_dirs=()
+  for d in "${source_dirs[@]}"; do
+    [[ -d "${d}" ]] && existing_dirs+=("${d}")
+  done
+  candidates=()
+  if [[ ${#existing_dirs[@]} -gt 0 ]]; then
+    mapfile -t candidates < <(find "${existing_dirs[@]}" -type f)
+  fi
+fi
+format_files=()
+for f in "${candidates[@]}"; do
+  case "${f}" in
+    *.h | *.hpp | *.cpp) [[ -f "${f}" ]] && format_files+=("${f}") ;; # skip deleted files
+  esac
+done
+
+if [[ ${#format_files[@]} -eq 0 ]]; then
+  echo "no C++ files found under ${source_dirs[*]}; nothing to format-check"
+else
+  badly_formatted=()
+  for f in "${format_files[@]}"; do
+    if ! clang-format --dry-run --Werror "${f}" >/dev/null 2>&1; then
+      badly_formatted+=("${f}")
+    fi
+  done
+  if [[ ${#badly_formatted[@]} -gt 0 ]]; then
+    echo "FORMAT CHECK FAILED: ${#badly_formatted[@]} of ${#format_files[@]} file(s) are not clang-format clean:" >&2
+    printf '  %s\n' "${badly_formatted[@]}" >&2
+    echo "Fix with: clang-format -i ${badly_formatted[*]}" >&2
+    echo "First differences:" >&2
+    clang-format --dry-run --Werror "${badly_formatted[0]}" 2>&1 | head -n 20 >&2 || true
+    exit 1
+  fi
+  echo "${#format_files[@]} file(s) clang-format clean"
+fi
+
+echo "=== tests (ctest)"
+ctest_log="$(mktemp)"
+trap 'rm -f "${ctest_log}"' EXIT
+set +e
+# --no-tests=error: an empty test suite is a failure, never a silent pass.
+ctest --test-dir build --output-on-failure --no-tests=error -j"$(nproc)" 2>&1 | tee "${ctest_log}"
+ctest_rc=${PIPESTATUS[0]}
+set -e
+
+if [[ ${ctest_rc} -eq 0 ]] && ! grep -Eq '^100% tests passed, 0 tests failed out of [1-9][0-9]*' "${ctest_log}"; then
+  echo "TEST RUN FAILED: ctest exited 0 but printed no '100% tests passed' summary line" >&2
+  exit 1
+fi
+exit "${ctest_rc}"

@@ -1,0 +1,100 @@
+// Every cost and constraint set of the OCP against finite differences, at random points around
+// a Scenario I trajectory, for each predictor, output form and the soft variants.
+#include <gtest/gtest.h>
+
+#include "core/ocp/dynamics_constraint.h"
+#include "core/ocp/safety_constraint.h"
+#include "core/ocp/tracking_cost.h"
+#include "core/risk/dr_cvar_constraint.h"
+#include "derivative_check.h"
+#include "test_fixtures.h"
+
+namespace drcmpc::test {
+namespace {
+
+// A random point near a plausible plan: positions along the lane, small heading and steering.
+Eigen::VectorXd randomPoint(const OcpLayout& L, unsigned seed) {
+  std::srand(seed);
+  Eigen::VectorXd x = Eigen::VectorXd::Random(L.size());
+  for (int k = 0; k < L.horizon; ++k) {
+    x[L.u(k, kAccel)] *= 3.0;
+    x[L.u(k, kSteer)] *= 0.4;
+    x[L.x(k + 1, kPx)] = 1.0 * (k + 1) + 0.3 * x[L.x(k + 1, kPx)];
+    x[L.x(k + 1, kPy)] = 0.8 + 0.4 * x[L.x(k + 1, kPy)];
+    x[L.x(k + 1, kTheta)] *= 0.3;
+    x[L.x(k + 1, kV)] = 9.0 + x[L.x(k + 1, kV)];
+  }
+  if (L.soft)
+    for (int o = 0; o < L.obstacles; ++o)
+      for (int i = 1; i <= L.horizon; ++i) x[L.slack(o, i)] = std::abs(x[L.slack(o, i)]);
+  return x;
+}
+
+TEST(OcpDerivatives, TrackingCostAndDynamics) {
+  for (bool soft : {false, true}) {
+    OcpLayout L(8, 1, {}, soft);
+    Nlp nlp(L.size());
+    CostWeights w;
+    w.R1 = {0.3, 0.2};
+    w.Q_stage = {0.1, 0.2, 0.3, 0.4};
+    auto* cost = nlp.addCost(std::make_unique<TrackingCost>(L, w));
+    cost->setParameters({0.5, -0.1}, {1.0, 0.5, 0.0, 15.0});
+    if (soft) nlp.addCost(std::make_unique<L1PenaltyCost>(L, 10.0));
+    auto* dyn = nlp.addConstraintSet(std::make_unique<DynamicsConstraint>(L, BicycleModel{}));
+    dyn->setInitialState({0.0, 0.5, 0.1, 10.0});
+    nlp.finalize();
+    for (unsigned seed : {1u, 2u, 3u})
+      checkNlpDerivatives(nlp, randomPoint(L, seed), seed, soft ? "soft dynamics" : "dynamics");
+  }
+}
+
+TEST(OcpDerivatives, SafetyConstantVelocity) {
+  OcpLayout L(8, 2, {}, true);
+  Nlp nlp(L.size());
+  ConstantVelocityPredictor p0(0.1), p1(0.1);
+  p0.prepare(State(0, 0.5, 0, 10), State(10, 0.5, 0, 1));
+  p1.prepare(State(0, 0.5, 0, 10), State(20, 1.5, 0.1, 2));
+  nlp.addConstraintSet(std::make_unique<SafetyConstraint>(L, 0, p0));
+  nlp.addConstraintSet(std::make_unique<SafetyConstraint>(L, 1, p1));
+  nlp.finalize();
+  for (unsigned seed : {4u, 5u}) checkNlpDerivatives(nlp, randomPoint(L, seed), seed, "nmpc safety");
+}
+
+TEST(OcpDerivatives, SafetyCkmeEveryOutputAndFrame) {
+  for (CkmeOutput out : {CkmeOutput::ResidualCv, CkmeOutput::Position})
+    for (CkmeFrame fr : {CkmeFrame::EgoRelativeX, CkmeFrame::Absolute}) {
+      auto model = fixtureCkme(8, out, fr);
+      CkmePredictor pred(model);
+      // Obstacle close to the plan so that the kernels are far from zero.
+      pred.prepare(State(0, 0.5, 0, 10), State(6, 0.7, 0.05, 1));
+      OcpLayout L(8, 1, {}, false);
+      Nlp nlp(L.size());
+      nlp.addConstraintSet(std::make_unique<SafetyConstraint>(L, 0, pred));
+      nlp.finalize();
+      for (unsigned seed : {6u, 7u})
+        checkNlpDerivatives(nlp, randomPoint(L, seed), seed,
+                            std::string("cmpc safety ") + toString(out) + " " + toString(fr));
+    }
+}
+
+TEST(OcpDerivatives, DrCvarSetsAtRandomPoints) {
+  for (CkmeOutput out : {CkmeOutput::ResidualCv, CkmeOutput::Position})
+    for (bool soft : {false, true}) {
+      auto model = fixtureCkme(8, out);
+      CkmePredictor pred(model);
+      pred.prepare(State(0, 0.5, 0, 10), State(6, 0.7, 0.05, 1));
+      std::vector<int> ranks;
+      for (int i = 1; i <= 8; ++i) ranks.push_back(static_cast<int>(model->dr(i).phi.cols()));
+      OcpLayout L(8, 1, ranks, soft);
+      Nlp nlp(L.size());
+      auto* dr = nlp.addConstraintSet(std::make_unique<DrCvarConstraint>(L, 0, pred));
+      dr->setParameters(0.5, 0.1, Eigen::VectorXd::LinSpaced(8, 0.05, 0.4));
+      nlp.finalize();
+      for (unsigned seed : {8u, 9u, 10u})
+        checkNlpDerivatives(nlp, randomPoint(L, seed), seed,
+                            std::string("dr-cvar ") + toString(out) + (soft ? " soft" : ""));
+    }
+}
+
+}  // namespace
+}  // namespace drcmpc::test
