@@ -3,12 +3,29 @@
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
+#include <IpUtils.hpp>
+#include <time.h>
 #include <malloc.h>
 
 #include <chrono>
 #include <cmath>
 #include <mutex>
 #include <stdexcept>
+
+// Ipopt 3.11 times every phase of every iteration with getrusage (Ipopt::CpuTime/SysTime, ~100
+// calls an iteration); on these VMs that system call alone was 40% of a small solve. Ipopt calls
+// both through its PLT, so these definitions take their place in any program that links this
+// file (the linker flag in core/CMakeLists.txt exports them). CpuTime then reads the monotonic
+// clock through the vDSO: max_cpu_time becomes a wall-clock deadline, which is what a planner's
+// per-solve deadline should be anyway. Ipopt's timing statistics lose their system-time share.
+namespace Ipopt {
+Number CpuTime() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<Number>(ts.tv_sec) + 1e-9 * static_cast<Number>(ts.tv_nsec);
+}
+Number SysTime() { return 0.0; }
+}  // namespace Ipopt
 
 namespace drcmpc {
 
