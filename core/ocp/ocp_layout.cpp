@@ -11,7 +11,7 @@ OcpLayout::OcpLayout(int N, int n_obs, std::vector<int> ranks, bool soft_constra
     for (int o = 0; o < obstacles; ++o)
       for (int i = 1; i <= N; ++i) {
         dr_offset_.push_back(next);
-        next += dr_rank[static_cast<std::size_t>(i - 1)] + 3;
+        next += dr_rank[static_cast<std::size_t>(i - 1)] + 2;
       }
   }
   slack_offset_ = next;
@@ -26,7 +26,7 @@ std::vector<int> OcpLayout::successors() const {
   for (int o = 0; o < obstacles; ++o)
     for (int i = 1; i < horizon; ++i) {
       if (hasDr() && dr_rank[static_cast<std::size_t>(i - 1)] == dr_rank[static_cast<std::size_t>(i)])
-        for (int v = drBlock(o, i); v <= drS(o, i); ++v)
+        for (int v = drBlock(o, i); v <= drG0(o, i); ++v)
           s[static_cast<std::size_t>(v)] = v + (drBlock(o, i + 1) - drBlock(o, i));
       if (soft) s[static_cast<std::size_t>(slack(o, i))] = slack(o, i + 1);
     }

@@ -3,7 +3,7 @@
 //
 //   [u(0) x(1)] [u(1) x(2)] ... [u(N-1) x(N)]      6 per step, interleaved so the KKT matrix is
 //                                                   banded in time
-//   DR blocks  (DRCMPC only): per obstacle o, step i: [w (r_i), t, g0, s]
+//   DR blocks  (DRCMPC only): per obstacle o, step i: [w (r_i), t, g0]
 //   L1 slacks  (soft problems only): one per obstacle and step
 //
 // x(0) and u(-1) are parameters, not variables.
@@ -28,7 +28,6 @@ struct OcpLayout {
   int drW(int o, int i, int j) const { return drBlock(o, i) + j; }
   int drT(int o, int i) const { return drBlock(o, i) + dr_rank[static_cast<std::size_t>(i - 1)]; }
   int drG0(int o, int i) const { return drT(o, i) + 1; }
-  int drS(int o, int i) const { return drT(o, i) + 2; }
   int slack(int o, int i) const { return slack_offset_ + o * horizon + (i - 1); }
   int size() const { return size_; }
   // successor[v]: the variable that holds v's role one step later (v itself at the horizon's

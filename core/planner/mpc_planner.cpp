@@ -149,8 +149,6 @@ void MpcPlanner::buildProblem(Instance& inst, Problem& p, int n_obs, bool soft) 
     lo[v] = -kBox;
     hi[v] = kBox;
   }
-  for (int o = 0; o < n_obs && L.hasDr(); ++o)
-    for (int i = 1; i <= N; ++i) lo[L.drS(o, i)] = 0.0;
   for (int o = 0; o < n_obs && soft; ++o)
     for (int i = 1; i <= N; ++i) lo[L.slack(o, i)] = 0.0;
 
@@ -182,7 +180,7 @@ void MpcPlanner::buildProblem(Instance& inst, Problem& p, int n_obs, bool soft) 
     const int r0 = p.nlp->rowOffset(d);
     for (int i = 1; i < N; ++i) {
       if (d->samples(i) != d->samples(i + 1)) continue;
-      const int rows = 2 * d->samples(i) + 2, a = r0 + d->rowOfStep(i), b = r0 + d->rowOfStep(i + 1);
+      const int rows = 2 * d->samples(i) + 1, a = r0 + d->rowOfStep(i), b = r0 + d->rowOfStep(i + 1);
       for (int r = 0; r < rows; ++r) p.row_successor[static_cast<size_t>(a + r)] = b + r;
     }
   }

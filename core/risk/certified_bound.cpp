@@ -16,11 +16,6 @@ namespace {
 // and the gap estimate are only as good as that centring.
 constexpr double kTauGrowth = 20.0;
 constexpr double kCentredDecrement = 0.5;
-constexpr double kFinalDecrement = 1e-5;
-// Inside the quadratic-convergence region of a self-concordant function the full Newton step is
-// feasible and decreasing, and an Armijo test there would only measure rounding.
-constexpr double kFullStepDecrement = 0.25;
-constexpr double kArmijo = 0.01;
 constexpr int kMaxNewtonSteps = 400;
 constexpr int kMaxBacktracks = 60;
 
@@ -60,7 +55,15 @@ class BarrierSolver {
   void assemble();
   void direction(S tau);
   S trueObjective() const;
+  S lineSearch(S tau) const;
   void finish(S tau, Outcome<S>& out);
+  // Upper bound on f(x) - B for the current x from self-concordance theory (valid for lambda < 1):
+  // (nu + (lambda + sqrt(nu)) lambda / (1 - lambda)) / tau.
+  S gapEstimate(S tau) const {
+    const S lam = std::sqrt(lam2_);
+    if (!(lam < S(0.5))) return std::numeric_limits<S>::infinity();
+    return (nu_ + (lam + std::sqrt(nu_)) * lam / (1 - lam)) / tau;
+  }
 
   const Vec* c_ = nullptr;
   const Mat* phi_ = nullptr;
@@ -234,11 +237,71 @@ S BarrierSolver<S>::trueObjective() const {
 }
 
 template <typename S>
+S BarrierSolver<S>::lineSearch(S tau) const {
+  // Exact minimisation of the barrier function along d by safeguarded Newton in the step length:
+  // the restriction of a self-concordant function to a line is self-concordant, so a handful of
+  // O(m) iterations suffice, and it needs no logarithms.
+  const S inf = std::numeric_limits<S>::infinity();
+  S hi = inf;
+  for (int j = 0; j < m_; ++j) {
+    if (ad_(j) < 0) hi = std::min(hi, sa_(j) / -ad_(j));
+    if (ed_(j) < 0) hi = std::min(hi, se_(j) / -ed_(j));
+  }
+  // Cone slack along the line: q(h) = q0 + 2 p1 h + p2 h^2.
+  S p1 = 0, p2 = 0, ds = 0;
+  if (cone_) {
+    ds = d_(n_ - 1);
+    const auto dw = dgw_.tail(r_);
+    p1 = s_ * ds - w_.dot(dw);
+    p2 = ds * ds - dw.squaredNorm();
+    // Smallest positive root of q, computed without cancellation.
+    const S disc = p1 * p1 - p2 * cone_slack_;
+    if (disc >= 0) {
+      const S sq = std::sqrt(disc);
+      const S qq = p1 >= 0 ? -(p1 + sq) : -(p1 - sq);
+      for (const S root : {qq != 0 ? qq / p2 : inf, qq != 0 ? cone_slack_ / qq : inf})
+        if (root > 0) hi = std::min(hi, root);
+    }
+    if (ds < 0) hi = std::min(hi, s_ / -ds);
+  }
+  const S ft = tau * fvec_.dot(d_);
+  auto derivatives = [&](S h, S& g, S& hess) {
+    g = ft;
+    hess = 0;
+    for (int j = 0; j < m_; ++j) {
+      const S ra = ad_(j) / (sa_(j) + h * ad_(j));
+      const S re = ed_(j) / (se_(j) + h * ed_(j));
+      g -= ra + re;
+      hess += ra * ra + re * re;
+    }
+    if (cone_) {
+      const S q = cone_slack_ + h * (S(2) * p1 + h * p2);
+      const S dq = S(2) * (p1 + h * p2);
+      g -= dq / q;
+      hess += (dq * dq - S(2) * p2 * q) / (q * q);
+    }
+  };
+  // A recession direction (the unbounded case) has no upper limit; a long finite cap lets the
+  // objective run below c_min within a few steps.
+  if (!(hi < inf)) hi = S(1e4);
+  S lo = 0, h = 0;
+  for (int it = 0; it < 12; ++it) {
+    S g, hess;
+    derivatives(h, g, hess);
+    if (g < 0) lo = h; else hi = h;
+    // One-dimensional Newton decrement small: h is the minimiser to far below rounding of x.
+    if (g * g <= S(1e-12) * hess) break;
+    S next = h - g / hess;
+    if (!(next > lo && next < hi)) next = lo + S(0.5) * (hi - lo);
+    h = next;
+  }
+  return h > 0 ? h : S(1);
+}
+
+template <typename S>
 void BarrierSolver<S>::finish(S tau, Outcome<S>& out) {
-  const S lam = std::sqrt(lam2_);
   out.bound = trueObjective();
-  out.gap = lam < 1 ? (nu_ + (lam + std::sqrt(nu_)) * lam / (1 - lam)) / tau
-                    : std::numeric_limits<S>::infinity();
+  out.gap = gapEstimate(tau);
   out.t = t_;
   out.g0 = g0_;
   out.w = w_;
@@ -294,13 +357,17 @@ void BarrierSolver<S>::solve(const Vec& c, const Vec& beta, const Mat& phi, S ep
   const S f0 = -t_ + (g0_ + eps * s_) / alpha;
   // tau such that the central gap nu / tau matches the known gap of the start, f0 - B <= f0 - c_min.
   S tau = nu_ / (f0 - c_min);
-  const S tau_final = S(1.01) * nu_ / tol;
+  // The margin over nu / tol leaves room for the centring term of the gap estimate.
+  const S tau_final = S(1.05) * nu_ / tol;
 
   for (;;) {
     assemble();
     if (ldlt_.info() != Eigen::Success) break;
     direction(tau);
-    if (tau >= tau_final && lam2_ <= S(kFinalDecrement * kFinalDecrement)) {
+#ifdef CB_DEBUG
+    fprintf(stderr, "it=%d tau=%.3e lam2=%.3e f=%.15f a=%.3e bq=%.3e cq=%.3e\n", out.iterations, (double)tau, (double)lam2_, (double)trueObjective(), (double)(tau*tau*a_), (double)(2*tau*bq_), (double)cq_);
+#endif
+    if (tau >= tau_final && gapEstimate(tau) <= tol) {
       out.converged = true;
       break;
     }
@@ -310,35 +377,15 @@ void BarrierSolver<S>::solve(const Vec& c, const Vec& beta, const Mat& phi, S ep
     }
     if (out.iterations >= kMaxNewtonSteps) break;
 
-    const S lam2 = lam2_;
-    const bool full_step = lam2 < S(kFullStepDecrement * kFullStepDecrement);
-    S h = 1;
-    if (!full_step) {
-      for (int j = 0; j < m_; ++j) {
-        if (ad_(j) < 0) h = std::min(h, S(0.99) * sa_(j) / -ad_(j));
-        if (ed_(j) < 0) h = std::min(h, S(0.99) * se_(j) / -ed_(j));
-      }
-    }
-    const S ft = fvec_.dot(d_);
-    const int is = n_ - 1;
+    S h = lineSearch(tau);
     bool accepted = false;
     S s_try = s_, cone_try = 0;
-    for (int bt = 0; bt < kMaxBacktracks; ++bt, h *= S(0.5)) {
+    const int is = n_ - 1;
+    for (int bt = 0; bt < kMaxBacktracks && h > 0; ++bt, h *= S(0.5)) {
       w_try_ = w_ + h * dgw_.tail(r_);
       s_try = cone_ ? s_ + h * d_(is) : s_;
-      if (!slacks(t_ + h * d_(0), g0_ + h * dgw_(0), w_try_, s_try, u_try_, sa_try_, se_try_,
-                  cone_try))
-        continue;
-      if (full_step) {
-        accepted = true;
-        break;
-      }
-      // Barrier change as a sum of logs of slack ratios: F itself is O(tau) and would hide it.
-      S df = tau * h * ft;
-      for (int j = 0; j < m_; ++j)
-        df -= std::log(sa_try_(j) / sa_(j)) + std::log(se_try_(j) / se_(j));
-      if (cone_) df -= std::log(cone_try / cone_slack_);
-      if (df <= -S(kArmijo) * h * lam2) {
+      if (slacks(t_ + h * d_(0), g0_ + h * dgw_(0), w_try_, s_try, u_try_, sa_try_, se_try_,
+                 cone_try)) {
         accepted = true;
         break;
       }

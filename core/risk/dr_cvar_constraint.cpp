@@ -1,5 +1,6 @@
 #include "core/risk/dr_cvar_constraint.h"
 
+#include <cmath>
 #include <limits>
 
 #include "core/ocp/safety_constraint.h"
@@ -11,7 +12,7 @@ DrCvarConstraint::DrCvarConstraint(const OcpLayout& layout, int obstacle,
     : L_(layout), obstacle_(obstacle), pred_(predictor), eps_(Eigen::VectorXd::Zero(layout.horizon)) {
   for (int i = 1; i <= L_.horizon; ++i) {
     step_row_.push_back(rows_);
-    rows_ += 2 * samples(i) + 2;
+    rows_ += 2 * samples(i) + 1;
   }
 }
 
@@ -31,12 +32,12 @@ void DrCvarConstraint::values(const Eigen::VectorXd& x, Eigen::Ref<Eigen::Vector
     const DrStepData& dr = pred_.ckme().dr(i);
     const int m = samples(i), r = static_cast<int>(dr.phi.cols()), row = rowOfStep(i);
     const auto w = x.segment(L_.drW(obstacle_, i, 0), r);
-    const double t = x[L_.drT(obstacle_, i)], g0 = x[L_.drG0(obstacle_, i)],
-                 s = x[L_.drS(obstacle_, i)];
+    const double t = x[L_.drT(obstacle_, i)], g0 = x[L_.drG0(obstacle_, i)];
+    const double norm = std::sqrt(w.squaredNorm() + kEta * kEta);
     stackPlan(L_, x, i - 1, plan_);
     pred_.context(i, plan_, z_);
     pred_.ckme().step(i).kernelVector(z_, k_);
-    g[row] = g0 + dr.e.dot(w) + k_.dot(dr.M * w) + eps_[i - 1] * s - alpha_ * t;
+    g[row] = g0 + dr.e.dot(w) + k_.dot(dr.M * w) + eps_[i - 1] * norm - alpha_ * t;
     if (L_.soft) g[row] -= x[L_.slack(obstacle_, i)];
     const Eigen::Vector2d p = x.segment<2>(L_.x(i, kPx));
     const Eigen::Vector2d base = pred_.base(i);
@@ -45,7 +46,6 @@ void DrCvarConstraint::values(const Eigen::VectorXd& x, Eigen::Ref<Eigen::Vector
       g[row + 1 + j] = -(p - base - dr.Y.row(j).transpose()).squaredNorm() + t - g0 - f;
       g[row + 1 + m + j] = -g0 - f;
     }
-    g[row + 1 + 2 * m] = w.squaredNorm() - s * s;
   }
 }
 
@@ -53,7 +53,7 @@ void DrCvarConstraint::jacobianStructure(std::vector<SparseEntry>& out) const {
   for (int i = 1; i <= L_.horizon; ++i) {
     const int m = samples(i), r = static_cast<int>(pred_.ckme().dr(i).phi.cols());
     const int row = rowOfStep(i), W = L_.drW(obstacle_, i, 0);
-    const int T = L_.drT(obstacle_, i), G0 = L_.drG0(obstacle_, i), S = L_.drS(obstacle_, i);
+    const int T = L_.drT(obstacle_, i), G0 = L_.drG0(obstacle_, i);
     for (int k = 1; k < i; ++k) {
       out.push_back({row, L_.x(k, kPx)});
       out.push_back({row, L_.x(k, kPy)});
@@ -61,7 +61,6 @@ void DrCvarConstraint::jacobianStructure(std::vector<SparseEntry>& out) const {
     for (int j = 0; j < r; ++j) out.push_back({row, W + j});
     out.push_back({row, T});
     out.push_back({row, G0});
-    out.push_back({row, S});
     if (L_.soft) out.push_back({row, L_.slack(obstacle_, i)});
     for (int j = 0; j < m; ++j) {
       const int b = row + 1 + j;
@@ -76,8 +75,6 @@ void DrCvarConstraint::jacobianStructure(std::vector<SparseEntry>& out) const {
       out.push_back({c, G0});
       for (int q = 0; q < r; ++q) out.push_back({c, W + q});
     }
-    for (int q = 0; q < r; ++q) out.push_back({row + 1 + 2 * m, W + q});
-    out.push_back({row + 1 + 2 * m, S});
   }
 }
 
@@ -98,11 +95,11 @@ void DrCvarConstraint::jacobianValues(const Eigen::VectorXd& x, double* v) const
       const Eigen::VectorXd d_plan = G_.middleCols(2, 2 * (i - 1)).transpose() * Mw_;
       for (Eigen::Index k = 0; k < d_plan.size(); ++k) v[n++] = d_plan[k];
     }
-    const Eigen::VectorXd d_w = dr.e + dr.M.transpose() * k_;
+    const double norm = std::sqrt(w.squaredNorm() + kEta * kEta);
+    const Eigen::VectorXd d_w = dr.e + dr.M.transpose() * k_ + (eps_[i - 1] / norm) * w;
     for (int q = 0; q < r; ++q) v[n++] = d_w[q];
     v[n++] = -alpha_;
     v[n++] = 1.0;
-    v[n++] = eps_[i - 1];
     if (L_.soft) v[n++] = -1.0;
     const Eigen::Vector2d p = x.segment<2>(L_.x(i, kPx));
     const Eigen::Vector2d base = pred_.base(i);
@@ -118,8 +115,6 @@ void DrCvarConstraint::jacobianValues(const Eigen::VectorXd& x, double* v) const
       v[n++] = -1.0;
       for (int q = 0; q < r; ++q) v[n++] = -dr.phi(j, q);
     }
-    for (int q = 0; q < r; ++q) v[n++] = 2.0 * w[q];
-    v[n++] = -2.0 * x[L_.drS(obstacle_, i)];
   }
 }
 
@@ -136,8 +131,9 @@ void DrCvarConstraint::hessianStructure(std::vector<SparseEntry>& out) const {
       for (int q = 0; q < r; ++q) out.push_back(lowerEntry(a, W + q));  // (A): plan x w
     out.push_back({L_.x(i, kPx), L_.x(i, kPx)});                       // (B): -2 I on p(i)
     out.push_back({L_.x(i, kPy), L_.x(i, kPy)});
-    for (int q = 0; q < r; ++q) out.push_back({W + q, W + q});  // (D)
-    out.push_back({L_.drS(obstacle_, i), L_.drS(obstacle_, i)});
+    std::vector<int> w_idx;
+    for (int q = 0; q < r; ++q) w_idx.push_back(W + q);
+    appendLowerBlock(w_idx, out);  // (A): eps * Hessian of the smoothed norm
   }
 }
 
@@ -149,10 +145,10 @@ void DrCvarConstraint::hessianValues(const Eigen::VectorXd& x,
     const DrStepData& dr = pred_.ckme().dr(i);
     const CkmeStep& st = pred_.ckme().step(i);
     const int m = samples(i), r = static_cast<int>(dr.phi.cols()), row = rowOfStep(i);
-    const double lA = lambda[row], lD = lambda[row + 1 + 2 * m];
+    const double lA = lambda[row];
+    const auto w = x.segment(L_.drW(obstacle_, i, 0), r);
     if (i > 1) {
       const int np = 2 * (i - 1);
-      const auto w = x.segment(L_.drW(obstacle_, i, 0), r);
       stackPlan(L_, x, i - 1, plan_);
       pred_.context(i, plan_, z_);
       st.kernelVector(z_, k_);
@@ -167,8 +163,10 @@ void DrCvarConstraint::hessianValues(const Eigen::VectorXd& x,
     const double lB = lambda.segment(row + 1, m).sum();
     v[n++] = -2.0 * lB;
     v[n++] = -2.0 * lB;
-    for (int q = 0; q < r; ++q) v[n++] = 2.0 * lD;
-    v[n++] = -2.0 * lD;
+    // d2/dw2 sqrt(||w||^2 + eta^2) = (I - w w^T / rho^2) / rho
+    const double rho = std::sqrt(w.squaredNorm() + kEta * kEta), c = lA * eps_[i - 1] / rho;
+    for (int a = 0; a < r; ++a)
+      for (int b = 0; b <= a; ++b) v[n++] = c * ((a == b ? 1.0 : 0.0) - w[a] * w[b] / (rho * rho));
   }
 }
 
@@ -184,7 +182,6 @@ void DrCvarConstraint::initialGuess(Eigen::VectorXd& x) const {
     x.segment(L_.drW(obstacle_, i, 0), r).setZero();
     x[L_.drT(obstacle_, i)] = 0.0;
     x[L_.drG0(obstacle_, i)] = cmax + 0.1;
-    x[L_.drS(obstacle_, i)] = 0.1;
   }
 }
 

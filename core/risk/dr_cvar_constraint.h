@@ -4,15 +4,17 @@
 // core/risk/embedding_features.h. Per step i = 1..N, with samples p_hat_j(i) = base_i + Y_j,
 // c_j = d_safe - ||p(i) - p_hat_j(i)||^2, f_j = (Phi w)_j and ||f||_H = ||w||:
 //
-//   (A)   g0 + e^T w + k(z_i)^T M w + eps_i s - alpha t [- sigma_i] <= 0      (1 row)
+//   (A)   g0 + e^T w + k(z_i)^T M w + eps_i sqrt(||w||^2 + eta^2) - alpha t [- sigma_i] <= 0
 //   (B_j) c_j + t - g0 - f_j <= 0            written  -||p(i) - p_hat_j||^2 + t - g0 - f_j <= -d_safe
 //   (C_j) -g0 - f_j <= 0                                                       (m rows each)
-//   (D)   ||w||^2 - s^2 <= 0,  s >= 0                                          (1 row)
 //
-// (B) and (C) split (c_j + t)_+ <= g0 + f_j into smooth rows; (D) is the epigraph of the norm.
-// sum_j beta_j f_j = e^T w + k(z)^T M w (fitted_ckme.h) depends on the plan through z_i, whose
-// exact derivatives enter (A)'s Jacobian and Hessian. Rows per step: 2m + 2; Jacobian entries
-// grow as m (r + 4): linear in N_s for the bounded feature rank r.
+// (B) and (C) split (c_j + t)_+ <= g0 + f_j into smooth rows. The norm is smoothed as
+// sqrt(||w||^2 + eta^2) >= ||w|| (eta = 1e-6): conservative by at most eps * eta, and unlike the
+// epigraph ||w||^2 <= s^2 it has a gradient at w = 0, where the epigraph's constraint
+// qualification fails and Ipopt needed tens of extra iterations whenever the constraint was
+// inactive. sum_j beta_j f_j = e^T w + k(z)^T M w (fitted_ckme.h) depends on the plan through
+// z_i, whose exact derivatives enter (A)'s Jacobian and Hessian. Rows per step: 2m + 1; Jacobian
+// entries grow as m (r + 4): linear in N_s for the bounded feature rank r.
 #include "core/ocp/nlp.h"
 #include "core/ocp/ocp_layout.h"
 #include "core/predict/fitted_ckme.h"
@@ -41,8 +43,8 @@ class DrCvarConstraint final : public ConstraintSet {
   int rowOfStep(int i) const { return step_row_[static_cast<size_t>(i - 1)]; }
   // Sample positions p_hat_j(i) in the world (m x 2), for the solve's situation.
   Eigen::MatrixXd samplePositions(int i) const;
-  // A suitable start for (w, t, g0, s) given the positions in x: w = 0, t = 0,
-  // g0 = max_j (c_j)_+ + margin, s small.
+  // A suitable start for (w, t, g0) given the positions in x: w = 0, t = 0,
+  // g0 = max_j (c_j)_+ + margin.
   void initialGuess(Eigen::VectorXd& x) const;
 
  private:
@@ -51,6 +53,7 @@ class DrCvarConstraint final : public ConstraintSet {
   const CkmePredictor& pred_;
   int rows_ = 0;
   std::vector<int> step_row_;
+  static constexpr double kEta = 1e-3;  // norm smoothing [-]
   double d_safe_ = 0.5, alpha_ = 0.1;
   Eigen::VectorXd eps_;
   mutable Eigen::VectorXd plan_, z_, k_, Mw_;

@@ -19,8 +19,8 @@
 namespace drcmpc {
 
 struct EmbeddingFeatureOptions {
-  double rel_tol = 1e-6;  // keep eigenvalues >= rel_tol * largest
-  int max_rank = 24;      // cap on r; bounds the per-sample Jacobian row length
+  double rel_tol = 1e-4;  // keep eigenvalues >= rel_tol * largest
+  int max_rank = 12;      // cap on r; bounds the per-sample Jacobian row length
 };
 
 // Phi (m x r) with Phi Phi^T approximating K_X from below (dropped eigenvalues only).

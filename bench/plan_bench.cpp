@@ -1,0 +1,97 @@
+// Per-step solve time of NMPC, CMPC and DRCMPC on Scenario I (SPEC section 7), closed loop:
+// each benchmark iteration is one plan() of a receding-horizon episode (the ego applies u(0),
+// obstacles move at constant velocity; the episode restarts every 20 steps). "warm" keeps the
+// previous solution; "cold" forgets it before every solve. Counters: median / p90 solve time
+// [ms] and mean Ipopt iterations, so that the figures are robust to a noisy shared machine.
+//
+//   build/bin/plan_bench --benchmark_counters_tabular=true
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <map>
+#include <vector>
+
+#include "core/planner/planner.h"
+#include "trainer/fixture_model.h"
+
+namespace drcmpc {
+namespace {
+
+std::shared_ptr<const FittedCkme> model(int samples) {
+  static std::map<int, std::shared_ptr<const FittedCkme>> cache;
+  auto& m = cache[samples];
+  if (!m) {
+    FixtureOptions o;
+    o.samples = samples;
+    m = std::make_shared<const FittedCkme>(makeFixtureModel(o));
+  }
+  return m;
+}
+
+PlanRequest start(PlannerKind kind, int obstacles) {
+  PlanRequest r;
+  r.planner = toString(kind);
+  r.ego = State(0.0, 0.5, 0.0, 10.0);
+  for (int o = 0; o < obstacles; ++o)
+    r.obstacles.push_back({"o" + std::to_string(o), State(10.0 + 10.0 * o, o % 2 ? 1.5 : 0.5, 0.0, 1.0)});
+  return r;
+}
+
+double quantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(q * static_cast<double>(v.size() - 1))];
+}
+
+void BM_Plan(benchmark::State& state) {
+  const auto kind = static_cast<PlannerKind>(state.range(0));
+  const int samples = static_cast<int>(state.range(1));
+  const int obstacles = static_cast<int>(state.range(2));
+  const bool warm = state.range(3) != 0;
+  PlannerConfig config;
+  auto planner = makePlanner(kind, config, kind == PlannerKind::Nmpc ? nullptr : model(samples));
+  PlanRequest r = start(kind, obstacles);
+  planner->plan(r);  // builds the NLP for this obstacle count outside the timing
+  planner->resetWarmStart();
+  std::vector<double> ms;
+  double iterations = 0;
+  int step = 0, not_solved = 0;
+  for (auto _ : state) {
+    if (!warm) planner->resetWarmStart();
+    const PlanResponse resp = planner->plan(r);
+    ms.push_back(resp.solve_ms);
+    iterations += resp.iterations;
+    not_solved += resp.status != PlanStatus::Solved;
+    if (++step == 20 || resp.states.size() < 2) {
+      step = 0;
+      r = start(kind, obstacles);
+      planner->resetWarmStart();
+      continue;
+    }
+    r.ego = resp.states[1];
+    r.u_prev = resp.controls[0];
+    for (auto& ob : r.obstacles) ob.state = config.model.step(ob.state, Control::Zero());
+  }
+  state.counters["median_ms"] = quantile(ms, 0.5);
+  state.counters["p90_ms"] = quantile(ms, 0.9);
+  state.counters["iters"] = iterations / static_cast<double>(ms.size());
+  state.counters["not_solved"] = not_solved;
+  state.SetLabel(std::string(toString(kind)) + (warm ? " warm" : " cold"));
+}
+
+void Args(benchmark::internal::Benchmark* b) {
+  for (int warm : {1, 0}) {
+    for (int obs : {1, 2, 4}) b->Args({0, 8, obs, warm});
+    for (int ns : {8, 16, 32, 64, 128, 256})
+      for (int obs : {1, 2, 4}) b->Args({1, ns, obs, warm});
+    for (int ns : {8, 16, 32, 64, 128, 256}) b->Args({2, ns, 1, warm});
+    for (int ns : {8, 32})
+      for (int obs : {2, 4}) b->Args({2, ns, obs, warm});
+  }
+  b->ArgNames({"planner", "Ns", "obstacles", "warm"})->Iterations(40)->Unit(benchmark::kMillisecond);
+}
+BENCHMARK(BM_Plan)->Apply(Args);
+
+}  // namespace
+}  // namespace drcmpc
+
+BENCHMARK_MAIN();

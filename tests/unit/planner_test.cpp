@@ -1,0 +1,399 @@
+// The three planners end to end on Scenario I and II: status, dynamics, bounds, safety (point
+// constraints for NMPC/CMPC, the certified DR-CVaR bound for DRCMPC), receding-horizon warm
+// starts, the fallback path and request validation (one test per rule).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "core/planner/planner.h"
+#include "test_fixtures.h"
+
+namespace drcmpc::test {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+static_assert(noexcept(std::declval<PlannerSuite&>().plan(std::declval<const PlanRequest&>())),
+              "PlannerSuite::plan must be noexcept");
+static_assert(noexcept(std::declval<Planner&>().plan(std::declval<const PlanRequest&>())),
+              "Planner::plan must be noexcept");
+
+const char* const kPlanners[] = {"nmpc", "cmpc", "drcmpc"};
+
+std::shared_ptr<const FittedCkme> sharedCkme() {
+  static const auto m = fixtureCkme();
+  return m;
+}
+
+std::string describe(const PlanResponse& r) {
+  return std::string(toString(r.status)) + " [" + r.field + "] " + r.message +
+         " (solver: " + r.solver_status + ")";
+}
+
+// Every property a solved plan must have, whatever the planner.
+void checkPlan(const PlanRequest& req, const PlanResponse& r, const PlannerConfig& c) {
+  const int N = c.horizon;
+  ASSERT_EQ(r.states.size(), static_cast<size_t>(N + 1)) << describe(r);
+  ASSERT_EQ(r.controls.size(), static_cast<size_t>(N)) << describe(r);
+  EXPECT_EQ(r.states[0], req.ego);
+  EXPECT_EQ(r.planner, req.planner);
+  EXPECT_EQ(r.request_id, req.request_id);
+  const BicycleModel model;
+  for (int k = 0; k < N; ++k) {
+    const State next = model.step(r.states[k], r.controls[k]);
+    EXPECT_LT((r.states[k + 1] - next).cwiseAbs().maxCoeff(), 1e-6)
+        << req.planner << ": dynamics violated at step " << k;
+    for (int j = 0; j < 2; ++j) {
+      EXPECT_GE(r.controls[k][j], c.control_bounds.lo[j] - 1e-7) << "u(" << k << ")[" << j << "]";
+      EXPECT_LE(r.controls[k][j], c.control_bounds.hi[j] + 1e-7) << "u(" << k << ")[" << j << "]";
+    }
+    for (int j = 0; j < 4; ++j) {
+      EXPECT_GE(r.states[k + 1][j], c.state_bounds.lo[j] - 1e-7) << "x(" << k + 1 << ")[" << j << "]";
+      EXPECT_LE(r.states[k + 1][j], c.state_bounds.hi[j] + 1e-7) << "x(" << k + 1 << ")[" << j << "]";
+    }
+  }
+  ASSERT_EQ(r.obstacles.size(), req.obstacles.size());
+  for (size_t o = 0; o < req.obstacles.size(); ++o) {
+    EXPECT_EQ(r.obstacles[o].id, req.obstacles[o].id);
+    ASSERT_EQ(r.obstacles[o].predicted.size(), static_cast<size_t>(N));
+    EXPECT_EQ(r.obstacles[o].predictor,
+              std::string(req.planner == "nmpc" ? "constant_velocity" : "ckme"));
+  }
+  EXPECT_TRUE(std::isfinite(r.cost));
+  EXPECT_GE(r.solve_ms, 0.0);
+}
+
+// NMPC and CMPC: ||p(i) - p_obs(i)||^2 >= d_safe at the returned predictions.
+void checkPointSafety(const PlanResponse& r, double d_safe) {
+  for (size_t o = 0; o < r.obstacles.size(); ++o)
+    for (size_t i = 1; i < r.states.size(); ++i) {
+      const double d2 = (r.states[i].head<2>() - r.obstacles[o].predicted[i - 1]).squaredNorm();
+      EXPECT_GE(d2, d_safe - 1e-6) << r.planner << " obstacle " << o << " step " << i;
+    }
+}
+
+// DRCMPC: one row of N certified bounds per obstacle, each <= 0 (to solver tolerance).
+void checkRisk(const PlanResponse& r, size_t obstacles, int N, double eps) {
+  ASSERT_EQ(r.risk.size(), obstacles) << describe(r);
+  for (size_t o = 0; o < obstacles; ++o) {
+    ASSERT_EQ(r.risk[o].size(), static_cast<size_t>(N));
+    for (int i = 0; i < N; ++i)
+      EXPECT_LE(r.risk[o][static_cast<size_t>(i)], 1e-6) << "obstacle " << o << " step " << i + 1;
+  }
+  ASSERT_EQ(r.epsilon.size(), static_cast<size_t>(N));
+  for (double e : r.epsilon) EXPECT_EQ(e, eps);
+}
+
+TEST(Planner, ScenarioOneEveryPlanner) {
+  const PlannerConfig c;
+  PlannerSuite suite(c, sharedCkme());
+  for (const char* name : kPlanners) {
+    SCOPED_TRACE(name);
+    const PlanRequest req = scenarioOneRequest(name);
+    const PlanResponse r = suite.plan(req);
+    ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
+    EXPECT_FALSE(r.warm_started);
+    EXPECT_GT(r.iterations, 0);
+    checkPlan(req, r, c);
+    if (std::string(name) == "drcmpc") {
+      checkRisk(r, 1, c.horizon, 0.1);
+      EXPECT_EQ(r.model_name, "fixture");
+    } else {
+      checkPointSafety(r, c.d_safe);
+      EXPECT_TRUE(r.risk.empty());
+    }
+    if (std::string(name) == "nmpc") {
+      // NMPC's prediction is constant velocity: (10 + 0.1 i, 0.5).
+      for (int i = 1; i <= c.horizon; ++i)
+        EXPECT_LT((r.obstacles[0].predicted[static_cast<size_t>(i - 1)] -
+                   Eigen::Vector2d(10.0 + 0.1 * i, 0.5))
+                      .norm(),
+                  1e-12);
+      EXPECT_EQ(r.model_name, "");
+    }
+  }
+}
+
+TEST(Planner, ScenarioOneRecedingHorizon) {
+  const PlannerConfig c;
+  const BicycleModel model;
+  for (const char* name : kPlanners) {
+    SCOPED_TRACE(name);
+    PlannerSuite suite(c, sharedCkme());
+    PlanRequest req = scenarioOneRequest(name);
+    for (int t = 0; t < 10; ++t) {
+      req.request_id = "rh-" + std::to_string(t);
+      const PlanResponse r = suite.plan(req);
+      ASSERT_TRUE(r.status == PlanStatus::Solved || r.status == PlanStatus::SolvedSoft)
+          << "t = " << t << ": " << describe(r);
+      checkPlan(req, r, c);
+      if (t == 0)
+        EXPECT_FALSE(r.warm_started);
+      else
+        EXPECT_TRUE(r.warm_started) << "t = " << t << ": " << describe(r);
+      // Apply u(0); the obstacle keeps its speed and heading (zero input).
+      req.ego = model.step(req.ego, r.controls[0]);
+      req.u_prev = r.controls[0];
+      for (ObstacleObservation& ob : req.obstacles)
+        ob.state = model.step(ob.state, Control::Zero());
+    }
+  }
+}
+
+TEST(Planner, ResetWarmStartStartsCold) {
+  const PlannerConfig c;
+  auto p = makePlanner(PlannerKind::Nmpc, c);
+  PlanRequest req = scenarioOneRequest("nmpc");
+  PlanResponse r = p->plan(req);
+  ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
+  req.ego = r.states[1];
+  req.u_prev = r.controls[0];
+  p->resetWarmStart();
+  r = p->plan(req);
+  ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
+  EXPECT_FALSE(r.warm_started);
+}
+
+TEST(Planner, ScenarioTwoTwoObstacles) {
+  const PlannerConfig c;
+  PlannerSuite suite(c, sharedCkme());
+  for (const char* name : kPlanners) {
+    SCOPED_TRACE(name);
+    PlanRequest req = scenarioOneRequest(name);
+    req.request_id = "scenario-2";
+    req.obstacles.push_back({"obstacle-2", State(20.0, 1.5, 0.0, 1.0)});
+    const PlanResponse r = suite.plan(req);
+    ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
+    checkPlan(req, r, c);
+    if (std::string(name) == "drcmpc")
+      checkRisk(r, 2, c.horizon, 0.1);
+    else
+      checkPointSafety(r, c.d_safe);
+  }
+}
+
+TEST(Planner, RequestOverridesAreUsed) {
+  const PlannerConfig c;
+  PlannerSuite suite(c, sharedCkme());
+  PlanRequest req = scenarioOneRequest("drcmpc");
+  req.epsilon = 0.05;
+  req.d_safe = 1.0;
+  const PlanResponse r = suite.plan(req);
+  ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
+  checkRisk(r, 1, c.horizon, 0.05);
+
+  PlanRequest n = scenarioOneRequest("nmpc");
+  n.d_safe = 2.0;
+  const PlanResponse rn = suite.plan(n);
+  ASSERT_EQ(rn.status, PlanStatus::Solved) << describe(rn);
+  checkPointSafety(rn, 2.0);
+}
+
+TEST(Planner, EpsilonFromModel) {
+  const PlannerConfig c;
+  FixtureOptions o;
+  o.epsilon = 0.2;
+  PlannerSuite suite(c, std::make_shared<const FittedCkme>(makeFixtureModel(o)));
+  PlanRequest req = scenarioOneRequest("drcmpc");
+  req.epsilon_from_model = true;
+  const PlanResponse r = suite.plan(req);
+  ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
+  checkRisk(r, 1, c.horizon, 0.2);
+}
+
+// An obstacle on top of the ego with the ego's own heading and speed: p(1) = p(0) + Ts v0
+// (cos th0, sin th0) is fixed by x(0), and the constant-velocity obstacle is at the very same
+// point, so the hard safety row at step 1 (0 >= d_safe) cannot hold. Observed: every planner
+// returns solved_soft (the L1-softened problem converges with a slack of at least d_safe = 0.5
+// at step 1), not fallback.
+TEST(Planner, ObstacleOnTopOfTheEgoIsSoftened) {
+  const PlannerConfig c;
+  PlannerSuite suite(c, sharedCkme());
+  for (const char* name : kPlanners) {
+    SCOPED_TRACE(name);
+    PlanRequest req = scenarioOneRequest(name);
+    req.obstacles[0].state = req.ego;  // (0, 0.5, 0, 10)
+    const PlanResponse r = suite.plan(req);
+    ASSERT_EQ(r.status, PlanStatus::SolvedSoft) << describe(r);
+    checkPlan(req, r, c);
+    if (std::string(name) == "nmpc") {
+      // Step 1: ego (0 + 0.1 * 10, 0.5) = (1, 0.5) = obstacle (1, 0.5): slack >= 0.5 - 0.
+      EXPECT_GE(r.max_slack, c.d_safe - 1e-6);
+    }
+    EXPECT_GT(r.max_slack, 0.0);
+  }
+}
+
+TEST(Planner, BrakingPlan) {
+  const PlannerConfig c;
+  std::vector<Control> u;
+  std::vector<State> x;
+  const State x0(0.0, 0.5, 0.0, 1.0);
+  brakingPlan(c, x0, u, x);
+  ASSERT_EQ(u.size(), 8u);
+  ASSERT_EQ(x.size(), 9u);
+  EXPECT_EQ(x[0], x0);
+  // v = 1: a = max(-4, -1 / 0.1 = -10) = -4 -> v 0.6, 0.2; then a = max(-4, -0.2/0.1) = -2 -> 0.
+  const double expect_a[] = {-4.0, -4.0, -2.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  const BicycleModel model;
+  for (size_t k = 0; k < u.size(); ++k) {
+    EXPECT_NEAR(u[k][kAccel], std::max(-4.0, -x[k][kV] / 0.1), 1e-12);
+    EXPECT_NEAR(u[k][kAccel], expect_a[k], 1e-12) << "k = " << k;
+    EXPECT_EQ(u[k][kSteer], 0.0);
+    EXPECT_LE(x[k + 1][kV], x[k][kV]);
+    EXPECT_GE(x[k + 1][kV], -1e-12);
+    EXPECT_EQ(x[k + 1], model.step(x[k], u[k]));
+  }
+}
+
+// The fallback path itself: with an iteration budget of 1 neither problem can converge.
+TEST(Planner, FallbackBrakes) {
+  PlannerConfig c;
+  c.solver.max_iterations = 1;
+  c.solver.acceptable_tolerance = 1e-8;
+  PlannerSuite suite(c, sharedCkme());
+  for (const char* name : kPlanners) {
+    SCOPED_TRACE(name);
+    const PlanRequest req = scenarioOneRequest(name);
+    const PlanResponse r = suite.plan(req);
+    ASSERT_EQ(r.status, PlanStatus::Fallback) << describe(r);
+    EXPECT_FALSE(r.message.empty());
+    ASSERT_EQ(r.controls.size(), 8u);
+    ASSERT_EQ(r.states.size(), 9u);
+    EXPECT_EQ(r.states[0], req.ego);
+    for (size_t k = 0; k < r.controls.size(); ++k) {
+      // v0 = 10: -v/Ts = -100, so a = -4 throughout (10 -> 6.8 in 8 steps).
+      EXPECT_EQ(r.controls[k][kAccel], std::max(-4.0, -r.states[k][kV] / 0.1));
+      EXPECT_EQ(r.controls[k][kSteer], 0.0);
+      EXPECT_LE(r.states[k + 1][kV], r.states[k][kV]);
+    }
+    EXPECT_NEAR(r.states[8][kV], 10.0 - 8 * 0.4, 1e-12);
+    ASSERT_EQ(r.obstacles.size(), 1u);
+    EXPECT_EQ(r.obstacles[0].predictor, "constant_velocity");
+    EXPECT_TRUE(r.risk.empty());
+  }
+}
+
+// ---- invalid requests: one rule per test ----
+
+PlanResponse planWith(const PlanRequest& req, std::shared_ptr<const FittedCkme> m = sharedCkme()) {
+  PlannerSuite suite(PlannerConfig{}, std::move(m));
+  return suite.plan(req);
+}
+
+void expectInvalid(const PlanResponse& r, const std::string& field) {
+  EXPECT_EQ(r.status, PlanStatus::Invalid) << describe(r);
+  EXPECT_EQ(r.field, field) << describe(r);
+  EXPECT_FALSE(r.message.empty());
+  EXPECT_NE(r.message.find(field), std::string::npos) << r.message;
+  EXPECT_TRUE(r.controls.empty());
+  EXPECT_TRUE(r.states.empty());
+}
+
+template <class Edit>
+void expectInvalidFor(const std::string& field, Edit edit, const char* planner = "nmpc") {
+  PlanRequest req = scenarioOneRequest(planner);
+  edit(req);
+  expectInvalid(planWith(req), field);
+}
+
+TEST(PlannerInvalid, EgoPxNaN) {
+  expectInvalidFor("ego.px", [](PlanRequest& r) { r.ego[kPx] = kNaN; });
+}
+TEST(PlannerInvalid, EgoVInf) {
+  expectInvalidFor("ego.v", [](PlanRequest& r) { r.ego[kV] = kInf; });
+}
+TEST(PlannerInvalid, EgoPyOutsideBounds) {
+  expectInvalidFor("ego.py", [](PlanRequest& r) { r.ego[kPy] = 3.0; });  // [0, 2]
+}
+TEST(PlannerInvalid, EgoThetaNegative) {
+  expectInvalidFor("ego.theta", [](PlanRequest& r) { r.ego[kTheta] = -0.1; });
+}
+TEST(PlannerInvalid, EgoVAboveLimit) {
+  expectInvalidFor("ego.v", [](PlanRequest& r) { r.ego[kV] = 16.0; });  // <= 15
+}
+TEST(PlannerInvalid, UPrevAccelOutsideBounds) {
+  expectInvalidFor("u_prev.a", [](PlanRequest& r) { r.u_prev[kAccel] = 5.0; });  // [-4, 4]
+}
+TEST(PlannerInvalid, UPrevDeltaNaN) {
+  expectInvalidFor("u_prev.delta", [](PlanRequest& r) { r.u_prev[kSteer] = kNaN; });
+}
+TEST(PlannerInvalid, ObstaclePxNaN) {
+  expectInvalidFor("obstacles[0].px", [](PlanRequest& r) { r.obstacles[0].state[kPx] = kNaN; });
+}
+TEST(PlannerInvalid, ObstacleNegativeSpeed) {
+  expectInvalidFor("obstacles[0].v", [](PlanRequest& r) { r.obstacles[0].state[kV] = -0.5; });
+}
+TEST(PlannerInvalid, DuplicateObstacleIds) {
+  expectInvalidFor("obstacles[1].id", [](PlanRequest& r) {
+    r.obstacles.push_back({"obstacle-1", State(20.0, 1.5, 0.0, 1.0)});
+  });
+}
+TEST(PlannerInvalid, TooManyObstacles) {
+  expectInvalidFor("obstacles", [](PlanRequest& r) {
+    r.obstacles.clear();
+    for (int o = 0; o < 17; ++o)  // max_obstacles = 16
+      r.obstacles.push_back({"o" + std::to_string(o), State(10.0 + 5.0 * o, 1.5, 0.0, 1.0)});
+  });
+}
+TEST(PlannerInvalid, DSafeZero) {
+  expectInvalidFor("d_safe", [](PlanRequest& r) { r.d_safe = 0.0; });
+}
+TEST(PlannerInvalid, DSafeNegative) {
+  expectInvalidFor("d_safe", [](PlanRequest& r) { r.d_safe = -1.0; });
+}
+TEST(PlannerInvalid, AlphaZero) {
+  expectInvalidFor("alpha", [](PlanRequest& r) { r.alpha = 0.0; }, "drcmpc");
+}
+TEST(PlannerInvalid, AlphaOne) {
+  expectInvalidFor("alpha", [](PlanRequest& r) { r.alpha = 1.0; }, "drcmpc");
+}
+TEST(PlannerInvalid, AlphaAboveOne) {
+  expectInvalidFor("alpha", [](PlanRequest& r) { r.alpha = 1.5; }, "drcmpc");
+}
+TEST(PlannerInvalid, EpsilonNegative) {
+  expectInvalidFor("epsilon", [](PlanRequest& r) { r.epsilon = -0.1; }, "drcmpc");
+}
+TEST(PlannerInvalid, VRefNaN) {
+  expectInvalidFor("v_ref", [](PlanRequest& r) { r.v_ref = kNaN; });
+}
+TEST(PlannerInvalid, UnknownPlanner) {
+  expectInvalidFor("planner", [](PlanRequest& r) { r.planner = "foo"; });
+}
+TEST(PlannerInvalid, CmpcWithoutAModel) {
+  PlannerSuite suite(PlannerConfig{}, nullptr);
+  EXPECT_FALSE(suite.hasModel());
+  expectInvalid(suite.plan(scenarioOneRequest("cmpc")), "planner");
+  expectInvalid(suite.plan(scenarioOneRequest("drcmpc")), "planner");
+  // NMPC needs no model.
+  EXPECT_EQ(suite.plan(scenarioOneRequest("nmpc")).status, PlanStatus::Solved);
+}
+TEST(PlannerInvalid, EpsilonFromModelWithoutCalibratedEpsilons) {
+  CkmeModel m = makeFixtureModel(FixtureOptions{});
+  for (CkmeStepData& s : m.steps) s.epsilon.reset();
+  auto ckme = std::make_shared<const FittedCkme>(std::move(m));
+  PlanRequest req = scenarioOneRequest("drcmpc");
+  req.epsilon_from_model = true;
+  expectInvalid(planWith(req, ckme), "epsilon");
+}
+TEST(PlannerInvalid, InvalidResponseCarriesTheRequestId) {
+  PlanRequest req = scenarioOneRequest("nmpc");
+  req.ego[kPx] = kNaN;
+  const PlanResponse r = planWith(req);
+  EXPECT_EQ(r.request_id, "scenario-1");
+  EXPECT_EQ(r.planner, "nmpc");
+}
+
+TEST(PlannerFactory, CkmePlannersNeedAModel) {
+  EXPECT_THROW(makePlanner(PlannerKind::Cmpc, PlannerConfig{}), std::invalid_argument);
+  EXPECT_THROW(makePlanner(PlannerKind::Drcmpc, PlannerConfig{}), std::invalid_argument);
+  EXPECT_NO_THROW(makePlanner(PlannerKind::Nmpc, PlannerConfig{}));
+  EXPECT_EQ(plannerKindFromName("drcmpc"), PlannerKind::Drcmpc);
+  EXPECT_THROW(plannerKindFromName("foo"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace drcmpc::test
