@@ -33,7 +33,8 @@ PlanRequest start(PlannerKind kind, int obstacles) {
   r.planner = toString(kind);
   r.ego = State(0.0, 0.5, 0.0, 10.0);
   for (int o = 0; o < obstacles; ++o)
-    r.obstacles.push_back({"o" + std::to_string(o), State(10.0 + 10.0 * o, o % 2 ? 1.5 : 0.5, 0.0, 1.0)});
+    r.obstacles.push_back(
+        {"o" + std::to_string(o), State(10.0 + 10.0 * o, o % 2 ? 1.5 : 0.5, 0.0, 1.0)});
   return r;
 }
 
@@ -87,7 +88,9 @@ void Args(benchmark::internal::Benchmark* b) {
     for (int ns : {8, 32})
       for (int obs : {2, 4}) b->Args({2, ns, obs, warm});
   }
-  b->ArgNames({"planner", "Ns", "obstacles", "warm"})->Iterations(40)->Unit(benchmark::kMillisecond);
+  b->ArgNames({"planner", "Ns", "obstacles", "warm"})
+      ->Iterations(40)
+      ->Unit(benchmark::kMillisecond);
 }
 BENCHMARK(BM_Plan)->Apply(Args);
 

@@ -1,10 +1,10 @@
 // The `drcmpc` command: plan one request, make the fixture model, or run the demo.
 #include <algorithm>
 #include <cstdio>
-#include <map>
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -83,7 +83,8 @@ int cmdPlan(const Args& a) {
       req_json = nlohmann::json::parse(in);
     }
   } catch (const nlohmann::json::parse_error& e) {
-    std::cout << nlohmann::json{{"status", "invalid"}, {"field", "request"},
+    std::cout << nlohmann::json{{"status", "invalid"},
+                                {"field", "request"},
                                 {"message", std::string("request is not valid JSON: ") + e.what()}}
                      .dump(2)
               << "\n";
@@ -98,7 +99,8 @@ int cmdPlan(const Args& a) {
     resp.status = PlanStatus::Invalid;
     resp.field = e.field();
     resp.message = e.what();
-    if (req_json.is_object() && req_json.contains("request_id") && req_json["request_id"].is_string())
+    if (req_json.is_object() && req_json.contains("request_id") &&
+        req_json["request_id"].is_string())
       resp.request_id = req_json["request_id"];
   }
   std::cout << toJson(resp).dump(2) << "\n";
@@ -109,9 +111,11 @@ int cmdFixture(const Args& a) {
   auto it = a.options.find("--out");
   if (it == a.options.end()) usage("fixture-model needs --out MODEL.json");
   FixtureOptions opt;
-  if (auto s = a.options.find("--samples"); s != a.options.end()) opt.samples = std::stoi(s->second);
+  if (auto s = a.options.find("--samples"); s != a.options.end())
+    opt.samples = std::stoi(s->second);
   if (auto s = a.options.find("--seed"); s != a.options.end()) opt.seed = std::stoull(s->second);
-  if (auto s = a.options.find("--episodes"); s != a.options.end()) opt.episodes = std::stoi(s->second);
+  if (auto s = a.options.find("--episodes"); s != a.options.end())
+    opt.episodes = std::stoi(s->second);
   if (opt.samples < 1 || opt.episodes < 1) usage("--samples and --episodes must be >= 1");
   saveModelFile(makeFixtureModel(opt), it->second);
   std::printf("wrote %s (N_s = %d, seed = %llu)\n", it->second.c_str(), opt.samples,
@@ -123,10 +127,11 @@ int cmdDemo(const Args& a) {
   const PlannerConfig config = configFrom(a);
   auto model = modelFrom(a, config);
   if (!model) model = std::make_shared<const FittedCkme>(makeFixtureModel({}), config.features);
-  std::printf("Scenario I snapshot: ego (0, 0.5, 0, 10), obstacle (10, 0.5, 0, 1); model '%s' N_s=%d\n",
-              model->model().name.c_str(), model->step(1).samples());
-  std::printf("%-7s %-12s %6s %9s %9s %10s %10s %12s\n", "planner", "status", "iters",
-              "ms(first)", "ms(warm)", "a(0)", "delta(0)", "max DR bound");
+  std::printf(
+      "Scenario I snapshot: ego (0, 0.5, 0, 10), obstacle (10, 0.5, 0, 1); model '%s' N_s=%d\n",
+      model->model().name.c_str(), model->step(1).samples());
+  std::printf("%-7s %-12s %6s %9s %9s %10s %10s %12s\n", "planner", "status", "iters", "ms(first)",
+              "ms(warm)", "a(0)", "delta(0)", "max DR bound");
   for (const char* name : {"nmpc", "cmpc", "drcmpc"}) {
     PlannerSuite suite(config, model);
     PlanRequest r;
@@ -138,8 +143,10 @@ int cmdDemo(const Args& a) {
     const int steps = 10;
     for (int k = 0; k < steps; ++k) {
       const PlanResponse resp = suite.plan(r);
-      if (k == 0) first = resp;
-      else warm_ms += resp.solve_ms / (steps - 1);
+      if (k == 0)
+        first = resp;
+      else
+        warm_ms += resp.solve_ms / (steps - 1);
       last = resp;
       if (resp.status == PlanStatus::Invalid) break;
       // Receding horizon: apply u(0), move the obstacle at constant velocity.

@@ -66,17 +66,26 @@ CkmeModel modelFromJson(const json& j) {
   m.dt = get<double>(j, "dt", "dt");
   m.lambda = get<double>(j, "lambda", "lambda");
   const std::string frame = get<std::string>(j, "frame", "frame");
-  if (frame == "ego_relative_x") m.frame = CkmeFrame::EgoRelativeX;
-  else if (frame == "absolute") m.frame = CkmeFrame::Absolute;
-  else throw FieldError("frame", "must be 'ego_relative_x' or 'absolute'");
+  if (frame == "ego_relative_x")
+    m.frame = CkmeFrame::EgoRelativeX;
+  else if (frame == "absolute")
+    m.frame = CkmeFrame::Absolute;
+  else
+    throw FieldError("frame", "must be 'ego_relative_x' or 'absolute'");
   const std::string output = get<std::string>(j, "output", "output");
-  if (output == "residual_cv") m.output = CkmeOutput::ResidualCv;
-  else if (output == "position") m.output = CkmeOutput::Position;
-  else throw FieldError("output", "must be 'residual_cv' or 'position'");
+  if (output == "residual_cv")
+    m.output = CkmeOutput::ResidualCv;
+  else if (output == "position")
+    m.output = CkmeOutput::Position;
+  else
+    throw FieldError("output", "must be 'residual_cv' or 'position'");
   const std::string context = get<std::string>(j, "context", "context");
-  if (context == "paper") m.context = CkmeContext::Paper;
-  else if (context == "paper+obstacle_velocity") m.context = CkmeContext::PaperObstacleVelocity;
-  else throw FieldError("context", "must be 'paper' or 'paper+obstacle_velocity'");
+  if (context == "paper")
+    m.context = CkmeContext::Paper;
+  else if (context == "paper+obstacle_velocity")
+    m.context = CkmeContext::PaperObstacleVelocity;
+  else
+    throw FieldError("context", "must be 'paper' or 'paper+obstacle_velocity'");
   const json& steps = j.contains("steps") ? j["steps"] : json();
   if (!steps.is_array()) throw FieldError("steps", "must be an array");
   for (size_t s = 0; s < steps.size(); ++s) {
@@ -103,7 +112,8 @@ CkmeModel modelFromJson(const json& j) {
   } catch (const std::invalid_argument& e) {
     const std::string what = e.what();
     const auto colon = what.find(':');
-    throw FieldError(what.substr(0, colon), colon == std::string::npos ? what : what.substr(colon + 2));
+    throw FieldError(what.substr(0, colon),
+                     colon == std::string::npos ? what : what.substr(colon + 2));
   }
   return m;
 }
@@ -119,11 +129,16 @@ json toJson(const CkmeModel& m) {
     st["epsilon"] = d.epsilon ? json(*d.epsilon) : json(nullptr);
     steps.push_back(st);
   }
-  return {{"format", kModelFormat},       {"name", m.name},
-          {"version", m.version},         {"horizon", m.horizon},
-          {"dt", m.dt},                   {"frame", toString(m.frame)},
-          {"output", toString(m.output)}, {"context", toString(m.context)},
-          {"lambda", m.lambda},           {"steps", steps},
+  return {{"format", kModelFormat},
+          {"name", m.name},
+          {"version", m.version},
+          {"horizon", m.horizon},
+          {"dt", m.dt},
+          {"frame", toString(m.frame)},
+          {"output", toString(m.output)},
+          {"context", toString(m.context)},
+          {"lambda", m.lambda},
+          {"steps", steps},
           {"metadata", json::parse(m.metadata_json.empty() ? "{}" : m.metadata_json)}};
 }
 

@@ -46,8 +46,8 @@ json vec(const Eigen::Ref<const Eigen::VectorXd>& v) {
 
 PlanRequest planRequestFromJson(const json& j) {
   if (!j.is_object()) throw FieldError("request", "must be a JSON object");
-  static const std::set<std::string> known = {"request_id", "planner", "ego",   "u_prev",
-                                              "obstacles",  "v_ref",   "epsilon", "alpha",
+  static const std::set<std::string> known = {"request_id", "planner", "ego",      "u_prev",
+                                              "obstacles",  "v_ref",   "epsilon",  "alpha",
                                               "d_safe",     "model",   "client_id"};
   for (auto it = j.begin(); it != j.end(); ++it)
     if (!known.count(it.key())) throw FieldError(it.key(), "is not a known request field");
@@ -74,9 +74,12 @@ PlanRequest planRequestFromJson(const json& j) {
       ObstacleObservation obs;
       obs.id = std::to_string(o);
       if (auto id = ob.find("id"); id != ob.end()) {
-        if (id->is_string()) obs.id = id->get<std::string>();
-        else if (id->is_number_integer()) obs.id = std::to_string(id->get<long long>());
-        else throw FieldError(f + ".id", "must be a string or an integer");
+        if (id->is_string())
+          obs.id = id->get<std::string>();
+        else if (id->is_number_integer())
+          obs.id = std::to_string(id->get<long long>());
+        else
+          throw FieldError(f + ".id", "must be a string or an integer");
       }
       obs.state = stateFrom(ob, f);
       r.obstacles.push_back(obs);
@@ -107,14 +110,17 @@ json toJson(const PlanRequest& r) {
                    {"py", o.state[kPy]},
                    {"theta", o.state[kTheta]},
                    {"v", o.state[kV]}});
-  json j = {{"request_id", r.request_id},
-            {"planner", r.planner},
-            {"ego", {{"px", r.ego[kPx]}, {"py", r.ego[kPy]}, {"theta", r.ego[kTheta]}, {"v", r.ego[kV]}}},
-            {"u_prev", {{"a", r.u_prev[kAccel]}, {"delta", r.u_prev[kSteer]}}},
-            {"obstacles", obs}};
+  json j = {
+      {"request_id", r.request_id},
+      {"planner", r.planner},
+      {"ego", {{"px", r.ego[kPx]}, {"py", r.ego[kPy]}, {"theta", r.ego[kTheta]}, {"v", r.ego[kV]}}},
+      {"u_prev", {{"a", r.u_prev[kAccel]}, {"delta", r.u_prev[kSteer]}}},
+      {"obstacles", obs}};
   if (r.v_ref) j["v_ref"] = *r.v_ref;
-  if (r.epsilon_from_model) j["epsilon"] = "model";
-  else if (r.epsilon) j["epsilon"] = *r.epsilon;
+  if (r.epsilon_from_model)
+    j["epsilon"] = "model";
+  else if (r.epsilon)
+    j["epsilon"] = *r.epsilon;
   if (r.alpha) j["alpha"] = *r.alpha;
   if (r.d_safe) j["d_safe"] = *r.d_safe;
   return j;
@@ -129,21 +135,22 @@ json toJson(const PlanResponse& r) {
     for (const Eigen::Vector2d& p : o.predicted) pts.push_back(vec(p));
     obstacles.push_back({{"id", o.id}, {"predictor", o.predictor}, {"predicted", pts}});
   }
-  json j = {{"request_id", r.request_id},
-            {"status", toString(r.status)},
-            {"message", r.message},
-            {"planner", r.planner},
-            {"model", r.model_name.empty() ? json(nullptr)
-                                           : json{{"name", r.model_name}, {"version", r.model_version}}},
-            {"controls", controls},
-            {"states", states},
-            {"obstacles", obstacles},
-            {"risk", r.risk},  // -inf (vacuous bound) is written as null
-            {"iterations", r.iterations},
-            {"solve_ms", r.solve_ms},
-            {"cost", r.cost},
-            {"solver_status", r.solver_status},
-            {"warm_started", r.warm_started}};
+  json j = {
+      {"request_id", r.request_id},
+      {"status", toString(r.status)},
+      {"message", r.message},
+      {"planner", r.planner},
+      {"model", r.model_name.empty() ? json(nullptr)
+                                     : json{{"name", r.model_name}, {"version", r.model_version}}},
+      {"controls", controls},
+      {"states", states},
+      {"obstacles", obstacles},
+      {"risk", r.risk},  // -inf (vacuous bound) is written as null
+      {"iterations", r.iterations},
+      {"solve_ms", r.solve_ms},
+      {"cost", r.cost},
+      {"solver_status", r.solver_status},
+      {"warm_started", r.warm_started}};
   if (!r.field.empty()) j["field"] = r.field;
   if (!r.epsilon.empty()) j["epsilon"] = r.epsilon;
   if (r.status == PlanStatus::SolvedSoft) j["max_slack"] = r.max_slack;

@@ -23,8 +23,8 @@ void read(const json& j, const char* key, const std::string& prefix, double& v, 
   if (!it->is_number()) throw FieldError(prefix + key, "must be a number");
   const double x = it->get<double>();
   if (!std::isfinite(x) || x < lo || x > hi)
-    throw FieldError(prefix + key, "must be in [" + std::to_string(lo) + ", " +
-                                       std::to_string(hi) + "]");
+    throw FieldError(prefix + key,
+                     "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   v = x;
 }
 
@@ -57,9 +57,10 @@ void readVec(const json& j, const char* key, const std::string& prefix,
 
 PlannerConfig plannerConfigFromJson(const json& j) {
   PlannerConfig c;
-  rejectUnknown(j, {"horizon", "wheelbase", "dt", "v_ref", "y_ref", "d_safe", "alpha", "epsilon",
-                    "max_obstacles", "soft_penalty", "warm_start_radius", "weights", "solver",
-                    "features", "comment"},
+  rejectUnknown(j,
+                {"horizon", "wheelbase", "dt", "v_ref", "y_ref", "d_safe", "alpha", "epsilon",
+                 "max_obstacles", "soft_penalty", "warm_start_radius", "weights", "solver",
+                 "features", "comment"},
                 "");
   read(j, "horizon", "", c.horizon, 1, 50);
   read(j, "wheelbase", "", c.model.wheelbase, 1e-3, 100.0);
@@ -86,10 +87,10 @@ PlannerConfig plannerConfigFromJson(const json& j) {
   }
   if (auto s = j.find("solver"); s != j.end()) {
     const std::string p = "solver.";
-    rejectUnknown(*s, {"tolerance", "constraint_tolerance", "acceptable_tolerance",
-                       "max_iterations", "max_cpu_time", "mu_strategy", "mu_init_warm",
-                       "warm_start_bound_push", "mumps_mem_percent", "mumps_pivtol",
-                       "print_level", "warm_start"},
+    rejectUnknown(*s,
+                  {"tolerance", "constraint_tolerance", "acceptable_tolerance", "max_iterations",
+                   "max_cpu_time", "mu_strategy", "mu_init_warm", "warm_start_bound_push",
+                   "mumps_mem_percent", "mumps_pivtol", "print_level", "warm_start"},
                   p);
     SolverOptions& o = c.solver;
     read(*s, "tolerance", p, o.tolerance, 1e-14, 1.0);
@@ -111,7 +112,8 @@ PlannerConfig plannerConfigFromJson(const json& j) {
       o.warm_start = w->get<bool>();
     }
     std::string err;
-    if (!o.isValid(&err)) throw FieldError(p + err.substr(0, err.find(':')), err.substr(err.find(':') + 2));
+    if (!o.isValid(&err))
+      throw FieldError(p + err.substr(0, err.find(':')), err.substr(err.find(':') + 2));
   }
   return c;
 }

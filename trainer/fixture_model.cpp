@@ -38,8 +38,7 @@ std::vector<InteractionEpisode> simulateFixtureEpisodes(const FixtureOptions& op
       const double target_y = threatened ? (ego[kPy] < 1.0 ? 1.5 : 0.5) : obs_lane;
       const double closing = std::max(ego[kV] - obs[kV], 0.0);
       const double acc = std::clamp(threatened ? 0.3 * closing : 0.5 * (1.0 - obs[kV]), -4.0, 4.0);
-      const double steer =
-          std::clamp(0.4 * (target_y - obs[kPy]) - 1.0 * obs[kTheta], -0.5, 0.5);
+      const double steer = std::clamp(0.4 * (target_y - obs[kPy]) - 1.0 * obs[kTheta], -0.5, 0.5);
       obs = model.step(obs, Control(acc, steer));
       obs[kV] = std::clamp(obs[kV], 0.0, 10.0);
       obs[kPy] = std::clamp(obs[kPy], 0.0, 2.0);
@@ -57,9 +56,8 @@ CkmeModel makeFixtureModel(const FixtureOptions& opt) {
   m.horizon = opt.horizon;
   m.frame = opt.frame;
   m.output = opt.output;
-  m.metadata_json = R"({"source": "trainer/fixture_model.h", "seed": )" +
-                    std::to_string(opt.seed) + R"(, "episodes": )" +
-                    std::to_string(opt.episodes) + "}";
+  m.metadata_json = R"({"source": "trainer/fixture_model.h", "seed": )" + std::to_string(opt.seed) +
+                    R"(, "episodes": )" + std::to_string(opt.episodes) + "}";
   const ContextSpec spec = ContextSpec::of(m);
   std::mt19937_64 rng(opt.seed ^ 0x9E3779B97F4A7C15ull);
   for (int i = 1; i <= opt.horizon; ++i) {

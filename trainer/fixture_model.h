@@ -19,8 +19,8 @@ namespace drcmpc {
 
 struct FixtureOptions {
   int episodes = 40;
-  int steps = 60;       // per episode (6 s at Ts = 0.1)
-  int samples = 8;      // N_s per step, drawn at random from all pairs
+  int steps = 60;   // per episode (6 s at Ts = 0.1)
+  int samples = 8;  // N_s per step, drawn at random from all pairs
   int horizon = 8;
   std::uint64_t seed = 7;
   CkmeFrame frame = CkmeFrame::EgoRelativeX;

@@ -5,7 +5,8 @@ namespace {
 // Structurally non-zero entries of df/dx beyond the identity (row, col).
 constexpr int kStateJac[][2] = {{kPx, kTheta}, {kPx, kV}, {kPy, kTheta}, {kPy, kV}, {kTheta, kV}};
 // Non-zero lower-triangle entries of d2f/d[x;u]2 (indices into [x; u], 6 entries).
-constexpr int kHess[][2] = {{kTheta, kTheta}, {kV, kTheta}, {4 + kSteer, kV}, {4 + kSteer, 4 + kSteer}};
+constexpr int kHess[][2] = {
+    {kTheta, kTheta}, {kV, kTheta}, {4 + kSteer, kV}, {4 + kSteer, 4 + kSteer}};
 }  // namespace
 
 void DynamicsConstraint::values(const Eigen::VectorXd& x, Eigen::Ref<Eigen::VectorXd> g) const {
@@ -52,8 +53,8 @@ void DynamicsConstraint::hessianValues(const Eigen::VectorXd& x,
                                        double* v) const {
   int n = 0;
   for (int k = 0; k < L_.horizon; ++k) {
-    const auto H = model_.weightedHessian(stateAt(x, k), x.segment<2>(L_.u(k, 0)),
-                                          lambda.segment<4>(4 * k));
+    const auto H =
+        model_.weightedHessian(stateAt(x, k), x.segment<2>(L_.u(k, 0)), lambda.segment<4>(4 * k));
     for (const auto& e : kHess) {
       if (k == 0 && (e[0] < 4 || e[1] < 4)) continue;
       v[n++] = -H(e[0], e[1]);

@@ -29,7 +29,9 @@ void appendLowerBlock(const std::vector<int>& idx, std::vector<SparseEntry>& out
 // returns the number of values written.
 int fillLowerBlock(const Eigen::Ref<const Eigen::MatrixXd>& H, double* vals);
 inline int lowerBlockSize(int n) { return n * (n + 1) / 2; }
-inline SparseEntry lowerEntry(int a, int b) { return a >= b ? SparseEntry{a, b} : SparseEntry{b, a}; }
+inline SparseEntry lowerEntry(int a, int b) {
+  return a >= b ? SparseEntry{a, b} : SparseEntry{b, a};
+}
 
 class ConstraintSet {
  public:
@@ -43,7 +45,8 @@ class ConstraintSet {
   virtual void jacobianValues(const Eigen::VectorXd& x, double* vals) const = 0;
   // sum_r lambda_r d^2 g_r / dx^2, global indices.
   virtual void hessianStructure(std::vector<SparseEntry>& out) const = 0;
-  virtual void hessianValues(const Eigen::VectorXd& x, const Eigen::Ref<const Eigen::VectorXd>& lambda,
+  virtual void hessianValues(const Eigen::VectorXd& x,
+                             const Eigen::Ref<const Eigen::VectorXd>& lambda,
                              double* vals) const = 0;
 };
 

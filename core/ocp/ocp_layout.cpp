@@ -25,7 +25,8 @@ std::vector<int> OcpLayout::successors() const {
   for (int v = 0; v < 6 * (horizon - 1); ++v) s[static_cast<std::size_t>(v)] = v + 6;
   for (int o = 0; o < obstacles; ++o)
     for (int i = 1; i < horizon; ++i) {
-      if (hasDr() && dr_rank[static_cast<std::size_t>(i - 1)] == dr_rank[static_cast<std::size_t>(i)])
+      if (hasDr() &&
+          dr_rank[static_cast<std::size_t>(i - 1)] == dr_rank[static_cast<std::size_t>(i)])
         for (int v = drBlock(o, i); v <= drG0(o, i); ++v)
           s[static_cast<std::size_t>(v)] = v + (drBlock(o, i + 1) - drBlock(o, i));
       if (soft) s[static_cast<std::size_t>(slack(o, i))] = slack(o, i + 1);

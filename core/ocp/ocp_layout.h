@@ -24,7 +24,9 @@ struct OcpLayout {
   int u(int k, int j) const { return 6 * k + j; }            // k = 0..N-1
   int x(int k, int j) const { return 6 * (k - 1) + 2 + j; }  // k = 1..N
   bool hasDr() const { return !dr_rank.empty(); }
-  int drBlock(int o, int i) const { return dr_offset_[static_cast<std::size_t>(o * horizon + i - 1)]; }
+  int drBlock(int o, int i) const {
+    return dr_offset_[static_cast<std::size_t>(o * horizon + i - 1)];
+  }
   int drW(int o, int i, int j) const { return drBlock(o, i) + j; }
   int drT(int o, int i) const { return drBlock(o, i) + dr_rank[static_cast<std::size_t>(i - 1)]; }
   int drG0(int o, int i) const { return drT(o, i) + 1; }

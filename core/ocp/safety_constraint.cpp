@@ -29,7 +29,8 @@ std::vector<int> SafetyConstraint::blockIndices(int i) const {
   return idx;
 }
 
-void SafetyConstraint::bounds(Eigen::Ref<Eigen::VectorXd> lo, Eigen::Ref<Eigen::VectorXd> hi) const {
+void SafetyConstraint::bounds(Eigen::Ref<Eigen::VectorXd> lo,
+                              Eigen::Ref<Eigen::VectorXd> hi) const {
   lo.setConstant(-std::numeric_limits<double>::infinity());
   hi.setConstant(-d_safe_);
 }

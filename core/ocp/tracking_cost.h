@@ -14,10 +14,10 @@
 namespace drcmpc {
 
 struct CostWeights {
-  Eigen::Vector2d R1 = Eigen::Vector2d::Zero();               // on [a, delta]
-  Eigen::Vector2d R2 = Eigen::Vector2d(0.0, 1e-4);            // on [da, ddelta]
-  Eigen::Vector4d Q_stage = Eigen::Vector4d::Zero();          // on x(1..N-1) - x_ref
-  Eigen::Vector4d Q_terminal = Eigen::Vector4d(0, 0, 0, 0.1); // on x(N) - x_ref
+  Eigen::Vector2d R1 = Eigen::Vector2d::Zero();                // on [a, delta]
+  Eigen::Vector2d R2 = Eigen::Vector2d(0.0, 1e-4);             // on [da, ddelta]
+  Eigen::Vector4d Q_stage = Eigen::Vector4d::Zero();           // on x(1..N-1) - x_ref
+  Eigen::Vector4d Q_terminal = Eigen::Vector4d(0, 0, 0, 0.1);  // on x(N) - x_ref
 };
 
 class TrackingCost final : public CostTerm {

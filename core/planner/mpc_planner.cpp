@@ -18,19 +18,26 @@ namespace drcmpc {
 
 const char* toString(PlanStatus s) {
   switch (s) {
-    case PlanStatus::Solved: return "solved";
-    case PlanStatus::SolvedSoft: return "solved_soft";
-    case PlanStatus::Fallback: return "fallback";
-    case PlanStatus::Invalid: return "invalid";
+    case PlanStatus::Solved:
+      return "solved";
+    case PlanStatus::SolvedSoft:
+      return "solved_soft";
+    case PlanStatus::Fallback:
+      return "fallback";
+    case PlanStatus::Invalid:
+      return "invalid";
   }
   return "invalid";
 }
 
 const char* toString(PlannerKind k) {
   switch (k) {
-    case PlannerKind::Nmpc: return "nmpc";
-    case PlannerKind::Cmpc: return "cmpc";
-    case PlannerKind::Drcmpc: return "drcmpc";
+    case PlannerKind::Nmpc:
+      return "nmpc";
+    case PlannerKind::Cmpc:
+      return "cmpc";
+    case PlannerKind::Drcmpc:
+      return "drcmpc";
   }
   return "nmpc";
 }
@@ -171,7 +178,8 @@ void MpcPlanner::buildProblem(Instance& inst, Problem& p, int n_obs, bool soft) 
   p.row_successor.resize(static_cast<size_t>(p.nlp->constraints()));
   for (int r = 0; r < p.nlp->constraints(); ++r) p.row_successor[static_cast<size_t>(r)] = r;
   const int dyn0 = p.nlp->rowOffset(p.dynamics);
-  for (int r = 0; r < 4 * (N - 1); ++r) p.row_successor[static_cast<size_t>(dyn0 + r)] = dyn0 + r + 4;
+  for (int r = 0; r < 4 * (N - 1); ++r)
+    p.row_successor[static_cast<size_t>(dyn0 + r)] = dyn0 + r + 4;
   for (SafetyConstraint* s : p.safety) {
     const int r0 = p.nlp->rowOffset(s);
     for (int r = 0; r < N - 1; ++r) p.row_successor[static_cast<size_t>(r0 + r)] = r0 + r + 1;
@@ -180,7 +188,8 @@ void MpcPlanner::buildProblem(Instance& inst, Problem& p, int n_obs, bool soft) 
     const int r0 = p.nlp->rowOffset(d);
     for (int i = 1; i < N; ++i) {
       if (d->samples(i) != d->samples(i + 1)) continue;
-      const int rows = 2 * d->samples(i) + 1, a = r0 + d->rowOfStep(i), b = r0 + d->rowOfStep(i + 1);
+      const int rows = 2 * d->samples(i) + 1, a = r0 + d->rowOfStep(i),
+                b = r0 + d->rowOfStep(i + 1);
       for (int r = 0; r < rows; ++r) p.row_successor[static_cast<size_t>(a + r)] = b + r;
     }
   }
@@ -199,9 +208,9 @@ bool MpcPlanner::startPoint(Problem& p, const PlanRequest& r, Instance& inst, do
   const OcpLayout& L = p.layout;
   const int N = L.horizon;
   const Eigen::Vector4d scale(1.0, 1.0, 0.2, 1.0);  // [m, m, rad, m/s] per unit of radius
-  const bool warm = p.has_last && c_.solver.warm_start &&
-                    ((r.ego - p.last_x1).cwiseAbs().cwiseQuotient(scale).maxCoeff() <=
-                     c_.warm_start_radius);
+  const bool warm =
+      p.has_last && c_.solver.warm_start &&
+      ((r.ego - p.last_x1).cwiseAbs().cwiseQuotient(scale).maxCoeff() <= c_.warm_start_radius);
   PrimalDual& pt = p.point;
   if (warm) {
     auto shift = [](Eigen::VectorXd& v, const std::vector<int>& succ) {
@@ -214,10 +223,9 @@ bool MpcPlanner::startPoint(Problem& p, const PlanRequest& r, Instance& inst, do
     shift(pt.lambda, p.row_successor);
     // The step the shift leaves open: hold the last control and propagate the model.
     const State xN = pt.x.segment<4>(L.x(N, 0));
-    pt.x.segment<4>(L.x(N, 0)) =
-        c_.model.step(xN, pt.x.segment<2>(L.u(N - 1, 0)))
-            .cwiseMax(c_.state_bounds.lo)
-            .cwiseMin(c_.state_bounds.hi);
+    pt.x.segment<4>(L.x(N, 0)) = c_.model.step(xN, pt.x.segment<2>(L.u(N - 1, 0)))
+                                     .cwiseMax(c_.state_bounds.lo)
+                                     .cwiseMin(c_.state_bounds.hi);
   } else {
     pt.x.setZero(L.size());
     pt.has_multipliers = false;
@@ -295,16 +303,18 @@ void MpcPlanner::fillPlan(const Problem& p, const Instance& inst, const PlanRequ
   }
 }
 
-PlanResponse MpcPlanner::plan(const PlanRequest& r) noexcept {
+PlanResponse MpcPlanner::plan(const PlanRequest& request) noexcept {
   const auto t0 = std::chrono::steady_clock::now();
   PlanResponse out;
-  out.request_id = r.request_id;
+  out.request_id = request.request_id;
   out.planner = toString(kind_);
   if (model_) {
     out.model_name = model_->model().name;
     out.model_version = model_->model().version;
   }
   auto finish = [&]() -> PlanResponse {
+    // Report the state as requested, not its clamp into the bounds (they differ by <= 1e-6).
+    if (!out.states.empty()) out.states.front() = request.ego;
     out.solve_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return out;
@@ -315,9 +325,12 @@ PlanResponse MpcPlanner::plan(const PlanRequest& r) noexcept {
     out.message = field + ": " + msg;
     return finish();
   };
-  Instance* inst = nullptr;
+  PlanRequest r = request;
   try {
     if (auto err = validateRequest(r, c_)) return invalid(err->field, err->message);
+    // Validation allows a solver-tolerance excursion past the bounds; the NLP gets the clamp.
+    r.ego = r.ego.cwiseMax(c_.state_bounds.lo).cwiseMin(c_.state_bounds.hi);
+    r.u_prev = r.u_prev.cwiseMax(c_.control_bounds.lo).cwiseMin(c_.control_bounds.hi);
     const double d_safe = r.d_safe.value_or(c_.d_safe);
     const double alpha = r.alpha.value_or(c_.alpha);
     const double v_ref = r.v_ref.value_or(c_.v_ref);
@@ -332,7 +345,7 @@ PlanResponse MpcPlanner::plan(const PlanRequest& r) noexcept {
         eps[i - 1] = *e;
       }
     }
-    inst = &instance(static_cast<int>(r.obstacles.size()));
+    Instance* inst = &instance(static_cast<int>(r.obstacles.size()));
     for (size_t o = 0; o < r.obstacles.size(); ++o)
       inst->predictors[o]->prepare(r.ego, r.obstacles[o].state);
 
@@ -345,9 +358,9 @@ PlanResponse MpcPlanner::plan(const PlanRequest& r) noexcept {
       if (p == &inst->hard) out.warm_started = warm;
       if (!s.usable()) {
         p->has_last = false;
-        out.message += std::string(p == &inst->hard ? "hard" : "soft") + " problem: " +
-                       toString(s.status) + " after " + std::to_string(s.iterations) +
-                       " iterations; ";
+        out.message += std::string(p == &inst->hard ? "hard" : "soft") +
+                       " problem: " + toString(s.status) + " after " +
+                       std::to_string(s.iterations) + " iterations; ";
         continue;
       }
       p->has_last = true;
@@ -381,7 +394,6 @@ PlanResponse MpcPlanner::plan(const PlanRequest& r) noexcept {
       pred.predicted.push_back(constantVelocityPosition(ob.state, i, c_.model.dt));
     out.obstacles.push_back(std::move(pred));
   }
-  (void)inst;
   return finish();
 }
 

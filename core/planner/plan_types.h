@@ -21,11 +21,11 @@ struct PlanRequest {
   State ego = State::Zero();
   Control u_prev = Control::Zero();
   std::vector<ObstacleObservation> obstacles;
-  std::optional<double> v_ref;    // [m/s]; configuration default when absent
-  std::optional<double> epsilon;  // MMD radius; configuration default when absent
+  std::optional<double> v_ref;      // [m/s]; configuration default when absent
+  std::optional<double> epsilon;    // MMD radius; configuration default when absent
   bool epsilon_from_model = false;  // "epsilon": "model": the model's per-step values
-  std::optional<double> alpha;    // CVaR level in (0, 1)
-  std::optional<double> d_safe;   // [m^2] squared safety distance
+  std::optional<double> alpha;      // CVaR level in (0, 1)
+  std::optional<double> d_safe;     // [m^2] squared safety distance
 };
 
 enum class PlanStatus { Solved, SolvedSoft, Fallback, Invalid };
@@ -33,7 +33,7 @@ const char* toString(PlanStatus s);
 
 struct ObstaclePrediction {
   std::string id;
-  std::string predictor;               // constant_velocity | ckme
+  std::string predictor;                   // constant_velocity | ckme
   std::vector<Eigen::Vector2d> predicted;  // p_obs(1..N) [m]
 };
 

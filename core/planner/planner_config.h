@@ -10,7 +10,7 @@
 namespace drcmpc {
 
 struct StateBox {
-  State lo{-1e19, 0.0, 0.0, 0.0};               // px free, py >= 0, theta >= 0, v >= 0
+  State lo{-1e19, 0.0, 0.0, 0.0};                           // px free, py >= 0, theta >= 0, v >= 0
   State hi{1e19, 2.0, 2.0 * 3.14159265358979323846, 15.0};  // py <= 2, theta <= 2 pi, v <= 15
 };
 struct ControlBox {
@@ -24,12 +24,12 @@ struct PlannerConfig {
   StateBox state_bounds;
   ControlBox control_bounds;
   CostWeights weights;
-  double y_ref = 0.5;      // [m] lateral reference (only matters with a weight on py)
-  double v_ref = 15.0;     // [m/s] default target speed
-  double d_safe = 0.5;     // [m^2] default squared safety distance
-  double alpha = 0.1;      // default CVaR level
-  double epsilon = 0.1;    // default MMD radius
-  int max_obstacles = 16;  // requests with more are invalid
+  double y_ref = 0.5;         // [m] lateral reference (only matters with a weight on py)
+  double v_ref = 15.0;        // [m/s] default target speed
+  double d_safe = 0.5;        // [m^2] default squared safety distance
+  double alpha = 0.1;         // default CVaR level
+  double epsilon = 0.1;       // default MMD radius
+  int max_obstacles = 16;     // requests with more are invalid
   double soft_penalty = 1e4;  // rho of the exact L1 penalty on softened safety rows
   // Warm start only when the new x(0) is within this distance of the previous plan's x(1)
   // (weighted max-norm over [px, py, theta, v]): otherwise the previous plan is unrelated.

@@ -17,11 +17,17 @@ std::string num(double v) {
 
 }  // namespace
 
+// States and inputs may exceed their bounds by this much: a plan's own x(1) satisfies the bounds
+// only to the solver's tolerance (theta >= 0 is active whenever the ego drives straight), and a
+// closed loop that feeds it back must not be refused. The planner clamps them into the bounds.
+constexpr double kBoundTolerance = 1e-6;
+
 std::optional<ValidationError> validateRequest(const PlanRequest& r, const PlannerConfig& c) {
   for (int k = 0; k < 4; ++k) {
     const std::string f = std::string("ego.") + kStateNames[k];
     if (!std::isfinite(r.ego[k])) return ValidationError{f, "must be a finite number"};
-    if (r.ego[k] < c.state_bounds.lo[k] || r.ego[k] > c.state_bounds.hi[k])
+    if (r.ego[k] < c.state_bounds.lo[k] - kBoundTolerance ||
+        r.ego[k] > c.state_bounds.hi[k] + kBoundTolerance)
       return ValidationError{f, "is " + num(r.ego[k]) + ", outside the state bounds [" +
                                     num(c.state_bounds.lo[k]) + ", " + num(c.state_bounds.hi[k]) +
                                     "]"};
@@ -29,15 +35,16 @@ std::optional<ValidationError> validateRequest(const PlanRequest& r, const Plann
   for (int k = 0; k < 2; ++k) {
     const std::string f = std::string("u_prev.") + kControlNames[k];
     if (!std::isfinite(r.u_prev[k])) return ValidationError{f, "must be a finite number"};
-    if (r.u_prev[k] < c.control_bounds.lo[k] || r.u_prev[k] > c.control_bounds.hi[k])
+    if (r.u_prev[k] < c.control_bounds.lo[k] - kBoundTolerance ||
+        r.u_prev[k] > c.control_bounds.hi[k] + kBoundTolerance)
       return ValidationError{f, "is " + num(r.u_prev[k]) + ", outside the input bounds [" +
                                     num(c.control_bounds.lo[k]) + ", " +
                                     num(c.control_bounds.hi[k]) + "]"};
   }
   if (static_cast<int>(r.obstacles.size()) > c.max_obstacles)
     return ValidationError{"obstacles", "has " + std::to_string(r.obstacles.size()) +
-                                            " entries, at most " +
-                                            std::to_string(c.max_obstacles) + " are allowed"};
+                                            " entries, at most " + std::to_string(c.max_obstacles) +
+                                            " are allowed"};
   std::set<std::string> ids;
   for (size_t o = 0; o < r.obstacles.size(); ++o) {
     const std::string base = "obstacles[" + std::to_string(o) + "]";

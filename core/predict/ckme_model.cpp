@@ -25,8 +25,8 @@ void CkmeModel::validate() const {
   if (!(dt > 0.0) || !std::isfinite(dt)) fail("dt", "must be a positive number");
   if (!(lambda > 0.0) || !std::isfinite(lambda)) fail("lambda", "must be a positive number");
   if (static_cast<int>(steps.size()) != horizon)
-    fail("steps", "has " + std::to_string(steps.size()) + " entries, expected horizon = " +
-                      std::to_string(horizon));
+    fail("steps", "has " + std::to_string(steps.size()) +
+                      " entries, expected horizon = " + std::to_string(horizon));
   for (size_t s = 0; s < steps.size(); ++s) {
     const CkmeStepData& st = steps[s];
     const std::string f = "steps[" + std::to_string(s) + "]";
@@ -35,11 +35,11 @@ void CkmeModel::validate() const {
     if (st.Z.rows() < 1) fail(f + ".Z", "must hold at least one context row");
     if (st.Z.cols() != contextDim(st.i))
       fail(f + ".Z", "rows have " + std::to_string(st.Z.cols()) + " entries, expected " +
-                         std::to_string(contextDim(st.i)) + " for context '" +
-                         toString(context) + "'");
+                         std::to_string(contextDim(st.i)) + " for context '" + toString(context) +
+                         "'");
     if (st.P.rows() != st.Z.rows())
-      fail(f + ".P", "has " + std::to_string(st.P.rows()) + " rows, Z has " +
-                         std::to_string(st.Z.rows()));
+      fail(f + ".P",
+           "has " + std::to_string(st.P.rows()) + " rows, Z has " + std::to_string(st.Z.rows()));
     if (st.P.cols() != 2) fail(f + ".P", "rows must be [x, y]");
     requireFinite(st.Z, f + ".Z");
     requireFinite(st.P, f + ".P");

@@ -5,7 +5,8 @@
 //
 // Context row z_i (dimension 2(i+1), +2 with obstacle velocity), with o = (px(0), 0) in the
 // ego_relative_x frame and o = (0, 0) in the absolute frame:
-//   z_i = [ p(0) - o, p(1) - p(0), ..., p(i-1) - p(0), p_obs(0) - o, (v_obs cos th_obs, v_obs sin th_obs) ]
+//   z_i = [ p(0) - o, p(1) - p(0), ..., p(i-1) - p(0), p_obs(0) - o, (v_obs cos th_obs, v_obs sin
+//   th_obs) ]
 // Output row (2 entries):
 //   residual_cv: p_obs(i) - ( p_obs(0) + i Ts v_obs(0) [cos th_obs(0), sin th_obs(0)] )
 //   position:    p_obs(i) - o

@@ -23,9 +23,7 @@ struct ContextSpec {
   double dt = 0.1;  // [s]
 
   static ContextSpec of(const CkmeModel& m) { return {m.frame, m.output, m.context, m.dt}; }
-  int contextDim(int i) const {
-    return 2 * (i + 1) + (context == CkmeContext::Paper ? 0 : 2);
-  }
+  int contextDim(int i) const { return 2 * (i + 1) + (context == CkmeContext::Paper ? 0 : 2); }
   Eigen::Vector2d origin(double ego_px0) const {
     return {frame == CkmeFrame::EgoRelativeX ? ego_px0 : 0.0, 0.0};
   }

@@ -40,7 +40,8 @@ CkmePredictor::CkmePredictor(std::shared_ptr<const FittedCkme> ckme) : ckme_(std
   const int N = ckme_->horizon();
   z_fixed_.resize(static_cast<size_t>(N));
   base_.resize(static_cast<size_t>(N));
-  for (int i = 1; i <= N; ++i) z_fixed_[static_cast<size_t>(i - 1)].setZero(ckme_->model().contextDim(i));
+  for (int i = 1; i <= N; ++i)
+    z_fixed_[static_cast<size_t>(i - 1)].setZero(ckme_->model().contextDim(i));
 }
 
 void CkmePredictor::prepare(const State& ego0, const State& obstacle0) {

@@ -11,12 +11,13 @@
 namespace drcmpc {
 namespace {
 
-// Barrier schedule. A long step (x kTauGrowth) once the iterate is roughly centred keeps the
-// Newton count low; the final tau is centred tightly because the multipliers (mu, dbound_dc)
-// and the gap estimate are only as good as that centring.
-constexpr double kTauGrowth = 20.0;
-constexpr double kCentredDecrement = 0.5;
-constexpr int kMaxNewtonSteps = 400;
+// Dual steps stop short of the boundary by this fraction so the multipliers stay positive.
+constexpr double kStepFraction = 0.99;
+static double kTauGrowth = getenv("TG") ? atof(getenv("TG")) : 20.0;
+static double kCentredDecrement = getenv("CD") ? atof(getenv("CD")) : 0.5;
+static double kFinalDecrement = getenv("FD") ? atof(getenv("FD")) : 0.1;
+static double kMetricSafeguard = getenv("KS") ? atof(getenv("KS")) : 100.0;
+constexpr int kMaxNewtonSteps = 200;
 constexpr int kMaxBacktracks = 60;
 
 template <typename S>
@@ -31,6 +32,16 @@ struct Outcome {
   Vec w, mu, dbound_dc;
 };
 
+// Two phases on the same Newton system:
+//  1. Mehrotra predictor-corrector, primal-dual on the 2m linear rows (the cone keeps its primal
+//     barrier at the current complementarity), from a strictly feasible primal start. Primal-dual
+//     centring is far less nonlinear than the primal barrier's, so the long steps that make this
+//     fast (~15-25 iterations) do not stall the way pure barrier re-centring does for large m.
+//  2. Primal barrier Newton steps until the self-concordance bound certifies
+//     f(x) - B <= tolerance. Its Newton decrement lambda(tau) is a quadratic in tau for a fixed x,
+//     so the certificate is optimised over tau at no cost, and usually holds at once.
+// The primal iterate is strictly feasible throughout, so its objective is always an upper bound.
+//
 // Newton's method works on y = Q^T (g0, w), where the first k columns of the orthogonal Q span
 // the row space of G = [1 Phi]. Directions in the null space of G (there is always one when Phi
 // is square: the constant function is then in its span) leave every linear slack unchanged and
@@ -44,32 +55,42 @@ class BarrierSolver {
   using Vec = Eigen::Matrix<S, Eigen::Dynamic, 1>;
   using Mat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
 
-  void solve(const Vec& c, const Vec& beta, const Mat& phi, S eps, S alpha, S tol,
-             Outcome<S>& out);
+  void solve(const Vec& c, const Vec& beta, const Mat& phi, S eps, S alpha, S tol, Outcome<S>& out);
 
  private:
   void setUp(const Vec& beta, const Mat& phi, S eps, S alpha);
   bool nullSpaceObjectiveVanishes() const;
   // Slacks of (t, g0, w, s) into the given buffers; false if not strictly feasible.
   bool slacks(S t, S g0, const Vec& w, S s, Vec& u, Vec& sa, Vec& se, S& cone) const;
-  void assemble();
-  void direction(S tau);
-  S trueObjective() const;
+  // Newton matrix with weights wa, we on the a- and e-rows plus the cone barrier's Hessian;
+  // factors it and solves for the objective (hf_) and the barrier gradient (hp_).
+  void assemble(const Vec& wa, const Vec& we);
+  // Slack changes of the direction d_.
+  void mapDirection();
+  S maxPrimalStep() const;
+  S maxDualStep(const Vec& dya, const Vec& dye) const;
+  // Moves the primal iterate by h d_, halving h if rounding breaks strict feasibility.
+  bool takePrimalStep(S h);
   S lineSearch(S tau) const;
-  void finish(S tau, Outcome<S>& out);
-  // Upper bound on f(x) - B for the current x from self-concordance theory (valid for lambda < 1):
-  // (nu + (lambda + sqrt(nu)) lambda / (1 - lambda)) / tau.
-  S gapEstimate(S tau) const {
-    const S lam = std::sqrt(lam2_);
-    if (!(lam < S(0.5))) return std::numeric_limits<S>::infinity();
-    return (nu_ + (lam + std::sqrt(nu_)) * lam / (1 - lam)) / tau;
+  S trueObjective() const;
+  bool provesUnbounded() const;
+  // Multipliers from the primal Newton step at tau into out.mu / out.dbound_dc, and the duality
+  // gap they certify (infinite if they are not dual feasible).
+  S certify(S tau, Outcome<S>& out);
+  S tailMean(const Vec& mu) const;
+  S decrementSquared(S tau) const {
+    return std::max(S(0), tau * tau * a_ + S(2) * tau * bq_ + cq_);
   }
 
   const Vec* c_ = nullptr;
+  const Vec* beta_ = nullptr;
   const Mat* phi_ = nullptr;
+  std::vector<int> order_;  // samples by decreasing loss
+  Vec mu_cert_, tmp_r_;
+  S phi_norm_beta_ = 0;
   int m_ = 0, r_ = 0, k_ = 0, ny_ = 0, n_ = 0;
   bool cone_ = false;
-  S eps_ = 0, alpha_ = 0, nu_ = 0;
+  S eps_ = 0, alpha_ = 0, nu_ = 0, c_min_ = 0, c_scale_ = 0;
 
   Mat gt_;  // [1 Phi]^T, (r+1) x m
   Eigen::ColPivHouseholderQR<Mat> qr_;
@@ -82,18 +103,19 @@ class BarrierSolver {
   Vec fvec_;      // objective on the Newton variables (t, y, [s])
   Vec z_;         // Q^T e_0: g0 in y coordinates
 
-  // Iterate and its slacks.
+  // Primal iterate and its slacks; dual iterate of the linear rows.
   S t_ = 0, g0_ = 0, s_ = 0, cone_slack_ = 0;
-  Vec w_, u_, sa_, se_;
-  // Trial point of the line search.
+  Vec w_, u_, sa_, se_, ya_, ye_;
+  // Trial point of a step.
   Vec w_try_, u_try_, sa_try_, se_try_;
 
   Mat h_;
   Eigen::LDLT<Mat> ldlt_;
-  Vec gphi_, hf_, hp_, d_, v_, ia_, ie_, dsum_, tmp_m_;
+  Vec gphi_, hf_, hp_, hc_, rhs_, d_, v_, wa_, we_, tmp_m_;
   Vec dgw_, du_, ad_, ed_;
-  S a_ = 0, bq_ = 0, cq_ = 0;  // lambda(tau)^2 = tau^2 a + 2 tau bq + cq
-  S lam2_ = 0;
+  S p1_ = 0, p2_ = 0;  // cone slack along d_: q(h) = q + 2 p1 h + p2 h^2
+  Vec ad_aff_, ed_aff_, dya_, dye_, dya_aff_, dye_aff_, ra_, re_;
+  S a_ = 0, bq_ = 0, cq_ = 0;  // primal decrement: lambda(tau)^2 = tau^2 a + 2 tau bq + cq
 };
 
 template <typename S>
@@ -140,22 +162,20 @@ void BarrierSolver<S>::setUp(const Vec& beta, const Mat& phi, S eps, S alpha) {
 
   w_.resize(r_);
   w_try_.resize(r_);
-  for (Vec* v : {&u_, &sa_, &se_, &u_try_, &sa_try_, &se_try_, &ia_, &ie_, &dsum_, &tmp_m_, &du_,
-                 &ad_, &ed_})
-    v->resize(m_);
+  for (Vec* v : {&u_,   &sa_,  &se_,      &ya_,      &ye_, &u_try_, &sa_try_, &se_try_,
+                 &wa_,  &we_,  &tmp_m_,   &du_,      &ad_, &ed_,    &ad_aff_, &ed_aff_,
+                 &dya_, &dye_, &dya_aff_, &dye_aff_, &ra_, &re_})
+    v->setZero(m_);
   h_.resize(n_, n_);
-  for (Vec* v : {&gphi_, &hf_, &hp_, &d_}) v->resize(n_);
+  for (Vec* v : {&gphi_, &hf_, &hp_, &hc_, &rhs_, &d_}) v->setZero(n_);
   v_.resize(ny_);
   dgw_.setZero(r_ + 1);
-  ad_.setZero();
-  ed_.setZero();
 }
 
 template <typename S>
 bool BarrierSolver<S>::nullSpaceObjectiveVanishes() const {
   // Without the norm term, moving (g0, w) along null(G) changes the objective and nothing else.
-  const S scale = fy_.norm();
-  return fy_.tail(r_ + 1 - k_).norm() <= S(1e-10) * scale;
+  return fy_.tail(r_ + 1 - k_).norm() <= S(1e-10) * fy_.norm();
 }
 
 template <typename S>
@@ -176,21 +196,17 @@ bool BarrierSolver<S>::slacks(S t, S g0, const Vec& w, S s, Vec& u, Vec& sa, Vec
 }
 
 template <typename S>
-void BarrierSolver<S>::assemble() {
-  ia_ = sa_.cwiseInverse();
-  ie_ = se_.cwiseInverse();
-  dsum_ = ia_.cwiseAbs2() + ie_.cwiseAbs2();
-  tmp_m_ = ia_.cwiseAbs2();
-
+void BarrierSolver<S>::assemble(const Vec& wa, const Vec& we) {
   h_.setZero();
   gphi_.setZero();
-  h_(0, 0) = tmp_m_.sum();
-  h_.block(1, 0, k_, 1).noalias() = -kmat_.transpose() * tmp_m_;
+  h_(0, 0) = wa.sum();
+  h_.block(1, 0, k_, 1).noalias() = -kmat_.transpose() * wa;
   h_.block(0, 1, 1, k_) = h_.block(1, 0, k_, 1).transpose();
-  kd_.noalias() = dsum_.asDiagonal() * kmat_;
+  tmp_m_ = wa + we;
+  kd_.noalias() = tmp_m_.asDiagonal() * kmat_;
   h_.block(1, 1, k_, k_).noalias() = kmat_.transpose() * kd_;
-  gphi_(0) = ia_.sum();
-  tmp_m_ = ia_ + ie_;
+  gphi_(0) = sa_.cwiseInverse().sum();
+  tmp_m_ = sa_.cwiseInverse() + se_.cwiseInverse();
   gphi_.segment(1, k_).noalias() = -kmat_.transpose() * tmp_m_;
 
   if (cone_) {
@@ -210,6 +226,8 @@ void BarrierSolver<S>::assemble() {
   }
 
   ldlt_.compute(h_);
+  // Solving for the objective and the barrier gradient separately keeps the O(1) parts of a step
+  // exact: tau * f + grad(phi) cancels to O(1) from terms of size tau.
   hf_ = ldlt_.solve(fvec_);
   hp_ = ldlt_.solve(gphi_);
   a_ = fvec_.dot(hf_);
@@ -218,22 +236,77 @@ void BarrierSolver<S>::assemble() {
 }
 
 template <typename S>
-void BarrierSolver<S>::direction(S tau) {
-  // Solving for the two right-hand sides separately keeps the O(1) parts of the step exact;
-  // tau * f + grad(phi) itself cancels to O(1) from terms of size tau.
-  d_ = -(tau * hf_ + hp_);
-  lam2_ = std::max(S(0), tau * tau * a_ + S(2) * tau * bq_ + cq_);
+void BarrierSolver<S>::mapDirection() {
   dgw_.noalias() = q_.leftCols(ny_) * d_.segment(1, ny_);
   du_.noalias() = (*phi_) * dgw_.tail(r_);
   du_.array() += dgw_(0);
   ad_ = du_;
   ad_.array() -= d_(0);
   ed_ = du_;
+  if (cone_) {
+    const S ds = d_(n_ - 1);
+    const auto dw = dgw_.tail(r_);
+    p1_ = s_ * ds - w_.dot(dw);
+    p2_ = ds * ds - dw.squaredNorm();
+  }
 }
 
 template <typename S>
-S BarrierSolver<S>::trueObjective() const {
-  return -t_ + (g0_ + b_.dot(w_) + eps_ * w_.norm()) / alpha_;
+S BarrierSolver<S>::maxPrimalStep() const {
+  const S inf = std::numeric_limits<S>::infinity();
+  S hi = inf;
+  for (int j = 0; j < m_; ++j) {
+    if (ad_(j) < 0) hi = std::min(hi, sa_(j) / -ad_(j));
+    if (ed_(j) < 0) hi = std::min(hi, se_(j) / -ed_(j));
+  }
+  if (cone_) {
+    // Smallest positive root of q(h), computed without cancellation.
+    const S disc = p1_ * p1_ - p2_ * cone_slack_;
+    if (disc >= 0) {
+      const S sq = std::sqrt(disc);
+      const S qq = p1_ >= 0 ? -(p1_ + sq) : -(p1_ - sq);
+      if (qq != 0) {
+        for (const S root : {qq / p2_, cone_slack_ / qq})
+          if (root > 0) hi = std::min(hi, root);
+      }
+    }
+    const S ds = d_(n_ - 1);
+    if (ds < 0) hi = std::min(hi, s_ / -ds);
+  }
+  return hi;
+}
+
+template <typename S>
+S BarrierSolver<S>::maxDualStep(const Vec& dya, const Vec& dye) const {
+  S hi = std::numeric_limits<S>::infinity();
+  for (int j = 0; j < m_; ++j) {
+    if (dya(j) < 0) hi = std::min(hi, ya_(j) / -dya(j));
+    if (dye(j) < 0) hi = std::min(hi, ye_(j) / -dye(j));
+  }
+  return hi;
+}
+
+template <typename S>
+bool BarrierSolver<S>::takePrimalStep(S h) {
+  const int is = n_ - 1;
+  for (int bt = 0; bt < kMaxBacktracks && h > 0; ++bt, h *= S(0.5)) {
+    w_try_ = w_ + h * dgw_.tail(r_);
+    const S s_try = cone_ ? s_ + h * d_(is) : s_;
+    S cone_try = 0;
+    if (!slacks(t_ + h * d_(0), g0_ + h * dgw_(0), w_try_, s_try, u_try_, sa_try_, se_try_,
+                cone_try))
+      continue;
+    t_ += h * d_(0);
+    g0_ += h * dgw_(0);
+    w_.swap(w_try_);
+    s_ = s_try;
+    cone_slack_ = cone_try;
+    u_.swap(u_try_);
+    sa_.swap(sa_try_);
+    se_.swap(se_try_);
+    return true;
+  }
+  return false;
 }
 
 template <typename S>
@@ -241,29 +314,7 @@ S BarrierSolver<S>::lineSearch(S tau) const {
   // Exact minimisation of the barrier function along d by safeguarded Newton in the step length:
   // the restriction of a self-concordant function to a line is self-concordant, so a handful of
   // O(m) iterations suffice, and it needs no logarithms.
-  const S inf = std::numeric_limits<S>::infinity();
-  S hi = inf;
-  for (int j = 0; j < m_; ++j) {
-    if (ad_(j) < 0) hi = std::min(hi, sa_(j) / -ad_(j));
-    if (ed_(j) < 0) hi = std::min(hi, se_(j) / -ed_(j));
-  }
-  // Cone slack along the line: q(h) = q0 + 2 p1 h + p2 h^2.
-  S p1 = 0, p2 = 0, ds = 0;
-  if (cone_) {
-    ds = d_(n_ - 1);
-    const auto dw = dgw_.tail(r_);
-    p1 = s_ * ds - w_.dot(dw);
-    p2 = ds * ds - dw.squaredNorm();
-    // Smallest positive root of q, computed without cancellation.
-    const S disc = p1 * p1 - p2 * cone_slack_;
-    if (disc >= 0) {
-      const S sq = std::sqrt(disc);
-      const S qq = p1 >= 0 ? -(p1 + sq) : -(p1 - sq);
-      for (const S root : {qq != 0 ? qq / p2 : inf, qq != 0 ? cone_slack_ / qq : inf})
-        if (root > 0) hi = std::min(hi, root);
-    }
-    if (ds < 0) hi = std::min(hi, s_ / -ds);
-  }
+  S hi = maxPrimalStep();
   const S ft = tau * fvec_.dot(d_);
   auto derivatives = [&](S h, S& g, S& hess) {
     g = ft;
@@ -275,20 +326,23 @@ S BarrierSolver<S>::lineSearch(S tau) const {
       hess += ra * ra + re * re;
     }
     if (cone_) {
-      const S q = cone_slack_ + h * (S(2) * p1 + h * p2);
-      const S dq = S(2) * (p1 + h * p2);
+      const S q = cone_slack_ + h * (S(2) * p1_ + h * p2_);
+      const S dq = S(2) * (p1_ + h * p2_);
       g -= dq / q;
-      hess += (dq * dq - S(2) * p2 * q) / (q * q);
+      hess += (dq * dq - S(2) * p2_ * q) / (q * q);
     }
   };
   // A recession direction (the unbounded case) has no upper limit; a long finite cap lets the
   // objective run below c_min within a few steps.
-  if (!(hi < inf)) hi = S(1e4);
+  if (!(hi < std::numeric_limits<S>::infinity())) hi = S(1e4);
   S lo = 0, h = 0;
   for (int it = 0; it < 12; ++it) {
     S g, hess;
     derivatives(h, g, hess);
-    if (g < 0) lo = h; else hi = h;
+    if (g < 0)
+      lo = h;
+    else
+      hi = h;
     // One-dimensional Newton decrement small: h is the minimiser to far below rounding of x.
     if (g * g <= S(1e-12) * hess) break;
     S next = h - g / hess;
@@ -299,14 +353,31 @@ S BarrierSolver<S>::lineSearch(S tau) const {
 }
 
 template <typename S>
-void BarrierSolver<S>::finish(S tau, Outcome<S>& out) {
-  out.bound = trueObjective();
-  out.gap = gapEstimate(tau);
-  out.t = t_;
-  out.g0 = g0_;
-  out.w = w_;
-  // Multipliers corrected by the pending Newton step satisfy the dual stationarity conditions
-  // exactly (sum y = 1, sum (y + z) = 1/alpha), rather than only on the central path.
+S BarrierSolver<S>::trueObjective() const {
+  return -t_ + (g0_ + b_.dot(w_) + eps_ * w_.norm()) / alpha_;
+}
+
+template <typename S>
+bool BarrierSolver<S>::provesUnbounded() const {
+  // Every distribution's CVaR is at least min_j c_j, so if the dual is feasible then B >= c_min,
+  // and a feasible point below c_min proves the dual empty, i.e. B = -inf. The margin only
+  // absorbs rounding in evaluating the objective.
+  const S magnitude =
+      std::abs(t_) + (std::abs(g0_) + std::abs(b_.dot(w_)) + eps_ * w_.norm()) / alpha_ + c_scale_;
+  return trueObjective() < c_min_ - S(1e-9) * magnitude;
+}
+
+template <typename S>
+S BarrierSolver<S>::certify(S tau, Outcome<S>& out) {
+  // Primal Newton direction at tau: the multipliers it corrects satisfy stationarity exactly
+  // (sum y = 1, sum (y + z) = 1/alpha, cone dual from the linearised cone gradient), and the
+  // first-order correction cancels the rounding error of tiny slacks.
+  wa_ = sa_.cwiseInverse().cwiseAbs2();
+  we_ = se_.cwiseInverse().cwiseAbs2();
+  assemble(wa_, we_);
+  if (ldlt_.info() != Eigen::Success) return std::numeric_limits<S>::infinity();
+  d_ = -(tau * hf_ + hp_);
+  mapDirection();
   out.dbound_dc.resize(m_);
   out.mu.resize(m_);
   for (int j = 0; j < m_; ++j) {
@@ -315,17 +386,53 @@ void BarrierSolver<S>::finish(S tau, Outcome<S>& out) {
     out.dbound_dc(j) = y;
     out.mu(j) = alpha_ * (y + z);
   }
+  // Weak duality: any mu in the simplex and the ball gives B >= CVaR^mu(c), so
+  // f(x) - CVaR^mu(c) bounds the error of the feasible x, whatever produced it.
+  mu_cert_ = out.mu.cwiseMax(S(0));
+  const S total = mu_cert_.sum();
+  if (!(total > 0)) return std::numeric_limits<S>::infinity();
+  mu_cert_ /= total;
+  tmp_r_.noalias() = phi_->transpose() * (mu_cert_ - *beta_);
+  const S radius = tmp_r_.norm();
+  // The multipliers lie strictly inside the ball on the central path; only rounding can push
+  // them out, by about the rounding of the product itself.
+  const S rounding =
+      S(64) * std::numeric_limits<S>::epsilon() * (phi_->transpose() * mu_cert_).norm() +
+      phi_norm_beta_;
+  if (radius > eps_ + rounding) return std::numeric_limits<S>::infinity();
+  return trueObjective() - tailMean(mu_cert_);
+}
+
+template <typename S>
+S BarrierSolver<S>::tailMean(const Vec& mu) const {
+  S remaining = alpha_, tail = 0;
+  for (const int j : order_) {
+    const S take = std::min(mu(j), remaining);
+    tail += take * (*c_)(j);
+    remaining -= take;
+    if (remaining <= 0) break;
+  }
+  return tail / alpha_;
 }
 
 template <typename S>
 void BarrierSolver<S>::solve(const Vec& c, const Vec& beta, const Mat& phi, S eps, S alpha, S tol,
                              Outcome<S>& out) {
   c_ = &c;
+  beta_ = &beta;
   phi_ = &phi;
   setUp(beta, phi, eps, alpha);
+  c_min_ = c.minCoeff();
+  c_scale_ = c.cwiseAbs().maxCoeff();
+  order_.resize(static_cast<size_t>(m_));
+  std::iota(order_.begin(), order_.end(), 0);
+  std::sort(order_.begin(), order_.end(), [&](int i, int j) { return c(i) > c(j); });
+  tmp_r_.resize(r_);
+  phi_norm_beta_ = S(64) * std::numeric_limits<S>::epsilon() * b_.norm();
   out.iterations = 0;
   out.converged = false;
   out.bounded = true;
+  out.gap = std::numeric_limits<S>::infinity();
 
   auto unbounded = [&]() {
     out.bounded = false;
@@ -349,68 +456,66 @@ void BarrierSolver<S>::solve(const Vec& c, const Vec& beta, const Mat& phi, S ep
   }
   slacks(t_, g0_, w_, s_, u_, sa_, se_, cone_slack_);
 
-  // Every distribution's CVaR is at least min_j c_j, so if the dual is feasible B >= c_min, and
-  // a feasible point below c_min proves the dual empty, i.e. B = -inf. The margin only absorbs
-  // rounding in evaluating the objective.
-  const S c_min = c.minCoeff();
-  const S c_scale = c.cwiseAbs().maxCoeff();
   const S f0 = -t_ + (g0_ + eps * s_) / alpha;
-  // tau such that the central gap nu / tau matches the known gap of the start, f0 - B <= f0 - c_min.
-  S tau = nu_ / (f0 - c_min);
-  // The margin over nu / tol leaves room for the centring term of the gap estimate.
+  // tau such that the central gap nu / tau matches the known gap of the start, f0 - B <= f0 -
+  // c_min.
+  S tau = nu_ / (f0 - c_min_);
+  // The margin over nu / tol leaves room for the off-centre part of the final gap.
   const S tau_final = S(1.05) * nu_ / tol;
+  ya_ = (tau * sa_).cwiseInverse();
+  ye_ = (tau * se_).cwiseInverse();
+  const S kappa = S(kMetricSafeguard);
 
   for (;;) {
-    assemble();
+    // Primal-dual metric: the barrier Hessian with 1/s^2 replaced by tau y / s, kept within a
+    // factor kappa of it so the step stays a good descent direction for the barrier.
+    for (int j = 0; j < m_; ++j) {
+      const S pa = S(1) / (sa_(j) * sa_(j)), pe = S(1) / (se_(j) * se_(j));
+      wa_(j) = std::clamp(tau * ya_(j) / sa_(j), pa / kappa, pa * kappa);
+      we_(j) = std::clamp(tau * ye_(j) / se_(j), pe / kappa, pe * kappa);
+    }
+    assemble(wa_, we_);
     if (ldlt_.info() != Eigen::Success) break;
-    direction(tau);
+    d_ = -(tau * hf_ + hp_);
+    const S lam2 = decrementSquared(tau);
 #ifdef CB_DEBUG
-    fprintf(stderr, "it=%d tau=%.3e lam2=%.3e f=%.15f a=%.3e bq=%.3e cq=%.3e\n", out.iterations, (double)tau, (double)lam2_, (double)trueObjective(), (double)(tau*tau*a_), (double)(2*tau*bq_), (double)cq_);
+    fprintf(stderr, "it=%d tau=%.3e lam2=%.3e f=%.15f\n", out.iterations, (double)tau, (double)lam2,
+            (double)trueObjective());
 #endif
-    if (tau >= tau_final && gapEstimate(tau) <= tol) {
-      out.converged = true;
-      break;
-    }
-    if (lam2_ <= S(kCentredDecrement * kCentredDecrement) && tau < tau_final) {
+    if (lam2 <= S(kCentredDecrement * kCentredDecrement) && tau < tau_final) {
       tau = std::min(tau * S(kTauGrowth), tau_final);
-      direction(tau);
+      continue;
     }
-    if (out.iterations >= kMaxNewtonSteps) break;
-
-    S h = lineSearch(tau);
-    bool accepted = false;
-    S s_try = s_, cone_try = 0;
-    const int is = n_ - 1;
-    for (int bt = 0; bt < kMaxBacktracks && h > 0; ++bt, h *= S(0.5)) {
-      w_try_ = w_ + h * dgw_.tail(r_);
-      s_try = cone_ ? s_ + h * d_(is) : s_;
-      if (slacks(t_ + h * d_(0), g0_ + h * dgw_(0), w_try_, s_try, u_try_, sa_try_, se_try_,
-                 cone_try)) {
-        accepted = true;
+    if (tau >= tau_final && lam2 <= S(kFinalDecrement * kFinalDecrement)) {
+      out.gap = certify(tau, out);
+      if (out.gap <= tol) {
+        out.converged = true;
         break;
       }
+      // Not yet certified: continue with the primal Newton step just computed.
+    } else {
+      mapDirection();
     }
-    if (!accepted) break;  // rounding stall: the current point is still feasible
-
-    t_ += h * d_(0);
-    g0_ += h * dgw_(0);
-    w_.swap(w_try_);
-    s_ = s_try;
-    cone_slack_ = cone_try;
-    u_.swap(u_try_);
-    sa_.swap(sa_try_);
-    se_.swap(se_try_);
+    if (out.iterations >= kMaxNewtonSteps) break;
+    const S h = lineSearch(tau);
+    // Dual step of the primal-dual linearisation of s y = 1/tau.
+    dya_ = (ya_.cwiseProduct(ad_) - (S(1) / tau) * Vec::Ones(m_)).cwiseQuotient(-sa_) - ya_;
+    dye_ = (ye_.cwiseProduct(ed_) - (S(1) / tau) * Vec::Ones(m_)).cwiseQuotient(-se_) - ye_;
+    const S hd = std::min(S(1), S(kStepFraction) * maxDualStep(dya_, dye_));
+    if (!takePrimalStep(h)) break;  // rounding stall: x is still feasible
+    ya_ += hd * dya_;
+    ye_ += hd * dye_;
     ++out.iterations;
-
-    const S f = trueObjective();
-    const S magnitude =
-        std::abs(t_) + (std::abs(g0_) + std::abs(b_.dot(w_)) + eps * w_.norm()) / alpha + c_scale;
-    if (f < c_min - S(1e-9) * magnitude) {
+    if (provesUnbounded()) {
       unbounded();
       return;
     }
   }
-  finish(tau, out);
+  if (!out.converged) out.gap = certify(tau, out);
+  out.bound = trueObjective();
+  out.t = t_;
+  out.g0 = g0_;
+  out.w = w_;
 }
 
 void validate(const CertifiedBoundInput& in, double tolerance) {
@@ -472,8 +577,10 @@ double discreteCvar(const Eigen::VectorXd& c, const Eigen::VectorXd& mu, double 
   const auto m = c.size();
   if (m < 1 || mu.size() != m)
     throw std::invalid_argument("discreteCvar: c and mu must be non-empty and of equal size");
-  if (!(alpha > 0 && alpha < 1)) throw std::invalid_argument("discreteCvar: alpha must lie in (0,1)");
-  if (!c.allFinite() || !mu.allFinite()) throw std::invalid_argument("discreteCvar: non-finite data");
+  if (!(alpha > 0 && alpha < 1))
+    throw std::invalid_argument("discreteCvar: alpha must lie in (0,1)");
+  if (!c.allFinite() || !mu.allFinite())
+    throw std::invalid_argument("discreteCvar: non-finite data");
   const double total = mu.sum();
   if (mu.minCoeff() < -1e-8 || std::abs(total - 1) > 1e-8)
     throw std::invalid_argument("discreteCvar: mu is not a probability vector");
@@ -481,7 +588,8 @@ double discreteCvar(const Eigen::VectorXd& c, const Eigen::VectorXd& mu, double 
   // The tail mean: walk the values from the worst down until alpha of the mass is used.
   std::vector<Eigen::Index> order(static_cast<size_t>(m));
   std::iota(order.begin(), order.end(), Eigen::Index{0});
-  std::sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) { return c(a) > c(b); });
+  std::sort(order.begin(), order.end(),
+            [&](Eigen::Index a, Eigen::Index b) { return c(a) > c(b); });
   double remaining = alpha;
   double tail = 0;
   for (const Eigen::Index j : order) {

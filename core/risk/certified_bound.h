@@ -41,7 +41,7 @@ struct CertifiedBoundResult {
   double bound = 0;     // [m^2] objective at the returned feasible point (>= B); -inf if unbounded
   bool bounded = true;  // false: the MMD ball holds no probability distribution (vacuous)
   bool converged = false;
-  int iterations = 0;  // Newton steps taken
+  int iterations = 0;    // Newton steps taken
   double t = 0, g0 = 0;  // [m^2] minimiser
   Eigen::VectorXd w;     // [m^2] minimiser
   // [m^2] bound - B <= gap, from the barrier's duality-gap estimate (exact-arithmetic theory).

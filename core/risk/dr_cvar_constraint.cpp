@@ -9,7 +9,10 @@ namespace drcmpc {
 
 DrCvarConstraint::DrCvarConstraint(const OcpLayout& layout, int obstacle,
                                    const CkmePredictor& predictor)
-    : L_(layout), obstacle_(obstacle), pred_(predictor), eps_(Eigen::VectorXd::Zero(layout.horizon)) {
+    : L_(layout),
+      obstacle_(obstacle),
+      pred_(predictor),
+      eps_(Eigen::VectorXd::Zero(layout.horizon)) {
   for (int i = 1; i <= L_.horizon; ++i) {
     step_row_.push_back(rows_);
     rows_ += 2 * samples(i) + 1;
@@ -20,7 +23,8 @@ Eigen::MatrixXd DrCvarConstraint::samplePositions(int i) const {
   return pred_.ckme().dr(i).Y.rowwise() + pred_.base(i).transpose();
 }
 
-void DrCvarConstraint::bounds(Eigen::Ref<Eigen::VectorXd> lo, Eigen::Ref<Eigen::VectorXd> hi) const {
+void DrCvarConstraint::bounds(Eigen::Ref<Eigen::VectorXd> lo,
+                              Eigen::Ref<Eigen::VectorXd> hi) const {
   lo.setConstant(-std::numeric_limits<double>::infinity());
   hi.setZero();
   for (int i = 1; i <= L_.horizon; ++i)
@@ -129,7 +133,7 @@ void DrCvarConstraint::hessianStructure(std::vector<SparseEntry>& out) const {
     appendLowerBlock(plan_idx, out);  // (A): plan x plan
     for (int a : plan_idx)
       for (int q = 0; q < r; ++q) out.push_back(lowerEntry(a, W + q));  // (A): plan x w
-    out.push_back({L_.x(i, kPx), L_.x(i, kPx)});                       // (B): -2 I on p(i)
+    out.push_back({L_.x(i, kPx), L_.x(i, kPx)});                        // (B): -2 I on p(i)
     out.push_back({L_.x(i, kPy), L_.x(i, kPy)});
     std::vector<int> w_idx;
     for (int q = 0; q < r; ++q) w_idx.push_back(W + q);

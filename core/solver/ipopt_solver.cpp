@@ -1,11 +1,11 @@
 #include "core/solver/ipopt_solver.h"
 
+#include <malloc.h>
+#include <time.h>
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
 #include <IpUtils.hpp>
-#include <time.h>
-#include <malloc.h>
 
 #include <chrono>
 #include <cmath>
@@ -52,12 +52,18 @@ bool SolverOptions::isValid(std::string* error) const {
 
 const char* toString(SolveStatus s) {
   switch (s) {
-    case SolveStatus::Solved: return "solved";
-    case SolveStatus::SolvedAcceptable: return "solved_acceptable";
-    case SolveStatus::Infeasible: return "infeasible";
-    case SolveStatus::MaxIterations: return "max_iterations";
-    case SolveStatus::TimeLimit: return "time_limit";
-    case SolveStatus::Failed: return "failed";
+    case SolveStatus::Solved:
+      return "solved";
+    case SolveStatus::SolvedAcceptable:
+      return "solved_acceptable";
+    case SolveStatus::Infeasible:
+      return "infeasible";
+    case SolveStatus::MaxIterations:
+      return "max_iterations";
+    case SolveStatus::TimeLimit:
+      return "time_limit";
+    case SolveStatus::Failed:
+      return "failed";
   }
   return "failed";
 }
@@ -191,12 +197,18 @@ class NlpAdapter final : public Ipopt::TNLP {
 
 SolveStatus mapStatus(Ipopt::ApplicationReturnStatus s) {
   switch (s) {
-    case Ipopt::Solve_Succeeded: return SolveStatus::Solved;
-    case Ipopt::Solved_To_Acceptable_Level: return SolveStatus::SolvedAcceptable;
-    case Ipopt::Infeasible_Problem_Detected: return SolveStatus::Infeasible;
-    case Ipopt::Maximum_Iterations_Exceeded: return SolveStatus::MaxIterations;
-    case Ipopt::Maximum_CpuTime_Exceeded: return SolveStatus::TimeLimit;
-    default: return SolveStatus::Failed;
+    case Ipopt::Solve_Succeeded:
+      return SolveStatus::Solved;
+    case Ipopt::Solved_To_Acceptable_Level:
+      return SolveStatus::SolvedAcceptable;
+    case Ipopt::Infeasible_Problem_Detected:
+      return SolveStatus::Infeasible;
+    case Ipopt::Maximum_Iterations_Exceeded:
+      return SolveStatus::MaxIterations;
+    case Ipopt::Maximum_CpuTime_Exceeded:
+      return SolveStatus::TimeLimit;
+    default:
+      return SolveStatus::Failed;
   }
 }
 

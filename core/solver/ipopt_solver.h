@@ -27,7 +27,9 @@ struct SolveSummary {
   int iterations = 0;
   double objective = 0.0;
   double solve_ms = 0.0;
-  bool usable() const { return status == SolveStatus::Solved || status == SolveStatus::SolvedAcceptable; }
+  bool usable() const {
+    return status == SolveStatus::Solved || status == SolveStatus::SolvedAcceptable;
+  }
 };
 
 // A primal-dual point in Ipopt's terms: x, bound multipliers z_L/z_U, constraint multipliers.

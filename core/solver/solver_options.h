@@ -11,7 +11,8 @@ struct SolverOptions {
   double acceptable_tolerance = 1e-6;  // `acceptable_tol`: "solved to acceptable level"
   int max_iterations = 200;            // `max_iter`
   double max_cpu_time = 0.5;           // `max_cpu_time` [s]: a per-solve deadline
-  std::string mu_strategy = "monotone";  // `mu_strategy`: monotone (measured faster here) | adaptive
+  std::string mu_strategy =
+      "monotone";                       // `mu_strategy`: monotone (measured faster here) | adaptive
   double mu_init_warm = 1e-6;           // `mu_init` on warm-started solves
   double warm_start_bound_push = 1e-8;  // `warm_start_bound_push` / `_mult_bound_push`
   int mumps_mem_percent = 100;          // `mumps_mem_percent`: MUMPS workspace headroom [%]

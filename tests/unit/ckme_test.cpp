@@ -119,8 +119,8 @@ TEST_P(CkmePredictorForms, MeanMatchesContextPlusClosedForm) {
       const Eigen::Vector2d base = predictionBase(spec, i, ego0[kPx], obs0);
       EXPECT_LT((pred.base(i) - base).norm(), 1e-12);
       const Eigen::Vector2d expect =
-          base + closedFormMean(ckme->model().steps[static_cast<size_t>(i - 1)],
-                                ckme->model().lambda, z);
+          base +
+          closedFormMean(ckme->model().steps[static_cast<size_t>(i - 1)], ckme->model().lambda, z);
       const Eigen::Vector2d got = pred.mean(i, plan, nullptr);
       EXPECT_LT((got - expect).norm(), 1e-9 * (1.0 + expect.norm()))
           << toString(out) << " " << toString(frame) << " step " << i << ": " << got.transpose()
@@ -170,8 +170,9 @@ TEST_P(CkmePredictorForms, MeanJacobianMatchesCentralDifferences) {
       fd.col(c) = (pred.mean(i, pp, nullptr) - pred.mean(i, pm, nullptr)) / (2 * h);
     }
     largest = std::max(largest, dq.cwiseAbs().maxCoeff());
-    expectClose(dq, fd, 1e-7, std::string("mean Jacobian ") + toString(GetParam()) + " step " +
-                                  std::to_string(i));
+    expectClose(
+        dq, fd, 1e-7,
+        std::string("mean Jacobian ") + toString(GetParam()) + " step " + std::to_string(i));
   }
   EXPECT_GT(largest, 1e-3) << "the prediction should depend on the plan somewhere";
 }
@@ -198,16 +199,15 @@ TEST_P(CkmePredictorForms, MeanHessianMatchesSecondDifferences) {
       }
     Eigen::MatrixXd H;
     pred.meanHessian(i, plan, w, H);
-    expectClose(H, fd, 2e-5, std::string("mean Hessian ") + toString(GetParam()) + " step " +
-                                 std::to_string(i));
+    expectClose(H, fd, 2e-5,
+                std::string("mean Hessian ") + toString(GetParam()) + " step " + std::to_string(i));
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Outputs, CkmePredictorForms,
                          ::testing::Values(CkmeOutput::ResidualCv, CkmeOutput::Position),
                          [](const auto& info) {
-                           return info.param == CkmeOutput::ResidualCv ? "residual_cv"
-                                                                       : "position";
+                           return info.param == CkmeOutput::ResidualCv ? "residual_cv" : "position";
                          });
 
 TEST(FittedCkme, SampleWeightsSumToOneInResidualForm) {

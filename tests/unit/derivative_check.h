@@ -89,8 +89,9 @@ inline void checkNlpDerivatives(const Nlp& nlp, const Eigen::VectorXd& x, unsign
     Eigen::VectorXd xp = x, xm = x;
     xp[k] += h;
     xm[k] -= h;
-    Hfd.col(k) = (lagrangianGradient(nlp, xp, of, lambda) - lagrangianGradient(nlp, xm, of, lambda)) /
-                 (2 * h);
+    Hfd.col(k) =
+        (lagrangianGradient(nlp, xp, of, lambda) - lagrangianGradient(nlp, xm, of, lambda)) /
+        (2 * h);
   }
   expectClose(denseHessian(nlp, x, of, lambda), Hfd, 1e-5, what + " Lagrangian Hessian");
 }

@@ -1,0 +1,397 @@
+// The JSON edges: model files (round trip bit for bit, atomic save, errors naming the field),
+// plan requests and responses, and the planner configuration.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include "io/model_json.h"
+#include "io/plan_json.h"
+#include "io/planner_config_json.h"
+#include "test_fixtures.h"
+
+namespace drcmpc::test {
+namespace {
+
+using nlohmann::json;
+
+// The field of the FieldError that f throws ("<none>" when it throws nothing, "<other>" when
+// it throws something else).
+template <class F>
+std::string fieldOf(F&& f) {
+  try {
+    f();
+  } catch (const FieldError& e) {
+    return e.field();
+  } catch (...) {
+    return "<other>";
+  }
+  return "<none>";
+}
+
+// A fresh temporary directory, removed at the end of the test.
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = (std::filesystem::temp_directory_path() / "drcmpc-json-XXXXXX").string();
+    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
+    path_ = tmpl;
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+void expectSameModel(const CkmeModel& a, const CkmeModel& b) {
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.version, b.version);
+  EXPECT_EQ(a.horizon, b.horizon);
+  EXPECT_EQ(a.dt, b.dt);
+  EXPECT_EQ(a.lambda, b.lambda);
+  EXPECT_EQ(a.frame, b.frame);
+  EXPECT_EQ(a.output, b.output);
+  EXPECT_EQ(a.context, b.context);
+  EXPECT_EQ(json::parse(a.metadata_json), json::parse(b.metadata_json));
+  ASSERT_EQ(a.steps.size(), b.steps.size());
+  for (size_t s = 0; s < a.steps.size(); ++s) {
+    SCOPED_TRACE("step " + std::to_string(s));
+    const CkmeStepData &x = a.steps[s], &y = b.steps[s];
+    EXPECT_EQ(x.i, y.i);
+    ASSERT_EQ(x.Z.rows(), y.Z.rows());
+    ASSERT_EQ(x.Z.cols(), y.Z.cols());
+    ASSERT_EQ(x.P.rows(), y.P.rows());
+    ASSERT_EQ(x.P.cols(), y.P.cols());
+    // Bit for bit: exact equality of every double.
+    EXPECT_TRUE((x.Z.array() == y.Z.array()).all());
+    EXPECT_TRUE((x.P.array() == y.P.array()).all());
+    EXPECT_EQ(x.input_length_scale, y.input_length_scale);
+    EXPECT_EQ(x.output_length_scale, y.output_length_scale);
+    EXPECT_EQ(x.epsilon, y.epsilon);
+  }
+}
+
+TEST(ModelJson, RoundTripIsBitForBit) {
+  for (CkmeOutput out : {CkmeOutput::ResidualCv, CkmeOutput::Position}) {
+    FixtureOptions o;
+    o.output = out;
+    o.frame = out == CkmeOutput::Position ? CkmeFrame::Absolute : CkmeFrame::EgoRelativeX;
+    CkmeModel m = makeFixtureModel(o);
+    m.steps[3].epsilon.reset();  // an absent epsilon must stay absent
+    // Through the JSON value and through its text.
+    expectSameModel(m, modelFromJson(toJson(m)));
+    expectSameModel(m, modelFromJson(json::parse(toJson(m).dump())));
+    const json j = toJson(m);
+    EXPECT_EQ(j["format"], "drcmpc-ckme/1");
+    EXPECT_TRUE(j["steps"][3]["epsilon"].is_null());
+    EXPECT_EQ(j["output"], toString(out));
+  }
+}
+
+TEST(ModelJson, SaveAndLoadThroughAFile) {
+  TempDir dir;
+  const CkmeModel m = makeFixtureModel(FixtureOptions{});
+  const std::string path = dir.file("model.json");
+  saveModelFile(m, path);
+  expectSameModel(m, loadModelFile(path));
+  // Overwriting keeps a whole file and leaves no temporary behind.
+  CkmeModel m2 = m;
+  m2.version = 2;
+  saveModelFile(m2, path);
+  EXPECT_EQ(loadModelFile(path).version, 2);
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir.file(""))) {
+    (void)e;
+    ++files;
+  }
+  EXPECT_EQ(files, 1);
+}
+
+json fixtureModelJson() { return toJson(makeFixtureModel(FixtureOptions{})); }
+
+TEST(ModelJson, BadFormatTag) {
+  json j = fixtureModelJson();
+  j["format"] = "drcmpc-ckme/2";
+  EXPECT_EQ(fieldOf([&] { modelFromJson(j); }), "format");
+  j.erase("format");
+  EXPECT_EQ(fieldOf([&] { modelFromJson(j); }), "format");
+}
+
+TEST(ModelJson, MissingStepMatrix) {
+  json j = fixtureModelJson();
+  j["steps"][2].erase("Z");
+  EXPECT_EQ(fieldOf([&] { modelFromJson(j); }), "steps[2].Z");
+  j = fixtureModelJson();
+  j["steps"][5].erase("P");
+  EXPECT_EQ(fieldOf([&] { modelFromJson(j); }), "steps[5].P");
+}
+
+TEST(ModelJson, StringInANumberNamesTheField) {
+  json j = fixtureModelJson();
+  j["steps"][1]["input_length_scale"] = "0.5";
+  EXPECT_EQ(fieldOf([&] { modelFromJson(j); }), "steps[1].input_length_scale");
+  j = fixtureModelJson();
+  j["steps"][0]["Z"][2][1] = "abc";
+  EXPECT_EQ(fieldOf([&] { modelFromJson(j); }), "steps[0].Z");
+  j = fixtureModelJson();
+  j["lambda"] = "1e-4";
+  EXPECT_EQ(fieldOf([&] { modelFromJson(j); }), "lambda");
+  j = fixtureModelJson();
+  j["steps"][4]["epsilon"] = "0.1";
+  EXPECT_EQ(fieldOf([&] { modelFromJson(j); }), "steps[4].epsilon");
+}
+
+TEST(ModelJson, WrongStepCount) {
+  json j = fixtureModelJson();
+  j["steps"].erase(j["steps"].size() - 1);  // 7 steps for horizon 8
+  EXPECT_EQ(fieldOf([&] { modelFromJson(j); }), "steps");
+  j = fixtureModelJson();
+  j["horizon"] = 9;
+  EXPECT_EQ(fieldOf([&] { modelFromJson(j); }), "steps");
+}
+
+TEST(ModelJson, ValidationErrorsKeepTheirField) {
+  json j = fixtureModelJson();
+  j["steps"][6]["output_length_scale"] = -1.0;
+  EXPECT_EQ(fieldOf([&] { modelFromJson(j); }), "steps[6].output_length_scale");
+  j = fixtureModelJson();
+  j["steps"][0]["Z"][0].push_back(0.0);  // row 0 one entry longer than the others
+  EXPECT_EQ(fieldOf([&] { modelFromJson(j); }), "steps[0].Z");
+  j = fixtureModelJson();
+  for (auto& row : j["steps"][0]["Z"]) row.push_back(0.0);  // width 5, expected 4
+  EXPECT_EQ(fieldOf([&] { modelFromJson(j); }), "steps[0].Z");
+  j = fixtureModelJson();
+  j["frame"] = "relative";
+  EXPECT_EQ(fieldOf([&] { modelFromJson(j); }), "frame");
+}
+
+TEST(ModelJson, FileErrorsThrowFieldError) {
+  TempDir dir;
+  EXPECT_THROW(loadModelFile(dir.file("missing.json")), FieldError);
+  const std::string bad = dir.file("bad.json");
+  std::ofstream(bad) << "{\"format\": \"drcmpc-ckme/1\", \"steps\": [";
+  EXPECT_THROW(loadModelFile(bad), FieldError);
+  EXPECT_EQ(fieldOf([&] { loadModelFile(bad); }), "model");
+}
+
+// ---- plan requests ----
+
+json fullRequest() {
+  return json::parse(R"({
+    "request_id": "r-42", "planner": "drcmpc", "client_id": "car-7", "model": "fixture",
+    "ego": {"px": 1.5, "py": 0.5, "theta": 0.01, "v": 9.5},
+    "u_prev": {"a": 0.25, "delta": -0.02},
+    "obstacles": [{"id": "lead", "px": 10, "py": 0.5, "theta": 0, "v": 1},
+                  {"id": 7, "px": 20, "py": 1.5, "theta": 0.1, "v": 2.5}],
+    "v_ref": 12, "epsilon": 0.2, "alpha": 0.05, "d_safe": 0.8
+  })");
+}
+
+TEST(PlanRequestJson, FullRequestParsesEveryField) {
+  const PlanRequest r = planRequestFromJson(fullRequest());
+  EXPECT_EQ(r.request_id, "r-42");
+  EXPECT_EQ(r.planner, "drcmpc");
+  EXPECT_EQ(r.ego, State(1.5, 0.5, 0.01, 9.5));
+  EXPECT_EQ(r.u_prev, Control(0.25, -0.02));
+  ASSERT_EQ(r.obstacles.size(), 2u);
+  EXPECT_EQ(r.obstacles[0].id, "lead");
+  EXPECT_EQ(r.obstacles[0].state, State(10, 0.5, 0, 1));
+  EXPECT_EQ(r.obstacles[1].id, "7");  // integer ids become strings
+  EXPECT_EQ(r.obstacles[1].state, State(20, 1.5, 0.1, 2.5));
+  EXPECT_EQ(r.v_ref, 12.0);
+  EXPECT_EQ(r.epsilon, 0.2);
+  EXPECT_FALSE(r.epsilon_from_model);
+  EXPECT_EQ(r.alpha, 0.05);
+  EXPECT_EQ(r.d_safe, 0.8);
+  // And back: toJson(request) parses to the same request.
+  const PlanRequest again = planRequestFromJson(toJson(r));
+  EXPECT_EQ(again.ego, r.ego);
+  EXPECT_EQ(again.obstacles[1].id, "7");
+  EXPECT_EQ(again.epsilon, r.epsilon);
+}
+
+TEST(PlanRequestJson, MinimalRequestKeepsDefaults) {
+  const PlanRequest r =
+      planRequestFromJson(json::parse(R"({"ego": {"px": 0, "py": 0.5, "theta": 0, "v": 10}})"));
+  EXPECT_EQ(r.planner, "nmpc");
+  EXPECT_EQ(r.u_prev, Control::Zero());
+  EXPECT_TRUE(r.obstacles.empty());
+  EXPECT_FALSE(r.v_ref || r.epsilon || r.alpha || r.d_safe);
+  EXPECT_FALSE(r.epsilon_from_model);
+}
+
+TEST(PlanRequestJson, EpsilonModel) {
+  json j = fullRequest();
+  j["epsilon"] = "model";
+  const PlanRequest r = planRequestFromJson(j);
+  EXPECT_TRUE(r.epsilon_from_model);
+  EXPECT_FALSE(r.epsilon.has_value());
+  EXPECT_EQ(toJson(r)["epsilon"], "model");
+}
+
+TEST(PlanRequestJson, MissingEgo) {
+  json j = fullRequest();
+  j.erase("ego");
+  EXPECT_EQ(fieldOf([&] { planRequestFromJson(j); }), "ego");
+}
+TEST(PlanRequestJson, EgoPxString) {
+  json j = fullRequest();
+  j["ego"]["px"] = "1.5";
+  EXPECT_EQ(fieldOf([&] { planRequestFromJson(j); }), "ego.px");
+}
+TEST(PlanRequestJson, ObstaclesNotAnArray) {
+  json j = fullRequest();
+  j["obstacles"] = json::object();
+  EXPECT_EQ(fieldOf([&] { planRequestFromJson(j); }), "obstacles");
+}
+TEST(PlanRequestJson, ObstacleSpeedMissing) {
+  json j = fullRequest();
+  j["obstacles"][1].erase("v");
+  EXPECT_EQ(fieldOf([&] { planRequestFromJson(j); }), "obstacles[1].v");
+}
+TEST(PlanRequestJson, UnknownTopLevelField) {
+  json j = fullRequest();
+  j["foo"] = 1;
+  EXPECT_EQ(fieldOf([&] { planRequestFromJson(j); }), "foo");
+}
+TEST(PlanRequestJson, EpsilonBadString) {
+  json j = fullRequest();
+  j["epsilon"] = "abc";
+  EXPECT_EQ(fieldOf([&] { planRequestFromJson(j); }), "epsilon");
+}
+TEST(PlanRequestJson, OtherTypeErrorsNameTheirField) {
+  json j = fullRequest();
+  j["u_prev"]["delta"] = true;
+  EXPECT_EQ(fieldOf([&] { planRequestFromJson(j); }), "u_prev.delta");
+  j = fullRequest();
+  j["alpha"] = "0.1";
+  EXPECT_EQ(fieldOf([&] { planRequestFromJson(j); }), "alpha");
+  j = fullRequest();
+  j["obstacles"][0]["id"] = 1.5;
+  EXPECT_EQ(fieldOf([&] { planRequestFromJson(j); }), "obstacles[0].id");
+  EXPECT_EQ(fieldOf([&] { planRequestFromJson(json::array()); }), "request");
+}
+
+// ---- plan responses ----
+
+TEST(PlanResponseJson, KeysAndNullForMinusInfinity) {
+  PlanResponse r;
+  r.request_id = "r-1";
+  r.status = PlanStatus::Solved;
+  r.message = "converged";
+  r.planner = "drcmpc";
+  r.model_name = "fixture";
+  r.model_version = 3;
+  r.controls = {Control(1.0, 0.1)};
+  r.states = {State(0, 0.5, 0, 10), State(1, 0.5, 0, 10.1)};
+  r.obstacles = {{"lead", "ckme", {Eigen::Vector2d(10.1, 0.5)}}};
+  r.risk = {{-1.5, -std::numeric_limits<double>::infinity()}};
+  r.epsilon = {0.1, 0.1};
+  r.iterations = 12;
+  r.solve_ms = 3.5;
+  r.cost = 0.25;
+  const json j = toJson(r);
+  for (const char* key : {"request_id", "status", "message", "planner", "model", "controls",
+                          "states", "obstacles", "risk", "iterations", "solve_ms", "cost"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  // Through the wire format: the -inf bound is null, the finite one a number.
+  const json w = json::parse(j.dump());
+  EXPECT_EQ(w["status"], "solved");
+  EXPECT_EQ(w["model"]["name"], "fixture");
+  EXPECT_EQ(w["model"]["version"], 3);
+  EXPECT_EQ(w["states"][1][3], 10.1);
+  EXPECT_EQ(w["controls"][0][1], 0.1);
+  EXPECT_EQ(w["obstacles"][0]["predicted"][0][0], 10.1);
+  ASSERT_EQ(w["risk"].size(), 1u);
+  ASSERT_EQ(w["risk"][0].size(), 2u);
+  EXPECT_EQ(w["risk"][0][0], -1.5);
+  EXPECT_TRUE(w["risk"][0][1].is_null());
+  EXPECT_EQ(w["iterations"], 12);
+  EXPECT_FALSE(w.contains("field"));  // only invalid responses carry it
+}
+
+TEST(PlanResponseJson, NmpcHasNullModelAndInvalidHasField) {
+  PlanResponse r;
+  r.status = PlanStatus::Invalid;
+  r.planner = "nmpc";
+  r.field = "ego.px";
+  r.message = "ego.px: must be a finite number";
+  const json w = json::parse(toJson(r).dump());
+  EXPECT_TRUE(w["model"].is_null());
+  EXPECT_EQ(w["status"], "invalid");
+  EXPECT_EQ(w["field"], "ego.px");
+}
+
+// ---- planner configuration ----
+
+TEST(PlannerConfigJson, EmptyObjectGivesDefaults) {
+  const PlannerConfig c = plannerConfigFromJson(json::object());
+  const PlannerConfig d;
+  EXPECT_EQ(c.horizon, d.horizon);
+  EXPECT_EQ(c.model.wheelbase, d.model.wheelbase);
+  EXPECT_EQ(c.model.dt, d.model.dt);
+  EXPECT_EQ(c.v_ref, d.v_ref);
+  EXPECT_EQ(c.y_ref, d.y_ref);
+  EXPECT_EQ(c.d_safe, d.d_safe);
+  EXPECT_EQ(c.alpha, d.alpha);
+  EXPECT_EQ(c.epsilon, d.epsilon);
+  EXPECT_EQ(c.max_obstacles, d.max_obstacles);
+  EXPECT_EQ(c.soft_penalty, d.soft_penalty);
+  EXPECT_EQ(c.weights.R1, d.weights.R1);
+  EXPECT_EQ(c.weights.R2, d.weights.R2);
+  EXPECT_EQ(c.weights.Q_stage, d.weights.Q_stage);
+  EXPECT_EQ(c.weights.Q_terminal, d.weights.Q_terminal);
+  EXPECT_EQ(c.solver.mu_strategy, d.solver.mu_strategy);
+  EXPECT_EQ(c.solver.max_iterations, d.solver.max_iterations);
+  EXPECT_EQ(c.features.max_rank, d.features.max_rank);
+}
+
+TEST(PlannerConfigJson, ValuesAreRead) {
+  const PlannerConfig c = plannerConfigFromJson(json::parse(R"({
+    "horizon": 6, "d_safe": 0.75, "weights": {"R2": [0.5, 0.25]},
+    "solver": {"mu_strategy": "monotone", "max_iterations": 50, "warm_start": false}
+  })"));
+  EXPECT_EQ(c.horizon, 6);
+  EXPECT_EQ(c.d_safe, 0.75);
+  EXPECT_EQ(c.weights.R2, Eigen::Vector2d(0.5, 0.25));
+  EXPECT_EQ(c.solver.mu_strategy, "monotone");
+  EXPECT_EQ(c.solver.max_iterations, 50);
+  EXPECT_FALSE(c.solver.warm_start);
+}
+
+TEST(PlannerConfigJson, UnknownKeysAreRejectedByName) {
+  EXPECT_EQ(fieldOf([] { plannerConfigFromJson(json::parse(R"({"horizn": 8})")); }), "horizn");
+  EXPECT_EQ(fieldOf([] { plannerConfigFromJson(json::parse(R"({"weights": {"Q": [1]}})")); }),
+            "weights.Q");
+  EXPECT_EQ(fieldOf([] { plannerConfigFromJson(json::parse(R"({"solver": {"tol": 1}})")); }),
+            "solver.tol");
+}
+
+TEST(PlannerConfigJson, BadMuStrategy) {
+  EXPECT_EQ(
+      fieldOf([] { plannerConfigFromJson(json::parse(R"({"solver": {"mu_strategy": "x"}})")); }),
+      "solver.mu_strategy");
+}
+
+TEST(PlannerConfigJson, WeightsOfTheWrongLength) {
+  EXPECT_EQ(
+      fieldOf([] { plannerConfigFromJson(json::parse(R"({"weights": {"R2": [0, 1e-4, 0]}})")); }),
+      "weights.R2");
+  EXPECT_EQ(fieldOf([] {
+              plannerConfigFromJson(json::parse(R"({"weights": {"Q_terminal": [0, 0, 0.1]}})"));
+            }),
+            "weights.Q_terminal");
+}
+
+TEST(PlannerConfigJson, OutOfRangeValues) {
+  EXPECT_EQ(fieldOf([] { plannerConfigFromJson(json::parse(R"({"horizon": 0})")); }), "horizon");
+  EXPECT_EQ(fieldOf([] { plannerConfigFromJson(json::parse(R"({"alpha": 1})")); }), "alpha");
+  EXPECT_EQ(fieldOf([] { plannerConfigFromJson(json::parse(R"({"d_safe": "0.5"})")); }), "d_safe");
+}
+
+}  // namespace
+}  // namespace drcmpc::test

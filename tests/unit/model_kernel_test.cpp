@@ -16,9 +16,7 @@ namespace {
 
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 
-State stepAt(const BicycleModel& m, const Vec6& y) {
-  return m.step(y.head<4>(), y.tail<2>());
-}
+State stepAt(const BicycleModel& m, const Vec6& y) { return m.step(y.head<4>(), y.tail<2>()); }
 
 // Random (x, u) inside the planner's boxes (theta over a full turn so every trig branch shows).
 Vec6 randomPoint(std::mt19937& rng) {

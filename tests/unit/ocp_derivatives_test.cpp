@@ -57,7 +57,8 @@ TEST(OcpDerivatives, SafetyConstantVelocity) {
   nlp.addConstraintSet(std::make_unique<SafetyConstraint>(L, 0, p0));
   nlp.addConstraintSet(std::make_unique<SafetyConstraint>(L, 1, p1));
   nlp.finalize();
-  for (unsigned seed : {4u, 5u}) checkNlpDerivatives(nlp, randomPoint(L, seed), seed, "nmpc safety");
+  for (unsigned seed : {4u, 5u})
+    checkNlpDerivatives(nlp, randomPoint(L, seed), seed, "nmpc safety");
 }
 
 TEST(OcpDerivatives, SafetyCkmeEveryOutputAndFrame) {

@@ -8,7 +8,13 @@
 #include <utility>
 
 #include "core/planner/planner.h"
+#include "core/planner/request_validation.h"
 #include "test_fixtures.h"
+
+namespace drcmpc {
+// Readable statuses in failure messages.
+inline void PrintTo(PlanStatus s, std::ostream* os) { *os << toString(s); }
+}  // namespace drcmpc
 
 namespace drcmpc::test {
 namespace {
@@ -20,8 +26,6 @@ static_assert(noexcept(std::declval<PlannerSuite&>().plan(std::declval<const Pla
               "PlannerSuite::plan must be noexcept");
 static_assert(noexcept(std::declval<Planner&>().plan(std::declval<const PlanRequest&>())),
               "Planner::plan must be noexcept");
-
-const char* const kPlanners[] = {"nmpc", "cmpc", "drcmpc"};
 
 std::shared_ptr<const FittedCkme> sharedCkme() {
   static const auto m = fixtureCkme();
@@ -51,8 +55,10 @@ void checkPlan(const PlanRequest& req, const PlanResponse& r, const PlannerConfi
       EXPECT_LE(r.controls[k][j], c.control_bounds.hi[j] + 1e-7) << "u(" << k << ")[" << j << "]";
     }
     for (int j = 0; j < 4; ++j) {
-      EXPECT_GE(r.states[k + 1][j], c.state_bounds.lo[j] - 1e-7) << "x(" << k + 1 << ")[" << j << "]";
-      EXPECT_LE(r.states[k + 1][j], c.state_bounds.hi[j] + 1e-7) << "x(" << k + 1 << ")[" << j << "]";
+      EXPECT_GE(r.states[k + 1][j], c.state_bounds.lo[j] - 1e-7)
+          << "x(" << k + 1 << ")[" << j << "]";
+      EXPECT_LE(r.states[k + 1][j], c.state_bounds.hi[j] + 1e-7)
+          << "x(" << k + 1 << ")[" << j << "]";
     }
   }
   ASSERT_EQ(r.obstacles.size(), req.obstacles.size());
@@ -87,64 +93,127 @@ void checkRisk(const PlanResponse& r, size_t obstacles, int N, double eps) {
   for (double e : r.epsilon) EXPECT_EQ(e, eps);
 }
 
-TEST(Planner, ScenarioOneEveryPlanner) {
-  const PlannerConfig c;
+class PlannerScenario : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PlannerScenario, ScenarioOne) {
+  const std::string name = GetParam();
+  const PlannerConfig c = testConfig();
   PlannerSuite suite(c, sharedCkme());
-  for (const char* name : kPlanners) {
-    SCOPED_TRACE(name);
-    const PlanRequest req = scenarioOneRequest(name);
-    const PlanResponse r = suite.plan(req);
-    ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
-    EXPECT_FALSE(r.warm_started);
-    EXPECT_GT(r.iterations, 0);
-    checkPlan(req, r, c);
-    if (std::string(name) == "drcmpc") {
-      checkRisk(r, 1, c.horizon, 0.1);
-      EXPECT_EQ(r.model_name, "fixture");
-    } else {
-      checkPointSafety(r, c.d_safe);
-      EXPECT_TRUE(r.risk.empty());
-    }
-    if (std::string(name) == "nmpc") {
-      // NMPC's prediction is constant velocity: (10 + 0.1 i, 0.5).
-      for (int i = 1; i <= c.horizon; ++i)
-        EXPECT_LT((r.obstacles[0].predicted[static_cast<size_t>(i - 1)] -
-                   Eigen::Vector2d(10.0 + 0.1 * i, 0.5))
-                      .norm(),
-                  1e-12);
-      EXPECT_EQ(r.model_name, "");
-    }
+  const PlanRequest req = scenarioOneRequest(name);
+  const PlanResponse r = suite.plan(req);
+  ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
+  EXPECT_FALSE(r.warm_started);
+  EXPECT_GT(r.iterations, 0);
+  checkPlan(req, r, c);
+  if (name == "drcmpc") {
+    checkRisk(r, 1, c.horizon, 0.1);
+    EXPECT_EQ(r.model_name, "fixture");
+    EXPECT_EQ(r.model_version, 1);
+  } else {
+    checkPointSafety(r, c.d_safe);
+    EXPECT_TRUE(r.risk.empty());
+    EXPECT_TRUE(r.epsilon.empty());
+  }
+  if (name == "nmpc") {
+    // NMPC's prediction is constant velocity: (10 + i * 0.1 * 1, 0.5).
+    for (int i = 1; i <= c.horizon; ++i)
+      EXPECT_LT((r.obstacles[0].predicted[static_cast<size_t>(i - 1)] -
+                 Eigen::Vector2d(10.0 + 0.1 * i, 0.5))
+                    .norm(),
+                1e-12);
+    EXPECT_EQ(r.model_name, "");
   }
 }
 
-TEST(Planner, ScenarioOneRecedingHorizon) {
-  const PlannerConfig c;
+// 10 receding-horizon steps: apply u(0), move the obstacle at constant velocity.
+// With require_solved false only validity is required (fallback allowed), not convergence.
+void runRecedingHorizon(const std::string& name, const PlannerConfig& c, bool require_solved) {
   const BicycleModel model;
-  for (const char* name : kPlanners) {
-    SCOPED_TRACE(name);
-    PlannerSuite suite(c, sharedCkme());
-    PlanRequest req = scenarioOneRequest(name);
-    for (int t = 0; t < 10; ++t) {
-      req.request_id = "rh-" + std::to_string(t);
-      const PlanResponse r = suite.plan(req);
+  PlannerSuite suite(c, sharedCkme());
+  PlanRequest req = scenarioOneRequest(name);
+  for (int t = 0; t < 10; ++t) {
+    req.request_id = "rh-" + std::to_string(t);
+    const PlanResponse r = suite.plan(req);
+    ASSERT_NE(r.status, PlanStatus::Invalid) << "t = " << t << ": " << describe(r);
+    if (!require_solved && r.status == PlanStatus::Fallback) {
+      ASSERT_EQ(r.controls.size(), static_cast<size_t>(c.horizon));
+    } else {
       ASSERT_TRUE(r.status == PlanStatus::Solved || r.status == PlanStatus::SolvedSoft)
           << "t = " << t << ": " << describe(r);
       checkPlan(req, r, c);
-      if (t == 0)
+      if (t == 0) {
         EXPECT_FALSE(r.warm_started);
-      else
+      } else if (require_solved) {
         EXPECT_TRUE(r.warm_started) << "t = " << t << ": " << describe(r);
-      // Apply u(0); the obstacle keeps its speed and heading (zero input).
-      req.ego = model.step(req.ego, r.controls[0]);
-      req.u_prev = r.controls[0];
-      for (ObstacleObservation& ob : req.obstacles)
-        ob.state = model.step(ob.state, Control::Zero());
+      }
     }
+    req.ego = model.step(req.ego, r.controls[0]);
+    req.u_prev = r.controls[0];
+    for (ObstacleObservation& ob : req.obstacles) ob.state = model.step(ob.state, Control::Zero());
   }
 }
 
+TEST_P(PlannerScenario, ScenarioOneRecedingHorizon) { runRecedingHorizon(GetParam(), {}, true); }
+
+// The same loop with the other supported barrier strategy (the default at the last commit).
+// Convergence is not required here (fallback is a legitimate outcome), but the planner's own
+// u(0), applied through its own model, must never lead to a request that it rejects.
+TEST_P(PlannerScenario, ScenarioOneRecedingHorizonAdaptiveMu) {
+  PlannerConfig c = testConfig();
+  c.solver.mu_strategy = "adaptive";
+  runRecedingHorizon(GetParam(), c, false);
+}
+
+TEST_P(PlannerScenario, ScenarioTwoTwoObstacles) {
+  const std::string name = GetParam();
+  const PlannerConfig c = testConfig();
+  PlannerSuite suite(c, sharedCkme());
+  PlanRequest req = scenarioOneRequest(name);
+  req.request_id = "scenario-2";
+  req.obstacles.push_back({"obstacle-2", State(20.0, 1.5, 0.0, 1.0)});
+  const PlanResponse r = suite.plan(req);
+  ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
+  checkPlan(req, r, c);
+  if (name == "drcmpc")
+    checkRisk(r, 2, c.horizon, 0.1);
+  else
+    checkPointSafety(r, c.d_safe);
+}
+
+// An obstacle on top of the ego (same px, py). With Scenario I's obstacle speed (1 m/s) that is
+// not infeasible: p(1) = p(0) + Ts v0 (cos th0, sin th0) = (1, 0.5) is fixed by x(0) and the
+// obstacle is then near (0.1, 0.5), 0.9^2 = 0.81 >= d_safe = 0.5 (observed: solved, all three).
+// With the ego's own heading and speed as well, the constant-velocity obstacle is at that very
+// point (1, 0.5), so the hard safety row at step 1 (0 >= d_safe) cannot hold. Observed: every
+// planner then returns solved_soft (the L1-softened problem converges), not fallback.
+TEST_P(PlannerScenario, ObstacleOnTopOfTheEgo) {
+  const std::string name = GetParam();
+  const PlannerConfig c = testConfig();
+  PlannerSuite suite(c, sharedCkme());
+  PlanRequest slow = scenarioOneRequest(name);
+  slow.obstacles[0].state = State(0.0, 0.5, 0.0, 1.0);
+  const PlanResponse rs = suite.plan(slow);
+  ASSERT_EQ(rs.status, PlanStatus::Solved) << describe(rs);
+  checkPlan(slow, rs, c);
+  if (name != "drcmpc") checkPointSafety(rs, c.d_safe);
+
+  PlanRequest req = scenarioOneRequest(name);
+  req.obstacles[0].state = req.ego;  // (0, 0.5, 0, 10)
+  const PlanResponse r = suite.plan(req);
+  ASSERT_EQ(r.status, PlanStatus::SolvedSoft) << describe(r);
+  checkPlan(req, r, c);
+  EXPECT_GT(r.max_slack, 0.0);
+  if (name == "nmpc") {
+    // Step 1: ego (0 + 0.1 * 10, 0.5) = (1, 0.5) = obstacle: slack >= d_safe - 0 = 0.5.
+    EXPECT_GE(r.max_slack, c.d_safe - 1e-6);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Planners, PlannerScenario, ::testing::Values("nmpc", "cmpc", "drcmpc"),
+                         [](const auto& info) { return info.param; });
+
 TEST(Planner, ResetWarmStartStartsCold) {
-  const PlannerConfig c;
+  const PlannerConfig c = testConfig();
   auto p = makePlanner(PlannerKind::Nmpc, c);
   PlanRequest req = scenarioOneRequest("nmpc");
   PlanResponse r = p->plan(req);
@@ -157,26 +226,8 @@ TEST(Planner, ResetWarmStartStartsCold) {
   EXPECT_FALSE(r.warm_started);
 }
 
-TEST(Planner, ScenarioTwoTwoObstacles) {
-  const PlannerConfig c;
-  PlannerSuite suite(c, sharedCkme());
-  for (const char* name : kPlanners) {
-    SCOPED_TRACE(name);
-    PlanRequest req = scenarioOneRequest(name);
-    req.request_id = "scenario-2";
-    req.obstacles.push_back({"obstacle-2", State(20.0, 1.5, 0.0, 1.0)});
-    const PlanResponse r = suite.plan(req);
-    ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
-    checkPlan(req, r, c);
-    if (std::string(name) == "drcmpc")
-      checkRisk(r, 2, c.horizon, 0.1);
-    else
-      checkPointSafety(r, c.d_safe);
-  }
-}
-
 TEST(Planner, RequestOverridesAreUsed) {
-  const PlannerConfig c;
+  const PlannerConfig c = testConfig();
   PlannerSuite suite(c, sharedCkme());
   PlanRequest req = scenarioOneRequest("drcmpc");
   req.epsilon = 0.05;
@@ -193,7 +244,7 @@ TEST(Planner, RequestOverridesAreUsed) {
 }
 
 TEST(Planner, EpsilonFromModel) {
-  const PlannerConfig c;
+  const PlannerConfig c = testConfig();
   FixtureOptions o;
   o.epsilon = 0.2;
   PlannerSuite suite(c, std::make_shared<const FittedCkme>(makeFixtureModel(o)));
@@ -204,31 +255,8 @@ TEST(Planner, EpsilonFromModel) {
   checkRisk(r, 1, c.horizon, 0.2);
 }
 
-// An obstacle on top of the ego with the ego's own heading and speed: p(1) = p(0) + Ts v0
-// (cos th0, sin th0) is fixed by x(0), and the constant-velocity obstacle is at the very same
-// point, so the hard safety row at step 1 (0 >= d_safe) cannot hold. Observed: every planner
-// returns solved_soft (the L1-softened problem converges with a slack of at least d_safe = 0.5
-// at step 1), not fallback.
-TEST(Planner, ObstacleOnTopOfTheEgoIsSoftened) {
-  const PlannerConfig c;
-  PlannerSuite suite(c, sharedCkme());
-  for (const char* name : kPlanners) {
-    SCOPED_TRACE(name);
-    PlanRequest req = scenarioOneRequest(name);
-    req.obstacles[0].state = req.ego;  // (0, 0.5, 0, 10)
-    const PlanResponse r = suite.plan(req);
-    ASSERT_EQ(r.status, PlanStatus::SolvedSoft) << describe(r);
-    checkPlan(req, r, c);
-    if (std::string(name) == "nmpc") {
-      // Step 1: ego (0 + 0.1 * 10, 0.5) = (1, 0.5) = obstacle (1, 0.5): slack >= 0.5 - 0.
-      EXPECT_GE(r.max_slack, c.d_safe - 1e-6);
-    }
-    EXPECT_GT(r.max_slack, 0.0);
-  }
-}
-
 TEST(Planner, BrakingPlan) {
-  const PlannerConfig c;
+  const PlannerConfig c = testConfig();
   std::vector<Control> u;
   std::vector<State> x;
   const State x0(0.0, 0.5, 0.0, 1.0);
@@ -251,11 +279,11 @@ TEST(Planner, BrakingPlan) {
 
 // The fallback path itself: with an iteration budget of 1 neither problem can converge.
 TEST(Planner, FallbackBrakes) {
-  PlannerConfig c;
+  PlannerConfig c = testConfig();
   c.solver.max_iterations = 1;
   c.solver.acceptable_tolerance = 1e-8;
   PlannerSuite suite(c, sharedCkme());
-  for (const char* name : kPlanners) {
+  for (const char* name : {"nmpc", "cmpc", "drcmpc"}) {
     SCOPED_TRACE(name);
     const PlanRequest req = scenarioOneRequest(name);
     const PlanResponse r = suite.plan(req);
@@ -280,7 +308,7 @@ TEST(Planner, FallbackBrakes) {
 // ---- invalid requests: one rule per test ----
 
 PlanResponse planWith(const PlanRequest& req, std::shared_ptr<const FittedCkme> m = sharedCkme()) {
-  PlannerSuite suite(PlannerConfig{}, std::move(m));
+  PlannerSuite suite(testConfig(), std::move(m));
   return suite.plan(req);
 }
 
@@ -336,8 +364,26 @@ TEST(PlannerInvalid, TooManyObstacles) {
   expectInvalidFor("obstacles", [](PlanRequest& r) {
     r.obstacles.clear();
     for (int o = 0; o < 17; ++o)  // max_obstacles = 16
-      r.obstacles.push_back({"o" + std::to_string(o), State(10.0 + 5.0 * o, 1.5, 0.0, 1.0)});
+      r.obstacles.push_back(
+          {std::string(1, static_cast<char>('a' + o)), State(10.0 + 5.0 * o, 1.5, 0.0, 1.0)});
   });
+}
+TEST(PlannerInvalid, BoundaryValuesAreAccepted) {
+  // Every limit itself is inside: 16 obstacles, py = 2, theta = 0, v = 15, a = -4, delta = 0.5,
+  // epsilon = 0, alpha just inside (0, 1), v_ref = 0.
+  PlanRequest r = scenarioOneRequest("drcmpc");
+  r.obstacles.clear();
+  for (int o = 0; o < 16; ++o)
+    r.obstacles.push_back(
+        {std::string(1, static_cast<char>('a' + o)), State(10.0 + 5.0 * o, 1.5, 0.0, 0.0)});
+  r.ego = State(0.0, 2.0, 0.0, 15.0);
+  r.u_prev = Control(-4.0, 0.5);
+  r.epsilon = 0.0;
+  r.alpha = 1e-9;
+  r.v_ref = 0.0;
+  r.d_safe = 1e-12;
+  const auto err = validateRequest(r, PlannerConfig{});
+  EXPECT_FALSE(err.has_value()) << err->field << ": " << err->message;
 }
 TEST(PlannerInvalid, DSafeZero) {
   expectInvalidFor("d_safe", [](PlanRequest& r) { r.d_safe = 0.0; });
@@ -346,16 +392,20 @@ TEST(PlannerInvalid, DSafeNegative) {
   expectInvalidFor("d_safe", [](PlanRequest& r) { r.d_safe = -1.0; });
 }
 TEST(PlannerInvalid, AlphaZero) {
-  expectInvalidFor("alpha", [](PlanRequest& r) { r.alpha = 0.0; }, "drcmpc");
+  expectInvalidFor(
+      "alpha", [](PlanRequest& r) { r.alpha = 0.0; }, "drcmpc");
 }
 TEST(PlannerInvalid, AlphaOne) {
-  expectInvalidFor("alpha", [](PlanRequest& r) { r.alpha = 1.0; }, "drcmpc");
+  expectInvalidFor(
+      "alpha", [](PlanRequest& r) { r.alpha = 1.0; }, "drcmpc");
 }
 TEST(PlannerInvalid, AlphaAboveOne) {
-  expectInvalidFor("alpha", [](PlanRequest& r) { r.alpha = 1.5; }, "drcmpc");
+  expectInvalidFor(
+      "alpha", [](PlanRequest& r) { r.alpha = 1.5; }, "drcmpc");
 }
 TEST(PlannerInvalid, EpsilonNegative) {
-  expectInvalidFor("epsilon", [](PlanRequest& r) { r.epsilon = -0.1; }, "drcmpc");
+  expectInvalidFor(
+      "epsilon", [](PlanRequest& r) { r.epsilon = -0.1; }, "drcmpc");
 }
 TEST(PlannerInvalid, VRefNaN) {
   expectInvalidFor("v_ref", [](PlanRequest& r) { r.v_ref = kNaN; });
@@ -364,7 +414,7 @@ TEST(PlannerInvalid, UnknownPlanner) {
   expectInvalidFor("planner", [](PlanRequest& r) { r.planner = "foo"; });
 }
 TEST(PlannerInvalid, CmpcWithoutAModel) {
-  PlannerSuite suite(PlannerConfig{}, nullptr);
+  PlannerSuite suite(testConfig(), nullptr);
   EXPECT_FALSE(suite.hasModel());
   expectInvalid(suite.plan(scenarioOneRequest("cmpc")), "planner");
   expectInvalid(suite.plan(scenarioOneRequest("drcmpc")), "planner");

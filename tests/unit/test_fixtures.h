@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "core/planner/plan_types.h"
+#include "core/planner/planner_config.h"
 #include "core/predict/fitted_ckme.h"
 #include "trainer/fixture_model.h"
 
@@ -17,6 +18,15 @@ inline std::shared_ptr<const FittedCkme> fixtureCkme(int samples = 8,
   o.output = output;
   o.frame = frame;
   return std::make_shared<const FittedCkme>(makeFixtureModel(o));
+}
+
+// The default configuration with a generous solver deadline: Ipopt's deadline is wall-clock
+// (docs/design.md), and these tests check correctness, not speed, on a shared machine where
+// ctest runs tests in parallel.
+inline PlannerConfig testConfig() {
+  PlannerConfig c;
+  c.solver.max_cpu_time = 60.0;
+  return c;
 }
 
 // Scenario I snapshot (SPEC section 7): ego (0, 0.5, 0, 10), obstacle (10, 0.5, 0, 1).
