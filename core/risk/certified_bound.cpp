@@ -113,7 +113,9 @@ class BarrierSolver {
   Eigen::LDLT<Mat> ldlt_;
   Vec gphi_, hf_, hp_, hc_, rhs_, d_, v_, wa_, we_, tmp_m_;
   Vec dgw_, du_, ad_, ed_;
-  S p1_ = 0, p2_ = 0;  // cone slack along d_: q(h) = q + 2 p1 h + p2 h^2
+  S p1_ = 0, p2_ = 0;
+  S omega_ = 0;        // multiplier of sqrt(s^2 - ||w||^2) >= 0 (barrier weight 2)
+  S cone_weight_ = 1;  // scale of the cone block in the metric  // cone slack along d_: q(h) = q + 2 p1 h + p2 h^2
   Vec ad_aff_, ed_aff_, dya_, dye_, dya_aff_, dye_aff_, ra_, re_;
   S a_ = 0, bq_ = 0, cq_ = 0;  // primal decrement: lambda(tau)^2 = tau^2 a + 2 tau bq + cq
 };
@@ -213,14 +215,16 @@ void BarrierSolver<S>::assemble(const Vec& wa, const Vec& we) {
     // psi = -log(s^2 - ||w||^2) with w = W y, W = Q.bottomRows(r), W^T W = I - z z^T.
     v_.noalias() = q_.bottomRows(r_).transpose() * w_;
     const S iq = S(1) / cone_slack_;
+    // The metric may scale the cone block (primal-dual weighting); the gradient is the barrier's.
+    const S hq = cone_weight_ * iq;
     auto hyy = h_.block(1, 1, ny_, ny_);
-    hyy.noalias() += (S(4) * iq * iq) * (v_ * v_.transpose());
-    hyy.noalias() -= (S(2) * iq) * (z_ * z_.transpose());
-    hyy.diagonal().array() += S(2) * iq;
+    hyy.noalias() += (S(4) * hq * iq) * (v_ * v_.transpose());
+    hyy.noalias() -= (S(2) * hq) * (z_ * z_.transpose());
+    hyy.diagonal().array() += S(2) * hq;
     const int is = n_ - 1;
-    h_.block(1, is, ny_, 1) = (-S(4) * s_ * iq * iq) * v_;
+    h_.block(1, is, ny_, 1) = (-S(4) * s_ * hq * iq) * v_;
     h_.block(is, 1, 1, ny_) = h_.block(1, is, ny_, 1).transpose();
-    h_(is, is) = S(2) * (s_ * s_ + w_.squaredNorm()) * iq * iq;
+    h_(is, is) = S(2) * (s_ * s_ + w_.squaredNorm()) * hq * iq;
     gphi_.segment(1, ny_) += (S(2) * iq) * v_;
     gphi_(is) = -S(2) * s_ * iq;
   }
@@ -374,6 +378,7 @@ S BarrierSolver<S>::certify(S tau, Outcome<S>& out) {
   // first-order correction cancels the rounding error of tiny slacks.
   wa_ = sa_.cwiseInverse().cwiseAbs2();
   we_ = se_.cwiseInverse().cwiseAbs2();
+  cone_weight_ = 1;
   assemble(wa_, we_);
   if (ldlt_.info() != Eigen::Success) return std::numeric_limits<S>::infinity();
   d_ = -(tau * hf_ + hp_);
@@ -464,6 +469,7 @@ void BarrierSolver<S>::solve(const Vec& c, const Vec& beta, const Mat& phi, S ep
   const S tau_final = S(1.05) * nu_ / tol;
   ya_ = (tau * sa_).cwiseInverse();
   ye_ = (tau * se_).cwiseInverse();
+  omega_ = cone_ ? S(2) / (tau * std::sqrt(cone_slack_)) : S(0);
   const S kappa = S(kMetricSafeguard);
 
   for (;;) {
@@ -474,6 +480,10 @@ void BarrierSolver<S>::solve(const Vec& c, const Vec& beta, const Mat& phi, S ep
       wa_(j) = std::clamp(tau * ya_(j) / sa_(j), pa / kappa, pa * kappa);
       we_(j) = std::clamp(tau * ye_(j) / se_(j), pe / kappa, pe * kappa);
     }
+    // The cone treated as the concave constraint g = sqrt(s^2 - ||w||^2) >= 0 with barrier
+    // weight 2: its primal-dual metric is the barrier Hessian times tau omega g / 2.
+    if (cone_)
+      cone_weight_ = std::clamp(tau * omega_ * std::sqrt(cone_slack_) / 2, 1 / kappa, kappa);
     assemble(wa_, we_);
     if (ldlt_.info() != Eigen::Success) break;
     d_ = -(tau * hf_ + hp_);
@@ -497,14 +507,28 @@ void BarrierSolver<S>::solve(const Vec& c, const Vec& beta, const Mat& phi, S ep
       mapDirection();
     }
     if (out.iterations >= kMaxNewtonSteps) break;
-    const S h = lineSearch(tau);
+    static int ls_mode = getenv("LS") ? atoi(getenv("LS")) : 0;
+    const S h = ls_mode == 0 ? lineSearch(tau) : std::min(S(1), S(0.99) * maxPrimalStep());
     // Dual step of the primal-dual linearisation of s y = 1/tau.
     dya_ = (ya_.cwiseProduct(ad_) - (S(1) / tau) * Vec::Ones(m_)).cwiseQuotient(-sa_) - ya_;
     dye_ = (ye_.cwiseProduct(ed_) - (S(1) / tau) * Vec::Ones(m_)).cwiseQuotient(-se_) - ye_;
-    const S hd = std::min(S(1), S(kStepFraction) * maxDualStep(dya_, dye_));
+    S domega = 0;
+    S hd = std::min(S(1), S(kStepFraction) * maxDualStep(dya_, dye_));
+    if (cone_) {
+      const S g = std::sqrt(cone_slack_);
+      domega = (S(2) / tau - g * omega_ - omega_ * p1_ / g) / g;
+      if (domega < 0) hd = std::min(hd, S(kStepFraction) * omega_ / -domega);
+    }
+#ifdef CB_DEBUG
+    {
+      Vec ra = tau * ya_.cwiseProduct(sa_), re = tau * ye_.cwiseProduct(se_);
+      fprintf(stderr, "   h=%.3e hmax=%.3e hd=%.3e tys in [%.2e, %.2e] [%.2e, %.2e] cone_w=%.3e q=%.3e\n", (double)h, (double)maxPrimalStep(), (double)hd, (double)ra.minCoeff(), (double)ra.maxCoeff(), (double)re.minCoeff(), (double)re.maxCoeff(), (double)cone_weight_, (double)cone_slack_);
+    }
+#endif
     if (!takePrimalStep(h)) break;  // rounding stall: x is still feasible
     ya_ += hd * dya_;
     ye_ += hd * dye_;
+    omega_ += hd * domega;
     ++out.iterations;
     if (provesUnbounded()) {
       unbounded();
