@@ -289,7 +289,7 @@ void MpcPlanner::fillPlan(const Problem& p, const Instance& inst, const PlanRequ
       Eigen::VectorXd z;
       cp.context(i, plan, z);
       const DrStepData& dr = model_->dr(i);
-      const Eigen::MatrixXd ph = dr.Y.rowwise() + cp.base(i).transpose();
+      const Eigen::MatrixXd ph = p.dr[static_cast<size_t>(o)]->samplePositions(i);
       CertifiedBoundInput in;
       in.c = (ph.rowwise() - x.segment<2>(L.x(i, kPx)).transpose()).rowwise().squaredNorm();
       in.c = (d_safe - in.c.array()).matrix();
@@ -414,28 +414,24 @@ PlannerSuite::PlannerSuite(const PlannerConfig& config, std::shared_ptr<const Fi
 }
 
 PlanResponse PlannerSuite::plan(const PlanRequest& r) noexcept {
+  auto refuse = [&](const std::string& message) {
+    PlanResponse out;
+    out.request_id = r.request_id;
+    out.planner = r.planner;
+    out.status = PlanStatus::Invalid;
+    out.field = "planner";
+    out.message = "planner: " + message;
+    return out;
+  };
   PlannerKind kind;
   try {
     kind = plannerKindFromName(r.planner);
   } catch (const std::exception& e) {
-    PlanResponse out;
-    out.request_id = r.request_id;
-    out.planner = r.planner;
-    out.status = PlanStatus::Invalid;
-    out.field = "planner";
-    out.message = std::string("planner: ") + e.what();
-    return out;
+    return refuse(e.what());
   }
   auto it = planners_.find(kind);
-  if (it == planners_.end()) {
-    PlanResponse out;
-    out.request_id = r.request_id;
-    out.planner = r.planner;
-    out.status = PlanStatus::Invalid;
-    out.field = "planner";
-    out.message = "planner: '" + r.planner + "' needs a CKME model and none is loaded";
-    return out;
-  }
+  if (it == planners_.end())
+    return refuse("'" + r.planner + "' needs a CKME model and none is loaded");
   return it->second->plan(r);
 }
 
