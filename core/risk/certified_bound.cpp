@@ -115,7 +115,8 @@ class BarrierSolver {
   Vec dgw_, du_, ad_, ed_;
   S p1_ = 0, p2_ = 0;
   S omega_ = 0;        // multiplier of sqrt(s^2 - ||w||^2) >= 0 (barrier weight 2)
-  S cone_weight_ = 1;  // scale of the cone block in the metric  // cone slack along d_: q(h) = q + 2 p1 h + p2 h^2
+  S cone_weight_ = 1;  // scale of the cone block in the metric  // cone slack along d_: q(h) = q +
+                       // 2 p1 h + p2 h^2
   Vec ad_aff_, ed_aff_, dya_, dye_, dya_aff_, dye_aff_, ra_, re_;
   S a_ = 0, bq_ = 0, cq_ = 0;  // primal decrement: lambda(tau)^2 = tau^2 a + 2 tau bq + cq
 };
@@ -522,7 +523,11 @@ void BarrierSolver<S>::solve(const Vec& c, const Vec& beta, const Mat& phi, S ep
 #ifdef CB_DEBUG
     {
       Vec ra = tau * ya_.cwiseProduct(sa_), re = tau * ye_.cwiseProduct(se_);
-      fprintf(stderr, "   h=%.3e hmax=%.3e hd=%.3e tys in [%.2e, %.2e] [%.2e, %.2e] cone_w=%.3e q=%.3e\n", (double)h, (double)maxPrimalStep(), (double)hd, (double)ra.minCoeff(), (double)ra.maxCoeff(), (double)re.minCoeff(), (double)re.maxCoeff(), (double)cone_weight_, (double)cone_slack_);
+      fprintf(stderr,
+              "   h=%.3e hmax=%.3e hd=%.3e tys in [%.2e, %.2e] [%.2e, %.2e] cone_w=%.3e q=%.3e\n",
+              (double)h, (double)maxPrimalStep(), (double)hd, (double)ra.minCoeff(),
+              (double)ra.maxCoeff(), (double)re.minCoeff(), (double)re.maxCoeff(),
+              (double)cone_weight_, (double)cone_slack_);
     }
 #endif
     if (!takePrimalStep(h)) break;  // rounding stall: x is still feasible
