@@ -11,13 +11,22 @@
 namespace drcmpc {
 namespace {
 
+// Barrier schedule: tau grows by kTauGrowth once the Newton decrement is below
+// kCentredDecrement; at the final tau the duality certificate is tried once the decrement is
+// below kFinalDecrement.
+constexpr double kTauGrowth = 20.0;
+constexpr double kCentredDecrement = 1.0;
+constexpr double kFinalDecrement = 0.1;
+// The primal-dual metric stays within this factor of the barrier Hessian, row by row.
+constexpr double kMetricSafeguard = 1e4;
+// A step may not take a slack below this fraction of the value its multiplier asks for.
+constexpr double kNeighbourhood = 0.01;
+// Typical solves take 15-40 steps (m = 9 to 257); the cap only stops a stalled solve.
+constexpr int kMaxNewtonSteps = 300;
+// The exact line search stops once its own Newton decrement is below this.
+constexpr double kLineSearchDecrement = 1e-6;
 // Dual steps stop short of the boundary by this fraction so the multipliers stay positive.
 constexpr double kStepFraction = 0.99;
-static double kTauGrowth = getenv("TG") ? atof(getenv("TG")) : 20.0;
-static double kCentredDecrement = getenv("CD") ? atof(getenv("CD")) : 0.5;
-static double kFinalDecrement = getenv("FD") ? atof(getenv("FD")) : 0.1;
-static double kMetricSafeguard = getenv("KS") ? atof(getenv("KS")) : 100.0;
-constexpr int kMaxNewtonSteps = 200;
 constexpr int kMaxBacktracks = 60;
 
 template <typename S>
@@ -32,23 +41,38 @@ struct Outcome {
   Vec w, mu, dbound_dc;
 };
 
-// Two phases on the same Newton system:
-//  1. Mehrotra predictor-corrector, primal-dual on the 2m linear rows (the cone keeps its primal
-//     barrier at the current complementarity), from a strictly feasible primal start. Primal-dual
-//     centring is far less nonlinear than the primal barrier's, so the long steps that make this
-//     fast (~15-25 iterations) do not stall the way pure barrier re-centring does for large m.
-//  2. Primal barrier Newton steps until the self-concordance bound certifies
-//     f(x) - B <= tolerance. Its Newton decrement lambda(tau) is a quadratic in tau for a fixed x,
-//     so the certificate is optimised over tau at no cost, and usually holds at once.
-// The primal iterate is strictly feasible throughout, so its objective is always an upper bound.
+// Path following on the log barrier of the SOCP in (t, g0, w, s), s >= ||w||:
 //
-// Newton's method works on y = Q^T (g0, w), where the first k columns of the orthogonal Q span
-// the row space of G = [1 Phi]. Directions in the null space of G (there is always one when Phi
-// is square: the constant function is then in its span) leave every linear slack unchanged and
-// are curved only by the cone barrier. In (g0, w) coordinates the ~1/slack^2 curvature of the
-// nearly active rows would swamp that O(1) information by rounding; in y coordinates the null
-// block never sees it. Templated on the scalar so that the double result can be checked against
-// the same algorithm in extended precision.
+//   F_tau = tau (-t + (g0 + beta^T Phi w + eps s) / alpha)
+//           - sum_j log(sa_j) - sum_j log(se_j) - log(s^2 - ||w||^2),
+//   sa_j = g0 + Phi_j w - t - c_j,  se_j = g0 + Phi_j w,
+//
+// whose minimiser is within nu / tau = (2m + 2) / tau of B.
+//
+// Newton steps use the primal-dual metric of the linear rows (each row's 1/slack^2 replaced by
+// tau y / slack, with multipliers y updated by the primal-dual linearisation of
+// slack * y = 1/tau): after tau grows, that metric moves the nearly active slacks to their new
+// central values in one step, where the barrier Hessian overshoots and forces many short steps.
+// The step length exactly minimises F_tau along the direction within a neighbourhood of the
+// path, so F_tau decreases monotonically and the iterate stays strictly feasible: its objective
+// is always an upper bound on B. After each step s, which only the objective and the cone see,
+// is set to its exact minimiser s = (1 + R) / k, k = tau eps / alpha, R = sqrt(1 + k^2 ||w||^2):
+// otherwise a long step can leave the iterate hugging the cone's boundary, from where Newton
+// steps crawl.
+//
+// Termination is by weak duality, so it does not rely on how the iterate was found: the
+// multipliers of a barrier Newton step at the final tau give a mu in the simplex and (to
+// rounding) the MMD ball, and f(x) - CVaR^mu(c) bounds f(x) - B.
+//
+// Newton's method works on y = Q^T (g0, w), where the first k columns of the orthogonal Q span the
+// row space of G = [1 Phi]. Directions in the null space of G (there is always one when Phi is
+// square: the constant function is then in its span) leave every linear slack unchanged and are
+// curved only by the cone barrier. In (g0, w) coordinates the ~1/slack^2 curvature of the nearly
+// active rows would swamp that O(1) information by rounding; in y coordinates the null block never
+// sees it.
+//
+// Templated on the scalar so that the double result can be checked against the same algorithm in
+// extended precision.
 template <typename S>
 class BarrierSolver {
  public:
@@ -58,39 +82,40 @@ class BarrierSolver {
   void solve(const Vec& c, const Vec& beta, const Mat& phi, S eps, S alpha, S tol, Outcome<S>& out);
 
  private:
-  void setUp(const Vec& beta, const Mat& phi, S eps, S alpha);
+  void setUp(const Vec& c, const Vec& beta, const Mat& phi, S eps, S alpha);
   bool nullSpaceObjectiveVanishes() const;
-  // Slacks of (t, g0, w, s) into the given buffers; false if not strictly feasible.
+  // Slacks of (t, g0, w, s) into the given buffers; false unless strictly feasible.
   bool slacks(S t, S g0, const Vec& w, S s, Vec& u, Vec& sa, Vec& se, S& cone) const;
   // Newton matrix with weights wa, we on the a- and e-rows plus the cone barrier's Hessian;
   // factors it and solves for the objective (hf_) and the barrier gradient (hp_).
   void assemble(const Vec& wa, const Vec& we);
-  // Slack changes of the direction d_.
+  void factorise();
+  // Slack changes along d_.
   void mapDirection();
-  S maxPrimalStep() const;
   S maxDualStep(const Vec& dya, const Vec& dye) const;
+  S lineSearch(S tau) const;
   // Moves the primal iterate by h d_, halving h if rounding breaks strict feasibility.
   bool takePrimalStep(S h);
-  S lineSearch(S tau) const;
+  void centreCone(S tau);
   S trueObjective() const;
   bool provesUnbounded() const;
-  // Multipliers from the primal Newton step at tau into out.mu / out.dbound_dc, and the duality
-  // gap they certify (infinite if they are not dual feasible).
+  // Multipliers from the barrier Newton step at tau into out.mu / out.dbound_dc, and the duality
+  // gap they certify.
   S certify(S tau, Outcome<S>& out);
   S tailMean(const Vec& mu) const;
-  S decrementSquared(S tau) const {
-    return std::max(S(0), tau * tau * a_ + S(2) * tau * bq_ + cq_);
-  }
+  // eps = 0 with G = [1 Phi] of full row rank: the values u = G (g0, w) are free, so B is the CVaR
+  // under the unique lambda with G^T lambda = (1, Phi^T beta). Handles (and returns true for) the
+  // cases the barrier cannot: some lambda_j <= 0 leaves no strictly feasible dual, so no central
+  // path (lambda_j < 0: B = -inf; lambda_j = 0: a free direction of zero cost).
+  bool zeroRadiusInClosedForm(Outcome<S>& out);
 
   const Vec* c_ = nullptr;
   const Vec* beta_ = nullptr;
   const Mat* phi_ = nullptr;
-  std::vector<int> order_;  // samples by decreasing loss
-  Vec mu_cert_, tmp_r_;
-  S phi_norm_beta_ = 0;
   int m_ = 0, r_ = 0, k_ = 0, ny_ = 0, n_ = 0;
   bool cone_ = false;
   S eps_ = 0, alpha_ = 0, nu_ = 0, c_min_ = 0, c_scale_ = 0;
+  std::vector<int> order_;  // samples by decreasing loss
 
   Mat gt_;  // [1 Phi]^T, (r+1) x m
   Eigen::ColPivHouseholderQR<Mat> qr_;
@@ -103,31 +128,35 @@ class BarrierSolver {
   Vec fvec_;      // objective on the Newton variables (t, y, [s])
   Vec z_;         // Q^T e_0: g0 in y coordinates
 
-  // Primal iterate and its slacks; dual iterate of the linear rows.
-  S t_ = 0, g0_ = 0, s_ = 0, cone_slack_ = 0;
+  // Primal iterate and its slacks (cone_slack_ = s^2 - ||w||^2); multipliers of the linear rows.
+  S t_ = 0, g0_ = 0, s_ = 1, cone_slack_ = 1;
   Vec w_, u_, sa_, se_, ya_, ye_;
-  // Trial point of a step.
   Vec w_try_, u_try_, sa_try_, se_try_;
 
-  Mat h_;
+  Mat h_, rhs2_;
+  Vec diag_;
   Eigen::LDLT<Mat> ldlt_;
-  Vec gphi_, hf_, hp_, hc_, rhs_, d_, v_, wa_, we_, tmp_m_;
-  Vec dgw_, du_, ad_, ed_;
-  S p1_ = 0, p2_ = 0;
-  S omega_ = 0;        // multiplier of sqrt(s^2 - ||w||^2) >= 0 (barrier weight 2)
-  S cone_weight_ = 1;  // scale of the cone block in the metric  // cone slack along d_: q(h) = q +
-                       // 2 p1 h + p2 h^2
-  Vec ad_aff_, ed_aff_, dya_, dye_, dya_aff_, dye_aff_, ra_, re_;
-  S a_ = 0, bq_ = 0, cq_ = 0;  // primal decrement: lambda(tau)^2 = tau^2 a + 2 tau bq + cq
+  Vec gphi_, hf_, hp_, d_, v_, wa_, we_, tmp_m_, dgw_, du_, ad_, ed_, dya_, dye_;
+  Vec mu_cert_, tmp_r_;
+  S p1_ = 0, p2_ = 0;          // cone slack along d_: q(h) = q + 2 p1 h + p2 h^2
+  S a_ = 0, bq_ = 0, cq_ = 0;  // Newton decrement: lambda^2 = tau^2 a + 2 tau bq + cq
 };
 
 template <typename S>
-void BarrierSolver<S>::setUp(const Vec& beta, const Mat& phi, S eps, S alpha) {
+void BarrierSolver<S>::setUp(const Vec& c, const Vec& beta, const Mat& phi, S eps, S alpha) {
+  c_ = &c;
+  beta_ = &beta;
+  phi_ = &phi;
   m_ = static_cast<int>(phi.rows());
   r_ = static_cast<int>(phi.cols());
   eps_ = eps;
   alpha_ = alpha;
   cone_ = eps > 0;
+  c_min_ = c.minCoeff();
+  c_scale_ = c.cwiseAbs().maxCoeff();
+  order_.resize(static_cast<size_t>(m_));
+  std::iota(order_.begin(), order_.end(), 0);
+  std::sort(order_.begin(), order_.end(), [&](int i, int j) { return c(i) > c(j); });
 
   gt_.resize(r_ + 1, m_);
   gt_.row(0).setOnes();
@@ -139,7 +168,14 @@ void BarrierSolver<S>::setUp(const Vec& beta, const Mat& phi, S eps, S alpha) {
   k_ = static_cast<int>(qr_.rank());
   q_.resize(r_ + 1, r_ + 1);
   qwork_.resize(r_ + 1);
-  qr_.householderQ().evalTo(q_, qwork_);
+  // Q = H_0 ... H_{p-1}, applied reflector by reflector to the identity.
+  q_.setIdentity();
+  const auto& packed = qr_.matrixQR();
+  for (int i = static_cast<int>(std::min(r_ + 1, m_)) - 1; i >= 0; --i) {
+    const int len = r_ + 1 - i;
+    q_.bottomRightCorner(len, len).applyHouseholderOnTheLeft(packed.col(i).tail(len - 1),
+                                                             qr_.hCoeffs()(i), qwork_.data());
+  }
 
   b_.resize(r_);
   b_.noalias() = phi.transpose() * beta;
@@ -149,6 +185,8 @@ void BarrierSolver<S>::setUp(const Vec& beta, const Mat& phi, S eps, S alpha) {
   fy_.resize(r_ + 1);
   fy_.noalias() = q_.transpose() * fgw_;
 
+  // Without the norm (eps = 0) nothing curves the null space; it is dropped (after checking that
+  // the objective is flat there). With it, the cone barrier curves every direction.
   ny_ = cone_ ? r_ + 1 : k_;
   n_ = 1 + ny_ + (cone_ ? 1 : 0);
   nu_ = S(2 * m_ + (cone_ ? 2 : 0));
@@ -160,18 +198,18 @@ void BarrierSolver<S>::setUp(const Vec& beta, const Mat& phi, S eps, S alpha) {
   fvec_(0) = S(-1);
   fvec_.segment(1, ny_) = fy_.head(ny_);
   if (cone_) fvec_(n_ - 1) = eps / alpha;
-  z_.resize(ny_);
   z_ = q_.row(0).head(ny_).transpose();
 
   w_.resize(r_);
   w_try_.resize(r_);
-  for (Vec* v : {&u_,   &sa_,  &se_,      &ya_,      &ye_, &u_try_, &sa_try_, &se_try_,
-                 &wa_,  &we_,  &tmp_m_,   &du_,      &ad_, &ed_,    &ad_aff_, &ed_aff_,
-                 &dya_, &dye_, &dya_aff_, &dye_aff_, &ra_, &re_})
+  tmp_r_.resize(r_);
+  for (Vec* v : {&u_, &sa_, &se_, &ya_, &ye_, &u_try_, &sa_try_, &se_try_, &wa_, &we_, &tmp_m_,
+                 &du_, &ad_, &ed_, &dya_, &dye_, &mu_cert_})
     v->setZero(m_);
   h_.resize(n_, n_);
-  for (Vec* v : {&gphi_, &hf_, &hp_, &hc_, &rhs_, &d_}) v->setZero(n_);
-  v_.resize(ny_);
+  rhs2_.resize(n_, 2);
+  for (Vec* v : {&gphi_, &hf_, &hp_, &d_}) v->setZero(n_);
+  v_.setZero(ny_);
   dgw_.setZero(r_ + 1);
 }
 
@@ -205,9 +243,11 @@ void BarrierSolver<S>::assemble(const Vec& wa, const Vec& we) {
   h_(0, 0) = wa.sum();
   h_.block(1, 0, k_, 1).noalias() = -kmat_.transpose() * wa;
   h_.block(0, 1, 1, k_) = h_.block(1, 0, k_, 1).transpose();
-  tmp_m_ = wa + we;
+  // K^T diag(wa + we) K as a symmetric rank-m update of the lower triangle (all the
+  // factorisation reads): half the flops of the general product.
+  tmp_m_ = (wa + we).cwiseSqrt();
   kd_.noalias() = tmp_m_.asDiagonal() * kmat_;
-  h_.block(1, 1, k_, k_).noalias() = kmat_.transpose() * kd_;
+  h_.block(1, 1, k_, k_).template selfadjointView<Eigen::Lower>().rankUpdate(kd_.transpose());
   gphi_(0) = sa_.cwiseInverse().sum();
   tmp_m_ = sa_.cwiseInverse() + se_.cwiseInverse();
   gphi_.segment(1, k_).noalias() = -kmat_.transpose() * tmp_m_;
@@ -216,28 +256,45 @@ void BarrierSolver<S>::assemble(const Vec& wa, const Vec& we) {
     // psi = -log(s^2 - ||w||^2) with w = W y, W = Q.bottomRows(r), W^T W = I - z z^T.
     v_.noalias() = q_.bottomRows(r_).transpose() * w_;
     const S iq = S(1) / cone_slack_;
-    // The metric may scale the cone block (primal-dual weighting); the gradient is the barrier's.
-    const S hq = cone_weight_ * iq;
-    auto hyy = h_.block(1, 1, ny_, ny_);
-    hyy.noalias() += (S(4) * hq * iq) * (v_ * v_.transpose());
-    hyy.noalias() -= (S(2) * hq) * (z_ * z_.transpose());
-    hyy.diagonal().array() += S(2) * hq;
+    auto hyy = h_.block(1, 1, ny_, ny_).template selfadjointView<Eigen::Lower>();
+    hyy.rankUpdate(v_, S(4) * iq * iq);
+    hyy.rankUpdate(z_, -S(2) * iq);
+    h_.block(1, 1, ny_, ny_).diagonal().array() += S(2) * iq;
     const int is = n_ - 1;
-    h_.block(1, is, ny_, 1) = (-S(4) * s_ * hq * iq) * v_;
+    h_.block(1, is, ny_, 1) = (-S(4) * s_ * iq * iq) * v_;
     h_.block(is, 1, 1, ny_) = h_.block(1, is, ny_, 1).transpose();
-    h_(is, is) = S(2) * (s_ * s_ + w_.squaredNorm()) * hq * iq;
+    h_(is, is) = S(2) * (s_ * s_ + w_.squaredNorm()) * iq * iq;
     gphi_.segment(1, ny_) += (S(2) * iq) * v_;
     gphi_(is) = -S(2) * s_ * iq;
   }
 
-  ldlt_.compute(h_);
+  factorise();
   // Solving for the objective and the barrier gradient separately keeps the O(1) parts of a step
   // exact: tau * f + grad(phi) cancels to O(1) from terms of size tau.
-  hf_ = ldlt_.solve(fvec_);
-  hp_ = ldlt_.solve(gphi_);
+  rhs2_.col(0) = fvec_;
+  rhs2_.col(1) = gphi_;
+  ldlt_.solveInPlace(rhs2_);
+  hf_ = rhs2_.col(0);
+  hp_ = rhs2_.col(1);
   a_ = fvec_.dot(hf_);
   bq_ = fvec_.dot(hp_);
   cq_ = gphi_.dot(hp_);
+}
+
+template <typename S>
+void BarrierSolver<S>::factorise() {
+  ldlt_.compute(h_);
+  if (ldlt_.info() == Eigen::Success && (ldlt_.vectorD().array() > 0).all()) return;
+  // The curvature of the nearly active rows (~1/slack^2) can swamp a weakly curved direction
+  // (a flat face of a degenerate optimum) to a zero or negative pivot by rounding. A small
+  // relative diagonal shift restores a descent direction; it only shortens steps along that
+  // direction, along which the objective is (nearly) flat.
+  diag_ = h_.diagonal();
+  for (S shift = S(1e-12); shift <= S(1e-6); shift *= 100) {
+    h_.diagonal() = diag_ * (1 + shift);
+    ldlt_.compute(h_);
+    if (ldlt_.info() == Eigen::Success && (ldlt_.vectorD().array() > 0).all()) return;
+  }
 }
 
 template <typename S>
@@ -257,15 +314,33 @@ void BarrierSolver<S>::mapDirection() {
 }
 
 template <typename S>
-S BarrierSolver<S>::maxPrimalStep() const {
+S BarrierSolver<S>::maxDualStep(const Vec& dya, const Vec& dye) const {
+  S hi = std::numeric_limits<S>::infinity();
+  for (int j = 0; j < m_; ++j) {
+    if (dya(j) < 0) hi = std::min(hi, ya_(j) / -dya(j));
+    if (dye(j) < 0) hi = std::min(hi, ye_(j) / -dye(j));
+  }
+  return hi;
+}
+
+template <typename S>
+S BarrierSolver<S>::lineSearch(S tau) const {
   const S inf = std::numeric_limits<S>::infinity();
+  // Neighbourhood of the path: no slack may fall below kNeighbourhood times the value its
+  // multiplier asks for (1 / (tau y)); one already below may at most halve.
   S hi = inf;
   for (int j = 0; j < m_; ++j) {
-    if (ad_(j) < 0) hi = std::min(hi, sa_(j) / -ad_(j));
-    if (ed_(j) < 0) hi = std::min(hi, se_(j) / -ed_(j));
+    if (ad_(j) < 0) {
+      const S floor = std::min(S(kNeighbourhood) / (tau * ya_(j)), S(0.5) * sa_(j));
+      hi = std::min(hi, (sa_(j) - floor) / -ad_(j));
+    }
+    if (ed_(j) < 0) {
+      const S floor = std::min(S(kNeighbourhood) / (tau * ye_(j)), S(0.5) * se_(j));
+      hi = std::min(hi, (se_(j) - floor) / -ed_(j));
+    }
   }
   if (cone_) {
-    // Smallest positive root of q(h), computed without cancellation.
+    // The cone's boundary: smallest positive root of q(h), computed without cancellation.
     const S disc = p1_ * p1_ - p2_ * cone_slack_;
     if (disc >= 0) {
       const S sq = std::sqrt(disc);
@@ -278,17 +353,45 @@ S BarrierSolver<S>::maxPrimalStep() const {
     const S ds = d_(n_ - 1);
     if (ds < 0) hi = std::min(hi, s_ / -ds);
   }
-  return hi;
-}
+  // A recession direction (the unbounded case) has no upper limit; a long finite cap lets the
+  // objective run below c_min within a few steps.
+  if (!(hi < inf)) hi = S(1e4);
 
-template <typename S>
-S BarrierSolver<S>::maxDualStep(const Vec& dya, const Vec& dye) const {
-  S hi = std::numeric_limits<S>::infinity();
-  for (int j = 0; j < m_; ++j) {
-    if (dya(j) < 0) hi = std::min(hi, ya_(j) / -dya(j));
-    if (dye(j) < 0) hi = std::min(hi, ye_(j) / -dye(j));
+  // Exact minimisation of F_tau along d by safeguarded Newton in the step length: the restriction
+  // of a self-concordant function to a line is self-concordant, so a handful of O(m) iterations
+  // suffice, and it needs no logarithms.
+  const S ft = tau * fvec_.dot(d_);
+  auto derivatives = [&](S h, S& g, S& hess) {
+    g = ft;
+    hess = 0;
+    for (int j = 0; j < m_; ++j) {
+      const S ra = ad_(j) / (sa_(j) + h * ad_(j));
+      const S re = ed_(j) / (se_(j) + h * ed_(j));
+      g -= ra + re;
+      hess += ra * ra + re * re;
+    }
+    if (cone_) {
+      const S q = cone_slack_ + h * (S(2) * p1_ + h * p2_);
+      const S dq = S(2) * (p1_ + h * p2_);
+      g -= dq / q;
+      hess += (dq * dq - S(2) * p2_ * q) / (q * q);
+    }
+  };
+  S lo = 0, h = 0;
+  for (int it = 0; it < 12; ++it) {
+    S g, hess;
+    derivatives(h, g, hess);
+    if (g < 0)
+      lo = h;
+    else
+      hi = h;
+    // The one-dimensional decrement is small: h is the minimiser to many digits.
+    if (g * g <= S(kLineSearchDecrement * kLineSearchDecrement) * hess) break;
+    S next = h - g / hess;
+    if (!(next > lo && next < hi)) next = lo + S(0.5) * (hi - lo);
+    h = next;
   }
-  return hi;
+  return h > 0 ? h : S(1);
 }
 
 template <typename S>
@@ -315,46 +418,14 @@ bool BarrierSolver<S>::takePrimalStep(S h) {
 }
 
 template <typename S>
-S BarrierSolver<S>::lineSearch(S tau) const {
-  // Exact minimisation of the barrier function along d by safeguarded Newton in the step length:
-  // the restriction of a self-concordant function to a line is self-concordant, so a handful of
-  // O(m) iterations suffice, and it needs no logarithms.
-  S hi = maxPrimalStep();
-  const S ft = tau * fvec_.dot(d_);
-  auto derivatives = [&](S h, S& g, S& hess) {
-    g = ft;
-    hess = 0;
-    for (int j = 0; j < m_; ++j) {
-      const S ra = ad_(j) / (sa_(j) + h * ad_(j));
-      const S re = ed_(j) / (se_(j) + h * ed_(j));
-      g -= ra + re;
-      hess += ra * ra + re * re;
-    }
-    if (cone_) {
-      const S q = cone_slack_ + h * (S(2) * p1_ + h * p2_);
-      const S dq = S(2) * (p1_ + h * p2_);
-      g -= dq / q;
-      hess += (dq * dq - S(2) * p2_ * q) / (q * q);
-    }
-  };
-  // A recession direction (the unbounded case) has no upper limit; a long finite cap lets the
-  // objective run below c_min within a few steps.
-  if (!(hi < std::numeric_limits<S>::infinity())) hi = S(1e4);
-  S lo = 0, h = 0;
-  for (int it = 0; it < 12; ++it) {
-    S g, hess;
-    derivatives(h, g, hess);
-    if (g < 0)
-      lo = h;
-    else
-      hi = h;
-    // One-dimensional Newton decrement small: h is the minimiser to far below rounding of x.
-    if (g * g <= S(1e-12) * hess) break;
-    S next = h - g / hess;
-    if (!(next > lo && next < hi)) next = lo + S(0.5) * (hi - lo);
-    h = next;
-  }
-  return h > 0 ? h : S(1);
+void BarrierSolver<S>::centreCone(S tau) {
+  // argmin_s tau eps s / alpha - log(s^2 - ||w||^2), with the slack in closed form (no
+  // cancellation): s^2 - ||w||^2 = 2 (1 + R) / k^2.
+  if (!cone_) return;
+  const S k = tau * eps_ / alpha_;
+  const S r = std::sqrt(1 + k * k * w_.squaredNorm());
+  s_ = (1 + r) / k;
+  cone_slack_ = 2 * (1 + r) / (k * k);
 }
 
 template <typename S>
@@ -374,14 +445,14 @@ bool BarrierSolver<S>::provesUnbounded() const {
 
 template <typename S>
 S BarrierSolver<S>::certify(S tau, Outcome<S>& out) {
-  // Primal Newton direction at tau: the multipliers it corrects satisfy stationarity exactly
-  // (sum y = 1, sum (y + z) = 1/alpha, cone dual from the linearised cone gradient), and the
-  // first-order correction cancels the rounding error of tiny slacks.
+  const S inf = std::numeric_limits<S>::infinity();
+  // Barrier Newton direction at tau. The multipliers it corrects satisfy stationarity exactly
+  // (sum y = 1, sum (y + z) = 1/alpha; the cone's dual is the linearised barrier gradient), and
+  // the first-order correction cancels the rounding error of tiny slacks.
   wa_ = sa_.cwiseInverse().cwiseAbs2();
   we_ = se_.cwiseInverse().cwiseAbs2();
-  cone_weight_ = 1;
   assemble(wa_, we_);
-  if (ldlt_.info() != Eigen::Success) return std::numeric_limits<S>::infinity();
+  if (ldlt_.info() != Eigen::Success) return inf;
   d_ = -(tau * hf_ + hp_);
   mapDirection();
   out.dbound_dc.resize(m_);
@@ -392,21 +463,21 @@ S BarrierSolver<S>::certify(S tau, Outcome<S>& out) {
     out.dbound_dc(j) = y;
     out.mu(j) = alpha_ * (y + z);
   }
-  // Weak duality: any mu in the simplex and the ball gives B >= CVaR^mu(c), so
+  // Weak duality: every mu in the simplex and the ball has CVaR^mu(c) <= B, so
   // f(x) - CVaR^mu(c) bounds the error of the feasible x, whatever produced it.
   mu_cert_ = out.mu.cwiseMax(S(0));
   const S total = mu_cert_.sum();
-  if (!(total > 0)) return std::numeric_limits<S>::infinity();
+  if (!(total > 0)) return inf;
   mu_cert_ /= total;
-  tmp_r_.noalias() = phi_->transpose() * (mu_cert_ - *beta_);
-  const S radius = tmp_r_.norm();
-  // The multipliers lie strictly inside the ball on the central path; only rounding can push
-  // them out, by about the rounding of the product itself.
-  const S rounding =
-      S(64) * std::numeric_limits<S>::epsilon() * (phi_->transpose() * mu_cert_).norm() +
-      phi_norm_beta_;
-  if (radius > eps_ + rounding) return std::numeric_limits<S>::infinity();
-  return trueObjective() - tailMean(mu_cert_);
+  out.mu = mu_cert_;
+  tmp_m_ = mu_cert_ - *beta_;
+  tmp_r_.noalias() = phi_->transpose() * tmp_m_;
+  // On the central path the multipliers lie strictly inside the ball; the linear solve's error
+  // can put them outside by some delta (always so for eps = 0). mu is then feasible for radius
+  // eps + delta, and B(eps) >= B(eps + delta) - delta ||w*|| / alpha because a minimiser for eps
+  // is feasible for eps + delta at that extra cost; the iterate's ||w|| stands in for ||w*||.
+  const S delta = std::max(S(0), tmp_r_.norm() - eps_);
+  return trueObjective() - tailMean(mu_cert_) + delta * w_.norm() / alpha_;
 }
 
 template <typename S>
@@ -422,27 +493,18 @@ S BarrierSolver<S>::tailMean(const Vec& mu) const {
 }
 
 template <typename S>
-void BarrierSolver<S>::solve(const Vec& c, const Vec& beta, const Mat& phi, S eps, S alpha, S tol,
-                             Outcome<S>& out) {
-  c_ = &c;
-  beta_ = &beta;
-  phi_ = &phi;
-  setUp(beta, phi, eps, alpha);
-  c_min_ = c.minCoeff();
-  c_scale_ = c.cwiseAbs().maxCoeff();
-  order_.resize(static_cast<size_t>(m_));
-  std::iota(order_.begin(), order_.end(), 0);
-  std::sort(order_.begin(), order_.end(), [&](int i, int j) { return c(i) > c(j); });
-  tmp_r_.resize(r_);
-  phi_norm_beta_ = S(64) * std::numeric_limits<S>::epsilon() * b_.norm();
+bool BarrierSolver<S>::zeroRadiusInClosedForm(Outcome<S>& out) {
+  // G^T = Q R P^T with R = [R1; 0], R1 m x m upper triangular, so G^T lambda = (1, b) reads
+  // R1 P^T lambda = alpha (Q^T (1, b) / alpha).head(m).
+  const auto r1 = qr_.matrixR().topLeftCorner(m_, m_).template triangularView<Eigen::Upper>();
+  mu_cert_ = r1.solve(alpha_ * fy_.head(m_));
+  tmp_m_ = qr_.colsPermutation() * mu_cert_;  // lambda
+  const S scale = tmp_m_.cwiseAbs().maxCoeff();
+  if (tmp_m_.minCoeff() > S(1e-9) * scale) return false;  // interior: the barrier applies
+  out.converged = true;
   out.iterations = 0;
-  out.converged = false;
-  out.bounded = true;
-  out.gap = std::numeric_limits<S>::infinity();
-
-  auto unbounded = [&]() {
+  if (tmp_m_.minCoeff() < -S(1e-12) * scale) {
     out.bounded = false;
-    out.converged = true;
     out.bound = -std::numeric_limits<S>::infinity();
     out.gap = 0;
     out.t = t_;
@@ -450,51 +512,76 @@ void BarrierSolver<S>::solve(const Vec& c, const Vec& beta, const Mat& phi, S ep
     out.w = w_;
     out.mu.resize(0);
     out.dbound_dc.resize(0);
-  };
+    return true;
+  }
+  out.mu = tmp_m_.cwiseMax(S(0));
+  out.mu /= out.mu.sum();
+  // Minimiser: t = -VaR, u_j = (c_j + t)_+, and (g0, w) = Q1 R1^{-T} P^T u.
+  out.dbound_dc.setZero(m_);
+  S remaining = alpha_, var = (*c_)(order_[0]);
+  for (const int j : order_) {
+    if (remaining <= 0) break;
+    const S take = std::min(out.mu(j), remaining);
+    out.dbound_dc(j) = take / alpha_;
+    remaining -= take;
+    var = (*c_)(j);
+  }
+  t_ = -var;
+  u_ = (c_->array() + t_).cwiseMax(S(0)).matrix();
+  mu_cert_ = qr_.colsPermutation().transpose() * u_;
+  r1.transpose().solveInPlace(mu_cert_);
+  dgw_.noalias() = q_.leftCols(m_) * mu_cert_;
+  g0_ = dgw_(0);
+  w_ = dgw_.tail(r_);
+  out.t = t_;
+  out.g0 = g0_;
+  out.w = w_;
+  out.bound = trueObjective();
+  out.gap = 0;
+  return true;
+}
+
+template <typename S>
+void BarrierSolver<S>::solve(const Vec& c, const Vec& beta, const Mat& phi, S eps, S alpha, S tol,
+                             Outcome<S>& out) {
+  setUp(c, beta, phi, eps, alpha);
+  out.iterations = 0;
+  out.converged = false;
+  out.bounded = true;
+  out.gap = std::numeric_limits<S>::infinity();
 
   t_ = 0;
   g0_ = std::max(c.maxCoeff(), S(0)) + 1;
   w_.setZero();
   s_ = 1;
-  if (!cone_ && !nullSpaceObjectiveVanishes()) {
-    unbounded();
-    return;
-  }
   slacks(t_, g0_, w_, s_, u_, sa_, se_, cone_slack_);
+  bool unbounded = !cone_ && !nullSpaceObjectiveVanishes();
+  if (!unbounded && !cone_ && k_ == m_ && zeroRadiusInClosedForm(out)) return;
 
+  // Start where the central gap nu / tau equals what is known of the start's gap, f0 - c_min.
   const S f0 = -t_ + (g0_ + eps * s_) / alpha;
-  // tau such that the central gap nu / tau matches the known gap of the start, f0 - B <= f0 -
-  // c_min.
   S tau = nu_ / (f0 - c_min_);
   // The margin over nu / tol leaves room for the off-centre part of the final gap.
   const S tau_final = S(1.05) * nu_ / tol;
+  centreCone(tau);
   ya_ = (tau * sa_).cwiseInverse();
   ye_ = (tau * se_).cwiseInverse();
-  omega_ = cone_ ? S(2) / (tau * std::sqrt(cone_slack_)) : S(0);
-  const S kappa = S(kMetricSafeguard);
 
-  for (;;) {
-    // Primal-dual metric: the barrier Hessian with 1/s^2 replaced by tau y / s, kept within a
-    // factor kappa of it so the step stays a good descent direction for the barrier.
+  while (!unbounded) {
+    // Primal-dual metric, kept within a factor kMetricSafeguard of the barrier Hessian.
     for (int j = 0; j < m_; ++j) {
-      const S pa = S(1) / (sa_(j) * sa_(j)), pe = S(1) / (se_(j) * se_(j));
-      wa_(j) = std::clamp(tau * ya_(j) / sa_(j), pa / kappa, pa * kappa);
-      we_(j) = std::clamp(tau * ye_(j) / se_(j), pe / kappa, pe * kappa);
+      const S pa = 1 / (sa_(j) * sa_(j)), pe = 1 / (se_(j) * se_(j));
+      const S lo = S(1) / S(kMetricSafeguard), hi = S(kMetricSafeguard);
+      wa_(j) = std::clamp(tau * ya_(j) / sa_(j), pa * lo, pa * hi);
+      we_(j) = std::clamp(tau * ye_(j) / se_(j), pe * lo, pe * hi);
     }
-    // The cone treated as the concave constraint g = sqrt(s^2 - ||w||^2) >= 0 with barrier
-    // weight 2: its primal-dual metric is the barrier Hessian times tau omega g / 2.
-    if (cone_)
-      cone_weight_ = std::clamp(tau * omega_ * std::sqrt(cone_slack_) / 2, 1 / kappa, kappa);
     assemble(wa_, we_);
     if (ldlt_.info() != Eigen::Success) break;
     d_ = -(tau * hf_ + hp_);
-    const S lam2 = decrementSquared(tau);
-#ifdef CB_DEBUG
-    fprintf(stderr, "it=%d tau=%.3e lam2=%.3e f=%.15f\n", out.iterations, (double)tau, (double)lam2,
-            (double)trueObjective());
-#endif
+    const S lam2 = std::max(S(0), tau * tau * a_ + S(2) * tau * bq_ + cq_);
     if (lam2 <= S(kCentredDecrement * kCentredDecrement) && tau < tau_final) {
       tau = std::min(tau * S(kTauGrowth), tau_final);
+      centreCone(tau);
       continue;
     }
     if (tau >= tau_final && lam2 <= S(kFinalDecrement * kFinalDecrement)) {
@@ -503,48 +590,38 @@ void BarrierSolver<S>::solve(const Vec& c, const Vec& beta, const Mat& phi, S ep
         out.converged = true;
         break;
       }
-      // Not yet certified: continue with the primal Newton step just computed.
+      // Not certified yet: take the barrier Newton step just computed.
     } else {
       mapDirection();
     }
     if (out.iterations >= kMaxNewtonSteps) break;
-    static int ls_mode = getenv("LS") ? atoi(getenv("LS")) : 0;
-    const S h = ls_mode == 0 ? lineSearch(tau) : std::min(S(1), S(0.99) * maxPrimalStep());
-    // Dual step of the primal-dual linearisation of s y = 1/tau.
-    dya_ = (ya_.cwiseProduct(ad_) - (S(1) / tau) * Vec::Ones(m_)).cwiseQuotient(-sa_) - ya_;
-    dye_ = (ye_.cwiseProduct(ed_) - (S(1) / tau) * Vec::Ones(m_)).cwiseQuotient(-se_) - ye_;
-    S domega = 0;
-    S hd = std::min(S(1), S(kStepFraction) * maxDualStep(dya_, dye_));
-    if (cone_) {
-      const S g = std::sqrt(cone_slack_);
-      domega = (S(2) / tau - g * omega_ - omega_ * p1_ / g) / g;
-      if (domega < 0) hd = std::min(hd, S(kStepFraction) * omega_ / -domega);
-    }
-#ifdef CB_DEBUG
-    {
-      Vec ra = tau * ya_.cwiseProduct(sa_), re = tau * ye_.cwiseProduct(se_);
-      fprintf(stderr,
-              "   h=%.3e hmax=%.3e hd=%.3e tys in [%.2e, %.2e] [%.2e, %.2e] cone_w=%.3e q=%.3e\n",
-              (double)h, (double)maxPrimalStep(), (double)hd, (double)ra.minCoeff(),
-              (double)ra.maxCoeff(), (double)re.minCoeff(), (double)re.maxCoeff(),
-              (double)cone_weight_, (double)cone_slack_);
-    }
-#endif
+    const S h = lineSearch(tau);
+    // Multipliers: primal-dual linearisation of slack * y = 1 / tau along the step.
+    dya_ = (S(1) / tau - ya_.cwiseProduct(ad_).array()).matrix().cwiseQuotient(sa_) - ya_;
+    dye_ = (S(1) / tau - ye_.cwiseProduct(ed_).array()).matrix().cwiseQuotient(se_) - ye_;
+    const S hd = std::min(S(1), S(kStepFraction) * maxDualStep(dya_, dye_));
     if (!takePrimalStep(h)) break;  // rounding stall: x is still feasible
+    centreCone(tau);
     ya_ += hd * dya_;
     ye_ += hd * dye_;
-    omega_ += hd * domega;
     ++out.iterations;
-    if (provesUnbounded()) {
-      unbounded();
-      return;
-    }
+    unbounded = provesUnbounded();
   }
-  if (!out.converged) out.gap = certify(tau, out);
-  out.bound = trueObjective();
+
   out.t = t_;
   out.g0 = g0_;
   out.w = w_;
+  if (unbounded) {
+    out.bounded = false;
+    out.converged = true;
+    out.bound = -std::numeric_limits<S>::infinity();
+    out.gap = 0;
+    out.mu.resize(0);
+    out.dbound_dc.resize(0);
+    return;
+  }
+  if (!out.converged) out.gap = certify(tau, out);
+  out.bound = trueObjective();
 }
 
 void validate(const CertifiedBoundInput& in, double tolerance) {

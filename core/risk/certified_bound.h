@@ -15,15 +15,16 @@
 //   CVaR_alpha^mu(c) = min_t [ -t + (1/alpha) sum_j mu_j (c_j + t)_+ ],
 //
 // the worst alpha-tail mean of the loss over every distribution on the samples within the MMD
-// ball. Hence B <= 0 certifies the distributionally robust constraint, and any feasible
-// (t, g0, w) whose objective is <= 0 is a certificate: the solver therefore always reports the
-// objective of the feasible point it returns, an upper bound on B that is within `gap` of it.
-// When the ball holds no probability vector the dual is empty and the primal is unbounded
-// below: B = -inf, and the "constraint" is vacuous rather than satisfied in any useful sense.
+// ball. Hence B <= 0 certifies the distributionally robust constraint. Any feasible (t, g0, w)
+// whose objective is <= 0 is itself such a certificate, so the solver reports the objective of
+// the feasible point it returns: an upper bound on B, within `gap` of it. When the ball holds no
+// probability vector the dual is empty and the primal is unbounded below: B = -inf, and the
+// constraint is vacuous rather than satisfied in any useful sense.
 //
-// The solver is a primal log-barrier interior-point method on the exact problem (not a
-// smoothing or sampling approximation), with the norm written as the second-order cone
-// s >= ||w||.
+// The solver is an exact interior-point method (log barrier of the second-order cone program
+// with s >= ||w||, primal-dual Newton metric, exact line search), not a smoothing or sampling
+// approximation. Convergence is declared by weak duality: the returned mu lies in the simplex
+// and (to rounding) the ball, and bound - CVaR^mu(c) <= tolerance.
 #include <Eigen/Dense>
 #include <memory>
 
@@ -40,14 +41,16 @@ struct CertifiedBoundInput {
 struct CertifiedBoundResult {
   double bound = 0;     // [m^2] objective at the returned feasible point (>= B); -inf if unbounded
   bool bounded = true;  // false: the MMD ball holds no probability distribution (vacuous)
-  bool converged = false;
-  int iterations = 0;    // Newton steps taken
-  double t = 0, g0 = 0;  // [m^2] minimiser
-  Eigen::VectorXd w;     // [m^2] minimiser
-  // [m^2] bound - B <= gap, from the barrier's duality-gap estimate (exact-arithmetic theory).
+  bool converged = false;  // gap <= tolerance (or unboundedness proved)
+  int iterations = 0;      // Newton steps taken
+  double t = 0, g0 = 0;    // [m^2] minimiser
+  Eigen::VectorXd w;       // [m^2] minimiser
+  // [m^2] bound - B <= gap: bound - CVaR^mu(c) for the returned mu (weak duality), plus
+  // (||Phi^T (mu - beta)|| - epsilon)_+ ||w|| / alpha for a mu pushed out of the ball by rounding.
+  // Meaningful even when not converged; infinite only if no certificate could be formed.
   double gap = 0;
-  // [-] the worst-case distribution (dual solution), from the barrier multipliers; only
-  // accurate to about the solver's tolerance. Empty when unbounded.
+  // [-] a worst-case distribution (dual solution, a probability vector) from the barrier
+  // multipliers; it certifies `gap`. Empty when unbounded.
   Eigen::VectorXd mu;
   // [-] d bound / d c_j: the multipliers of g0 + Phi_j w >= c_j + t (>= 0, summing to 1), the
   // derivative a planner needs to push the plan away from the samples. Empty when unbounded.
