@@ -9,6 +9,7 @@ add_library(drcmpc_core
   predict/fitted_ckme.cpp
   risk/embedding_features.cpp
   risk/certified_bound.cpp
+  risk/simplex_distance.cpp
   risk/dr_cvar_constraint.cpp
   ocp/nlp.cpp
   ocp/ocp_layout.cpp

@@ -153,6 +153,7 @@ json toJson(const PlanResponse& r) {
       {"warm_started", r.warm_started}};
   if (!r.field.empty()) j["field"] = r.field;
   if (!r.epsilon.empty()) j["epsilon"] = r.epsilon;
+  if (!r.epsilon_effective.empty()) j["epsilon_effective"] = r.epsilon_effective;
   if (r.status == PlanStatus::SolvedSoft) j["max_slack"] = r.max_slack;
   return j;
 }

@@ -60,7 +60,7 @@ PlannerConfig plannerConfigFromJson(const json& j) {
   rejectUnknown(j,
                 {"horizon", "wheelbase", "dt", "v_ref", "y_ref", "d_safe", "alpha", "epsilon",
                  "max_obstacles", "soft_penalty", "warm_start_radius", "weights", "solver",
-                 "features", "comment"},
+                 "features", "dr_radius_reaches_distributions", "comment"},
                 "");
   read(j, "horizon", "", c.horizon, 1, 50);
   read(j, "wheelbase", "", c.model.wheelbase, 1e-3, 100.0);
@@ -73,6 +73,11 @@ PlannerConfig plannerConfigFromJson(const json& j) {
   read(j, "max_obstacles", "", c.max_obstacles, 0, 256);
   read(j, "soft_penalty", "", c.soft_penalty, 1e-9, 1e12);
   read(j, "warm_start_radius", "", c.warm_start_radius, 0.0, 1e9);
+  if (auto b = j.find("dr_radius_reaches_distributions"); b != j.end()) {
+    if (!b->is_boolean())
+      throw FieldError("dr_radius_reaches_distributions", "must be true or false");
+    c.dr_radius_reaches_distributions = b->get<bool>();
+  }
   if (auto w = j.find("weights"); w != j.end()) {
     rejectUnknown(*w, {"R1", "R2", "Q_stage", "Q_terminal"}, "weights.");
     readVec<2>(*w, "R1", "weights.", c.weights.R1);

@@ -12,6 +12,7 @@
 #include "core/planner/request_validation.h"
 #include "core/risk/certified_bound.h"
 #include "core/risk/dr_cvar_constraint.h"
+#include "core/risk/simplex_distance.h"
 #include "core/solver/ipopt_solver.h"
 
 namespace drcmpc {
@@ -107,15 +108,21 @@ class MpcPlanner final : public Planner {
   Instance& instance(int obstacles);
   void buildProblem(Instance& inst, Problem& p, int obstacles, bool soft);
   void setParameters(Problem& p, const PlanRequest& r, double d_safe, double alpha, double v_ref,
-                     const Eigen::VectorXd& eps);
+                     const Eigen::MatrixXd& eps);
+  // Per obstacle and step: the MMD distance from the CKME embedding at the start point's plan
+  // to the nearest distribution (core/risk/simplex_distance.h).
+  Eigen::MatrixXd distanceToDistributions(const Problem& p, const Instance& inst) const;
   bool startPoint(Problem& p, const PlanRequest& r, Instance& inst, double d_safe);
   void fillPlan(const Problem& p, const Instance& inst, const PlanRequest& r, double d_safe,
-                double alpha, const Eigen::VectorXd& eps, PlanResponse& out);
+                double alpha, const Eigen::VectorXd& eps, const Eigen::MatrixXd& eps_eff,
+                PlanResponse& out);
 
   PlannerKind kind_;
   PlannerConfig c_;
   std::shared_ptr<const FittedCkme> model_;
   std::map<int, std::unique_ptr<Instance>> instances_;
+  CertifiedBoundSolver bound_solver_;  // reused: no allocation per certified bound
+  CertifiedBoundResult bound_result_;
 };
 
 Instance& MpcPlanner::instance(int n_obs) {
@@ -196,11 +203,12 @@ void MpcPlanner::buildProblem(Instance& inst, Problem& p, int n_obs, bool soft) 
 }
 
 void MpcPlanner::setParameters(Problem& p, const PlanRequest& r, double d_safe, double alpha,
-                               double v_ref, const Eigen::VectorXd& eps) {
+                               double v_ref, const Eigen::MatrixXd& eps) {
   p.cost->setParameters(r.u_prev, Eigen::Vector4d(r.ego[kPx], c_.y_ref, 0.0, v_ref));
   p.dynamics->setInitialState(r.ego);
   for (SafetyConstraint* s : p.safety) s->setSafeDistance(d_safe);
-  for (DrCvarConstraint* d : p.dr) d->setParameters(d_safe, alpha, eps);
+  for (size_t o = 0; o < p.dr.size(); ++o)
+    p.dr[o]->setParameters(d_safe, alpha, eps.row(static_cast<Eigen::Index>(o)).transpose());
 }
 
 // Fills p.point with a start; returns whether it is a warm start.
@@ -238,8 +246,18 @@ bool MpcPlanner::startPoint(Problem& p, const PlanRequest& r, Instance& inst, do
     }
     for (DrCvarConstraint* d : p.dr) d->initialGuess(pt.x);
     if (L.soft) {
-      Eigen::VectorXd plan;
-      for (int o = 0; o < L.obstacles; ++o)
+      // Each slack starts at its row's violation (plus a margin), so that the start is feasible.
+      Eigen::VectorXd plan, g;
+      for (int o = 0; o < L.obstacles; ++o) {
+        if (L.hasDr()) {
+          const DrCvarConstraint& d = *p.dr[static_cast<size_t>(o)];
+          for (int i = 1; i <= N; ++i) pt.x[L.slack(o, i)] = 0.0;
+          g.resize(d.rows());
+          d.values(pt.x, g);
+          for (int i = 1; i <= N; ++i)
+            pt.x[L.slack(o, i)] = std::max(g[d.rowOfStep(i)], 0.0) + 1e-3;
+          continue;
+        }
         for (int i = 1; i <= N; ++i) {
           const ObstaclePredictor& pr = *inst.predictors[static_cast<size_t>(o)];
           stackPlan(L, pt.x, pr.dependence(i), plan);
@@ -247,14 +265,31 @@ bool MpcPlanner::startPoint(Problem& p, const PlanRequest& r, Instance& inst, do
               d_safe - (pt.x.segment<2>(L.x(i, kPx)) - pr.mean(i, plan, nullptr)).squaredNorm();
           pt.x[L.slack(o, i)] = std::max(gap, 0.0) + 1e-3;
         }
+      }
     }
   }
   return warm;
 }
 
+Eigen::MatrixXd MpcPlanner::distanceToDistributions(const Problem& p, const Instance& inst) const {
+  const OcpLayout& L = p.layout;
+  Eigen::MatrixXd d(L.obstacles, L.horizon);
+  Eigen::VectorXd plan, z;
+  for (int o = 0; o < L.obstacles; ++o) {
+    const auto& cp = static_cast<const CkmePredictor&>(*inst.predictors[static_cast<size_t>(o)]);
+    for (int i = 1; i <= L.horizon; ++i) {
+      stackPlan(L, p.point.x, i - 1, plan);
+      cp.context(i, plan, z);
+      const Eigen::VectorXd beta = model_->sampleWeights(model_->step(i).beta(z));
+      d(o, i - 1) = mmdDistanceToSimplex(model_->dr(i).phi, beta).distance;
+    }
+  }
+  return d;
+}
+
 void MpcPlanner::fillPlan(const Problem& p, const Instance& inst, const PlanRequest& r,
                           double d_safe, double alpha, const Eigen::VectorXd& eps,
-                          PlanResponse& out) {
+                          const Eigen::MatrixXd& eps_eff, PlanResponse& out) {
   const OcpLayout& L = p.layout;
   const Eigen::VectorXd& x = p.point.x;
   const int N = L.horizon;
@@ -281,6 +316,7 @@ void MpcPlanner::fillPlan(const Problem& p, const Instance& inst, const PlanRequ
   out.risk.clear();
   if (kind_ != PlannerKind::Drcmpc) return;
   out.epsilon.assign(eps.data(), eps.data() + eps.size());
+  out.epsilon_effective.clear();
   for (int o = 0; o < L.obstacles; ++o) {
     const auto& cp = static_cast<const CkmePredictor&>(*inst.predictors[static_cast<size_t>(o)]);
     std::vector<double> bounds;
@@ -295,11 +331,14 @@ void MpcPlanner::fillPlan(const Problem& p, const Instance& inst, const PlanRequ
       in.c = (d_safe - in.c.array()).matrix();
       in.beta = model_->sampleWeights(model_->step(i).beta(z));
       in.phi = dr.phi;
-      in.epsilon = eps[i - 1];
+      in.epsilon = eps_eff(o, i - 1);
       in.alpha = alpha;
-      bounds.push_back(certifiedBound(in).bound);
+      bound_solver_.solve(in, 1e-10, bound_result_);
+      bounds.push_back(bound_result_.bound);
     }
     out.risk.push_back(std::move(bounds));
+    const Eigen::VectorXd row = eps_eff.row(o).transpose();
+    out.epsilon_effective.emplace_back(row.data(), row.data() + row.size());
   }
 }
 
@@ -349,11 +388,32 @@ PlanResponse MpcPlanner::plan(const PlanRequest& request) noexcept {
     for (size_t o = 0; o < r.obstacles.size(); ++o)
       inst->predictors[o]->prepare(r.ego, r.obstacles[o].state);
 
+    // Effective radii per obstacle and step: the requested ones, widened (by default) so that
+    // the MMD ball always reaches a distribution; fixed from the hard problem's start point.
+    Eigen::MatrixXd eps_eff =
+        eps.transpose().replicate(static_cast<Eigen::Index>(r.obstacles.size()), 1);
     for (Problem* p : {&inst->hard, &inst->soft}) {
-      setParameters(*p, r, d_safe, alpha, v_ref, eps);
+      setParameters(*p, r, d_safe, alpha, v_ref, eps_eff);
       const bool warm = startPoint(*p, r, *inst, d_safe);
-      const SolveSummary s = p->solver->solve(p->point, warm);
+      if (p == &inst->hard && kind_ == PlannerKind::Drcmpc && c_.dr_radius_reaches_distributions) {
+        eps_eff += distanceToDistributions(*p, *inst);
+        setParameters(*p, r, d_safe, alpha, v_ref, eps_eff);
+      }
+      SolveSummary s = p->solver->solve(p->point, warm);
       out.iterations += s.iterations;
+      if (s.usable() && p == &inst->hard && kind_ == PlannerKind::Drcmpc &&
+          c_.dr_radius_reaches_distributions) {
+        // The weights moved with the plan: if the ball no longer reaches a distribution at the
+        // solution, widen it there and re-solve once from the solution.
+        const Eigen::MatrixXd needed =
+            eps.transpose().replicate(eps_eff.rows(), 1) + distanceToDistributions(*p, *inst);
+        if ((needed.array() > eps_eff.array() + 1e-9).any()) {
+          eps_eff = eps_eff.cwiseMax(needed);
+          setParameters(*p, r, d_safe, alpha, v_ref, eps_eff);
+          s = p->solver->solve(p->point, true);
+          out.iterations += s.iterations;
+        }
+      }
       out.solver_status = toString(s.status);
       if (p == &inst->hard) out.warm_started = warm;
       if (!s.usable()) {
@@ -365,15 +425,32 @@ PlanResponse MpcPlanner::plan(const PlanRequest& request) noexcept {
       }
       p->has_last = true;
       p->last_x1 = p->point.x.segment<4>(p->layout.x(1, 0));
-      out.status = p == &inst->hard ? PlanStatus::Solved : PlanStatus::SolvedSoft;
-      fillPlan(*p, *inst, r, d_safe, alpha, eps, out);
-      if (out.status == PlanStatus::Solved) {
+      const bool from_soft = p == &inst->soft;
+      fillPlan(*p, *inst, r, d_safe, alpha, eps, eps_eff, out);
+      // A soft solution whose slacks are all zero (to the constraint tolerance) satisfies the
+      // hard constraints: with an exact penalty it is a solution of the hard problem, reached
+      // through the better-conditioned elastic formulation.
+      const bool hard_holds = !from_soft || out.max_slack <= c_.solver.constraint_tolerance;
+      out.status = hard_holds ? PlanStatus::Solved : PlanStatus::SolvedSoft;
+      if (from_soft) {
+        // The hard problem's variables and rows are a prefix of the soft one's (slacks come
+        // last, rows are the same): the next hard solve starts warm from this solution.
+        Problem& h = inst->hard;
+        const Eigen::Index n = h.layout.size();
+        h.point.x = p->point.x.head(n);
+        h.point.z_L = p->point.z_L.head(n);
+        h.point.z_U = p->point.z_U.head(n);
+        h.point.lambda = p->point.lambda;
+        h.point.has_multipliers = true;
+        h.has_last = true;
+        h.last_x1 = p->last_x1;
+        out.message += hard_holds ? "the L1-softened problem converged with zero slack"
+                                  : "softened safety constraints converged, largest slack " +
+                                        std::to_string(out.max_slack) + " m^2";
+      } else {
         // A fresh soft solve after a hard success would start cold; keep it consistent.
         inst->soft.has_last = false;
         out.message = "converged (" + std::string(toString(s.status)) + ")";
-      } else {
-        out.message += "softened safety constraints converged, largest slack " +
-                       std::to_string(out.max_slack) + " m^2";
       }
       return finish();
     }

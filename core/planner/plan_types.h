@@ -51,12 +51,16 @@ struct PlanResponse {
   // DRCMPC: certified DR-CVaR bound per obstacle and step at the returned positions
   // (<= 0: the constraint holds; -inf: the ball holds no distribution, vacuous).
   std::vector<std::vector<double>> risk;
-  std::vector<double> epsilon;  // the radii used per step (DRCMPC)
-  int iterations = 0;           // Ipopt iterations, all attempts
-  double solve_ms = 0.0;        // wall time of plan()
-  double cost = 0.0;            // tracking cost of the returned plan
-  double max_slack = 0.0;       // solved_soft: largest L1 slack [m^2]
-  std::string solver_status;    // the last Ipopt attempt's status
+  std::vector<double> epsilon;  // the requested radii per step (DRCMPC)
+  // The radii the constraint and its certificate used, per obstacle and step: the requested ones
+  // plus the MMD distance from the CKME embedding to the nearest distribution (unless
+  // dr_radius_reaches_distributions is off).
+  std::vector<std::vector<double>> epsilon_effective;
+  int iterations = 0;         // Ipopt iterations, all attempts
+  double solve_ms = 0.0;      // wall time of plan()
+  double cost = 0.0;          // tracking cost of the returned plan
+  double max_slack = 0.0;     // solved_soft: largest L1 slack [m^2]
+  std::string solver_status;  // the last Ipopt attempt's status
   bool warm_started = false;
 };
 

@@ -34,6 +34,12 @@ struct PlannerConfig {
   // Warm start only when the new x(0) is within this distance of the previous plan's x(1)
   // (weighted max-norm over [px, py, theta, v]): otherwise the previous plan is unrelated.
   double warm_start_radius = 1.0;
+  // DRCMPC: widen each step's MMD radius by the distance from the CKME embedding to the nearest
+  // probability distribution (at the solve's starting plan), so that the ambiguity set is never
+  // empty. The CKME weights have entries of either sign and the paper's radius alone often
+  // leaves the ball without any distribution: the constraint is then vacuous (risk = -inf).
+  // false: the paper's radius as given.
+  bool dr_radius_reaches_distributions = true;
   EmbeddingFeatureOptions features;
   SolverOptions solver;
 };

@@ -180,12 +180,18 @@ void DrCvarConstraint::initialGuess(Eigen::VectorXd& x) const {
     const int r = static_cast<int>(dr.phi.cols());
     const Eigen::MatrixXd ph = samplePositions(i);
     const Eigen::Vector2d p = x.segment<2>(L_.x(i, kPx));
-    double cmax = 0.0;
+    double cmax = -std::numeric_limits<double>::infinity();
     for (Eigen::Index j = 0; j < ph.rows(); ++j)
       cmax = std::max(cmax, d_safe_ - (p - ph.row(j).transpose()).squaredNorm());
+    // With w = 0 the rows need max(cmax + t, 0) <= g0 <= alpha t - eps eta: choose t in the
+    // middle of that interval when it exists (a strictly feasible start), else t = 0.
+    const double t_lo = eps_[i - 1] * kEta / alpha_;
+    const double t_hi = cmax < 0.0 ? -cmax / (1.0 - alpha_) : -1.0;
+    const double t = t_hi > t_lo ? 0.5 * (t_lo + t_hi) : 0.0;
     x.segment(L_.drW(obstacle_, i, 0), r).setZero();
-    x[L_.drT(obstacle_, i)] = 0.0;
-    x[L_.drG0(obstacle_, i)] = cmax + 0.1;
+    x[L_.drT(obstacle_, i)] = t;
+    x[L_.drG0(obstacle_, i)] =
+        std::max(cmax + t, 0.0) + (t_hi > t_lo ? 0.25 * alpha_ * (t_hi - t_lo) : 0.1);
   }
 }
 
