@@ -390,23 +390,23 @@ PlanResponse MpcPlanner::plan(const PlanRequest& request) noexcept {
 
     // Effective radii per obstacle and step: the requested ones, widened (by default) so that
     // the MMD ball always reaches a distribution; fixed from the hard problem's start point.
-    Eigen::MatrixXd eps_eff =
+    const Eigen::MatrixXd eps_req =
         eps.transpose().replicate(static_cast<Eigen::Index>(r.obstacles.size()), 1);
+    Eigen::MatrixXd eps_eff = eps_req;
+    const bool widen = kind_ == PlannerKind::Drcmpc && c_.dr_radius_reaches_distributions;
     for (Problem* p : {&inst->hard, &inst->soft}) {
       setParameters(*p, r, d_safe, alpha, v_ref, eps_eff);
       const bool warm = startPoint(*p, r, *inst, d_safe);
-      if (p == &inst->hard && kind_ == PlannerKind::Drcmpc && c_.dr_radius_reaches_distributions) {
+      if (widen && p == &inst->hard) {
         eps_eff += distanceToDistributions(*p, *inst);
         setParameters(*p, r, d_safe, alpha, v_ref, eps_eff);
       }
       SolveSummary s = p->solver->solve(p->point, warm);
       out.iterations += s.iterations;
-      if (s.usable() && p == &inst->hard && kind_ == PlannerKind::Drcmpc &&
-          c_.dr_radius_reaches_distributions) {
+      if (widen && s.usable() && p == &inst->hard) {
         // The weights moved with the plan: if the ball no longer reaches a distribution at the
         // solution, widen it there and re-solve once from the solution.
-        const Eigen::MatrixXd needed =
-            eps.transpose().replicate(eps_eff.rows(), 1) + distanceToDistributions(*p, *inst);
+        const Eigen::MatrixXd needed = eps_req + distanceToDistributions(*p, *inst);
         if ((needed.array() > eps_eff.array() + 1e-9).any()) {
           eps_eff = eps_eff.cwiseMax(needed);
           setParameters(*p, r, d_safe, alpha, v_ref, eps_eff);
