@@ -28,7 +28,6 @@ void appendLowerBlock(const std::vector<int>& idx, std::vector<SparseEntry>& out
 // Writes the lower triangle of H (block over idx, |idx| x |idx|) in appendLowerBlock's order;
 // returns the number of values written.
 int fillLowerBlock(const Eigen::Ref<const Eigen::MatrixXd>& H, double* vals);
-inline int lowerBlockSize(int n) { return n * (n + 1) / 2; }
 inline SparseEntry lowerEntry(int a, int b) {
   return a >= b ? SparseEntry{a, b} : SparseEntry{b, a};
 }
@@ -98,9 +97,6 @@ class Nlp {
   void jacobianValues(const Eigen::VectorXd& x, double* vals) const;
   void hessianValues(const Eigen::VectorXd& x, double obj_factor,
                      const Eigen::Ref<const Eigen::VectorXd>& lambda, double* vals) const;
-
-  const std::vector<std::unique_ptr<ConstraintSet>>& constraintSets() const { return constraints_; }
-  const std::vector<std::unique_ptr<CostTerm>>& costTerms() const { return costs_; }
 
  private:
   int n_, m_ = 0;
