@@ -111,11 +111,21 @@ int cmdFixture(const Args& a) {
   auto it = a.options.find("--out");
   if (it == a.options.end()) usage("fixture-model needs --out MODEL.json");
   FixtureOptions opt;
-  if (auto s = a.options.find("--samples"); s != a.options.end())
-    opt.samples = std::stoi(s->second);
-  if (auto s = a.options.find("--seed"); s != a.options.end()) opt.seed = std::stoull(s->second);
-  if (auto s = a.options.find("--episodes"); s != a.options.end())
-    opt.episodes = std::stoi(s->second);
+  // A whole non-negative number, or usage() naming the option (std::stoi would accept "8x"
+  // and fail on "x" with only "stoi" to say).
+  auto count = [&](const char* name, unsigned long long fallback, unsigned long long max) {
+    auto s = a.options.find(name);
+    if (s == a.options.end()) return fallback;
+    if (s->second.empty() || s->second.size() > 18 ||
+        s->second.find_first_not_of("0123456789") != std::string::npos ||
+        std::stoull(s->second) > max)
+      usage(std::string(name) + " must be a whole number <= " + std::to_string(max) + ", got '" +
+            s->second + "'");
+    return std::stoull(s->second);
+  };
+  opt.samples = static_cast<int>(count("--samples", opt.samples, 100000));
+  opt.seed = count("--seed", opt.seed, 999999999999999999ull);
+  opt.episodes = static_cast<int>(count("--episodes", opt.episodes, 100000));
   if (opt.samples < 1 || opt.episodes < 1) usage("--samples and --episodes must be >= 1");
   saveModelFile(makeFixtureModel(opt), it->second);
   std::printf("wrote %s (N_s = %d, seed = %llu)\n", it->second.c_str(), opt.samples,
