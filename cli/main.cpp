@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "cli/args.h"
+#include "cli/commands.h"
 #include "core/planner/planner.h"
 #include "io/model_json.h"
 #include "io/plan_json.h"
@@ -15,6 +17,7 @@
 #include "trainer/fixture_model.h"
 
 using namespace drcmpc;
+using namespace drcmpc::cli;
 
 namespace {
 
@@ -27,47 +30,17 @@ Usage:
       Exit code 0 for solved/solved_soft/fallback, 2 for an invalid request or files.
   drcmpc fixture-model --out MODEL.json [--samples N] [--seed S] [--episodes E]
       Write the small CKME model made from simulated obstacle motion (the tests' fixture).
+  drcmpc simulate --scenario FILE --out FILE.jsonl [--planner nmpc|cmpc|drcmpc|non_reactive|constant_velocity]
+                  [--behavior neutral|cooperative|adversarial|constant_velocity]
+                  [--epsilon E|model] [--model MODEL.json] [--config PLANNER.json]
+                  [--seed S] [--steps K]
+      Run one closed-loop episode (config/scenarios/), write its log (docs/episode-log.md) and
+      print the summary. A scenario with "randomize" is drawn from --seed.
   drcmpc demo [--model MODEL.json] [--config PLANNER.json]
       Plan a Scenario I snapshot (ego (0, 0.5, 0, 10), obstacle (10, 0.5, 0, 1)) with each
       planner, 10 receding-horizon steps, and print a table.
   drcmpc --help | --version
 )";
-
-[[noreturn]] void usage(const std::string& why) {
-  std::fprintf(stderr, "drcmpc: %s\n(see drcmpc --help)\n", why.c_str());
-  std::exit(2);
-}
-
-struct Args {
-  std::vector<std::string> positional;
-  std::map<std::string, std::string> options;
-};
-
-Args parse(int argc, char** argv, int from, const std::vector<std::string>& valued) {
-  Args a;
-  for (int k = from; k < argc; ++k) {
-    const std::string s = argv[k];
-    if (s.rfind("--", 0) == 0) {
-      if (std::find(valued.begin(), valued.end(), s) == valued.end()) usage("unknown option " + s);
-      if (k + 1 >= argc) usage(s + " needs a value");
-      a.options[s] = argv[++k];
-    } else {
-      a.positional.push_back(s);
-    }
-  }
-  return a;
-}
-
-PlannerConfig configFrom(const Args& a) {
-  auto it = a.options.find("--config");
-  return it == a.options.end() ? PlannerConfig{} : loadPlannerConfigFile(it->second);
-}
-
-std::shared_ptr<const FittedCkme> modelFrom(const Args& a, const PlannerConfig& c) {
-  auto it = a.options.find("--model");
-  if (it == a.options.end()) return nullptr;
-  return std::make_shared<const FittedCkme>(loadModelFile(it->second), c.features);
-}
 
 int cmdPlan(const Args& a) {
   if (a.positional.size() != 1) usage("plan needs exactly one REQUEST.json");
@@ -111,21 +84,9 @@ int cmdFixture(const Args& a) {
   auto it = a.options.find("--out");
   if (it == a.options.end()) usage("fixture-model needs --out MODEL.json");
   FixtureOptions opt;
-  // A whole non-negative number, or usage() naming the option (std::stoi would accept "8x"
-  // and fail on "x" with only "stoi" to say).
-  auto count = [&](const char* name, unsigned long long fallback, unsigned long long max) {
-    auto s = a.options.find(name);
-    if (s == a.options.end()) return fallback;
-    if (s->second.empty() || s->second.size() > 18 ||
-        s->second.find_first_not_of("0123456789") != std::string::npos ||
-        std::stoull(s->second) > max)
-      usage(std::string(name) + " must be a whole number <= " + std::to_string(max) + ", got '" +
-            s->second + "'");
-    return std::stoull(s->second);
-  };
-  opt.samples = static_cast<int>(count("--samples", opt.samples, 100000));
-  opt.seed = count("--seed", opt.seed, 999999999999999999ull);
-  opt.episodes = static_cast<int>(count("--episodes", opt.episodes, 100000));
+  opt.samples = static_cast<int>(countOption(a, "--samples", opt.samples, 100000));
+  opt.seed = countOption(a, "--seed", opt.seed, 999999999999999999ull);
+  opt.episodes = static_cast<int>(countOption(a, "--episodes", opt.episodes, 100000));
   if (opt.samples < 1 || opt.episodes < 1) usage("--samples and --episodes must be >= 1");
   saveModelFile(makeFixtureModel(opt), it->second);
   std::printf("wrote %s (N_s = %d, seed = %llu)\n", it->second.c_str(), opt.samples,
@@ -195,6 +156,7 @@ int main(int argc, char** argv) {
     if (cmd == "plan") return cmdPlan(parse(argc, argv, 2, {"--model", "--config"}));
     if (cmd == "fixture-model")
       return cmdFixture(parse(argc, argv, 2, {"--out", "--samples", "--seed", "--episodes"}));
+    if (cmd == "simulate") return simulateCommand(argc, argv);
     if (cmd == "demo") return cmdDemo(parse(argc, argv, 2, {"--model", "--config"}));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "drcmpc %s: %s\n", cmd.c_str(), e.what());

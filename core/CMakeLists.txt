@@ -19,6 +19,10 @@ add_library(drcmpc_core
   solver/ipopt_solver.cpp
   planner/request_validation.cpp
   planner/mpc_planner.cpp
+  sim/behavior.cpp
+  sim/scenario.cpp
+  sim/episode.cpp
+  sim/simulator.cpp
 )
 target_include_directories(drcmpc_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drcmpc_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT)

@@ -1,4 +1,5 @@
 # The JSON edge of the library: model files, plan requests and responses.
-add_library(drcmpc_io plan_json.cpp model_json.cpp planner_config_json.cpp)
+add_library(drcmpc_io plan_json.cpp model_json.cpp planner_config_json.cpp
+  scenario_json.cpp episode_log.cpp)
 target_include_directories(drcmpc_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drcmpc_io PUBLIC drcmpc_core nlohmann_json::nlohmann_json)

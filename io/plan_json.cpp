@@ -46,9 +46,9 @@ json vec(const Eigen::Ref<const Eigen::VectorXd>& v) {
 
 PlanRequest planRequestFromJson(const json& j) {
   if (!j.is_object()) throw FieldError("request", "must be a JSON object");
-  static const std::set<std::string> known = {"request_id", "planner", "ego",      "u_prev",
-                                              "obstacles",  "v_ref",   "epsilon",  "alpha",
-                                              "d_safe",     "model",   "client_id"};
+  static const std::set<std::string> known = {
+      "request_id", "planner", "ego",   "u_prev",    "obstacles", "v_ref", "epsilon",
+      "alpha",      "d_safe",  "model", "client_id", "y_ref",     "goal"};
   for (auto it = j.begin(); it != j.end(); ++it)
     if (!known.count(it.key())) throw FieldError(it.key(), "is not a known request field");
   PlanRequest r;
@@ -86,6 +86,11 @@ PlanRequest planRequestFromJson(const json& j) {
     }
   }
   r.v_ref = optionalNumber(j, "v_ref");
+  r.y_ref = optionalNumber(j, "y_ref");
+  if (auto it = j.find("goal"); it != j.end() && !it->is_null()) {
+    const json& g = object(j, "goal", "goal");
+    r.goal = Eigen::Vector2d(number(g, "px", "goal.px"), number(g, "py", "goal.py"));
+  }
   r.alpha = optionalNumber(j, "alpha");
   r.d_safe = optionalNumber(j, "d_safe");
   if (auto it = j.find("epsilon"); it != j.end() && !it->is_null()) {
@@ -117,6 +122,8 @@ json toJson(const PlanRequest& r) {
       {"u_prev", {{"a", r.u_prev[kAccel]}, {"delta", r.u_prev[kSteer]}}},
       {"obstacles", obs}};
   if (r.v_ref) j["v_ref"] = *r.v_ref;
+  if (r.y_ref) j["y_ref"] = *r.y_ref;
+  if (r.goal) j["goal"] = {{"px", (*r.goal)[0]}, {"py", (*r.goal)[1]}};
   if (r.epsilon_from_model)
     j["epsilon"] = "model";
   else if (r.epsilon)

@@ -204,7 +204,10 @@ void MpcPlanner::buildProblem(Instance& inst, Problem& p, int n_obs, bool soft) 
 
 void MpcPlanner::setParameters(Problem& p, const PlanRequest& r, double d_safe, double alpha,
                                double v_ref, const Eigen::MatrixXd& eps) {
-  p.cost->setParameters(r.u_prev, Eigen::Vector4d(r.ego[kPx], c_.y_ref, 0.0, v_ref));
+  // px's target is irrelevant with the ego's default weights (0 on px); a goal sets both.
+  const double x_target = r.goal ? (*r.goal)[0] : r.ego[kPx];
+  const double y_target = r.goal ? (*r.goal)[1] : r.y_ref.value_or(c_.y_ref);
+  p.cost->setParameters(r.u_prev, Eigen::Vector4d(x_target, y_target, 0.0, v_ref));
   p.dynamics->setInitialState(r.ego);
   for (SafetyConstraint* s : p.safety) s->setSafeDistance(d_safe);
   for (size_t o = 0; o < p.dr.size(); ++o)

@@ -21,7 +21,11 @@ struct PlanRequest {
   State ego = State::Zero();
   Control u_prev = Control::Zero();
   std::vector<ObstacleObservation> obstacles;
-  std::optional<double> v_ref;      // [m/s]; configuration default when absent
+  std::optional<double> v_ref;  // [m/s]; configuration default when absent
+  std::optional<double> y_ref;  // [m] lateral target; configuration default when absent
+  // [m] terminal position target (x_ref's px and py): the obstacle MPCs of the simulator drive to
+  // a destination. The weights on it are the configuration's Q_terminal (0 for the ego's default).
+  std::optional<Eigen::Vector2d> goal;
   std::optional<double> epsilon;    // MMD radius; configuration default when absent
   bool epsilon_from_model = false;  // "epsilon": "model": the model's per-step values
   std::optional<double> alpha;      // CVaR level in (0, 1)

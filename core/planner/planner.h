@@ -42,6 +42,10 @@ class PlannerSuite {
   PlanResponse plan(const PlanRequest& request) noexcept;
   const PlannerConfig& config() const { return config_; }
   bool hasModel() const { return model_ != nullptr; }
+  // Every planner's next plan() starts cold.
+  void resetWarmStart() {
+    for (auto& [kind, planner] : planners_) planner->resetWarmStart();
+  }
 
  private:
   PlannerConfig config_;

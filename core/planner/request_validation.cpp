@@ -61,6 +61,15 @@ std::optional<ValidationError> validateRequest(const PlanRequest& r, const Plann
     return ValidationError{"v_ref", "must be a finite speed within the state bounds [" +
                                         num(c.state_bounds.lo[kV]) + ", " +
                                         num(c.state_bounds.hi[kV]) + "]"};
+  if (r.y_ref && (!std::isfinite(*r.y_ref) || *r.y_ref < c.state_bounds.lo[kPy] ||
+                  *r.y_ref > c.state_bounds.hi[kPy]))
+    return ValidationError{"y_ref", "must be a finite lateral position within the state bounds [" +
+                                        num(c.state_bounds.lo[kPy]) + ", " +
+                                        num(c.state_bounds.hi[kPy]) + "]"};
+  if (r.goal)
+    for (int k = 0; k < 2; ++k)
+      if (!std::isfinite((*r.goal)[k]))
+        return ValidationError{std::string("goal.") + kStateNames[k], "must be a finite number"};
   if (r.d_safe && (!std::isfinite(*r.d_safe) || *r.d_safe <= 0.0))
     return ValidationError{"d_safe", "must be a finite number > 0 [m^2]"};
   if (r.alpha && (!std::isfinite(*r.alpha) || *r.alpha <= 0.0 || *r.alpha >= 1.0))

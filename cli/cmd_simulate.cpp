@@ -1,0 +1,90 @@
+// drcmpc simulate: one closed-loop episode of a scenario, logged as JSON Lines, summary printed.
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "cli/args.h"
+#include "cli/commands.h"
+#include "core/sim/simulator.h"
+#include "io/episode_log.h"
+#include "io/scenario_json.h"
+
+namespace drcmpc::cli {
+namespace {
+
+void printSummary(const Episode& e) {
+  const EpisodeSummary& s = e.summary;
+  std::printf("scenario %s, planner %s, %d steps, seed %llu\n", e.scenario.c_str(),
+              e.planner.c_str(), s.steps, static_cast<unsigned long long>(e.seed));
+  std::printf("%-14s %-18s %12s %12s %18s\n", "obstacle", "behaviour", "min dist [m]",
+              "sqrt(d_safe)", "first below at [s]");
+  for (size_t o = 0; o < s.min_distance.size(); ++o) {
+    char first[32] = "never";
+    if (s.first_violation_t[o]) std::snprintf(first, sizeof first, "%.1f", *s.first_violation_t[o]);
+    std::printf("%-14s %-18s %12.3f %12.3f %18s\n", e.agent_ids[o + 1].c_str(),
+                e.behaviors[o].c_str(), s.min_distance[o], std::sqrt(e.d_safe), first);
+  }
+  std::printf("statuses:");
+  for (const auto& [status, n] : s.statuses) std::printf(" %s=%d", status.c_str(), n);
+  std::printf("\nsolve time [ms]: median %.2f, p90 %.2f, max %.2f; iterations median %.0f\n",
+              s.solve_ms_median, s.solve_ms_p90, s.solve_ms_max, s.iterations_median);
+  std::printf("violation: %s\n", s.violation ? "yes" : "no");
+}
+
+}  // namespace
+
+int simulateCommand(int argc, char** argv) {
+  const Args a = parse(argc, argv, 2,
+                       {"--scenario", "--planner", "--behavior", "--epsilon", "--model", "--config",
+                        "--seed", "--steps", "--out"});
+  if (!a.has("--scenario")) usage("simulate needs --scenario FILE");
+  if (!a.has("--out")) usage("simulate needs --out FILE.jsonl");
+  if (!a.positional.empty()) usage("simulate takes no positional arguments");
+  const Scenario base = loadScenarioFile(a.get("--scenario"));
+  const PlannerConfig config = configFrom(a);
+  auto model = modelFrom(a, config);
+
+  EgoPolicy ego;
+  const std::string planner = a.get("--planner", "nmpc");
+  if (planner == "non_reactive") {
+    ego.non_reactive = true;
+  } else if (planner == "constant_velocity") {
+    ego.constant_velocity = true;
+  } else {
+    try {
+      ego.planner = plannerKindFromName(planner);
+    } catch (const std::invalid_argument& e) {
+      usage(std::string("--planner: ") + e.what() + " (or non_reactive, constant_velocity)");
+    }
+  }
+  if (a.has("--epsilon")) {
+    if (a.get("--epsilon") == "model")
+      ego.epsilon_from_model = true;
+    else
+      ego.epsilon = numberOption(a, "--epsilon", 0.0);
+    if (ego.epsilon && *ego.epsilon < 0.0) usage("--epsilon must be >= 0 or 'model'");
+  }
+  SimulationOptions opt;
+  opt.seed = countOption(a, "--seed", 1, 999999999999999999ull);
+  if (a.has("--steps")) opt.steps = static_cast<int>(countOption(a, "--steps", 0, 100000));
+  if (opt.steps && *opt.steps < 1) usage("--steps must be >= 1");
+  if (a.has("--behavior")) {
+    try {
+      opt.behavior = obstacleBehaviorFromName(a.get("--behavior"));
+    } catch (const std::invalid_argument& e) {
+      usage(std::string("--behavior: ") + e.what());
+    }
+  }
+  // A scenario with randomised initial conditions is drawn from the seed.
+  std::mt19937_64 rng(opt.seed);
+  const Scenario s = base.randomize.empty() ? base : sampleScenario(base, rng);
+
+  Simulator sim(config, model);
+  const Episode e = sim.run(s, ego, opt);
+  writeEpisodeLog(e, a.get("--out"));
+  printSummary(e);
+  std::printf("log: %s\n", a.get("--out").c_str());
+  return 0;
+}
+
+}  // namespace drcmpc::cli

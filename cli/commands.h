@@ -1,0 +1,8 @@
+#pragma once
+// The drcmpc subcommands, one file each. argc/argv are the whole command line; each returns the
+// process exit code (0 success, 1 the run found a problem, 2 bad usage or input).
+namespace drcmpc::cli {
+
+int simulateCommand(int argc, char** argv);
+
+}  // namespace drcmpc::cli

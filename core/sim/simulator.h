@@ -1,0 +1,71 @@
+#pragma once
+// The closed-loop simulator (SPEC sections 6-7). Every step, each agent acts on what it observes
+// of the others at time t (true states plus optional Gaussian noise); then all move by the
+// bicycle model to t + Ts:
+//   ego          its planner's first control (or, non-reactive, an NMPC with no obstacles that
+//                follows the lane-change schedule)
+//   neutral      an NMPC from its own seat with no obstacles, driving to its goal
+//   cooperative  the same, with the ego as a constant-velocity obstacle
+//   adversarial  lane and heading kept, v(t+1) = clip(v(t) + 2 (v_ego(t+1) - v_ego(t)), 0, v_max)
+//                (uses the ego's true speeds: the law is defined on them)
+//   constant_velocity  speed and heading kept
+// The planners (their NLPs) are built once per Simulator and reused across episodes; a Simulator
+// is for one thread.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+
+#include "core/planner/planner.h"
+#include "core/sim/episode.h"
+#include "core/sim/scenario.h"
+
+namespace drcmpc {
+
+struct EgoPolicy {
+  bool non_reactive = false;  // data generation's ego (SPEC section 7)
+  // An ego that keeps its speed and heading (u = 0): a reference for tests and studies. Its
+  // "response" is the constant-velocity rollout, status solved, planner "constant_velocity".
+  bool constant_velocity = false;
+  PlannerKind planner = PlannerKind::Nmpc;
+  std::optional<double> epsilon;  // DRCMPC radius (none: the configuration's)
+  bool epsilon_from_model = false;
+};
+
+struct SimulationOptions {
+  std::optional<int> steps;                  // default: the scenario's
+  std::optional<ObstacleBehavior> behavior;  // overrides every obstacle's own
+  std::uint64_t seed = 1;                    // observation noise
+  double non_reactive_lane_weight = 1.0;     // non-reactive ego: terminal weight on py - y_ref
+};
+
+class Simulator {
+ public:
+  // config: the ego planners' configuration (the obstacles' MPCs derive theirs from it: same
+  // model, horizon, input bounds and R2). model: for CMPC and DRCMPC; may be null otherwise.
+  Simulator(PlannerConfig config, std::shared_ptr<const FittedCkme> model);
+
+  // Runs one episode of s as given (call sampleScenario first for a randomised one). Throws
+  // std::invalid_argument if s is invalid or the policy needs a model there is none of.
+  Episode run(const Scenario& s, const EgoPolicy& ego, const SimulationOptions& opt);
+
+  // Called after every step (e.g. to stream the log or show progress).
+  std::function<void(const StepRecord&)> on_step;
+
+ private:
+  Planner& obstaclePlanner(size_t index, const ObstacleSpec& spec, const Scenario& s);
+  Planner& nonReactivePlanner(double lane_weight);
+
+  PlannerConfig config_;
+  std::shared_ptr<const FittedCkme> model_;
+  std::unique_ptr<PlannerSuite> ego_;
+  std::unique_ptr<Planner> non_reactive_;
+  double non_reactive_weight_ = -1.0;
+  struct ObstacleSeat {
+    PlannerConfig config;
+    std::unique_ptr<Planner> planner;
+  };
+  std::vector<ObstacleSeat> seats_;
+};
+
+}  // namespace drcmpc

@@ -1,0 +1,100 @@
+#pragma once
+// Small checked readers for the JSON files of io/ (scenarios, episode logs, training and study
+// configurations): each names the field it fails on. `field` is the full dotted path.
+#include <cmath>
+#include <fstream>
+#include <initializer_list>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "io/json_field_error.h"
+
+namespace drcmpc::json_read {
+
+using nlohmann::json;
+
+inline std::string join(const std::string& prefix, const std::string& key) {
+  return prefix.empty() ? key : prefix + "." + key;
+}
+
+inline const json& requireObject(const json& j, const std::string& field) {
+  if (!j.is_object()) throw FieldError(field.empty() ? "(top level)" : field, "must be an object");
+  return j;
+}
+
+inline void rejectUnknown(const json& j, std::initializer_list<const char*> known,
+                          const std::string& prefix) {
+  requireObject(j, prefix);
+  const std::set<std::string> names(known.begin(), known.end());
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (!names.count(it.key())) {
+      std::string list;
+      for (const char* k : known) list += std::string(list.empty() ? "" : ", ") + k;
+      throw FieldError(join(prefix, it.key()), "is not a known field (known: " + list + ")");
+    }
+}
+
+inline double toNumber(const json& v, const std::string& field) {
+  if (!v.is_number()) throw FieldError(field, "must be a number");
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) throw FieldError(field, "must be a finite number");
+  return x;
+}
+
+inline double number(const json& j, const char* key, const std::string& prefix) {
+  auto it = j.find(key);
+  if (it == j.end()) throw FieldError(join(prefix, key), "is missing");
+  return toNumber(*it, join(prefix, key));
+}
+
+inline void optionalNumber(const json& j, const char* key, const std::string& prefix, double& v) {
+  if (auto it = j.find(key); it != j.end()) v = toNumber(*it, join(prefix, key));
+}
+
+inline long long integer(const json& v, const std::string& field, long long lo, long long hi) {
+  if (!v.is_number_integer()) throw FieldError(field, "must be an integer");
+  const long long x = v.get<long long>();
+  if (x < lo || x > hi)
+    throw FieldError(field, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return x;
+}
+
+inline void optionalInt(const json& j, const char* key, const std::string& prefix, int& v, int lo,
+                        int hi) {
+  if (auto it = j.find(key); it != j.end())
+    v = static_cast<int>(integer(*it, join(prefix, key), lo, hi));
+}
+
+inline std::string string(const json& v, const std::string& field) {
+  if (!v.is_string()) throw FieldError(field, "must be a string");
+  return v.get<std::string>();
+}
+
+inline void optionalString(const json& j, const char* key, const std::string& prefix,
+                           std::string& v) {
+  if (auto it = j.find(key); it != j.end()) v = string(*it, join(prefix, key));
+}
+
+inline void optionalBool(const json& j, const char* key, const std::string& prefix, bool& v) {
+  if (auto it = j.find(key); it != j.end()) {
+    if (!it->is_boolean()) throw FieldError(join(prefix, key), "must be true or false");
+    v = it->get<bool>();
+  }
+}
+
+// Parses a whole file; errors name the file (and line/column for syntax errors).
+inline json parseFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FieldError("file", "cannot open '" + path + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  try {
+    return json::parse(ss.str());
+  } catch (const json::parse_error& e) {
+    throw FieldError("file", "'" + path + "' is not valid JSON: " + e.what());
+  }
+}
+
+}  // namespace drcmpc::json_read
