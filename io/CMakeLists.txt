@@ -1,4 +1,6 @@
-# The JSON edge of the library: model files, plan requests and responses.
-add_library(drcmpc_io plan_json.cpp model_json.cpp planner_config_json.cpp)
+# The JSON edge of the library: model files and the versioned model store, plan requests and
+# responses.
+add_library(drcmpc_io plan_json.cpp model_json.cpp planner_config_json.cpp atomic_file.cpp
+            model_store.cpp)
 target_include_directories(drcmpc_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drcmpc_io PUBLIC drcmpc_core nlohmann_json::nlohmann_json)

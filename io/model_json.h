@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/predict/ckme_model.h"
+#include "io/atomic_file.h"  // writeFileAtomically, which this header used to declare
 #include "io/json_field_error.h"
 
 namespace drcmpc {
@@ -16,9 +17,8 @@ CkmeModel modelFromJson(const nlohmann::json& j);
 nlohmann::json toJson(const CkmeModel& m);
 
 CkmeModel loadModelFile(const std::string& path);
-// Writes path atomically: a reader sees the old file or the new one, never a torn one.
+// Writes path atomically (io/atomic_file.h): a reader sees the old file or the new one, never a
+// torn one.
 void saveModelFile(const CkmeModel& m, const std::string& path);
-// Atomic write of any text (used by saveModelFile and by the model store later).
-void writeFileAtomically(const std::string& path, const std::string& contents);
 
 }  // namespace drcmpc
