@@ -1,2 +1,2 @@
-add_executable(drcmpc main.cpp args.cpp cmd_simulate.cpp)
+add_executable(drcmpc main.cpp args.cpp cmd_simulate.cpp cmd_train.cpp)
 target_link_libraries(drcmpc PRIVATE drcmpc_core drcmpc_io drcmpc_trainer)

@@ -4,5 +4,6 @@
 namespace drcmpc::cli {
 
 int simulateCommand(int argc, char** argv);
+int trainCommand(int argc, char** argv);
 
 }  // namespace drcmpc::cli

@@ -36,6 +36,10 @@ Usage:
                   [--seed S] [--steps K]
       Run one closed-loop episode (config/scenarios/), write its log (docs/episode-log.md) and
       print the summary. A scenario with "randomize" is drawn from --seed.
+  drcmpc train --config TRAIN.json --store DIR [--name NAME] [--threads T] [--if-missing]
+      Generate interaction data (config/scenarios/data_case*.json), fit the CKME, publish it as
+      a new version of NAME (default: the configuration's name) and activate it. --if-missing:
+      do nothing when NAME already exists. See docs/training.md.
   drcmpc demo [--model MODEL.json] [--config PLANNER.json]
       Plan a Scenario I snapshot (ego (0, 0.5, 0, 10), obstacle (10, 0.5, 0, 1)) with each
       planner, 10 receding-horizon steps, and print a table.
@@ -157,6 +161,7 @@ int main(int argc, char** argv) {
     if (cmd == "fixture-model")
       return cmdFixture(parse(argc, argv, 2, {"--out", "--samples", "--seed", "--episodes"}));
     if (cmd == "simulate") return simulateCommand(argc, argv);
+    if (cmd == "train") return trainCommand(argc, argv);
     if (cmd == "demo") return cmdDemo(parse(argc, argv, 2, {"--model", "--config"}));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "drcmpc %s: %s\n", cmd.c_str(), e.what());

@@ -8,6 +8,9 @@ add_library(drcmpc_trainer
   epsilon_bootstrap.cpp
   ckme_fit.cpp
   data_generation.cpp
+  train_config.cpp
+  training.cpp
+  model_update.cpp
 )
 target_include_directories(drcmpc_trainer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drcmpc_trainer PUBLIC drcmpc_core drcmpc_io)
