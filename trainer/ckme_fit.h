@@ -47,7 +47,7 @@ struct FitOptions {
   double lambda = 1e-4;  // CKME regulariser (the Gram matrix gets N_s lambda on its diagonal)
   LengthScaleMethod input_scale = LengthScaleMethod::MarginalLikelihood;
   // Pool rows (a seeded subsample) that the input length scale is fitted on: the likelihood
-  // costs O(n^3) per evaluation, about 40 evaluations.
+  // costs one O(n^3) tridiagonalisation per length scale tried, about 30 of them.
   int length_scale_points = 256;
   int search_restarts = 4;   // independent local searches per step
   int search_budget = 2000;  // evaluations of the search objective per step, all restarts
