@@ -34,7 +34,8 @@ double numberOption(const Args& a, const char* name, double fallback);
 
 // --config PLANNER.json, or the defaults.
 PlannerConfig configFrom(const Args& a);
-// --model MODEL.json (a file) as a fitted CKME, or null without --model.
+// --model MODEL.json (a file), or with --store DIR a model NAME[@VERSION] of that store (its
+// active version by default), as a fitted CKME; null without --model.
 std::shared_ptr<const FittedCkme> modelFrom(const Args& a, const PlannerConfig& c);
 
 }  // namespace drcmpc::cli

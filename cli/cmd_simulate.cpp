@@ -35,8 +35,8 @@ void printSummary(const Episode& e) {
 
 int simulateCommand(int argc, char** argv) {
   const Args a = parse(argc, argv, 2,
-                       {"--scenario", "--planner", "--behavior", "--epsilon", "--model", "--config",
-                        "--seed", "--steps", "--out"});
+                       {"--scenario", "--planner", "--behavior", "--epsilon", "--model", "--store",
+                        "--config", "--seed", "--steps", "--out"});
   if (!a.has("--scenario")) usage("simulate needs --scenario FILE");
   if (!a.has("--out")) usage("simulate needs --out FILE.jsonl");
   if (!a.positional.empty()) usage("simulate takes no positional arguments");

@@ -42,7 +42,8 @@ int trainCommand(int argc, char** argv) {
   TrainConfig config = loadTrainConfigFile(a.get("--config"));
   if (a.has("--name")) config.name = a.get("--name");
   if (a.has("--threads")) {
-    config.threads = static_cast<int>(countOption(a, "--threads", 0, 1024));
+    config.threads = static_cast<int>(countOption(a, "--threads", 1, 1024));
+    if (config.threads < 1) usage("--threads must be >= 1");
     config.fit.threads = config.threads;
   }
   ModelStore::validateName(config.name);

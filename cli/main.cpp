@@ -24,7 +24,8 @@ namespace {
 const char* kHelp = R"(drcmpc - distributionally robust contextual MPC
 
 Usage:
-  drcmpc plan --model MODEL.json [--config PLANNER.json] REQUEST.json
+  drcmpc plan [--model MODEL.json | --store DIR --model NAME[@V]] [--config PLANNER.json]
+              REQUEST.json
       Plan one request (JSON, see docs/api.md) and print the response as JSON.
       --model is needed for cmpc and drcmpc; use - for REQUEST.json to read stdin.
       Exit code 0 for solved/solved_soft/fallback, 2 for an invalid request or files.
@@ -32,7 +33,8 @@ Usage:
       Write the small CKME model made from simulated obstacle motion (the tests' fixture).
   drcmpc simulate --scenario FILE --out FILE.jsonl [--planner nmpc|cmpc|drcmpc|non_reactive|constant_velocity]
                   [--behavior neutral|cooperative|adversarial|constant_velocity]
-                  [--epsilon E|model] [--model MODEL.json] [--config PLANNER.json]
+                  [--epsilon E|model] [--model MODEL.json | --store DIR --model NAME[@V]]
+                  [--config PLANNER.json]
                   [--seed S] [--steps K]
       Run one closed-loop episode (config/scenarios/), write its log (docs/episode-log.md) and
       print the summary. A scenario with "randomize" is drawn from --seed.
@@ -157,12 +159,12 @@ int main(int argc, char** argv) {
   }
   const std::string cmd = argv[1];
   try {
-    if (cmd == "plan") return cmdPlan(parse(argc, argv, 2, {"--model", "--config"}));
+    if (cmd == "plan") return cmdPlan(parse(argc, argv, 2, {"--model", "--store", "--config"}));
     if (cmd == "fixture-model")
       return cmdFixture(parse(argc, argv, 2, {"--out", "--samples", "--seed", "--episodes"}));
     if (cmd == "simulate") return simulateCommand(argc, argv);
     if (cmd == "train") return trainCommand(argc, argv);
-    if (cmd == "demo") return cmdDemo(parse(argc, argv, 2, {"--model", "--config"}));
+    if (cmd == "demo") return cmdDemo(parse(argc, argv, 2, {"--model", "--store", "--config"}));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "drcmpc %s: %s\n", cmd.c_str(), e.what());
     return 2;

@@ -109,7 +109,10 @@ StepResult fitStep(const std::vector<InteractionEpisode>& episodes, const CkmeFi
   d.Z = selectRows(ds.Z, chosen.rows);
   d.P = selectRows(ds.P, chosen.rows);
   d.input_length_scale = l_in;
-  d.output_length_scale = medianHeuristic(d.P);
+  // The median heuristic, floored: MPC-driven obstacles often repeat the same output exactly
+  // (an obstacle at its input bound moves the same way every time), and a median distance of
+  // micrometres would make the output kernel a delta and every MMD radius near its maximum.
+  d.output_length_scale = std::max(medianHeuristic(d.P), opt.min_output_length_scale);
   rep.input_length_scale = d.input_length_scale;
   rep.output_length_scale = d.output_length_scale;
 
@@ -159,6 +162,8 @@ bool FitOptions::isValid(std::string* error) const {
         "search_evaluation_points must exceed samples (N_s): the search measures its "
         "error on evaluation rows that are not training points");
   if (random_subsets < 0) return bad("random_subsets must be >= 0");
+  if (!(min_output_length_scale >= 0.0) || !std::isfinite(min_output_length_scale))
+    return bad("min_output_length_scale must be a finite number >= 0");
   if (!(test_fraction > 0.0 && test_fraction < 1.0)) return bad("test_fraction must be in (0, 1)");
   if (bootstrap_resamples < 1) return bad("bootstrap_resamples must be at least 1");
   if (bootstrap_contexts < 1) return bad("bootstrap_contexts must be at least 1");

@@ -54,8 +54,11 @@ struct FitOptions {
   // Pool rows (a seeded subsample) the search measures its error on; bounds the cost of one
   // evaluation at O(points (d + N_s)).
   int search_evaluation_points = 1000;  // > samples
-  int random_subsets = 20;              // for the random-subset baseline of the report (0: skip it)
-  double test_fraction = 0.2;           // of the episodes, held out for the report (at least one)
+  // [m] floor on the output length scale (median heuristic otherwise): outputs closer than this
+  // are the same position for a collision constraint at sqrt(d_safe) = 0.71 m.
+  double min_output_length_scale = 0.05;
+  int random_subsets = 20;     // for the random-subset baseline of the report (0: skip it)
+  double test_fraction = 0.2;  // of the episodes, held out for the report (at least one)
   bool calibrate_epsilon = true;
   int bootstrap_resamples = 200;  // B
   int bootstrap_contexts = 100;   // held-out pool contexts the distances are taken at

@@ -21,7 +21,8 @@ struct DataGenerationOptions {
   int episodes = 100;
   int steps = 0;  // per episode; 0: each case's own
   std::uint64_t seed = 1;
-  int threads = 0;  // 0: one per core
+  // Worker processes (io/fork_pool.h; the solver is not thread-safe); 0: one per core.
+  int threads = 0;
 };
 
 struct GeneratedData {
@@ -30,7 +31,8 @@ struct GeneratedData {
   int solver_fallbacks = 0;  // ego or obstacle plans that ended in the braking fallback
 };
 
-// progress(done, total) is called from worker threads, serialised.
+// progress(done, total) is called in this process as episodes finish. Call from a
+// single-threaded process (the episodes run in forked workers).
 GeneratedData generateInteractionData(const PlannerConfig& config,
                                       const DataGenerationOptions& options,
                                       const std::function<void(int, int)>& progress = {});

@@ -1,6 +1,8 @@
 #include "trainer/train_config.h"
 
 #include <filesystem>
+#include <map>
+#include <thread>
 
 #include "io/json_read.h"
 #include "io/planner_config_json.h"
@@ -40,6 +42,8 @@ Scenario caseFrom(const json& j, const std::string& field, const std::string& ba
   }
 }
 
+int defaultThreads() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }
+
 }  // namespace
 
 TrainConfig trainConfigFromJson(const json& j, const std::string& base_dir) {
@@ -77,11 +81,11 @@ TrainConfig trainConfigFromJson(const json& j, const std::string& base_dir) {
   }
   if (auto it = j.find("fit"); it != j.end()) {
     const std::string f = "fit";
-    rejectUnknown(
-        *it,
-        {"samples", "lambda", "input_length_scale", "length_scale_points", "search_restarts",
-         "search_budget", "search_evaluation_points", "random_subsets", "test_fraction", "epsilon"},
-        f);
+    rejectUnknown(*it,
+                  {"samples", "lambda", "input_length_scale", "length_scale_points",
+                   "search_restarts", "search_budget", "search_evaluation_points",
+                   "min_output_length_scale_m", "random_subsets", "test_fraction", "epsilon"},
+                  f);
     FitOptions& o = c.fit;
     optionalInt(*it, "samples", f, o.samples, 1, 4096);
     optionalNumber(*it, "lambda", f, o.lambda);
@@ -93,6 +97,7 @@ TrainConfig trainConfigFromJson(const json& j, const std::string& base_dir) {
     optionalInt(*it, "search_restarts", f, o.search_restarts, 1, 1000);
     optionalInt(*it, "search_budget", f, o.search_budget, 1, 100000000);
     optionalInt(*it, "search_evaluation_points", f, o.search_evaluation_points, 1, 10000000);
+    optionalNumber(*it, "min_output_length_scale_m", f, o.min_output_length_scale);
     optionalInt(*it, "random_subsets", f, o.random_subsets, 0, 100000);
     optionalNumber(*it, "test_fraction", f, o.test_fraction);
     if (auto e = it->find("epsilon"); e != it->end()) {
@@ -112,12 +117,19 @@ TrainConfig trainConfigFromJson(const json& j, const std::string& base_dir) {
     }
   }
   c.fit.seed = c.seed;
-  c.fit.threads = c.threads;
+  c.fit.threads = c.threads > 0 ? c.threads : defaultThreads();
   std::string why;
   if (!c.fit.isValid(&why)) {
-    const size_t colon = why.find(": ");
-    throw FieldError("fit." + why.substr(0, colon),
-                     colon == std::string::npos ? why : why.substr(colon + 2));
+    // isValid names the option by its C++ name first; report it by its configuration path.
+    const std::string option = why.substr(0, why.find(' '));
+    static const std::map<std::string, std::string> path = {
+        {"bootstrap_resamples", "fit.epsilon.resamples"},
+        {"bootstrap_contexts", "fit.epsilon.contexts"},
+        {"epsilon_confidence", "fit.epsilon.confidence"},
+        {"threads", "data.threads"},
+        {"min_output_length_scale", "fit.min_output_length_scale_m"}};
+    auto it = path.find(option);
+    throw FieldError(it != path.end() ? it->second : "fit." + option, why);
   }
   if (c.spec.horizon != c.planner.horizon)
     throw FieldError("model.horizon", "must equal the planner's horizon (" +
@@ -153,6 +165,7 @@ json toJson(const TrainConfig& c) {
               {"search_restarts", o.search_restarts},
               {"search_budget", o.search_budget},
               {"search_evaluation_points", o.search_evaluation_points},
+              {"min_output_length_scale_m", o.min_output_length_scale},
               {"random_subsets", o.random_subsets},
               {"test_fraction", o.test_fraction},
               {"epsilon",

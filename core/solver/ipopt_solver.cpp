@@ -28,6 +28,19 @@ Number SysTime() { return 0.0; }
 }  // namespace Ipopt
 
 namespace drcmpc {
+namespace {
+
+// MUMPS keeps state in Fortran module variables and is not thread-safe (its load-balancing
+// module fails with "PB allocation in DMUMPS_LOAD_INIT" when two solves overlap; see also
+// coin-or/Ipopt#733). Every solve in a process therefore takes this lock: threads are safe, and
+// parallel solving uses processes (io/fork_pool.h, the service's worker processes). Ipopt's
+// deadline starts inside OptimizeTNLP, so time spent waiting here does not count against it.
+std::mutex& mumpsMutex() {
+  static std::mutex m;
+  return m;
+}
+
+}  // namespace
 
 bool SolverOptions::isValid(std::string* error) const {
   auto bad = [&](const char* field, const char* why) {
@@ -261,7 +274,9 @@ SolveSummary IpoptSolver::solve(PrimalDual& point, bool warm) {
     o->SetStringValue("warm_start_init_point", use_warm ? "yes" : "no");
     o->SetNumericValue("mu_init", use_warm ? impl_->options.mu_init_warm : 0.1);
     impl_->tnlp->point = &point;
+    std::unique_lock<std::mutex> lock(mumpsMutex());
     const Ipopt::ApplicationReturnStatus st = impl_->app->OptimizeTNLP(impl_->tnlp);
+    lock.unlock();
     out.status = mapStatus(st);
     out.message = "ipopt status " + std::to_string(static_cast<int>(st));
     auto stats = impl_->app->Statistics();
