@@ -5,6 +5,7 @@
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "cli/progress_bar.h"
+#include "trainer/data_generation.h"
 #include "trainer/model_update.h"
 
 namespace drcmpc::cli {
@@ -31,11 +32,39 @@ void printReport(const PublishedModel& p, const std::string& name, const ModelSt
   }
 }
 
+// SPEC section 4: held-out error of the paper's forms next to the defaults, on the same data.
+void printVariants(const TrainConfig& config, const TrainingOutcome& o) {
+  const std::vector<InteractionEpisode> episodes = interactionEpisodes(o.data);
+  std::printf(
+      "\nforms compared on the same data (held-out MSE [m^2] at steps 4 and 8, CKME / "
+      "constant velocity):\n");
+  std::printf("%-12s %-26s %-15s %10s %10s %10s %10s\n", "output", "context", "frame", "ckme@4",
+              "cv@4", "ckme@8", "cv@8");
+  for (CkmeOutput output : {CkmeOutput::ResidualCv, CkmeOutput::Position})
+    for (CkmeContext context : {CkmeContext::Paper, CkmeContext::PaperObstacleVelocity})
+      for (CkmeFrame frame : {CkmeFrame::EgoRelativeX, CkmeFrame::Absolute}) {
+        CkmeFitSpec spec = config.spec;
+        spec.output = output;
+        spec.context = context;
+        spec.frame = frame;
+        FitOptions fit = config.fit;
+        fit.calibrate_epsilon = false;
+        fit.random_subsets = 0;
+        std::vector<StepFitReport> r;
+        fitCkmeModel(episodes, spec, fit, &r);
+        const StepFitReport& a = r.at(std::min<size_t>(3, r.size() - 1));
+        const StepFitReport& b = r.back();
+        std::printf("%-12s %-26s %-15s %10.5f %10.5f %10.5f %10.5f\n", toString(output),
+                    toString(context), toString(frame), a.mse_selected, a.mse_constant_velocity,
+                    b.mse_selected, b.mse_constant_velocity);
+      }
+}
+
 }  // namespace
 
 int trainCommand(int argc, char** argv) {
-  const Args a =
-      parse(argc, argv, 2, {"--config", "--store", "--name", "--threads"}, {"--if-missing"});
+  const Args a = parse(argc, argv, 2, {"--config", "--store", "--name", "--threads"},
+                       {"--if-missing", "--compare-forms"});
   if (!a.has("--config")) usage("train needs --config TRAIN.json");
   if (!a.has("--store")) usage("train needs --store DIR");
   if (!a.positional.empty()) usage("train takes no positional arguments");
@@ -58,6 +87,7 @@ int trainCommand(int argc, char** argv) {
       store, config.name, config, [&](double f, const std::string& s) { bar.update(f, s); });
   bar.update(1.0, "done");
   printReport(p, config.name, store);
+  if (a.flag("--compare-forms")) printVariants(config, p.outcome);
   return 0;
 }
 

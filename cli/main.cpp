@@ -39,9 +39,11 @@ Usage:
       Run one closed-loop episode (config/scenarios/), write its log (docs/episode-log.md) and
       print the summary. A scenario with "randomize" is drawn from --seed.
   drcmpc train --config TRAIN.json --store DIR [--name NAME] [--threads T] [--if-missing]
+               [--compare-forms]
       Generate interaction data (config/scenarios/data_case*.json), fit the CKME, publish it as
       a new version of NAME (default: the configuration's name) and activate it. --if-missing:
-      do nothing when NAME already exists. See docs/training.md.
+      do nothing when NAME already exists. --compare-forms: also print the held-out error of
+      the other output forms, context variants and frames on the same data. docs/training.md.
   drcmpc demo [--model MODEL.json] [--config PLANNER.json]
       Plan a Scenario I snapshot (ego (0, 0.5, 0, 10), obstacle (10, 0.5, 0, 1)) with each
       planner, 10 receding-horizon steps, and print a table.
