@@ -36,12 +36,15 @@ void printSummary(const Episode& e) {
 int simulateCommand(int argc, char** argv) {
   const Args a = parse(argc, argv, 2,
                        {"--scenario", "--planner", "--behavior", "--epsilon", "--model", "--store",
-                        "--config", "--seed", "--steps", "--out"});
+                        "--config", "--seed", "--steps", "--out", "--deadline"});
   if (!a.has("--scenario")) usage("simulate needs --scenario FILE");
   if (!a.has("--out")) usage("simulate needs --out FILE.jsonl");
   if (!a.positional.empty()) usage("simulate takes no positional arguments");
   const Scenario base = loadScenarioFile(a.get("--scenario"));
-  const PlannerConfig config = configFrom(a);
+  // Offline: no solve deadline unless asked for, so the outcome depends on the seed only.
+  const double deadline = numberOption(a, "--deadline", 0.0);
+  if (deadline < 0.0) usage("--deadline must be >= 0 seconds");
+  const PlannerConfig config = offlineConfig(configFrom(a), deadline);
   auto model = modelFrom(a, config);
 
   EgoPolicy ego;

@@ -35,9 +35,10 @@ Usage:
                   [--behavior neutral|cooperative|adversarial|constant_velocity]
                   [--epsilon E|model] [--model MODEL.json | --store DIR --model NAME[@V]]
                   [--config PLANNER.json]
-                  [--seed S] [--steps K]
+                  [--seed S] [--steps K] [--deadline SECONDS]
       Run one closed-loop episode (config/scenarios/), write its log (docs/episode-log.md) and
-      print the summary. A scenario with "randomize" is drawn from --seed.
+      print the summary. A scenario with "randomize" is drawn from --seed. Solves have no
+      deadline (results depend on the seed, not on machine load) unless --deadline is given.
   drcmpc train --config TRAIN.json --store DIR [--name NAME] [--threads T] [--if-missing]
                [--compare-forms]
       Generate interaction data (config/scenarios/data_case*.json), fit the CKME, publish it as

@@ -28,7 +28,7 @@ GeneratedData generateInteractionData(const PlannerConfig& config,
   // Built lazily in each worker process (after the fork) and reused for its episodes.
   std::unique_ptr<Simulator> sim;
   auto episode = [&](int n) -> std::string {
-    if (!sim) sim = std::make_unique<Simulator>(config, nullptr);
+    if (!sim) sim = std::make_unique<Simulator>(offlineConfig(config), nullptr);
     const Scenario& c = options.cases[static_cast<size_t>(n) % options.cases.size()];
     std::seed_seq seq{static_cast<std::uint32_t>(options.seed),
                       static_cast<std::uint32_t>(options.seed >> 32),

@@ -51,6 +51,11 @@ State clampToBox(const State& x, const StateBox& box) {
 
 }  // namespace
 
+PlannerConfig offlineConfig(PlannerConfig config, double deadline_s) {
+  config.solver.max_cpu_time = deadline_s > 0.0 ? deadline_s : 1e9;
+  return config;
+}
+
 Simulator::Simulator(PlannerConfig config, std::shared_ptr<const FittedCkme> model)
     : config_(std::move(config)), model_(std::move(model)) {
   ego_ = std::make_unique<PlannerSuite>(config_, model_);

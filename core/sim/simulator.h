@@ -39,6 +39,12 @@ struct SimulationOptions {
   double non_reactive_lane_weight = 1.0;     // non-reactive ego: terminal weight on py - y_ref
 };
 
+// The configuration for offline simulation (drcmpc simulate, the study, data generation): the
+// solve deadline off (Ipopt's max_cpu_time is wall-clock, core/solver/ipopt_solver.cpp), so that
+// outcomes depend only on the seed and not on how loaded the machine is; max_iter still bounds
+// every solve. deadline_s > 0 keeps a deadline of that many seconds instead (a real-time run).
+PlannerConfig offlineConfig(PlannerConfig config, double deadline_s = 0.0);
+
 class Simulator {
  public:
   // config: the ego planners' configuration (the obstacles' MPCs derive theirs from it: same
