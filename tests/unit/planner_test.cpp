@@ -153,7 +153,10 @@ void runRecedingHorizon(const std::string& name, const PlannerConfig& c, bool re
   }
 }
 
-TEST_P(PlannerScenario, ScenarioOneRecedingHorizon) { runRecedingHorizon(GetParam(), {}, true); }
+// testConfig(): the 0.5 s wall-clock deadline would make this depend on machine load.
+TEST_P(PlannerScenario, ScenarioOneRecedingHorizon) {
+  runRecedingHorizon(GetParam(), testConfig(), true);
+}
 
 // The same loop with the other supported barrier strategy (the default at the last commit).
 // Convergence is not required here (fallback is a legitimate outcome), but the planner's own
