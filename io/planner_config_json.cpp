@@ -59,8 +59,8 @@ PlannerConfig plannerConfigFromJson(const json& j) {
   PlannerConfig c;
   rejectUnknown(j,
                 {"horizon", "wheelbase", "dt", "v_ref", "y_ref", "d_safe", "alpha", "epsilon",
-                 "max_obstacles", "soft_penalty", "warm_start_radius", "weights", "solver",
-                 "features", "dr_radius_reaches_distributions", "comment"},
+                 "max_obstacles", "soft_penalty", "warm_start_radius", "dr_warm_start", "weights",
+                 "solver", "features", "dr_radius_reaches_distributions", "comment"},
                 "");
   read(j, "horizon", "", c.horizon, 1, 50);
   read(j, "wheelbase", "", c.model.wheelbase, 1e-3, 100.0);
@@ -73,6 +73,16 @@ PlannerConfig plannerConfigFromJson(const json& j) {
   read(j, "max_obstacles", "", c.max_obstacles, 0, 256);
   read(j, "soft_penalty", "", c.soft_penalty, 1e-9, 1e12);
   read(j, "warm_start_radius", "", c.warm_start_radius, 0.0, 1e9);
+  if (auto it = j.find("dr_warm_start"); it != j.end()) {
+    bool known = false;
+    for (DrWarmStart w : {DrWarmStart::Cold, DrWarmStart::Primal, DrWarmStart::PrimalDual})
+      if (it->is_string() && it->get<std::string>() == toString(w)) {
+        c.dr_warm_start = w;
+        known = true;
+      }
+    if (!known)
+      throw FieldError("dr_warm_start", "must be \"cold\", \"primal\" or \"primal_dual\"");
+  }
   if (auto b = j.find("dr_radius_reaches_distributions"); b != j.end()) {
     if (!b->is_boolean())
       throw FieldError("dr_radius_reaches_distributions", "must be true or false");

@@ -112,7 +112,7 @@ class MpcPlanner final : public Planner {
   // Per obstacle and step: the MMD distance from the CKME embedding at the start point's plan
   // to the nearest distribution (core/risk/simplex_distance.h).
   Eigen::MatrixXd distanceToDistributions(const Problem& p, const Instance& inst) const;
-  bool startPoint(Problem& p, const PlanRequest& r, Instance& inst, double d_safe);
+  bool startPoint(Problem& p, const PlanRequest& r, Instance& inst, double d_safe, bool allow_warm);
   void fillPlan(const Problem& p, const Instance& inst, const PlanRequest& r, double d_safe,
                 double alpha, const Eigen::VectorXd& eps, const Eigen::MatrixXd& eps_eff,
                 PlanResponse& out);
@@ -215,12 +215,13 @@ void MpcPlanner::setParameters(Problem& p, const PlanRequest& r, double d_safe, 
 }
 
 // Fills p.point with a start; returns whether it is a warm start.
-bool MpcPlanner::startPoint(Problem& p, const PlanRequest& r, Instance& inst, double d_safe) {
+bool MpcPlanner::startPoint(Problem& p, const PlanRequest& r, Instance& inst, double d_safe,
+                            bool allow_warm) {
   const OcpLayout& L = p.layout;
   const int N = L.horizon;
   const Eigen::Vector4d scale(1.0, 1.0, 0.2, 1.0);  // [m, m, rad, m/s] per unit of radius
   const bool warm =
-      p.has_last && c_.solver.warm_start &&
+      allow_warm && p.has_last && c_.solver.warm_start &&
       ((r.ego - p.last_x1).cwiseAbs().cwiseQuotient(scale).maxCoeff() <= c_.warm_start_radius);
   PrimalDual& pt = p.point;
   if (warm) {
@@ -399,13 +400,29 @@ PlanResponse MpcPlanner::plan(const PlanRequest& request) noexcept {
     const bool widen = kind_ == PlannerKind::Drcmpc && c_.dr_radius_reaches_distributions;
     for (Problem* p : {&inst->hard, &inst->soft}) {
       setParameters(*p, r, d_safe, alpha, v_ref, eps_eff);
-      const bool warm = startPoint(*p, r, *inst, d_safe);
+      // DRCMPC starts cold (PlannerConfig::dr_warm_start); the previous solution is kept for
+      // one warm retry of the hard problem if the cold solve fails.
+      const bool dr_cold = kind_ == PlannerKind::Drcmpc && c_.dr_warm_start == DrWarmStart::Cold;
+      const bool can_retry_warm = dr_cold && p == &inst->hard && p->has_last;
+      PrimalDual previous;
+      if (can_retry_warm) previous = p->point;
+      bool warm = startPoint(*p, r, *inst, d_safe, !dr_cold);
       if (widen && p == &inst->hard) {
         eps_eff += distanceToDistributions(*p, *inst);
         setParameters(*p, r, d_safe, alpha, v_ref, eps_eff);
       }
-      SolveSummary s = p->solver->solve(p->point, warm);
+      const bool with_multipliers =
+          warm && !(kind_ == PlannerKind::Drcmpc && c_.dr_warm_start == DrWarmStart::Primal);
+      SolveSummary s = p->solver->solve(p->point, with_multipliers);
       out.iterations += s.iterations;
+      if (can_retry_warm && !s.usable()) {
+        p->point = std::move(previous);
+        if (startPoint(*p, r, *inst, d_safe, true)) {
+          warm = true;
+          s = p->solver->solve(p->point, true);
+          out.iterations += s.iterations;
+        }
+      }
       if (widen && s.usable() && p == &inst->hard) {
         // The weights moved with the plan: if the ball no longer reaches a distribution at the
         // solution, widen it there and re-solve once from the solution.
@@ -482,6 +499,18 @@ PlanResponse MpcPlanner::plan(const PlanRequest& request) noexcept {
 std::unique_ptr<Planner> makePlanner(PlannerKind kind, const PlannerConfig& config,
                                      std::shared_ptr<const FittedCkme> model) {
   return std::make_unique<MpcPlanner>(kind, config, std::move(model));
+}
+
+const char* toString(DrWarmStart w) {
+  switch (w) {
+    case DrWarmStart::Cold:
+      return "cold";
+    case DrWarmStart::Primal:
+      return "primal";
+    case DrWarmStart::PrimalDual:
+      return "primal_dual";
+  }
+  return "cold";
 }
 
 PlannerSuite::PlannerSuite(const PlannerConfig& config, std::shared_ptr<const FittedCkme> model)

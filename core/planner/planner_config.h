@@ -18,6 +18,16 @@ struct ControlBox {
   Control hi{4.0, 0.5};
 };
 
+// How DRCMPC starts a solve when the previous plan is related (warm_start_radius):
+//   cold         from the u_prev rollout and a strictly feasible certificate, as the first solve
+//   primal       from the shifted previous solution; Ipopt initialises the multipliers itself
+//   primal_dual  from the shifted previous solution and its multipliers (NMPC's and CMPC's way)
+// Measured on closed-loop Scenario I (docs/benchmarks.md): primal-dual warm starts of the DR
+// problem at mu_init 1e-6 often stall until the iteration limit (the certificate variables sit
+// on a degenerate face when the constraint is slack), so cold is the default.
+enum class DrWarmStart { Cold, Primal, PrimalDual };
+const char* toString(DrWarmStart w);
+
 struct PlannerConfig {
   int horizon = 8;  // N
   BicycleModel model;
@@ -34,6 +44,7 @@ struct PlannerConfig {
   // Warm start only when the new x(0) is within this distance of the previous plan's x(1)
   // (weighted max-norm over [px, py, theta, v]): otherwise the previous plan is unrelated.
   double warm_start_radius = 1.0;
+  DrWarmStart dr_warm_start = DrWarmStart::Cold;
   // DRCMPC: widen each step's MMD radius by the distance from the CKME embedding to the nearest
   // probability distribution (at the solve's starting plan), so that the ambiguity set is never
   // empty. The CKME weights have entries of either sign and the paper's radius alone often

@@ -144,7 +144,10 @@ void runRecedingHorizon(const std::string& name, const PlannerConfig& c, bool re
       if (t == 0) {
         EXPECT_FALSE(r.warm_started);
       } else if (require_solved) {
-        EXPECT_TRUE(r.warm_started) << "t = " << t << ": " << describe(r);
+        // DRCMPC starts cold by default (PlannerConfig::dr_warm_start) and warm only when it
+        // retries a failed cold solve.
+        if (name != "drcmpc" || c.dr_warm_start != DrWarmStart::Cold)
+          EXPECT_TRUE(r.warm_started) << "t = " << t << ": " << describe(r);
       }
     }
     req.ego = model.step(req.ego, r.controls[0]);
@@ -156,6 +159,16 @@ void runRecedingHorizon(const std::string& name, const PlannerConfig& c, bool re
 // testConfig(): the 0.5 s wall-clock deadline would make this depend on machine load.
 TEST_P(PlannerScenario, ScenarioOneRecedingHorizon) {
   runRecedingHorizon(GetParam(), testConfig(), true);
+}
+
+// DRCMPC's optional warm starts keep working (solved every step, warm after the first).
+TEST(Planner, DrcmpcWarmStartModesStillSolveTheRecedingHorizon) {
+  for (DrWarmStart w : {DrWarmStart::Primal, DrWarmStart::PrimalDual}) {
+    SCOPED_TRACE(toString(w));
+    PlannerConfig c = testConfig();
+    c.dr_warm_start = w;
+    runRecedingHorizon("drcmpc", c, true);
+  }
 }
 
 // The same loop with the other supported barrier strategy (the default at the last commit).

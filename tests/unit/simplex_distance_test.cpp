@@ -33,7 +33,7 @@ TEST(SimplexDistance, ZeroForADistribution) {
 
 TEST(SimplexDistance, MatchesBruteForce) {
   const Eigen::MatrixXd phi = threePointFeatures();
-  for (const Eigen::Vector3d beta :
+  for (const Eigen::Vector3d& beta :
        {Eigen::Vector3d(1.5, -0.3, -0.2), Eigen::Vector3d(0.2, 0.1, 0.1),
         Eigen::Vector3d(-0.4, 0.9, 0.8)}) {
     double best = 1e300;
