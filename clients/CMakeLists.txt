@@ -1,0 +1,1 @@
+# Clients of drcmpc-service.

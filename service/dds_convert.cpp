@@ -1,0 +1,180 @@
+#include "service/dds_convert.h"
+
+#include "io/json_field_error.h"
+#include "io/plan_json.h"
+
+namespace drcmpc::dds {
+namespace {
+
+msg::StateMsg stateMsg(const State& x) {
+  msg::StateMsg m;
+  m.px(x[kPx]);
+  m.py(x[kPy]);
+  m.theta(x[kTheta]);
+  m.v(x[kV]);
+  return m;
+}
+
+State state(const msg::StateMsg& m) { return {m.px(), m.py(), m.theta(), m.v()}; }
+
+msg::ControlMsg controlMsg(const Control& u) {
+  msg::ControlMsg m;
+  m.a(u[kAccel]);
+  m.delta(u[kSteer]);
+  return m;
+}
+
+std::optional<PlanStatus> planStatus(const std::string& s) {
+  for (PlanStatus p :
+       {PlanStatus::Solved, PlanStatus::SolvedSoft, PlanStatus::Fallback, PlanStatus::Invalid})
+    if (s == toString(p)) return p;
+  return std::nullopt;
+}
+
+}  // namespace
+
+msg::PlanRequestMsg toMsg(const PlanRequest& r, const std::string& client_id,
+                          const std::string& model) {
+  msg::PlanRequestMsg m;
+  m.client_id(client_id);
+  m.request_id(r.request_id);
+  m.planner(r.planner);
+  m.model(model);
+  m.ego(stateMsg(r.ego));
+  m.u_prev(controlMsg(r.u_prev));
+  for (const ObstacleObservation& o : r.obstacles) {
+    msg::ObstacleMsg om;
+    om.id(o.id);
+    om.state(stateMsg(o.state));
+    m.obstacles().push_back(om);
+  }
+  m.has_v_ref(r.v_ref.has_value());
+  m.v_ref(r.v_ref.value_or(0.0));
+  m.has_epsilon(r.epsilon.has_value());
+  m.epsilon(r.epsilon.value_or(0.0));
+  m.epsilon_from_model(r.epsilon_from_model);
+  m.has_alpha(r.alpha.has_value());
+  m.alpha(r.alpha.value_or(0.0));
+  m.has_d_safe(r.d_safe.has_value());
+  m.d_safe(r.d_safe.value_or(0.0));
+  return m;
+}
+
+WireRequest fromMsg(const msg::PlanRequestMsg& m) {
+  WireRequest w;
+  w.client_id = m.client_id();
+  w.model = m.model();
+  PlanRequest& r = w.request;
+  r.request_id = m.request_id();
+  r.planner = m.planner();
+  r.ego = state(m.ego());
+  r.u_prev = Control(m.u_prev().a(), m.u_prev().delta());
+  for (const msg::ObstacleMsg& o : m.obstacles()) r.obstacles.push_back({o.id(), state(o.state())});
+  if (m.has_v_ref()) r.v_ref = m.v_ref();
+  if (m.has_epsilon()) r.epsilon = m.epsilon();
+  r.epsilon_from_model = m.epsilon_from_model();
+  if (m.has_alpha()) r.alpha = m.alpha();
+  if (m.has_d_safe()) r.d_safe = m.d_safe();
+  return w;
+}
+
+msg::PlanResponseMsg toMsg(const PlanResponse& r, const std::string& client_id) {
+  msg::PlanResponseMsg m;
+  m.client_id(client_id);
+  m.request_id(r.request_id);
+  m.status(toString(r.status));
+  m.message(r.message);
+  m.field(r.field);
+  m.planner(r.planner);
+  m.model_name(r.model_name);
+  m.model_version(r.model_version);
+  for (const Control& u : r.controls) m.controls().push_back(controlMsg(u));
+  for (const State& x : r.states) m.states().push_back(stateMsg(x));
+  for (const ObstaclePrediction& o : r.obstacles) {
+    msg::ObstaclePredictionMsg om;
+    om.id(o.id);
+    om.predictor(o.predictor);
+    for (const Eigen::Vector2d& p : o.predicted) {
+      msg::PointMsg pm;
+      pm.x(p.x());
+      pm.y(p.y());
+      om.predicted().push_back(pm);
+    }
+    m.obstacles().push_back(om);
+  }
+  m.risk(r.risk);
+  m.epsilon(r.epsilon);
+  m.epsilon_effective(r.epsilon_effective);
+  m.iterations(r.iterations);
+  m.solve_ms(r.solve_ms);
+  m.cost(r.cost);
+  m.max_slack(r.max_slack);
+  m.solver_status(r.solver_status);
+  m.warm_started(r.warm_started);
+  return m;
+}
+
+msg::PlanResponseMsg statusMsg(const std::string& client_id, const std::string& request_id,
+                               const std::string& status, const std::string& message,
+                               const std::string& field) {
+  msg::PlanResponseMsg m;
+  m.client_id(client_id);
+  m.request_id(request_id);
+  m.status(status);
+  m.message(message);
+  m.field(field);
+  return m;
+}
+
+nlohmann::json toJson(const msg::PlanResponseMsg& m) {
+  const auto status = planStatus(m.status());
+  if (!status) {
+    nlohmann::json j = {
+        {"request_id", m.request_id()}, {"status", m.status()}, {"message", m.message()}};
+    if (!m.field().empty()) j["field"] = m.field();
+    return j;
+  }
+  PlanResponse r;
+  r.request_id = m.request_id();
+  r.status = *status;
+  r.message = m.message();
+  r.field = m.field();
+  r.planner = m.planner();
+  r.model_name = m.model_name();
+  r.model_version = m.model_version();
+  for (const auto& u : m.controls()) r.controls.emplace_back(u.a(), u.delta());
+  for (const auto& x : m.states()) r.states.push_back(state(x));
+  for (const auto& o : m.obstacles()) {
+    ObstaclePrediction p;
+    p.id = o.id();
+    p.predictor = o.predictor();
+    for (const auto& q : o.predicted()) p.predicted.emplace_back(q.x(), q.y());
+    r.obstacles.push_back(std::move(p));
+  }
+  r.risk = m.risk();
+  r.epsilon = m.epsilon();
+  r.epsilon_effective = m.epsilon_effective();
+  r.iterations = m.iterations();
+  r.solve_ms = m.solve_ms();
+  r.cost = m.cost();
+  r.max_slack = m.max_slack();
+  r.solver_status = m.solver_status();
+  r.warm_started = m.warm_started();
+  return drcmpc::toJson(r);
+}
+
+WireRequest wireRequestFromJson(const nlohmann::json& j) {
+  WireRequest w;
+  if (auto m = j.find("model"); j.is_object() && m != j.end() && !m->is_null()) {
+    if (!m->is_string()) throw FieldError("model", "must be a string");
+    w.model = m->get<std::string>();
+  }
+  if (auto c = j.find("client_id"); j.is_object() && c != j.end() && !c->is_null()) {
+    if (!c->is_string()) throw FieldError("client_id", "must be a string");
+    w.client_id = c->get<std::string>();
+  }
+  w.request = planRequestFromJson(j);
+  return w;
+}
+
+}  // namespace drcmpc::dds

@@ -1,0 +1,32 @@
+#pragma once
+// The DDS types of idl/drcmpc.idl and the core's PlanRequest / PlanResponse, field for field
+// (docs/api.md; an optional JSON number is a has_X flag and a value on the wire).
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/planner/plan_types.h"
+#include "idl/drcmpc.h"
+
+namespace drcmpc::dds {
+
+struct WireRequest {
+  PlanRequest request;
+  std::string client_id;
+  std::string model;  // "" : the default model
+};
+
+msg::PlanRequestMsg toMsg(const PlanRequest& r, const std::string& client_id,
+                          const std::string& model);
+WireRequest fromMsg(const msg::PlanRequestMsg& m);
+
+msg::PlanResponseMsg toMsg(const PlanResponse& r, const std::string& client_id);
+// A response that is not a plan (status "busy", or a refusal before planning).
+msg::PlanResponseMsg statusMsg(const std::string& client_id, const std::string& request_id,
+                               const std::string& status, const std::string& message,
+                               const std::string& field);
+// The JSON of docs/api.md, as the HTTP API answers; "busy" responses keep their status.
+nlohmann::json toJson(const msg::PlanResponseMsg& m);
+// A PlanRequest as the wire request of a JSON body (for clients that read request files).
+WireRequest wireRequestFromJson(const nlohmann::json& j);
+
+}  // namespace drcmpc::dds

@@ -1,0 +1,507 @@
+// Eigen before httplib.h: httplib pulls <resolv.h>, whose _res macro breaks Eigen.
+#include <Eigen/Dense>
+// clang-format off
+#include <httplib.h>
+// clang-format on
+
+#include <cstring>
+#include <fstream>
+#include <future>
+#include <map>
+
+#include "core/planner/planner.h"
+#include "io/json_field_error.h"
+#include "io/plan_json.h"
+#include "service/api_error.h"
+#include "service/api_routes.h"
+#include "service/http_api.h"
+#include "service/json_limits.h"
+#include "service/predict_request.h"
+#include "service/static_files.h"
+
+namespace drcmpc::service {
+namespace {
+
+using nlohmann::json;
+using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
+
+constexpr std::size_t kMaxClientIdLength = 200;
+constexpr std::size_t kMaxLogPage = 1000;
+
+void sendJson(httplib::Response& res, int status, const json& body) {
+  res.status = status;
+  res.set_content(body.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
+}
+
+void sendError(httplib::Response& res, const ApiError& e) {
+  sendJson(res, e.status(), e.body());
+  if (e.status() == 401) res.set_header("WWW-Authenticate", "Bearer");
+  if (e.status() == 503) res.set_header("Retry-After", "1");
+}
+
+// Constant-time comparison: the time a wrong token takes must not tell how much of it matched.
+bool sameToken(const std::string& a, const std::string& b) {
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    diff |= static_cast<unsigned char>(a[k] ^ (k < b.size() ? b[k] : 0));
+  return diff == 0;
+}
+
+json jobJson(const JobInfo& j) {
+  auto orNull = [](const std::string& s) { return s.empty() ? json(nullptr) : json(s); };
+  return {{"id", j.id},
+          {"kind", j.kind},
+          {"model", j.model},
+          {"state", toString(j.state)},
+          {"progress", j.progress},
+          {"stage", j.stage},
+          {"error", orNull(j.error)},
+          {"version", j.version ? json(*j.version) : json(nullptr)},
+          {"created", j.created},
+          {"started", orNull(j.started)},
+          {"finished", orNull(j.finished)}};
+}
+
+// A query parameter as a whole number in [lo, hi], or fallback when absent.
+std::uint64_t queryNumber(const httplib::Request& req, const char* key, std::uint64_t fallback,
+                          std::uint64_t lo, std::uint64_t hi) {
+  if (!req.has_param(key)) return fallback;
+  const std::string v = req.get_param_value(key);
+  if (v.empty() || v.size() > 19 || v.find_first_not_of("0123456789") != std::string::npos ||
+      std::stoull(v) < lo || std::stoull(v) > hi)
+    throw ApiError(400, "invalid_request",
+                   std::string(key) + ": must be a whole number in [" + std::to_string(lo) + ", " +
+                       std::to_string(hi) + "], got '" + v + "'",
+                   key);
+  return std::stoull(v);
+}
+
+std::string modelNameParam(const httplib::Request& req) {
+  const std::string name = req.matches[1];
+  try {
+    ModelStore::validateName(name);
+  } catch (const StoreError& e) {
+    throw ApiError(400, "invalid_request", std::string("name: ") + e.what(), "name");
+  }
+  return name;
+}
+
+}  // namespace
+
+struct HttpApi::Impl {
+  ServiceContext& ctx;
+  httplib::Server server;
+  int port = 0;
+
+  explicit Impl(ServiceContext& c) : ctx(c) {}
+
+  // Every handler runs inside this: exceptions become the one error format.
+  Handler guarded(std::function<void(const httplib::Request&, httplib::Response&)> fn) {
+    return [fn = std::move(fn)](const httplib::Request& req, httplib::Response& res) {
+      try {
+        fn(req, res);
+      } catch (const ApiError& e) {
+        sendError(res, e);
+      } catch (const FieldError& e) {
+        sendError(res, ApiError(400, "invalid_request", e.what(), e.field()));
+      } catch (const StoreError& e) {
+        const int status = e.kind() == StoreError::Kind::NotFound  ? 404
+                           : e.kind() == StoreError::Kind::Invalid ? 400
+                                                                   : 500;
+        sendError(res, ApiError(status,
+                                status == 404   ? "unknown_model"
+                                : status == 400 ? "invalid_request"
+                                                : "store_error",
+                                e.what(), e.field()));
+      } catch (const std::exception& e) {
+        sendError(res, ApiError(500, "internal", e.what()));
+      }
+    };
+  }
+
+  void requireToken(const httplib::Request& req) const {
+    if (!ctx.config.http.token) return;
+    const std::string auth = req.get_header_value("Authorization");
+    if (auth.rfind("Bearer ", 0) != 0 || !sameToken(auth.substr(7), *ctx.config.http.token))
+      throw ApiError(401, "unauthorized",
+                     "this endpoint needs the header 'Authorization: Bearer <token>' with the "
+                     "service's token",
+                     "Authorization");
+  }
+
+  json body(const httplib::Request& req) const {
+    return parseBodyObject(req.body, ctx.config.http.max_json_depth);
+  }
+
+  // --- routes -----------------------------------------------------------------------------
+
+  void health(const httplib::Request&, httplib::Response& res) {
+    const auto active = ctx.models.active(ctx.config.models.default_name);
+    const double uptime =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx.started).count();
+    sendJson(res, 200,
+             {{"status", "ok"},
+              {"version", DRCMPC_VERSION},
+              {"uptime_s", uptime},
+              {"workers", ctx.pool.workers()},
+              {"queue_depth", ctx.pool.depth()},
+              {"queue_capacity", ctx.pool.capacity()},
+              {"default_model",
+               active ? json{{"name", active->name}, {"version", active->version}} : json(nullptr)},
+              {"dds", ctx.config.dds.enabled},
+              {"log_seq", ctx.log.lastSeq()}});
+  }
+
+  void plan(const httplib::Request& req, httplib::Response& res) {
+    json j = body(req);
+    PlanCall call;
+    call.source = Source::Http;
+    if (auto m = j.find("model"); m != j.end() && !m->is_null()) {
+      if (!m->is_string())
+        throw ApiError(400, "invalid_request",
+                       "model: must be a string, \"name\" or \"name@version\"", "model");
+      call.model = parseModelRef(m->get<std::string>());
+    }
+    call.client_id = "http:" + req.remote_addr;
+    if (auto c = j.find("client_id"); c != j.end() && !c->is_null()) {
+      if (!c->is_string() || c->get<std::string>().size() > kMaxClientIdLength)
+        throw ApiError(400, "invalid_request",
+                       "client_id: must be a string of at most " +
+                           std::to_string(kMaxClientIdLength) + " characters",
+                       "client_id");
+      call.client_id = c->get<std::string>();
+    }
+    call.request = planRequestFromJson(j);  // FieldError: 400 naming the field
+    auto promise = std::make_shared<std::promise<PlanOutcome>>();
+    auto outcome = promise->get_future();
+    ctx.gateway.submit(std::move(call),
+                       [promise](PlanOutcome&& o) { promise->set_value(std::move(o)); });
+    const PlanOutcome o = outcome.get();
+    if (o.kind == PlanOutcome::Kind::Refused)
+      throw ApiError(o.http_status, o.code, o.message, o.field);
+    if (o.response.status == PlanStatus::Invalid)
+      throw ApiError(400, "invalid_request", o.response.message, o.response.field);
+    sendJson(res, 200, toJson(o.response));
+  }
+
+  void predictRoute(const httplib::Request& req, httplib::Response& res) {
+    const PredictRequest p = predictRequestFromJson(body(req));
+    std::shared_ptr<const ServedModel> model =
+        p.model ? ctx.models.resolve(*p.model) : ctx.models.active(ctx.config.models.default_name);
+    if (!model)
+      throw ApiError(
+          404, "unknown_model",
+          "model: the default model '" + ctx.config.models.default_name + "' does not exist",
+          "model");
+    sendJson(res, 200, predict(model->fitted, p));
+  }
+
+  void models(const httplib::Request&, httplib::Response& res) {
+    json list = json::array();
+    for (const std::string& name : ctx.store.names()) {
+      const auto versions = ctx.store.versions(name);
+      list.push_back({{"name", name},
+                      {"active_version", ctx.store.activeVersion(name)},
+                      {"versions", versions.size()},
+                      {"default", name == ctx.config.models.default_name}});
+    }
+    sendJson(res, 200, {{"default", ctx.config.models.default_name}, {"models", list}});
+  }
+
+  void model(const httplib::Request& req, httplib::Response& res) {
+    const std::string name = modelNameParam(req);
+    std::optional<int> version;
+    if (req.has_param("version"))
+      version = static_cast<int>(queryNumber(req, "version", 0, 1, 999999));
+    if (!ctx.store.has(name))
+      throw ApiError(404, "unknown_model", "name: no model '" + name + "'", "name");
+    res.status = 200;
+    res.set_content(ctx.store.readModelText(name, version), "application/json");
+  }
+
+  void versions(const httplib::Request& req, httplib::Response& res) {
+    const std::string name = modelNameParam(req);
+    if (!ctx.store.has(name))
+      throw ApiError(404, "unknown_model", "name: no model '" + name + "'", "name");
+    json list = json::array();
+    for (const ModelVersion& v : ctx.store.versions(name))
+      list.push_back({{"version", v.version}, {"active", v.active}, {"size_bytes", v.size_bytes}});
+    sendJson(
+        res, 200,
+        {{"name", name}, {"active_version", ctx.store.activeVersion(name)}, {"versions", list}});
+  }
+
+  void activate(const httplib::Request& req, httplib::Response& res) {
+    requireToken(req);
+    const std::string name = modelNameParam(req);
+    const json j = body(req);
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (it.key() != "version") throw FieldError(it.key(), "is not a known field (only version)");
+    auto v = j.find("version");
+    if (v == j.end()) throw FieldError("version", "is missing");
+    if (!v->is_number_integer() || v->get<long long>() < 1 || v->get<long long>() > 999999)
+      throw FieldError("version", "must be a whole number >= 1");
+    if (!ctx.store.has(name))
+      throw ApiError(404, "unknown_model", "name: no model '" + name + "'", "name");
+    const int version = static_cast<int>(v->get<long long>());
+    int previous = 0;
+    try {
+      previous = ctx.models.activate(name, version);
+    } catch (const StoreError& e) {
+      if (e.kind() == StoreError::Kind::NotFound)
+        throw ApiError(404, "unknown_version", e.what(), "version");
+      throw;
+    }
+    sendJson(res, 200, {{"name", name}, {"version", version}, {"previous_version", previous}});
+  }
+
+  void train(const httplib::Request& req, httplib::Response& res) {
+    requireToken(req);
+    const json j = body(req);
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (it.key() != "model" && it.key() != "config" && it.key() != "records")
+        throw FieldError(it.key(), "is not a known field (model, config, records)");
+    std::string name = ctx.config.models.default_name;
+    if (auto m = j.find("model"); m != j.end()) {
+      if (!m->is_string()) throw FieldError("model", "must be a model name");
+      name = m->get<std::string>();
+      try {
+        ModelStore::validateName(name);
+      } catch (const StoreError& e) {
+        throw FieldError("model", e.what());
+      }
+    }
+    const bool has_config = j.contains("config"), has_records = j.contains("records");
+    if (has_config == has_records)
+      throw FieldError(has_config ? "records" : "config",
+                       "give exactly one of config (a training configuration) and records "
+                       "(episode-log records)");
+    JobWork work;
+    std::string kind;
+    ModelStore& store = ctx.store;
+    TrainingBackend& training = ctx.training;
+    if (has_config) {
+      const json config = j["config"];
+      training.checkConfig(config);
+      kind = "train";
+      work = [&store, &training, name, config](const JobProgress& progress) {
+        return training.trainAndPublish(store, name, config, progress);
+      };
+    } else {
+      if (!j["records"].is_array()) throw FieldError("records", "must be an array of records");
+      std::vector<json> records(j["records"].begin(), j["records"].end());
+      for (std::size_t k = 0; k < records.size(); ++k)
+        if (!records[k].is_object())
+          throw FieldError("records[" + std::to_string(k) + "]", "must be an object");
+      training.checkRecords(records);
+      kind = "update";
+      if (!store.has(name))
+        throw ApiError(404, "unknown_model", "model: no model '" + name + "' to update", "model");
+      work = [&store, &training, name, records = std::move(records)](const JobProgress& progress) {
+        return training.updateModelWithEpisodes(store, name, records, progress);
+      };
+    }
+    JobInfo job;
+    try {
+      job = ctx.jobs.submit(kind, name, std::move(work));
+    } catch (const std::runtime_error& e) {
+      throw ApiError(503, "shutting_down", e.what());
+    }
+    res.set_header("Location", "/v1/jobs/" + job.id);
+    sendJson(res, 202, {{"job", jobJson(job)}});
+  }
+
+  void job(const httplib::Request& req, httplib::Response& res) {
+    const std::string id = req.matches[1];
+    const auto j = ctx.jobs.get(id);
+    if (!j) throw ApiError(404, "unknown_job", "id: no job '" + id + "'", "id");
+    sendJson(res, 200, {{"job", jobJson(*j)}});
+  }
+
+  void logRoute(const httplib::Request& req, httplib::Response& res) {
+    const std::uint64_t after = queryNumber(req, "after", 0, 0, ~0ull >> 1);
+    const std::size_t limit = queryNumber(req, "limit", 100, 1, kMaxLogPage);
+    const LogPage page = ctx.log.read(after, limit);
+    json problems = json::array();
+    for (const auto& p : page.problems)
+      problems.push_back({{"file", p.file}, {"offset", p.offset}, {"reason", p.reason}});
+    const std::uint64_t next =
+        page.records.empty() ? after : page.records.back()["seq"].get<std::uint64_t>();
+    json out = {{"records", page.records},
+                {"problems", problems},
+                {"last_seq", page.last_seq},
+                {"next_after", next}};
+    sendJson(res, 200, out);
+  }
+
+  void metrics(const httplib::Request&, httplib::Response& res) {
+    MetricsSnapshot g;
+    g.queue_depth = ctx.pool.depth();
+    g.queue_capacity = ctx.pool.capacity();
+    g.workers = ctx.pool.workers();
+    g.active_versions = ctx.models.activeVersions();
+    g.log_seq = ctx.log.lastSeq();
+    g.jobs_by_state = ctx.jobs.countByState();
+    res.status = 200;
+    res.set_content(ctx.metrics.render(g), "text/plain; version=0.0.4; charset=utf-8");
+  }
+
+  void staticFile(const httplib::Request& req, httplib::Response& res) {
+    const std::string& dir = ctx.config.dashboard_dir;
+    const auto file = dir.empty() ? std::nullopt : resolveStaticFile(dir, req.path);
+    if (!file) throw ApiError(404, "not_found", "no route or file " + req.path, "path");
+    std::ifstream in(*file, std::ios::binary);
+    std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    res.status = 200;
+    res.set_content(std::move(content), contentTypeFor(*file));
+  }
+
+  // A path with no route for this method: 405 if another method has one, else 404.
+  void noRoute(const httplib::Request& req, httplib::Response& res) {
+    const auto methods = methodsForPath(req.path);
+    if (methods.empty())
+      throw ApiError(404, "not_found", "no route " + req.method + " " + req.path, "path");
+    std::string allow;
+    for (const auto& m : methods) allow += (allow.empty() ? "" : ", ") + m;
+    res.set_header("Allow", allow);
+    throw ApiError(405, "method_not_allowed",
+                   req.method + " is not allowed on " + req.path + " (allowed: " + allow + ")",
+                   "method");
+  }
+
+  // --- wiring -----------------------------------------------------------------------------
+
+  void registerRoutes() {
+    using Member = void (Impl::*)(const httplib::Request&, httplib::Response&);
+    const std::map<std::pair<std::string, std::string>, Member> handlers = {
+        {{"GET", "/v1/health"}, &Impl::health},
+        {{"POST", "/v1/plan"}, &Impl::plan},
+        {{"POST", "/v1/predict"}, &Impl::predictRoute},
+        {{"GET", "/v1/models"}, &Impl::models},
+        {{"GET", "/v1/models/{name}"}, &Impl::model},
+        {{"GET", "/v1/models/{name}/versions"}, &Impl::versions},
+        {{"POST", "/v1/models/{name}/activate"}, &Impl::activate},
+        {{"POST", "/v1/train"}, &Impl::train},
+        {{"GET", "/v1/jobs/{id}"}, &Impl::job},
+        {{"GET", "/v1/log"}, &Impl::logRoute},
+        {{"GET", "/metrics"}, &Impl::metrics},
+        {{"GET", "/"}, &Impl::staticFile},
+    };
+    // The route table and the handlers must agree exactly: a route without a handler, or a
+    // handler without a documented route, stops the service at start.
+    if (handlers.size() != std::size(kApiRoutes))
+      throw std::logic_error("http: handlers and kApiRoutes differ in number");
+    for (const ApiRoute& r : kApiRoutes) {
+      auto it = handlers.find({r.method, r.path});
+      if (it == handlers.end())
+        throw std::logic_error(std::string("http: no handler for ") + r.method + " " + r.path);
+      Handler h = guarded([this, m = it->second](const httplib::Request& q, httplib::Response& s) {
+        (this->*m)(q, s);
+      });
+      const std::string pattern = templateRegex(r.path);
+      if (std::strcmp(r.method, "GET") == 0)
+        server.Get(pattern, h);
+      else
+        server.Post(pattern, h);
+    }
+    // Fallbacks, registered last: dashboard files for other GETs, then 405/404.
+    server.Get(".*", guarded([this](const httplib::Request& q, httplib::Response& s) {
+                 if (q.path.rfind("/v1/", 0) == 0 || q.path == "/metrics") return noRoute(q, s);
+                 if (!methodsForPath(q.path).empty()) return noRoute(q, s);
+                 staticFile(q, s);
+               }));
+    Handler none =
+        guarded([this](const httplib::Request& q, httplib::Response& s) { noRoute(q, s); });
+    server.Post(".*", none);
+    server.Put(".*", none);
+    server.Patch(".*", none);
+    server.Delete(".*", none);
+    server.Options(".*", none);
+  }
+
+  void configure() {
+    const HttpConfig& h = ctx.config.http;
+    const int threads = h.threads;
+    server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+    server.set_tcp_nodelay(true);  // else keep-alive clients wait ~40 ms (Nagle + delayed ACK)
+    server.set_keep_alive_max_count(static_cast<std::size_t>(h.keep_alive_max_count));
+    server.set_payload_max_length(h.body_limit_bytes);
+    server.set_read_timeout(10, 0);
+    server.set_write_timeout(10, 0);
+    // Bodies must come with a Content-Length: httplib reads chunked bodies and bodies without a
+    // length into memory without applying the payload limit.
+    server.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+      const bool has_body_method =
+          req.method == "POST" || req.method == "PUT" || req.method == "PATCH";
+      if (req.has_header("Transfer-Encoding") ||
+          (has_body_method && !req.has_header("Content-Length"))) {
+        sendError(res, ApiError(411, "length_required",
+                                "request bodies need a Content-Length header (no chunked "
+                                "transfer encoding)",
+                                "Content-Length"));
+        res.set_header("Connection", "close");
+        return httplib::Server::HandlerResponse::Handled;
+      }
+      return httplib::Server::HandlerResponse::Unhandled;
+    });
+    // Responses httplib makes itself (413 over the body limit, 400 for an unparsable request
+    // line, 404/405 fallbacks are ours) get the one error format too.
+    server.set_error_handler([this](const httplib::Request& req, httplib::Response& res) {
+      if (!res.body.empty()) return;
+      if (res.status == 413) {
+        sendError(res, ApiError(413, "payload_too_large",
+                                "body: larger than the limit of " +
+                                    std::to_string(ctx.config.http.body_limit_bytes) + " bytes",
+                                "body"));
+      } else if (res.status == 400 && !req.method.empty() && req.method != "GET" &&
+                 req.method != "POST" && req.method != "HEAD" && req.method != "PUT" &&
+                 req.method != "DELETE" && req.method != "PATCH" && req.method != "OPTIONS") {
+        sendError(res,
+                  ApiError(405, "method_not_allowed", req.method + " is not supported", "method"));
+      } else {
+        sendError(res, ApiError(res.status, res.status == 404 ? "not_found" : "bad_request",
+                                "HTTP " + std::to_string(res.status) + " for " + req.method + " " +
+                                    req.path));
+      }
+    });
+    server.set_exception_handler(
+        [](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+          std::string what = "unknown error";
+          try {
+            if (ep) std::rethrow_exception(ep);
+          } catch (const std::exception& e) {
+            what = e.what();
+          } catch (...) {
+          }
+          sendError(res, ApiError(500, "internal", what));
+        });
+    server.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
+      ctx.metrics.httpRequest(routeLabel(req.method, req.path), req.method, res.status);
+    });
+    registerRoutes();
+  }
+};
+
+HttpApi::HttpApi(ServiceContext& ctx) : impl_(std::make_unique<Impl>(ctx)) { impl_->configure(); }
+
+HttpApi::~HttpApi() = default;
+
+int HttpApi::bind() {
+  const HttpConfig& h = impl_->ctx.config.http;
+  if (h.port == 0) {
+    impl_->port = impl_->server.bind_to_any_port(h.host);
+    if (impl_->port <= 0) throw std::runtime_error("http: cannot bind " + h.host + ":0");
+  } else {
+    if (!impl_->server.bind_to_port(h.host, h.port))
+      throw std::runtime_error("http: cannot bind " + h.host + ":" + std::to_string(h.port) +
+                               " (in use, or not an address of this machine)");
+    impl_->port = h.port;
+  }
+  return impl_->port;
+}
+
+void HttpApi::run() { impl_->server.listen_after_bind(); }
+
+void HttpApi::stop() { impl_->server.stop(); }
+
+}  // namespace drcmpc::service

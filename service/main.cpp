@@ -1,0 +1,108 @@
+// drcmpc-service --config config/service.json [--ready-file PATH]
+// Serves plans over HTTP and DDS until SIGINT or SIGTERM, then shuts down gracefully (exit 0).
+#include <pthread.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <thread>
+
+#include "io/json_field_error.h"
+#include "io/model_json.h"
+#include "service/service.h"
+
+using namespace drcmpc;
+
+namespace {
+
+const char* kHelp = R"(drcmpc-service - the DRCMPC planning service (HTTP/JSON and Fast DDS)
+
+Usage:
+  drcmpc-service --config CONFIG.json [--ready-file PATH]
+      CONFIG.json: see config/service.json and docs/service.md.
+      --ready-file: once serving, write {"http_port": P, "pid": N} to PATH (atomically); for
+      scripts and tests that start the service on port 0.
+  drcmpc-service --help | --version
+Exit status: 0 after a graceful shutdown (SIGINT/SIGTERM), 2 for a bad configuration or
+start-up failure.
+)";
+
+[[noreturn]] void usage(const std::string& why) {
+  std::fprintf(stderr, "drcmpc-service: %s\n(see drcmpc-service --help)\n", why.c_str());
+  std::exit(2);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string config_path, ready_file;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a == "--help" || a == "-h") {
+      std::fputs(kHelp, stdout);
+      return 0;
+    }
+    if (a == "--version") {
+      std::printf("drcmpc-service %s\n", DRCMPC_VERSION);
+      return 0;
+    }
+    if ((a == "--config" || a == "--ready-file") && k + 1 < argc) {
+      (a == "--config" ? config_path : ready_file) = argv[++k];
+      continue;
+    }
+    usage(a == "--config" || a == "--ready-file" ? a + " needs a value" : "unknown argument " + a);
+  }
+  if (config_path.empty()) usage("--config CONFIG.json is required");
+
+  // Block the stop signals in every thread (threads inherit the mask) and take them in one
+  // thread with sigwait, where stopping the service is safe (no async-signal restrictions).
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);  // a client that hangs up must not kill the service
+
+  std::unique_ptr<service::Service> svc;
+  try {
+    svc = std::make_unique<service::Service>(service::loadServiceConfigFile(config_path));
+  } catch (const FieldError& e) {
+    std::fprintf(stderr, "drcmpc-service: configuration %s: %s\n", config_path.c_str(), e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "drcmpc-service: cannot start: %s\n", e.what());
+    return 2;
+  }
+
+  std::atomic<bool> done{false};
+  std::thread signals([&] {
+    int sig = 0;
+    sigwait(&stop_signals, &sig);
+    if (done) return;
+    std::fprintf(stderr, "drcmpc-service: %s, shutting down\n", strsignal(sig));
+    // Repeated: a stop that lands before the server started listening would otherwise be lost.
+    while (!done) {
+      svc->requestStop();
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+
+  if (!ready_file.empty()) {
+    try {
+      writeFileAtomically(ready_file, "{\"http_port\": " + std::to_string(svc->httpPort()) +
+                                          ", \"pid\": " + std::to_string(::getpid()) + "}\n");
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "drcmpc-service: --ready-file: %s\n", e.what());
+    }
+  }
+  std::fprintf(stderr, "drcmpc-service: listening on http://%s:%d\n", "127.0.0.1", svc->httpPort());
+  svc->run();
+  done = true;
+  pthread_kill(signals.native_handle(), SIGTERM);  // wake sigwait if no signal came
+  signals.join();
+  svc.reset();
+  std::fprintf(stderr, "drcmpc-service: stopped\n");
+  return 0;
+}

@@ -1,0 +1,111 @@
+#include "service/metrics.h"
+
+#include <cstdio>
+#include <sstream>
+
+namespace drcmpc::service {
+namespace {
+
+// Label values are from fixed sets, but escape anyway: the format breaks on '"' or '\'.
+std::string esc(const std::string& v) {
+  std::string out;
+  for (char c : v) {
+    if (c == '\\' || c == '"') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out;
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+}  // namespace
+
+void Metrics::httpRequest(const std::string& route, const std::string& method, int status) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++http_[{route, method, status}];
+}
+
+void Metrics::planResponse(const std::string& source, const std::string& planner,
+                           const std::string& status, double solve_ms) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++plans_[{source, planner, status}];
+  if (status == "invalid") return;
+  Histogram& h = solve_ms_[planner];
+  for (std::size_t b = 0; b < kSolveBucketsMs.size(); ++b)
+    if (solve_ms <= kSolveBucketsMs[b]) ++h.buckets[b];
+  ++h.count;
+  h.sum += solve_ms;
+}
+
+void Metrics::refusal(const std::string& source, const std::string& code) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++refusals_[{source, code}];
+}
+
+void Metrics::modelEvent() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++model_events_;
+}
+
+std::string Metrics::render(const MetricsSnapshot& g) const {
+  std::ostringstream o;
+  std::lock_guard<std::mutex> lock(mutex_);
+  o << "# HELP drcmpc_http_requests_total HTTP requests answered, by route template, method and "
+       "status.\n# TYPE drcmpc_http_requests_total counter\n";
+  for (const auto& [k, n] : http_)
+    o << "drcmpc_http_requests_total{route=\"" << esc(std::get<0>(k)) << "\",method=\""
+      << esc(std::get<1>(k)) << "\",status=\"" << std::get<2>(k) << "\"} " << n << "\n";
+  o << "# HELP drcmpc_plan_responses_total Plan responses, by source, planner and plan status.\n"
+       "# TYPE drcmpc_plan_responses_total counter\n";
+  for (const auto& [k, n] : plans_)
+    o << "drcmpc_plan_responses_total{source=\"" << esc(std::get<0>(k)) << "\",planner=\""
+      << esc(std::get<1>(k)) << "\",status=\"" << esc(std::get<2>(k)) << "\"} " << n << "\n";
+  o << "# HELP drcmpc_plan_refusals_total Plan requests refused before planning, by source and "
+       "error code.\n# TYPE drcmpc_plan_refusals_total counter\n";
+  for (const auto& [k, n] : refusals_)
+    o << "drcmpc_plan_refusals_total{source=\"" << esc(k.first) << "\",code=\"" << esc(k.second)
+      << "\"} " << n << "\n";
+  o << "# HELP drcmpc_solve_ms Planner wall time per request (solve_ms) [ms].\n"
+       "# TYPE drcmpc_solve_ms histogram\n";
+  for (const auto& [planner, h] : solve_ms_) {
+    for (std::size_t b = 0; b < kSolveBucketsMs.size(); ++b)
+      o << "drcmpc_solve_ms_bucket{planner=\"" << esc(planner) << "\",le=\""
+        << num(kSolveBucketsMs[b]) << "\"} " << h.buckets[b] << "\n";
+    o << "drcmpc_solve_ms_bucket{planner=\"" << esc(planner) << "\",le=\"+Inf\"} " << h.count
+      << "\n";
+    o << "drcmpc_solve_ms_sum{planner=\"" << esc(planner) << "\"} " << num(h.sum) << "\n";
+    o << "drcmpc_solve_ms_count{planner=\"" << esc(planner) << "\"} " << h.count << "\n";
+  }
+  o << "# HELP drcmpc_queue_depth Plan requests waiting for a worker.\n"
+       "# TYPE drcmpc_queue_depth gauge\ndrcmpc_queue_depth "
+    << g.queue_depth << "\n";
+  o << "# HELP drcmpc_queue_capacity Waiting requests beyond which requests are refused.\n"
+       "# TYPE drcmpc_queue_capacity gauge\ndrcmpc_queue_capacity "
+    << g.queue_capacity << "\n";
+  o << "# HELP drcmpc_workers Planner threads.\n# TYPE drcmpc_workers gauge\ndrcmpc_workers "
+    << g.workers << "\n";
+  o << "# HELP drcmpc_model_active_version Active version of each model.\n"
+       "# TYPE drcmpc_model_active_version gauge\n";
+  for (const auto& [name, v] : g.active_versions)
+    o << "drcmpc_model_active_version{model=\"" << esc(name) << "\"} " << v << "\n";
+  o << "# HELP drcmpc_model_events_total Model activations published.\n"
+       "# TYPE drcmpc_model_events_total counter\ndrcmpc_model_events_total "
+    << model_events_ << "\n";
+  o << "# HELP drcmpc_log_seq Sequence number of the newest response-log record.\n"
+       "# TYPE drcmpc_log_seq gauge\ndrcmpc_log_seq "
+    << g.log_seq << "\n";
+  o << "# HELP drcmpc_jobs Training jobs remembered, by state.\n# TYPE drcmpc_jobs gauge\n";
+  for (const auto& [state, n] : g.jobs_by_state)
+    o << "drcmpc_jobs{state=\"" << esc(state) << "\"} " << n << "\n";
+  return o.str();
+}
+
+}  // namespace drcmpc::service

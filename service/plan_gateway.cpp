@@ -1,0 +1,112 @@
+#include "service/plan_gateway.h"
+
+#include <cstdio>
+
+#include "core/planner/planner.h"
+#include "core/planner/request_validation.h"
+#include "io/plan_json.h"
+
+namespace drcmpc::service {
+
+PlanGateway::PlanGateway(PlannerConfig config, ModelRegistry& models, WorkerPool& pool,
+                         ResponseLog& log, Metrics& metrics, std::string default_model)
+    : config_(std::move(config)),
+      models_(models),
+      pool_(pool),
+      log_(log),
+      metrics_(metrics),
+      default_model_(std::move(default_model)) {}
+
+void PlanGateway::answer(const PlanRequest& request, Source source, const std::string& client_id,
+                         std::shared_ptr<const ServedModel> model, PlanResponse& response,
+                         const std::function<void(PlanOutcome&&)>& done) {
+  const nlohmann::json model_json =
+      model ? nlohmann::json{{"name", model->name}, {"version", model->version}}
+            : nlohmann::json(nullptr);
+  try {
+    log_.appendPlan(toString(source), client_id, model_json, toJson(request), toJson(response));
+  } catch (const std::exception& e) {
+    // The client still gets its plan; the gap shows in the log's seq-less count and on stderr.
+    std::fprintf(stderr, "drcmpc-service: %s\n", e.what());
+  }
+  metrics_.planResponse(toString(source), request.planner, toString(response.status),
+                        response.solve_ms);
+  PlanOutcome out;
+  out.kind = PlanOutcome::Kind::Answered;
+  out.response = std::move(response);
+  out.model = std::move(model);
+  done(std::move(out));
+}
+
+void PlanGateway::submit(PlanCall call, std::function<void(PlanOutcome&&)> done) {
+  auto refuse = [&](int status, const char* code, const std::string& message,
+                    const std::string& field) {
+    metrics_.refusal(toString(call.source), code);
+    PlanOutcome out;
+    out.kind = PlanOutcome::Kind::Refused;
+    out.http_status = status;
+    out.code = code;
+    out.message = message;
+    out.field = field;
+    out.response.request_id = call.request.request_id;
+    out.response.planner = call.request.planner;
+    done(std::move(out));
+  };
+  auto invalid = [&](std::shared_ptr<const ServedModel> model, const std::string& field,
+                     const std::string& message) {
+    PlanResponse r;
+    r.request_id = call.request.request_id;
+    r.planner = call.request.planner;
+    r.status = PlanStatus::Invalid;
+    r.field = field;
+    r.message = field + ": " + message;
+    answer(call.request, call.source, call.client_id, std::move(model), r, done);
+  };
+
+  std::shared_ptr<const ServedModel> model;
+  if (call.model) {
+    try {
+      model = models_.resolve(*call.model);
+    } catch (const StoreError& e) {
+      if (e.kind() == StoreError::Kind::NotFound)
+        return refuse(404, "unknown_model", "model: " + std::string(e.what()), "model");
+      return refuse(400, "invalid_request", "model: " + std::string(e.what()), "model");
+    }
+  } else {
+    model = models_.active(default_model_);
+  }
+
+  PlannerKind kind;
+  try {
+    kind = plannerKindFromName(call.request.planner);
+  } catch (const std::exception&) {
+    return invalid(model, "planner",
+                   "'" + call.request.planner + "' is not a planner (nmpc, " + "cmpc or drcmpc)");
+  }
+  if (kind != PlannerKind::Nmpc && !model)
+    return invalid(model, "model",
+                   "planner '" + call.request.planner +
+                       "' needs a CKME model and the default "
+                       "model '" +
+                       default_model_ + "' does not exist");
+  if (auto error = validateRequest(call.request, config_))
+    return invalid(model, error->field, error->message);
+
+  PlanJob job;
+  job.request = std::move(call.request);
+  job.model = model;
+  job.source = call.source;
+  job.client_id = call.client_id;
+  job.done = [this, done](const PlanJob& j, PlanResponse& response) {
+    answer(j.request, j.source, j.client_id, j.model, response, done);
+  };
+  if (!pool_.trySubmit(job)) {
+    call.request = std::move(job.request);  // untouched by a refused trySubmit
+    return refuse(503, "busy",
+                  "all " + std::to_string(pool_.workers()) + " workers are busy and " +
+                      std::to_string(pool_.capacity()) + " requests are waiting; retry shortly",
+                  "");
+  }
+}
+
+}  // namespace drcmpc::service

@@ -1,0 +1,96 @@
+#include "service/predict_request.h"
+
+#include <cmath>
+#include <set>
+
+#include "core/predict/context.h"
+#include "io/json_field_error.h"
+#include "service/api_error.h"
+
+namespace drcmpc::service {
+namespace {
+
+using nlohmann::json;
+
+// The longest horizon any model may have; bounds the work a request can ask for.
+constexpr std::size_t kMaxPositions = 200;
+
+double finite(const json& obj, const char* key, const std::string& field) {
+  auto it = obj.find(key);
+  if (it == obj.end()) throw FieldError(field, "is missing");
+  if (!it->is_number()) throw FieldError(field, "must be a number");
+  const double v = it->get<double>();
+  if (!std::isfinite(v)) throw FieldError(field, "must be a finite number");
+  return v;
+}
+
+State state(const json& j, const std::string& field) {
+  auto it = j.find(field);
+  if (it == j.end()) throw FieldError(field, "is missing");
+  if (!it->is_object()) throw FieldError(field, "must be an object");
+  for (auto k = it->begin(); k != it->end(); ++k)
+    if (k.key() != "px" && k.key() != "py" && k.key() != "theta" && k.key() != "v" &&
+        k.key() != "id")
+      throw FieldError(field + "." + k.key(), "is not a state field (px, py, theta, v)");
+  return {finite(*it, "px", field + ".px"), finite(*it, "py", field + ".py"),
+          finite(*it, "theta", field + ".theta"), finite(*it, "v", field + ".v")};
+}
+
+json point(const Eigen::Vector2d& p) { return json::array({p.x(), p.y()}); }
+
+}  // namespace
+
+PredictRequest predictRequestFromJson(const json& j) {
+  static const std::set<std::string> known = {"model", "ego", "obstacle", "positions"};
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (!known.count(it.key())) throw FieldError(it.key(), "is not a known predict field");
+  PredictRequest r;
+  if (auto m = j.find("model"); m != j.end() && !m->is_null()) {
+    if (!m->is_string())
+      throw FieldError("model", "must be a string: \"name\" or \"name@version\"");
+    r.model = parseModelRef(m->get<std::string>());
+  }
+  r.ego = state(j, "ego");
+  r.obstacle = state(j, "obstacle");
+  auto p = j.find("positions");
+  if (p == j.end()) throw FieldError("positions", "is missing");
+  if (!p->is_array()) throw FieldError("positions", "must be an array of [x, y] pairs");
+  if (p->size() > kMaxPositions)
+    throw FieldError("positions", "has " + std::to_string(p->size()) + " entries, at most " +
+                                      std::to_string(kMaxPositions) + " are allowed");
+  for (std::size_t k = 0; k < p->size(); ++k) {
+    const std::string f = "positions[" + std::to_string(k) + "]";
+    const json& e = (*p)[k];
+    if (!e.is_array() || e.size() != 2 || !e[0].is_number() || !e[1].is_number())
+      throw FieldError(f, "must be an [x, y] pair of numbers");
+    const Eigen::Vector2d v(e[0].get<double>(), e[1].get<double>());
+    if (!v.allFinite()) throw FieldError(f, "must be finite");
+    r.positions.push_back(v);
+  }
+  return r;
+}
+
+json predict(std::shared_ptr<const FittedCkme> fitted, const PredictRequest& r) {
+  const FittedCkme& model = *fitted;
+  const int N = model.horizon();
+  if (static_cast<int>(r.positions.size()) < N - 1)
+    throw FieldError("positions", "has " + std::to_string(r.positions.size()) +
+                                      " entries; model '" + model.model().name +
+                                      "' has N = " + std::to_string(N) + " and needs p(1..N-1), " +
+                                      std::to_string(N - 1) + " positions");
+  CkmePredictor predictor(fitted);  // per request: it only holds workspace
+  predictor.prepare(r.ego, r.obstacle);
+  Eigen::VectorXd plan(2 * std::max(N - 1, 0));
+  for (int k = 0; k < N - 1; ++k) plan.segment<2>(2 * k) = r.positions[static_cast<size_t>(k)];
+  json predicted = json::array(), cv = json::array();
+  for (int i = 1; i <= N; ++i) {
+    const int n = predictor.dependence(i);
+    predicted.push_back(point(predictor.mean(i, plan.head(2 * n), nullptr)));
+    cv.push_back(point(constantVelocityPosition(r.obstacle, i, model.model().dt)));
+  }
+  return {{"model", {{"name", model.model().name}, {"version", model.model().version}}},
+          {"predicted", predicted},
+          {"constant_velocity", cv}};
+}
+
+}  // namespace drcmpc::service

@@ -1,0 +1,69 @@
+#pragma once
+// The configuration of drcmpc-service (config/service.json), every field documented where it is
+// declared, defaults in one place. serviceConfigFromJson validates everything at start and throws
+// FieldError naming the field ("http.port: must be an integer in [0, 65535]"); unknown fields are
+// rejected so that a typo never silently becomes a default. Relative paths are resolved against
+// the folder of the configuration file, so the service behaves the same from any directory.
+#include <cstddef>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "io/json_field_error.h"
+
+namespace drcmpc::service {
+
+struct HttpConfig {
+  std::string host = "127.0.0.1";  // loopback by default; anything else is an explicit choice
+  int port = 8080;                 // 0: any free port (written to the ready file)
+  // Threads serving connections; each keep-alive connection holds one while it is open, so this
+  // bounds the number of concurrently connected clients (others wait for a thread).
+  int threads = 16;
+  std::size_t body_limit_bytes = 1 << 20;  // larger bodies get 413
+  int max_json_depth = 32;                 // deeper bodies get 400 before they are parsed
+  // If set, POST /v1/train and POST /v1/models/{name}/activate need "Authorization: Bearer T".
+  std::optional<std::string> token;
+  int keep_alive_max_count = 100000;  // requests per keep-alive connection (httplib default 5)
+};
+
+struct DdsConfig {
+  bool enabled = true;
+  int domain = 0;  // [0, 232]: the ports of higher domains overflow
+  // Participant profile, loaded before the default QoS is taken (never the built-in default).
+  std::string profile = "dds/loopback.xml";
+};
+
+struct ModelsConfig {
+  std::string store = "../var/models";   // ModelStore root
+  std::string default_name = "fixture";  // the model of requests that name none
+  // When the store has no default model at start: publish this model file as its first version,
+  // or, when empty, the fixture model (trainer/fixture_model.h).
+  std::string seed_file;
+  bool create_default = true;  // false: a missing default model is a start-up error
+};
+
+struct LogConfig {
+  std::string dir = "../var/log";
+  std::size_t rotate_bytes = 16u << 20;  // start a new file once the current one reaches this
+};
+
+struct ServiceConfig {
+  HttpConfig http;
+  DdsConfig dds;
+  ModelsConfig models;
+  LogConfig log;
+  int workers = 0;          // planner threads; 0: the number of cores
+  int queue_capacity = 64;  // waiting plan requests; beyond that: 503 / DDS "busy"
+  std::string planner_config = "planner.json";  // "" : the built-in planner defaults
+  std::string dashboard_dir = "../dashboard";   // static files under "/"; "" : none
+  int max_jobs_kept = 100;                      // finished training jobs remembered
+
+  // Worker count after resolving 0 to the number of cores.
+  int effectiveWorkers() const;
+};
+
+// base_dir: the folder relative paths are taken from (the configuration file's).
+ServiceConfig serviceConfigFromJson(const nlohmann::json& j, const std::string& base_dir);
+ServiceConfig loadServiceConfigFile(const std::string& path);
+
+}  // namespace drcmpc::service
