@@ -3,9 +3,11 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <mutex>
 #include <stdexcept>
 
 #include "idl/drcmpcPubSubTypes.h"
+#include "idl/drcmpcTypeObject.h"
 
 namespace drcmpc::dds {
 
@@ -13,6 +15,9 @@ using namespace eprosima::fastdds::dds;
 using eprosima::fastrtps::types::ReturnCode_t;
 
 Participant::Participant(int domain, const std::string& profile_file) {
+  // Type objects let the DDS SQL content filter (client_id = %0) read fields of our types.
+  static std::once_flag types_once;
+  std::call_once(types_once, [] { registerdrcmpcTypes(); });
   DomainParticipantFactory* factory = DomainParticipantFactory::get_instance();
   if (factory->load_XML_profiles_file(profile_file) != ReturnCode_t::RETCODE_OK)
     throw std::runtime_error("dds: cannot load the profile file '" + profile_file + "'");

@@ -1,0 +1,273 @@
+// drcmpc-client: the command-line client of drcmpc-service (HTTP and DDS).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "clients/dds_plan_client.h"
+#include "clients/http_client.h"
+#include "io/json_field_error.h"
+#include "service/dds_convert.h"
+
+using namespace drcmpc;
+using nlohmann::json;
+
+namespace {
+
+const char* kHelp = R"(drcmpc-client - client of drcmpc-service
+
+Usage:
+  drcmpc-client plan (--http URL | --dds [--domain D] [--profile XML]) [--model M]
+                [--timeout-ms T] REQUEST.json
+      Send one plan request (docs/api.md; "-" reads stdin) and print the response as JSON.
+      --model: "name" or "name@version" (overrides the request's "model").
+  drcmpc-client models --http URL list
+  drcmpc-client models --http URL show NAME [--version V]
+  drcmpc-client models --http URL versions NAME
+  drcmpc-client models --http URL activate NAME VERSION [--token T]
+  drcmpc-client train --http URL [--model NAME] (--config CONFIG.json | --records LOG.jsonl)
+                [--wait] [--token T]
+      Start a training job (a training configuration, or episode-log records) and print it;
+      --wait polls GET /v1/jobs/{id} until it finishes.
+  drcmpc-client job --http URL ID
+  drcmpc-client drive ...
+      The simulator closed-loop against the service: comes with core/sim (not built yet).
+
+The token may also come from the environment: DRCMPC_TOKEN. The DDS profile defaults to
+$DRCMPC_DDS_PROFILE, else ./config/dds/loopback.xml, else the source tree's.
+Exit status: 0 success (plans: solved, solved_soft or fallback), 2 usage or invalid request
+(HTTP 4xx), 3 the service did not answer, was busy, or failed (HTTP 5xx).
+)";
+
+[[noreturn]] void usage(const std::string& why) {
+  std::fprintf(stderr, "drcmpc-client: %s\n(see drcmpc-client --help)\n", why.c_str());
+  std::exit(2);
+}
+
+struct Args {
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> options;
+  bool has(const std::string& k) const { return options.count(k) > 0; }
+  std::string get(const std::string& k, const std::string& fallback = "") const {
+    auto it = options.find(k);
+    return it == options.end() ? fallback : it->second;
+  }
+};
+
+Args parse(int argc, char** argv, const std::vector<std::string>& valued,
+           const std::vector<std::string>& flags) {
+  Args a;
+  for (int k = 2; k < argc; ++k) {
+    const std::string s = argv[k];
+    if (s.rfind("--", 0) == 0) {
+      if (std::find(flags.begin(), flags.end(), s) != flags.end()) {
+        a.options.insert_or_assign(s, std::string(1, '1'));
+        continue;
+      }
+      if (std::find(valued.begin(), valued.end(), s) == valued.end()) usage("unknown option " + s);
+      if (k + 1 >= argc) usage(s + " needs a value");
+      a.options[s] = argv[++k];
+    } else {
+      a.positional.push_back(s);
+    }
+  }
+  return a;
+}
+
+std::string readFile(const std::string& path) {
+  if (path == "-") {
+    std::stringstream s;
+    s << std::cin.rdbuf();
+    return s.str();
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) usage("cannot open " + path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+int number(const std::string& what, const std::string& s) {
+  if (s.empty() || s.size() > 9 || s.find_first_not_of("0123456789") != std::string::npos)
+    usage(what + " must be a whole number, got '" + s + "'");
+  return std::stoi(s);
+}
+
+// Prints an HTTP answer and maps its status to the exit status.
+int show(const clients::HttpReply& r) {
+  if (r.status == 0) {
+    std::fprintf(stderr, "drcmpc-client: no answer: %s\n", r.error.c_str());
+    return 3;
+  }
+  try {
+    std::cout << json::parse(r.body).dump(2) << "\n";
+  } catch (const json::exception&) {
+    std::cout << r.body << (r.body.empty() || r.body.back() != '\n' ? "\n" : "");
+  }
+  return r.status < 400 ? 0 : r.status < 500 ? 2 : 3;
+}
+
+std::string token(const Args& a) {
+  if (a.has("--token")) return a.get("--token");
+  const char* env = std::getenv("DRCMPC_TOKEN");
+  return env ? env : "";
+}
+
+std::string ddsProfile(const Args& a) {
+  if (a.has("--profile")) return a.get("--profile");
+  if (const char* env = std::getenv("DRCMPC_DDS_PROFILE")) return env;
+  if (std::filesystem::exists("config/dds/loopback.xml")) return "config/dds/loopback.xml";
+  return DRCMPC_SOURCE_DIR "/config/dds/loopback.xml";
+}
+
+int cmdPlan(const Args& a) {
+  if (a.positional.size() != 1) usage("plan needs exactly one REQUEST.json");
+  if (a.has("--http") == a.has("--dds")) usage("plan needs exactly one of --http URL and --dds");
+  const std::string text = readFile(a.positional[0]);
+  const int timeout_ms =
+      a.has("--timeout-ms") ? number("--timeout-ms", a.get("--timeout-ms")) : 30000;
+  if (a.has("--http")) {
+    std::string body = text;
+    if (a.has("--model")) {
+      json j;
+      try {
+        j = json::parse(text);
+      } catch (const json::exception& e) {
+        usage(a.positional[0] + " is not valid JSON: " + e.what());
+      }
+      j["model"] = a.get("--model");
+      body = j.dump();
+    }
+    clients::HttpClient http(a.get("--http"));
+    return show(http.post("/v1/plan", body));
+  }
+  drcmpc::dds::WireRequest wire;
+  try {
+    wire = drcmpc::dds::wireRequestFromJson(json::parse(text));
+  } catch (const json::exception& e) {
+    usage(a.positional[0] + " is not valid JSON: " + e.what());
+  } catch (const FieldError& e) {
+    std::fprintf(stderr, "drcmpc-client: %s\n", e.what());
+    return 2;
+  }
+  if (a.has("--model")) wire.model = a.get("--model");
+  const int domain = a.has("--domain") ? number("--domain", a.get("--domain")) : 0;
+  clients::DdsPlanClient client(domain, ddsProfile(a), wire.client_id);
+  if (!client.waitForService(std::chrono::milliseconds(std::min(timeout_ms, 10000)))) {
+    std::fprintf(stderr, "drcmpc-client: no drcmpc-service on DDS domain %d\n", domain);
+    return 3;
+  }
+  const auto response =
+      client.plan(wire.request, wire.model, std::chrono::milliseconds(timeout_ms));
+  if (!response) {
+    std::fprintf(stderr, "drcmpc-client: no response within %d ms\n", timeout_ms);
+    return 3;
+  }
+  std::cout << drcmpc::dds::toJson(*response).dump(2) << "\n";
+  const std::string& s = response->status();
+  return s == "invalid" ? 2 : s == "busy" ? 3 : 0;
+}
+
+int cmdModels(const Args& a) {
+  if (!a.has("--http")) usage("models needs --http URL");
+  if (a.positional.empty()) usage("models needs list, show, versions or activate");
+  clients::HttpClient http(a.get("--http"), token(a));
+  const std::string& what = a.positional[0];
+  if (what == "list" && a.positional.size() == 1) return show(http.get("/v1/models"));
+  if (what == "show" && a.positional.size() == 2) {
+    std::string path = "/v1/models/" + a.positional[1];
+    if (a.has("--version"))
+      path += "?version=" + std::to_string(number("--version", a.get("--version")));
+    return show(http.get(path));
+  }
+  if (what == "versions" && a.positional.size() == 2)
+    return show(http.get("/v1/models/" + a.positional[1] + "/versions"));
+  if (what == "activate" && a.positional.size() == 3)
+    return show(http.post("/v1/models/" + a.positional[1] + "/activate",
+                          json{{"version", number("VERSION", a.positional[2])}}.dump()));
+  usage("models: bad arguments");
+}
+
+int cmdTrain(const Args& a) {
+  if (!a.has("--http")) usage("train needs --http URL");
+  if (a.has("--config") == a.has("--records"))
+    usage("train needs exactly one of --config CONFIG.json and --records LOG.jsonl");
+  json body = json::object();
+  if (a.has("--model")) body["model"] = a.get("--model");
+  try {
+    if (a.has("--config")) {
+      body["config"] = json::parse(readFile(a.get("--config")));
+    } else {
+      json records = json::array();
+      std::istringstream lines(readFile(a.get("--records")));
+      std::string line;
+      while (std::getline(lines, line))
+        if (!line.empty()) records.push_back(json::parse(line));
+      body["records"] = records;
+    }
+  } catch (const json::exception& e) {
+    usage(std::string("training input is not valid JSON: ") + e.what());
+  }
+  clients::HttpClient http(a.get("--http"), token(a));
+  const clients::HttpReply started = http.post("/v1/train", body.dump());
+  if (!a.has("--wait") || started.status != 202) return show(started);
+  const std::string id = json::parse(started.body)["job"]["id"];
+  for (;;) {
+    const clients::HttpReply r = http.get("/v1/jobs/" + id);
+    if (r.status != 200) return show(r);
+    const std::string state = json::parse(r.body)["job"]["state"];
+    if (state == "succeeded" || state == "failed") {
+      show(r);
+      return state == "succeeded" ? 0 : 3;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+}
+
+int cmdJob(const Args& a) {
+  if (!a.has("--http") || a.positional.size() != 1) usage("job needs --http URL and an ID");
+  clients::HttpClient http(a.get("--http"));
+  return show(http.get("/v1/jobs/" + a.positional[0]));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+    std::fputs(kHelp, argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string cmd = argv[1];
+  try {
+    if (cmd == "plan")
+      return cmdPlan(parse(
+          argc, argv, {"--http", "--domain", "--profile", "--model", "--timeout-ms"}, {"--dds"}));
+    if (cmd == "models")
+      return cmdModels(parse(argc, argv, {"--http", "--token", "--version"}, {}));
+    if (cmd == "train")
+      return cmdTrain(
+          parse(argc, argv, {"--http", "--token", "--model", "--config", "--records"}, {"--wait"}));
+    if (cmd == "job") return cmdJob(parse(argc, argv, {"--http"}, {}));
+    if (cmd == "drive") {
+      // The seam for the closed loop: the simulator (core/sim) steps the world and asks the
+      // service for each plan through HttpClient or DdsPlanClient.
+      std::fprintf(stderr,
+                   "drcmpc-client drive: needs the simulator (core/sim), which this build does "
+                   "not have yet\n");
+      return 2;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "drcmpc-client %s: %s\n", cmd.c_str(), e.what());
+    return 3;
+  }
+  usage("unknown command '" + cmd + "'");
+}
