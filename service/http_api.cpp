@@ -453,11 +453,16 @@ struct HttpApi::Impl {
                                 "body: larger than the limit of " +
                                     std::to_string(ctx.config.http.body_limit_bytes) + " bytes",
                                 "body"));
-      } else if (res.status == 400 && !req.method.empty() && req.method != "GET" &&
-                 req.method != "POST" && req.method != "HEAD" && req.method != "PUT" &&
-                 req.method != "DELETE" && req.method != "PATCH" && req.method != "OPTIONS") {
+      } else if (res.status == 400 && !req.target.empty() && !req.version.empty() &&
+                 req.method != "GET" && req.method != "POST" && req.method != "HEAD" &&
+                 req.method != "PUT" && req.method != "DELETE" && req.method != "PATCH" &&
+                 req.method != "OPTIONS") {
         sendError(res,
                   ApiError(405, "method_not_allowed", req.method + " is not supported", "method"));
+        std::string allow;
+        for (const auto& m : methodsForPath(req.target.substr(0, req.target.find('?'))))
+          allow += (allow.empty() ? "" : ", ") + m;
+        res.set_header("Allow", allow.empty() ? "GET, POST" : allow);
       } else {
         sendError(res, ApiError(res.status, res.status == 404 ? "not_found" : "bad_request",
                                 "HTTP " + std::to_string(res.status) + " for " + req.method + " " +

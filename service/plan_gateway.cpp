@@ -23,11 +23,14 @@ void PlanGateway::answer(const PlanRequest& request, Source source, const std::s
   const nlohmann::json model_json =
       model ? nlohmann::json{{"name", model->name}, {"version", model->version}}
             : nlohmann::json(nullptr);
-  try {
-    log_.appendPlan(toString(source), client_id, model_json, toJson(request), toJson(response));
-  } catch (const std::exception& e) {
-    // The client still gets its plan; the gap shows in the log's seq-less count and on stderr.
-    std::fprintf(stderr, "drcmpc-service: %s\n", e.what());
+  // A refused request changes nothing, the log included: only computed plans are logged.
+  if (response.status != PlanStatus::Invalid) {
+    try {
+      log_.appendPlan(toString(source), client_id, model_json, toJson(request), toJson(response));
+    } catch (const std::exception& e) {
+      // The client still gets its plan; the failure shows on stderr.
+      std::fprintf(stderr, "drcmpc-service: %s\n", e.what());
+    }
   }
   metrics_.planResponse(toString(source), request.planner, toString(response.status),
                         response.solve_ms);

@@ -2,7 +2,7 @@
 // The one path every plan request takes, from HTTP and DDS alike: resolve the model it names
 // (holding that version until the response is written), validate it before it can occupy a
 // worker, queue it (or refuse at once when the queue is full), and on the worker log the request
-// and response as one line and count it. The edges only translate their wire format to a
+// and the computed plan as one line and count it. The edges only translate their wire format to a
 // PlanCall and a PlanOutcome back.
 #include <functional>
 #include <memory>
@@ -27,7 +27,8 @@ struct PlanCall {
 };
 
 struct PlanOutcome {
-  // Answered: a PlanResponse exists (any status, "invalid" included) and was logged.
+  // Answered: a PlanResponse exists; it was logged unless its status is "invalid" (a request
+  // that fails validation changes nothing, the log included).
   // Refused: no plan was attempted (busy, unknown model); nothing was logged.
   enum class Kind { Answered, Refused };
   Kind kind = Kind::Answered;

@@ -1,6 +1,7 @@
 #pragma once
-// The response log: every plan request the service answered with a PlanResponse, one JSON line
-// each, in the simulator's record schema (docs/service.md):
+// The response log: every plan the service computed (status solved, solved_soft or fallback;
+// refused requests change nothing), one JSON line each, in the simulator's record schema
+// (docs/service.md):
 //   {"record":"plan","seq":N,"time":"...Z","source":"http"|"dds","client_id":"...",
 //    "model":{"name","version"}|null,"request":{...},"response":{...}}
 // where "request" and "response" are exactly toJson(PlanRequest) and toJson(PlanResponse), the

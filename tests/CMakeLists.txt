@@ -1,1 +1,4 @@
 add_subdirectory(unit)
+if(DRCMPC_BUILD_SERVICE)
+  add_subdirectory(service)
+endif()

@@ -1,0 +1,31 @@
+# Tests of drcmpc-service: each starts the real service process (tests/service/service_process.h)
+# on a free loopback port with its own temporary store and log. ctest names start "service.".
+add_library(drcmpc_service_harness service_process.cpp)
+target_include_directories(drcmpc_service_harness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(drcmpc_service_harness PUBLIC nlohmann_json::nlohmann_json)
+target_compile_definitions(drcmpc_service_harness PRIVATE
+  DRCMPC_SERVICE_BIN="$<TARGET_FILE:drcmpc-service>"
+  DRCMPC_CLI_BIN="$<TARGET_FILE:drcmpc>"
+  DRCMPC_CLIENT_BIN="$<TARGET_FILE:drcmpc-client>"
+  DRCMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The binaries the harness starts must be built before any service test runs.
+add_dependencies(drcmpc_service_harness drcmpc-service drcmpc drcmpc-client)
+
+function(drcmpc_service_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE drcmpc_service drcmpc_clients drcmpc_service_harness
+                                        GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE DRCMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} TEST_PREFIX "service." DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300)
+endfunction()
+
+drcmpc_service_test(service_config_test)
+drcmpc_service_test(service_log_test)
+drcmpc_service_test(service_http_test)
+drcmpc_service_test(service_bad_requests_test)
+drcmpc_service_test(service_concurrency_test)
+drcmpc_service_test(service_training_test)
+drcmpc_service_test(service_dds_test)
+drcmpc_service_test(service_shutdown_test)
+drcmpc_service_test(service_openapi_test)

@@ -1,0 +1,230 @@
+// A corpus of bad requests against the real service: each gets the right 4xx with the one error
+// format naming the field, changes nothing (no log line, no model change), and the service
+// keeps answering.
+#include <gtest/gtest.h>
+
+#include <functional>
+
+#include "service_process.h"
+#include "service_requests.h"
+
+using nlohmann::json;
+namespace t = drcmpc::test;
+
+namespace {
+
+const std::string kToken = "corpus-token-0123456789";
+
+std::string request(const std::string& method, const std::string& path, const std::string& body,
+                    const std::string& headers = "") {
+  return method + " " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n" + headers +
+         (method == "GET" && body.empty()
+              ? std::string()
+              : "Content-Length: " + std::to_string(body.size()) + "\r\n") +
+         "\r\n" + body;
+}
+
+std::string plan(const json& body) { return request("POST", "/v1/plan", body.dump()); }
+
+// Scenario I with one change applied.
+std::string planWith(const std::function<void(json&)>& change) {
+  json b = t::scenarioOneBody("cmpc", "bad");
+  change(b);
+  return plan(b);
+}
+
+struct BadCase {
+  std::string name;
+  std::string bytes;
+  int status;
+  std::string field;  // "" : not checked (httplib-level refusals)
+};
+
+std::string auth(const std::string& token) { return "Authorization: Bearer " + token + "\r\n"; }
+
+std::vector<BadCase> corpus() {
+  std::string deep = "{\"ego\":";
+  for (int k = 0; k < 100; ++k) deep += "[";
+  for (int k = 0; k < 100; ++k) deep += "]";
+  deep += "}";
+  json many = t::scenarioOneBody("nmpc", "many");
+  many["obstacles"] = json::array();
+  for (int k = 0; k < 10000; ++k)
+    many["obstacles"].push_back({{"id", k}, {"px", 20}, {"py", 1.5}, {"theta", 0}, {"v", 1}});
+  json seventeen = t::scenarioOneBody("nmpc", "17");
+  for (int k = 0; k < 16; ++k)
+    seventeen["obstacles"].push_back(
+        {{"id", t::tag("o", k)}, {"px", 30 + k}, {"py", 1.5}, {"theta", 0}, {"v", 1}});
+  const std::string predict_ok =
+      R"("ego": {"px": 0, "py": 0.5, "theta": 0, "v": 10}, "obstacle": {"px": 10, "py": 0.5, "theta": 0, "v": 1})";
+  return {
+      // Syntax
+      {"not JSON", request("POST", "/v1/plan", "plan please"), 400, "body"},
+      {"empty body", request("POST", "/v1/plan", ""), 400, "body"},
+      {"array body", request("POST", "/v1/plan", "[1, 2]"), 400, "body"},
+      {"truncated JSON", request("POST", "/v1/plan", R"({"ego": {"px": 0)"), 400, "body"},
+      {"1e999 overflows",
+       request("POST", "/v1/plan", R"({"ego": {"px": 1e999, "py": 0.5, "theta": 0, "v": 1}})"), 400,
+       "body"},
+      {"nesting too deep", request("POST", "/v1/plan", deep), 400, "body"},
+      // Types
+      {"number as string", planWith([](json& b) { b["ego"]["px"] = "0"; }), 400, "ego.px"},
+      {"number as null", planWith([](json& b) { b["ego"]["v"] = nullptr; }), 400, "ego.v"},
+      {"NaN as string", planWith([](json& b) { b["ego"]["py"] = "NaN"; }), 400, "ego.py"},
+      {"Infinity as string", planWith([](json& b) { b["obstacles"][0]["px"] = "Infinity"; }), 400,
+       "obstacles[0].px"},
+      {"ego as array", planWith([](json& b) {
+         b["ego"] = json::array({0, 0.5, 0, 10});
+       }),
+       400, "ego"},
+      {"planner as number", planWith([](json& b) { b["planner"] = 5; }), 400, "planner"},
+      {"request_id as number", planWith([](json& b) { b["request_id"] = 7; }), 400, "request_id"},
+      {"obstacles as string", planWith([](json& b) { b["obstacles"] = "none"; }), 400, "obstacles"},
+      {"obstacle as number", planWith([](json& b) { b["obstacles"][0] = 3; }), 400, "obstacles[0]"},
+      {"obstacle id as bool", planWith([](json& b) { b["obstacles"][0]["id"] = true; }), 400,
+       "obstacles[0].id"},
+      {"epsilon as word", planWith([](json& b) { b["epsilon"] = "big"; }), 400, "epsilon"},
+      {"u_prev.a as string", planWith([](json& b) {
+         b["u_prev"] = {{"a", "1"}, {"delta", 0}};
+       }),
+       400, "u_prev.a"},
+      {"client_id as number", planWith([](json& b) { b["client_id"] = 5; }), 400, "client_id"},
+      // Missing fields
+      {"no ego", planWith([](json& b) { b.erase("ego"); }), 400, "ego"},
+      {"ego without v", planWith([](json& b) { b["ego"].erase("v"); }), 400, "ego.v"},
+      {"obstacle without px", planWith([](json& b) { b["obstacles"][0].erase("px"); }), 400,
+       "obstacles[0].px"},
+      // Values
+      {"ego.py outside the road", planWith([](json& b) { b["ego"]["py"] = 5; }), 400, "ego.py"},
+      {"negative speed", planWith([](json& b) { b["ego"]["v"] = -1; }), 400, "ego.v"},
+      {"alpha above 1", planWith([](json& b) { b["alpha"] = 1.5; }), 400, "alpha"},
+      {"d_safe zero", planWith([](json& b) { b["d_safe"] = 0; }), 400, "d_safe"},
+      {"reversing obstacle", planWith([](json& b) { b["obstacles"][0]["v"] = -2; }), 400,
+       "obstacles[0].v"},
+      {"duplicate obstacle ids",
+       planWith([](json& b) { b["obstacles"].push_back(b["obstacles"][0]); }), 400,
+       "obstacles[1].id"},
+      {"v_ref too fast", planWith([](json& b) { b["v_ref"] = 100; }), 400, "v_ref"},
+      {"u_prev beyond the steering limit", planWith([](json& b) {
+         b["u_prev"] = {{"a", 0}, {"delta", 2}};
+       }),
+       400, "u_prev.delta"},
+      {"unknown field", planWith([](json& b) { b["egoo"] = 1; }), 400, "egoo"},
+      // Huge arrays
+      {"17 obstacles", plan(seventeen), 400, "obstacles"},
+      {"10000 obstacles", plan(many), 400, "obstacles"},
+      // Unknown planner or model
+      {"unknown planner", planWith([](json& b) { b["planner"] = "mppi"; }), 400, "planner"},
+      {"unknown model", planWith([](json& b) { b["model"] = "nope"; }), 404, "model"},
+      {"unknown model version", planWith([](json& b) { b["model"] = "fixture@99"; }), 404, "model"},
+      {"model name with a path", planWith([](json& b) { b["model"] = "../etc"; }), 400, "model"},
+      {"model version not a number", planWith([](json& b) { b["model"] = "fixture@two"; }), 400,
+       "model"},
+      {"model as number", planWith([](json& b) { b["model"] = 5; }), 400, "model"},
+      // Size and framing
+      {"body over 1 MiB", request("POST", "/v1/plan", std::string(2 << 20, ' ')), 413, "body"},
+      {"chunked body",
+       "POST /v1/plan HTTP/1.1\r\nHost: x\r\nConnection: close\r\nTransfer-Encoding: "
+       "chunked\r\n\r\n5\r\n{\"a\":\r\n0\r\n\r\n",
+       411, "Content-Length"},
+      {"POST without a length", "POST /v1/plan HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n",
+       411, "Content-Length"},
+      {"garbage request line", "HELLO\r\n\r\n", 400, ""},
+      {"unknown method", "BREW /v1/plan HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n", 405,
+       "method"},
+      {"TRACE", "TRACE /v1/health HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n", 405, "method"},
+      // Tokens
+      {"train without a token", request("POST", "/v1/train", R"({"config": {}})"), 401,
+       "Authorization"},
+      {"train with a wrong token",
+       request("POST", "/v1/train", R"({"config": {}})", auth("wrong-token-0123456789")), 401,
+       "Authorization"},
+      {"activate with a wrong token",
+       request("POST", "/v1/models/fixture/activate", R"({"version": 1})", auth("x")), 401,
+       "Authorization"},
+      {"activate with a basic token",
+       request("POST", "/v1/models/fixture/activate", R"({"version": 1})",
+               "Authorization: Basic " + kToken + "\r\n"),
+       401, "Authorization"},
+      // Routes and methods
+      {"GET on a POST route", request("GET", "/v1/plan", ""), 405, "method"},
+      {"DELETE a model", request("DELETE", "/v1/models/fixture", ""), 405, "method"},
+      {"PUT training", request("PUT", "/v1/train", "{}"), 405, "method"},
+      {"unknown route", request("GET", "/v1/plans", ""), 404, "path"},
+      {"unknown job", request("GET", "/v1/jobs/job-42", ""), 404, "id"},
+      {"unknown model file", request("GET", "/v1/models/nope", ""), 404, "name"},
+      {"bad model name in the path", request("GET", "/v1/models/.hidden", ""), 400, "name"},
+      // Other endpoints' bodies
+      {"predict without positions", request("POST", "/v1/predict", "{" + predict_ok + "}"), 400,
+       "positions"},
+      {"predict with too few positions",
+       request("POST", "/v1/predict", "{" + predict_ok + R"(, "positions": [[1, 0.5]]})"), 400,
+       "positions"},
+      {"predict with a bad position",
+       request("POST", "/v1/predict", "{" + predict_ok + R"(, "positions": [[1, "a"]]})"), 400,
+       "positions[0]"},
+      {"train with config and records",
+       request("POST", "/v1/train", R"({"config": {}, "records": []})", auth(kToken)), 400,
+       "records"},
+      {"train with an unknown option",
+       request("POST", "/v1/train", R"({"config": {"bogus": 1}})", auth(kToken)), 400,
+       "config.bogus"},
+      {"train with a bad option value",
+       request("POST", "/v1/train", R"({"config": {"samples": 0}})", auth(kToken)), 400,
+       "config.samples"},
+      {"train an invalid model name",
+       request("POST", "/v1/train", R"({"model": "a/b", "config": {}})", auth(kToken)), 400,
+       "model"},
+      {"activate a version as string",
+       request("POST", "/v1/models/fixture/activate", R"({"version": "1"})", auth(kToken)), 400,
+       "version"},
+      {"activate an unknown model",
+       request("POST", "/v1/models/nope/activate", R"({"version": 1})", auth(kToken)), 404, "name"},
+      {"log limit zero", request("GET", "/v1/log?limit=0", ""), 400, "limit"},
+      {"log after negative", request("GET", "/v1/log?after=-1", ""), 400, "after"},
+  };
+}
+
+}  // namespace
+
+TEST(BadRequests, EachGetsTheRightStatusAndFieldAndChangesNothing) {
+  t::ServiceOptions o;
+  o.token = kToken;
+  t::ServiceProcess svc(o);
+  svc.start();
+  const auto cases = corpus();
+  ASSERT_GE(cases.size(), 30u);
+  for (const BadCase& c : cases) {
+    const t::RawReply r = t::rawHttp(svc.port(), c.bytes);
+    EXPECT_EQ(r.status, c.status) << c.name << ": " << r.body;
+    json body;
+    ASSERT_NO_THROW(body = json::parse(r.body)) << c.name << ": " << r.body;
+    ASSERT_TRUE(body.contains("error")) << c.name;
+    EXPECT_TRUE(body["error"]["code"].is_string()) << c.name;
+    EXPECT_FALSE(body["error"]["message"].get<std::string>().empty()) << c.name;
+    if (!c.field.empty()) {
+      EXPECT_EQ(body["error"]["field"], c.field) << c.name << ": " << r.body;
+    }
+    if (c.status == 401) {
+      EXPECT_NE(r.headers.find("WWW-Authenticate: Bearer"), std::string::npos);
+    }
+    if (c.status == 405) {
+      EXPECT_NE(r.headers.find("Allow: "), std::string::npos) << c.name;
+    }
+    // Still answering.
+    const t::RawReply h =
+        t::rawHttp(svc.port(), "GET /v1/health HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+    ASSERT_EQ(h.status, 200) << "after " << c.name;
+  }
+  // Nothing changed: no plan logged, the model as it was, no job started.
+  const json health = json::parse(
+      t::rawHttp(svc.port(), "GET /v1/health HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n")
+          .body);
+  EXPECT_EQ(health["log_seq"], 0);
+  EXPECT_EQ(health["default_model"]["version"], 1);
+  EXPECT_TRUE(t::readLogLines(svc.logDir()).empty());
+  // And a good request is answered and logged as the first line.
+  const t::RawReply ok = t::rawHttp(svc.port(), plan(t::scenarioOneBody("nmpc", "good")));
+  EXPECT_EQ(ok.status, 200) << ok.body;
+  EXPECT_EQ(t::readLogLines(svc.logDir()).size(), 1u);
+}

@@ -1,0 +1,116 @@
+// Many clients at once: no errors, exactly one log line per response; and a full queue is
+// refused at once with 503 + Retry-After instead of waiting.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "clients/http_client.h"
+#include "service_process.h"
+#include "service_requests.h"
+
+using drcmpc::clients::HttpClient;
+using nlohmann::json;
+namespace t = drcmpc::test;
+
+TEST(Concurrency, EightClientsTimesFiveHundredPlansOneLogLineEach) {
+  constexpr int kClients = 8, kRequests = 500;
+  t::ServiceOptions o;
+  o.workers = 2;
+  t::ServiceProcess svc(o);
+  svc.start();
+  std::atomic<int> ok{0};
+  std::vector<std::vector<std::string>> failures(kClients);
+  std::vector<std::thread> clients;
+  for (int c = 0; c < kClients; ++c)
+    clients.emplace_back([&, c] {
+      HttpClient http(svc.url());  // one keep-alive connection per client
+      for (int k = 0; k < kRequests; ++k) {
+        // Each client drives its own ego along the road, so its plans warm-start each other.
+        json body = t::scenarioOneBody("nmpc", t::tag("c", c) + t::tag("-", k), 0.05 * k);
+        body["client_id"] = t::tag("client-", c);
+        const auto r = http.post("/v1/plan", body.dump());
+        if (r.status == 200)
+          ++ok;
+        else if (failures[c].size() < 5)
+          failures[c].push_back(std::to_string(r.status) + " " + r.body + r.error);
+      }
+    });
+  for (auto& th : clients) th.join();
+  for (int c = 0; c < kClients; ++c) EXPECT_TRUE(failures[c].empty()) << failures[c][0];
+  ASSERT_EQ(ok, kClients * kRequests);
+
+  const auto lines = t::readLogLines(svc.logDir());
+  ASSERT_EQ(lines.size(), static_cast<std::size_t>(kClients * kRequests));
+  std::set<std::string> ids;
+  std::map<std::string, int> per_client;
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    EXPECT_EQ(lines[k]["seq"], k + 1);  // one writer order, no gaps, no duplicates
+    ids.insert(lines[k]["request"]["request_id"].get<std::string>());
+    EXPECT_EQ(lines[k]["request"]["request_id"], lines[k]["response"]["request_id"]);
+    ++per_client[lines[k]["client_id"].get<std::string>()];
+  }
+  EXPECT_EQ(ids.size(), lines.size());
+  ASSERT_EQ(per_client.size(), static_cast<std::size_t>(kClients));
+  for (const auto& [client, n] : per_client) EXPECT_EQ(n, kRequests) << client;
+  EXPECT_EQ(svc.stop(), 0);
+}
+
+TEST(Concurrency, AFullQueueIsRefusedAtOnceWith503) {
+  t::ServiceOptions o;
+  o.workers = 1;
+  o.queue_capacity = 1;
+  t::ServiceProcess svc(o);
+  svc.start();
+  // Twelve clients at once against one worker and one queue slot: at most two are admitted at
+  // any moment, so some must be refused (DRCMPC solves take tens of milliseconds).
+  constexpr int kClients = 12;
+  std::atomic<int> ok{0}, busy{0}, other{0};
+  std::atomic<bool> retry_after{true};
+  std::atomic<int> ready{0};
+  std::vector<std::thread> clients;
+  for (int c = 0; c < kClients; ++c)
+    clients.emplace_back([&, c] {
+      HttpClient http(svc.url());
+      http.get("/v1/health");  // connect first, then all send together
+      ++ready;
+      while (ready < kClients) std::this_thread::yield();
+      for (int k = 0; k < 3; ++k) {
+        const auto r = http.post(
+            "/v1/plan", t::scenarioOneBody("drcmpc", t::tag("b", c) + t::tag("-", k)).dump());
+        if (r.status == 200) {
+          ++ok;
+        } else if (r.status == 503) {
+          ++busy;
+          if (json::parse(r.body)["error"]["code"] != "busy") retry_after = false;
+        } else {
+          ++other;
+        }
+      }
+    });
+  for (auto& th : clients) th.join();
+  EXPECT_GT(busy, 0);
+  EXPECT_GT(ok, 0);
+  EXPECT_EQ(other, 0);
+  EXPECT_TRUE(retry_after);
+  // The refused ones changed nothing: one log line per 200.
+  EXPECT_EQ(t::readLogLines(svc.logDir()).size(), static_cast<std::size_t>(ok.load()));
+  // And the Retry-After header is there.
+  std::atomic<bool> seen{false};
+  for (int attempt = 0; attempt < 20 && !seen; ++attempt) {
+    std::vector<std::thread> burst;
+    for (int c = 0; c < 6; ++c)
+      burst.emplace_back([&] {
+        const auto r = t::rawHttp(
+            svc.port(),
+            "POST /v1/plan HTTP/1.1\r\nHost: x\r\nConnection: close\r\nContent-Length: " +
+                std::to_string(t::scenarioOneBody("drcmpc", "r").dump().size()) + "\r\n\r\n" +
+                t::scenarioOneBody("drcmpc", "r").dump());
+        if (r.status == 503 && r.headers.find("Retry-After: 1") != std::string::npos) seen = true;
+      });
+    for (auto& th : burst) th.join();
+  }
+  EXPECT_TRUE(seen);
+}

@@ -1,0 +1,139 @@
+// DDS against the real service: participants in separate processes on loopback (the test process
+// and drcmpc-client are clients; drcmpc-service is the server), on a domain of their own.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fstream>
+#include <thread>
+
+#include "clients/dds_plan_client.h"
+#include "clients/http_client.h"
+#include "idl/drcmpc.h"
+#include "service/dds_convert.h"
+#include "service/dds_participant.h"
+#include "service_process.h"
+#include "service_requests.h"
+
+using drcmpc::clients::DdsPlanClient;
+using drcmpc::clients::HttpClient;
+using nlohmann::json;
+namespace t = drcmpc::test;
+using namespace std::chrono_literals;
+
+namespace {
+
+const std::string kProfile = DRCMPC_SOURCE_DIR "/config/dds/loopback.xml";
+
+std::unique_ptr<t::ServiceProcess> startWithDds() {
+  t::ServiceOptions o;
+  o.dds = true;
+  auto svc = std::make_unique<t::ServiceProcess>(o);
+  svc->start();
+  return svc;
+}
+
+drcmpc::PlanRequest scenarioOne(const std::string& planner) {
+  return drcmpc::dds::wireRequestFromJson(t::scenarioOneBody(planner, "")).request;
+}
+
+}  // namespace
+
+TEST(Dds, RoundTripFromASeparateClientProcess) {
+  auto svc = startWithDds();
+  const std::string request = svc->dir() + "/request.json";
+  std::ofstream(request) << t::scenarioOneBody("cmpc", "dds-round-trip").dump();
+  std::string out;
+  const int rc = t::runCommand({t::clientBinary(), "plan", "--dds", "--domain",
+                                std::to_string(svc->domain()), "--profile", kProfile, request},
+                               &out);
+  ASSERT_EQ(rc, 0) << out << svc->stderrText();
+  const json r = json::parse(out);
+  EXPECT_EQ(r["request_id"], "dds-round-trip");
+  EXPECT_TRUE(r["status"] == "solved" || r["status"] == "solved_soft" || r["status"] == "fallback");
+  EXPECT_EQ(r["model"]["name"], "fixture");
+  EXPECT_EQ(r["states"].size(), 9u);
+  const auto lines = t::readLogLines(svc->logDir());
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_EQ(lines[0]["source"], "dds");
+  EXPECT_EQ(lines[0]["response"]["request_id"], "dds-round-trip");
+  EXPECT_EQ(svc->stop(), 0);
+}
+
+TEST(Dds, EachClientGetsOnlyItsOwnResponsesThroughTheContentFilter) {
+  auto svc = startWithDds();
+  DdsPlanClient a(svc->domain(), kProfile, "client-a");
+  DdsPlanClient b(svc->domain(), kProfile, "client-b");
+  EXPECT_TRUE(a.filtered());
+  EXPECT_TRUE(b.filtered());
+  ASSERT_TRUE(a.waitForService(20s));
+  ASSERT_TRUE(b.waitForService(20s));
+  std::vector<std::string> errors;
+  std::thread tb([&] {
+    for (int k = 0; k < 20; ++k) {
+      auto r = b.plan(scenarioOne("nmpc"), "", 30s);
+      if (!r || r->client_id() != "client-b") errors.push_back("b " + std::to_string(k));
+    }
+  });
+  for (int k = 0; k < 20; ++k) {
+    auto r = a.plan(scenarioOne("nmpc"), "", 30s);
+    ASSERT_TRUE(r.has_value()) << k;
+    EXPECT_EQ(r->client_id(), "client-a");
+    EXPECT_EQ(r->status(), "solved");
+  }
+  tb.join();
+  EXPECT_TRUE(errors.empty()) << errors.front();
+  EXPECT_EQ(t::readLogLines(svc->logDir()).size(), 40u);
+}
+
+TEST(Dds, BadRequestsAreAnsweredInvalidNamingTheField) {
+  auto svc = startWithDds();
+  DdsPlanClient c(svc->domain(), kProfile);
+  ASSERT_TRUE(c.waitForService(20s));
+  // DDS doubles can carry NaN, which JSON cannot.
+  auto nan = scenarioOne("cmpc");
+  nan.ego[0] = std::nan("");
+  auto r = c.plan(nan, "", 30s);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->status(), "invalid");
+  EXPECT_EQ(r->field(), "ego.px");
+  r = c.plan(scenarioOne("cmpc"), "nope@3", 30s);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->status(), "invalid");
+  EXPECT_EQ(r->field(), "model");
+  r = c.plan(scenarioOne("teb"), "", 30s);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->field(), "planner");
+  r = c.plan(scenarioOne("nmpc"), "", 30s);  // and still answering
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->status(), "solved");
+  EXPECT_EQ(t::readLogLines(svc->logDir()).size(), 1u);  // only the plan
+}
+
+TEST(Dds, ActivationsArePublishedAsModelEvents) {
+  auto svc = startWithDds();
+  using namespace eprosima::fastdds::dds;
+  drcmpc::dds::Participant p(svc->domain(), kProfile);
+  DataReader* events =
+      p.subscriber()->create_datareader(p.eventTopic(), drcmpc::dds::Participant::eventReaderQos());
+  ASSERT_NE(events, nullptr);
+  HttpClient http(svc->url());
+  const auto started = http.post("/v1/train", json{{"config", {{"seed", 9}}}}.dump());
+  ASSERT_EQ(started.status, 202);
+  // Transient local: the event reaches this reader even if it matched after the activation.
+  drcmpc::msg::ModelEventMsg e;
+  SampleInfo info;
+  bool got = false;
+  for (int k = 0; k < 3000 && !got; ++k) {
+    while (events->take_next_sample(&e, &info) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+      if (info.valid_data && e.version() == 2) got = true;
+    if (!got) std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_TRUE(got);
+  EXPECT_EQ(e.event(), "activated");
+  EXPECT_EQ(e.name(), "fixture");
+  EXPECT_EQ(e.previous_version(), 1);
+  EXPECT_EQ(e.time().back(), 'Z');
+}

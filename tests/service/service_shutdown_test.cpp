@@ -1,0 +1,57 @@
+// Graceful shutdown of the real service: SIGTERM or SIGINT stops accepting, answers every
+// request already admitted, flushes the log and exits 0.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <atomic>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "clients/http_client.h"
+#include "service_process.h"
+#include "service_requests.h"
+
+using drcmpc::clients::HttpClient;
+using nlohmann::json;
+namespace t = drcmpc::test;
+
+TEST(Shutdown, SigtermAnswersAdmittedRequestsFlushesTheLogAndExitsZero) {
+  t::ServiceOptions o;
+  o.workers = 1;
+  t::ServiceProcess svc(o);
+  svc.start();
+  constexpr int kClients = 4;
+  std::atomic<int> ok{0};
+  std::vector<std::thread> clients;
+  for (int c = 0; c < kClients; ++c)
+    clients.emplace_back([&, c] {
+      HttpClient http(svc.url());
+      const auto r =
+          http.post("/v1/plan", t::scenarioOneBody("drcmpc", t::tag("in-flight-", c)).dump());
+      if (r.status == 200) ++ok;
+    });
+  // Wait until the single worker is busy and the others wait in its queue.
+  HttpClient probe(svc.url());
+  bool queued = false;
+  for (int k = 0; k < 5000 && !queued; ++k) {
+    const auto h = probe.get("/v1/health");
+    queued = h.status == 200 && json::parse(h.body)["queue_depth"].get<int>() >= 2;
+    if (!queued) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_TRUE(queued);
+  svc.signal(SIGTERM);
+  for (auto& th : clients) th.join();
+  EXPECT_EQ(svc.wait(), 0) << svc.stderrText();
+  EXPECT_EQ(ok, kClients);  // admitted before the signal: all answered
+  // Flushed: one complete line per answer.
+  const auto lines = t::readLogLines(svc.logDir());
+  EXPECT_EQ(lines.size(), static_cast<std::size_t>(kClients));
+  EXPECT_NE(svc.stderrText().find("stopped"), std::string::npos);
+}
+
+TEST(Shutdown, SigintExitsZeroToo) {
+  t::ServiceProcess svc;
+  svc.start();
+  EXPECT_EQ(svc.stop(SIGINT), 0) << svc.stderrText();
+}
