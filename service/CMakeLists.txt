@@ -23,6 +23,9 @@ add_library(drcmpc_service
   json_limits.cpp
   model_ref.cpp
   model_registry.cpp
+  worker_protocol.cpp
+  worker_process.cpp
+  planner_worker.cpp
   worker_pool.cpp
   response_log.cpp
   metrics.cpp

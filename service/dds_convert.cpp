@@ -126,14 +126,9 @@ msg::PlanResponseMsg statusMsg(const std::string& client_id, const std::string& 
   return m;
 }
 
-nlohmann::json toJson(const msg::PlanResponseMsg& m) {
+std::optional<PlanResponse> responseFromMsg(const msg::PlanResponseMsg& m) {
   const auto status = planStatus(m.status());
-  if (!status) {
-    nlohmann::json j = {
-        {"request_id", m.request_id()}, {"status", m.status()}, {"message", m.message()}};
-    if (!m.field().empty()) j["field"] = m.field();
-    return j;
-  }
+  if (!status) return std::nullopt;
   PlanResponse r;
   r.request_id = m.request_id();
   r.status = *status;
@@ -160,7 +155,15 @@ nlohmann::json toJson(const msg::PlanResponseMsg& m) {
   r.max_slack = m.max_slack();
   r.solver_status = m.solver_status();
   r.warm_started = m.warm_started();
-  return drcmpc::toJson(r);
+  return r;
+}
+
+nlohmann::json toJson(const msg::PlanResponseMsg& m) {
+  if (auto r = responseFromMsg(m)) return drcmpc::toJson(*r);
+  nlohmann::json j = {
+      {"request_id", m.request_id()}, {"status", m.status()}, {"message", m.message()}};
+  if (!m.field().empty()) j["field"] = m.field();
+  return j;
 }
 
 WireRequest wireRequestFromJson(const nlohmann::json& j) {

@@ -2,6 +2,7 @@
 // The DDS types of idl/drcmpc.idl and the core's PlanRequest / PlanResponse, field for field
 // (docs/api.md; an optional JSON number is a has_X flag and a value on the wire).
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "core/planner/plan_types.h"
@@ -24,6 +25,9 @@ msg::PlanResponseMsg toMsg(const PlanResponse& r, const std::string& client_id);
 msg::PlanResponseMsg statusMsg(const std::string& client_id, const std::string& request_id,
                                const std::string& status, const std::string& message,
                                const std::string& field);
+// The PlanResponse of a message whose status is a plan status (solved, solved_soft, fallback,
+// invalid); nullopt for "busy" and other non-plan statuses.
+std::optional<PlanResponse> responseFromMsg(const msg::PlanResponseMsg& m);
 // The JSON of docs/api.md, as the HTTP API answers; "busy" responses keep their status.
 nlohmann::json toJson(const msg::PlanResponseMsg& m);
 // A PlanRequest as the wire request of a JSON body (for clients that read request files).

@@ -11,6 +11,7 @@
 
 #include "io/json_field_error.h"
 #include "io/model_json.h"
+#include "service/planner_worker.h"
 #include "service/service.h"
 
 using namespace drcmpc;
@@ -36,7 +37,32 @@ start-up failure.
 
 }  // namespace
 
+// The hidden mode of a planner process (service/planner_worker.h), started by the service:
+// --planner-worker-fd N --planner-config P --store S [--warm-model name@version], any order.
+int workerMain(int argc, char** argv) {
+  service::PlannerWorkerSetup setup;
+  for (int k = 1; k + 1 < argc; k += 2) {
+    const std::string a = argv[k], v = argv[k + 1];
+    if (a == "--planner-worker-fd")
+      setup.fd = std::atoi(v.c_str());
+    else if (a == "--planner-config")
+      setup.planner_config = v;
+    else if (a == "--store")
+      setup.store_root = v;
+    else if (a == "--warm-model")
+      setup.warm_model = v;
+  }
+  try {
+    return service::runPlannerWorker(setup);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "drcmpc-service worker: %s\n", e.what());
+    return 2;
+  }
+}
+
 int main(int argc, char** argv) {
+  for (int k = 1; k < argc; ++k)
+    if (std::strcmp(argv[k], "--planner-worker-fd") == 0) return workerMain(argc, argv);
   std::string config_path, ready_file;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
@@ -97,7 +123,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "drcmpc-service: --ready-file: %s\n", e.what());
     }
   }
-  std::fprintf(stderr, "drcmpc-service: listening on http://%s:%d\n", "127.0.0.1", svc->httpPort());
+  std::fprintf(stderr, "drcmpc-service: serving HTTP on port %d\n", svc->httpPort());
   svc->run();
   done = true;
   pthread_kill(signals.native_handle(), SIGTERM);  // wake sigwait if no signal came

@@ -8,6 +8,7 @@
 #include "service/dds_bridge.h"
 #include "service/http_api.h"
 #include "service/service_context.h"
+#include "service/worker_process.h"
 #include "trainer/fixture_model.h"
 
 namespace drcmpc::service {
@@ -59,9 +60,10 @@ struct Service::Parts {
         log(config.log.dir, config.log.rotate_bytes) {
     ensureDefaultModel();
     models.loadAll();
-    pool = std::make_unique<WorkerPool>(config.effectiveWorkers(),
-                                        static_cast<std::size_t>(config.queue_capacity),
-                                        planner_config, models.active(config.models.default_name));
+    pool = std::make_unique<WorkerPool>(
+        config.effectiveWorkers(), static_cast<std::size_t>(config.queue_capacity), planner_config,
+        WorkerCommand{selfExecutable(), config.planner_config, config.models.store},
+        models.active(config.models.default_name));
     gateway = std::make_unique<PlanGateway>(planner_config, models, *pool, log, metrics,
                                             config.models.default_name);
     training = makeFixtureTrainingBackend();

@@ -1,13 +1,17 @@
 #pragma once
-// The planner threads. Each worker owns its planners (a PlannerSuite per model version it has
-// served, the NLPs built once and reused request after request); a suite is rebuilt only when a
-// request names a model version the worker has not served recently. Requests wait in a bounded
-// queue: when it is full, trySubmit refuses at once (the caller answers 503 / "busy") instead of
-// letting waiting time grow without bound.
+// The planner workers: N planner processes (service/planner_worker.h explains why processes),
+// each driven by one thread of the service that hands it one request at a time. Requests wait
+// in a bounded queue: when it is full, trySubmit refuses at once (the caller answers 503 /
+// "busy") instead of letting waiting time grow without bound.
 //
-// Warm starts: a worker's planner starts from its previous plan only when the new ego state is
+// Each worker owns its planners (a PlannerSuite per model version it serves, the NLPs built once
+// and reused); they are rebuilt only when a request names a version the worker has not served
+// recently. Warm starts: a planner starts from its previous plan only when the new ego state is
 // within warm_start_radius of that plan's x(1) (core/planner), so requests of unrelated clients
-// sharing a worker do not start each other badly; they just start cold.
+// sharing a worker just start cold.
+//
+// A worker that dies (a solver abort) is restarted; the request it was solving gets the braking
+// plan of the fallback path, status "fallback", with a message saying so.
 #include <condition_variable>
 #include <cstddef>
 #include <deque>
@@ -24,6 +28,8 @@
 
 namespace drcmpc::service {
 
+class WorkerProcess;
+
 enum class Source { Http, Dds };
 const char* toString(Source s);
 
@@ -32,14 +38,22 @@ struct PlanJob {
   std::shared_ptr<const ServedModel> model;  // nullptr: no model (NMPC only)
   Source source = Source::Http;
   std::string client_id;
-  // Called on the worker thread with the response, exactly once.
+  // Called on a driver thread with the response, exactly once.
   std::function<void(const PlanJob&, PlanResponse&)> done;
+};
+
+// How to start a planner process.
+struct WorkerCommand {
+  std::string executable;      // drcmpc-service itself (selfExecutable())
+  std::string planner_config;  // path, or "" for the built-in defaults
+  std::string store_root;
 };
 
 class WorkerPool {
  public:
   // warm: the model whose planners every worker builds before taking requests (may be null).
-  WorkerPool(int workers, std::size_t capacity, PlannerConfig config,
+  // Throws when a worker cannot be started.
+  WorkerPool(int workers, std::size_t capacity, PlannerConfig config, WorkerCommand command,
              std::shared_ptr<const ServedModel> warm);
   ~WorkerPool();
   WorkerPool(const WorkerPool&) = delete;
@@ -47,23 +61,34 @@ class WorkerPool {
 
   // false (and the job untouched) when the queue is full or the pool is shutting down.
   bool trySubmit(PlanJob& job);
-  // Refuses new jobs, lets the workers finish every job already queued, joins them.
+  // Refuses new jobs, lets the workers finish every job already queued, stops the processes.
   void shutdown();
 
   std::size_t depth() const;  // jobs waiting (not those being solved)
   std::size_t capacity() const { return capacity_; }
-  int workers() const { return static_cast<int>(threads_.size()); }
+  int workers() const { return workers_; }
+  std::uint64_t restarts() const;
+  // The worker processes' pids (0 for one being restarted), for RSS accounting and tests.
+  std::vector<int> workerPids() const;
 
  private:
-  void run(std::shared_ptr<const ServedModel> warm);
+  void drive(int slot, std::unique_ptr<WorkerProcess> process);
 
   const std::size_t capacity_;
+  const int workers_;
   const PlannerConfig config_;
   mutable std::mutex mutex_;
   std::condition_variable ready_;
   std::deque<PlanJob> queue_;
   bool stopping_ = false;
+  std::uint64_t restarts_ = 0;
+  std::vector<int> pids_;
   std::vector<std::thread> threads_;
 };
+
+// The fallback answer when no planner could answer: the braking plan with constant-velocity
+// predictions (core/planner's fallback contract).
+PlanResponse brakingResponse(const PlannerConfig& config, const PlanJob& job,
+                             const std::string& why);
 
 }  // namespace drcmpc::service

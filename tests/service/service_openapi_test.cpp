@@ -68,8 +68,9 @@ TEST(OpenApi, TheRunningServerAnswersEveryDocumentedRoute) {
                         (method == "POST" ? "Content-Length: 2\r\n" : "") + "\r\n" + body);
     EXPECT_NE(r.status, 0) << path;
     EXPECT_NE(r.status, 405) << path << ": " << r.body;
-    if (r.status == 404)
+    if (r.status == 404) {
       EXPECT_EQ(r.body.find("\"code\":\"not_found\""), std::string::npos) << path;
+    }
   }
   std::filesystem::remove_all(dash);
 }
