@@ -1,17 +1,6 @@
 # drcmpc-service: the edges (HTTP via cpp-httplib, DDS via Fast DDS) around the core planners.
 # The core library never sees any of this.
 
-# The model store comes from branch `store` (io/model_store.{h,cpp} in drcmpc_io). Until it is
-# merged, a stand-in with the same API is compiled from service/interim/.
-if(EXISTS ${PROJECT_SOURCE_DIR}/io/model_store.cpp)
-  add_library(drcmpc_model_store INTERFACE)
-  target_link_libraries(drcmpc_model_store INTERFACE drcmpc_io)
-else()
-  add_library(drcmpc_model_store interim/io/model_store.cpp)
-  target_include_directories(drcmpc_model_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/interim)
-  target_link_libraries(drcmpc_model_store PUBLIC drcmpc_io)
-endif()
-
 # DDS participant and type conversions, shared by the service and its clients.
 add_library(drcmpc_dds dds_participant.cpp dds_convert.cpp)
 target_include_directories(drcmpc_dds PUBLIC ${PROJECT_SOURCE_DIR})
@@ -30,6 +19,7 @@ add_library(drcmpc_service
   response_log.cpp
   metrics.cpp
   job_manager.cpp
+  training_worker.cpp
   training_backend.cpp
   static_files.cpp
   api_routes.cpp
@@ -41,7 +31,7 @@ add_library(drcmpc_service
 )
 target_include_directories(drcmpc_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drcmpc_service
-  PUBLIC drcmpc_core drcmpc_io drcmpc_trainer drcmpc_model_store drcmpc_dds
+  PUBLIC drcmpc_core drcmpc_io drcmpc_trainer drcmpc_dds
          nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PkgConfig::HTTPLIB)
 

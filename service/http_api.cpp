@@ -278,14 +278,15 @@ struct HttpApi::Impl {
                        "(episode-log records)");
     JobWork work;
     std::string kind;
-    ModelStore& store = ctx.store;
     TrainingBackend& training = ctx.training;
     if (has_config) {
       const json config = j["config"];
+      if (!config.is_object())
+        throw FieldError("config", "must be a training configuration object");
       training.checkConfig(config);
       kind = "train";
-      work = [&store, &training, name, config](const JobProgress& progress) {
-        return training.trainAndPublish(store, name, config, progress);
+      work = [&training, name, config](const JobProgress& progress) {
+        return training.trainAndPublish(name, config, progress);
       };
     } else {
       if (!j["records"].is_array()) throw FieldError("records", "must be an array of records");
@@ -293,12 +294,12 @@ struct HttpApi::Impl {
       for (std::size_t k = 0; k < records.size(); ++k)
         if (!records[k].is_object())
           throw FieldError("records[" + std::to_string(k) + "]", "must be an object");
+      if (!ctx.store.has(name))
+        throw ApiError(404, "unknown_model", "model: no model '" + name + "' to update", "model");
       training.checkRecords(records);
       kind = "update";
-      if (!store.has(name))
-        throw ApiError(404, "unknown_model", "model: no model '" + name + "' to update", "model");
-      work = [&store, &training, name, records = std::move(records)](const JobProgress& progress) {
-        return training.updateModelWithEpisodes(store, name, records, progress);
+      work = [&training, name, records = std::move(records)](const JobProgress& progress) {
+        return training.updateModelWithEpisodes(name, records, progress);
       };
     }
     JobInfo job;

@@ -13,6 +13,7 @@
 #include "io/model_json.h"
 #include "service/planner_worker.h"
 #include "service/service.h"
+#include "service/training_worker.h"
 
 using namespace drcmpc;
 
@@ -38,7 +39,7 @@ start-up failure.
 }  // namespace
 
 // The hidden mode of a planner process (service/planner_worker.h), started by the service:
-// --planner-worker-fd N --planner-config P --store S [--warm-model name@version], any order.
+// --planner-worker-fd N --planner-config P --store S --parent-pid P [--warm-model name@version].
 int workerMain(int argc, char** argv) {
   service::PlannerWorkerSetup setup;
   for (int k = 1; k + 1 < argc; k += 2) {
@@ -51,6 +52,8 @@ int workerMain(int argc, char** argv) {
       setup.store_root = v;
     else if (a == "--warm-model")
       setup.warm_model = v;
+    else if (a == "--parent-pid")
+      setup.parent_pid = std::atoi(v.c_str());
   }
   try {
     return service::runPlannerWorker(setup);
@@ -60,9 +63,24 @@ int workerMain(int argc, char** argv) {
   }
 }
 
+// The hidden mode of a training process (service/training_worker.h), started for each job:
+// --training-worker-fd N --store S --parent-pid P.
+int trainingMain(int argc, char** argv) {
+  int fd = -1, parent = 0;
+  std::string store;
+  for (int k = 1; k + 1 < argc; k += 2) {
+    if (std::strcmp(argv[k], "--training-worker-fd") == 0) fd = std::atoi(argv[k + 1]);
+    if (std::strcmp(argv[k], "--store") == 0) store = argv[k + 1];
+    if (std::strcmp(argv[k], "--parent-pid") == 0) parent = std::atoi(argv[k + 1]);
+  }
+  return service::runTrainingWorker(fd, store, parent);
+}
+
 int main(int argc, char** argv) {
-  for (int k = 1; k < argc; ++k)
+  for (int k = 1; k < argc; ++k) {
     if (std::strcmp(argv[k], "--planner-worker-fd") == 0) return workerMain(argc, argv);
+    if (std::strcmp(argv[k], "--training-worker-fd") == 0) return trainingMain(argc, argv);
+  }
   std::string config_path, ready_file;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];

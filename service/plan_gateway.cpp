@@ -72,8 +72,11 @@ void PlanGateway::submit(PlanCall call, std::function<void(PlanOutcome&&)> done)
       model = models_.resolve(*call.model);
     } catch (const StoreError& e) {
       if (e.kind() == StoreError::Kind::NotFound)
-        return refuse(404, "unknown_model", "model: " + std::string(e.what()), "model");
-      return refuse(400, "invalid_request", "model: " + std::string(e.what()), "model");
+        return refuse(404, "unknown_model",
+                      "model: '" + call.model->text() + "' is not in the model store", "model");
+      return refuse(400, "invalid_request",
+                    "model: '" + call.model->text() + "' cannot be loaded (" + e.what() + ")",
+                    "model");
     }
   } else {
     model = models_.active(default_model_);

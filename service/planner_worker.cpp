@@ -71,6 +71,8 @@ int runPlannerWorker(const PlannerWorkerSetup& setup) {
   ::signal(SIGTERM, SIG_IGN);
   ::signal(SIGPIPE, SIG_IGN);
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  // The service may have died before the line above took effect.
+  if (setup.parent_pid > 0 && ::getppid() != setup.parent_pid) return 0;
   const PlannerConfig config =
       setup.planner_config.empty() ? PlannerConfig{} : loadPlannerConfigFile(setup.planner_config);
   Planners planners(config, setup.store_root);

@@ -19,6 +19,7 @@ struct PlannerWorkerSetup {
   std::string planner_config;  // "" : built-in defaults
   std::string store_root;      // models are loaded from here by exact version
   std::string warm_model;      // "name@version" built at start, or ""
+  int parent_pid = 0;          // the service: the worker exits if it is not its parent any more
 };
 
 // Returns the process exit status.

@@ -66,7 +66,8 @@ struct Service::Parts {
         models.active(config.models.default_name));
     gateway = std::make_unique<PlanGateway>(planner_config, models, *pool, log, metrics,
                                             config.models.default_name);
-    training = makeFixtureTrainingBackend();
+    training =
+        makeProcessTrainingBackend(selfExecutable(), config.models.store, config.training_base_dir);
     // A finished job's version is served before the job reads as succeeded.
     jobs = std::make_unique<JobManager>(static_cast<std::size_t>(config.max_jobs_kept),
                                         [this](const JobInfo& job) { models.refresh(job.model); });

@@ -127,6 +127,7 @@ ServiceConfig serviceConfigFromJson(const json& j, const std::string& base_dir) 
   top.string("planner_config", c.planner_config);
   top.string("dashboard_dir", c.dashboard_dir);
   top.integer("max_jobs_kept", c.max_jobs_kept, 1, 100000);
+  top.string("training_base_dir", c.training_base_dir, false);
   top.finish();
 
   c.dds.profile = resolve(base_dir, c.dds.profile);
@@ -135,6 +136,7 @@ ServiceConfig serviceConfigFromJson(const json& j, const std::string& base_dir) 
   c.log.dir = resolve(base_dir, c.log.dir);
   c.planner_config = resolve(base_dir, c.planner_config);
   c.dashboard_dir = resolve(base_dir, c.dashboard_dir);
+  c.training_base_dir = resolve(base_dir, c.training_base_dir);
   if (c.dds.enabled && !fs::is_regular_file(c.dds.profile))
     throw FieldError("dds.profile", "'" + c.dds.profile + "' is not a readable file");
   if (!c.planner_config.empty() && !fs::is_regular_file(c.planner_config))

@@ -34,8 +34,8 @@ struct DdsConfig {
 };
 
 struct ModelsConfig {
-  std::string store = "../var/models";   // ModelStore root
-  std::string default_name = "fixture";  // the model of requests that name none
+  std::string store = "../models";       // ModelStore root
+  std::string default_name = "default";  // the model of requests that name none
   // When the store has no default model at start: publish this model file as its first version,
   // or, when empty, the fixture model (trainer/fixture_model.h).
   std::string seed_file;
@@ -43,7 +43,7 @@ struct ModelsConfig {
 };
 
 struct LogConfig {
-  std::string dir = "../var/log";
+  std::string dir = "../logs";
   std::size_t rotate_bytes = 16u << 20;  // start a new file once the current one reaches this
 };
 
@@ -57,6 +57,9 @@ struct ServiceConfig {
   std::string planner_config = "planner.json";  // "" : the built-in planner defaults
   std::string dashboard_dir = "../dashboard";   // static files under "/"; "" : none
   int max_jobs_kept = 100;                      // finished training jobs remembered
+  // Scenario paths in posted training configurations are relative to this folder, so that
+  // config/train/*.json can be posted as they are.
+  std::string training_base_dir = "train";
 
   // Worker count after resolving 0 to the number of cores.
   int effectiveWorkers() const;

@@ -1,80 +1,156 @@
 #include "service/training_backend.h"
 
-#include <chrono>
-#include <set>
-#include <thread>
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+#include "io/episode_log.h"
 #include "io/json_field_error.h"
-#include "trainer/fixture_model.h"
+#include "service/worker_protocol.h"
+#include "trainer/train_config.h"
 
 namespace drcmpc::service {
 namespace {
 
 using nlohmann::json;
 
-long long intField(const json& config, const char* key, long long fallback, long long lo,
-                   long long hi) {
-  auto it = config.find(key);
-  if (it == config.end()) return fallback;
-  if (!it->is_number_integer() || it->get<long long>() < lo || it->get<long long>() > hi)
-    throw FieldError(std::string("config.") + key, "must be an integer in [" + std::to_string(lo) +
-                                                       ", " + std::to_string(hi) + "]");
-  return it->get<long long>();
-}
-
-class FixtureTrainingBackend final : public TrainingBackend {
+// One training process, in a process group of its own so that cancelling kills its forked
+// data-generation workers too.
+class TrainingProcess {
  public:
-  void checkConfig(const json& config) const override { options(config); }
-
-  void checkRecords(const std::vector<json>&) const override {
-    throw FieldError("records",
-                     "training from episode-log records needs the trainer "
-                     "(trainer/model_update.h), which this build does not have yet");
-  }
-
-  int trainAndPublish(ModelStore& store, const std::string& name, const json& config,
-                      const JobProgress& progress) override {
-    const auto [opt, hold_ms] = options(config);
-    progress(0.05, "simulating episodes and fitting");
-    CkmeModel model = makeFixtureModel(opt);
-    using clock = std::chrono::steady_clock;
-    const auto until = clock::now() + std::chrono::milliseconds(hold_ms);
-    while (clock::now() < until) {
-      const double left = std::chrono::duration<double, std::milli>(until - clock::now()).count();
-      progress(0.1 + 0.8 * (1.0 - left / static_cast<double>(hold_ms)), "holding");
-      std::this_thread::sleep_for(std::chrono::milliseconds(std::min<long long>(50, hold_ms)));
+  TrainingProcess(const std::string& exe, const std::string& store) {
+    int sv[2];
+    if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0)
+      throw std::runtime_error(std::string("training: socketpair: ") + std::strerror(errno));
+    std::vector<std::string> args = {
+        exe,   "--training-worker-fd", std::to_string(sv[1]),     "--store",
+        store, "--parent-pid",         std::to_string(::getpid())};
+    std::vector<char*> cargs;
+    for (auto& a : args) cargs.push_back(a.data());
+    cargs.push_back(nullptr);
+    pid_ = ::fork();
+    if (pid_ < 0) throw std::runtime_error(std::string("training: fork: ") + std::strerror(errno));
+    if (pid_ == 0) {
+      ::setpgid(0, 0);
+      ::fcntl(sv[1], F_SETFD, 0);
+      ::dup2(2, 1);
+      ::execv(cargs[0], cargs.data());
+      ::_exit(127);
     }
-    progress(0.95, "publishing");
-    model.metadata_json = json{{"trainer", "fixture"}, {"config", config}}.dump();
-    return store.publish(name, model, "", true);
+    ::setpgid(pid_, pid_);  // also here: whichever runs first, the group exists before a kill
+    ::close(sv[1]);
+    fd_ = sv[0];
   }
-
-  int updateModelWithEpisodes(ModelStore&, const std::string&, const std::vector<json>& records,
-                              const JobProgress&) override {
-    checkRecords(records);
-    return 0;
+  ~TrainingProcess() {
+    if (fd_ >= 0) ::close(fd_);
+    if (pid_ > 0) {
+      if (!exited_) {
+        ::kill(-pid_, SIGKILL);
+        ::kill(pid_, SIGKILL);
+      }
+      int status = 0;
+      ::waitpid(pid_, &status, 0);
+    }
+  }
+  int fd() const { return fd_; }
+  void finished() { exited_ = true; }
+  std::string howItEnded() {
+    int status = 0;
+    if (::waitpid(pid_, &status, 0) != pid_) return "ended";
+    pid_ = -1;
+    return WIFSIGNALED(status) ? "was killed by signal " + std::to_string(WTERMSIG(status))
+                               : "exited with status " + std::to_string(WEXITSTATUS(status));
   }
 
  private:
-  static std::pair<FixtureOptions, long long> options(const json& config) {
-    if (!config.is_object()) throw FieldError("config", "must be an object");
-    static const std::set<std::string> known = {"samples", "episodes", "seed", "hold_ms"};
-    for (auto it = config.begin(); it != config.end(); ++it)
-      if (!known.count(it.key()))
-        throw FieldError("config." + it.key(), "is not a known training option");
-    FixtureOptions opt;
-    opt.samples = static_cast<int>(intField(config, "samples", opt.samples, 1, 2000));
-    opt.episodes = static_cast<int>(intField(config, "episodes", opt.episodes, 1, 5000));
-    opt.seed = static_cast<std::uint64_t>(
-        intField(config, "seed", static_cast<long long>(opt.seed), 0, 1ll << 62));
-    return {opt, intField(config, "hold_ms", 0, 0, 600000)};
+  pid_t pid_ = -1;
+  int fd_ = -1;
+  bool exited_ = false;
+};
+
+class ProcessTrainingBackend final : public TrainingBackend {
+ public:
+  ProcessTrainingBackend(std::string exe, std::string store, std::string base_dir)
+      : exe_(std::move(exe)), store_(std::move(store)), base_dir_(std::move(base_dir)) {}
+
+  void checkConfig(const json& config) const override {
+    try {
+      trainConfigFromJson(config, base_dir_);
+    } catch (const FieldError& e) {
+      // Name the field inside the request body ("config.fit.samples").
+      std::string message = e.what();
+      if (message.rfind(e.field() + ": ", 0) == 0) message.erase(0, e.field().size() + 2);
+      throw FieldError("config." + e.field(), message);
+    }
   }
+
+  void checkRecords(const std::vector<json>& records) const override {
+    if (trajectoriesFromRecords(records).empty())
+      throw FieldError("records", "contain no episode (no header record)");
+  }
+
+  int trainAndPublish(const std::string& name, const json& config,
+                      const JobProgress& progress) override {
+    return run({{"kind", "train"}, {"name", name}, {"config", config}, {"base_dir", base_dir_}},
+               progress);
+  }
+
+  int updateModelWithEpisodes(const std::string& name, const std::vector<json>& records,
+                              const JobProgress& progress) override {
+    return run({{"kind", "update"}, {"name", name}, {"records", records}}, progress);
+  }
+
+ private:
+  int run(const json& job, const JobProgress& progress) {
+    TrainingProcess child(exe_, store_);
+    if (!writeFrame(child.fd(), job.dump()))
+      throw std::runtime_error("the training process " + child.howItEnded() + " at start");
+    double fraction = 0.0;
+    std::string stage = "starting";
+    for (;;) {
+      pollfd p{child.fd(), POLLIN, 0};
+      const int ready = ::poll(&p, 1, 100);
+      if (ready == 0) {
+        progress(fraction, stage);  // throws JobCancelled at shutdown: ~child kills the group
+        continue;
+      }
+      std::string frame;
+      if (ready < 0 || !readFrame(child.fd(), frame))
+        throw std::runtime_error("the training process " + child.howItEnded() +
+                                 " before it published");
+      const json m = json::parse(frame, nullptr, false);
+      if (m.is_discarded()) throw std::runtime_error("the training process sent a bad frame");
+      if (m.contains("progress")) {
+        fraction = m["progress"].get<double>();
+        stage = m.value("stage", stage);
+        progress(fraction, stage);
+      } else if (m.contains("version")) {
+        child.finished();
+        return m["version"].get<int>();
+      } else {
+        child.finished();
+        throw std::runtime_error(m.value("error", std::string("training failed")));
+      }
+    }
+  }
+
+  std::string exe_, store_, base_dir_;
 };
 
 }  // namespace
 
-std::unique_ptr<TrainingBackend> makeFixtureTrainingBackend() {
-  return std::make_unique<FixtureTrainingBackend>();
+std::unique_ptr<TrainingBackend> makeProcessTrainingBackend(std::string executable,
+                                                            std::string store_root,
+                                                            std::string base_dir) {
+  return std::make_unique<ProcessTrainingBackend>(std::move(executable), std::move(store_root),
+                                                  std::move(base_dir));
 }
 
 }  // namespace drcmpc::service

@@ -1,5 +1,7 @@
 #include "service/worker_pool.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
@@ -42,8 +44,9 @@ PlanResponse brakingResponse(const PlannerConfig& config, const PlanJob& job,
 WorkerPool::WorkerPool(int workers, std::size_t capacity, PlannerConfig config,
                        WorkerCommand command, std::shared_ptr<const ServedModel> warm)
     : capacity_(capacity), workers_(std::max(1, workers)), config_(std::move(config)) {
-  std::vector<std::string> argv = {command.executable, "--planner-config", command.planner_config,
-                                   "--store", command.store_root};
+  std::vector<std::string> argv = {
+      command.executable, "--planner-config", command.planner_config,    "--store",
+      command.store_root, "--parent-pid",     std::to_string(::getpid())};
   if (warm) {
     argv.push_back("--warm-model");
     argv.push_back(warm->key());

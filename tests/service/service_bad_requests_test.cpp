@@ -42,6 +42,13 @@ struct BadCase {
 
 std::string auth(const std::string& token) { return "Authorization: Bearer " + token + "\r\n"; }
 
+// A training request with the tiny configuration changed.
+std::string train(const std::function<void(json&)>& change) {
+  json c = t::tinyTrainConfig();
+  change(c);
+  return request("POST", "/v1/train", json{{"config", c}}.dump(), auth(kToken));
+}
+
 std::vector<BadCase> corpus() {
   std::string deep = "{\"ego\":";
   for (int k = 0; k < 100; ++k) deep += "[";
@@ -166,12 +173,14 @@ std::vector<BadCase> corpus() {
       {"train with config and records",
        request("POST", "/v1/train", R"({"config": {}, "records": []})", auth(kToken)), 400,
        "records"},
-      {"train with an unknown option",
-       request("POST", "/v1/train", R"({"config": {"bogus": 1}})", auth(kToken)), 400,
-       "config.bogus"},
-      {"train with a bad option value",
-       request("POST", "/v1/train", R"({"config": {"samples": 0}})", auth(kToken)), 400,
-       "config.samples"},
+      {"train with an unknown option", train([](json& c) { c["bogus"] = 1; }), 400, "config.bogus"},
+      {"train with a bad option value", train([](json& c) { c["fit"]["samples"] = 0; }), 400,
+       "config.fit.samples"},
+      {"train with a missing scenario", train([](json& c) { c["data"]["cases"] = {"nope.json"}; }),
+       400, "config.data.cases[0].file"},
+      {"train with records without an episode",
+       request("POST", "/v1/train", R"({"records": [{"record": "step"}]})", auth(kToken)), 400,
+       "records[0]"},
       {"train an invalid model name",
        request("POST", "/v1/train", R"({"model": "a/b", "config": {}})", auth(kToken)), 400,
        "model"},

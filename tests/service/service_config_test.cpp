@@ -32,7 +32,7 @@ TEST(ServiceConfig, DefaultsAreLoopbackAndResolvedAgainstTheConfigFolder) {
   EXPECT_EQ(c.http.body_limit_bytes, 1u << 20);
   EXPECT_FALSE(c.http.token.has_value());
   EXPECT_EQ(c.dds.profile, kBase + "/dds/loopback.xml");
-  EXPECT_EQ(c.models.store, DRCMPC_SOURCE_DIR "/var/models");
+  EXPECT_EQ(c.models.store, DRCMPC_SOURCE_DIR "/models");
   EXPECT_GE(c.effectiveWorkers(), 1);
 }
 

@@ -119,7 +119,7 @@ TEST(Dds, ActivationsArePublishedAsModelEvents) {
       p.subscriber()->create_datareader(p.eventTopic(), drcmpc::dds::Participant::eventReaderQos());
   ASSERT_NE(events, nullptr);
   HttpClient http(svc->url());
-  const auto started = http.post("/v1/train", json{{"config", {{"seed", 9}}}}.dump());
+  const auto started = http.post("/v1/train", json{{"config", t::tinyTrainConfig(9)}}.dump());
   ASSERT_EQ(started.status, 202);
   // Transient local: the event reaches this reader even if it matched after the activation.
   drcmpc::msg::ModelEventMsg e;

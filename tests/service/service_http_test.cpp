@@ -55,7 +55,7 @@ class Http : public ::testing::Test {
     return json::parse(r.body);
   }
   // Starts a fixture training job and waits until it has finished; returns the job.
-  json trainAndWait(const json& config = json::object()) {
+  json trainAndWait(const json& config = t::tinyTrainConfig()) {
     const json started = postJson("/v1/train", {{"model", "fixture"}, {"config", config}}, 202);
     const std::string id = started["job"]["id"];
     for (int k = 0; k < 6000; ++k) {
@@ -163,8 +163,8 @@ TEST_F(Http, ModelsListShowAndVersions) {
 }
 
 TEST_F(Http, TrainingJobPublishesAndActivatesANewVersion) {
-  const HttpReply started =
-      http->post("/v1/train", json{{"model", "fixture"}, {"config", {{"seed", 11}}}}.dump());
+  const HttpReply started = http->post(
+      "/v1/train", json{{"model", "fixture"}, {"config", t::tinyTrainConfig(11)}}.dump());
   ASSERT_EQ(started.status, 202) << started.body;
   const json job = json::parse(started.body)["job"];
   EXPECT_TRUE(job["state"] == "queued" || job["state"] == "running");
@@ -196,7 +196,7 @@ TEST_F(Http, ActivateSwitchesVersionsAndNeedsTheToken) {
   EXPECT_EQ(anonymous.post("/v1/models/fixture/activate", R"({"version": 2})").status, 401);
   HttpClient wrong(svc->url(), "not-the-token-at-all");
   EXPECT_EQ(wrong.post("/v1/models/fixture/activate", R"({"version": 2})").status, 401);
-  EXPECT_EQ(wrong.post("/v1/train", R"({"config": {}})").status, 401);
+  EXPECT_EQ(wrong.post("/v1/train", json{{"config", t::tinyTrainConfig()}}.dump()).status, 401);
   EXPECT_EQ(getJson("/v1/models/fixture/versions")["active_version"], 1);  // unchanged
   EXPECT_EQ(postJson("/v1/models/fixture/activate", {{"version", 9}}, 404)["error"]["field"],
             "version");

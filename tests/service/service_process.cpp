@@ -102,7 +102,8 @@ ServiceProcess::ServiceProcess(ServiceOptions options) : options_(std::move(opti
       {"workers", options_.workers},
       {"queue_capacity", options_.queue_capacity},
       {"planner_config", sourceDir() + "/config/planner.json"},
-      {"dashboard_dir", options_.dashboard_dir}};
+      {"dashboard_dir", options_.dashboard_dir},
+      {"training_base_dir", sourceDir() + "/config/train"}};
   config.merge_patch(options_.extra);
   std::ofstream(configPath()) << config.dump(2) << "\n";
 }

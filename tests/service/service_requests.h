@@ -26,4 +26,33 @@ inline nlohmann::json scenarioOneBody(const std::string& planner, const std::str
                                                 {"v", 1.0}}})}};
 }
 
+// A training configuration (docs/training.md) that trains in about two seconds: four short
+// episodes of data-generation Case I and a small search. Scenario paths are relative to
+// config/train, the service's training_base_dir in these tests.
+inline nlohmann::json tinyTrainConfig(int seed = 2) {
+  return {{"format", "drcmpc-train/1"},
+          {"name", "tiny"},
+          {"seed", seed},
+          {"data",
+           {{"cases", {"../scenarios/data_case1.json"}},
+            {"episodes", 4},
+            {"steps", 20},
+            {"threads", 1}}},
+          {"fit",
+           {{"samples", 8},
+            {"search_budget", 40},
+            {"random_subsets", 2},
+            {"test_fraction", 0.25},
+            {"epsilon",
+             {{"calibrate", true}, {"resamples", 10}, {"contexts", 10}, {"confidence", 0.95}}}}}};
+}
+
+// One that runs for minutes (hundreds of episodes): for killing a job while it runs.
+inline nlohmann::json longTrainConfig() {
+  nlohmann::json c = tinyTrainConfig(3);
+  c["data"]["episodes"] = 400;
+  c["data"]["steps"] = 50;
+  return c;
+}
+
 }  // namespace drcmpc::test

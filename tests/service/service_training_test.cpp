@@ -49,9 +49,9 @@ TEST(Training, AJobBumpsTheVersionWhilePlansContinue) {
       }
     });
   HttpClient http(svc.url());
-  // hold_ms keeps the job running for a while, so plans are answered before, during and after.
-  const auto started = http.post(
-      "/v1/train", json{{"model", "fixture"}, {"config", {{"seed", 3}, {"hold_ms", 800}}}}.dump());
+  // Training takes a few seconds, so plans are answered before, during and after it.
+  const auto started =
+      http.post("/v1/train", json{{"model", "fixture"}, {"config", t::tinyTrainConfig()}}.dump());
   ASSERT_EQ(started.status, 202) << started.body;
   const std::string id = json::parse(started.body)["job"]["id"];
   json job;
@@ -78,7 +78,7 @@ TEST(Training, AJobBumpsTheVersionWhilePlansContinue) {
   EXPECT_EQ(went_back, 0);
   EXPECT_EQ(newest, 2);
   EXPECT_GT(answered, 4);
-  // One log line per answered plan, and their model versions never decrease per client.
+  // One log line per answered plan.
   EXPECT_EQ(t::readLogLines(svc.logDir()).size(), static_cast<std::size_t>(answered.load()));
   EXPECT_EQ(svc.stop(), 0);
 }
@@ -89,20 +89,20 @@ TEST(Training, KillDashNineDuringAJobLeavesThePreviousModelActive) {
   {
     HttpClient http(svc.url());
     // First a job that finishes: version 2 becomes the active one.
-    auto r = http.post("/v1/train", json{{"config", {{"seed", 5}}}}.dump());
+    auto r = http.post("/v1/train", json{{"config", t::tinyTrainConfig(5)}}.dump());
     ASSERT_EQ(r.status, 202);
     std::string id = json::parse(r.body)["job"]["id"];
     for (int k = 0; k < 3000 && jobState(http, id)["state"] != "succeeded"; ++k)
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     ASSERT_EQ(jobState(http, id)["version"], 2);
     // Then one that is killed while it runs.
-    r = http.post("/v1/train", json{{"config", {{"seed", 6}, {"hold_ms", 60000}}}}.dump());
+    r = http.post("/v1/train", json{{"config", t::longTrainConfig()}}.dump());
     ASSERT_EQ(r.status, 202);
     id = json::parse(r.body)["job"]["id"];
     json job;
     for (int k = 0; k < 3000; ++k) {
       job = jobState(http, id);
-      if (job["state"] == "running" && job["progress"].get<double>() > 0.1) break;
+      if (job["state"] == "running" && job["progress"].get<double>() > 0.0) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     ASSERT_EQ(job["state"], "running");
