@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "service/client_id_filter.h"
 #include "service/dds_convert.h"
 
 namespace drcmpc::clients {
@@ -44,7 +45,8 @@ DdsPlanClient::DdsPlanClient(int domain, const std::string& profile_file, std::s
   dds_ = std::make_unique<dds::Participant>(domain, profile_file);
   std::string filter_name = "drcmpc/plan_response/" + client_id_;
   ContentFilteredTopic* mine = dds_->participant()->create_contentfilteredtopic(
-      filter_name, dds_->responseTopic(), "client_id = %0", {"'" + client_id_ + "'"});
+      filter_name, dds_->responseTopic(), dds::kClientIdFilterExpression, {client_id_},
+      dds::kClientIdFilterClass);
   filtered_ = mine != nullptr;
   TopicDescription* source = mine ? static_cast<TopicDescription*>(mine)
                                   : static_cast<TopicDescription*>(dds_->responseTopic());

@@ -1,9 +1,10 @@
 #pragma once
 // A DDS client of drcmpc-service: writes PlanRequestMsg on drcmpc/plan_request and reads its own
 // PlanResponseMsg from drcmpc/plan_response. "Its own": the reader subscribes through a
-// ContentFilteredTopic "client_id = '<id>'", which Fast DDS 2.9 evaluates at the service's
-// writer, so other clients' responses never reach this process. If the filter cannot be made,
-// the reader takes every response and the client drops the others (filtered() says which).
+// ContentFilteredTopic "client_id = %0" of the custom filter class of service/client_id_filter.h,
+// which Fast DDS 2.9 evaluates at the service's writer, so other clients' responses never reach
+// this process. If the filter cannot be made, the reader takes every response and the client
+// drops the others (filtered() says which).
 // One request at a time: plan() blocks until the response with the request's id arrives.
 #include <chrono>
 #include <memory>

@@ -2,7 +2,7 @@
 # The core library never sees any of this.
 
 # DDS participant and type conversions, shared by the service and its clients.
-add_library(drcmpc_dds dds_participant.cpp dds_convert.cpp)
+add_library(drcmpc_dds dds_participant.cpp dds_convert.cpp client_id_filter.cpp)
 target_include_directories(drcmpc_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drcmpc_dds PUBLIC drcmpc_dds_types drcmpc_io)
 

@@ -58,6 +58,7 @@ void DdsBridge::on_data_available(DataReader* reader) {
     PlanCall call;
     call.source = Source::Dds;
     call.client_id = client_id;
+    call.blocking = false;  // this is Fast DDS's receive thread
     try {
       if (!wire.model.empty()) call.model = parseModelRef(wire.model);
     } catch (const ApiError& e) {

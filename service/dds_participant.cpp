@@ -3,11 +3,10 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <mutex>
 #include <stdexcept>
 
 #include "idl/drcmpcPubSubTypes.h"
-#include "idl/drcmpcTypeObject.h"
+#include "service/client_id_filter.h"
 
 namespace drcmpc::dds {
 
@@ -15,9 +14,6 @@ using namespace eprosima::fastdds::dds;
 using eprosima::fastrtps::types::ReturnCode_t;
 
 Participant::Participant(int domain, const std::string& profile_file) {
-  // Type objects let the DDS SQL content filter (client_id = %0) read fields of our types.
-  static std::once_flag types_once;
-  std::call_once(types_once, [] { registerdrcmpcTypes(); });
   DomainParticipantFactory* factory = DomainParticipantFactory::get_instance();
   if (factory->load_XML_profiles_file(profile_file) != ReturnCode_t::RETCODE_OK)
     throw std::runtime_error("dds: cannot load the profile file '" + profile_file + "'");
@@ -41,6 +37,9 @@ Participant::Participant(int domain, const std::string& profile_file) {
     participant_ = nullptr;
     throw std::runtime_error("dds: cannot create " + what);
   };
+  if (participant_->register_content_filter_factory(
+          kClientIdFilterClass, clientIdFilterFactory()) != ReturnCode_t::RETCODE_OK)
+    fail("the client_id content filter");
   TypeSupport request_type(new msg::PlanRequestMsgPubSubType());
   TypeSupport response_type(new msg::PlanResponseMsgPubSubType());
   TypeSupport event_type(new msg::ModelEventMsgPubSubType());
@@ -63,6 +62,7 @@ Participant::Participant(int domain, const std::string& profile_file) {
 Participant::~Participant() {
   if (!participant_) return;
   participant_->delete_contained_entities();
+  participant_->unregister_content_filter_factory(kClientIdFilterClass);
   DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 

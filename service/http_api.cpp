@@ -6,7 +6,6 @@
 
 #include <cstring>
 #include <fstream>
-#include <future>
 #include <map>
 
 #include "core/planner/planner.h"
@@ -172,16 +171,15 @@ struct HttpApi::Impl {
       call.client_id = c->get<std::string>();
     }
     call.request = planRequestFromJson(j);  // FieldError: 400 naming the field
-    auto promise = std::make_shared<std::promise<PlanOutcome>>();
-    auto outcome = promise->get_future();
-    ctx.gateway.submit(std::move(call),
-                       [promise](PlanOutcome&& o) { promise->set_value(std::move(o)); });
-    const PlanOutcome o = outcome.get();
+    // Blocking: solved on this connection's thread, done runs before submit returns.
+    PlanOutcome o;
+    ctx.gateway.submit(std::move(call), [&o](PlanOutcome&& outcome) { o = std::move(outcome); });
     if (o.kind == PlanOutcome::Kind::Refused)
       throw ApiError(o.http_status, o.code, o.message, o.field);
     if (o.response.status == PlanStatus::Invalid)
       throw ApiError(400, "invalid_request", o.response.message, o.response.field);
-    sendJson(res, 200, toJson(o.response));
+    res.status = 200;
+    res.set_content(o.response_json, "application/json");
   }
 
   void predictRoute(const httplib::Request& req, httplib::Response& res) {

@@ -23,10 +23,16 @@ void PlanGateway::answer(const PlanRequest& request, Source source, const std::s
   const nlohmann::json model_json =
       model ? nlohmann::json{{"name", model->name}, {"version", model->version}}
             : nlohmann::json(nullptr);
-  // A refused request changes nothing, the log included: only computed plans are logged.
+  // A refused request changes nothing, the log included: only computed plans are logged. The
+  // response is serialised once, for the log line and for the HTTP answer.
+  std::string response_json;
   if (response.status != PlanStatus::Invalid) {
+    response_json = toJson(response).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     try {
-      log_.appendPlan(toString(source), client_id, model_json, toJson(request), toJson(response));
+      log_.appendPlan(
+          toString(source), client_id, model_json,
+          toJson(request).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace),
+          response_json);
     } catch (const std::exception& e) {
       // The client still gets its plan; the failure shows on stderr.
       std::fprintf(stderr, "drcmpc-service: %s\n", e.what());
@@ -37,6 +43,7 @@ void PlanGateway::answer(const PlanRequest& request, Source source, const std::s
   PlanOutcome out;
   out.kind = PlanOutcome::Kind::Answered;
   out.response = std::move(response);
+  out.response_json = std::move(response_json);
   out.model = std::move(model);
   done(std::move(out));
 }
@@ -106,7 +113,8 @@ void PlanGateway::submit(PlanCall call, std::function<void(PlanOutcome&&)> done)
   job.done = [this, done](const PlanJob& j, PlanResponse& response) {
     answer(j.request, j.source, j.client_id, j.model, response, done);
   };
-  if (!pool_.trySubmit(job)) {
+  const bool admitted = call.blocking ? pool_.run(job) : pool_.trySubmit(job);
+  if (!admitted) {
     call.request = std::move(job.request);  // untouched by a refused trySubmit
     return refuse(503, "busy",
                   "all " + std::to_string(pool_.workers()) + " workers are busy and " +

@@ -24,6 +24,9 @@ struct PlanCall {
   std::optional<ModelRef> model;  // none: the default model
   Source source = Source::Http;
   std::string client_id;
+  // true: solve on the calling thread (it may block; HTTP handlers). false: on a pool thread
+  // (the DDS listener must not block).
+  bool blocking = true;
 };
 
 struct PlanOutcome {
@@ -33,6 +36,7 @@ struct PlanOutcome {
   enum class Kind { Answered, Refused };
   Kind kind = Kind::Answered;
   PlanResponse response;
+  std::string response_json;  // Answered and not invalid: toJson(response), compact
   std::shared_ptr<const ServedModel> model;
   // Refused only:
   int http_status = 0;  // 404 unknown model, 503 busy
@@ -46,8 +50,8 @@ class PlanGateway {
   PlanGateway(PlannerConfig config, ModelRegistry& models, WorkerPool& pool, ResponseLog& log,
               Metrics& metrics, std::string default_model);
 
-  // done runs exactly once: on the calling thread for refusals and invalid requests, on a worker
-  // thread otherwise. It must not throw.
+  // done runs exactly once, before submit returns when call.blocking (or the request is refused),
+  // on a pool thread otherwise. It must not throw.
   void submit(PlanCall call, std::function<void(PlanOutcome&&)> done);
 
  private:

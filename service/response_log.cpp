@@ -131,11 +131,11 @@ void ResponseLog::openNext() {
 }
 
 std::uint64_t ResponseLog::appendPlan(const std::string& source, const std::string& client_id,
-                                      const nlohmann::json& model, const nlohmann::json& request,
-                                      const nlohmann::json& response) {
+                                      const nlohmann::json& model, const std::string& request_json,
+                                      const std::string& response_json) {
   // Everything but seq and time is formatted outside the lock.
   std::string tail;
-  tail.reserve(4096);
+  tail.reserve(256 + request_json.size() + response_json.size());
   tail += R"(","source":)";
   tail += nlohmann::json(source).dump();
   tail += R"(,"client_id":)";
@@ -143,9 +143,9 @@ std::uint64_t ResponseLog::appendPlan(const std::string& source, const std::stri
   tail += R"(,"model":)";
   tail += model.dump();
   tail += R"(,"request":)";
-  tail += request.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  tail += request_json;
   tail += R"(,"response":)";
-  tail += response.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  tail += response_json;
   tail += "}\n";
 
   std::lock_guard<std::mutex> lock(mutex_);

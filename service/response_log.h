@@ -40,10 +40,12 @@ class ResponseLog {
   ResponseLog(const ResponseLog&) = delete;
   ResponseLog& operator=(const ResponseLog&) = delete;
 
-  // Appends one plan record and returns its seq. request and response are already JSON.
+  // Appends one plan record and returns its seq. request_json and response_json are compact
+  // JSON text of one object each (the caller has them already: the response's is also the HTTP
+  // answer, so it is serialised once).
   std::uint64_t appendPlan(const std::string& source, const std::string& client_id,
-                           const nlohmann::json& model, const nlohmann::json& request,
-                           const nlohmann::json& response);
+                           const nlohmann::json& model, const std::string& request_json,
+                           const std::string& response_json);
   // Records with seq > after, at most limit, with every bad line met on the way.
   LogPage read(std::uint64_t after, std::size_t limit) const;
   // fsync the current file (shutdown).

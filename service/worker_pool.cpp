@@ -43,7 +43,7 @@ PlanResponse brakingResponse(const PlannerConfig& config, const PlanJob& job,
 
 WorkerPool::WorkerPool(int workers, std::size_t capacity, PlannerConfig config,
                        WorkerCommand command, std::shared_ptr<const ServedModel> warm)
-    : capacity_(capacity), workers_(std::max(1, workers)), config_(std::move(config)) {
+    : capacity_(capacity), config_(std::move(config)) {
   std::vector<std::string> argv = {
       command.executable, "--planner-config", command.planner_config,    "--store",
       command.store_root, "--parent-pid",     std::to_string(::getpid())};
@@ -51,102 +51,154 @@ WorkerPool::WorkerPool(int workers, std::size_t capacity, PlannerConfig config,
     argv.push_back("--warm-model");
     argv.push_back(warm->key());
   }
-  pids_.assign(static_cast<std::size_t>(workers_), 0);
-  // Start every process here, so that a worker that cannot start fails the service's start.
-  std::vector<std::unique_ptr<WorkerProcess>> processes;
-  for (int w = 0; w < workers_; ++w) {
-    processes.push_back(std::make_unique<WorkerProcess>(argv));
-    processes.back()->start();
-    pids_[static_cast<std::size_t>(w)] = processes.back()->pid();
+  // Every process starts here, so that a worker that cannot start fails the service's start.
+  slots_.resize(static_cast<std::size_t>(std::max(1, workers)));
+  for (Slot& s : slots_) {
+    s.process = std::make_unique<WorkerProcess>(argv);
+    s.process->start();
   }
-  for (int w = 0; w < workers_; ++w)
-    threads_.emplace_back([this, w, p = processes[static_cast<std::size_t>(w)].release()] {
-      drive(w, std::unique_ptr<WorkerProcess>(p));
-    });
-}
-
-void WorkerPool::drive(int slot, std::unique_ptr<WorkerProcess> process) {
-  for (;;) {
-    PlanJob job;
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      ready_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
-      if (queue_.empty()) break;  // stopping, and every queued job is done
-      job = std::move(queue_.front());
-      queue_.pop_front();
-    }
-    const std::string key = job.model ? job.model->key() : std::string();
-    const std::string frame = encode(dds::toMsg(job.request, job.client_id, key));
-    std::optional<std::string> reply = process->exchange(frame);
-    PlanResponse response;
-    std::optional<PlanResponse> decoded;
-    if (reply) {
-      try {
-        decoded = dds::responseFromMsg(decodeResponse(*reply));
-      } catch (const std::exception&) {
-      }
-    }
-    if (decoded) {
-      response = std::move(*decoded);
-    } else {
-      const std::string why = "the planner process failed (" +
-                              (reply ? std::string("bad reply") : process->lastExit()) + ")";
-      std::fprintf(stderr, "drcmpc-service: worker %d: %s; restarting it\n", slot, why.c_str());
-      response = brakingResponse(config_, job, why);
-      process->stop(0);
-      try {
-        process->start();
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "drcmpc-service: worker %d cannot restart: %s\n", slot, e.what());
-      }
-      std::lock_guard<std::mutex> lock(mutex_);
-      ++restarts_;
-      pids_[static_cast<std::size_t>(slot)] = process->pid();
-    }
-    try {
-      job.done(job, response);
-    } catch (...) {
-      // A failing completion (a closed connection) must not take the driver down.
-    }
-  }
-  process->stop();
+  for (std::size_t k = 0; k < slots_.size(); ++k) threads_.emplace_back([this] { runQueued(); });
 }
 
 WorkerPool::~WorkerPool() { shutdown(); }
 
+std::size_t WorkerPool::acquire(std::unique_lock<std::mutex>& lock) {
+  auto free = [&]() -> std::size_t {
+    for (std::size_t k = 0; k < slots_.size(); ++k)
+      if (!slots_[k].busy) return k;
+    return slots_.size();
+  };
+  std::size_t slot = free();
+  while (slot == slots_.size()) {
+    slot_free_.wait(lock);
+    slot = free();
+  }
+  slots_[slot].busy = true;
+  return slot;
+}
+
+void WorkerPool::release(std::size_t slot) {
+  bool stopping = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    slots_[slot].busy = false;
+    stopping = stopping_;
+  }
+  // While stopping, shutdown() waits on the same condition: wake everyone so it is not the one
+  // waiter that a single notification picks while a solver-bound caller sleeps on.
+  if (stopping)
+    slot_free_.notify_all();
+  else
+    slot_free_.notify_one();
+}
+
+void WorkerPool::solve(std::size_t slot, PlanJob& job) {
+  WorkerProcess& process = *slots_[slot].process;
+  const std::string key = job.model ? job.model->key() : std::string();
+  std::optional<std::string> reply =
+      process.exchange(encode(dds::toMsg(job.request, job.client_id, key)));
+  std::optional<PlanResponse> decoded;
+  if (reply) {
+    try {
+      decoded = dds::responseFromMsg(decodeResponse(*reply));
+    } catch (const std::exception&) {
+    }
+  }
+  PlanResponse response;
+  if (decoded) {
+    response = std::move(*decoded);
+  } else {
+    const std::string why = "the planner process failed (" +
+                            (reply ? std::string("bad reply") : process.lastExit()) + ")";
+    std::fprintf(stderr, "drcmpc-service: worker %zu: %s; restarting it\n", slot, why.c_str());
+    response = brakingResponse(config_, job, why);
+    process.stop(0);
+    try {
+      process.start();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "drcmpc-service: worker %zu cannot restart: %s\n", slot, e.what());
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++restarts_;
+  }
+  try {
+    job.done(job, response);
+  } catch (...) {
+    // A failing completion (a closed connection) must not take the pool down.
+  }
+}
+
+bool WorkerPool::run(PlanJob& job) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (stopping_) return false;
+  const bool must_wait = std::all_of(slots_.begin(), slots_.end(), [](auto& s) { return s.busy; });
+  if (must_wait && waiting_ >= capacity_) return false;
+  ++waiting_;
+  const std::size_t slot = acquire(lock);
+  --waiting_;
+  lock.unlock();
+  solve(slot, job);
+  release(slot);
+  return true;
+}
+
 bool WorkerPool::trySubmit(PlanJob& job) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (stopping_ || queue_.size() >= capacity_) return false;
+    if (stopping_) return false;
+    const bool must_wait =
+        std::all_of(slots_.begin(), slots_.end(), [](auto& s) { return s.busy; });
+    if (must_wait && waiting_ >= capacity_) return false;
+    ++waiting_;
     queue_.push_back(std::move(job));
   }
-  ready_.notify_one();
+  queued_.notify_one();
   return true;
+}
+
+void WorkerPool::runQueued() {
+  for (;;) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    queued_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+    if (queue_.empty()) return;  // stopping, and every queued job is done
+    PlanJob job = std::move(queue_.front());
+    queue_.pop_front();
+    const std::size_t slot = acquire(lock);  // still counted in waiting_ until it has a worker
+    --waiting_;
+    lock.unlock();
+    solve(slot, job);
+    release(slot);
+  }
 }
 
 void WorkerPool::shutdown() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    if (stopping_ && threads_.empty()) return;
     stopping_ = true;
   }
-  ready_.notify_all();
+  queued_.notify_all();
   for (auto& t : threads_)
     if (t.joinable()) t.join();
+  threads_.clear();
+  // Callers of run() admitted before the stop finish first (the HTTP server has joined its
+  // threads before the service calls this, so normally none is left).
+  std::unique_lock<std::mutex> lock(mutex_);
+  slot_free_.wait(lock, [&] {
+    return waiting_ == 0 &&
+           std::none_of(slots_.begin(), slots_.end(), [](auto& s) { return s.busy; });
+  });
+  for (Slot& s : slots_) s.process->stop();
 }
 
 std::size_t WorkerPool::depth() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return queue_.size();
+  return waiting_;
 }
 
 std::uint64_t WorkerPool::restarts() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return restarts_;
-}
-
-std::vector<int> WorkerPool::workerPids() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return pids_;
 }
 
 }  // namespace drcmpc::service

@@ -1,8 +1,10 @@
 #pragma once
-// The planner workers: N planner processes (service/planner_worker.h explains why processes),
-// each driven by one thread of the service that hands it one request at a time. Requests wait
-// in a bounded queue: when it is full, trySubmit refuses at once (the caller answers 503 /
-// "busy") instead of letting waiting time grow without bound.
+// The planner workers: N planner processes (service/planner_worker.h explains why processes).
+// A request is solved on the caller's own thread, which hands it to a free worker process and
+// waits for the answer (run(): the HTTP threads), or on one of the pool's threads for callers
+// that must not block (trySubmit(): the DDS listener). Either way at most `capacity` requests
+// wait for a worker: beyond that they are refused at once (the caller answers 503 / "busy")
+// instead of letting waiting time grow without bound.
 //
 // Each worker owns its planners (a PlannerSuite per model version it serves, the NLPs built once
 // and reused); they are rebuilt only when a request names a version the worker has not served
@@ -59,30 +61,41 @@ class WorkerPool {
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
 
-  // false (and the job untouched) when the queue is full or the pool is shutting down.
+  // Solves the job on this thread (job.done is called here before it returns). false, and the
+  // job untouched, when the pool is stopping or capacity requests are waiting already.
+  bool run(PlanJob& job);
+  // The same on one of the pool's threads, for callers that must not block.
   bool trySubmit(PlanJob& job);
-  // Refuses new jobs, lets the workers finish every job already queued, stops the processes.
+  // Refuses new jobs, finishes every job already admitted, stops the processes.
   void shutdown();
 
-  std::size_t depth() const;  // jobs waiting (not those being solved)
+  std::size_t depth() const;  // requests waiting for a worker (not those being solved)
   std::size_t capacity() const { return capacity_; }
-  int workers() const { return workers_; }
+  int workers() const { return static_cast<int>(slots_.size()); }
   std::uint64_t restarts() const;
-  // The worker processes' pids (0 for one being restarted), for RSS accounting and tests.
-  std::vector<int> workerPids() const;
 
  private:
-  void drive(int slot, std::unique_ptr<WorkerProcess> process);
+  struct Slot {
+    std::unique_ptr<WorkerProcess> process;
+    bool busy = false;
+  };
+  // With the lock held: waits for a free worker and marks it busy.
+  std::size_t acquire(std::unique_lock<std::mutex>& lock);
+  void release(std::size_t slot);
+  // Without the lock: the exchange with the slot's process, a restart if it died, job.done.
+  void solve(std::size_t slot, PlanJob& job);
+  void runQueued();
 
   const std::size_t capacity_;
-  const int workers_;
   const PlannerConfig config_;
   mutable std::mutex mutex_;
-  std::condition_variable ready_;
+  std::condition_variable slot_free_;
+  std::condition_variable queued_;
+  std::vector<Slot> slots_;
+  std::size_t waiting_ = 0;  // callers blocked in run() plus jobs queued or waiting in threads_
   std::deque<PlanJob> queue_;
   bool stopping_ = false;
   std::uint64_t restarts_ = 0;
-  std::vector<int> pids_;
   std::vector<std::thread> threads_;
 };
 

@@ -62,9 +62,17 @@ T decodeAny(const std::string& bytes) {
 
 bool writeFrame(int fd, const std::string& bytes) {
   const auto n = static_cast<std::uint32_t>(bytes.size());
-  const char head[4] = {static_cast<char>(n & 0xff), static_cast<char>((n >> 8) & 0xff),
-                        static_cast<char>((n >> 16) & 0xff), static_cast<char>(n >> 24)};
-  return writeAll(fd, head, 4) && writeAll(fd, bytes.data(), bytes.size());
+  // One write for head and body: a reader woken by a lone head would block again on the body,
+  // and on a busy machine the writer may not run again for milliseconds (the woken reader
+  // preempts it).
+  std::string frame;
+  frame.reserve(4 + bytes.size());
+  frame += static_cast<char>(n & 0xff);
+  frame += static_cast<char>((n >> 8) & 0xff);
+  frame += static_cast<char>((n >> 16) & 0xff);
+  frame += static_cast<char>(n >> 24);
+  frame += bytes;
+  return writeAll(fd, frame.data(), frame.size());
 }
 
 bool readFrame(int fd, std::string& bytes) {

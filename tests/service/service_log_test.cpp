@@ -32,7 +32,7 @@ struct TempDir {
 
 void append(ResponseLog& log, int k) {
   log.appendPlan("http", "c", json{{"name", "fixture"}, {"version", 1}},
-                 json{{"request_id", tag("r", k)}}, json{{"status", "solved"}});
+                 json{{"request_id", tag("r", k)}}.dump(), json{{"status", "solved"}}.dump());
 }
 
 }  // namespace
