@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The run command: install dependencies, build, make the default model when it is missing, then
-# run the demo (later: the planning service with its dashboard).
-# Build output goes to stderr so that the program's own stdout stays clean.
+# The run command: install dependencies, build, make the default model when it is missing, print
+# the Scenario I demo table, then serve: drcmpc-service --config config/service.json (HTTP on
+# 127.0.0.1:8080, DDS on domain 0 over loopback) until Ctrl-C. `scripts/run.sh demo` stops after
+# the table. Build output goes to stderr so that the program's own stdout stays clean.
 set -euo pipefail
 
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -10,4 +11,9 @@ cd "${repo_root}"
 bash scripts/build.sh >&2
 SKIP_BUILD=1 bash scripts/default-model.sh >&2
 
-exec build/bin/drcmpc demo --store models --model default "$@"
+build/bin/drcmpc demo --store models --model default
+if [[ "${1:-}" == "demo" ]]; then
+  exit 0
+fi
+echo "serving: curl -s localhost:8080/v1/health; docs/service.md (Ctrl-C stops)" >&2
+exec build/bin/drcmpc-service --config config/service.json
