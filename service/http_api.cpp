@@ -341,6 +341,7 @@ struct HttpApi::Impl {
     g.active_versions = ctx.models.activeVersions();
     g.log_seq = ctx.log.lastSeq();
     g.jobs_by_state = ctx.jobs.countByState();
+    g.worker_restarts = ctx.pool.restarts();
     res.status = 200;
     res.set_content(ctx.metrics.render(g), "text/plain; version=0.0.4; charset=utf-8");
   }

@@ -92,6 +92,9 @@ std::string Metrics::render(const MetricsSnapshot& g) const {
     << g.queue_capacity << "\n";
   o << "# HELP drcmpc_workers Planner threads.\n# TYPE drcmpc_workers gauge\ndrcmpc_workers "
     << g.workers << "\n";
+  o << "# HELP drcmpc_worker_restarts_total Planner processes restarted after they died.\n"
+       "# TYPE drcmpc_worker_restarts_total counter\ndrcmpc_worker_restarts_total "
+    << g.worker_restarts << "\n";
   o << "# HELP drcmpc_model_active_version Active version of each model.\n"
        "# TYPE drcmpc_model_active_version gauge\n";
   for (const auto& [name, v] : g.active_versions)

@@ -19,6 +19,7 @@ struct MetricsSnapshot {
   std::map<std::string, int> active_versions;
   std::uint64_t log_seq = 0;
   std::map<std::string, int> jobs_by_state;
+  std::uint64_t worker_restarts = 0;
 };
 
 class Metrics {

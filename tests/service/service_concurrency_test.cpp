@@ -2,7 +2,11 @@
 // refused at once with 503 + Retry-After instead of waiting.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+
 #include <atomic>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <thread>
@@ -113,4 +117,55 @@ TEST(Concurrency, AFullQueueIsRefusedAtOnceWith503) {
     for (auto& th : burst) th.join();
   }
   EXPECT_TRUE(seen);
+}
+
+// The planner processes of a service: its children started with --planner-worker-fd.
+std::vector<int> plannerProcesses(int service_pid) {
+  std::vector<int> out;
+  for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = e.path().filename();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream stat(e.path() / "stat");
+    std::string s;
+    std::getline(stat, s);
+    const auto close = s.rfind(')');
+    int ppid = 0;
+    char state = 0;
+    if (close == std::string::npos ||
+        std::sscanf(s.c_str() + close + 2, "%c %d", &state, &ppid) != 2 || ppid != service_pid)
+      continue;
+    std::ifstream cmd(e.path() / "cmdline");
+    const std::string cmdline((std::istreambuf_iterator<char>(cmd)),
+                              std::istreambuf_iterator<char>());
+    if (cmdline.find("--planner-worker-fd") != std::string::npos) out.push_back(std::stoi(name));
+  }
+  return out;
+}
+
+TEST(Concurrency, AKilledPlannerProcessIsRestartedAndItsRequestGetsTheBrakingPlan) {
+  t::ServiceOptions o;
+  o.workers = 1;
+  t::ServiceProcess svc(o);
+  svc.start();
+  HttpClient http(svc.url());
+  ASSERT_EQ(http.post("/v1/plan", t::scenarioOneBody("nmpc", "before").dump()).status, 200);
+  const auto workers = plannerProcesses(svc.pid());
+  ASSERT_EQ(workers.size(), 1u);
+  ::kill(workers[0], SIGKILL);
+  // The one worker is dead: the next request finds out, gets the braking plan, and the worker
+  // is started again for the one after.
+  auto r = http.post("/v1/plan", t::scenarioOneBody("nmpc", "during").dump());
+  ASSERT_EQ(r.status, 200) << r.body;
+  json j = json::parse(r.body);
+  EXPECT_EQ(j["status"], "fallback");
+  EXPECT_NE(j["message"].get<std::string>().find("planner process failed"), std::string::npos);
+  EXPECT_LE(j["controls"][0][0].get<double>(), 0.0);  // braking
+  r = http.post("/v1/plan", t::scenarioOneBody("nmpc", "after").dump());
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(json::parse(r.body)["status"], "solved");
+  EXPECT_NE(http.get("/metrics").body.find("drcmpc_worker_restarts_total 1"), std::string::npos);
+  const auto restarted = plannerProcesses(svc.pid());
+  ASSERT_EQ(restarted.size(), 1u);
+  EXPECT_NE(restarted[0], workers[0]);
+  EXPECT_EQ(svc.stop(), 0);
 }

@@ -5,6 +5,7 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -40,6 +41,8 @@ pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path,
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error("fork failed");
   if (pid == 0) {
+    // A test (or benchmark) that dies takes its service down with it (SIGTERM: gracefully).
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (!out_path.empty()) {
       const int fd = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       ::dup2(fd, 1);

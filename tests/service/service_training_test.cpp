@@ -5,6 +5,7 @@
 #include <signal.h>
 
 #include <atomic>
+#include <fstream>
 #include <thread>
 
 #include "clients/http_client.h"
@@ -117,4 +118,43 @@ TEST(Training, KillDashNineDuringAJobLeavesThePreviousModelActive) {
   ASSERT_EQ(r.status, 200) << r.body;
   EXPECT_EQ(json::parse(r.body)["model"]["version"], 2);
   EXPECT_EQ(svc.stop(), 0);
+}
+
+TEST(Training, EpisodeLogRecordsRefitTheActiveModel) {
+  t::ServiceProcess svc;
+  svc.start();
+  HttpClient http(svc.url());
+  auto wait = [&](const std::string& id) {
+    json job;
+    for (int k = 0; k < 6000; ++k) {
+      job = jobState(http, id);
+      if (job["state"] == "succeeded" || job["state"] == "failed") break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return job;
+  };
+  // A trained version carries its training configuration, which an update refits with.
+  auto r = http.post("/v1/train", json{{"config", t::tinyTrainConfig(4)}}.dump());
+  ASSERT_EQ(r.status, 202) << r.body;
+  ASSERT_EQ(wait(json::parse(r.body)["job"]["id"])["version"], 2);
+  // New interaction: one simulated episode's log (header and step records).
+  const std::string log = svc.dir() + "/episode.jsonl";
+  std::string out;
+  ASSERT_EQ(t::runCommand({t::cliBinary(), "simulate", "--scenario",
+                           t::sourceDir() + "/config/scenarios/scenario1.json", "--planner", "nmpc",
+                           "--behavior", "cooperative", "--steps", "15", "--out", log},
+                          &out),
+            0)
+      << out;
+  json records = json::array();
+  std::ifstream in(log);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) records.push_back(json::parse(line));
+  r = http.post("/v1/train", json{{"model", "fixture"}, {"records", records}}.dump());
+  ASSERT_EQ(r.status, 202) << r.body;
+  const json job = wait(json::parse(r.body)["job"]["id"]);
+  EXPECT_EQ(job["kind"], "update");
+  EXPECT_EQ(job["state"], "succeeded") << job.dump();
+  EXPECT_EQ(job["version"], 3);
+  EXPECT_EQ(json::parse(http.get("/v1/models/fixture/versions").body)["active_version"], 3);
 }
