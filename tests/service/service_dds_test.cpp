@@ -2,6 +2,7 @@
 // and drcmpc-client are clients; drcmpc-service is the server), on a domain of their own.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
@@ -136,4 +137,42 @@ TEST(Dds, ActivationsArePublishedAsModelEvents) {
   EXPECT_EQ(e.name(), "fixture");
   EXPECT_EQ(e.previous_version(), 1);
   EXPECT_EQ(e.time().back(), 'Z');
+}
+
+TEST(Dds, AFullQueueAnswersBusyAtOnce) {
+  t::ServiceOptions o;
+  o.dds = true;
+  o.workers = 1;
+  o.queue_capacity = 1;
+  t::ServiceProcess svc(o);
+  svc.start();
+  constexpr int kClients = 6;
+  std::vector<std::unique_ptr<DdsPlanClient>> clients;
+  for (int c = 0; c < kClients; ++c) {
+    clients.push_back(std::make_unique<DdsPlanClient>(svc.domain(), kProfile));
+    ASSERT_TRUE(clients.back()->waitForService(20s)) << c;
+  }
+  std::atomic<int> solved{0}, busy{0}, other{0}, ready{0};
+  std::vector<std::thread> threads;
+  for (int c = 0; c < kClients; ++c)
+    threads.emplace_back([&, c] {
+      ++ready;
+      while (ready < kClients) std::this_thread::yield();
+      for (int k = 0; k < 2; ++k) {
+        const auto r = clients[c]->plan(scenarioOne("drcmpc"), "", 60s);
+        if (!r)
+          ++other;
+        else if (r->status() == "busy")
+          ++busy;
+        else if (r->status() == "invalid")
+          ++other;
+        else
+          ++solved;
+      }
+    });
+  for (auto& th : threads) th.join();
+  EXPECT_GT(busy, 0);
+  EXPECT_GT(solved, 0);
+  EXPECT_EQ(other, 0);
+  EXPECT_EQ(t::readLogLines(svc.logDir()).size(), static_cast<std::size_t>(solved.load()));
 }

@@ -5,6 +5,7 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
@@ -86,7 +87,21 @@ ServiceProcess::ServiceProcess(ServiceOptions options) : options_(std::move(opti
   char tmpl[] = "/tmp/drcmpc-service-test-XXXXXX";
   if (!::mkdtemp(tmpl)) throw std::runtime_error("mkdtemp failed");
   dir_ = tmpl;
-  domain_ = options_.domain >= 0 ? options_.domain : 100 + static_cast<int>(::getpid() % 120);
+  domain_ = options_.domain;
+  // Tests run in parallel and two services on one domain would answer each other's clients:
+  // take a domain whose lock file no live process holds (flock dies with its holder).
+  for (int k = 0; domain_ < 0 && k < 100; ++k) {
+    const int candidate = 100 + static_cast<int>((::getpid() + k) % 100);  // domains 100..199
+    const std::string lock = "/tmp/drcmpc-test-dds-domain-" + std::to_string(candidate) + ".lock";
+    const int fd = ::open(lock.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+    if (fd >= 0 && ::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+      domain_ = candidate;
+      domain_lock_ = fd;
+    } else if (fd >= 0) {
+      ::close(fd);
+    }
+  }
+  if (domain_ < 0) throw std::runtime_error("no free DDS domain for the test");
   std::string out;
   if (runCommand({cliBinary(), "fixture-model", "--out", dir_ + "/fixture.json"}, &out) != 0)
     throw std::runtime_error("drcmpc fixture-model failed: " + out);
@@ -115,6 +130,7 @@ ServiceProcess::~ServiceProcess() {
   if (running()) kill9();
   std::error_code ec;
   fs::remove_all(dir_, ec);
+  if (domain_lock_ >= 0) ::close(domain_lock_);
 }
 
 void ServiceProcess::start(std::chrono::seconds timeout) {

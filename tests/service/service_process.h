@@ -15,7 +15,7 @@ namespace drcmpc::test {
 
 struct ServiceOptions {
   bool dds = false;
-  int domain = -1;  // -1: one derived from the test's pid (tests run in parallel)
+  int domain = -1;  // -1: a domain no other test on this machine holds (tests run in parallel)
   int workers = 2;
   int queue_capacity = 64;
   std::optional<std::string> token;
@@ -61,6 +61,7 @@ class ServiceProcess {
   pid_t pid_ = -1;
   int port_ = 0;
   bool ended_by_signal_ = false;
+  int domain_lock_ = -1;  // flock on /tmp/drcmpc-test-dds-domain-N.lock while this test uses N
 };
 
 // Every complete line of every response-log file in dir, in file order.
