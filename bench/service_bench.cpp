@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -61,6 +62,26 @@ Stats stats(std::vector<double> v) {
 
 double ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
 
+// CPU time [ms] (user + system) the process has used so far: the front end's cost per request
+// is less sensitive to a busy machine than wall-clock latency.
+double cpuMs(int pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string s;
+  std::getline(stat, s);
+  const auto close = s.rfind(')');
+  std::istringstream rest(s.substr(close + 2));
+  std::string field;
+  double utime = 0, stime = 0;
+  for (int k = 3; rest >> field; ++k) {  // fields 14 and 15: utime, stime in clock ticks
+    if (k == 14) utime = std::stod(field);
+    if (k == 15) {
+      stime = std::stod(field);
+      break;
+    }
+  }
+  return 1000.0 * (utime + stime) / static_cast<double>(::sysconf(_SC_CLK_TCK));
+}
+
 // Resident set [MiB] of pid and its direct children (the planner workers).
 double rssMiB(int pid) {
   auto rssOf = [](const std::string& status_path) {
@@ -94,7 +115,9 @@ void httpOverhead(int n) {
   svc.start();
   HttpClient http(svc.url());
   std::vector<double> overhead, latency, solve;
+  double cpu0 = 0;
   for (int k = -50; k < n; ++k) {  // the first 50 warm up connection and planners
+    if (k == 0) cpu0 = cpuMs(svc.pid());
     const std::string body = nmpcBody(k + 50).dump();
     const auto t0 = Clock::now();
     const auto r = http.post("/v1/plan", body);
@@ -105,9 +128,10 @@ void httpOverhead(int n) {
     latency.push_back(total);
     solve.push_back(s);
   }
+  const double cpu = (cpuMs(svc.pid()) - cpu0) / n;
   const Stats ov = stats(overhead), lat = stats(latency), so = stats(solve);
-  std::printf("| HTTP | %zu | %.3f | %.3f | %.3f | %.2f | %.2f |\n", overhead.size(), ov.median,
-              ov.p90, ov.p99, lat.median, so.median);
+  std::printf("| HTTP | %zu | %.3f | %.3f | %.3f | %.2f | %.2f | %.3f |\n", overhead.size(),
+              ov.median, ov.p90, ov.p99, lat.median, so.median, cpu);
 }
 
 void ddsOverhead(int n) {
@@ -122,7 +146,9 @@ void ddsOverhead(int n) {
     return;
   }
   std::vector<double> overhead, latency, solve;
+  double cpu0 = 0;
   for (int k = -50; k < n; ++k) {
+    if (k == 0) cpu0 = cpuMs(svc.pid());
     const auto request = drcmpc::dds::wireRequestFromJson(nmpcBody(k + 50)).request;
     const auto t0 = Clock::now();
     const auto r = client.plan(request, "", std::chrono::seconds(30));
@@ -132,10 +158,11 @@ void ddsOverhead(int n) {
     latency.push_back(total);
     solve.push_back(r->solve_ms());
   }
+  const double cpu = (cpuMs(svc.pid()) - cpu0) / n;
   const Stats ov = stats(overhead), lat = stats(latency), so = stats(solve);
-  std::printf("| DDS | %zu | %.3f | %.3f | %.3f | %.2f | %.2f | (content filter: %s)\n",
-              overhead.size(), ov.median, ov.p90, ov.p99, lat.median, so.median,
-              client.filtered() ? "yes" : "no");
+  std::printf("| DDS%s | %zu | %.3f | %.3f | %.3f | %.2f | %.2f | %.3f |\n",
+              client.filtered() ? "" : " (no content filter)", overhead.size(), ov.median, ov.p90,
+              ov.p99, lat.median, so.median, cpu);
 }
 
 // Plans per second with `workers` workers and `clients` concurrent keep-alive clients; also
@@ -184,6 +211,13 @@ double throughput(int workers, int clients, int total, bool obstacle,
   return total / seconds;
 }
 
+std::string loadAverage() {
+  std::ifstream in("/proc/loadavg");
+  std::string a, b, c;
+  in >> a >> b >> c;
+  return a + " " + b + " " + c;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -193,9 +227,12 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[k], "--throughput-requests")) tp_requests = std::atoi(argv[k + 1]);
     if (!std::strcmp(argv[k], "--rss-requests")) rss_requests = std::atoi(argv[k + 1]);
   }
+  std::printf("load average at start: %s\n", loadAverage().c_str());
   std::printf("### Client latency minus solve_ms (NMPC, one client, sequential) [ms]\n\n");
-  std::printf("| transport | requests | median | p90 | p99 | latency median | solve median |\n");
-  std::printf("| --- | --- | --- | --- | --- | --- | --- |\n");
+  std::printf(
+      "| transport | requests | median | p90 | p99 | latency median | solve median | service "
+      "CPU/request |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- |\n");
   std::fflush(stdout);
   httpOverhead(requests);
   std::fflush(stdout);
@@ -230,5 +267,6 @@ int main(int argc, char** argv) {
     std::printf("\nfrom %d%% to 100%% of the run: %+.1f%% (%.0f plans/s)\n", 10,
                 100.0 * (rss.back().second - first) / first, rate);
   }
+  std::printf("\nload average at the end: %s\n", loadAverage().c_str());
   return 0;
 }
