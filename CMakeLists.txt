@@ -26,6 +26,7 @@ add_compile_definitions(DRCMPC_VERSION="${PROJECT_VERSION}")
 add_subdirectory(core)     # planning library: Eigen + Ipopt only
 add_subdirectory(io)       # JSON edges: model files, requests, responses
 add_subdirectory(trainer)  # model fixture / training
+add_subdirectory(study)    # Monte Carlo study, MMD table, claims, report
 add_subdirectory(cli)      # the `drcmpc` command
 
 if(DRCMPC_BUILD_TESTS)

@@ -1,2 +1,3 @@
-add_executable(drcmpc main.cpp args.cpp cmd_simulate.cpp)
-target_link_libraries(drcmpc PRIVATE drcmpc_core drcmpc_io drcmpc_trainer)
+add_executable(drcmpc main.cpp args.cpp cmd_simulate.cpp cmd_study.cpp cmd_report.cpp
+               study_progress.cpp)
+target_link_libraries(drcmpc PRIVATE drcmpc_core drcmpc_io drcmpc_trainer drcmpc_study)

@@ -4,5 +4,7 @@
 namespace drcmpc::cli {
 
 int simulateCommand(int argc, char** argv);
+int studyCommand(int argc, char** argv);   // study, study merge
+int reportCommand(int argc, char** argv);  // report
 
 }  // namespace drcmpc::cli

@@ -1,4 +1,5 @@
-// The `drcmpc` command: plan one request, make the fixture model, or run the demo.
+// The `drcmpc` command: plan one request, make the fixture model, simulate, run a study and
+// report on it, or run the demo.
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
@@ -36,6 +37,15 @@ Usage:
                   [--seed S] [--steps K]
       Run one closed-loop episode (config/scenarios/), write its log (docs/episode-log.md) and
       print the summary. A scenario with "randomize" is drawn from --seed.
+  drcmpc study --config STUDY.json --out DIR [--jobs J] [--shard k/n] [--model MODEL.json]
+      Run a Monte Carlo study (config/studies/, docs/study.md) into DIR: one episode log per
+      run, summary.csv, summary.json, mmd.csv. Resumable: run it again with the same --out to
+      finish an interrupted study. --jobs defaults to the number of cores; --shard runs a
+      deterministic share; --model replaces the configuration's model with a file.
+  drcmpc study merge OUT DIR...
+      Combine shard directories of one study into OUT (same result as an unsharded run).
+  drcmpc report DIR
+      Write DIR/report/index.html and report.md: figures, the MMD table, the claims table.
   drcmpc demo [--model MODEL.json] [--config PLANNER.json]
       Plan a Scenario I snapshot (ego (0, 0.5, 0, 10), obstacle (10, 0.5, 0, 1)) with each
       planner, 10 receding-horizon steps, and print a table.
@@ -157,6 +167,8 @@ int main(int argc, char** argv) {
     if (cmd == "fixture-model")
       return cmdFixture(parse(argc, argv, 2, {"--out", "--samples", "--seed", "--episodes"}));
     if (cmd == "simulate") return simulateCommand(argc, argv);
+    if (cmd == "study") return studyCommand(argc, argv);
+    if (cmd == "report") return reportCommand(argc, argv);
     if (cmd == "demo") return cmdDemo(parse(argc, argv, 2, {"--model", "--config"}));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "drcmpc %s: %s\n", cmd.c_str(), e.what());

@@ -1,0 +1,61 @@
+#pragma once
+// The claims of SPEC section 8, each judged from a study's rows and MMD table (never written
+// in by hand). A claim is split into parts that can each be checked; each part holds, does not
+// hold, or is not evaluated (the study lacks the runs it needs). The criteria, and the
+// thresholds that turn words like "barely" into numbers, are stated here and in docs/study.md:
+//
+// 1 Scenario I ("I"), nominal runs (the scenario's own initial states, its figure behaviour):
+//   1a NMPC collides                 NMPC's run has a violation
+//   1b CMPC barely avoids            no violation, and min distance - sqrt(d_safe) < kBarelyMargin
+//   1c DRCMPC avoids with the        no violation, and its min distance exceeds NMPC's and CMPC's
+//      largest margin                (DRCMPC at the figure epsilon)
+//   1d ... and starts its lane       its lane_change_t (study/run_row.h) is earlier than NMPC's
+//      change earliest               and CMPC's (a planner that never leaves its lane: +inf)
+// 2 Scenario II ("II"), nominal runs: 2a NMPC collides; 2b DRCMPC (figure epsilon) does not.
+// 3 Monte Carlo runs; per run the closest obstacle's min distance:
+//   3a grows with epsilon            in every (scenario, behaviour) group: the Spearman
+//                                    correlation of epsilon and the group's median is >=
+//                                    kRankCorrelation and the median at the largest epsilon
+//                                    exceeds the one at the smallest
+//   3b NMPC hovers around the        per scenario, NMPC's median over all behaviours is within
+//      threshold                     kHoverBand of sqrt(d_safe)
+//   3c CMPC slightly above it        per scenario, CMPC's median is above sqrt(d_safe) and NMPC's
+//                                    median, by at most kSlightlyAbove above sqrt(d_safe)
+// 4 MMD: per scenario, the smallest different-behaviour MMD (biased) is at least kFarRatio
+//   times the largest same-behaviour MMD.
+// 5 Computation, per-step solve times pooled over the Monte Carlo runs of each setting:
+//   5a DRCMPC costs more             per scenario, every epsilon's median > NMPC's and CMPC's
+//   5b ... growing with epsilon      per scenario, Spearman(epsilon, median) >= kRankCorrelation
+//   5c ... roughly linearly in N_s   the N_s sweep's medians fit a line with R^2 >= kLinearR2 and
+//                                    a positive slope (not evaluated without a sweep; bench/
+//                                    plan_bench measures it, docs/benchmarks.md)
+#include <string>
+#include <vector>
+
+#include "study/mmd_table.h"
+#include "study/run_row.h"
+#include "study/study_config.h"
+
+namespace drcmpc {
+
+inline constexpr double kBarelyMargin = 0.3;     // [m]
+inline constexpr double kHoverBand = 0.15;       // [m]
+inline constexpr double kSlightlyAbove = 0.3;    // [m]
+inline constexpr double kRankCorrelation = 0.8;  // e.g. 5 points with one adjacent swap: 0.9
+inline constexpr double kFarRatio = 10.0;        // "far": an order of magnitude
+inline constexpr double kLinearR2 = 0.9;
+
+enum class Verdict { Holds, DoesNotHold, NotEvaluated };
+const char* toString(Verdict v);
+
+struct ClaimResult {
+  std::string id;     // "1a"
+  std::string claim;  // the words of SPEC section 8
+  std::string evidence;
+  Verdict verdict = Verdict::NotEvaluated;
+};
+
+std::vector<ClaimResult> evaluateClaims(const StudyConfig& c, const std::vector<RunRow>& rows,
+                                        const std::vector<MmdRow>& mmd);
+
+}  // namespace drcmpc

@@ -1,0 +1,79 @@
+#pragma once
+// One run's row of the study summary (summary.csv, summary.json, rows/<key>.json): what ran and
+// what happened, computed from the run's episode log alone, so that a row recomputed from a log
+// on resume is the row the run wrote.
+//
+//   min_distance_m     per obstacle, min over t = 0..steps Ts of ||p_ego - p_obs|| (the log's
+//                      summary record; the simulator's definition, core/sim/episode.h)
+//   violation          some distance below sqrt(d_safe) (by more than kViolationTolerance)
+//   lane_change_t_s    the first time the ego's |py - py(0)| reaches kLaneChangeOffset,
+//                      interpolated linearly between steps (none if it never does): when the
+//                      ego starts to move out of its lane (claim 1 compares it between planners)
+//   deadline_steps     steps whose last solver attempt ended at the solver's deadline: their
+//                      outcome depends on the machine's speed, not only on the seed
+// Detail fields (rows/ only, not in summary.*): per-step solve times and iterations for the
+// report's box plots, and the agents' paths for the MMD table.
+#include <Eigen/Dense>
+#include <cstdint>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/model/bicycle.h"
+#include "study/run_plan.h"
+#include "study/study_config.h"
+
+namespace drcmpc {
+
+inline constexpr double kLaneChangeOffset = 0.05;  // [m]
+
+struct RunRow {
+  std::string key;
+  std::string scenario_label, scenario, setting, planner, behavior;
+  std::optional<double> epsilon;
+  std::optional<int> n_s;  // the CKME model's N_s (none for NMPC)
+  bool ns_sweep = false;   // a run of the N_s sweep (a fixture model of that N_s)
+  int run = 0;             // kNominalRun for the nominal run
+  std::uint64_t seed = 0;
+  double d_safe = 0.5;  // [m^2]
+
+  bool failed = false;
+  std::string error;
+  int steps = 0;
+  std::vector<std::string> obstacle_ids;
+  State ego_initial = State::Zero();
+  std::vector<State> obstacle_initial;
+  std::vector<double> min_distance;  // [m] per obstacle
+  std::vector<std::optional<double>> first_violation_t;
+  std::optional<double> min_distance_any;  // [m] the closest obstacle's
+  bool violation = false;
+  std::optional<double> lane_change_t;  // [s]
+  double solve_ms_median = 0.0, solve_ms_p90 = 0.0, solve_ms_max = 0.0;
+  double iterations_median = 0.0;
+  std::map<std::string, int> statuses;
+  int deadline_steps = 0;
+
+  std::vector<double> solve_ms_steps;
+  std::vector<int> iterations_steps;
+  std::vector<Eigen::Vector2d> ego_path;                   // k = 0..steps
+  std::vector<std::vector<Eigen::Vector2d>> obstacle_paths;  // [obstacle][k]
+
+  bool nominal() const { return run == kNominalRun; }
+};
+
+// The row of a run from its log's records (header, steps, summary). model_ns: the N_s of the
+// model CMPC/DRCMPC used. Throws FieldError when the log lacks a record or field it needs.
+RunRow runRowFromLog(const RunSpec& spec, const StudyConfig& c, std::optional<int> model_ns,
+                     const std::vector<nlohmann::json>& records);
+// A run that threw: recorded, not fatal.
+RunRow failedRunRow(const RunSpec& spec, const StudyConfig& c, std::optional<int> model_ns,
+                    const std::string& error);
+
+// detail: also the per-step and path fields (rows/<key>.json).
+nlohmann::json toJson(const RunRow& r, bool detail);
+// Throws FieldError naming the field.
+RunRow runRowFromJson(const nlohmann::json& j);
+
+}  // namespace drcmpc

@@ -1,0 +1,156 @@
+#include "study/study_config.h"
+
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include "io/json_field_error.h"
+
+namespace drcmpc {
+namespace {
+
+std::string shortNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+}  // namespace
+
+std::string ModelReference::describe() const {
+  switch (kind) {
+    case Kind::None:
+      return "none";
+    case Kind::File:
+      return "file " + path;
+    case Kind::Store:
+      return "store " + path + " name " + name +
+             (version ? "@" + std::to_string(*version) : std::string());
+    case Kind::Fixture:
+      return "fixture N_s=" + std::to_string(fixture_samples) +
+             " seed=" + std::to_string(fixture_seed);
+  }
+  return "none";
+}
+
+std::string PlannerSetting::name() const {
+  std::string s = toString(planner);
+  if (epsilon) s += "-e" + shortNumber(*epsilon);
+  if (ns) s += "-ns" + std::to_string(*ns);
+  return s;
+}
+
+std::vector<PlannerSetting> StudyConfig::settings() const {
+  std::vector<PlannerSetting> out;
+  for (PlannerKind k : {PlannerKind::Nmpc, PlannerKind::Cmpc, PlannerKind::Drcmpc}) {
+    bool listed = false;
+    for (PlannerKind p : planners) listed = listed || p == k;
+    if (!listed) continue;
+    if (k != PlannerKind::Drcmpc) {
+      out.push_back({k, std::nullopt, std::nullopt});
+      continue;
+    }
+    for (double e : epsilons) out.push_back({k, e, std::nullopt});
+  }
+  for (int ns : ns_sweep.samples) out.push_back({PlannerKind::Drcmpc, ns_sweep.epsilon, ns});
+  return out;
+}
+
+bool StudyConfig::needsModel() const {
+  for (PlannerKind p : planners)
+    if (p != PlannerKind::Nmpc) return true;
+  return false;
+}
+
+PlannerConfig StudyConfig::effectivePlannerConfig() const {
+  PlannerConfig c = planner_config;
+  if (solver_deadline_s) c.solver.max_cpu_time = *solver_deadline_s;
+  return c;
+}
+
+const StudyScenario* StudyConfig::scenarioByLabel(const std::string& label) const {
+  for (const StudyScenario& s : scenarios)
+    if (s.label == label) return &s;
+  return nullptr;
+}
+
+std::optional<double> StudyConfig::figureEpsilon() const {
+  bool dr = false;
+  for (PlannerKind p : planners) dr = dr || p == PlannerKind::Drcmpc;
+  if (!dr || epsilons.empty()) return std::nullopt;
+  if (figure_epsilon) return figure_epsilon;
+  for (double e : epsilons)
+    if (e == 0.1) return e;
+  return epsilons.front();
+}
+
+void StudyConfig::validate() const {
+  auto fail = [](const std::string& field, const std::string& why) {
+    throw FieldError(field, why);
+  };
+  if (name.empty()) fail("name", "must not be empty");
+  if (runs < 1 || runs > 100000) fail("runs", "must be in [1, 100000]");
+  if (steps < 1 || steps > 100000) fail("steps", "must be in [1, 100000]");
+  if (scenarios.empty()) fail("scenarios", "needs at least one scenario");
+  std::set<std::string> labels, names;
+  for (size_t s = 0; s < scenarios.size(); ++s) {
+    const std::string f = "scenarios[" + std::to_string(s) + "]";
+    const StudyScenario& sc = scenarios[s];
+    if (sc.label.empty()) fail(f + ".label", "must not be empty");
+    if (!labels.insert(sc.label).second) fail(f + ".label", "'" + sc.label + "' is not unique");
+    if (!names.insert(sc.scenario.name).second)
+      fail(f, "scenario name '" + sc.scenario.name + "' is used twice (run keys need it unique)");
+    try {
+      sc.scenario.validate();
+    } catch (const std::invalid_argument& e) {
+      fail(f + ".scenario", e.what());
+    }
+  }
+  if (planners.empty()) fail("planners", "needs at least one of nmpc, cmpc, drcmpc");
+  std::set<PlannerKind> kinds(planners.begin(), planners.end());
+  if (kinds.size() != planners.size()) fail("planners", "lists a planner twice");
+  const bool dr = kinds.count(PlannerKind::Drcmpc) > 0;
+  if (dr && epsilons.empty()) fail("epsilons", "drcmpc needs at least one epsilon");
+  std::set<double> eps;
+  for (size_t e = 0; e < epsilons.size(); ++e) {
+    const std::string f = "epsilons[" + std::to_string(e) + "]";
+    if (!std::isfinite(epsilons[e]) || epsilons[e] < 0.0) fail(f, "must be a finite number >= 0");
+    if (!eps.insert(epsilons[e]).second) fail(f, "is listed twice");
+  }
+  if (figure_epsilon && dr && !eps.count(*figure_epsilon))
+    fail("figure_epsilon", "must be one of the epsilons");
+  if (behaviors.empty()) fail("behaviors", "needs at least one behaviour");
+  std::set<ObstacleBehavior> bs(behaviors.begin(), behaviors.end());
+  if (bs.size() != behaviors.size()) fail("behaviors", "lists a behaviour twice");
+  if (needsModel() && model.kind == ModelReference::Kind::None)
+    fail("model", "cmpc and drcmpc need a CKME model (a file, a store name or a fixture)");
+  if (model.kind == ModelReference::Kind::Fixture &&
+      (model.fixture_samples < 1 || model.fixture_samples > 4096))
+    fail("model.fixture.samples", "must be in [1, 4096]");
+  if (solver_deadline_s && (!std::isfinite(*solver_deadline_s) || *solver_deadline_s <= 0.0))
+    fail("solver_deadline_s", "must be a finite number > 0");
+  std::string err;
+  if (!effectivePlannerConfig().solver.isValid(&err)) fail("planner_config.solver", err);
+  std::set<std::string> setting_names;
+  for (const PlannerSetting& p : settings()) setting_names.insert(p.name());
+  for (size_t m = 0; m < mmd_planners.size(); ++m)
+    if (!setting_names.count(mmd_planners[m]))
+      fail("mmd.planners[" + std::to_string(m) + "]",
+           "'" + mmd_planners[m] + "' is not one of the study's planner settings");
+  if (ns_sweep.enabled()) {
+    if (!scenarioByLabel(ns_sweep.scenario))
+      fail("ns_sweep.scenario", "'" + ns_sweep.scenario + "' is not a scenario label");
+    if (ns_sweep.runs < 1 || ns_sweep.runs > runs)
+      fail("ns_sweep.runs", "must be in [1, runs]");
+    if (!std::isfinite(ns_sweep.epsilon) || ns_sweep.epsilon < 0.0)
+      fail("ns_sweep.epsilon", "must be a finite number >= 0");
+    std::set<int> ns;
+    for (size_t k = 0; k < ns_sweep.samples.size(); ++k) {
+      const std::string f = "ns_sweep.samples[" + std::to_string(k) + "]";
+      if (ns_sweep.samples[k] < 1 || ns_sweep.samples[k] > 4096) fail(f, "must be in [1, 4096]");
+      if (!ns.insert(ns_sweep.samples[k]).second) fail(f, "is listed twice");
+    }
+  }
+}
+
+}  // namespace drcmpc

@@ -1,0 +1,103 @@
+#pragma once
+// A Monte Carlo study (SPEC section 7, paper "Monte Carlo Simulations"): which scenarios, planner
+// settings and obstacle behaviours to cross, how many seeded runs of each, and with which CKME
+// model. config/studies/*.json map onto this struct (study/study_config_json.h); docs/study.md
+// explains every field.
+//
+// One run = (scenario, planner setting, behaviour, run index). Run r of a scenario draws its
+// initial obstacle states from the scenario's randomisation with a generator seeded by
+// (study seed, scenario, r) alone (study/run_plan.h): every planner and behaviour meets the same
+// initial states (common random numbers), and no result depends on the job count, the shard or
+// the order runs finish in. A "nominal" run per (scenario, planner setting) keeps the
+// scenario's own initial states, with the scenario's figure behaviour: the paper's
+// single-episode figures and claims 1-2 are about it.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/planner/planner.h"
+#include "core/planner/planner_config.h"
+#include "core/sim/behavior.h"
+#include "core/sim/scenario.h"
+
+namespace drcmpc {
+
+// Where the CKME model comes from.
+struct ModelReference {
+  enum class Kind { None, File, Store, Fixture };
+  Kind kind = Kind::None;
+  std::string path;            // File: the model file; Store: the store's root directory
+  std::string name;            // Store: the model's name
+  std::optional<int> version;  // Store: a version number; none: the active version
+  int fixture_samples = 8;     // Fixture: trainer/fixture_model.h made on the fly (N_s)
+  std::uint64_t fixture_seed = 7;
+  std::string describe() const;  // "file x.json", "store models name default@3", "fixture N_s=8"
+};
+
+struct StudyScenario {
+  std::string label;     // how the report names it ("I", "II"); claims 1 and 2 look for these
+  std::string source;    // the file it was read from ("" when inline); not part of its identity
+  Scenario scenario;     // randomize holds the study's draws
+  ObstacleBehavior figure_behavior = ObstacleBehavior::Neutral;  // of the nominal runs
+};
+
+// A planner as the study runs it: DRCMPC once per epsilon (and per N_s in the N_s sweep).
+struct PlannerSetting {
+  PlannerKind planner = PlannerKind::Nmpc;
+  std::optional<double> epsilon;  // DRCMPC's MMD radius
+  std::optional<int> ns;          // N_s sweep: a fixture model with this N_s (none: the study's)
+  // "nmpc", "cmpc", "drcmpc-e0.1", "drcmpc-e0.1-ns16": file-name safe, part of run keys.
+  std::string name() const;
+};
+
+// Optional DRCMPC runs over fixture models of growing N_s, for the solve time against N_s
+// (SPEC section 8, claim 5). Fixture models, not the study's model: the sweep measures
+// computation, and one trained model has one N_s.
+struct NsSweep {
+  std::vector<int> samples;  // N_s values; empty: no sweep
+  int runs = 2;
+  std::string scenario;  // a scenario label
+  ObstacleBehavior behavior = ObstacleBehavior::Neutral;
+  double epsilon = 0.1;
+  std::uint64_t fixture_seed = 7;
+  bool enabled() const { return !samples.empty(); }
+};
+
+struct StudyConfig {
+  std::string name = "study";
+  std::string description;
+  std::uint64_t seed = 1;
+  int runs = 25;              // per (scenario, planner setting, behaviour)
+  int steps = 80;             // per episode (8 s at Ts = 0.1)
+  bool nominal_runs = true;   // one unrandomised run per (scenario, planner setting)
+  std::vector<StudyScenario> scenarios;
+  std::vector<PlannerKind> planners;
+  std::vector<double> epsilons = {0.05, 0.1, 0.2, 0.4, 0.8};  // DRCMPC's sweep
+  std::optional<double> figure_epsilon;  // DRCMPC's setting in figures and claims 1-2
+  std::vector<ObstacleBehavior> behaviors;
+  ModelReference model;
+  PlannerConfig planner_config;
+  std::string planner_config_json = "{}";  // as read (the study's identity records it)
+  // Overrides planner_config.solver.max_cpu_time [s]. The planner's deadline is wall-clock: a
+  // solve that hits it depends on the machine's load, so a study meant to be reproducible bit
+  // for bit sets it far above any solve time (the tests do).
+  std::optional<double> solver_deadline_s;
+  std::vector<std::string> mmd_planners = {"nmpc"};  // settings whose runs the MMD table uses
+  NsSweep ns_sweep;
+
+  // Every planner setting in run order: nmpc, cmpc, drcmpc per epsilon (then the N_s sweep's).
+  std::vector<PlannerSetting> settings() const;
+  bool needsModel() const;
+  // The planner configuration the runs use (deadline override applied).
+  PlannerConfig effectivePlannerConfig() const;
+  const StudyScenario* scenarioByLabel(const std::string& label) const;
+  // DRCMPC's epsilon in the figures and claims 1-2: figure_epsilon, else 0.1 if swept, else the
+  // first epsilon (none without DRCMPC).
+  std::optional<double> figureEpsilon() const;
+
+  // Throws FieldError naming the field ("epsilons[2]: must be >= 0").
+  void validate() const;
+};
+
+}  // namespace drcmpc

@@ -1,0 +1,211 @@
+#include "study/study_runner.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "core/sim/simulator.h"
+#include "io/atomic_file.h"
+#include "io/episode_log.h"
+#include "io/json_read.h"
+#include "study/study_manifest.h"
+#include "study/study_outputs.h"
+
+namespace drcmpc {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+void removeTemporaries(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (isAtomicTemporary(e.path().filename().string())) fs::remove(e.path(), ec);
+}
+
+}  // namespace
+
+double runCostWeight(const StudyConfig& c, const RunSpec& r) {
+  const double obstacles = static_cast<double>(c.scenarios[r.scenario].scenario.obstacles.size());
+  switch (r.setting.planner) {
+    case PlannerKind::Drcmpc:
+      return 100.0 * obstacles * obstacles * (1.0 + r.setting.ns.value_or(8) / 8.0);
+    case PlannerKind::Cmpc:
+      return 2.0 * obstacles;
+    case PlannerKind::Nmpc:
+      break;
+  }
+  return obstacles;
+}
+
+StudyRunner::StudyRunner(StudyConfig config, StudyModels models, fs::path out)
+    : config_(std::move(config)), models_(std::move(models)), out_(std::move(out)) {
+  manifest_ = studyManifest(config_, models_);
+  std::error_code ec;
+  if (fs::exists(out_, ec) && !fs::is_directory(out_, ec))
+    throw FieldError("--out", "'" + out_.string() + "' exists and is not a directory");
+  std::optional<json> existing;
+  try {
+    existing = readManifest(out_);
+  } catch (const FieldError& e) {
+    throw FieldError("--out", e.what());
+  }
+  if (existing) {
+    const std::string diff =
+        firstDifference(manifestIdentity(*existing), manifestIdentity(manifest_));
+    if (!diff.empty())
+      throw FieldError("--out", "'" + out_.string() +
+                                    "' holds a different study (first difference: " + diff +
+                                    "); use another directory or the same configuration and model");
+  } else if (fs::exists(out_, ec) && !fs::is_empty(out_, ec)) {
+    throw FieldError("--out", "'" + out_.string() +
+                                  "' is not empty and holds no study.json; use a new directory");
+  }
+}
+
+std::optional<RunRow> StudyRunner::completedRow(const RunSpec& spec) const {
+  const fs::path log = runLogPath(out_, spec.key);
+  std::error_code ec;
+  if (!fs::exists(log, ec)) return std::nullopt;
+  const std::optional<int> ns = models_.main ? std::optional<int>(models_.main->n_s) : std::nullopt;
+  std::vector<json> records;
+  try {
+    JsonLines lines = readJsonLinesFile(log.string());
+    if (lines.torn_lines > 0) return std::nullopt;
+    records = std::move(lines.records);
+    // The log is whole; its row, if it reads and is this run's, is the one it wrote.
+    const fs::path row_file = runRowPath(out_, spec.key);
+    if (fs::exists(row_file, ec)) {
+      try {
+        RunRow r = runRowFromJson(json_read::parseFile(row_file.string()));
+        if (r.key == spec.key && !r.failed) return r;
+      } catch (const std::exception&) {
+      }
+    }
+    RunRow r = runRowFromLog(spec, config_, ns, records);
+    writeFileAtomically(row_file.string(), toJson(r, true).dump() + "\n");
+    return r;
+  } catch (const std::exception&) {
+    return std::nullopt;  // not a log this study can use: the run is done again
+  }
+}
+
+StudyRunResult StudyRunner::run(const RunnerOptions& options) {
+  const auto t0 = Clock::now();
+  fs::create_directories(out_ / "runs");
+  fs::create_directories(out_ / "rows");
+  if (!fs::exists(out_ / "study.json"))
+    writeFileAtomically((out_ / "study.json").string(), manifest_.dump(1) + "\n");
+  removeTemporaries(out_ / "runs");
+  removeTemporaries(out_ / "rows");
+
+  const std::vector<RunSpec> all = enumerateRuns(config_);
+  const std::vector<RunSpec> mine = shardRuns(all, options.shard);
+  StudyRunResult result;
+  result.study_runs = static_cast<int>(all.size());
+  result.shard_runs = static_cast<int>(mine.size());
+  std::vector<RunSpec> todo;
+  for (const RunSpec& s : mine)
+    if (completedRow(s))
+      ++result.kept;
+    else
+      todo.push_back(s);
+  // Expensive runs first, so that the last worker is not left alone with one.
+  std::stable_sort(todo.begin(), todo.end(), [&](const RunSpec& a, const RunSpec& b) {
+    return runCostWeight(config_, a) > runCostWeight(config_, b);
+  });
+  if (on_start) on_start(todo, result.kept);
+
+  int threads = options.jobs > 0 ? options.jobs
+                                 : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::max(1, std::min(threads, static_cast<int>(todo.size())));
+  const PlannerConfig pc = config_.effectivePlannerConfig();
+  const std::optional<int> main_ns =
+      models_.main ? std::optional<int>(models_.main->n_s) : std::nullopt;
+  std::atomic<size_t> next{0};
+  std::mutex report_mutex;
+  auto worker = [&]() {
+    // One Simulator per model, built on first use and reused: its NLPs are built once.
+    std::map<int, std::unique_ptr<Simulator>> sims;
+    auto simulator = [&](const RunSpec& s) -> Simulator& {
+      const int key = s.setting.ns.value_or(0);
+      auto& sim = sims[key];
+      if (!sim) {
+        std::shared_ptr<const FittedCkme> model;
+        if (s.setting.ns)
+          model = models_.by_ns.at(*s.setting.ns).fitted;
+        else if (models_.main)
+          model = models_.main->fitted;
+        sim = std::make_unique<Simulator>(pc, model);
+      }
+      return *sim;
+    };
+    for (size_t n = next++; n < todo.size(); n = next++) {
+      const RunSpec& spec = todo[n];
+      const auto start = Clock::now();
+      RunOutcome outcome;
+      outcome.spec = &spec;
+      try {
+        const Scenario s = runScenario(config_, spec);
+        EgoPolicy ego;
+        ego.planner = spec.setting.planner;
+        ego.epsilon = spec.setting.epsilon;
+        SimulationOptions opt;
+        opt.steps = config_.steps;
+        opt.behavior = spec.behavior;
+        opt.seed = spec.seed;
+        Episode e = simulator(spec).run(s, ego, opt);
+        const std::string text = episodeLogText(e);
+        // The row comes from the log as written, exactly as a resume would recompute it.
+        const RunRow row = runRowFromLog(spec, config_, main_ns, parseJsonLines(text, spec.key).records);
+        writeFileAtomically(runLogPath(out_, spec.key).string(), text);
+        writeFileAtomically(runRowPath(out_, spec.key).string(), toJson(row, true).dump() + "\n");
+      } catch (const std::exception& ex) {
+        outcome.failed = true;
+        outcome.error = ex.what();
+        try {
+          const RunRow row = failedRunRow(spec, config_, main_ns, ex.what());
+          writeFileAtomically(runRowPath(out_, spec.key).string(), toJson(row, true).dump() + "\n");
+        } catch (const std::exception&) {
+          // The failure is still reported below; the run is tried again next time.
+        }
+      }
+      outcome.seconds = secondsSince(start);
+      std::lock_guard<std::mutex> lock(report_mutex);
+      ++result.ran;
+      if (outcome.failed) ++result.failed;
+      if (on_run) on_run(outcome);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < threads; ++k) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+
+  const std::vector<RunRow> present = readRows(out_, all);
+  result.complete = present.size() == all.size();
+  writeStudyOutputs(out_, config_, present, result.complete);
+  result.wall_seconds = secondsSince(t0);
+  const json timing = {{"wall_s", result.wall_seconds},
+                       {"jobs", threads},
+                       {"shard", std::to_string(options.shard.k) + "/" + std::to_string(options.shard.n)},
+                       {"study_runs", result.study_runs},
+                       {"shard_runs", result.shard_runs},
+                       {"kept", result.kept},
+                       {"ran", result.ran},
+                       {"failed", result.failed},
+                       {"complete", result.complete}};
+  writeFileAtomically((out_ / "timing.json").string(), timing.dump(1) + "\n");
+  return result;
+}
+
+}  // namespace drcmpc
