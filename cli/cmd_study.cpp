@@ -3,11 +3,11 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <thread>
 
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "cli/study_progress.h"
+#include "io/fork_pool.h"
 #include "study/run_plan.h"
 #include "study/study_config_json.h"
 #include "study/study_merge.h"
@@ -28,9 +28,10 @@ int mergeCommand(int argc, char** argv) {
               dirs.size(), dirs.size() == 1 ? "y" : "ies", a.positional[0].c_str(), r.present,
               r.study_runs, r.copied, r.failed);
   if (!r.complete()) {
-    std::printf("incomplete: %zu runs missing (first: %s); summary.* cover the runs present, "
-                "mmd.csv is written once the study is complete\n",
-                r.missing.size(), r.missing.front().c_str());
+    std::printf(
+        "incomplete: %zu runs missing (first: %s); summary.* cover the runs present, "
+        "mmd.csv is written once the study is complete\n",
+        r.missing.size(), r.missing.front().c_str());
     return 1;
   }
   std::printf("complete: %s/summary.csv, summary.json, mmd.csv; next: drcmpc report %s\n",
@@ -46,8 +47,7 @@ int studyCommand(int argc, char** argv) {
   if (!a.has("--config")) usage("study needs --config STUDY.json");
   if (!a.has("--out")) usage("study needs --out DIR");
   if (!a.positional.empty()) usage("study takes no positional arguments (did you mean 'merge'?)");
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  const int jobs = static_cast<int>(countOption(a, "--jobs", cores, 4096));
+  const int jobs = static_cast<int>(countOption(a, "--jobs", coreCount(), 4096));
   if (jobs < 1) usage("--jobs must be >= 1");
   Shard shard;
   if (a.has("--shard")) {
@@ -81,9 +81,10 @@ int studyCommand(int argc, char** argv) {
     std::printf("complete: %s/summary.csv, summary.json, mmd.csv; next: drcmpc report %s\n",
                 out.c_str(), out.c_str());
   else
-    std::printf("%s holds part of the study's %d runs: combine the shards with "
-                "drcmpc study merge OUT DIR...\n",
-                out.c_str(), r.study_runs);
+    std::printf(
+        "%s holds part of the study's %d runs: combine the shards with "
+        "drcmpc study merge OUT DIR...\n",
+        out.c_str(), r.study_runs);
   return r.failed > 0 ? 1 : 0;
 }
 

@@ -34,8 +34,8 @@ class StudyProgress {
   std::FILE* out_;
   bool tty_;
   std::chrono::steady_clock::time_point t0_, last_draw_;
-  std::map<std::string, int> remaining_;  // class -> runs left
-  std::map<std::string, double> weight_;  // class -> cost weight
+  std::map<std::string, int> remaining_;                // class -> runs left
+  std::map<std::string, double> weight_;                // class -> cost weight
   std::map<std::string, std::pair<double, int>> seen_;  // class -> (seconds, runs)
   int total_ = 0, finished_ = 0, failed_ = 0, kept_ = 0, last_printed_ = -1;
   bool drawn_ = false;

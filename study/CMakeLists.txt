@@ -12,6 +12,7 @@ add_library(drcmpc_study
   stats.cpp
   claims.cpp
   study_outputs.cpp
+  process_pool.cpp
   study_runner.cpp
   study_merge.cpp
   report/svg.cpp
@@ -21,5 +22,4 @@ add_library(drcmpc_study
   report/report.cpp
 )
 target_include_directories(drcmpc_study PUBLIC ${PROJECT_SOURCE_DIR})
-find_package(Threads REQUIRED)
-target_link_libraries(drcmpc_study PUBLIC drcmpc_core drcmpc_io drcmpc_trainer Threads::Threads)
+target_link_libraries(drcmpc_study PUBLIC drcmpc_core drcmpc_io drcmpc_trainer)

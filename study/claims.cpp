@@ -76,7 +76,8 @@ void scenarioOne(const StudyConfig& c, const std::vector<RunRow>& rows,
     return;
   }
   const double th = std::sqrt(n->d_safe);
-  const std::string setting = fmt(" (behaviour %s, sqrt(d_safe) = %.3f m)", n->behavior.c_str(), th);
+  const std::string setting =
+      fmt(" (behaviour %s, sqrt(d_safe) = %.3f m)", n->behavior.c_str(), th);
   out.push_back(result("1a", c1a, n->violation, distanceText("NMPC min distance", *n) + setting));
   const double margin = m->min_distance_any.value_or(NAN) - th;
   out.push_back(result("1b", c1b, !m->violation && margin < kBarelyMargin,
@@ -87,12 +88,13 @@ void scenarioOne(const StudyConfig& c, const std::vector<RunRow>& rows,
   for (double e : c.epsilons)
     if (const RunRow* r = nominalRow(rows, s->scenario.name, drName(e)))
       others += fmt("%s%g: %.3f", others.empty() ? "" : ", ", e, r->min_distance_any.value_or(NAN));
-  out.push_back(result(
-      "1c", c1c, !d->violation && dd > n->min_distance_any.value_or(NAN) &&
-                     dd > m->min_distance_any.value_or(NAN),
-      fmt("DRCMPC (eps %g) %.3f m%s vs NMPC %.3f m, CMPC %.3f m; DRCMPC by epsilon: %s", *fe, dd,
-          d->violation ? " (violation)" : "", n->min_distance_any.value_or(NAN),
-          m->min_distance_any.value_or(NAN), others.c_str())));
+  out.push_back(
+      result("1c", c1c,
+             !d->violation && dd > n->min_distance_any.value_or(NAN) &&
+                 dd > m->min_distance_any.value_or(NAN),
+             fmt("DRCMPC (eps %g) %.3f m%s vs NMPC %.3f m, CMPC %.3f m; DRCMPC by epsilon: %s", *fe,
+                 dd, d->violation ? " (violation)" : "", n->min_distance_any.value_or(NAN),
+                 m->min_distance_any.value_or(NAN), others.c_str())));
   out.push_back(result("1d", c1d,
                        laneChange(*d) < laneChange(*n) && laneChange(*d) < laneChange(*m),
                        laneText("lane change starts (|dy| >= 0.05 m): DRCMPC", *d) + ", " +
@@ -113,10 +115,10 @@ void scenarioTwo(const StudyConfig& c, const std::vector<RunRow>& rows,
     out.push_back(notEvaluated("2b", c2b, why));
     return;
   }
-  out.push_back(result("2a", c2a, n->violation,
-                       distanceText("NMPC closest obstacle", *n) +
-                           fmt(" (behaviour %s, sqrt(d_safe) = %.3f m)", n->behavior.c_str(),
-                               std::sqrt(n->d_safe))));
+  out.push_back(result(
+      "2a", c2a, n->violation,
+      distanceText("NMPC closest obstacle", *n) + fmt(" (behaviour %s, sqrt(d_safe) = %.3f m)",
+                                                      n->behavior.c_str(), std::sqrt(n->d_safe))));
   std::string all;
   for (double e : c.epsilons)
     if (const RunRow* r = nominalRow(rows, s->scenario.name, drName(e)))
@@ -167,9 +169,9 @@ void monteCarloClaims(const StudyConfig& c, const std::vector<RunRow>& rows,
     if (groups == 0)
       out.push_back(notEvaluated("3a", claim, "needs Monte Carlo runs of DRCMPC at two epsilons"));
     else
-      out.push_back(result("3a", claim, passing == groups,
-                           fmt("%d of %d (scenario, behaviour) groups, epsilon ascending: ",
-                               passing, groups) + ev));
+      out.push_back(result(
+          "3a", claim, passing == groups,
+          fmt("%d of %d (scenario, behaviour) groups, epsilon ascending: ", passing, groups) + ev));
   }
   // 3b and 3c: NMPC's and CMPC's medians against the threshold, per scenario.
   {
@@ -191,8 +193,7 @@ void monteCarloClaims(const StudyConfig& c, const std::vector<RunRow>& rows,
         const bool ok = std::abs(mn - th) <= kHoverBand;
         ok_b += ok;
         ev_b += fmt("%s%s: median %.3f m vs %.3f m (band +-%.2f), %d of %zu runs violate",
-                    ev_b.empty() ? "" : "; ", s.label.c_str(), mn, th, kHoverBand, viol,
-                    nv.size());
+                    ev_b.empty() ? "" : "; ", s.label.c_str(), mn, th, kHoverBand, viol, nv.size());
       }
       if (!cv.empty() && !nv.empty()) {
         ++n_c;
@@ -280,8 +281,7 @@ void computationClaims(const StudyConfig& c, const std::vector<RunRow>& rows,
     for (size_t k = 0; k < e.size(); ++k) meds += fmt("%s%g: %.1f", k ? ", " : "", e[k], m[k]);
     if (!nv.empty() || !cv.empty()) {
       ++n_a;
-      const double base =
-          std::max(nv.empty() ? 0.0 : median(nv), cv.empty() ? 0.0 : median(cv));
+      const double base = std::max(nv.empty() ? 0.0 : median(nv), cv.empty() ? 0.0 : median(cv));
       const bool ok = *std::min_element(m.begin(), m.end()) > base;
       ok_a += ok;
       ev_a += fmt("%s%s: median ms/step NMPC %s, CMPC %s, DRCMPC %s", ev_a.empty() ? "" : "; ",
@@ -292,9 +292,10 @@ void computationClaims(const StudyConfig& c, const std::vector<RunRow>& rows,
       ++n_b;
       const double rho = spearman(e, m);
       ok_b += rho >= kRankCorrelation;
-      ev_b += fmt("%s%s: rho %.2f over epsilon (%s ms); %d of %d DRCMPC steps hit the solver "
-                  "deadline",
-                  ev_b.empty() ? "" : "; ", s.label.c_str(), rho, meds.c_str(), deadline, steps);
+      ev_b +=
+          fmt("%s%s: rho %.2f over epsilon (%s ms); %d of %d DRCMPC steps hit the solver "
+              "deadline",
+              ev_b.empty() ? "" : "; ", s.label.c_str(), rho, meds.c_str(), deadline, steps);
     }
   }
   if (n_a == 0)

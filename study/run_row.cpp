@@ -119,9 +119,10 @@ RunRow runRowFromLog(const RunSpec& spec, const StudyConfig& c, std::optional<in
   const json& first = summary.at("first_violation_t_s");
   for (const std::string& id : r.obstacle_ids) {
     r.min_distance.push_back(number(min_d, id.c_str(), "log.summary.min_distance_m"));
-    r.first_violation_t.push_back(optionalFrom(first, id.c_str(), "log.summary.first_violation_t_s"));
-    r.min_distance_any = std::min(r.min_distance_any.value_or(r.min_distance.back()),
-                                  r.min_distance.back());
+    r.first_violation_t.push_back(
+        optionalFrom(first, id.c_str(), "log.summary.first_violation_t_s"));
+    r.min_distance_any =
+        std::min(r.min_distance_any.value_or(r.min_distance.back()), r.min_distance.back());
   }
   if (!summary.at("violation").is_boolean())
     throw FieldError("log.summary.violation", "must be true or false");
@@ -138,9 +139,8 @@ RunRow runRowFromLog(const RunSpec& spec, const StudyConfig& c, std::optional<in
     if (rec.value("record", "") != "step") continue;
     const json& resp = rec.at("response");
     r.solve_ms_steps.push_back(number(resp, "solve_ms", "log.step.response"));
-    r.iterations_steps.push_back(
-        static_cast<int>(integer(resp.at("iterations"), "log.step.response.iterations", 0,
-                                 100000000)));
+    r.iterations_steps.push_back(static_cast<int>(
+        integer(resp.at("iterations"), "log.step.response.iterations", 0, 100000000)));
     if (resp.value("solver_status", "") == "time_limit") ++r.deadline_steps;
   }
   return r;
@@ -158,7 +158,8 @@ json toJson(const RunRow& r, bool detail) {
   json initial = {{"ego", stateJson(r.ego_initial)}}, min_d = json::object(),
        first = json::object();
   for (size_t o = 0; o < r.obstacle_ids.size(); ++o) {
-    if (o < r.obstacle_initial.size()) initial[r.obstacle_ids[o]] = stateJson(r.obstacle_initial[o]);
+    if (o < r.obstacle_initial.size())
+      initial[r.obstacle_ids[o]] = stateJson(r.obstacle_initial[o]);
     if (o < r.min_distance.size()) min_d[r.obstacle_ids[o]] = r.min_distance[o];
     if (o < r.first_violation_t.size())
       first[r.obstacle_ids[o]] = optionalJson(r.first_violation_t[o]);
@@ -253,8 +254,8 @@ RunRow runRowFromJson(const json& j) {
   r.iterations_median = number(j, "iterations_median", f);
   for (auto it = j.at("statuses").begin(); it != j["statuses"].end(); ++it)
     r.statuses[it.key()] = static_cast<int>(integer(*it, "row.statuses." + it.key(), 0, 100000000));
-  r.deadline_steps = static_cast<int>(integer(j.at("deadline_steps"), "row.deadline_steps", 0,
-                                              100000000));
+  r.deadline_steps =
+      static_cast<int>(integer(j.at("deadline_steps"), "row.deadline_steps", 0, 100000000));
   if (auto d = j.find("detail"); d != j.end()) {
     for (const json& v : d->at("solve_ms_steps"))
       r.solve_ms_steps.push_back(toNumber(v, "row.detail.solve_ms_steps"));

@@ -57,7 +57,7 @@ struct RunRow {
 
   std::vector<double> solve_ms_steps;
   std::vector<int> iterations_steps;
-  std::vector<Eigen::Vector2d> ego_path;                   // k = 0..steps
+  std::vector<Eigen::Vector2d> ego_path;                     // k = 0..steps
   std::vector<std::vector<Eigen::Vector2d>> obstacle_paths;  // [obstacle][k]
 
   bool nominal() const { return run == kNominalRun; }

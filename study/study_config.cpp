@@ -140,8 +140,7 @@ void StudyConfig::validate() const {
   if (ns_sweep.enabled()) {
     if (!scenarioByLabel(ns_sweep.scenario))
       fail("ns_sweep.scenario", "'" + ns_sweep.scenario + "' is not a scenario label");
-    if (ns_sweep.runs < 1 || ns_sweep.runs > runs)
-      fail("ns_sweep.runs", "must be in [1, runs]");
+    if (ns_sweep.runs < 1 || ns_sweep.runs > runs) fail("ns_sweep.runs", "must be in [1, runs]");
     if (!std::isfinite(ns_sweep.epsilon) || ns_sweep.epsilon < 0.0)
       fail("ns_sweep.epsilon", "must be a finite number >= 0");
     std::set<int> ns;

@@ -36,9 +36,9 @@ struct ModelReference {
 };
 
 struct StudyScenario {
-  std::string label;     // how the report names it ("I", "II"); claims 1 and 2 look for these
-  std::string source;    // the file it was read from ("" when inline); not part of its identity
-  Scenario scenario;     // randomize holds the study's draws
+  std::string label;   // how the report names it ("I", "II"); claims 1 and 2 look for these
+  std::string source;  // the file it was read from ("" when inline); not part of its identity
+  Scenario scenario;   // randomize holds the study's draws
   ObstacleBehavior figure_behavior = ObstacleBehavior::Neutral;  // of the nominal runs
 };
 
@@ -68,9 +68,9 @@ struct StudyConfig {
   std::string name = "study";
   std::string description;
   std::uint64_t seed = 1;
-  int runs = 25;              // per (scenario, planner setting, behaviour)
-  int steps = 80;             // per episode (8 s at Ts = 0.1)
-  bool nominal_runs = true;   // one unrandomised run per (scenario, planner setting)
+  int runs = 25;             // per (scenario, planner setting, behaviour)
+  int steps = 80;            // per episode (8 s at Ts = 0.1)
+  bool nominal_runs = true;  // one unrandomised run per (scenario, planner setting)
   std::vector<StudyScenario> scenarios;
   std::vector<PlannerKind> planners;
   std::vector<double> epsilons = {0.05, 0.1, 0.2, 0.4, 0.8};  // DRCMPC's sweep

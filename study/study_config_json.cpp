@@ -34,8 +34,8 @@ ObstacleBehavior behaviorFrom(const json& v, const std::string& field) {
 }
 
 std::uint64_t seedFrom(const json& v, const std::string& field) {
-  if (!v.is_number_integer() || (v.is_number_integer() && !v.is_number_unsigned() &&
-                                 v.get<long long>() < 0))
+  if (!v.is_number_integer() ||
+      (v.is_number_integer() && !v.is_number_unsigned() && v.get<long long>() < 0))
     throw FieldError(field, "must be a whole number >= 0");
   return v.get<std::uint64_t>();
 }
@@ -170,8 +170,8 @@ void parseModelName(const std::string& text, const std::string& field, std::stri
 StudyConfig studyConfigFromJson(const json& j, const fs::path& base) {
   rejectUnknown(j,
                 {"format", "name", "description", "comment", "seed", "runs", "steps",
-                 "nominal_runs", "scenarios", "planners", "epsilons", "figure_epsilon",
-                 "behaviors", "model", "planner_config", "solver_deadline_s", "mmd", "ns_sweep"},
+                 "nominal_runs", "scenarios", "planners", "epsilons", "figure_epsilon", "behaviors",
+                 "model", "planner_config", "solver_deadline_s", "mmd", "ns_sweep"},
                 "");
   if (!j.contains("format") || j["format"] != kStudyFormat)
     throw FieldError("format", std::string("must be \"") + kStudyFormat + "\"");
@@ -186,7 +186,8 @@ StudyConfig studyConfigFromJson(const json& j, const fs::path& base) {
 
   const json& scenarios = requireArray(j, "scenarios", "scenarios");
   for (size_t s = 0; s < scenarios.size(); ++s)
-    c.scenarios.push_back(scenarioEntry(scenarios[s], "scenarios[" + std::to_string(s) + "]", base));
+    c.scenarios.push_back(
+        scenarioEntry(scenarios[s], "scenarios[" + std::to_string(s) + "]", base));
 
   const json& planners = requireArray(j, "planners", "planners");
   for (size_t p = 0; p < planners.size(); ++p) {
@@ -205,7 +206,8 @@ StudyConfig studyConfigFromJson(const json& j, const fs::path& base) {
     for (size_t e = 0; e < eps.size(); ++e)
       c.epsilons.push_back(toNumber(eps[e], "epsilons[" + std::to_string(e) + "]"));
   }
-  if (j.contains("figure_epsilon")) c.figure_epsilon = toNumber(j["figure_epsilon"], "figure_epsilon");
+  if (j.contains("figure_epsilon"))
+    c.figure_epsilon = toNumber(j["figure_epsilon"], "figure_epsilon");
   const json& behaviors = requireArray(j, "behaviors", "behaviors");
   for (size_t b = 0; b < behaviors.size(); ++b)
     c.behaviors.push_back(behaviorFrom(behaviors[b], "behaviors[" + std::to_string(b) + "]"));
@@ -278,12 +280,9 @@ json toJson(const StudyConfig& c) {
   if (c.model.kind != ModelReference::Kind::None) j["model"] = modelJson(c.model);
   if (c.solver_deadline_s) j["solver_deadline_s"] = *c.solver_deadline_s;
   if (c.ns_sweep.enabled())
-    j["ns_sweep"] = {{"samples", c.ns_sweep.samples},
-                     {"runs", c.ns_sweep.runs},
-                     {"scenario", c.ns_sweep.scenario},
-                     {"behavior", toString(c.ns_sweep.behavior)},
-                     {"epsilon", c.ns_sweep.epsilon},
-                     {"fixture_seed", c.ns_sweep.fixture_seed}};
+    j["ns_sweep"] = {{"samples", c.ns_sweep.samples},   {"runs", c.ns_sweep.runs},
+                     {"scenario", c.ns_sweep.scenario}, {"behavior", toString(c.ns_sweep.behavior)},
+                     {"epsilon", c.ns_sweep.epsilon},   {"fixture_seed", c.ns_sweep.fixture_seed}};
   return j;
 }
 

@@ -52,8 +52,8 @@ MergeResult mergeStudies(const fs::path& out, const std::vector<fs::path>& dirs)
     const std::string diff =
         firstDifference(manifestIdentity(*existing), manifestIdentity(*manifest));
     if (!diff.empty())
-      throw FieldError("OUT", "'" + out.string() + "' holds a different study (first difference: " +
-                                  diff + ")");
+      throw FieldError(
+          "OUT", "'" + out.string() + "' holds a different study (first difference: " + diff + ")");
   }
   const StudyConfig config = configFromManifest(*manifest);
   const std::vector<RunSpec> all = enumerateRuns(config);

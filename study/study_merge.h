@@ -13,9 +13,9 @@ namespace drcmpc {
 
 struct MergeResult {
   int study_runs = 0;
-  int present = 0;  // runs in OUT after the merge
-  int copied = 0;   // runs copied now
-  int failed = 0;   // rows of failed runs in OUT
+  int present = 0;                   // runs in OUT after the merge
+  int copied = 0;                    // runs copied now
+  int failed = 0;                    // rows of failed runs in OUT
   std::vector<std::string> missing;  // keys no DIR had
   bool complete() const { return missing.empty(); }
 };

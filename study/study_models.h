@@ -22,7 +22,7 @@ struct StudyModel {
 };
 
 struct StudyModels {
-  std::optional<StudyModel> main;  // none for an NMPC-only study
+  std::optional<StudyModel> main;   // none for an NMPC-only study
   std::map<int, StudyModel> by_ns;  // the N_s sweep's fixtures
 };
 

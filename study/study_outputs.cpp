@@ -54,9 +54,9 @@ std::string summaryCsv(const std::vector<RunRow>& rows) {
          "iterations_median,solve_ms_median,solve_ms_p90,solve_ms_max,error\n";
   for (const RunRow& r : rows) {
     out << r.key << "," << r.scenario_label << "," << r.scenario << "," << r.setting << ","
-        << r.planner << "," << num(r.epsilon) << "," << (r.n_s ? std::to_string(*r.n_s) : "")
-        << "," << r.behavior << "," << r.run << "," << (r.nominal() ? "true" : "false") << ","
-        << r.seed << "," << (r.failed ? "true" : "false") << "," << r.steps << ","
+        << r.planner << "," << num(r.epsilon) << "," << (r.n_s ? std::to_string(*r.n_s) : "") << ","
+        << r.behavior << "," << r.run << "," << (r.nominal() ? "true" : "false") << "," << r.seed
+        << "," << (r.failed ? "true" : "false") << "," << r.steps << ","
         << (r.violation ? "true" : "false") << "," << num(r.min_distance_any) << ","
         << num(r.lane_change_t);
     for (size_t o = 0; o < n_obs; ++o) {
@@ -67,10 +67,9 @@ std::string summaryCsv(const std::vector<RunRow>& rows) {
           << (o < r.first_violation_t.size() ? num(r.first_violation_t[o]) : "");
     }
     out << "," << statusCount(r, "solved") << "," << statusCount(r, "solved_soft") << ","
-        << statusCount(r, "fallback") << "," << statusCount(r, "invalid") << ","
-        << r.deadline_steps << "," << num(r.iterations_median) << "," << num(r.solve_ms_median)
-        << "," << num(r.solve_ms_p90) << "," << num(r.solve_ms_max) << "," << csvText(r.error)
-        << "\n";
+        << statusCount(r, "fallback") << "," << statusCount(r, "invalid") << "," << r.deadline_steps
+        << "," << num(r.iterations_median) << "," << num(r.solve_ms_median) << ","
+        << num(r.solve_ms_p90) << "," << num(r.solve_ms_max) << "," << csvText(r.error) << "\n";
   }
   return out.str();
 }
@@ -87,8 +86,8 @@ std::string mmdCsv(const std::vector<MmdRow>& rows) {
          "mmd_biased,mmd2_unbiased,planners\n";
   for (const MmdRow& m : rows)
     out << m.scenario_label << "," << m.scenario << "," << m.behavior_a << "," << m.behavior_b
-        << "," << m.estimate.n << "," << m.estimate.m << "," << num(m.estimate.length_scale)
-        << "," << num(m.estimate.mmd2_biased) << "," << num(m.estimate.mmd_biased) << ","
+        << "," << m.estimate.n << "," << m.estimate.m << "," << num(m.estimate.length_scale) << ","
+        << num(m.estimate.mmd2_biased) << "," << num(m.estimate.mmd_biased) << ","
         << num(m.estimate.mmd2_unbiased) << "," << m.planners << "\n";
   return out.str();
 }

@@ -1,17 +1,16 @@
 #include "study/study_runner.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <map>
 #include <memory>
-#include <mutex>
-#include <thread>
 
 #include "core/sim/simulator.h"
 #include "io/atomic_file.h"
 #include "io/episode_log.h"
+#include "io/fork_pool.h"
 #include "io/json_read.h"
+#include "study/process_pool.h"
 #include "study/study_manifest.h"
 #include "study/study_outputs.h"
 
@@ -125,85 +124,90 @@ StudyRunResult StudyRunner::run(const RunnerOptions& options) {
   });
   if (on_start) on_start(todo, result.kept);
 
-  int threads = options.jobs > 0 ? options.jobs
-                                 : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::max(1, std::min(threads, static_cast<int>(todo.size())));
+  const int workers = std::max(
+      1, std::min(options.jobs > 0 ? options.jobs : coreCount(), static_cast<int>(todo.size())));
   const PlannerConfig pc = config_.effectivePlannerConfig();
   const std::optional<int> main_ns =
       models_.main ? std::optional<int>(models_.main->n_s) : std::nullopt;
-  std::atomic<size_t> next{0};
-  std::mutex report_mutex;
-  auto worker = [&]() {
-    // One Simulator per model, built on first use and reused: its NLPs are built once.
-    std::map<int, std::unique_ptr<Simulator>> sims;
-    auto simulator = [&](const RunSpec& s) -> Simulator& {
-      const int key = s.setting.ns.value_or(0);
-      auto& sim = sims[key];
-      if (!sim) {
-        std::shared_ptr<const FittedCkme> model;
-        if (s.setting.ns)
-          model = models_.by_ns.at(*s.setting.ns).fitted;
-        else if (models_.main)
-          model = models_.main->fitted;
-        sim = std::make_unique<Simulator>(pc, model);
-      }
-      return *sim;
-    };
-    for (size_t n = next++; n < todo.size(); n = next++) {
-      const RunSpec& spec = todo[n];
-      const auto start = Clock::now();
-      RunOutcome outcome;
-      outcome.spec = &spec;
-      try {
-        const Scenario s = runScenario(config_, spec);
-        EgoPolicy ego;
-        ego.planner = spec.setting.planner;
-        ego.epsilon = spec.setting.epsilon;
-        SimulationOptions opt;
-        opt.steps = config_.steps;
-        opt.behavior = spec.behavior;
-        opt.seed = spec.seed;
-        Episode e = simulator(spec).run(s, ego, opt);
-        const std::string text = episodeLogText(e);
-        // The row comes from the log as written, exactly as a resume would recompute it.
-        const RunRow row = runRowFromLog(spec, config_, main_ns, parseJsonLines(text, spec.key).records);
-        writeFileAtomically(runLogPath(out_, spec.key).string(), text);
-        writeFileAtomically(runRowPath(out_, spec.key).string(), toJson(row, true).dump() + "\n");
-      } catch (const std::exception& ex) {
-        outcome.failed = true;
-        outcome.error = ex.what();
-        try {
-          const RunRow row = failedRunRow(spec, config_, main_ns, ex.what());
-          writeFileAtomically(runRowPath(out_, spec.key).string(), toJson(row, true).dump() + "\n");
-        } catch (const std::exception&) {
-          // The failure is still reported below; the run is tried again next time.
-        }
-      }
-      outcome.seconds = secondsSince(start);
-      std::lock_guard<std::mutex> lock(report_mutex);
-      ++result.ran;
-      if (outcome.failed) ++result.failed;
-      if (on_run) on_run(outcome);
+  // In each worker process (after the fork): one Simulator per model, built on first use and
+  // reused, so that its NLPs are built once.
+  std::map<int, std::unique_ptr<Simulator>> sims;
+  auto simulator = [&](const RunSpec& s) -> Simulator& {
+    auto& sim = sims[s.setting.ns.value_or(0)];
+    if (!sim) {
+      std::shared_ptr<const FittedCkme> model;
+      if (s.setting.ns)
+        model = models_.by_ns.at(*s.setting.ns).fitted;
+      else if (models_.main)
+        model = models_.main->fitted;
+      sim = std::make_unique<Simulator>(pc, model);
     }
+    return *sim;
   };
-  std::vector<std::thread> pool;
-  for (int k = 1; k < threads; ++k) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
+  auto task = [&](int n) -> std::string {
+    const RunSpec& spec = todo[static_cast<size_t>(n)];
+    const auto start = Clock::now();
+    json outcome = {{"failed", false}, {"error", ""}};
+    try {
+      const Scenario s = runScenario(config_, spec);
+      EgoPolicy ego;
+      ego.planner = spec.setting.planner;
+      ego.epsilon = spec.setting.epsilon;
+      SimulationOptions opt;
+      opt.steps = config_.steps;
+      opt.behavior = spec.behavior;
+      opt.seed = spec.seed;
+      const Episode e = simulator(spec).run(s, ego, opt);
+      const std::string text = episodeLogText(e);
+      // The row comes from the log as written, exactly as a resume would recompute it.
+      const RunRow row =
+          runRowFromLog(spec, config_, main_ns, parseJsonLines(text, spec.key).records);
+      writeFileAtomically(runLogPath(out_, spec.key).string(), text);
+      writeFileAtomically(runRowPath(out_, spec.key).string(), toJson(row, true).dump() + "\n");
+    } catch (const std::exception& ex) {
+      outcome = {{"failed", true}, {"error", ex.what()}};
+    }
+    outcome["seconds"] = secondsSince(start);
+    return outcome.dump();
+  };
+  auto on_result = [&](int n, bool ok, const std::string& body) {
+    const RunSpec& spec = todo[static_cast<size_t>(n)];
+    RunOutcome outcome;
+    outcome.spec = &spec;
+    try {
+      const json j = ok ? json::parse(body) : json{{"failed", true}, {"error", body}};
+      outcome.failed = j.value("failed", true);
+      outcome.error = j.value("error", "");
+      outcome.seconds = j.value("seconds", 0.0);
+    } catch (const std::exception& e) {
+      outcome.failed = true;
+      outcome.error = std::string("unreadable result from the worker: ") + e.what();
+    }
+    if (outcome.failed) {
+      // Recorded, not fatal; the next invocation tries the run again.
+      const RunRow row = failedRunRow(spec, config_, main_ns, outcome.error);
+      writeFileAtomically(runRowPath(out_, spec.key).string(), toJson(row, true).dump() + "\n");
+    }
+    ++result.ran;
+    if (outcome.failed) ++result.failed;
+    if (on_run) on_run(outcome);
+  };
+  runInProcesses(static_cast<int>(todo.size()), workers, task, on_result);
 
   const std::vector<RunRow> present = readRows(out_, all);
   result.complete = present.size() == all.size();
   writeStudyOutputs(out_, config_, present, result.complete);
   result.wall_seconds = secondsSince(t0);
-  const json timing = {{"wall_s", result.wall_seconds},
-                       {"jobs", threads},
-                       {"shard", std::to_string(options.shard.k) + "/" + std::to_string(options.shard.n)},
-                       {"study_runs", result.study_runs},
-                       {"shard_runs", result.shard_runs},
-                       {"kept", result.kept},
-                       {"ran", result.ran},
-                       {"failed", result.failed},
-                       {"complete", result.complete}};
+  const json timing = {
+      {"wall_s", result.wall_seconds},
+      {"jobs", workers},
+      {"shard", std::to_string(options.shard.k) + "/" + std::to_string(options.shard.n)},
+      {"study_runs", result.study_runs},
+      {"shard_runs", result.shard_runs},
+      {"kept", result.kept},
+      {"ran", result.ran},
+      {"failed", result.failed},
+      {"complete", result.complete}};
   writeFileAtomically((out_ / "timing.json").string(), timing.dump(1) + "\n");
   return result;
 }

@@ -4,15 +4,15 @@
 // Before anything is written, the configuration, the models and the directory are checked: a
 // directory that already holds a different study is refused, naming the first field that
 // differs. Then every run of the shard whose log exists and parses is kept (its row read, or
-// recomputed from the log); the others run on `jobs` worker threads, each with its own
-// Simulator (planners are single-threaded) reused from run to run. Each finished run writes its
-// log and then its row, each atomically, so a process killed at any moment leaves complete runs
+// recomputed from the log); the others run in `jobs` worker processes (study/process_pool.h; MUMPS
+// is not thread-safe), each with its own Simulator reused from run to run. Each finished run writes
+// its log and then its row, each atomically, so a process killed at any moment leaves complete runs
 // and at most some temporaries, which the next invocation removes. A run that throws is
 // recorded as failed (row with the error, no log) and tried again by the next invocation.
 #include <filesystem>
 #include <functional>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "study/run_plan.h"
@@ -23,11 +23,11 @@
 namespace drcmpc {
 
 struct RunnerOptions {
-  int jobs = 0;  // worker threads; 0: one per core
+  int jobs = 0;  // worker processes; 0: one per core
   Shard shard;
 };
 
-// Reported after each run, serialised (one at a time, from the worker threads).
+// Reported in the calling process after each run.
 struct RunOutcome {
   const RunSpec* spec = nullptr;
   bool failed = false;
@@ -36,11 +36,11 @@ struct RunOutcome {
 };
 
 struct StudyRunResult {
-  int study_runs = 0;  // in the whole study
-  int shard_runs = 0;  // in this shard
-  int kept = 0;        // completed earlier and kept
-  int ran = 0;         // run now
-  int failed = 0;      // of those, failed
+  int study_runs = 0;     // in the whole study
+  int shard_runs = 0;     // in this shard
+  int kept = 0;           // completed earlier and kept
+  int ran = 0;            // run now
+  int failed = 0;         // of those, failed
   bool complete = false;  // every run of the study is present in the directory
   double wall_seconds = 0.0;
 };

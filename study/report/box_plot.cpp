@@ -37,8 +37,11 @@ std::string boxPlotSvg(const BoxPlotSpec& spec, bool standalone) {
   const double left = 70.0, right = 20.0, top = 40.0;
   const size_t ns = std::max<size_t>(1, spec.series.size());
   const double group_w = static_cast<double>(ns) * (box_w + box_gap) + group_gap;
-  const double plot_w = std::max(200.0, static_cast<double>(spec.groups.size()) * group_w);
-  const size_t legend_rows = (spec.series.size() + 3) / 4;
+  const double plot_w = std::max(
+      {420.0, static_cast<double>(spec.groups.size()) * group_w, 7.0 * spec.title.size() - left});
+  const double legend_w = 150.0;
+  const size_t legend_cols = std::max<size_t>(1, static_cast<size_t>((plot_w + left) / legend_w));
+  const size_t legend_rows = (spec.series.size() + legend_cols - 1) / legend_cols;
   const double plot_h = 260.0, bottom = 50.0 + 18.0 * static_cast<double>(legend_rows);
   svg::Canvas c(left + plot_w + right, top + plot_h + bottom);
 
@@ -79,10 +82,15 @@ std::string boxPlotSvg(const BoxPlotSpec& spec, bool standalone) {
   c.line(left, top + plot_h, left + plot_w, top + plot_h, axis);
   c.text(18, top + plot_h / 2, spec.y_label, {12, "middle", "#222", -90});
 
+  // Groups share the plot's width; each group's boxes sit centred in its share.
+  const double share = plot_w / static_cast<double>(std::max<size_t>(1, spec.groups.size()));
+  const double cluster = static_cast<double>(ns) * (box_w + box_gap) - box_gap;
   for (size_t g = 0; g < spec.groups.size(); ++g) {
-    const double gx = left + group_gap / 2 + static_cast<double>(g) * group_w;
-    c.text(gx + (group_w - group_gap) / 2, top + plot_h + 18, spec.groups[g].label,
-           {12, "middle"});
+    const double gx = left + static_cast<double>(g) * share + (share - cluster) / 2;
+    c.text(gx + cluster / 2, top + plot_h + 18, spec.groups[g].label, {12, "middle"});
+    if (g > 0)
+      c.line(left + static_cast<double>(g) * share, top, left + static_cast<double>(g) * share,
+             top + plot_h, {"#eee", "none", 1});
     for (size_t s = 0; s < spec.groups[g].values.size(); ++s) {
       const auto& vals = spec.groups[g].values[s];
       if (vals.empty()) continue;
@@ -109,12 +117,11 @@ std::string boxPlotSvg(const BoxPlotSpec& spec, bool standalone) {
   if (spec.threshold) {
     c.line(left, y(*spec.threshold), left + plot_w, y(*spec.threshold),
            {"#c00", "none", 1.5, "6 4"});
-    c.text(left + plot_w - 4, y(*spec.threshold) - 5, spec.threshold_label,
-           {11, "end", "#c00"});
+    c.text(left + plot_w - 4, y(*spec.threshold) - 5, spec.threshold_label, {11, "end", "#c00"});
   }
   for (size_t s = 0; s < spec.series.size(); ++s) {
-    const double lx = left + static_cast<double>(s % 4) * 170.0;
-    const double ly = top + plot_h + 40 + 18.0 * static_cast<double>(s / 4);
+    const double lx = 10.0 + static_cast<double>(s % legend_cols) * legend_w;
+    const double ly = top + plot_h + 40 + 18.0 * static_cast<double>(s / legend_cols);
     c.rect(lx, ly - 10, 12, 12, {svg::palette(s), svg::palette(s), 1, "", 0.6});
     c.text(lx + 18, ly, spec.series[s], {12});
   }

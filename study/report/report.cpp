@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <map>
 
+#include "core/sim/episode.h"
 #include "io/atomic_file.h"
 #include "io/episode_log.h"
 #include "io/json_read.h"
@@ -15,7 +16,6 @@
 #include "study/report/svg.h"
 #include "study/report/trajectory_figure.h"
 #include "study/run_plan.h"
-#include "core/sim/episode.h"
 #include "study/stats.h"
 #include "study/study_manifest.h"
 #include "study/study_outputs.h"
@@ -142,7 +142,8 @@ ReportResult writeReport(const fs::path& dir) {
   const std::vector<ClaimResult> claims = evaluateClaims(c, rows, mmd);
   std::optional<json> timing;
   try {
-    if (fs::exists(dir / "timing.json")) timing = json_read::parseFile((dir / "timing.json").string());
+    if (fs::exists(dir / "timing.json"))
+      timing = json_read::parseFile((dir / "timing.json").string());
   } catch (const std::exception&) {
   }
 
@@ -167,9 +168,9 @@ ReportResult writeReport(const fs::path& dir) {
       if (!r) continue;
       try {
         const JsonLines log = readJsonLinesFile(runLogPath(dir, r->key).string());
-        std::string title = plannerTitle(p.name()) +
-                            fmt(": min distance %.3f m%s", r->min_distance_any.value_or(NAN),
-                                r->violation ? " (VIOLATION)" : "");
+        std::string title = plannerTitle(p.name()) + fmt(": min distance %.3f m%s",
+                                                         r->min_distance_any.value_or(NAN),
+                                                         r->violation ? " (VIOLATION)" : "");
         title += r->lane_change_t ? fmt(", lane change starts at %.2f s", *r->lane_change_t)
                                   : std::string(", stays in its lane");
         panels.push_back(trajectoryPanel(log.records, title));
@@ -333,8 +334,8 @@ ReportResult writeReport(const fs::path& dir) {
   // Study facts.
   int failed = 0;
   for (const RunRow& r : rows) failed += r.failed;
-  std::string facts = fmt("%d of %d runs present", static_cast<int>(rows.size()),
-                          static_cast<int>(all.size()));
+  std::string facts =
+      fmt("%d of %d runs present", static_cast<int>(rows.size()), static_cast<int>(all.size()));
   facts += fmt(" (%d failed); %d runs per cell, %d steps per episode, seed %llu", failed, c.runs,
                c.steps, static_cast<unsigned long long>(c.seed));
   std::string model = "none";
@@ -345,12 +346,11 @@ ReportResult writeReport(const fs::path& dir) {
   }
   std::string wall;
   if (timing)
-    wall = fmt("Last invocation: %.1f s wall, %d jobs, shard %s, %d runs run, %d kept.",
-               timing->value("wall_s", 0.0), timing->value("jobs", 0),
-               timing->value("shard", "?").c_str(), timing->value("ran", 0),
-               timing->value("kept", 0));
-  const std::string deadline =
-      fmt("%.3g s", c.effectivePlannerConfig().solver.max_cpu_time);
+    wall =
+        fmt("Last invocation: %.1f s wall, %d jobs, shard %s, %d runs run, %d kept.",
+            timing->value("wall_s", 0.0), timing->value("jobs", 0),
+            timing->value("shard", "?").c_str(), timing->value("ran", 0), timing->value("kept", 0));
+  const std::string deadline = fmt("%.3g s", c.effectivePlannerConfig().solver.max_cpu_time);
   const std::string mmd_note =
       "Featurisation: each run's obstacle trajectories (px - px(0), py) over the whole episode, "
       "flattened (all obstacles). Sets: Monte Carlo runs of " +
@@ -391,8 +391,8 @@ ReportResult writeReport(const fs::path& dir) {
   h += "<h2>Per group</h2>\n" + htmlTable(groups) + "</body></html>\n";
 
   // report.md
-  std::string m = "# Study " + c.name + "\n\n" + c.description + "\n\n" + facts + ". Model: " +
-                  model + ". Solver deadline " + deadline + ". " + wall + "\n\n";
+  std::string m = "# Study " + c.name + "\n\n" + c.description + "\n\n" + facts +
+                  ". Model: " + model + ". Solver deadline " + deadline + ". " + wall + "\n\n";
   m += "## Claims (SPEC section 8)\n\nEach verdict is computed from this study's data (criteria: "
        "docs/study.md, study/claims.h).\n\n" +
        mdTable(claim_table);

@@ -16,7 +16,7 @@ namespace drcmpc {
 struct ReportResult {
   std::filesystem::path index_html, markdown;
   std::vector<std::string> figures;  // file names in DIR/report/
-  int rows = 0;                       // runs present
+  int rows = 0;                      // runs present
   int study_runs = 0;
   std::vector<ClaimResult> claims;
 };

@@ -76,13 +76,13 @@ void Canvas::rect(double x, double y, double w, double h, const Style& s) {
 }
 
 void Canvas::circle(double cx, double cy, double r, const Style& s) {
-  body_ += "<circle cx=\"" + n(cx) + "\" cy=\"" + n(cy) + "\" r=\"" + n(r) + "\"" + attrs(s) +
-           "/>\n";
+  body_ +=
+      "<circle cx=\"" + n(cx) + "\" cy=\"" + n(cy) + "\" r=\"" + n(r) + "\"" + attrs(s) + "/>\n";
 }
 
 void Canvas::ellipse(double cx, double cy, double rx, double ry, const Style& s) {
-  body_ += "<ellipse cx=\"" + n(cx) + "\" cy=\"" + n(cy) + "\" rx=\"" + n(rx) + "\" ry=\"" +
-           n(ry) + "\"" + attrs(s) + "/>\n";
+  body_ += "<ellipse cx=\"" + n(cx) + "\" cy=\"" + n(cy) + "\" rx=\"" + n(rx) + "\" ry=\"" + n(ry) +
+           "\"" + attrs(s) + "/>\n";
 }
 
 void Canvas::text(double x, double y, const std::string& text, const TextStyle& t) {
@@ -156,9 +156,9 @@ std::string tickLabel(double v) {
 }
 
 const std::string& palette(size_t k) {
-  static const std::vector<std::string> colours = {"#0072B2", "#E69F00", "#009E73", "#CC79A7",
-                                                   "#56B4E9", "#D55E00", "#F0E442", "#000000",
-                                                   "#999999"};
+  static const std::vector<std::string> colours = {"#0072B2", "#E69F00", "#009E73",
+                                                   "#CC79A7", "#56B4E9", "#D55E00",
+                                                   "#F0E442", "#000000", "#999999"};
   return colours[k % colours.size()];
 }
 

@@ -72,9 +72,9 @@ TrajectoryPanel trajectoryPanel(const std::vector<json>& records, std::string ti
 
 std::string trajectoryFigureSvg(const std::string& title,
                                 const std::vector<TrajectoryPanel>& panels, bool standalone) {
-  const double left = 60.0, right = 20.0, top = 36.0, panel_h = 150.0, gap = 46.0;
+  const double left = 60.0, right = 20.0, top = 36.0, panel_h = 170.0, gap = 46.0;
   const double plot_w = 860.0;
-  const double height = top + static_cast<double>(panels.size()) * (panel_h + gap) + 30.0;
+  const double height = top + static_cast<double>(panels.size()) * (panel_h + gap) + 44.0;
   svg::Canvas c(left + plot_w + right, height);
   c.text(left, 22, title, {14, "start", "#222", 0, true});
 
@@ -96,7 +96,8 @@ std::string trajectoryFigureSvg(const std::string& title,
     x_lo = 0.0;
     x_max = 1.0;
   }
-  x_hi = std::min(std::isfinite(x_hi) ? x_hi : x_max, x_max);
+  // (+1.5 m: room for the sqrt(d_safe) circle of an obstacle at the end.)
+  x_hi = std::min(std::isfinite(x_hi) ? x_hi : x_max, x_max + 1.5);
   x_lo = std::floor(x_lo - 2.0);
   x_hi = std::ceil(std::max(x_hi, x_lo + 10.0));
   const svg::Scale x{x_lo, x_hi, left, left + plot_w, false};
@@ -105,11 +106,15 @@ std::string trajectoryFigureSvg(const std::string& title,
   for (size_t n = 0; n < panels.size(); ++n) {
     const TrajectoryPanel& p = panels[n];
     const double y0 = top + static_cast<double>(n) * (panel_h + gap) + 18.0;
-    const svg::Scale y{0.0, 2.0, y0 + panel_h, y0, false};
+    // The road is y in [0, 2]; half a metre either side shows predictions that leave it.
+    const svg::Scale y{-0.5, 2.5, y0 + panel_h, y0, false};
+    auto shown = [&](const Eigen::Vector2d& q) {
+      return q[0] >= x_lo && q[0] <= x_hi && q[1] >= -0.5 && q[1] <= 2.5;
+    };
     auto pts = [&](const std::vector<Eigen::Vector2d>& path, size_t from = 0) {
       std::vector<std::pair<double, double>> v;
       for (size_t k = from; k < path.size(); ++k)
-        if (path[k][0] >= x_lo && path[k][0] <= x_hi) v.push_back({x(path[k][0]), y(path[k][1])});
+        if (shown(path[k])) v.push_back({x(path[k][0]), y(path[k][1])});
       return v;
     };
     c.text(left, y0 - 6, p.title, {12, "start", "#222", 0, true});
@@ -118,22 +123,22 @@ std::string trajectoryFigureSvg(const std::string& title,
     for (double t : {0.0, 0.5, 1.0, 1.5, 2.0})
       c.text(left - 6, y(t) + 4, svg::tickLabel(t), {10, "end"});
     for (double t : svg::ticks(x_lo, x_hi, 10, false)) {
-      c.line(x(t), y(0.0), x(t), y(0.0) + 4, {"#444", "none", 1});
-      c.text(x(t), y(0.0) + 16, svg::tickLabel(t), {10, "middle"});
+      c.line(x(t), y(-0.5), x(t), y(-0.5) + 4, {"#444", "none", 1});
+      c.text(x(t), y(-0.5) + 14, svg::tickLabel(t), {10, "middle"});
     }
     // Plans and predictions under the paths.
     for (const TrajectorySnapshot& s : p.snapshots) {
       c.polyline(pts(s.ego_plan), {ego_col, "none", 1.2, "4 3", 0.8});
       for (size_t o = 0; o < s.predicted.size(); ++o)
         for (const Eigen::Vector2d& q : s.predicted[o]) {
-          if (q[0] < x_lo || q[0] > x_hi) continue;
+          if (!shown(q)) continue;
           const std::string& col = obs_col[o % 2];
           c.line(x(q[0]) - 3, y(q[1]) - 3, x(q[0]) + 3, y(q[1]) + 3, {col, "none", 1.2});
           c.line(x(q[0]) - 3, y(q[1]) + 3, x(q[0]) + 3, y(q[1]) - 3, {col, "none", 1.2});
         }
       if (!s.ego_plan.empty() && s.ego_plan[0][0] <= x_hi)
-        c.text(x(s.ego_plan[0][0]), y(s.ego_plan[0][1]) - 7,
-               "k=" + std::to_string(s.k), {9, "middle", ego_col});
+        c.text(x(s.ego_plan[0][0]), y(s.ego_plan[0][1]) - 7, "k=" + std::to_string(s.k),
+               {9, "middle", ego_col});
     }
     for (size_t o = 0; o < p.obstacles.size(); ++o) {
       c.polyline(pts(p.obstacles[o]), {obs_col[o % 2], "none", 2.2});
@@ -154,23 +159,26 @@ std::string trajectoryFigureSvg(const std::string& title,
       const Eigen::Vector2d e = p.ego[static_cast<size_t>(p.closest_k)];
       const double r = std::sqrt(p.d_safe);
       if (q[0] >= x_lo && q[0] <= x_hi) {
-        c.ellipse(x(q[0]), y(q[1]), std::abs(x(q[0] + r) - x(q[0])), std::abs(y(q[1] + r) - y(q[1])),
-                  {"#c00", "none", 1.2, "3 2"});
+        c.ellipse(x(q[0]), y(q[1]), std::abs(x(q[0] + r) - x(q[0])),
+                  std::abs(y(q[1] + r) - y(q[1])), {"#c00", "none", 1.2, "3 2"});
         c.title("sqrt(d_safe) around the obstacle at the closest approach, t = " +
                 svg::tickLabel(p.closest_k * p.dt) + " s");
         c.circle(x(e[0]), y(e[1]), 3.5, {ego_col, "white", 1.5});
       }
     }
   }
-  const double ly = height - 12.0;
+  const double ly = height - 26.0;
   c.line(left, ly - 4, left + 24, ly - 4, {ego_col, "none", 2.2});
   c.text(left + 30, ly, "ego (dots every 1 s)", {11});
   c.line(left + 170, ly - 4, left + 194, ly - 4, {obs_col[0], "none", 2.2});
   c.text(left + 200, ly, "obstacles", {11});
   c.line(left + 290, ly - 4, left + 314, ly - 4, {ego_col, "none", 1.2, "4 3"});
   c.text(left + 320, ly, "ego plan at step k", {11});
-  c.text(left + 450, ly, "x  predicted obstacle positions;  dashed ellipse: sqrt(d_safe)", {11});
-  c.text(left + plot_w, ly, "x [m] (along), y [m] (across)", {11, "end"});
+  c.text(left + 450, ly, "x  predicted obstacle positions at step k", {11});
+  c.text(left, ly + 16,
+         "dashed ellipse: sqrt(d_safe) around the obstacle at the closest approach (open circle: "
+         "the ego then); x [m] along the road, y [m] across (axes scaled differently)",
+         {11});
   return c.str(standalone);
 }
 

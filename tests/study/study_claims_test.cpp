@@ -1,0 +1,170 @@
+// The claims of SPEC section 8 judged from rows (study/claims.h): each part can hold and can
+// fail, depending only on the data; and the statistics they use.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "study/claims.h"
+#include "study/stats.h"
+
+namespace drcmpc {
+namespace {
+
+StudyConfig twoScenarios() {
+  StudyConfig c;
+  for (const char* label : {"I", "II"}) {
+    StudyScenario s;
+    s.label = label;
+    s.scenario.name = std::string("scenario") + (label == std::string("I") ? "1" : "2");
+    s.scenario.d_safe = 0.5;
+    c.scenarios.push_back(s);
+  }
+  c.planners = {PlannerKind::Nmpc, PlannerKind::Cmpc, PlannerKind::Drcmpc};
+  c.epsilons = {0.1, 0.4, 0.8};
+  c.behaviors = {ObstacleBehavior::Neutral};
+  return c;
+}
+
+RunRow row(const std::string& scenario, const std::string& setting, int run, double distance,
+           std::optional<double> lane_change = std::nullopt) {
+  RunRow r;
+  r.scenario = scenario;
+  r.setting = setting;
+  r.planner = setting.substr(0, setting.find('-'));
+  r.behavior = "neutral";
+  r.run = run;
+  r.d_safe = 0.5;
+  r.min_distance = {distance};
+  r.min_distance_any = distance;
+  r.violation = distance < std::sqrt(0.5);
+  r.lane_change_t = lane_change;
+  return r;
+}
+
+const ClaimResult& claim(const std::vector<ClaimResult>& all, const std::string& id) {
+  for (const ClaimResult& c : all)
+    if (c.id == id) return c;
+  throw std::runtime_error("no claim " + id);
+}
+
+TEST(Stats, SpearmanAndLinearFit) {
+  EXPECT_DOUBLE_EQ(spearman({1, 2, 3, 4}, {10, 20, 25, 100}), 1.0);  // monotone, not linear
+  EXPECT_DOUBLE_EQ(spearman({1, 2, 3}, {3, 2, 1}), -1.0);
+  // One adjacent swap in 5 points: 1 - 6 * 2 / (5 * 24) = 0.9.
+  EXPECT_NEAR(spearman({1, 2, 3, 4, 5}, {1, 3, 2, 4, 5}), 0.9, 1e-12);
+  EXPECT_DOUBLE_EQ(spearman({1, 2, 3}, {5, 5, 5}), 0.0);
+  const LinearFit f = linearFit({8, 16, 32}, {10, 18, 34});  // y = 2 + x
+  EXPECT_NEAR(f.slope, 1.0, 1e-12);
+  EXPECT_NEAR(f.intercept, 2.0, 1e-12);
+  EXPECT_NEAR(f.r2, 1.0, 1e-12);
+}
+
+TEST(Claims, ScenarioOneHoldsOrFailsWithTheNominalRuns) {
+  const StudyConfig c = twoScenarios();
+  // NMPC collides, CMPC keeps 0.8 m (margin 0.09 m), DRCMPC 1.2 m and starts first.
+  std::vector<RunRow> rows = {row("scenario1", "nmpc", kNominalRun, 0.5, 0.6),
+                              row("scenario1", "cmpc", kNominalRun, 0.8, 0.5),
+                              row("scenario1", "drcmpc-e0.1", kNominalRun, 1.2, 0.3)};
+  auto v = evaluateClaims(c, rows, {});
+  for (const char* id : {"1a", "1b", "1c", "1d"})
+    EXPECT_EQ(claim(v, id).verdict, Verdict::Holds) << id << ": " << claim(v, id).evidence;
+  EXPECT_EQ(claim(v, "2a").verdict, Verdict::NotEvaluated) << "no Scenario II runs";
+
+  rows[0] = row("scenario1", "nmpc", kNominalRun, 0.9, 0.6);          // NMPC avoids
+  rows[1] = row("scenario1", "cmpc", kNominalRun, 1.5, 0.5);          // CMPC by far
+  rows[2] = row("scenario1", "drcmpc-e0.1", kNominalRun, 1.2, 0.55);  // not the largest, late
+  v = evaluateClaims(c, rows, {});
+  for (const char* id : {"1a", "1b", "1c", "1d"})
+    EXPECT_EQ(claim(v, id).verdict, Verdict::DoesNotHold) << id << ": " << claim(v, id).evidence;
+}
+
+TEST(Claims, MinimumDistanceGrowsWithEpsilonOnlyWhenTheMediansDo) {
+  const StudyConfig c = twoScenarios();
+  auto sweep = [&](double a, double b, double d) {
+    std::vector<RunRow> rows;
+    for (int r = 0; r < 3; ++r) {
+      rows.push_back(row("scenario1", "drcmpc-e0.1", r, a + 0.01 * r));
+      rows.push_back(row("scenario1", "drcmpc-e0.4", r, b + 0.01 * r));
+      rows.push_back(row("scenario1", "drcmpc-e0.8", r, d + 0.01 * r));
+    }
+    return claim(evaluateClaims(c, rows, {}), "3a");
+  };
+  EXPECT_EQ(sweep(0.8, 0.9, 1.1).verdict, Verdict::Holds) << sweep(0.8, 0.9, 1.1).evidence;
+  EXPECT_EQ(sweep(1.1, 0.9, 0.8).verdict, Verdict::DoesNotHold);
+  EXPECT_EQ(sweep(0.8, 1.1, 0.9).verdict, Verdict::DoesNotHold);  // rho 0.5
+}
+
+TEST(Claims, NmpcHoversAndCmpcIsSlightlyAbove) {
+  const StudyConfig c = twoScenarios();
+  std::vector<RunRow> rows;
+  for (int r = 0; r < 4; ++r) {
+    rows.push_back(row("scenario1", "nmpc", r, 0.66 + 0.03 * r));  // median 0.705
+    rows.push_back(row("scenario1", "cmpc", r, 0.80 + 0.03 * r));  // median 0.845
+  }
+  auto v = evaluateClaims(c, rows, {});
+  EXPECT_EQ(claim(v, "3b").verdict, Verdict::Holds) << claim(v, "3b").evidence;
+  EXPECT_EQ(claim(v, "3c").verdict, Verdict::Holds) << claim(v, "3c").evidence;
+  for (RunRow& r : rows) r.min_distance_any = *r.min_distance_any + 1.0;
+  v = evaluateClaims(c, rows, {});
+  EXPECT_EQ(claim(v, "3b").verdict, Verdict::DoesNotHold);
+  EXPECT_EQ(claim(v, "3c").verdict, Verdict::DoesNotHold);
+}
+
+TEST(Claims, MmdClaimNeedsAnOrderOfMagnitude) {
+  const StudyConfig c = twoScenarios();
+  auto mmdRow = [](const char* a, const char* b, double mmd) {
+    MmdRow m;
+    m.scenario = "scenario1";
+    m.behavior_a = a;
+    m.behavior_b = b;
+    m.estimate.mmd_biased = mmd;
+    return m;
+  };
+  std::vector<MmdRow> t = {mmdRow("neutral", "neutral", 0.01),
+                           mmdRow("adversarial", "adversarial", 0.02),
+                           mmdRow("neutral", "adversarial", 0.5)};
+  EXPECT_EQ(claim(evaluateClaims(c, {}, t), "4").verdict, Verdict::Holds);
+  t[2].estimate.mmd_biased = 0.15;  // 7.5 times the largest same-behaviour value
+  EXPECT_EQ(claim(evaluateClaims(c, {}, t), "4").verdict, Verdict::DoesNotHold);
+  EXPECT_EQ(claim(evaluateClaims(c, {}, {}), "4").verdict, Verdict::NotEvaluated);
+}
+
+TEST(Claims, ComputationClaimsReadTheSolveTimes) {
+  StudyConfig c = twoScenarios();
+  auto timed = [](RunRow r, std::vector<double> ms) {
+    r.solve_ms_steps = std::move(ms);
+    return r;
+  };
+  std::vector<RunRow> rows = {timed(row("scenario1", "nmpc", 0, 1), {5, 6, 7}),
+                              timed(row("scenario1", "cmpc", 0, 1), {8, 9, 10}),
+                              timed(row("scenario1", "drcmpc-e0.1", 0, 1), {40, 50, 60}),
+                              timed(row("scenario1", "drcmpc-e0.4", 0, 1), {60, 70, 80}),
+                              timed(row("scenario1", "drcmpc-e0.8", 0, 1), {90, 95, 99})};
+  auto v = evaluateClaims(c, rows, {});
+  EXPECT_EQ(claim(v, "5a").verdict, Verdict::Holds) << claim(v, "5a").evidence;
+  EXPECT_EQ(claim(v, "5b").verdict, Verdict::Holds) << claim(v, "5b").evidence;
+  EXPECT_EQ(claim(v, "5c").verdict, Verdict::NotEvaluated) << "no N_s sweep";
+  rows[4].solve_ms_steps = {7, 7, 7};  // cheaper than CMPC at eps 0.8
+  v = evaluateClaims(c, rows, {});
+  EXPECT_EQ(claim(v, "5a").verdict, Verdict::DoesNotHold);
+  EXPECT_EQ(claim(v, "5b").verdict, Verdict::DoesNotHold);
+
+  c.ns_sweep.samples = {8, 16, 32};
+  c.ns_sweep.epsilon = 0.1;
+  c.ns_sweep.scenario = "I";
+  auto sweepRow = [&](int ns, std::vector<double> ms) {
+    RunRow r = timed(row("scenario1", PlannerSetting{PlannerKind::Drcmpc, 0.1, ns}.name(), 0, 1),
+                     std::move(ms));
+    r.ns_sweep = true;
+    return r;
+  };
+  rows.push_back(sweepRow(8, {20, 21, 22}));
+  rows.push_back(sweepRow(16, {29, 30, 31}));
+  rows.push_back(sweepRow(32, {49, 50, 51}));  // median 21, 30, 50: 2.5 ms per sample, R^2 ~1
+  EXPECT_EQ(claim(evaluateClaims(c, rows, {}), "5c").verdict, Verdict::Holds);
+  rows.back().solve_ms_steps = {5, 5, 5};  // falls at N_s = 32
+  EXPECT_EQ(claim(evaluateClaims(c, rows, {}), "5c").verdict, Verdict::DoesNotHold);
+}
+
+}  // namespace
+}  // namespace drcmpc

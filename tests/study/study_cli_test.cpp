@@ -1,0 +1,327 @@
+// drcmpc study / study merge / report end to end, running the built binary as a child process:
+// the smoke study with its report; a study killed with SIGKILL and resumed gives the summary
+// of an uninterrupted one without redoing finished runs; shards merged give the unsharded
+// summary; a malformed configuration is refused with the field named and nothing written.
+//
+// Solve times are measured, so they differ from one execution to the next: summaries are
+// compared without the solve_ms fields (every other field is a function of the seed, and the
+// test studies set the solver deadline far above any solve so that no outcome depends on the
+// machine's load).
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "io/json_read.h"
+
+namespace drcmpc {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+const std::string kSource = DRCMPC_SOURCE_DIR;
+
+std::string readFile(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct Child {
+  pid_t pid = -1;
+  fs::path out, err;
+};
+
+Child spawn(const std::vector<std::string>& args, const fs::path& log_stem) {
+  Child c;
+  c.out = log_stem.string() + ".stdout";
+  c.err = log_stem.string() + ".stderr";
+  c.pid = fork();
+  if (c.pid == 0) {
+    std::vector<char*> argv;
+    std::string bin = DRCMPC_BIN;
+    argv.push_back(bin.data());
+    std::vector<std::string> copy = args;
+    for (std::string& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (!freopen(c.out.c_str(), "w", stdout) || !freopen(c.err.c_str(), "w", stderr)) _exit(127);
+    execv(DRCMPC_BIN, argv.data());
+    _exit(127);
+  }
+  return c;
+}
+
+int wait(const Child& c) {
+  int status = 0;
+  waitpid(c.pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+Result run(const std::vector<std::string>& args, const fs::path& log_stem) {
+  const Child c = spawn(args, log_stem);
+  Result r;
+  r.code = wait(c);
+  r.out = readFile(c.out);
+  r.err = readFile(c.err);
+  return r;
+}
+
+// summary.json's rows without the measured solve times.
+json deterministicRows(const fs::path& dir) {
+  json rows = json_read::parseFile((dir / "summary.json").string()).at("rows");
+  for (json& r : rows) r.erase("solve_ms");
+  return rows;
+}
+
+size_t countLogs(const fs::path& dir) {
+  size_t n = 0;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir / "runs", ec))
+    if (e.path().extension() == ".jsonl") ++n;
+  return n;
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path p =
+      fs::temp_directory_path() / ("drcmpc-study-test-" + std::to_string(getpid()) + "-" + name);
+  fs::remove_all(p);
+  return p;
+}
+
+// A small deterministic study: 2 planners x 2 behaviours x 4 runs + 2 nominal = 18 runs.
+fs::path writeSmallStudy(const fs::path& dir) {
+  fs::create_directories(dir);
+  const json j = {{"format", "drcmpc-study/1"},
+                  {"name", "resume"},
+                  {"seed", 11},
+                  {"runs", 4},
+                  {"steps", 15},
+                  {"scenarios",
+                   {{{"label", "I"},
+                     {"file", kSource + "/config/scenarios/scenario1.json"},
+                     {"figure_behavior", "adversarial"},
+                     {"randomize",
+                      {{"obstacles",
+                        {{{"px_m", {{"normal", {{"mean", 10}, {"std", 1}}}}},
+                          {"v_mps", {{"normal", {{"mean", 1}, {"std", 0.5}}}, {"min", 0}}}}}}}}}}},
+                  {"planners", {"nmpc", "cmpc"}},
+                  {"behaviors", {"neutral", "adversarial"}},
+                  {"model", {{"fixture", {{"samples", 8}}}}},
+                  // Far above any solve: outcomes then depend on the seed alone, not on the load.
+                  {"solver_deadline_s", 60}};
+  const fs::path file = dir / "resume.json";
+  std::ofstream(file) << j.dump(2);
+  return file;
+}
+
+class StudyCli : public ::testing::Test {
+ protected:
+  // The uninterrupted, unsharded reference run of the small study, made once.
+  static void SetUpTestSuite() {
+    base_ = scratch("base");
+    config_ = writeSmallStudy(base_);
+    reference_ = base_ / "reference";
+    const Result r =
+        run({"study", "--config", config_.string(), "--out", reference_.string(), "--jobs", "2"},
+            base_ / "reference");
+    ASSERT_EQ(r.code, 0) << r.out << r.err;
+  }
+  static void TearDownTestSuite() { fs::remove_all(base_); }
+
+  static fs::path base_, config_, reference_;
+};
+fs::path StudyCli::base_, StudyCli::config_, StudyCli::reference_;
+
+TEST_F(StudyCli, ReferenceRunWritesEveryOutput) {
+  const json rows = deterministicRows(reference_);
+  ASSERT_EQ(rows.size(), 18u);
+  EXPECT_EQ(countLogs(reference_), 18u);
+  for (const char* f : {"study.json", "summary.csv", "summary.json", "mmd.csv", "timing.json"})
+    EXPECT_TRUE(fs::exists(reference_ / f)) << f;
+  // One CSV line per run plus the header; the MMD table has 3 pairs of 2 behaviours.
+  const std::string csv = readFile(reference_ / "summary.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 19);
+  const std::string mmd = readFile(reference_ / "mmd.csv");
+  EXPECT_EQ(std::count(mmd.begin(), mmd.end(), '\n'), 4);
+  for (const json& r : rows) {
+    EXPECT_FALSE(r["failed"].get<bool>()) << r["key"] << ": " << r["error"];
+    EXPECT_EQ(r["steps"], 15);
+    EXPECT_EQ(r["deadline_steps"], 0);
+  }
+}
+
+TEST_F(StudyCli, KilledAndResumedStudyEqualsAnUninterruptedOne) {
+  const fs::path dir = base_ / "killed";
+  const Child c =
+      spawn({"study", "--config", config_.string(), "--out", dir.string(), "--jobs", "1"},
+            base_ / "killed");
+  // Kill it (the whole process, no chance to clean up) once a few runs are logged.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
+  while (countLogs(dir) < 3 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  kill(c.pid, SIGKILL);
+  EXPECT_EQ(wait(c), 128 + SIGKILL);
+  const size_t logged = countLogs(dir);
+  ASSERT_GE(logged, 3u);
+  ASSERT_LT(logged, 18u) << "the study finished before it was killed: nothing to resume";
+  EXPECT_FALSE(fs::exists(dir / "summary.json")) << "a killed study writes no summary";
+  std::map<std::string, ino_t> before;
+  for (const auto& e : fs::directory_iterator(dir / "runs")) {
+    struct stat st {};
+    if (e.path().extension() == ".jsonl" && stat(e.path().c_str(), &st) == 0)
+      before[e.path().filename().string()] = st.st_ino;
+  }
+
+  const Result r =
+      run({"study", "--config", config_.string(), "--out", dir.string(), "--jobs", "2"},
+          base_ / "resumed");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.err.find("kept from before"), std::string::npos) << r.err;
+  EXPECT_EQ(deterministicRows(dir), deterministicRows(reference_));
+  EXPECT_EQ(readFile(dir / "mmd.csv"), readFile(reference_ / "mmd.csv"));
+  // The runs logged before the kill were kept, not redone (a rewrite is a new inode).
+  for (const auto& [name, ino] : before) {
+    struct stat st {};
+    ASSERT_EQ(stat((dir / "runs" / name).c_str(), &st), 0) << name;
+    EXPECT_EQ(st.st_ino, ino) << name << " was written again";
+  }
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos)
+        << "temporary left behind: " << e.path();
+}
+
+TEST_F(StudyCli, MergedShardsEqualTheUnshardedStudy) {
+  std::vector<std::string> merge = {"study", "merge", (base_ / "merged").string()};
+  for (int k = 1; k <= 3; ++k) {
+    const fs::path dir = base_ / ("shard" + std::to_string(k));
+    const Result r = run({"study", "--config", config_.string(), "--out", dir.string(), "--jobs",
+                          "1", "--shard", std::to_string(k) + "/3"},
+                         dir.string());
+    ASSERT_EQ(r.code, 0) << r.out << r.err;
+    EXPECT_EQ(deterministicRows(dir).size(), 6u) << "a third of 18 runs";
+    EXPECT_FALSE(fs::exists(dir / "mmd.csv")) << "a shard alone is not the whole study";
+    merge.push_back(dir.string());
+  }
+  // Two shards are not enough.
+  const Result part =
+      run({"study", "merge", (base_ / "partial").string(), merge[3], merge[4]}, base_ / "partial");
+  EXPECT_EQ(part.code, 1) << part.out << part.err;
+  EXPECT_NE(part.out.find("6 runs missing"), std::string::npos) << part.out;
+
+  const Result r = run(merge, base_ / "merge");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_EQ(deterministicRows(base_ / "merged"), deterministicRows(reference_));
+  EXPECT_EQ(readFile(base_ / "merged" / "mmd.csv"), readFile(reference_ / "mmd.csv"));
+  EXPECT_EQ(countLogs(base_ / "merged"), 18u);
+
+  // A directory of another study is refused, naming the difference.
+  json other = json_read::parseFile(config_.string());
+  other["runs"] = 3;
+  const fs::path other_config = base_ / "other.json";
+  std::ofstream(other_config) << other.dump();
+  const fs::path other_dir = base_ / "other";
+  ASSERT_EQ(run({"study", "--config", other_config.string(), "--out", other_dir.string(), "--shard",
+                 "1/100"},
+                base_ / "other")
+                .code,
+            0);
+  const Result mixed =
+      run({"study", "merge", (base_ / "mixed").string(), merge[3], other_dir.string()},
+          base_ / "mixed");
+  EXPECT_EQ(mixed.code, 2);
+  EXPECT_NE(mixed.err.find("study.runs"), std::string::npos) << mixed.err;
+}
+
+TEST_F(StudyCli, MalformedConfigurationIsRefusedAndWritesNothing) {
+  json bad = json_read::parseFile(config_.string());
+  bad["scenarios"][0]["randomize"]["obstacles"][0]["v_mps"]["normal"]["std"] = -0.5;
+  const fs::path bad_config = base_ / "bad.json";
+  std::ofstream(bad_config) << bad.dump();
+  const fs::path out = base_ / "never";
+  const Result r =
+      run({"study", "--config", bad_config.string(), "--out", out.string()}, base_ / "bad");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("scenarios[0].randomize.obstacles[0].v_mps.normal.std"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(out)) << "a refused configuration must not create its directory";
+
+  // The same directory holding another study: refused, and left as it was.
+  const std::string summary = readFile(reference_ / "summary.json");
+  json other = json_read::parseFile(config_.string());
+  other["steps"] = 14;
+  std::ofstream(base_ / "steps.json") << other.dump();
+  const Result again =
+      run({"study", "--config", (base_ / "steps.json").string(), "--out", reference_.string()},
+          base_ / "steps");
+  EXPECT_EQ(again.code, 2);
+  EXPECT_NE(again.err.find("study.steps"), std::string::npos) << again.err;
+  EXPECT_EQ(readFile(reference_ / "summary.json"), summary);
+
+  const Result shard =
+      run({"study", "--config", config_.string(), "--out", out.string(), "--shard", "4/3"},
+          base_ / "shard");
+  EXPECT_EQ(shard.code, 2);
+  EXPECT_NE(shard.err.find("--shard"), std::string::npos) << shard.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// The smoke study of CI, end to end: every figure and the claims table in the report.
+TEST(StudySmoke, SmokeStudyAndReportHaveEveryFigureAndTheClaims) {
+  const fs::path dir = scratch("smoke");
+  const Result r = run({"study", "--config", kSource + "/config/studies/smoke.json", "--out",
+                        dir.string(), "--jobs", "2"},
+                       dir.string());
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const Result rep = run({"report", dir.string()}, dir.string() + "-report");
+  ASSERT_EQ(rep.code, 0) << rep.out << rep.err;
+  const std::string html = readFile(dir / "report" / "index.html");
+  const std::string md = readFile(dir / "report" / "report.md");
+  for (const std::string id : {"traj-scenario1", "traj-scenario2", "mindist-scenario1-obstacle-1",
+                               "mindist-scenario2-obstacle-1", "mindist-scenario2-obstacle-2",
+                               "solvetime-scenario1", "solvetime-scenario2"}) {
+    EXPECT_NE(html.find("<figure id=\"" + id + "\">\n<svg"), std::string::npos) << id;
+    EXPECT_NE(md.find("](" + id + ".svg)"), std::string::npos) << id;
+    const std::string svg = readFile(dir / "report" / (id + ".svg"));
+    EXPECT_EQ(svg.rfind("<?xml", 0), 0u) << id;
+    EXPECT_NE(svg.find("</svg>"), std::string::npos) << id;
+  }
+  // No N_s sweep in the smoke study: the report says where that is measured instead.
+  EXPECT_NE(html.find("id=\"solvetime-ns-note\""), std::string::npos);
+  EXPECT_NE(html.find("docs/benchmarks.md"), std::string::npos);
+  // Self-contained: nothing fetched from anywhere.
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_EQ(html.find("http://", html.find("<body")), std::string::npos);
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+  // The claims table: every part of SPEC section 8 with a computed verdict.
+  const size_t claims = html.find("<table id=\"claims\">");
+  ASSERT_NE(claims, std::string::npos);
+  for (const char* id :
+       {"1a", "1b", "1c", "1d", "2a", "2b", "3a", "3b", "3c", "4", "5a", "5b", "5c"}) {
+    EXPECT_NE(html.find(std::string("<tr><td>") + id + "</td>", claims), std::string::npos) << id;
+    EXPECT_NE(rep.out.find(std::string("\n") + id + " "), std::string::npos) << id;
+  }
+  EXPECT_NE(html.find("<table id=\"mmd\">"), std::string::npos);
+  EXPECT_NE(md.find("## Claims"), std::string::npos);
+  const json summary = json_read::parseFile((dir / "summary.json").string());
+  EXPECT_TRUE(summary["complete"].get<bool>());
+  EXPECT_EQ(summary["rows"].size(), 42u);  // 2 x 3 settings x (3 behaviours x 2 runs + nominal)
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace drcmpc

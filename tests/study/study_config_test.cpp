@@ -1,0 +1,261 @@
+// Study configuration files, run enumeration, seeds and shards, rows and manifests.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "io/json_read.h"
+#include "study/run_plan.h"
+#include "study/run_row.h"
+#include "study/study_config_json.h"
+#include "study/study_manifest.h"
+
+namespace drcmpc {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+const std::string kStudies = std::string(DRCMPC_SOURCE_DIR) + "/config/studies";
+
+json smokeJson() { return json_read::parseFile(kStudies + "/smoke.json"); }
+
+TEST(StudyConfig, PaperStudyIsTheSpecsMonteCarlo) {
+  const StudyConfig c = loadStudyConfig(kStudies + "/paper.json");
+  ASSERT_EQ(c.scenarios.size(), 2u);
+  EXPECT_EQ(c.runs, 25);
+  EXPECT_EQ(c.steps, 80);
+  EXPECT_EQ(c.epsilons, (std::vector<double>{0.05, 0.1, 0.2, 0.4, 0.8}));
+  EXPECT_EQ(c.model.kind, ModelReference::Kind::Store);
+  EXPECT_EQ(c.model.name, "default");
+  EXPECT_EQ(fs::path(c.model.path).filename(), "models");
+  // Obstacle 2 of Scenario II: x ~ N(20, 1), v ~ N(1, 0.5^2) clipped at 0.
+  const ObstacleRandomization& o2 = c.scenarios[1].scenario.randomize.obstacles.at(1);
+  ASSERT_TRUE(o2.px && o2.v);
+  EXPECT_EQ(o2.px->kind, Distribution::Kind::Normal);
+  EXPECT_EQ(o2.px->mean, 20.0);
+  EXPECT_EQ(o2.px->stddev, 1.0);
+  EXPECT_EQ(o2.v->mean, 1.0);
+  EXPECT_EQ(o2.v->stddev, 0.5);
+  EXPECT_EQ(o2.v->lo, 0.0);
+  std::vector<std::string> names;
+  for (const PlannerSetting& p : c.settings())
+    if (!p.ns) names.push_back(p.name());
+  EXPECT_EQ(names, (std::vector<std::string>{"nmpc", "cmpc", "drcmpc-e0.05", "drcmpc-e0.1",
+                                             "drcmpc-e0.2", "drcmpc-e0.4", "drcmpc-e0.8"}));
+  // 2 scenarios x 7 settings x 3 behaviours x 25 runs, a nominal run per (scenario, setting),
+  // and the N_s sweep's 4 x 3 runs.
+  EXPECT_EQ(enumerateRuns(c).size(), 1050u + 14u + 12u);
+}
+
+TEST(StudyConfig, SeedsAreCommonAcrossPlannersAndBehavioursAndDifferAcrossRuns) {
+  const StudyConfig c = loadStudyConfig(kStudies + "/smoke.json");
+  const std::vector<RunSpec> runs = enumerateRuns(c);
+  std::map<std::pair<size_t, int>, std::set<std::uint64_t>> seeds;
+  for (const RunSpec& r : runs) seeds[{r.scenario, r.run}].insert(r.seed);
+  std::set<std::uint64_t> distinct;
+  for (const auto& [where, s] : seeds) {
+    EXPECT_EQ(s.size(), 1u) << "scenario " << where.first << " run " << where.second;
+    distinct.insert(*s.begin());
+  }
+  EXPECT_EQ(distinct.size(), seeds.size());
+  EXPECT_EQ(runSeed(7, "scenario1", 3), runSeed(7, "scenario1", 3));
+  EXPECT_NE(runSeed(7, "scenario1", 3), runSeed(8, "scenario1", 3));
+
+  // Run 0 draws its obstacle from N(10, 1) and N(1, 0.25) clipped at 0; the nominal run keeps
+  // the scenario's (10, 0.5, 0, 1); every planner meets the same draw.
+  const RunSpec* nominal = nullptr;
+  std::vector<const RunSpec*> first;
+  for (const RunSpec& r : runs) {
+    if (r.scenario != 0) continue;
+    if (r.nominal()) nominal = &r;
+    if (r.run == 0) first.push_back(&r);
+  }
+  ASSERT_TRUE(nominal);
+  ASSERT_GE(first.size(), 3u);
+  EXPECT_EQ(runScenario(c, *nominal).obstacles[0].initial, State(10.0, 0.5, 0.0, 1.0));
+  const State drawn = runScenario(c, *first[0]).obstacles[0].initial;
+  EXPECT_NE(drawn[kPx], 10.0);
+  EXPECT_GE(drawn[kV], 0.0);
+  for (const RunSpec* r : first) EXPECT_EQ(runScenario(c, *r).obstacles[0].initial, drawn);
+}
+
+TEST(StudyConfig, ShardsPartitionTheRunsDeterministically) {
+  const std::vector<RunSpec> runs = enumerateRuns(loadStudyConfig(kStudies + "/smoke.json"));
+  for (int n : {1, 2, 3, 7, 100}) {
+    std::multiset<std::string> keys;
+    size_t lo = runs.size(), hi = 0;
+    for (int k = 1; k <= n; ++k) {
+      const std::vector<RunSpec> part =
+          shardRuns(runs, parseShard(std::to_string(k) + "/" + std::to_string(n)));
+      lo = std::min(lo, part.size());
+      hi = std::max(hi, part.size());
+      for (const RunSpec& r : part) keys.insert(r.key);
+    }
+    std::multiset<std::string> all;
+    for (const RunSpec& r : runs) all.insert(r.key);
+    EXPECT_EQ(keys, all) << "n = " << n;
+    EXPECT_LE(hi - lo, 1u) << "n = " << n;
+  }
+  for (const char* bad : {"0/3", "4/3", "a/b", "3", "1/0", "-1/2", "1/2/3"})
+    EXPECT_THROW(parseShard(bad), std::invalid_argument) << bad;
+}
+
+// A malformed configuration names the field it fails on.
+TEST(StudyConfig, MalformedConfigurationsNameTheField) {
+  struct Case {
+    std::function<void(json&)> mutate;
+    std::string field;
+  };
+  const std::vector<Case> cases = {
+      {[](json& j) { j["format"] = "drcmpc-study/0"; }, "format"},
+      {[](json& j) { j["runs"] = 0; }, "runs"},
+      {[](json& j) { j["steps"] = "many"; }, "steps"},
+      {[](json& j) { j["speed"] = 1; }, "speed"},
+      {[](json& j) { j["seed"] = -3; }, "seed"},
+      {[](json& j) {
+         j["planners"] = {"nmpc", "mpc"};
+       },
+       "planners[1]"},
+      {[](json& j) {
+         j["planners"] = {"nmpc", "nmpc"};
+       },
+       "planners"},
+      {[](json& j) {
+         j["epsilons"] = {0.1, -0.2};
+       },
+       "epsilons[1]"},
+      {[](json& j) { j["figure_epsilon"] = 0.3; }, "figure_epsilon"},
+      {[](json& j) { j["behaviors"][2] = "sneaky"; }, "behaviors[2]"},
+      {[](json& j) { j.erase("model"); }, "model"},
+      {[](json& j) {
+         j["model"] = {{"store", "models"}, {"name", "default@x"}};
+       },
+       "model.name"},
+      {[](json& j) {
+         j["model"] = {{"store", "models"}};
+       },
+       "model.name"},
+      {[](json& j) {
+         j["model"] = {{"file", "a.json"}, {"fixture", json::object()}};
+       },
+       "model"},
+      {[](json& j) { j["scenarios"][1]["file"] = "../scenarios/nowhere.json"; },
+       "scenarios[1].file"},
+      {[](json& j) { j["scenarios"][0]["label"] = "II"; }, "scenarios[1].label"},
+      {[](json& j) {
+         j["scenarios"][0]["randomize"]["obstacles"][0]["px_m"]["normal"]["std"] = -1;
+       },
+       "scenarios[0].randomize.obstacles[0].px_m.normal.std"},
+      {[](json& j) {
+         j["scenarios"][0]["randomize"]["obstacles"].push_back({{"px_m", 3}});
+       },
+       "scenarios[0].randomize.obstacles"},
+      {[](json& j) { j["scenarios"][0]["figure_behavior"] = "polite"; },
+       "scenarios[0].figure_behavior"},
+      {[](json& j) {
+         j["mmd"] = {{"planners", {"drcmpc-e0.3"}}};
+       },
+       "mmd.planners[0]"},
+      {[](json& j) {
+         j["ns_sweep"] = {{"samples", {8, 16}}, {"scenario", "III"}};
+       },
+       "ns_sweep.scenario"},
+      {[](json& j) {
+         j["ns_sweep"] = {{"samples", {8, 0}}, {"scenario", "I"}};
+       },
+       "ns_sweep.samples[1]"},
+      {[](json& j) { j["solver_deadline_s"] = 0; }, "solver_deadline_s"},
+      {[](json& j) {
+         j["planner_config"] = {{"horizon", 0}};
+       },
+       "planner_config.horizon"},
+  };
+  for (const Case& c : cases) {
+    json j = smokeJson();
+    c.mutate(j);
+    try {
+      studyConfigFromJson(j, kStudies);
+      ADD_FAILURE() << "accepted a configuration with a bad " << c.field << ": " << j.dump();
+    } catch (const FieldError& e) {
+      EXPECT_EQ(e.field(), c.field) << e.what();
+    }
+  }
+}
+
+TEST(StudyConfig, InlineFormReadsBackAsTheSameStudy) {
+  const StudyConfig c = loadStudyConfig(kStudies + "/paper.json");
+  const json once = toJson(c);
+  const StudyConfig back = studyConfigFromJson(once, "/nowhere");
+  EXPECT_EQ(toJson(back), once);
+  EXPECT_EQ(enumerateRuns(back).size(), enumerateRuns(c).size());
+}
+
+TEST(StudyManifest, IdentityIgnoresWhereTheModelCameFromButNotTheStudy) {
+  StudyConfig c = loadStudyConfig(kStudies + "/smoke.json");
+  StudyModels m;
+  m.main = StudyModel{nullptr, "fixture-ns8", 0, "0123456789abcdef", 8};
+  const json a = studyManifest(c, m);
+  c.model.kind = ModelReference::Kind::File;
+  c.model.path = "/somewhere/model.json";
+  c.description = "another description";
+  EXPECT_EQ(firstDifference(manifestIdentity(a), manifestIdentity(studyManifest(c, m))), "");
+  c.runs = 3;
+  EXPECT_EQ(firstDifference(manifestIdentity(a), manifestIdentity(studyManifest(c, m))),
+            "study.runs");
+  c.runs = 2;
+  m.main->digest = "fedcba9876543210";
+  EXPECT_EQ(firstDifference(manifestIdentity(a), manifestIdentity(studyManifest(c, m))),
+            "model.digest");
+  // The manifest alone describes the study.
+  EXPECT_EQ(enumerateRuns(configFromManifest(a)).size(), enumerateRuns(c).size());
+}
+
+TEST(RunRow, JsonRoundTripKeepsEveryField) {
+  RunRow r;
+  r.key = "scenario2.drcmpc-e0.1.adversarial.r004";
+  r.scenario_label = "II";
+  r.scenario = "scenario2";
+  r.setting = "drcmpc-e0.1";
+  r.planner = "drcmpc";
+  r.epsilon = 0.1;
+  r.n_s = 8;
+  r.behavior = "adversarial";
+  r.run = 4;
+  r.seed = 18446744073709551557ull;
+  r.steps = 2;
+  r.obstacle_ids = {"obstacle-1", "obstacle-2"};
+  r.ego_initial = State(0, 0.5, 0, 10);
+  r.obstacle_initial = {State(9.7, 0.5, 0, 1.3), State(20.2, 1.5, 0, 0.0)};
+  r.min_distance = {0.69, 3.1};
+  r.first_violation_t = {0.4, std::nullopt};
+  r.min_distance_any = 0.69;
+  r.violation = true;
+  r.lane_change_t = 0.123;
+  r.solve_ms_median = 40.5;
+  r.solve_ms_p90 = 90.25;
+  r.solve_ms_max = 1001.0;
+  r.iterations_median = 61;
+  r.statuses = {{"solved", 1}, {"fallback", 1}};
+  r.deadline_steps = 1;
+  r.solve_ms_steps = {40.5, 1001.0};
+  r.iterations_steps = {61, 500};
+  r.ego_path = {{0, 0.5}, {1, 0.5}, {2, 0.6}};
+  r.obstacle_paths = {{{9.7, 0.5}, {9.8, 0.5}, {9.9, 0.5}},
+                      {{20.2, 1.5}, {20.2, 1.5}, {20.2, 1.5}}};
+  const json j = toJson(r, true);
+  EXPECT_EQ(toJson(runRowFromJson(j), true), j);
+  EXPECT_FALSE(toJson(r, false).contains("detail"));
+  json bad = j;
+  bad["seed"] = "x";
+  try {
+    runRowFromJson(bad);
+    ADD_FAILURE() << "accepted a bad seed";
+  } catch (const FieldError& e) {
+    EXPECT_EQ(e.field(), "row.seed");
+  }
+}
+
+}  // namespace
+}  // namespace drcmpc
