@@ -23,9 +23,11 @@ std::string ModelReference::describe() const {
       return "none";
     case Kind::File:
       return "file " + path;
-    case Kind::Store:
-      return "store " + path + " name " + name +
-             (version ? "@" + std::to_string(*version) : std::string());
+    case Kind::Store: {
+      std::string s = "store " + path + " name " + name;
+      if (version) s += "@" + std::to_string(*version);  // appended: GCC 12 -Wrestrict, 105329
+      return s;
+    }
     case Kind::Fixture:
       return "fixture N_s=" + std::to_string(fixture_samples) +
              " seed=" + std::to_string(fixture_seed);

@@ -303,10 +303,9 @@ TEST(StudySmoke, SmokeStudyAndReportHaveEveryFigureAndTheClaims) {
   // No N_s sweep in the smoke study: the report says where that is measured instead.
   EXPECT_NE(html.find("id=\"solvetime-ns-note\""), std::string::npos);
   EXPECT_NE(html.find("docs/benchmarks.md"), std::string::npos);
-  // Self-contained: nothing fetched from anywhere.
-  EXPECT_EQ(html.find("<script"), std::string::npos);
-  EXPECT_EQ(html.find("http://", html.find("<body")), std::string::npos);
-  EXPECT_EQ(html.find("https://"), std::string::npos);
+  // Self-contained: nothing loaded from anywhere (the only URL is the SVG namespace's name).
+  for (const char* external : {"<script", "<link", "<img", " src=", "href=", "@import", "url("})
+    EXPECT_EQ(html.find(external), std::string::npos) << external;
   // The claims table: every part of SPEC section 8 with a computed verdict.
   const size_t claims = html.find("<table id=\"claims\">");
   ASSERT_NE(claims, std::string::npos);
