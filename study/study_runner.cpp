@@ -198,16 +198,31 @@ StudyRunResult StudyRunner::run(const RunnerOptions& options) {
   result.complete = present.size() == all.size();
   writeStudyOutputs(out_, config_, present, result.complete);
   result.wall_seconds = secondsSince(t0);
-  const json timing = {
-      {"wall_s", result.wall_seconds},
-      {"jobs", workers},
-      {"shard", std::to_string(options.shard.k) + "/" + std::to_string(options.shard.n)},
-      {"study_runs", result.study_runs},
-      {"shard_runs", result.shard_runs},
-      {"kept", result.kept},
-      {"ran", result.ran},
-      {"failed", result.failed},
-      {"complete", result.complete}};
+  json timing = {{"wall_s", result.wall_seconds},
+                 {"jobs", workers},
+                 {"shard", std::to_string(options.shard.k) + "/" + std::to_string(options.shard.n)},
+                 {"study_runs", result.study_runs},
+                 {"shard_runs", result.shard_runs},
+                 {"kept", result.kept},
+                 {"ran", result.ran},
+                 {"failed", result.failed},
+                 {"complete", result.complete}};
+  // Earlier invocations (a resumed study's) are kept, so that the total is known; a killed
+  // invocation writes nothing, so its time is missing from the total.
+  json history = json::array();
+  try {
+    const fs::path file = out_ / "timing.json";
+    if (fs::exists(file)) {
+      const json old = json_read::parseFile(file.string());
+      if (old.contains("history") && old["history"].is_array()) history = old["history"];
+    }
+  } catch (const std::exception&) {
+  }
+  history.push_back(timing);
+  double total = 0.0;
+  for (const json& h : history) total += h.value("wall_s", 0.0);
+  timing["history"] = history;
+  timing["total_wall_s"] = total;
   writeFileAtomically((out_ / "timing.json").string(), timing.dump(1) + "\n");
   return result;
 }

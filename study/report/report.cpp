@@ -345,11 +345,16 @@ ReportResult writeReport(const fs::path& dir) {
                 m.value("n_s", 0), m.value("digest", "?").c_str());
   }
   std::string wall;
-  if (timing)
+  if (timing) {
     wall =
         fmt("Last invocation: %.1f s wall, %d jobs, shard %s, %d runs run, %d kept.",
             timing->value("wall_s", 0.0), timing->value("jobs", 0),
             timing->value("shard", "?").c_str(), timing->value("ran", 0), timing->value("kept", 0));
+    const size_t n = timing->contains("history") ? (*timing)["history"].size() : 1;
+    if (n > 1)
+      wall += fmt(" All %zu recorded invocations: %.1f s wall (killed ones are not recorded).", n,
+                  timing->value("total_wall_s", 0.0));
+  }
   const std::string deadline = fmt("%.3g s", c.effectivePlannerConfig().solver.max_cpu_time);
   const std::string mmd_note =
       "Featurisation: each run's obstacle trajectories (px - px(0), py) over the whole episode, "
