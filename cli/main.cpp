@@ -36,18 +36,22 @@ Usage:
                   [--behavior neutral|cooperative|adversarial|constant_velocity]
                   [--epsilon E|model] [--model MODEL.json | --store DIR --model NAME[@V]]
                   [--config PLANNER.json]
-                  [--seed S] [--steps K]
+                  [--seed S] [--steps K] [--deadline SECONDS]
       Run one closed-loop episode (config/scenarios/), write its log (docs/episode-log.md) and
-      print the summary. A scenario with "randomize" is drawn from --seed.
+      print the summary. A scenario with "randomize" is drawn from --seed. Solves have no
+      deadline (results depend on the seed, not on machine load) unless --deadline is given.
   drcmpc train --config TRAIN.json --store DIR [--name NAME] [--threads T] [--if-missing]
+               [--compare-forms]
       Generate interaction data (config/scenarios/data_case*.json), fit the CKME, publish it as
       a new version of NAME (default: the configuration's name) and activate it. --if-missing:
-      do nothing when NAME already exists. See docs/training.md.
+      do nothing when NAME already exists. --compare-forms: also print the held-out error of
+      the other output forms, context variants and frames on the same data. docs/training.md.
   drcmpc study --config STUDY.json --out DIR [--jobs J] [--shard k/n] [--model MODEL.json]
       Run a Monte Carlo study (config/studies/, docs/study.md) into DIR: one episode log per
       run, summary.csv, summary.json, mmd.csv. Resumable: run it again with the same --out to
       finish an interrupted study. --jobs defaults to the number of cores; --shard runs a
-      deterministic share; --model replaces the configuration's model with a file.
+      deterministic share; --model replaces the configuration's model with a file. Solves
+      have no deadline unless the configuration sets solver_deadline_s.
   drcmpc study merge OUT DIR...
       Combine shard directories of one study into OUT (same result as an unsharded run).
   drcmpc report DIR
