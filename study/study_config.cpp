@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <set>
 
+#include "core/sim/simulator.h"
 #include "io/json_field_error.h"
 
 namespace drcmpc {
@@ -25,7 +26,10 @@ std::string ModelReference::describe() const {
       return "file " + path;
     case Kind::Store: {
       std::string s = "store " + path + " name " + name;
-      if (version) s += "@" + std::to_string(*version);  // appended: GCC 12 -Wrestrict, 105329
+      if (version) {  // appended piece by piece: GCC 12's -Wrestrict misfires (bug 105329)
+        s += '@';
+        s += std::to_string(*version);
+      }
       return s;
     }
     case Kind::Fixture:
@@ -65,10 +69,10 @@ bool StudyConfig::needsModel() const {
 }
 
 PlannerConfig StudyConfig::effectivePlannerConfig() const {
-  PlannerConfig c = planner_config;
-  if (solver_deadline_s) c.solver.max_cpu_time = *solver_deadline_s;
-  return c;
+  return offlineConfig(planner_config, solver_deadline_s.value_or(0.0));
 }
+
+bool StudyConfig::hasDeadline() const { return solver_deadline_s.has_value(); }
 
 const StudyScenario* StudyConfig::scenarioByLabel(const std::string& label) const {
   for (const StudyScenario& s : scenarios)

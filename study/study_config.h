@@ -79,9 +79,10 @@ struct StudyConfig {
   ModelReference model;
   PlannerConfig planner_config;
   std::string planner_config_json = "{}";  // as read (the study's identity records it)
-  // Overrides planner_config.solver.max_cpu_time [s]. The planner's deadline is wall-clock: a
-  // solve that hits it depends on the machine's load, so a study meant to be reproducible bit
-  // for bit sets it far above any solve time (the tests do).
+  // A per-solve deadline [s] for a real-time study. None (the default): offline, no deadline
+  // (core/sim/simulator.h offlineConfig): Ipopt's deadline is wall-clock, so a solve that hits
+  // it depends on the machine's load; without one, every outcome depends on the seed alone and
+  // max_iter still bounds each solve.
   std::optional<double> solver_deadline_s;
   std::vector<std::string> mmd_planners = {"nmpc"};  // settings whose runs the MMD table uses
   NsSweep ns_sweep;
@@ -89,8 +90,9 @@ struct StudyConfig {
   // Every planner setting in run order: nmpc, cmpc, drcmpc per epsilon (then the N_s sweep's).
   std::vector<PlannerSetting> settings() const;
   bool needsModel() const;
-  // The planner configuration the runs use (deadline override applied).
+  // The planner configuration the runs use: offlineConfig(planner_config, solver_deadline_s).
   PlannerConfig effectivePlannerConfig() const;
+  bool hasDeadline() const;
   const StudyScenario* scenarioByLabel(const std::string& label) const;
   // DRCMPC's epsilon in the figures and claims 1-2: figure_epsilon, else 0.1 if swept, else the
   // first epsilon (none without DRCMPC).

@@ -41,7 +41,8 @@ std::string boxPlotSvg(const BoxPlotSpec& spec, bool standalone) {
       {420.0, static_cast<double>(spec.groups.size()) * group_w, 7.0 * spec.title.size() - left});
   const double legend_w = 150.0;
   const size_t legend_cols = std::max<size_t>(1, static_cast<size_t>((plot_w + left) / legend_w));
-  const size_t legend_rows = (spec.series.size() + legend_cols - 1) / legend_cols;
+  const size_t legend_items = spec.series.size() + (spec.threshold ? 1 : 0);
+  const size_t legend_rows = (legend_items + legend_cols - 1) / legend_cols;
   const double plot_h = 260.0, bottom = 50.0 + 18.0 * static_cast<double>(legend_rows);
   svg::Canvas c(left + plot_w + right, top + plot_h + bottom);
 
@@ -114,16 +115,22 @@ std::string boxPlotSvg(const BoxPlotSpec& spec, bool standalone) {
       for (double o : b.outliers) c.circle(xm, y(o), 2.2, {col, "none", 1});
     }
   }
-  if (spec.threshold) {
+  if (spec.threshold) {  // its label goes in the legend, where no box can hide it
     c.line(left, y(*spec.threshold), left + plot_w, y(*spec.threshold),
            {"#c00", "none", 1.5, "6 4"});
-    c.text(left + plot_w - 4, y(*spec.threshold) - 5, spec.threshold_label, {11, "end", "#c00"});
   }
   for (size_t s = 0; s < spec.series.size(); ++s) {
     const double lx = 10.0 + static_cast<double>(s % legend_cols) * legend_w;
     const double ly = top + plot_h + 40 + 18.0 * static_cast<double>(s / legend_cols);
     c.rect(lx, ly - 10, 12, 12, {svg::palette(s), svg::palette(s), 1, "", 0.6});
     c.text(lx + 18, ly, spec.series[s], {12});
+  }
+  if (spec.threshold) {
+    const size_t s = spec.series.size();
+    const double lx = 10.0 + static_cast<double>(s % legend_cols) * legend_w;
+    const double ly = top + plot_h + 40 + 18.0 * static_cast<double>(s / legend_cols);
+    c.line(lx, ly - 4, lx + 14, ly - 4, {"#c00", "none", 1.5, "6 4"});
+    c.text(lx + 18, ly, spec.threshold_label, {12, "start", "#c00"});
   }
   return c.str(standalone);
 }

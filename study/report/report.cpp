@@ -228,8 +228,10 @@ ReportResult writeReport(const fs::path& dir) {
     spec.y_label = "solve time per step [ms] (log)";
     spec.series = series;
     spec.log_y = true;
-    spec.threshold = c.effectivePlannerConfig().solver.max_cpu_time * 1000.0;
-    spec.threshold_label = fmt("solver deadline %.0f ms", *spec.threshold);
+    if (c.hasDeadline()) {
+      spec.threshold = *c.solver_deadline_s * 1000.0;
+      spec.threshold_label = fmt("solver deadline %.0f ms", *spec.threshold);
+    }
     for (ObstacleBehavior b : c.behaviors) {
       BoxGroup g;
       g.label = toString(b);
@@ -244,9 +246,12 @@ ReportResult writeReport(const fs::path& dir) {
       spec.groups.push_back(g);
     }
     add("solvetime-" + s.scenario.name, spec.title,
-        "Wall time of every plan() call of the Monte Carlo runs (paper fig:time), pooled over "
-        "steps and runs. A solve that hits the deadline is retried softened, so a step can take "
-        "up to twice the deadline before the braking fallback.",
+        std::string("Wall time of every plan() call of the Monte Carlo runs (paper fig:time), "
+                    "pooled over steps and runs.") +
+            (c.hasDeadline() ? " A solve that hits the deadline is retried softened, so a step "
+                               "can take up to twice the deadline before the braking fallback."
+                             : " No deadline: each solve ends at convergence or Ipopt's "
+                               "iteration limit."),
         boxPlotSvg(spec, false), boxPlotSvg(spec, true));
   }
   // Solve time against N_s.
@@ -355,7 +360,9 @@ ReportResult writeReport(const fs::path& dir) {
       wall += fmt(" All %zu recorded invocations: %.1f s wall (killed ones are not recorded).", n,
                   timing->value("total_wall_s", 0.0));
   }
-  const std::string deadline = fmt("%.3g s", c.effectivePlannerConfig().solver.max_cpu_time);
+  const std::string deadline =
+      c.hasDeadline() ? fmt("%.3g s (wall-clock)", *c.solver_deadline_s)
+                      : std::string("none (offline: outcomes depend on the seed alone)");
   const std::string mmd_note =
       "Featurisation: each run's obstacle trajectories (px - px(0), py) over the whole episode, "
       "flattened (all obstacles). Sets: Monte Carlo runs of " +

@@ -118,7 +118,8 @@ std::string trajectoryFigureSvg(const std::string& title,
       return v;
     };
     c.text(left, y0 - 6, p.title, {12, "start", "#222", 0, true});
-    c.rect(left, y(2.0), plot_w, y(0.0) - y(2.0), {"#999", "#f4f4f4", 1});
+    c.rect(left, y(2.5), plot_w, y(-0.5) - y(2.5), {"#ccc", "none", 1});
+    c.rect(left, y(2.0), plot_w, y(0.0) - y(2.0), {"#999", "#f4f4f4", 1});  // the road
     c.line(left, y(1.0), left + plot_w, y(1.0), {"#bbb", "none", 1.5, "10 8"});
     for (double t : {0.0, 0.5, 1.0, 1.5, 2.0})
       c.text(left - 6, y(t) + 4, svg::tickLabel(t), {10, "end"});

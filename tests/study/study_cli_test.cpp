@@ -4,9 +4,8 @@
 // summary; a malformed configuration is refused with the field named and nothing written.
 //
 // Solve times are measured, so they differ from one execution to the next: summaries are
-// compared without the solve_ms fields (every other field is a function of the seed, and the
-// test studies set the solver deadline far above any solve so that no outcome depends on the
-// machine's load).
+// compared without the solve_ms fields (every other field is a function of the seed: a study
+// has no solve deadline unless it asks for one, so no outcome depends on the machine's load).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -121,9 +120,7 @@ fs::path writeSmallStudy(const fs::path& dir) {
                           {"v_mps", {{"normal", {{"mean", 1}, {"std", 0.5}}}, {"min", 0}}}}}}}}}}},
                   {"planners", {"nmpc", "cmpc"}},
                   {"behaviors", {"neutral", "adversarial"}},
-                  {"model", {{"fixture", {{"samples", 8}}}}},
-                  // Far above any solve: outcomes then depend on the seed alone, not on the load.
-                  {"solver_deadline_s", 60}};
+                  {"model", {{"fixture", {{"samples", 8}}}}}};
   const fs::path file = dir / "resume.json";
   std::ofstream(file) << j.dump(2);
   return file;
