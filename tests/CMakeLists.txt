@@ -1,4 +1,5 @@
 add_subdirectory(unit)
+add_subdirectory(study)
 if(DRCMPC_BUILD_SERVICE)
   add_subdirectory(service)
 endif()
