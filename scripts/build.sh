@@ -7,6 +7,7 @@ repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "${repo_root}"
 
 bash scripts/install-deps.sh
+bash scripts/dashboard-deps.sh
 
 # CMAKE_ARGS is split on whitespace on purpose (several -D options in one variable).
 read -r -a extra_cmake_args <<<"${CMAKE_ARGS:-}"

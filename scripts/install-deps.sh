@@ -18,10 +18,16 @@ if [[ ${#packages[@]} -eq 0 ]]; then
   exit 0
 fi
 
+# Names that an installed package provides count as installed: a machine whose Node.js comes
+# from another Debian repository has a nodejs package that provides (and conflicts with) npm,
+# and installing Debian's npm there would replace that Node.js.
+provided=" $(dpkg-query -W -f='${db:Status-Abbrev}|${Provides}\n' 2>/dev/null |
+  sed -n 's/^ii *|//p' | sed -e 's/([^)]*)//g' -e 's/[,|]/ /g' | tr -s ' \n' ' ') "
+
 missing=()
 for pkg in "${packages[@]}"; do
   status="$(dpkg-query -W -f='${Status}' "${pkg}" 2>/dev/null || true)"
-  if [[ "${status}" != "install ok installed" ]]; then
+  if [[ "${status}" != "install ok installed" && "${provided}" != *" ${pkg} "* ]]; then
     missing+=("${pkg}")
   fi
 done

@@ -27,9 +27,25 @@ using Handler = std::function<void(const httplib::Request&, httplib::Response&)>
 constexpr std::size_t kMaxClientIdLength = 200;
 constexpr std::size_t kMaxLogPage = 1000;
 
+// Successful bodies go out uncompressed. httplib compresses a set_content body for any client that
+// accepts it, and browsers always accept Brotli, which httplib runs at its slowest quality: 0.2 s
+// for a 20 KB model file here, over a minute for the dashboard's 4.8 MB plotting library, and
+// seconds for a page of /v1/log. A sized content provider is never compressed (on loopback
+// compression gains nothing). Error bodies (small) stay plain bodies, since the error handler
+// below tells ours from httplib's by a non-empty body; so does an empty body, which as a
+// content provider of size 0 would be sent without a length, closing the connection.
+void setBody(httplib::Response& res, std::string body, const char* content_type) {
+  if (body.empty() || res.status >= 400) return res.set_content(body, content_type);
+  auto data = std::make_shared<const std::string>(std::move(body));
+  res.set_content_provider(data->size(), content_type,
+                           [data](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+                             return sink.write(data->data() + offset, length);
+                           });
+}
+
 void sendJson(httplib::Response& res, int status, const json& body) {
   res.status = status;
-  res.set_content(body.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
+  setBody(res, body.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
 }
 
 void sendError(httplib::Response& res, const ApiError& e) {
@@ -179,7 +195,7 @@ struct HttpApi::Impl {
     if (o.response.status == PlanStatus::Invalid)
       throw ApiError(400, "invalid_request", o.response.message, o.response.field);
     res.status = 200;
-    res.set_content(o.response_json, "application/json");
+    setBody(res, o.response_json, "application/json");
   }
 
   void predictRoute(const httplib::Request& req, httplib::Response& res) {
@@ -214,7 +230,7 @@ struct HttpApi::Impl {
     if (!ctx.store.has(name))
       throw ApiError(404, "unknown_model", "name: no model '" + name + "'", "name");
     res.status = 200;
-    res.set_content(ctx.store.readModelText(name, version), "application/json");
+    setBody(res, ctx.store.readModelText(name, version), "application/json");
   }
 
   void versions(const httplib::Request& req, httplib::Response& res) {
@@ -342,7 +358,7 @@ struct HttpApi::Impl {
     g.log_seq = ctx.log.lastSeq();
     g.jobs_by_state = ctx.jobs.countByState();
     res.status = 200;
-    res.set_content(ctx.metrics.render(g), "text/plain; version=0.0.4; charset=utf-8");
+    setBody(res, ctx.metrics.render(g), "text/plain; version=0.0.4; charset=utf-8");
   }
 
   void staticFile(const httplib::Request& req, httplib::Response& res) {
@@ -352,7 +368,7 @@ struct HttpApi::Impl {
     std::ifstream in(*file, std::ios::binary);
     std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     res.status = 200;
-    res.set_content(std::move(content), contentTypeFor(*file));
+    setBody(res, std::move(content), contentTypeFor(*file));
   }
 
   // A path with no route for this method: 405 if another method has one, else 404.

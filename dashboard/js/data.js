@@ -1,0 +1,639 @@
+// Pure data handling for the dashboard: no DOM, no network. Loaded by the page as a plain script
+// (window.Dash.data) and by the unit tests under node (require).
+//
+// Sources (docs/dashboard.md):
+//   service log records   {record: "plan", seq, time, source, client_id, model, request, response}
+//   episode logs          header / step / summary records (docs/episode-log.md)
+//   study summary.json    {format: "drcmpc-study-summary/1", study, complete, rows: [...]}
+//   study mmd.csv         scenario_label,scenario,behavior_a,behavior_b,n_a,n_b,length_scale,...
+//   model files           {format: "drcmpc-ckme/1", steps: [...], metadata: {steps: [...]}}
+(function (root, factory) {
+  const api = factory();
+  if (typeof module === 'object' && module.exports) module.exports = api;
+  else (root.Dash = root.Dash || {}).data = api;
+})(typeof self !== 'undefined' ? self : this, function () {
+  'use strict';
+
+  // The planner configuration's default (config/planner.json): used when a request does not
+  // carry its own d_safe [m^2].
+  const DEFAULT_D_SAFE_M2 = 0.5;
+  const DEFAULT_DT_S = 0.1;
+
+  // An error whose message is meant for the user as it is.
+  class DataError extends Error {}
+
+  const isObject = (v) => v !== null && typeof v === 'object' && !Array.isArray(v);
+  const isNum = (v) => typeof v === 'number' && Number.isFinite(v);
+  const isPoint = (p) => Array.isArray(p) && p.length >= 2 && isNum(p[0]) && isNum(p[1]);
+
+  // --- JSON and JSON Lines -------------------------------------------------------------------
+
+  // JSON.parse with a message that names the file.
+  function parseJson(text, name) {
+    try {
+      return JSON.parse(text);
+    } catch (e) {
+      throw new DataError(`${name}: not JSON (${e.message})`);
+    }
+  }
+
+  // JSON Lines as the project's reader treats them (docs/episode-log.md, "Reading"): an
+  // unterminated last line that does not parse is a torn write and skipped; any other bad line
+  // is reported by number. Blank lines are ignored. Unlike the C++ reader, the dashboard keeps
+  // the good lines and reports the bad ones, so one bad line does not hide an episode.
+  function parseJsonLines(text, name) {
+    if (typeof text !== 'string') throw new DataError(`${name}: not a text file`);
+    const lines = text.split('\n');
+    const records = [];
+    const bad = [];
+    let torn = 0;
+    const terminated = text.endsWith('\n');
+    for (let n = 0; n < lines.length; ++n) {
+      const line = lines[n].trim();
+      if (line === '') continue;
+      const last = n === lines.length - 1;
+      let value;
+      try {
+        value = JSON.parse(line);
+      } catch (e) {
+        if (last && !terminated) torn += 1;
+        else bad.push({ line: n + 1, reason: `not JSON (${e.message})` });
+        continue;
+      }
+      if (!isObject(value)) {
+        bad.push({ line: n + 1, reason: 'not a JSON object' });
+        continue;
+      }
+      value.__line = n + 1;
+      records.push(value);
+    }
+    return { records, bad, torn };
+  }
+
+  // --- plans -----------------------------------------------------------------------------------
+
+  const PREDICTOR_LABELS = { ckme: 'CKME', constant_velocity: 'constant velocity' };
+  function predictorLabel(p) {
+    return PREDICTOR_LABELS[p] || (typeof p === 'string' && p ? p : 'unknown predictor');
+  }
+
+  function stateOf(s) {
+    if (Array.isArray(s) && s.length >= 2 && isNum(s[0]) && isNum(s[1])) return s;
+    if (isObject(s) && isNum(s.px) && isNum(s.py))
+      return [s.px, s.py, isNum(s.theta) ? s.theta : 0, isNum(s.v) ? s.v : 0];
+    return null;
+  }
+
+  // A plan request and its response, checked and in the dashboard's form. Never throws: what is
+  // missing or malformed goes to `problems` and the rest is still drawn.
+  //   ego        [px, py, theta, v] at the request (what the planner saw)
+  //   plan       N+1 planned ego states ([px, py, ...]); the first is the request's state
+  //   obstacles  [{id, now: [px, py, theta, v] | null, predictor, predicted: N points}]
+  //   risk       per obstacle, N certified bounds (null: -inf) or null when absent
+  function planView(request, response) {
+    const problems = [];
+    const req = isObject(request) ? request : {};
+    const res = isObject(response) ? response : {};
+    if (!isObject(request)) problems.push('request missing');
+    if (!isObject(response)) problems.push('response missing');
+    const ego = stateOf(req.ego);
+    let plan = Array.isArray(res.states) ? res.states.filter(isPoint) : [];
+    if (Array.isArray(res.states) && plan.length !== res.states.length)
+      problems.push('response.states has malformed entries');
+    const nowById = new Map();
+    for (const o of Array.isArray(req.obstacles) ? req.obstacles : []) {
+      if (isObject(o)) nowById.set(String(o.id), stateOf(o));
+    }
+    const obstacles = [];
+    const seen = new Set();
+    (Array.isArray(res.obstacles) ? res.obstacles : []).forEach((o, k) => {
+      if (!isObject(o)) return problems.push(`response.obstacles[${k}] is not an object`);
+      const id = o.id === undefined ? `obstacle ${k + 1}` : String(o.id);
+      seen.add(id);
+      const predicted = Array.isArray(o.predicted) ? o.predicted.filter(isPoint) : [];
+      obstacles.push({
+        id,
+        now: nowById.get(id) || null,
+        predictor: o.predictor || null,
+        predictorLabel: predictorLabel(o.predictor),
+        predicted,
+      });
+    });
+    // Obstacles of the request that the response does not predict (e.g. an invalid request).
+    for (const [id, now] of nowById)
+      if (!seen.has(id))
+        obstacles.push({ id, now, predictor: null, predictorLabel: 'no prediction', predicted: [] });
+    const risk = Array.isArray(res.risk) ? res.risk : null;
+    return {
+      requestId: res.request_id ?? req.request_id ?? null,
+      planner: res.planner || req.planner || null,
+      status: res.status || null,
+      message: res.message || '',
+      model: isObject(res.model) ? res.model : null,
+      iterations: isNum(res.iterations) ? res.iterations : null,
+      solveMs: isNum(res.solve_ms) ? res.solve_ms : null,
+      cost: isNum(res.cost) ? res.cost : null,
+      solverStatus: res.solver_status || null,
+      warmStarted: typeof res.warm_started === 'boolean' ? res.warm_started : null,
+      maxSlack: isNum(res.max_slack) ? res.max_slack : null,
+      controls: Array.isArray(res.controls) ? res.controls : [],
+      epsilon: Array.isArray(res.epsilon) ? res.epsilon : null,
+      epsilonEffective: Array.isArray(res.epsilon_effective) ? res.epsilon_effective : null,
+      dSafe: isNum(req.d_safe) ? req.d_safe : DEFAULT_D_SAFE_M2,
+      dSafeFromRequest: isNum(req.d_safe),
+      ego: ego || (plan.length ? plan[0] : null),
+      plan,
+      obstacles,
+      risk,
+      problems,
+    };
+  }
+
+  // Per planning step i = 1..N: the planned ego position, each obstacle's prediction, their
+  // planned distance, the certified bound and the radius used.
+  function stepRows(view) {
+    const n = Math.max(view.plan.length - 1, ...view.obstacles.map((o) => o.predicted.length), 0);
+    const rows = [];
+    for (let i = 1; i <= n; ++i) {
+      const p = view.plan[i] || null;
+      const obs = view.obstacles.map((o, k) => {
+        const q = o.predicted[i - 1] || null;
+        const dist = p && q ? Math.hypot(p[0] - q[0], p[1] - q[1]) : null;
+        const r = view.risk && Array.isArray(view.risk[k]) ? view.risk[k][i - 1] : undefined;
+        const e =
+          view.epsilonEffective && Array.isArray(view.epsilonEffective[k])
+            ? view.epsilonEffective[k][i - 1]
+            : undefined;
+        return { id: o.id, predicted: q, distance: dist, risk: r, epsilonEffective: e };
+      });
+      rows.push({ i, ego: p, epsilon: view.epsilon ? view.epsilon[i - 1] : undefined, obs });
+    }
+    return rows;
+  }
+
+  // --- the service log -------------------------------------------------------------------------
+
+  function isPlanRecord(r) {
+    return isObject(r) && r.record === 'plan' && isObject(r.request) && isObject(r.response);
+  }
+
+  // A short summary line of one logged plan, for lists.
+  function logSummary(r) {
+    const res = r.response || {};
+    const req = r.request || {};
+    return {
+      seq: r.seq,
+      time: r.time || '',
+      client: r.client_id || '',
+      source: r.source || '',
+      planner: res.planner || req.planner || '',
+      status: res.status || '',
+      iterations: isNum(res.iterations) ? res.iterations : null,
+      solveMs: isNum(res.solve_ms) ? res.solve_ms : null,
+      requestId: res.request_id ?? req.request_id ?? '',
+      obstacles: Array.isArray(res.obstacles) ? res.obstacles.length : 0,
+    };
+  }
+
+  // --- episodes (playback) ---------------------------------------------------------------------
+
+  // frames: [{k, t, ego: state, obstacles: {id: state}, request, response, seq}]
+  function frameStates(states, egoId, obstacleIds) {
+    const ego = stateOf(states[egoId]);
+    const obstacles = {};
+    for (const id of obstacleIds) {
+      const s = stateOf(states[id]);
+      if (s) obstacles[id] = s;
+    }
+    return { ego, obstacles };
+  }
+
+  // Episodes of an episode log (each header starts one). Steps before any header form an
+  // episode of their own with guessed agent names. Throws DataError when nothing is usable.
+  function episodesFromEpisodeRecords(records, name) {
+    const episodes = [];
+    const warnings = [];
+    let current = null;
+    const start = (header) => {
+      const agents = Array.isArray(header.agents) ? header.agents.map(String) : [];
+      current = {
+        label: '',
+        source: 'file',
+        header,
+        dt: isNum(header.dt_s) ? header.dt_s : DEFAULT_DT_S,
+        dSafe: isNum(header.d_safe_m2) ? header.d_safe_m2 : DEFAULT_D_SAFE_M2,
+        egoId: agents[0] || 'ego',
+        obstacleIds: agents.slice(1),
+        frames: [],
+        summary: null,
+      };
+      episodes.push(current);
+    };
+    for (const r of records) {
+      if (r.record === 'header') {
+        start(r);
+      } else if (r.record === 'step') {
+        if (!current) {
+          warnings.push(`line ${r.__line}: step before any header (agents guessed)`);
+          start({});
+        }
+        if (!isObject(r.states)) {
+          warnings.push(`line ${r.__line}: step without states, skipped`);
+          continue;
+        }
+        if (current.obstacleIds.length === 0 && current.frames.length === 0) {
+          const ids = Object.keys(r.states);
+          if (!(current.egoId in r.states) && ids.length) current.egoId = ids[0];
+          current.obstacleIds = ids.filter((id) => id !== current.egoId);
+        }
+        const { ego, obstacles } = frameStates(r.states, current.egoId, current.obstacleIds);
+        if (!ego) {
+          warnings.push(`line ${r.__line}: step without the ego's state (${current.egoId}), skipped`);
+          continue;
+        }
+        const k = isNum(r.k) ? r.k : current.frames.length;
+        current.frames.push({
+          k,
+          t: isNum(r.t_s) ? r.t_s : k * current.dt,
+          ego,
+          obstacles,
+          request: isObject(r.request) ? r.request : null,
+          response: isObject(r.response) ? r.response : null,
+        });
+      } else if (r.record === 'summary') {
+        if (current) current.summary = r;
+        else warnings.push(`line ${r.__line}: summary before any header, ignored`);
+      } else {
+        warnings.push(`line ${r.__line}: unknown record kind ${JSON.stringify(r.record)}, ignored`);
+      }
+    }
+    const usable = episodes.filter((e) => e.frames.length > 0);
+    if (episodes.length > usable.length)
+      warnings.push(`${episodes.length - usable.length} episode(s) without steps left out`);
+    if (!usable.length) throw new DataError(`${name}: no episode with steps in this file`);
+    usable.forEach((e, n) => {
+      const h = e.header;
+      const parts = [h.scenario, h.planner, (h.behaviors || []).join('+')];
+      if (h.epsilon !== undefined && h.epsilon !== null) parts.push(`ε=${h.epsilon}`);
+      if (h.seed !== undefined) parts.push(`seed ${h.seed}`);
+      e.label = `${name} #${n + 1}: ${parts.filter((p) => p !== undefined && p !== '').join(', ')} (${e.frames.length} steps)`;
+    });
+    return { episodes: usable, warnings };
+  }
+
+  // Client sessions of service log records: grouped by client_id in seq order, and split where
+  // the ego jumps back (a new run of the same client) or the client was silent for gapSeconds.
+  function sessionsFromLog(records, gapSeconds = 60) {
+    const byClient = new Map();
+    for (const r of records) {
+      if (!isPlanRecord(r)) continue;
+      const c = String(r.client_id || 'unknown client');
+      if (!byClient.has(c)) byClient.set(c, []);
+      byClient.get(c).push(r);
+    }
+    const sessions = [];
+    for (const [client, list] of byClient) {
+      list.sort((a, b) => (a.seq || 0) - (b.seq || 0));
+      let cur = null;
+      let prev = null;
+      for (const r of list) {
+        const ego = stateOf(r.request.ego);
+        if (!ego) continue;
+        const time = Date.parse(r.time);
+        const jumpBack = prev && ego[0] < prev.ego[0] - 1.0;
+        const silent =
+          prev && Number.isFinite(time) && Number.isFinite(prev.time) && time - prev.time > gapSeconds * 1000;
+        if (!cur || jumpBack || silent) {
+          cur = { client, records: [] };
+          sessions.push(cur);
+        }
+        cur.records.push(r);
+        prev = { ego, time };
+      }
+    }
+    return sessions.map((s) => sessionEpisode(s.client, s.records));
+  }
+
+  function sessionEpisode(client, records) {
+    const t0 = Date.parse(records[0].time);
+    const ids = [];
+    for (const r of records)
+      for (const o of Array.isArray(r.request.obstacles) ? r.request.obstacles : [])
+        if (isObject(o) && !ids.includes(String(o.id))) ids.push(String(o.id));
+    const frames = records.map((r, k) => {
+      const obstacles = {};
+      for (const o of Array.isArray(r.request.obstacles) ? r.request.obstacles : []) {
+        const s = stateOf(o);
+        if (s) obstacles[String(o.id)] = s;
+      }
+      const time = Date.parse(r.time);
+      return {
+        k,
+        seq: r.seq,
+        t: Number.isFinite(time) && Number.isFinite(t0) ? (time - t0) / 1000 : k * DEFAULT_DT_S,
+        ego: stateOf(r.request.ego),
+        obstacles,
+        request: r.request,
+        response: r.response,
+      };
+    });
+    const planners = [...new Set(records.map((r) => r.response.planner || r.request.planner))];
+    const first = records[0].seq;
+    const last = records[records.length - 1].seq;
+    const dReq = records.find((r) => isNum(r.request.d_safe));
+    return {
+      label: `${client}: ${planners.join('+')}, ${records.length} plan(s), seq ${first}–${last}`,
+      source: 'service',
+      client,
+      header: null,
+      dt: DEFAULT_DT_S,
+      dSafe: dReq ? dReq.request.d_safe : DEFAULT_D_SAFE_M2,
+      egoId: 'ego',
+      obstacleIds: ids,
+      frames,
+      summary: null,
+    };
+  }
+
+  // Any JSON Lines file the dashboard can play: an episode log, or a service log file.
+  function episodesFromFile(text, name) {
+    const { records, bad, torn } = parseJsonLines(text, name);
+    const warnings = bad.slice(0, 5).map((b) => `line ${b.line}: ${b.reason}`);
+    if (bad.length > 5) warnings.push(`... and ${bad.length - 5} more bad line(s)`);
+    if (torn) warnings.push('the last line is unterminated (a torn write) and was skipped');
+    if (!records.length) {
+      const why = bad.length ? `: ${warnings[0]}` : ' (empty file)';
+      throw new DataError(`${name}: no JSON records${why}`);
+    }
+    const plans = records.filter(isPlanRecord);
+    const episodic = records.filter((r) => ['header', 'step', 'summary'].includes(r.record));
+    if (plans.length && plans.length >= episodic.length) {
+      const sessions = sessionsFromLog(plans);
+      if (!sessions.length) throw new DataError(`${name}: plan records without ego states`);
+      for (const s of sessions) s.label = `${name}: ${s.label}`;
+      return { episodes: sessions, warnings };
+    }
+    if (!episodic.length)
+      throw new DataError(
+        `${name}: neither an episode log (header/step/summary records) nor a service log (plan records)`,
+      );
+    const out = episodesFromEpisodeRecords(records, name);
+    return { episodes: out.episodes, warnings: warnings.concat(out.warnings) };
+  }
+
+  // The distance between the ego and each obstacle over an episode's frames.
+  function episodeDistances(ep) {
+    return ep.obstacleIds.map((id) => ({
+      id,
+      t: ep.frames.map((f) => f.t),
+      d: ep.frames.map((f) =>
+        f.ego && f.obstacles[id] ? Math.hypot(f.ego[0] - f.obstacles[id][0], f.ego[1] - f.obstacles[id][1]) : null,
+      ),
+    }));
+  }
+
+  // --- study -----------------------------------------------------------------------------------
+
+  const PLANNER_ORDER = { nmpc: 0, cmpc: 1, drcmpc: 2 };
+
+  // summary.json of `drcmpc study` (study/study_outputs.h). Rows that lack what the views need
+  // are left out and counted; a file that is not a summary is an error.
+  function parseStudySummary(text, name) {
+    const j = parseJson(text, name);
+    if (!isObject(j)) throw new DataError(`${name}: not a study summary (the top level is not an object)`);
+    if (!Array.isArray(j.rows))
+      throw new DataError(`${name}: not a study summary (no "rows" array; expected summary.json of drcmpc study)`);
+    const warnings = [];
+    if (typeof j.format !== 'string' || !j.format.startsWith('drcmpc-study-summary/'))
+      warnings.push(`format is ${JSON.stringify(j.format)}, expected "drcmpc-study-summary/1"`);
+    const rows = [];
+    const failed = [];
+    const skipped = [];
+    j.rows.forEach((r, k) => {
+      if (!isObject(r)) return skipped.push(`rows[${k}]: not an object`);
+      for (const f of ['planner', 'behavior'])
+        if (typeof r[f] !== 'string') return skipped.push(`rows[${k}]: ${f} missing`);
+      if (r.failed) return failed.push(r);
+      if (!isNum(r.min_distance_any_m)) return skipped.push(`rows[${k}] (${r.key}): min_distance_any_m missing`);
+      if (!isObject(r.solve_ms) || !isNum(r.solve_ms.median))
+        return skipped.push(`rows[${k}] (${r.key}): solve_ms.median missing`);
+      rows.push(r);
+    });
+    if (skipped.length) warnings.push(`${skipped.length} row(s) left out: ${skipped.slice(0, 3).join('; ')}${skipped.length > 3 ? '; ...' : ''}`);
+    if (!rows.length && !failed.length) throw new DataError(`${name}: the summary has no usable rows`);
+    const dSafe = rows.find((r) => isNum(r.d_safe_m2));
+    return {
+      study: typeof j.study === 'string' ? j.study : name,
+      complete: j.complete === true,
+      format: j.format,
+      rows,
+      failed,
+      warnings,
+      dSafe: dSafe ? dSafe.d_safe_m2 : DEFAULT_D_SAFE_M2,
+    };
+  }
+
+  // The planner setting of a row, as a label and a sort key (NMPC, CMPC, DRCMPC by epsilon).
+  function settingOf(r) {
+    let label = r.planner;
+    if (r.planner === 'drcmpc')
+      label += r.epsilon === null || r.epsilon === undefined ? ' ε=default' : ` ε=${r.epsilon}`;
+    if (r.ns_sweep && r.n_s) label += ` N_s=${r.n_s}`;
+    const key = [PLANNER_ORDER[r.planner] ?? 9, r.ns_sweep ? 1 : 0, isNum(r.epsilon) ? r.epsilon : -1, r.n_s || 0];
+    return { label, key };
+  }
+  function compareKeys(a, b) {
+    for (let k = 0; k < a.length; ++k) if (a[k] !== b[k]) return a[k] < b[k] ? -1 : 1;
+    return 0;
+  }
+
+  // Settings (x categories) and behaviours (box colours) present in rows, in display order.
+  function studyAxes(rows) {
+    const settings = new Map();
+    for (const r of rows) {
+      const s = settingOf(r);
+      if (!settings.has(s.label)) settings.set(s.label, s.key);
+    }
+    const order = ['neutral', 'cooperative', 'adversarial', 'constant_velocity'];
+    const behaviors = [...new Set(rows.map((r) => r.behavior))].sort(
+      (a, b) => (order.indexOf(a) + 1 || 99) - (order.indexOf(b) + 1 || 99) || a.localeCompare(b),
+    );
+    return {
+      settings: [...settings.entries()].sort((a, b) => compareKeys(a[1], b[1])).map((e) => e[0]),
+      behaviors,
+    };
+  }
+
+  function scenariosOf(rows) {
+    const m = new Map();
+    for (const r of rows) {
+      const id = r.scenario || r.scenario_label || '?';
+      if (!m.has(id)) m.set(id, r.scenario_label ? `${r.scenario_label} (${r.scenario})` : id);
+    }
+    return [...m.entries()].map(([id, label]) => ({ id, label }));
+  }
+
+  function median(xs) {
+    const s = xs.filter(isNum).sort((a, b) => a - b);
+    if (!s.length) return null;
+    const m = Math.floor(s.length / 2);
+    return s.length % 2 ? s[m] : 0.5 * (s[m - 1] + s[m]);
+  }
+
+  // Runs, violations and distances per scenario x setting x behaviour.
+  function violationTable(rows) {
+    const groups = new Map();
+    for (const r of rows) {
+      const setting = settingOf(r);
+      const id = `${r.scenario}|${setting.label}|${r.behavior}`;
+      if (!groups.has(id))
+        groups.set(id, {
+          scenario: r.scenario_label || r.scenario,
+          setting: setting.label,
+          sortKey: setting.key,
+          behavior: r.behavior,
+          runs: 0,
+          violations: 0,
+          distances: [],
+          violating: [],
+        });
+      const g = groups.get(id);
+      g.runs += 1;
+      g.distances.push(r.min_distance_any_m);
+      if (r.violation) {
+        g.violations += 1;
+        g.violating.push(r);
+      }
+    }
+    return [...groups.values()]
+      .map((g) => ({
+        ...g,
+        minDistance: Math.min(...g.distances),
+        medianDistance: median(g.distances),
+        rate: g.violations / g.runs,
+      }))
+      .sort(
+        (a, b) =>
+          String(a.scenario).localeCompare(String(b.scenario)) ||
+          compareKeys(a.sortKey, b.sortKey) ||
+          a.behavior.localeCompare(b.behavior),
+      );
+  }
+
+  // RFC 4180-ish CSV: quoted fields with doubled quotes, CRLF or LF.
+  function parseCsv(text) {
+    const rows = [];
+    let row = [];
+    let field = '';
+    let quoted = false;
+    for (let k = 0; k < text.length; ++k) {
+      const c = text[k];
+      if (quoted) {
+        if (c === '"') {
+          if (text[k + 1] === '"') {
+            field += '"';
+            ++k;
+          } else quoted = false;
+        } else field += c;
+      } else if (c === '"') quoted = true;
+      else if (c === ',') {
+        row.push(field);
+        field = '';
+      } else if (c === '\n' || c === '\r') {
+        if (c === '\r' && text[k + 1] === '\n') ++k;
+        row.push(field);
+        rows.push(row);
+        row = [];
+        field = '';
+      } else field += c;
+    }
+    if (field !== '' || row.length) {
+      row.push(field);
+      rows.push(row);
+    }
+    return rows.filter((r) => !(r.length === 1 && r[0] === ''));
+  }
+
+  const MMD_COLUMNS = ['scenario_label', 'scenario', 'behavior_a', 'behavior_b', 'n_a', 'n_b', 'length_scale',
+    'mmd2_biased', 'mmd_biased', 'mmd2_unbiased', 'planners'];
+  const MMD_NUMERIC = new Set(['n_a', 'n_b', 'length_scale', 'mmd2_biased', 'mmd_biased', 'mmd2_unbiased']);
+
+  function parseMmdCsv(text, name) {
+    const table = parseCsv(text);
+    if (!table.length) throw new DataError(`${name}: empty file`);
+    const header = table[0].map((h) => h.trim());
+    const missing = MMD_COLUMNS.filter((c) => c !== 'planners' && !header.includes(c));
+    if (missing.length)
+      throw new DataError(`${name}: not an MMD table (columns missing: ${missing.join(', ')})`);
+    const warnings = [];
+    const rows = [];
+    table.slice(1).forEach((cells, n) => {
+      if (cells.length !== header.length) {
+        warnings.push(`line ${n + 2}: ${cells.length} fields, expected ${header.length}; left out`);
+        return;
+      }
+      const r = {};
+      header.forEach((h, k) => {
+        r[h] = MMD_NUMERIC.has(h) ? (cells[k] === '' ? null : Number(cells[k])) : cells[k];
+      });
+      rows.push(r);
+    });
+    return { rows, warnings };
+  }
+
+  // --- models ----------------------------------------------------------------------------------
+
+  // Per-step facts of a model file: the file's own steps (N_s, length scales, epsilon) joined
+  // with its training report (metadata.steps: held-out errors and the calibrated epsilon).
+  function modelSteps(model) {
+    if (!isObject(model) || !Array.isArray(model.steps))
+      throw new DataError('the model file has no "steps" array (not a drcmpc-ckme/1 model?)');
+    const meta = isObject(model.metadata) && Array.isArray(model.metadata.steps) ? model.metadata.steps : null;
+    const metaByI = new Map();
+    for (const m of meta || []) if (isObject(m) && isNum(m.i)) metaByI.set(m.i, m);
+    const steps = model.steps.map((s, k) => {
+      const i = isNum(s.i) ? s.i : k + 1;
+      const m = metaByI.get(i) || {};
+      return {
+        i,
+        ns: Array.isArray(s.Z) ? s.Z.length : null,
+        inputLengthScale: s.input_length_scale,
+        outputLengthScale: s.output_length_scale,
+        epsilon: isNum(s.epsilon) ? s.epsilon : null,
+        pairs: m.pairs ?? null,
+        testPairs: m.test_pairs ?? null,
+        mseSelected: isNum(m.mse_selected_m2) ? m.mse_selected_m2 : null,
+        mseRandomMedian: isNum(m.mse_random_median_m2) ? m.mse_random_median_m2 : null,
+        mseConstantVelocity: isNum(m.mse_constant_velocity_m2) ? m.mse_constant_velocity_m2 : null,
+        epsilonCalibrated: isNum(m.epsilon) ? m.epsilon : null,
+      };
+    });
+    return { steps, hasReport: meta !== null && metaByI.size > 0, metadata: isObject(model.metadata) ? model.metadata : null };
+  }
+
+  return {
+    DEFAULT_D_SAFE_M2,
+    DEFAULT_DT_S,
+    DataError,
+    parseJson,
+    parseJsonLines,
+    predictorLabel,
+    planView,
+    stepRows,
+    isPlanRecord,
+    logSummary,
+    episodesFromEpisodeRecords,
+    sessionsFromLog,
+    episodesFromFile,
+    episodeDistances,
+    parseStudySummary,
+    settingOf,
+    studyAxes,
+    scenariosOf,
+    median,
+    violationTable,
+    parseCsv,
+    parseMmdCsv,
+    modelSteps,
+  };
+});

@@ -1,0 +1,216 @@
+// What the views draw, as data: road and line-chart specs for dashboard/js/svg.js, and Plotly
+// figures for the study's box plots and the models' chart. No DOM. Series roles:
+//   ego-plan         the planned ego trajectory, N+1 points (response.states)
+//   ego-now          the ego at the request (playback: at that step)
+//   ego-path         playback: the ego's path so far
+//   obstacle-now     an obstacle at the request (playback: at that step)
+//   prediction       an obstacle's predicted trajectory, N points (response.obstacles[].predicted)
+//   obstacle-path    playback: an obstacle's path so far
+//   risk, risk-vacuous, distance, solve-ms, history, study-box, model-error, model-epsilon
+(function (root, factory) {
+  const api = factory();
+  if (typeof module === 'object' && module.exports) module.exports = api;
+  else (root.Dash = root.Dash || {}).figures = api;
+})(typeof self !== 'undefined' ? self : this, function () {
+  'use strict';
+
+  // The road of the scenarios (docs/scenarios.md): two lanes, y in [0, 2] [m].
+  const ROAD = { yMin: 0, yMax: 2, laneCentres: [0.5, 1.5], divider: 1 };
+  const EGO_COLOR = '#1f5fbf';
+  const OBSTACLE_COLORS = ['#d9480f', '#2b8a3e', '#ae3ec9', '#c92a2a', '#e67700', '#0b7285'];
+  const obstacleColor = (k) => OBSTACLE_COLORS[k % OBSTACLE_COLORS.length];
+  const PLANNER_COLORS = { nmpc: '#d9480f', cmpc: '#2b8a3e', drcmpc: '#1f5fbf' };
+  const isNum = (v) => typeof v === 'number' && Number.isFinite(v);
+  const xy = (p) => `(${p[0].toFixed(2)}, ${p[1].toFixed(2)})`;
+
+  function extent(points) {
+    let lo = Infinity;
+    let hi = -Infinity;
+    for (const p of points) {
+      if (!p) continue;
+      lo = Math.min(lo, p[0]);
+      hi = Math.max(hi, p[0]);
+    }
+    return Number.isFinite(lo) ? [lo, hi] : [0, 20];
+  }
+
+  // Series and circles of one plan: the planned ego trajectory, the ego now, every obstacle now
+  // and predicted, circles of radius sqrt(d_safe) around each obstacle (solid now, dotted where
+  // predicted).
+  function planLayers(view) {
+    const series = [];
+    const circles = [];
+    const r = Math.sqrt(view.dSafe);
+    if (view.plan.length)
+      series.push({
+        role: 'ego-plan', label: `ego plan (${view.plan.length} points)`, color: EGO_COLOR, line: 'solid', marker: 'circle',
+        points: view.plan, tips: view.plan.map((p, i) => `ego plan step ${i}: ${xy(p)}`),
+      });
+    if (view.ego)
+      series.push({ role: 'ego-now', label: 'ego now', color: EGO_COLOR, marker: 'triangle', markerSize: 14, points: [view.ego],
+        tips: [`ego ${xy(view.ego)}, ${isNum(view.ego[3]) ? view.ego[3].toFixed(2) : '?'} m/s`] });
+    view.obstacles.forEach((o, k) => {
+      const color = obstacleColor(k);
+      if (o.predicted.length) {
+        series.push({
+          role: 'prediction', obstacle: o.id, label: `${o.id} predicted: ${o.predictorLabel} (${o.predicted.length} points)`,
+          color, line: o.predictor === 'constant_velocity' ? 'dot' : 'dash', marker: 'circle-open', points: o.predicted,
+          tips: o.predicted.map((p, i) => `${o.id} predicted (${o.predictorLabel}) step ${i + 1}: ${xy(p)}`),
+        });
+        for (const p of o.predicted) circles.push({ c: p, r, color, dash: 'dot', opacity: 0.5 });
+      }
+      if (o.now) {
+        series.push({ role: 'obstacle-now', obstacle: o.id, label: `${o.id} now`, color, marker: 'square', markerSize: 11, points: [o.now],
+          tips: [`${o.id} ${xy(o.now)}, ${isNum(o.now[3]) ? o.now[3].toFixed(2) : '?'} m/s`] });
+        circles.push({ c: o.now, r, color, dash: 'solid', opacity: 0.9 });
+      }
+    });
+    return { series, circles };
+  }
+
+  // The live view's road for one logged plan.
+  function liveRoadSpec(view) {
+    const { series, circles } = planLayers(view);
+    const pts = [view.ego, ...view.plan, ...view.obstacles.flatMap((o) => [o.now, ...o.predicted])];
+    const [lo, hi] = extent(pts);
+    const pad = Math.max(1.5, 0.06 * (hi - lo));
+    return { road: ROAD, xRange: [lo - pad, hi + pad], series, circles };
+  }
+
+  // Playback: the paths so far (frames 0..k), the plan and predictions made at frame k. The
+  // states drawn are the frame's (true states in an episode file), obstacles in episode order.
+  function playbackRoadSpec(ep, k, view, opts = {}) {
+    const frames = ep.frames.slice(0, k + 1);
+    const f = ep.frames[k];
+    const v = {
+      ...view,
+      ego: f.ego || view.ego,
+      dSafe: ep.dSafe,
+      obstacles: ep.obstacleIds.map((id) => {
+        const o = view.obstacles.find((x) => x.id === id);
+        return { ...(o || { id, predictor: null, predictorLabel: 'no prediction', predicted: [] }), now: f.obstacles[id] || (o && o.now) || null };
+      }),
+    };
+    const paths = [{ role: 'ego-path', label: 'ego path', color: EGO_COLOR, line: 'solid', width: 4, opacity: 0.35,
+      points: frames.map((g) => g.ego) }];
+    ep.obstacleIds.forEach((id, n) =>
+      paths.push({ role: 'obstacle-path', obstacle: id, label: `${id} path`, color: obstacleColor(n), line: 'solid', width: 4, opacity: 0.35,
+        points: frames.map((g) => g.obstacles[id] || null) }));
+    const { series, circles } = planLayers(v);
+    const ego = f.ego || [0, 0];
+    const window = opts.window || [-10, 26];
+    let xRange = [ego[0] + window[0], ego[0] + window[1]];
+    if (opts.whole) {
+      const [lo, hi] = extent(ep.frames.flatMap((g) => [g.ego, ...Object.values(g.obstacles)]));
+      xRange = [lo - 3, hi + 3];
+    }
+    return { road: ROAD, xRange, series: paths.concat(series), circles };
+  }
+
+  // Certified DR-CVaR bound per planning step and obstacle (<= 0 certifies the constraint);
+  // null bounds (-inf: a vacuous constraint) are marked on the bottom edge.
+  function riskSpec(view) {
+    const series = [];
+    let lo = 0;
+    (view.risk || []).forEach((bounds, k) => {
+      if (!Array.isArray(bounds)) return;
+      for (const b of bounds) if (isNum(b)) lo = Math.min(lo, b);
+      const id = view.obstacles[k] ? view.obstacles[k].id : `obstacle ${k + 1}`;
+      series.push({ role: 'risk', obstacle: id, label: `${id}`, color: obstacleColor(k), line: 'solid', marker: 'circle',
+        points: bounds.map((b, i) => (isNum(b) ? [i + 1, b] : null)), tips: bounds.map((b, i) => `${id} step ${i + 1}: ${isNum(b) ? b.toPrecision(3) : '−∞'}`) });
+      const vac = bounds.map((b, i) => (b === null ? i + 1 : null)).filter((i) => i !== null);
+      if (vac.length) series.push({ role: 'risk-vacuous', obstacle: id, label: `${id}: −∞ (vacuous)`, color: obstacleColor(k), marker: 'triangle-down',
+        markerSize: 9, points: vac.map((i) => [i, lo]), tips: vac.map((i) => `${id} step ${i}: −∞ (the MMD ball holds no distribution)`) });
+    });
+    return { series, xLabel: 'planning step i', yLabel: 'DR-CVaR bound', yZero: true, xIntegers: true,
+      hLines: [{ y: 0, label: '≤ 0 certified' }] };
+  }
+
+  // Playback's time series: the distance to each obstacle with the threshold, and solve time.
+  function distanceSpec(ep, k) {
+    const thr = Math.sqrt(ep.dSafe);
+    const series = ep.obstacleIds.map((id, n) => ({
+      role: 'distance', obstacle: id, label: `distance to ${id}`, color: obstacleColor(n), line: 'solid',
+      points: ep.frames.map((f) => (f.ego && f.obstacles[id] ? [f.t, Math.hypot(f.ego[0] - f.obstacles[id][0], f.ego[1] - f.obstacles[id][1])] : null)),
+    }));
+    return { series, xLabel: 't [s]', yLabel: 'distance [m]', yZero: true, vLine: ep.frames[k] ? ep.frames[k].t : null,
+      hLines: [{ y: thr, label: `√d_safe = ${thr.toFixed(2)} m` }] };
+  }
+  function solveSpec(ep, k) {
+    return {
+      series: [{ role: 'solve-ms', label: 'solve time', color: '#495057', line: 'solid', marker: 'circle', markerSize: 3,
+        points: ep.frames.map((f) => (f.response && isNum(f.response.solve_ms) ? [f.t, f.response.solve_ms] : null)) }],
+      xLabel: 't [s]', yLabel: 'solve [ms]', yZero: true, vLine: ep.frames[k] ? ep.frames[k].t : null,
+    };
+  }
+
+  // Live: the solve time of every loaded response, by planner, against seq.
+  function historySpec(records, selectedSeq) {
+    const planners = [...new Set(records.map((r) => r.response.planner || '?'))];
+    const series = planners.map((p) => ({
+      role: 'history', label: p, color: PLANNER_COLORS[p] || '#868e96', marker: 'circle', markerSize: 4,
+      points: records.filter((r) => (r.response.planner || '?') === p).map((r) => [r.seq, isNum(r.response.solve_ms) ? r.response.solve_ms : null]),
+    }));
+    return { series, xLabel: 'seq', yLabel: 'solve [ms]', yLog: true, vLine: selectedSeq };
+  }
+
+  // --- Plotly ----------------------------------------------------------------------------------
+
+  // Box plots of a per-run value by planner setting (x) and behaviour (colour), with an optional
+  // horizontal threshold line.
+  const BEHAVIOR_COLORS = { neutral: '#1f77b4', cooperative: '#2ca02c', adversarial: '#d62728', constant_velocity: '#7f7f7f' };
+  function studyBoxFigure(rows, axes, value, yTitle, threshold) {
+    const data = axes.behaviors.map((b, n) => {
+      const mine = rows.filter((r) => r.behavior === b);
+      return {
+        type: 'box', name: b, x: mine.map((r) => r.__setting), y: mine.map(value), boxpoints: 'all', jitter: 0.4, pointpos: 0,
+        marker: { size: 4, color: BEHAVIOR_COLORS[b] || OBSTACLE_COLORS[n % OBSTACLE_COLORS.length] },
+        text: mine.map((r) => r.key || ''),
+        hovertemplate: '%{text}<br>%{y:.3f}<extra>' + b + '</extra>',
+        meta: { role: 'study-box', behavior: b },
+      };
+    });
+    const layout = {
+      boxmode: 'group',
+      margin: { l: 60, r: 10, t: 30, b: 50 },
+      xaxis: { categoryorder: 'array', categoryarray: axes.settings, title: { text: 'planner' } },
+      yaxis: { title: { text: yTitle }, rangemode: 'tozero' },
+      legend: { orientation: 'h', x: 0, y: 1.12, font: { size: 11 } },
+      shapes: [],
+      annotations: [],
+    };
+    if (threshold) {
+      layout.shapes.push({ type: 'line', xref: 'paper', x0: 0, x1: 1, yref: 'y', y0: threshold.value, y1: threshold.value,
+        line: { color: '#c92a2a', width: 1.5, dash: 'dash' } });
+      layout.annotations.push({ xref: 'paper', x: 1, xanchor: 'right', yref: 'y', y: threshold.value, yanchor: 'bottom',
+        text: threshold.label, showarrow: false, font: { size: 11, color: '#c92a2a' } });
+    }
+    return { data, layout };
+  }
+
+  // Models: held-out mean squared error per prediction step (CKME selected subset, the median
+  // of random subsets, constant velocity) and the calibrated epsilon.
+  function modelErrorFigure(steps) {
+    const x = steps.map((s) => s.i);
+    const line = (name, y, color, dash) => ({ type: 'scatter', mode: 'lines+markers', name, x, y, line: { color, dash }, meta: { role: 'model-error' } });
+    return {
+      data: [
+        line('CKME (selected subset)', steps.map((s) => s.mseSelected), '#1f5fbf'),
+        line('random subsets (median)', steps.map((s) => s.mseRandomMedian), '#868e96', 'dot'),
+        line('constant velocity', steps.map((s) => s.mseConstantVelocity), '#d9480f', 'dash'),
+        { type: 'bar', name: 'epsilon (model)', x, y: steps.map((s) => s.epsilon), yaxis: 'y2', opacity: 0.3,
+          marker: { color: '#2b8a3e' }, meta: { role: 'model-epsilon' } },
+      ],
+      layout: {
+        margin: { l: 60, r: 60, t: 10, b: 40 },
+        xaxis: { title: { text: 'prediction step i' }, dtick: 1 },
+        yaxis: { title: { text: 'held-out MSE [m²]' }, rangemode: 'tozero' },
+        yaxis2: { title: { text: 'epsilon' }, overlaying: 'y', side: 'right', rangemode: 'tozero', showgrid: false },
+        legend: { orientation: 'h', y: -0.3, font: { size: 11 } },
+      },
+    };
+  }
+
+  return { ROAD, EGO_COLOR, obstacleColor, planLayers, liveRoadSpec, playbackRoadSpec, riskSpec, distanceSpec, solveSpec,
+    historySpec, studyBoxFigure, modelErrorFigure };
+});

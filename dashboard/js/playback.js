@@ -1,0 +1,228 @@
+// Episode playback: a client session from the service log, or an episode file opened in the
+// browser (FileReader; no server needed). A time slider and a play button; the actual paths so
+// far, and the plan and predictions made at that time. window.Dash.views.playback
+(function (root) {
+  'use strict';
+  const Dash = root.Dash;
+  const { el, message, fmt, api, statusPill } = Dash.ui;
+  const D = Dash.data;
+  const F = Dash.figures;
+
+  const MAX_LOG_RECORDS = 20000;
+
+  function create(section) {
+    const state = { episodes: [], serviceEpisodes: [], fileEpisodes: [], current: null, k: 0, playing: false, timer: null,
+      speed: 1, whole: false, loadedService: false };
+
+    const sessionSelect = el('select', { id: 'pb-session', 'aria-label': 'episode' }, el('option', { value: '' }, '(none loaded)'));
+    const reloadBtn = el('button', { id: 'pb-reload', type: 'button' }, 'Load sessions from the service log');
+    const fileInput = el('input', { id: 'pb-file', type: 'file', accept: '.jsonl,.ndjson,.json,.txt' });
+    const sourceMsg = el('div', { id: 'pb-source-msg' });
+    const playBtn = el('button', { id: 'pb-play', type: 'button', disabled: true }, '▶ Play');
+    const slider = el('input', { id: 'pb-slider', type: 'range', min: 0, max: 0, value: 0, step: 1, disabled: true, 'aria-label': 'time step' });
+    const stepLabel = el('span', { id: 'pb-step', class: 'step-label' }, 'no episode');
+    const speedSelect = el('select', { id: 'pb-speed', 'aria-label': 'speed' },
+      ['0.25', '0.5', '1', '2', '4'].map((s) => el('option', { value: s, selected: s === '1' }, `${s}×`)));
+    const wholeBox = el('input', { id: 'pb-whole', type: 'checkbox' });
+    const road = el('div', { id: 'pb-road', class: 'plot' });
+    const series = el('div', { id: 'pb-series', class: 'plot' });
+    const solve = el('div', { id: 'pb-solve', class: 'plot' });
+    const facts = el('div', { id: 'pb-facts', class: 'facts' });
+    const summary = el('div', { id: 'pb-summary' });
+
+    section.append(
+      el('div', { class: 'toolbar' },
+        el('label', {}, 'episode ', sessionSelect), reloadBtn,
+        el('label', { class: 'file-label' }, 'or open an episode log (.jsonl): ', fileInput)),
+      sourceMsg,
+      el('div', { class: 'toolbar player' }, playBtn, slider, stepLabel, el('label', {}, 'speed ', speedSelect),
+        el('label', {}, wholeBox, ' whole episode')),
+      el('div', { class: 'panel' }, el('h3', {}, 'Road: paths so far, the plan and predictions at this step'), road),
+      el('div', { class: 'live-lower' },
+        el('div', { class: 'panel' }, el('h3', {}, 'This step'), facts),
+        el('div', { class: 'panel' }, el('h3', {}, 'Distance to each obstacle'), series, el('h3', {}, 'Solve time per step'), solve)),
+      el('div', { class: 'panel' }, el('h3', {}, 'Episode summary'), summary),
+    );
+    message(road, 'info', 'No episode loaded.', 'Choose a client session of the service log, or open an episode log file (drcmpc simulate --out FILE, a study\'s runs/*.jsonl, or a service log file drcmpc-log.*.jsonl).');
+
+    function setEpisodes() {
+      state.episodes = state.fileEpisodes.concat(state.serviceEpisodes);
+      const prev = state.current;
+      sessionSelect.replaceChildren();
+      if (!state.episodes.length) sessionSelect.append(el('option', { value: '' }, '(none loaded)'));
+      state.episodes.forEach((e, n) => sessionSelect.append(el('option', { value: String(n) }, e.label)));
+      const keep = prev ? state.episodes.indexOf(prev) : -1;
+      if (keep >= 0) sessionSelect.value = String(keep);
+      else if (state.episodes.length) choose(0);
+    }
+
+    async function loadService() {
+      reloadBtn.disabled = true;
+      message(sourceMsg, 'info', 'Reading the service log…');
+      try {
+        const records = [];
+        let after = 0;
+        for (;;) {
+          const p = await api.get(`/v1/log?after=${after}&limit=1000`);
+          records.push(...(p.records || []));
+          if (!p.records || p.records.length < 1000 || records.length >= MAX_LOG_RECORDS) break;
+          after = p.next_after;
+        }
+        const sessions = D.sessionsFromLog(records);
+        // Newest sessions first.
+        sessions.sort((a, b) => b.frames[b.frames.length - 1].seq - a.frames[a.frames.length - 1].seq);
+        state.serviceEpisodes = sessions;
+        state.loadedService = true;
+        if (!sessions.length) message(sourceMsg, 'info', 'The service log has no plans yet.', 'Open an episode log file instead, or come back once a client has planned.');
+        else message(sourceMsg, 'info', `${sessions.length} client session(s) in the service log (${records.length} plans${records.length >= MAX_LOG_RECORDS ? ', the oldest ' + MAX_LOG_RECORDS + ' only' : ''}).`);
+        setEpisodes();
+      } catch (e) {
+        message(sourceMsg, 'error', 'Cannot read the service log.', `${e.message} Episode files can still be opened.`);
+      } finally {
+        reloadBtn.disabled = false;
+      }
+    }
+
+    async function openFile(file) {
+      try {
+        const text = await Dash.ui.readFile(file);
+        const { episodes, warnings } = D.episodesFromFile(text, file.name);
+        state.fileEpisodes = episodes;
+        const note = `${file.name}: ${episodes.length} episode(s)`;
+        if (warnings.length) message(sourceMsg, 'warn', `${note}, with problems:`, warnings.join('; '));
+        else message(sourceMsg, 'info', note);
+        state.current = null;
+        setEpisodes();
+        choose(0);
+      } catch (e) {
+        message(sourceMsg, 'error', `Cannot play ${file.name}.`, e.message);
+      }
+    }
+
+    function choose(n) {
+      stop();
+      const ep = state.episodes[n];
+      if (!ep) return;
+      sessionSelect.value = String(n);
+      state.current = ep;
+      slider.max = String(ep.frames.length - 1);
+      slider.disabled = ep.frames.length < 2;
+      playBtn.disabled = ep.frames.length < 2;
+      state.k = 0;
+      slider.value = '0';
+      renderSummary();
+      render();
+    }
+
+    function render() {
+      const ep = state.current;
+      if (!ep) return;
+      const k = Math.min(state.k, ep.frames.length - 1);
+      const f = ep.frames[k];
+      const view = f.response || f.request ? D.planView(f.request, f.response) : D.planView({}, {});
+      stepLabel.textContent = `step ${f.k} (${k + 1} of ${ep.frames.length}) · t = ${fmt.num(f.t, 2)} s`;
+      section.dataset.step = String(k);
+      Dash.ui.drawRoad(road, F.playbackRoadSpec(ep, k, view, { whole: state.whole }), { maxHeight: 360 });
+      Dash.ui.drawLine(series, F.distanceSpec(ep, k), 200);
+      Dash.ui.drawLine(solve, F.solveSpec(ep, k), 160);
+      const rows = [
+        ['status', f.response ? statusPill(view.status) : 'no plan in this record'],
+        ['planner', view.planner || (ep.header && ep.header.planner) || '–'],
+        ['iterations', view.iterations ?? '–'],
+        ['solve time', view.solveMs !== null ? `${fmt.num(view.solveMs, 2)} ms` : '–'],
+        ['ego', f.ego ? `(${fmt.num(f.ego[0])}, ${fmt.num(f.ego[1])}) at ${fmt.num(f.ego[3])} m/s` : '–'],
+      ];
+      for (const id of ep.obstacleIds) {
+        const o = f.obstacles[id];
+        const d = o && f.ego ? Math.hypot(f.ego[0] - o[0], f.ego[1] - o[1]) : null;
+        const pred = view.obstacles.find((x) => x.id === id);
+        rows.push([id, o ? `(${fmt.num(o[0])}, ${fmt.num(o[1])}), distance ${fmt.num(d, 3)} m${pred ? ', predicted by ' + pred.predictorLabel : ''}` : '–']);
+      }
+      if (f.seq !== undefined) rows.push(['log seq', f.seq]);
+      if (view.message) rows.push(['message', view.message]);
+      facts.replaceChildren(el('dl', { class: 'kv' }, rows.flatMap(([a, b]) => [el('dt', {}, a), el('dd', {}, b)])));
+    }
+
+    function renderSummary() {
+      const ep = state.current;
+      const s = ep && ep.summary;
+      if (!ep) return summary.replaceChildren();
+      const h = ep.header;
+      const lines = [];
+      if (h) lines.push(['episode', `${h.scenario || '?'}, planner ${h.planner || '?'}, behaviours ${(h.behaviors || []).join(', ') || '–'}, ε ${h.epsilon ?? 'default'}, seed ${h.seed ?? '–'}, model ${h.model ? h.model.name + ' v' + h.model.version : 'none'}`]);
+      else lines.push(['session', `${ep.client}: ${ep.frames.length} plan(s) from the service log (positions are what the client sent)`]);
+      lines.push(['d_safe', `${ep.dSafe} m² (threshold ${fmt.num(Math.sqrt(ep.dSafe), 3)} m)`]);
+      if (s) {
+        const md = s.min_distance_m || {};
+        lines.push(['min distance', Object.entries(md).map(([id, d]) => `${id}: ${fmt.num(d, 3)} m`).join(', ') || '–']);
+        lines.push(['violation', s.violation ? 'yes' : 'no']);
+        lines.push(['statuses', Object.entries(s.statuses || {}).map(([k, v]) => `${k} ${v}`).join(', ')]);
+        if (s.solve_ms) lines.push(['solve time', `median ${fmt.num(s.solve_ms.median, 1)} ms, p90 ${fmt.num(s.solve_ms.p90, 1)} ms, max ${fmt.num(s.solve_ms.max, 1)} ms`]);
+      } else if (ep.source === 'file') lines.push(['summary', 'no summary record (the episode did not finish?)']);
+      summary.replaceChildren(el('dl', { class: 'kv' }, lines.flatMap(([a, b]) => [el('dt', {}, a), el('dd', {}, b)])));
+    }
+
+    function setStep(k) {
+      const ep = state.current;
+      if (!ep) return;
+      state.k = Math.max(0, Math.min(ep.frames.length - 1, k));
+      slider.value = String(state.k);
+      render();
+    }
+
+    function stop() {
+      state.playing = false;
+      clearTimeout(state.timer);
+      state.timer = null;
+      playBtn.textContent = '▶ Play';
+    }
+    function tick() {
+      const ep = state.current;
+      if (!state.playing || !ep) return;
+      if (state.k >= ep.frames.length - 1) return stop();
+      const dt = ep.frames[state.k + 1].t - ep.frames[state.k].t;
+      setStep(state.k + 1);
+      const wait = Math.min(1000, Math.max(20, ((Number.isFinite(dt) && dt > 0 ? dt : ep.dt) * 1000) / state.speed));
+      state.timer = setTimeout(tick, wait);
+    }
+
+    playBtn.addEventListener('click', () => {
+      if (state.playing) return stop();
+      const ep = state.current;
+      if (!ep) return;
+      if (state.k >= ep.frames.length - 1) setStep(0);
+      state.playing = true;
+      playBtn.textContent = '❚❚ Pause';
+      state.timer = setTimeout(tick, 50);
+    });
+    slider.addEventListener('input', () => {
+      stop();
+      setStep(Number(slider.value));
+    });
+    speedSelect.addEventListener('change', () => (state.speed = Number(speedSelect.value)));
+    wholeBox.addEventListener('change', () => {
+      state.whole = wholeBox.checked;
+      render();
+    });
+    sessionSelect.addEventListener('change', () => sessionSelect.value !== '' && choose(Number(sessionSelect.value)));
+    reloadBtn.addEventListener('click', loadService);
+    fileInput.addEventListener('change', () => fileInput.files[0] && openFile(fileInput.files[0]));
+
+    return {
+      show() {
+        if (!state.loadedService && Dash.ui.servedByService()) loadService();
+        else if (!Dash.ui.servedByService()) {
+          reloadBtn.disabled = true;
+          message(sourceMsg, 'info', 'Opened from a file: no service log to read.', 'Open an episode log file (.jsonl) above.');
+        }
+        Dash.ui.resizePlots(section);
+      },
+      hide() {
+        stop();
+      },
+      state,
+    };
+  }
+
+  (Dash.views = Dash.views || {}).playback = { create };
+})(typeof self !== 'undefined' ? self : this);

@@ -1,0 +1,160 @@
+// Study: a study's summary.json (and mmd.csv) opened in the browser (FileReader; no server):
+// box plots of the minimum distance and the solve time by planner x behaviour x epsilon with the
+// sqrt(d_safe) threshold, the violations table and the MMD table. window.Dash.views.study
+(function (root) {
+  'use strict';
+  const Dash = root.Dash;
+  const { el, message, fmt, plot, table } = Dash.ui;
+  const D = Dash.data;
+  const F = Dash.figures;
+
+  function create(section) {
+    const state = { summary: null, mmd: null, scenario: '', stat: 'median', logScale: true, nsSweep: false };
+
+    const fileInput = el('input', { id: 'study-files', type: 'file', accept: '.json,.csv', multiple: true });
+    const fileMsg = el('div', { id: 'study-msg' });
+    const scenarioSelect = el('select', { id: 'study-scenario', 'aria-label': 'scenario' });
+    const statSelect = el('select', { id: 'study-stat', 'aria-label': 'solve-time statistic' },
+      ['median', 'p90', 'max'].map((s) => el('option', { value: s }, `solve time ${s} per run`)));
+    const logBox = el('input', { id: 'study-log', type: 'checkbox', checked: true });
+    const nsBox = el('input', { id: 'study-ns', type: 'checkbox' });
+    const head = el('div', { id: 'study-head' });
+    const distPlot = el('div', { id: 'study-distance', class: 'plot plot-box' });
+    const timePlot = el('div', { id: 'study-time', class: 'plot plot-box' });
+    const violations = el('div', { id: 'study-violations' });
+    const failed = el('div', { id: 'study-failed' });
+    const mmd = el('div', { id: 'study-mmd' });
+
+    const controls = el('div', { class: 'toolbar' }, el('label', {}, 'scenario ', scenarioSelect), statSelect,
+      el('label', {}, logBox, ' log scale'), el('label', {}, nsBox, ' include the N_s sweep'));
+    section.append(
+      el('div', { class: 'toolbar' },
+        el('label', { class: 'file-label' }, 'open a study\'s summary.json and/or mmd.csv: ', fileInput)),
+      fileMsg, head, controls,
+      el('div', { class: 'panel' }, el('h3', {}, 'Minimum distance per run (closest obstacle)'), distPlot),
+      el('div', { class: 'panel' }, el('h3', { id: 'study-time-title' }, 'Solve time per run'), timePlot),
+      el('div', { class: 'panel' }, el('h3', {}, 'Violations'), violations),
+      el('div', { class: 'panel' }, el('h3', {}, 'MMD between behaviours (mmd.csv)'), mmd),
+      failed,
+    );
+    controls.hidden = true;
+    message(distPlot, 'info', 'No study loaded.', 'Open summary.json of a study directory (drcmpc study --config config/studies/smoke.json --out DIR), and its mmd.csv for the MMD table.');
+    message(mmd, 'info', 'No MMD table loaded.', 'Open the study\'s mmd.csv (written once every run of the study is present).');
+
+    async function openFiles(files) {
+      const notes = [];
+      const errors = [];
+      for (const file of files) {
+        try {
+          const text = await Dash.ui.readFile(file);
+          const isCsv = /\.csv$/i.test(file.name) || (!/\.json$/i.test(file.name) && !text.trimStart().startsWith('{'));
+          if (isCsv) {
+            const t = D.parseMmdCsv(text, file.name);
+            state.mmd = { ...t, name: file.name };
+            notes.push(`${file.name}: ${t.rows.length} MMD row(s)${t.warnings.length ? ' (' + t.warnings.join('; ') + ')' : ''}`);
+          } else {
+            const s = D.parseStudySummary(text, file.name);
+            state.summary = { ...s, name: file.name };
+            notes.push(`${file.name}: study "${s.study}", ${s.rows.length} run(s)${s.failed.length ? `, ${s.failed.length} failed` : ''}${s.warnings.length ? ' (' + s.warnings.join('; ') + ')' : ''}`);
+          }
+        } catch (e) {
+          errors.push(e.message);
+        }
+      }
+      if (errors.length) message(fileMsg, 'error', errors.length === 1 ? 'Cannot read this file.' : 'Cannot read these files.', errors.join(' · '));
+      else message(fileMsg, notes.some((n) => n.includes('(')) ? 'warn' : 'info', notes.join(' · '));
+      if (errors.length && notes.length) fileMsg.append(Dash.ui.messageEl('info', notes.join(' · ')));
+      renderAll();
+    }
+
+    function filteredRows() {
+      const s = state.summary;
+      if (!s) return [];
+      return s.rows.filter((r) => (state.nsSweep || !r.ns_sweep) && (!state.scenario || (r.scenario || r.scenario_label) === state.scenario));
+    }
+
+    function renderAll() {
+      const s = state.summary;
+      if (s) {
+        const scenarios = D.scenariosOf(s.rows);
+        if (!scenarios.some((x) => x.id === state.scenario)) state.scenario = scenarios.length ? scenarios[0].id : '';
+        scenarioSelect.replaceChildren(...scenarios.map((x) => el('option', { value: x.id, selected: x.id === state.scenario }, x.label)),
+          el('option', { value: '', selected: state.scenario === '' }, 'all scenarios'));
+        controls.hidden = false;
+        head.replaceChildren(el('p', {}, `Study `, el('strong', {}, s.study), `: ${s.rows.length} run(s)`,
+          s.failed.length ? `, ${s.failed.length} failed` : '', s.complete ? ', complete' : ', incomplete (some runs are missing; no MMD table yet)',
+          `. Threshold √d_safe = ${fmt.num(Math.sqrt(s.dSafe), 3)} m.`));
+      }
+      renderPlots();
+      renderViolations();
+      renderFailed();
+      renderMmd();
+    }
+
+    function renderPlots() {
+      const s = state.summary;
+      if (!s) return;
+      const rows = filteredRows().map((r) => ({ ...r, __setting: D.settingOf(r).label }));
+      if (!rows.length) {
+        message(distPlot, 'info', 'No runs for this choice.');
+        message(timePlot, 'info', 'No runs for this choice.');
+        return;
+      }
+      const axes = D.studyAxes(rows);
+      const thr = Math.sqrt(s.dSafe);
+      plot(distPlot, F.studyBoxFigure(rows, axes, (r) => r.min_distance_any_m, 'min distance [m]',
+        { value: thr, label: `√d_safe = ${thr.toFixed(3)} m` }));
+      const fig = F.studyBoxFigure(rows, axes, (r) => r.solve_ms[state.stat], `solve time ${state.stat} [ms]`);
+      if (state.logScale) {
+        fig.layout.yaxis.type = 'log';
+        delete fig.layout.yaxis.rangemode;
+      }
+      section.querySelector('#study-time-title').textContent = `Solve time per run (${state.stat} over the run's steps)`;
+      plot(timePlot, fig);
+    }
+
+    function renderViolations() {
+      if (!state.summary) return violations.replaceChildren();
+      const groups = D.violationTable(filteredRows());
+      const body = groups.map((g) => [g.scenario, g.setting, g.behavior, g.runs,
+        el('td', { class: g.violations ? 'num bad' : 'num' }, `${g.violations} (${(100 * g.rate).toFixed(0)} %)`),
+        el('td', { class: 'num' }, fmt.num(g.minDistance, 3)), el('td', { class: 'num' }, fmt.num(g.medianDistance, 3))]);
+      const parts = [table(['scenario', 'planner', 'behaviour', 'runs', 'violations', 'min distance [m]', 'median min distance [m]'], body, { id: 'study-violations-table' })];
+      const runs = groups.flatMap((g) => g.violating);
+      if (runs.length) {
+        parts.push(el('h4', {}, `Runs with a violation (${runs.length})`));
+        parts.push(table(['run', 'seed', 'min distance [m]', 'first violation [s]'], runs.slice(0, 200).map((r) => [r.key || '–', String(r.seed ?? '–'),
+          fmt.num(r.min_distance_any_m, 3), Object.entries(r.first_violation_t_s || {}).filter(([, t]) => t !== null).map(([id, t]) => `${id}: ${fmt.num(t, 2)}`).join(', ') || '–'])));
+      } else parts.push(el('p', { class: 'muted' }, 'No run broke the safety distance.'));
+      violations.replaceChildren(...parts);
+    }
+
+    function renderFailed() {
+      const s = state.summary;
+      if (!s || !s.failed.length) return failed.replaceChildren();
+      failed.replaceChildren(el('div', { class: 'panel' }, el('h3', {}, `Failed runs (${s.failed.length})`),
+        table(['run', 'error'], s.failed.map((r) => [r.key || '–', r.error || '–']))));
+    }
+
+    function renderMmd() {
+      const m = state.mmd;
+      if (!m) return;
+      if (!m.rows.length) return message(mmd, 'info', `${m.name} has no rows.`);
+      const body = m.rows.map((r) => [r.scenario_label || r.scenario, r.behavior_a, r.behavior_b, r.n_a, r.n_b,
+        el('td', { class: 'num' }, fmt.sig(r.length_scale)), el('td', { class: 'num' }, fmt.sig(r.mmd2_biased)),
+        el('td', { class: 'num' }, fmt.sig(r.mmd_biased)), el('td', { class: 'num' }, fmt.sig(r.mmd2_unbiased)), r.planners || '–']);
+      mmd.replaceChildren(table(['scenario', 'behaviour a', 'behaviour b', 'n a', 'n b', 'length scale', 'MMD² (biased)', 'MMD (biased)', 'MMD² (unbiased)', 'planners'], body, { id: 'study-mmd-table' }),
+        el('p', { class: 'muted' }, 'Behaviour a\'s half A (even runs) against behaviour b\'s half B (odd runs); a behaviour against itself is the noise floor.'));
+    }
+
+    fileInput.addEventListener('change', () => fileInput.files.length && openFiles([...fileInput.files]));
+    scenarioSelect.addEventListener('change', () => { state.scenario = scenarioSelect.value; renderPlots(); renderViolations(); });
+    statSelect.addEventListener('change', () => { state.stat = statSelect.value; renderPlots(); });
+    logBox.addEventListener('change', () => { state.logScale = logBox.checked; renderPlots(); });
+    nsBox.addEventListener('change', () => { state.nsSweep = nsBox.checked; renderPlots(); renderViolations(); });
+
+    return { show() { Dash.ui.resizePlots(section); }, hide() {}, state, openFiles };
+  }
+
+  (Dash.views = Dash.views || {}).study = { create };
+})(typeof self !== 'undefined' ? self : this);

@@ -1,0 +1,216 @@
+// A small SVG plotter for the views that must draw at once (live plans, playback): the road
+// with equal x and y scales, and line charts. Plain strings in, an SVG string out; no DOM, so
+// the unit tests run it under node. Plotly (loaded on demand) draws the study's box plots and
+// the models' chart, where a few seconds of library start-up do not matter.
+//
+// Every series is a <g class="series" data-role=ROLE data-points=COUNT data-label=LABEL>, so
+// that the browser tests (and anyone inspecting the page) can tell what is drawn:
+// dashboard/js/figures.js names the roles.
+(function (root, factory) {
+  const api = factory();
+  if (typeof module === 'object' && module.exports) module.exports = api;
+  else (root.Dash = root.Dash || {}).svg = api;
+})(typeof self !== 'undefined' ? self : this, function () {
+  'use strict';
+
+  const esc = (s) => String(s).replace(/[&<>"']/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;', "'": '&#39;' })[c]);
+  const f2 = (x) => (Math.round(x * 100) / 100).toString();
+  const isNum = (v) => typeof v === 'number' && Number.isFinite(v);
+
+  // "Nice" tick values covering [lo, hi], about n of them.
+  function ticks(lo, hi, n = 6) {
+    if (!(hi > lo)) return [lo];
+    const raw = (hi - lo) / n;
+    const mag = Math.pow(10, Math.floor(Math.log10(raw)));
+    const step = [1, 2, 2.5, 5, 10].map((m) => m * mag).find((s) => s >= raw) || 10 * mag;
+    const out = [];
+    for (let k = Math.ceil(lo / step - 1e-9); k * step <= hi + step * 1e-9; ++k) out.push(Number((k * step).toPrecision(12)));
+    return out;
+  }
+  function logTicks(lo, hi) {
+    const out = [];
+    for (let e = Math.floor(Math.log10(lo)); e <= Math.ceil(Math.log10(hi)); ++e)
+      for (const m of hi / lo < 100 ? [1, 2, 5] : [1]) {
+        const v = m * Math.pow(10, e);
+        if (v >= lo * 0.999 && v <= hi * 1.001) out.push(v);
+      }
+    return out;
+  }
+  const tickText = (v) => (Math.abs(v) >= 1000 || (Math.abs(v) < 0.01 && v !== 0) ? v.toPrecision(2) : String(Number(v.toPrecision(4))));
+
+  const DASH = { solid: '', dash: '6 4', dot: '2 3' };
+
+  function markerSvg(kind, x, y, size, color, tip) {
+    const t = tip ? `<title>${esc(tip)}</title>` : '';
+    const s = size;
+    switch (kind) {
+      case 'square':
+        return `<rect x="${f2(x - s / 2)}" y="${f2(y - s / 2)}" width="${f2(s)}" height="${f2(s)}" fill="${color}" stroke="#fff" stroke-width="1">${t}</rect>`;
+      case 'triangle':
+        return `<path d="M${f2(x + s * 0.6)},${f2(y)} L${f2(x - s * 0.45)},${f2(y - s * 0.5)} L${f2(x - s * 0.45)},${f2(y + s * 0.5)} Z" fill="${color}" stroke="#fff" stroke-width="1">${t}</path>`;
+      case 'triangle-down':
+        return `<path d="M${f2(x)},${f2(y + s * 0.6)} L${f2(x - s * 0.5)},${f2(y - s * 0.4)} L${f2(x + s * 0.5)},${f2(y - s * 0.4)} Z" fill="${color}">${t}</path>`;
+      case 'circle-open':
+        return `<circle cx="${f2(x)}" cy="${f2(y)}" r="${f2(s / 2)}" fill="#fff" stroke="${color}" stroke-width="1.5">${t}</circle>`;
+      default:
+        return `<circle cx="${f2(x)}" cy="${f2(y)}" r="${f2(s / 2)}" fill="${color}">${t}</circle>`;
+    }
+  }
+
+  // One series: a polyline through its points (null points break it) and markers.
+  function seriesSvg(s, X, Y) {
+    const pts = s.points || [];
+    const attrs = `class="series" data-role="${esc(s.role || '')}" data-points="${pts.length}" data-label="${esc(s.label || '')}"` +
+      (s.obstacle ? ` data-obstacle="${esc(s.obstacle)}"` : '') + (s.opacity !== undefined ? ` opacity="${s.opacity}"` : '');
+    let out = `<g ${attrs}>`;
+    if (s.line) {
+      let run = [];
+      const flush = () => {
+        if (run.length > 1)
+          out += `<polyline points="${run.join(' ')}" fill="none" stroke="${s.color}" stroke-width="${s.width || 2}"` +
+            (DASH[s.line] ? ` stroke-dasharray="${DASH[s.line]}"` : '') + ' stroke-linejoin="round"/>';
+        run = [];
+      };
+      for (const p of pts) {
+        if (p && isNum(p[0]) && isNum(p[1])) run.push(`${f2(X(p[0]))},${f2(Y(p[1]))}`);
+        else flush();
+      }
+      flush();
+    }
+    if (s.marker)
+      pts.forEach((p, k) => {
+        if (p && isNum(p[0]) && isNum(p[1])) out += markerSvg(s.marker, X(p[0]), Y(p[1]), s.markerSize || 6, s.color, s.tips ? s.tips[k] : null);
+      });
+    return out + '</g>';
+  }
+
+  function axesSvg(L, T, W, H, xt, yt, X, Y, xLabel, yLabel, grid) {
+    let out = '';
+    for (const v of xt) {
+      const x = X(v);
+      if (grid) out += `<line x1="${f2(x)}" y1="${T}" x2="${f2(x)}" y2="${T + H}" stroke="#f1f3f5"/>`;
+      out += `<text x="${f2(x)}" y="${T + H + 14}" text-anchor="middle" class="tick">${tickText(v)}</text>`;
+    }
+    for (const v of yt) {
+      const y = Y(v);
+      if (grid) out += `<line x1="${L}" y1="${f2(y)}" x2="${L + W}" y2="${f2(y)}" stroke="#f1f3f5"/>`;
+      out += `<text x="${L - 5}" y="${f2(y + 4)}" text-anchor="end" class="tick">${tickText(v)}</text>`;
+    }
+    out += `<rect x="${L}" y="${T}" width="${W}" height="${H}" fill="none" stroke="#adb5bd"/>`;
+    out += `<text x="${L + W / 2}" y="${T + H + 30}" text-anchor="middle" class="axis-label">${esc(xLabel)}</text>`;
+    out += `<text transform="translate(12 ${T + H / 2}) rotate(-90)" text-anchor="middle" class="axis-label">${esc(yLabel)}</text>`;
+    return out;
+  }
+
+  let clipId = 0;
+
+  // The road: spec = {xRange, yRange, road: {yMin, yMax, divider, laneCentres}, series, circles:
+  // [{c: [x, y], r, color, dash}]}. Equal scales on both axes; height from the width, within
+  // [minHeight, maxHeight] by widening the other range.
+  function road(spec, width, opts = {}) {
+    const L = 46, R = 10, T = 8, B = 40;
+    const W = Math.max(200, width - L - R);
+    let [x0, x1] = spec.xRange;
+    let [y0, y1] = spec.yRange || [spec.road.yMin - 0.6, spec.road.yMax + 0.6];
+    const minH = opts.minHeight || 150;
+    const maxH = opts.maxHeight || 380;
+    let s = W / (x1 - x0);
+    if (s * (y1 - y0) < minH) {
+      const half = minH / s / 2;
+      const c = (y0 + y1) / 2;
+      [y0, y1] = [c - half, c + half];
+    } else if (s * (y1 - y0) > maxH) {
+      s = maxH / (y1 - y0);
+      const half = W / s / 2;
+      const c = (x0 + x1) / 2;
+      [x0, x1] = [c - half, c + half];
+    }
+    const H = Math.round(s * (y1 - y0));
+    const X = (x) => L + (x - x0) * s;
+    const Y = (y) => T + (y1 - y) * s;
+    const id = `clip${++clipId}`;
+    const rd = spec.road;
+    let out = `<svg xmlns="http://www.w3.org/2000/svg" class="chart road" width="${L + W + R}" height="${T + H + B}" ` +
+      `viewBox="0 0 ${L + W + R} ${T + H + B}" data-x-range="${f2(x0)},${f2(x1)}" data-scale="${f2(s)}">` +
+      `<defs><clipPath id="${id}"><rect x="${L}" y="${T}" width="${W}" height="${H}"/></clipPath></defs>`;
+    out += `<g clip-path="url(#${id})"><rect x="${L}" y="${T}" width="${W}" height="${H}" fill="#f6f8f4"/>` +
+      `<rect x="${L}" y="${f2(Y(rd.yMax))}" width="${W}" height="${f2((rd.yMax - rd.yMin) * s)}" fill="#e9ecef"/>`;
+    const hline = (y, color, w, dash) =>
+      `<line x1="${L}" x2="${L + W}" y1="${f2(Y(y))}" y2="${f2(Y(y))}" stroke="${color}" stroke-width="${w}"${dash ? ` stroke-dasharray="${dash}"` : ''}/>`;
+    out += hline(rd.yMin, '#495057', 2) + hline(rd.yMax, '#495057', 2) + hline(rd.divider, '#868e96', 1.5, '8 6');
+    for (const c of rd.laneCentres) out += hline(c, '#ced4da', 1, '2 4');
+    for (const c of spec.circles || [])
+      out += `<circle class="safety" cx="${f2(X(c.c[0]))}" cy="${f2(Y(c.c[1]))}" r="${f2(c.r * s)}" fill="none" stroke="${c.color}" ` +
+        `stroke-width="1" opacity="${c.opacity ?? 0.8}"${DASH[c.dash] ? ` stroke-dasharray="${DASH[c.dash]}"` : ''}/>`;
+    for (const sr of spec.series || []) out += seriesSvg(sr, X, Y);
+    out += '</g>';
+    out += axesSvg(L, T, W, H, ticks(x0, x1, Math.max(4, Math.round(W / 90))), ticks(y0, y1, Math.max(2, Math.round(H / 45))), X, Y, 'x [m]', 'y [m]', false);
+    return out + '</svg>';
+  }
+
+  // A line chart: spec = {series, xLabel, yLabel, yLog, yZero (include 0), hLines: [{y, label,
+  // color}], vLine: x, xRange, xIntegers}.
+  function lineChart(spec, width, height) {
+    const L = 58, R = 12, T = 10, B = 40;
+    const W = Math.max(160, width - L - R);
+    const H = Math.max(80, height - T - B);
+    const xs = [];
+    const ys = [];
+    for (const s of spec.series)
+      for (const p of s.points || [])
+        if (p && isNum(p[0]) && isNum(p[1]) && (!spec.yLog || p[1] > 0)) {
+          xs.push(p[0]);
+          ys.push(p[1]);
+        }
+    for (const h of spec.hLines || []) ys.push(h.y);
+    let [x0, x1] = spec.xRange || (xs.length ? [Math.min(...xs), Math.max(...xs)] : [0, 1]);
+    if (x1 === x0) [x0, x1] = [x0 - 0.5, x1 + 0.5];
+    let y0 = ys.length ? Math.min(...ys) : 0;
+    let y1 = ys.length ? Math.max(...ys) : 1;
+    if (spec.yZero && !spec.yLog) {
+      y0 = Math.min(0, y0);
+      y1 = Math.max(0, y1);
+    }
+    if (spec.yLog) {
+      if (!(y0 > 0)) y0 = 0.1;
+      if (!(y1 > y0)) y1 = y0 * 10;
+      [y0, y1] = [y0 / 1.3, y1 * 1.3];
+    } else {
+      const pad = (y1 - y0 || Math.abs(y1) || 1) * 0.08;
+      [y0, y1] = [spec.yZero && y0 === 0 ? 0 : y0 - pad, y1 + pad];
+    }
+    const X = (x) => L + ((x - x0) / (x1 - x0)) * W;
+    const Y = spec.yLog
+      ? (y) => T + H - ((Math.log10(Math.max(y, y0)) - Math.log10(y0)) / (Math.log10(y1) - Math.log10(y0))) * H
+      : (y) => T + H - ((y - y0) / (y1 - y0)) * H;
+    const id = `clip${++clipId}`;
+    let out = `<svg xmlns="http://www.w3.org/2000/svg" class="chart line" width="${L + W + R}" height="${T + H + B}" ` +
+      `viewBox="0 0 ${L + W + R} ${T + H + B}" data-x0="${x0}" data-x1="${x1}" data-left="${L}" data-plot-width="${W}">` +
+      `<defs><clipPath id="${id}"><rect x="${L - 6}" y="${T - 6}" width="${W + 12}" height="${H + 12}"/></clipPath></defs>`;
+    let xt = ticks(x0, x1, Math.max(3, Math.round(W / 80)));
+    if (spec.xIntegers) xt = xt.filter((v) => Number.isInteger(v));
+    out += axesSvg(L, T, W, H, xt, spec.yLog ? logTicks(y0, y1) : ticks(y0, y1, Math.max(2, Math.round(H / 40))), X, Y, spec.xLabel || '', spec.yLabel || '', true);
+    out += `<g clip-path="url(#${id})">`;
+    for (const h of spec.hLines || [])
+      out += `<line class="hline" x1="${L}" x2="${L + W}" y1="${f2(Y(h.y))}" y2="${f2(Y(h.y))}" stroke="${h.color || '#c92a2a'}" stroke-dasharray="5 4"/>` +
+        (h.label ? `<text x="${L + W - 4}" y="${f2(Y(h.y) - 4)}" text-anchor="end" class="note" fill="${h.color || '#c92a2a'}">${esc(h.label)}</text>` : '');
+    if (isNum(spec.vLine)) out += `<line class="vline" x1="${f2(X(spec.vLine))}" x2="${f2(X(spec.vLine))}" y1="${T}" y2="${T + H}" stroke="#212529"/>`;
+    for (const s of spec.series) {
+      const pts = (s.points || []).map((p) => (p && (!spec.yLog || p[1] > 0) ? p : null));
+      out += seriesSvg({ ...s, points: pts }, X, Y);
+    }
+    return out + '</g></svg>';
+  }
+
+  // The legend of a spec's series, as HTML.
+  function legend(series) {
+    return '<div class="legend">' + series.filter((s) => s.label && !s.noLegend).map((s) => {
+      const sw = s.line
+        ? `<svg width="26" height="10"><line x1="1" y1="5" x2="25" y2="5" stroke="${s.color}" stroke-width="2"${DASH[s.line] ? ` stroke-dasharray="${DASH[s.line]}"` : ''}/>${s.marker ? markerSvg(s.marker, 13, 5, 6, s.color) : ''}</svg>`
+        : `<svg width="14" height="12">${markerSvg(s.marker || 'circle', 7, 6, 9, s.color)}</svg>`;
+      return `<span class="legend-item">${sw}${esc(s.label)}</span>`;
+    }).join('') + '</div>';
+  }
+
+  return { ticks, road, lineChart, legend };
+});

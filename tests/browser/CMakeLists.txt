@@ -1,0 +1,20 @@
+# Dashboard tests (ctest names "browser."):
+#   browser.dashboard_data  node's test runner on dashboard/js/data.js and figures.js (no browser)
+#   browser.dashboard       Debian's Chromium, headless through playwright-core, against a real
+#                           drcmpc-service (tests/browser/harness.mjs); screenshots in
+#                           build/screenshots/
+# Node.js, npm packages (scripts/dashboard-deps.sh) and Chromium come from scripts/build.sh.
+find_program(NODE_EXECUTABLE node)
+if(NOT NODE_EXECUTABLE)
+  message(WARNING "node not found: the dashboard tests are not registered (scripts/install-deps.sh installs nodejs)")
+  return()
+endif()
+
+add_test(NAME browser.dashboard_data
+         COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/data.test.cjs)
+
+add_test(NAME browser.dashboard
+         COMMAND ${NODE_EXECUTABLE} --test --test-reporter=spec ${CMAKE_CURRENT_SOURCE_DIR}/dashboard.test.mjs)
+set_tests_properties(browser.dashboard PROPERTIES
+  TIMEOUT 300
+  ENVIRONMENT "DRCMPC_SERVICE_BIN=$<TARGET_FILE:drcmpc-service>;DRCMPC_CLI_BIN=$<TARGET_FILE:drcmpc>;DRCMPC_SCREENSHOT_DIR=${CMAKE_BINARY_DIR}/screenshots")

@@ -1,0 +1,367 @@
+// Browser tests of the dashboard: Debian's Chromium (headless, driven by playwright-core)
+// against a real drcmpc-service that has answered plans. Run by ctest as browser.dashboard
+// (tests/browser/CMakeLists.txt) or by hand: node --test tests/browser/dashboard.test.mjs
+// Screenshots: build/screenshots/*.png (DRCMPC_SCREENSHOT_DIR).
+import { after, before, describe, test } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { Service, cliBin, launchBrowser, run, screenshotDir, sourceDir, watchConsole } from './harness.mjs';
+
+const TOKEN = 'dashboard-test-token';
+const HORIZON = JSON.parse(fs.readFileSync(path.join(sourceDir, 'config/planner.json'), 'utf8')).horizon; // N
+const FIRST_RENDER_LIMIT_MS = Number(process.env.DRCMPC_FIRST_RENDER_LIMIT_MS || 1000);
+const fixtures = path.join(sourceDir, 'tests/browser/fixtures');
+
+let service;
+let browser;
+let work;
+const timings = {};
+
+fs.mkdirSync(screenshotDir, { recursive: true });
+const shot = (page, name) => page.screenshot({ path: path.join(screenshotDir, `${name}.png`), fullPage: true });
+
+async function openPage(hash = '#live') {
+  const page = await browser.newPage();
+  const errors = watchConsole(page);
+  await page.goto(`${service.url}/${hash}`);
+  await page.waitForSelector('body[data-ready="1"]');
+  return { page, errors };
+}
+
+// The series drawn in an SVG chart (dashboard/js/svg.js) as {role, label, n, x}: n is the number
+// of points of the series, x the pixel x of its markers.
+const series = (page, id) =>
+  page.evaluate((id) => [...document.querySelectorAll(`#${id} svg.chart g.series`)].map((g) => ({
+    role: g.dataset.role, label: g.dataset.label, n: Number(g.dataset.points),
+    x: [...g.querySelectorAll('circle, rect, path')].map((m) => m.getBBox().x),
+  })), id);
+// The traces of a Plotly graph div as {role, name, n, type}.
+const traces = (page, id) =>
+  page.evaluate((id) => {
+    const gd = document.getElementById(id);
+    return (gd && gd.data ? gd.data : []).map((t) => ({ role: t.meta && t.meta.role, name: t.name, n: t.x ? t.x.length : 0, type: t.type }));
+  }, id);
+
+const scenario2Obstacles = [
+  { id: 'obstacle-1', px: 10, py: 0.5, theta: 0, v: 1 },
+  { id: 'obstacle-2', px: 20, py: 1.5, theta: 0, v: 1 },
+];
+
+// A client that drives a short closed loop through the service: each step starts where the
+// previous plan's first step ended; the obstacle moves at constant velocity.
+async function drive(client, planner, steps) {
+  let ego = { px: 0, py: 0.5, theta: 0, v: 10 };
+  let obstacle = { id: 'obstacle-1', px: 10, py: 0.5, theta: 0, v: 1 };
+  let u = { a: 0, delta: 0 };
+  for (let k = 0; k < steps; ++k) {
+    const r = await service.plan({ client_id: client, request_id: `${client}-${k}`, planner, ego, obstacles: [obstacle], u_prev: u, v_ref: 15 });
+    const [px, py, theta, v] = r.states[1];
+    ego = { px, py, theta: ((theta % (2 * Math.PI)) + 2 * Math.PI) % (2 * Math.PI), v: Math.min(15, Math.max(0, v)) };
+    u = { a: r.controls[0][0], delta: r.controls[0][1] };
+    obstacle = { ...obstacle, px: obstacle.px + 0.1 * obstacle.v };
+  }
+}
+
+// A second model version with a real training report (metadata.steps), trained by the service
+// while the first tests run: the smoke configuration cut to a few seconds of work.
+let trainJob;
+async function startTraining() {
+  const config = JSON.parse(fs.readFileSync(path.join(sourceDir, 'config/train/smoke.json'), 'utf8'));
+  config.data.episodes = 4;
+  config.data.steps = 20;
+  Object.assign(config.fit, { search_budget: 40, random_subsets: 3 });
+  Object.assign(config.fit.epsilon, { resamples: 10, contexts: 10 });
+  const r = await service.request('POST', '/v1/train', { model: 'fixture', config }, { Authorization: `Bearer ${TOKEN}` });
+  assert.equal(r.status, 202, r.text);
+  trainJob = { id: r.json.job.id, started: Date.now() };
+}
+async function trainingDone() {
+  for (;;) {
+    const j = (await service.request('GET', `/v1/jobs/${trainJob.id}`)).json.job;
+    if (j.state === 'succeeded') break;
+    assert.notEqual(j.state, 'failed', `training job failed: ${j.error}`);
+    assert.ok(Date.now() - trainJob.started < 100000, 'training the small model took over 100 s');
+    await new Promise((r) => setTimeout(r, 200));
+  }
+  timings.training_ms = Date.now() - trainJob.started;
+}
+
+before(async () => {
+  work = fs.mkdtempSync(path.join(os.tmpdir(), 'drcmpc-dashboard-files-'));
+  service = new Service({ token: TOKEN });
+  await service.start();
+  browser = await launchBrowser();
+});
+
+after(async () => {
+  if (browser) await browser.close();
+  if (service) {
+    await service.stop();
+    service.remove();
+  }
+  if (work) fs.rmSync(work, { recursive: true, force: true });
+  if (Object.keys(timings).length) console.log(`# dashboard timings: ${JSON.stringify(timings)}`);
+});
+
+describe('dashboard', { concurrency: false }, () => {
+  let livePage;
+
+  test('live view: an empty log is a message, not a blank page', async () => {
+    livePage = await openPage('#live');
+    const { page, errors } = livePage;
+    await page.waitForSelector('#live-road .msg');
+    assert.match(await page.textContent('#live-road'), /No plans logged yet/);
+    assert.match(await page.textContent('#status'), /service ok/);
+    await shot(page, 'live-empty');
+    assert.deepEqual(errors, []);
+  });
+
+  test('live view: refreshes as plans arrive; one ego trace of N+1 points, one N-point prediction per obstacle', async () => {
+    const t0 = Date.now();
+    await drive('test-drive', 'cmpc', 12);
+    await service.plan({ client_id: 'test-mix', request_id: 'mix-nmpc', planner: 'nmpc', ego: { px: 0, py: 0.5, theta: 0, v: 10 }, obstacles: scenario2Obstacles });
+    await service.plan({ client_id: 'test-mix', request_id: 'mix-cmpc', planner: 'cmpc', ego: { px: 0, py: 0.5, theta: 0, v: 10 }, obstacles: scenario2Obstacles });
+    const last = await service.plan({ client_id: 'test-mix', request_id: 'mix-drcmpc', planner: 'drcmpc', ego: { px: 0, py: 0.5, theta: 0, v: 10 }, obstacles: scenario2Obstacles, epsilon: 0.1 });
+    timings.plans_posted_ms = Date.now() - t0;
+    assert.equal(last.states.length, HORIZON + 1);
+    await startTraining();
+
+    const { page, errors } = livePage;
+    // The page opened on the empty log picks the plans up by itself (it polls /v1/log).
+    await page.waitForFunction(() => document.querySelectorAll('#live-list tr[data-seq]').length >= 15, null, { timeout: 15000 });
+    await page.waitForFunction(() => /mix-drcmpc/.test(document.getElementById('live-facts').textContent));
+    const t = await series(page, 'live-road');
+    const ego = t.filter((x) => x.role === 'ego-plan');
+    const pred = t.filter((x) => x.role === 'prediction');
+    assert.equal(ego.length, 1, 'one ego plan trace');
+    assert.equal(ego[0].n, HORIZON + 1, 'the ego plan has N+1 points');
+    assert.equal(pred.length, 2, 'one predicted trace per obstacle');
+    for (const p of pred) {
+      assert.equal(p.n, HORIZON, `${p.label} has N points`);
+      assert.match(p.label, /CKME|constant velocity/);
+    }
+    assert.equal(t.filter((x) => x.role === 'obstacle-now').length, 2);
+    // Safety circles: one around each obstacle now and at each predicted point.
+    assert.equal(await page.locator('#live-road circle.safety').count(), 2 * (1 + HORIZON));
+    // DR bounds of the DRCMPC response, status, iterations and solve time.
+    const risk = await series(page, 'live-risk');
+    assert.equal(risk.filter((x) => x.role === 'risk').length, 2);
+    const facts = await page.textContent('#live-facts');
+    assert.match(facts, /statussolved/);
+    assert.match(facts, /iterations\d+/);
+    assert.match(facts, /solve time[\d.]+ ms/);
+    assert.equal(await page.locator('#live-steps-table tbody tr').count(), HORIZON);
+    await shot(page, 'live');
+
+    // Selecting an NMPC response: constant-velocity predictions, no DR bounds.
+    await page.click('#live-list tr:has-text("nmpc")');
+    await page.waitForFunction(() => /mix-nmpc/.test(document.getElementById('live-facts').textContent));
+    const n = await series(page, 'live-road');
+    assert.ok(n.filter((x) => x.role === 'prediction').every((x) => /constant velocity/.test(x.label)));
+    assert.match(await page.textContent('#live-risk'), /Only DRCMPC responses carry them/);
+    await shot(page, 'live-nmpc');
+    assert.deepEqual(errors, []);
+  });
+
+  test('playback: a client session of the service log; the slider changes the displayed step', async () => {
+    const { page, errors } = await openPage('#playback');
+    await page.waitForFunction(() => document.querySelectorAll('#pb-session option').length >= 2);
+    const value = await page.$eval('#pb-session', (s) => [...s.options].find((o) => o.text.startsWith('test-drive')).value);
+    await page.selectOption('#pb-session', value);
+    await page.waitForFunction(() => /1 of 12/.test(document.getElementById('pb-step').textContent));
+    // The ego's marker does not move on screen (the view follows the ego); its path grows.
+    const egoX = async () => (await page.$eval('#pb-road svg.chart', (svg) => Number(svg.dataset.xRange.split(',')[0])));
+    const before = { step: await page.textContent('#pb-step'), x: await egoX() };
+    await page.focus('#pb-slider');
+    for (let k = 0; k < 5; ++k) await page.keyboard.press('ArrowRight');
+    await page.waitForFunction(() => /6 of 12/.test(document.getElementById('pb-step').textContent));
+    const after = { step: await page.textContent('#pb-step'), x: await egoX() };
+    assert.notEqual(after.step, before.step);
+    assert.ok(after.x > before.x + 1, `the ego moved on (${before.x} -> ${after.x})`);
+    // Paths so far: 6 points each; the plan of that step: N+1 points.
+    const t = await series(page, 'pb-road');
+    assert.equal(t.find((x) => x.role === 'ego-path').n, 6);
+    assert.equal(t.find((x) => x.role === 'ego-plan').n, HORIZON + 1);
+    assert.equal(t.filter((x) => x.role === 'prediction').length, 1);
+    await shot(page, 'playback-session');
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+
+  test('playback: an episode file of drcmpc simulate, opened in the browser; play advances', async () => {
+    const file = path.join(work, 'episode.jsonl');
+    run([cliBin, 'simulate', '--scenario', path.join(sourceDir, 'config/scenarios/scenario1.json'), '--planner', 'cmpc',
+      '--behavior', 'adversarial', '--model', path.join(service.dir, 'fixture.json'), '--steps', '30', '--out', file]);
+    const { page, errors } = await openPage('#playback');
+    await page.setInputFiles('#pb-file', file);
+    await page.waitForFunction(() => /1 of 30/.test(document.getElementById('pb-step').textContent));
+    assert.match(await page.textContent('#pb-source-msg'), /episode\.jsonl: 1 episode/);
+    assert.match(await page.textContent('#pb-summary'), /min distance/);
+    await page.selectOption('#pb-speed', '4');
+    await page.click('#pb-play');
+    await page.waitForFunction(() => Number(document.getElementById('view-playback').dataset.step) >= 5, null, { timeout: 10000 });
+    await page.click('#pb-play'); // pause
+    await page.focus('#pb-slider');
+    await page.keyboard.press('End');
+    await page.waitForFunction(() => /30 of 30/.test(document.getElementById('pb-step').textContent));
+    const t = await series(page, 'pb-road');
+    assert.equal(t.find((x) => x.role === 'ego-path').n, 30);
+    assert.equal(t.find((x) => x.role === 'obstacle-path').n, 30);
+    assert.equal(t.find((x) => x.role === 'ego-plan').n, HORIZON + 1);
+    const d = await series(page, 'pb-series');
+    assert.equal(d.find((x) => x.role === 'distance').n, 30);
+    await shot(page, 'playback-file');
+
+    // Malformed files: a message, the page stays.
+    const bad = path.join(work, 'broken.jsonl');
+    fs.writeFileSync(bad, 'this is not json\n{"also": "no episode"}\n');
+    await page.setInputFiles('#pb-file', bad);
+    await page.waitForSelector('#pb-source-msg .msg-error');
+    assert.match(await page.textContent('#pb-source-msg'), /Cannot play broken\.jsonl/);
+    assert.match(await page.textContent('#pb-source-msg'), /neither an episode log/);
+    await shot(page, 'playback-malformed');
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+
+  test('study: box plots by planner x behaviour x epsilon with the threshold; violations and MMD tables', async () => {
+    const { page, errors } = await openPage('#study');
+    await page.setInputFiles('#study-files', [path.join(fixtures, 'study/summary.json'), path.join(fixtures, 'study/mmd.csv')]);
+    await page.waitForFunction(() => document.getElementById('study-distance').data && document.getElementById('study-time').data, null, { timeout: 30000 });
+    for (const id of ['study-distance', 'study-time']) {
+      const t = await traces(page, id);
+      assert.equal(t.length, 3, `${id}: one box trace per behaviour`);
+      assert.ok(t.every((x) => x.type === 'box' && x.n > 0));
+    }
+    const cats = await page.evaluate(() => [...new Set(document.getElementById('study-distance').data.flatMap((t) => t.x))]);
+    assert.deepEqual(cats.sort(), ['cmpc', 'drcmpc ε=0.05', 'drcmpc ε=0.1', 'drcmpc ε=0.2', 'nmpc']);
+    const line = await page.evaluate(() => document.getElementById('study-distance').layout.shapes.find((s) => s.type === 'line'));
+    assert.ok(Math.abs(line.y0 - Math.sqrt(0.5)) < 1e-9, 'threshold line at sqrt(d_safe)');
+    // Boxes are drawn (SVG paths of the box traces), not only configured.
+    assert.ok((await page.locator('#study-distance g.trace.boxes path.box').count()) >= 15);
+    assert.equal(await page.locator('#study-violations-table tbody tr').count(), 15); // 5 settings x 3 behaviours, scenario I
+    assert.ok((await page.locator('#study-mmd-table tbody tr').count()) === 12);
+    await shot(page, 'study');
+    await page.selectOption('#study-scenario', 'scenario2');
+    await page.waitForFunction(() => /II/.test(document.querySelector('#study-violations-table tbody tr td').textContent));
+    assert.match(await page.textContent('#study-failed'), /a run that failed/);
+
+    const bad = path.join(work, 'summary.json');
+    fs.writeFileSync(bad, '{"format": "drcmpc-study-summary/1", "rows": ');
+    await page.setInputFiles('#study-files', bad);
+    await page.waitForSelector('#study-msg .msg-error');
+    assert.match(await page.textContent('#study-msg'), /summary\.json: not JSON/);
+    await shot(page, 'study-malformed');
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+
+  test('models: versions with per-step held-out error and epsilon; activation asks for the token', async () => {
+    await trainingDone();
+
+    const { page, errors } = await openPage('#models');
+    await page.waitForSelector('#versions-table');
+    assert.equal(await page.locator('#versions-table tbody tr').count(), 2);
+    assert.match(await page.textContent('#models-table'), /fixture/);
+    // The active version (2, just trained) has a report: held-out errors and epsilon per step.
+    await page.waitForSelector('#model-steps-table');
+    assert.equal(await page.locator('#model-steps-table tbody tr').count(), HORIZON);
+    await page.waitForFunction(() => document.getElementById('models-error-plot').data, null, { timeout: 30000 });
+    const e = await traces(page, 'models-error-plot');
+    assert.equal(e.filter((x) => x.role === 'model-error').length, 3);
+    assert.ok(e.every((x) => x.n === HORIZON));
+    await shot(page, 'models');
+
+    // Version 1 (the fixture) has none: a message says so.
+    await page.click('#versions-table tr[data-version="1"] td:first-child');
+    await page.waitForFunction(() => /v1: per-step/.test(document.getElementById('models-detail-title').textContent));
+    await page.waitForSelector('#models-detail .msg-warn');
+    assert.match(await page.textContent('#models-detail'), /no training report/);
+
+    // Activate version 1: the service has a token, so the dashboard asks for it.
+    await page.click('#versions-table button[data-version="1"]');
+    await page.waitForSelector('#models-token-form:not([hidden])');
+    await page.fill('#models-token', 'wrong-token-123');
+    await page.click('#models-token-submit');
+    await page.waitForFunction(() => /refused this token/.test(document.getElementById('models-token-prompt').textContent));
+    await page.fill('#models-token', TOKEN);
+    await page.click('#models-token-submit');
+    await page.waitForFunction(() => /version 1 is active \(was 2\)/.test(document.getElementById('models-activate-msg').textContent));
+    const v = await service.request('GET', '/v1/models/fixture/versions');
+    assert.equal(v.json.active_version, 1);
+    await page.waitForSelector('#versions-table tr[data-version="1"] .pill-solved');
+    await shot(page, 'models-activated');
+    // Expected 401s are answers the dashboard handles; Chromium still logs them as failed loads.
+    assert.deepEqual(errors.filter((x) => !/status of 401/.test(x)), []);
+    await page.close();
+  });
+
+  test('live view: first render with 1,000 logged responses', async () => {
+    // 1,000 more responses in the log: the service is stopped, the plans it logged so far are
+    // copied round robin with new seq numbers into a new log file, and it is started again (it
+    // recovers seq from the newest line). Real responses, without 1,000 solves on a shared machine.
+    await service.stop();
+    service.seedLog(1000);
+    await service.start();
+
+    // First render: the newest responses drawn (list, road, status); then the older ones of the
+    // newest 1,000 are fetched and listed too.
+    const measure = async (name) => {
+      const page = await browser.newPage();
+      const errors = watchConsole(page);
+      await page.goto(`${service.url}/#live`);
+      await page.waitForFunction(() => document.getElementById('view-live').dataset.firstRenderMs, null, { timeout: 20000 });
+      await page.waitForFunction(() => document.querySelectorAll('#live-list tr[data-seq]').length === 1000, null, { timeout: 20000 });
+      const r = await page.evaluate(() => ({
+        first: Number(document.getElementById('view-live').dataset.firstRenderMs),
+        count: Number(document.getElementById('view-live').dataset.firstRenderCount),
+        all: performance.now(),
+      }));
+      const history = (await series(page, 'live-history')).reduce((n, x) => n + x.n, 0);
+      assert.equal(history, 1000, 'the solve-time chart shows the 1,000 responses');
+      assert.ok((await series(page, 'live-road')).some((x) => x.role === 'ego-plan'));
+      if (name) await shot(page, name);
+      assert.deepEqual(errors, []);
+      await page.close();
+      return r;
+    };
+    const cold = await measure('live-1000');
+    const warm = await measure(null);
+    timings.live_1000 = { first_render_ms: [cold.first, warm.first], all_1000_listed_ms: [Math.round(cold.all), Math.round(warm.all)] };
+    assert.ok(cold.count >= 1 && cold.count <= 100, `the first render draws the newest page (${cold.count})`);
+    assert.ok(Math.min(cold.first, warm.first) < FIRST_RENDER_LIMIT_MS,
+      `first render with 1,000 responses logged: ${cold.first} ms cold, ${warm.first} ms warm (limit ${FIRST_RENDER_LIMIT_MS} ms)`);
+  });
+
+  test('unreachable service and a page opened from a file: clear messages, never a blank page', async () => {
+    await livePage.page.close();
+    const { page } = await openPage('#live');
+    await page.waitForSelector('#live-list tr[data-seq]');
+    await service.stop();
+    await page.waitForSelector('#live-feed-msg .msg-error', { timeout: 15000 });
+    assert.match(await page.textContent('#live-feed-msg'), /does not answer/);
+    await page.waitForFunction(() => /unreachable/.test(document.getElementById('status').textContent), null, { timeout: 15000 });
+    // The responses loaded before stay on screen.
+    assert.ok((await page.locator('#live-list tr[data-seq]').count()) > 0);
+    await shot(page, 'live-unreachable');
+    await page.close();
+
+    // Offline: index.html from disk; no service, files still open.
+    const off = await browser.newPage();
+    const errors = watchConsole(off);
+    await off.goto('file://' + path.join(sourceDir, 'dashboard/index.html') + '#playback');
+    await off.waitForSelector('body[data-ready="1"]');
+    assert.match(await off.textContent('#status'), /no service/);
+    await off.setInputFiles('#pb-file', path.join(work, 'episode.jsonl'));
+    await off.waitForFunction(() => /1 of 30/.test(document.getElementById('pb-step').textContent));
+    assert.equal((await series(off, 'pb-road')).find((x) => x.role === 'ego-plan').n, HORIZON + 1);
+    await off.goto('file://' + path.join(sourceDir, 'dashboard/index.html') + '#live');
+    await off.waitForSelector('#live-feed-msg .msg-error');
+    assert.match(await off.textContent('#live-feed-msg'), /opened from a file/);
+    await shot(off, 'offline-file');
+    assert.deepEqual(errors, []);
+    await off.close();
+  });
+});
