@@ -10,7 +10,7 @@
     ['study', 'Study'],
     ['models', 'Models'],
   ];
-  const HEALTH_MS = 5000;
+  const HEALTH_MS = 3000;
 
   function showBanner(text) {
     const b = document.getElementById('banner');

@@ -375,7 +375,8 @@
     }
     if (!episodic.length)
       throw new DataError(
-        `${name}: neither an episode log (header/step/summary records) nor a service log (plan records)`,
+        `${name}: neither an episode log (header/step/summary records) nor a service log (plan records)` +
+          (warnings.length ? `; ${warnings.join('; ')}` : ''),
       );
     const out = episodesFromEpisodeRecords(records, name);
     return { episodes: out.episodes, warnings: warnings.concat(out.warnings) };
@@ -399,7 +400,15 @@
   // summary.json of `drcmpc study` (study/study_outputs.h). Rows that lack what the views need
   // are left out and counted; a file that is not a summary is an error.
   function parseStudySummary(text, name) {
-    const j = parseJson(text, name);
+    // Seeds are 64-bit integers, beyond a double's 53 bits: kept as their text where the engine
+    // gives a reviver the source (JSON.parse source text access), else rounded.
+    let j;
+    try {
+      j = JSON.parse(text, (key, value, context) =>
+        key === 'seed' && typeof value === 'number' && context && typeof context.source === 'string' ? context.source : value);
+    } catch (e) {
+      throw new DataError(`${name}: not JSON (${e.message})`);
+    }
     if (!isObject(j)) throw new DataError(`${name}: not a study summary (the top level is not an object)`);
     if (!Array.isArray(j.rows))
       throw new DataError(`${name}: not a study summary (no "rows" array; expected summary.json of drcmpc study)`);

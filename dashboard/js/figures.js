@@ -126,6 +126,9 @@
       hLines: [{ y: 0, label: '≤ 0 certified' }] };
   }
 
+  // Episode files carry simulated time; service sessions the time each plan was logged.
+  const timeLabel = (ep) => (ep.source === 'service' ? 't since the session\'s first plan [s] (log time)' : 't [s]');
+
   // Playback's time series: the distance to each obstacle with the threshold, and solve time.
   function distanceSpec(ep, k) {
     const thr = Math.sqrt(ep.dSafe);
@@ -133,14 +136,14 @@
       role: 'distance', obstacle: id, label: `distance to ${id}`, color: obstacleColor(n), line: 'solid',
       points: ep.frames.map((f) => (f.ego && f.obstacles[id] ? [f.t, Math.hypot(f.ego[0] - f.obstacles[id][0], f.ego[1] - f.obstacles[id][1])] : null)),
     }));
-    return { series, xLabel: 't [s]', yLabel: 'distance [m]', yZero: true, vLine: ep.frames[k] ? ep.frames[k].t : null,
+    return { series, xLabel: timeLabel(ep), yLabel: 'distance [m]', yZero: true, vLine: ep.frames[k] ? ep.frames[k].t : null,
       hLines: [{ y: thr, label: `√d_safe = ${thr.toFixed(2)} m` }] };
   }
   function solveSpec(ep, k) {
     return {
       series: [{ role: 'solve-ms', label: 'solve time', color: '#495057', line: 'solid', marker: 'circle', markerSize: 3,
         points: ep.frames.map((f) => (f.response && isNum(f.response.solve_ms) ? [f.t, f.response.solve_ms] : null)) }],
-      xLabel: 't [s]', yLabel: 'solve [ms]', yZero: true, vLine: ep.frames[k] ? ep.frames[k].t : null,
+      xLabel: timeLabel(ep), yLabel: 'solve [ms]', yZero: true, vLine: ep.frames[k] ? ep.frames[k].t : null,
     };
   }
 
@@ -182,7 +185,7 @@
     if (threshold) {
       layout.shapes.push({ type: 'line', xref: 'paper', x0: 0, x1: 1, yref: 'y', y0: threshold.value, y1: threshold.value,
         line: { color: '#c92a2a', width: 1.5, dash: 'dash' } });
-      layout.annotations.push({ xref: 'paper', x: 1, xanchor: 'right', yref: 'y', y: threshold.value, yanchor: 'bottom',
+      layout.annotations.push({ xref: 'paper', x: 0, xanchor: 'left', yref: 'y', y: threshold.value, yanchor: 'top',
         text: threshold.label, showarrow: false, font: { size: 11, color: '#c92a2a' } });
     }
     return { data, layout };

@@ -9,8 +9,8 @@
   const F = Dash.figures;
 
   const KEEP = 5000; // responses kept in memory
-  const FIRST_PAGE = 100; // newest responses drawn first...
-  const BACKFILL = 900; // ...then this many older ones, so that the first render does not wait
+  const FIRST_PAGE = 50; // newest responses drawn first (index.html asks for them early)...
+  const BACKFILL = 950; // ...then this many older ones, so that the first render does not wait
   const LIST_ROWS = 1000; // rows in the list
   const POLL_MS = 1000;
   const RETRY_MS = 5000;
@@ -43,13 +43,7 @@
     const steps = el('div', { id: 'live-steps' });
     const history = el('div', { id: 'live-history', class: 'plot' });
 
-    section.append(
-      el('div', { class: 'toolbar' },
-        el('label', {}, followBox, ' follow newest'),
-        el('label', {}, 'client ', clientSelect),
-        counts),
-      feedMsg,
-      el('div', { class: 'live-grid' },
+    const grid = el('div', { class: 'live-grid' },
         el('div', { class: 'panel live-list-panel' }, el('h3', {}, 'Responses (newest first)'), list),
         el('div', { class: 'live-main' },
           el('div', { class: 'panel' }, el('h3', { id: 'live-title' }, 'Selected plan'), road),
@@ -57,7 +51,14 @@
             el('div', { class: 'panel' }, el('h3', {}, 'Status'), facts),
             el('div', { class: 'panel' }, el('h3', {}, 'DR-CVaR bound per step (response.risk)'), risk)),
           el('div', { class: 'panel' }, el('h3', {}, 'Per step'), steps),
-          el('div', { class: 'panel' }, el('h3', {}, 'Solve time of the loaded responses'), history))),
+          el('div', { class: 'panel' }, el('h3', {}, 'Solve time of the loaded responses (click to select)'), history)));
+    section.append(
+      el('div', { class: 'toolbar' },
+        el('label', {}, followBox, ' follow newest'),
+        el('label', {}, 'client ', clientSelect),
+        counts),
+      feedMsg,
+      grid,
     );
 
     followBox.addEventListener('change', () => {
@@ -99,8 +100,22 @@
       state.busy = true;
       let delay = POLL_MS;
       try {
+        const pre = state.after === null && root.dashLogPrefetch ? await root.dashLogPrefetch : null;
+        root.dashLogPrefetch = null;
+        if (pre && pre.page && Array.isArray(pre.page.records)) {
+          // The first page, fetched by index.html while the scripts loaded.
+          add(pre.page.records);
+          state.after = typeof pre.page.next_after === 'number' ? pre.page.next_after : pre.after;
+          if (pre.after > 0) state.backfill = { after: Math.max(0, pre.after - BACKFILL), limit: Math.min(BACKFILL, pre.after) };
+          state.polls += 1;
+          state.error = null;
+          update();
+          state.busy = false;
+          state.timer = setTimeout(poll, state.backfill ? 0 : POLL_MS);
+          return;
+        }
         if (state.after === null) {
-          const head = await api.get('/v1/log?after=0&limit=1');
+          const head = await api.get('/v1/log?after=9007199254740991&limit=1');
           const last = head.last_seq || 0;
           state.after = Math.max(0, last - FIRST_PAGE);
           if (state.after > 0) state.backfill = { after: Math.max(0, state.after - BACKFILL), limit: Math.min(BACKFILL, state.after) };
@@ -131,6 +146,10 @@
         delay = RETRY_MS;
         renderFeedMsg();
         if (!state.records.length) update();
+        if (e.code === 'no_service') {
+          state.busy = false;
+          return; // opened from a file: there is nothing to poll
+        }
       }
       state.busy = false;
       if (state.backfill && !state.error) delay = 0;
@@ -170,6 +189,9 @@
         const last = state.records[n - 1];
         counts.textContent = `${n} response(s) loaded, seq ${first.seq}–${last.seq}; newest ${fmt.time(last.time)}`;
       } else counts.textContent = state.error ? 'no responses loaded' : 'no responses logged yet';
+      // With nothing loaded only the message is shown: empty panels read as a broken page.
+      grid.classList.toggle('empty', n === 0);
+      grid.hidden = n === 0 && !!state.error;
     }
 
     function renderClients() {
@@ -189,13 +211,13 @@
       for (let k = recs.length - 1; k >= 0 && rows.length < LIST_ROWS; --k) {
         const s = D.logSummary(recs[k]);
         const cls = s.seq === state.selected ? ' class="selected"' : '';
-        rows.push(`<tr data-seq="${s.seq}"${cls}><td>${s.seq}</td><td>${escapeHtml(fmt.time(s.time))}</td>` +
+        rows.push(`<tr data-seq="${s.seq}"${cls}><td>${s.seq}</td><td title="${escapeHtml(s.time)}">${escapeHtml(fmt.time(s.time, 1))}</td>` +
           `<td title="${escapeHtml(s.client)}">${escapeHtml(s.client)}</td><td>${escapeHtml(s.planner)}</td>` +
           `<td><span class="pill pill-${escapeHtml(s.status.replace(/[^a-z_]/g, ''))}">${escapeHtml(s.status)}</span></td>` +
           `<td class="num">${s.iterations ?? '–'}</td><td class="num">${fmt.num(s.solveMs, 1)}</td></tr>`);
       }
       list.innerHTML = '<table class="grid compact"><thead><tr><th>seq</th><th>time (UTC)</th><th>client</th>' +
-        '<th>planner</th><th>status</th><th>iters</th><th>ms</th></tr></thead><tbody>' + rows.join('') + '</tbody></table>' +
+        '<th>planner</th><th>status</th><th>iters</th><th>solve ms</th></tr></thead><tbody>' + rows.join('') + '</tbody></table>' +
         (recs.length > LIST_ROWS ? `<p class="muted">${recs.length - LIST_ROWS} older response(s) not listed</p>` : '');
     }
 
@@ -219,8 +241,7 @@
       const title = section.querySelector('#live-title');
       if (!r) {
         title.textContent = 'Selected plan';
-        if (state.error && !state.records.length) message(road, 'error', 'No plans to show: the service\'s log cannot be read.', state.error.message);
-        else message(road, 'info', 'No plans logged yet.',
+        message(road, 'info', 'No plans logged yet.',
           'POST /v1/plan (or run a client: build/bin/drcmpc-client plan --http http://127.0.0.1:PORT config/requests/scenario1.json); this view refreshes every second.');
         facts.replaceChildren();
         risk.replaceChildren();
@@ -261,24 +282,7 @@
     }
 
     function renderSteps(view) {
-      const rows = D.stepRows(view);
-      const headers = ['i', 'ego plan (x, y)'];
-      for (const o of view.obstacles) headers.push(`${o.id} predicted`, 'distance [m]', 'DR bound', 'ε used');
-      if (view.epsilon) headers.push('ε asked');
-      const pt = (p) => (p ? `(${fmt.num(p[0])}, ${fmt.num(p[1])})` : '–');
-      const thr = Math.sqrt(view.dSafe);
-      const body = rows.map((s) => {
-        const cells = [s.i, pt(s.ego)];
-        for (const o of s.obs) {
-          cells.push(pt(o.predicted));
-          cells.push(el('td', { class: o.distance !== null && o.distance < thr ? 'num bad' : 'num' }, fmt.num(o.distance, 3)));
-          cells.push(el('td', { class: typeof o.risk === 'number' && o.risk > 0 ? 'num bad' : 'num' }, o.risk === undefined ? '–' : fmt.sig(o.risk)));
-          cells.push(el('td', { class: 'num' }, o.epsilonEffective === undefined ? '–' : fmt.sig(o.epsilonEffective)));
-        }
-        if (view.epsilon) cells.push(el('td', { class: 'num' }, fmt.sig(s.epsilon)));
-        return cells;
-      });
-      steps.replaceChildren(rows.length ? table(headers, body, { id: 'live-steps-table' }) : Dash.ui.messageEl('info', 'This response has no planned steps.'));
+      steps.replaceChildren(Dash.ui.stepsTable(view, { id: 'live-steps-table' }));
     }
 
     function renderHistory() {

@@ -96,6 +96,7 @@
       } catch (e) {
         Dash.ui.purge(errPlot);
         errPlot.replaceChildren();
+        errPlot.hidden = true;
         return message(detail, 'error', `Cannot read ${state.model} v${version}.`, e.message);
       }
       let info;
@@ -112,7 +113,11 @@
           `Models made by drcmpc fixture-model carry none; drcmpc train writes them. Metadata: ${JSON.stringify(info.metadata || {}).slice(0, 200)}`));
         Dash.ui.purge(errPlot);
         errPlot.replaceChildren();
-      } else plot(errPlot, F.modelErrorFigure(info.steps));
+        errPlot.hidden = true;
+      } else {
+        errPlot.hidden = false;
+        plot(errPlot, F.modelErrorFigure(info.steps));
+      }
       const s = info.steps;
       parts.push(table(['step i', 'N_s', 'input ℓ', 'output ℓ', 'pairs (test)', 'MSE CKME [m²]', 'MSE random median [m²]', 'MSE const. velocity [m²]', 'ε (model)', 'ε (calibrated)'],
         s.map((x) => [x.i, x.ns ?? '–', fmt.sig(x.inputLengthScale), fmt.sig(x.outputLengthScale),

@@ -120,7 +120,8 @@
       const k = Math.min(state.k, ep.frames.length - 1);
       const f = ep.frames[k];
       const view = f.response || f.request ? D.planView(f.request, f.response) : D.planView({}, {});
-      stepLabel.textContent = `step ${f.k} (${k + 1} of ${ep.frames.length}) · t = ${fmt.num(f.t, 2)} s`;
+      stepLabel.textContent = `step ${f.k} (${k + 1} of ${ep.frames.length}) · t = ${fmt.num(f.t, 2)} s` +
+        (ep.source === 'service' ? ' after the first plan' : '');
       section.dataset.step = String(k);
       Dash.ui.drawRoad(road, F.playbackRoadSpec(ep, k, view, { whole: state.whole }), { maxHeight: 360 });
       Dash.ui.drawLine(series, F.distanceSpec(ep, k), 200);
@@ -140,7 +141,9 @@
       }
       if (f.seq !== undefined) rows.push(['log seq', f.seq]);
       if (view.message) rows.push(['message', view.message]);
-      facts.replaceChildren(el('dl', { class: 'kv' }, rows.flatMap(([a, b]) => [el('dt', {}, a), el('dd', {}, b)])));
+      facts.replaceChildren(el('dl', { class: 'kv' }, rows.flatMap(([a, b]) => [el('dt', {}, a), el('dd', {}, b)])),
+        f.response ? el('h4', {}, 'The plan made at this step') : null,
+        f.response ? Dash.ui.stepsTable(view, { id: 'pb-steps-table', class: 'grid compact' }) : null);
     }
 
     function renderSummary() {

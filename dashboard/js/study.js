@@ -44,6 +44,7 @@
     async function openFiles(files) {
       const notes = [];
       const errors = [];
+      let warned = false;
       for (const file of files) {
         try {
           const text = await Dash.ui.readFile(file);
@@ -51,10 +52,12 @@
           if (isCsv) {
             const t = D.parseMmdCsv(text, file.name);
             state.mmd = { ...t, name: file.name };
+            warned ||= t.warnings.length > 0;
             notes.push(`${file.name}: ${t.rows.length} MMD row(s)${t.warnings.length ? ' (' + t.warnings.join('; ') + ')' : ''}`);
           } else {
             const s = D.parseStudySummary(text, file.name);
             state.summary = { ...s, name: file.name };
+            warned ||= s.warnings.length > 0;
             notes.push(`${file.name}: study "${s.study}", ${s.rows.length} run(s)${s.failed.length ? `, ${s.failed.length} failed` : ''}${s.warnings.length ? ' (' + s.warnings.join('; ') + ')' : ''}`);
           }
         } catch (e) {
@@ -62,7 +65,7 @@
         }
       }
       if (errors.length) message(fileMsg, 'error', errors.length === 1 ? 'Cannot read this file.' : 'Cannot read these files.', errors.join(' · '));
-      else message(fileMsg, notes.some((n) => n.includes('(')) ? 'warn' : 'info', notes.join(' · '));
+      else message(fileMsg, warned ? 'warn' : 'info', notes.join(' · '));
       if (errors.length && notes.length) fileMsg.append(Dash.ui.messageEl('info', notes.join(' · ')));
       renderAll();
     }
@@ -107,6 +110,7 @@
       const fig = F.studyBoxFigure(rows, axes, (r) => r.solve_ms[state.stat], `solve time ${state.stat} [ms]`);
       if (state.logScale) {
         fig.layout.yaxis.type = 'log';
+        fig.layout.yaxis.tickvals = [0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000];
         delete fig.layout.yaxis.rangemode;
       }
       section.querySelector('#study-time-title').textContent = `Solve time per run (${state.stat} over the run's steps)`;

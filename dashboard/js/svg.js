@@ -36,7 +36,8 @@
       }
     return out;
   }
-  const tickText = (v) => (Math.abs(v) >= 1000 || (Math.abs(v) < 0.01 && v !== 0) ? v.toPrecision(2) : String(Number(v.toPrecision(4))));
+  const tickText = (v) =>
+    Math.abs(v) >= 1e6 || (Math.abs(v) < 0.01 && v !== 0) ? v.toPrecision(2) : String(Number(v.toPrecision(6)));
 
   const DASH = { solid: '', dash: '6 4', dot: '2 3' };
 
@@ -130,7 +131,7 @@
     const Y = (y) => T + (y1 - y) * s;
     const id = `clip${++clipId}`;
     const rd = spec.road;
-    let out = `<svg xmlns="http://www.w3.org/2000/svg" class="chart road" width="${L + W + R}" height="${T + H + B}" ` +
+    let out = `<svg xmlns="http://www.w3.org/2000/svg" class="chart road" width="100%" ` +
       `viewBox="0 0 ${L + W + R} ${T + H + B}" data-x-range="${f2(x0)},${f2(x1)}" data-scale="${f2(s)}">` +
       `<defs><clipPath id="${id}"><rect x="${L}" y="${T}" width="${W}" height="${H}"/></clipPath></defs>`;
     out += `<g clip-path="url(#${id})"><rect x="${L}" y="${T}" width="${W}" height="${H}" fill="#f6f8f4"/>` +
@@ -165,6 +166,8 @@
     for (const h of spec.hLines || []) ys.push(h.y);
     let [x0, x1] = spec.xRange || (xs.length ? [Math.min(...xs), Math.max(...xs)] : [0, 1]);
     if (x1 === x0) [x0, x1] = [x0 - 0.5, x1 + 0.5];
+    const xPad = spec.xRange ? 0 : (x1 - x0) * 0.02; // markers on the edge stay whole
+    [x0, x1] = [x0 - xPad, x1 + xPad];
     let y0 = ys.length ? Math.min(...ys) : 0;
     let y1 = ys.length ? Math.max(...ys) : 1;
     if (spec.yZero && !spec.yLog) {
@@ -184,7 +187,7 @@
       ? (y) => T + H - ((Math.log10(Math.max(y, y0)) - Math.log10(y0)) / (Math.log10(y1) - Math.log10(y0))) * H
       : (y) => T + H - ((y - y0) / (y1 - y0)) * H;
     const id = `clip${++clipId}`;
-    let out = `<svg xmlns="http://www.w3.org/2000/svg" class="chart line" width="${L + W + R}" height="${T + H + B}" ` +
+    let out = `<svg xmlns="http://www.w3.org/2000/svg" class="chart line" width="100%" ` +
       `viewBox="0 0 ${L + W + R} ${T + H + B}" data-x0="${x0}" data-x1="${x1}" data-left="${L}" data-plot-width="${W}">` +
       `<defs><clipPath id="${id}"><rect x="${L - 6}" y="${T - 6}" width="${W + 12}" height="${H + 12}"/></clipPath></defs>`;
     let xt = ticks(x0, x1, Math.max(3, Math.round(W / 80)));

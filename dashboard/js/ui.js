@@ -44,13 +44,16 @@
       return typeof x === 'number' && Number.isFinite(x) ? x.toFixed(digits) : '–';
     },
     sig(x, digits = 3) {
-      if (x === null) return '−∞';
       return typeof x === 'number' && Number.isFinite(x) ? Number(x.toPrecision(digits)).toString() : '–';
     },
-    time(iso) {
+    // A certified DR-CVaR bound: null is -inf (the MMD ball holds no distribution).
+    bound(x) {
+      return x === null ? '−∞' : fmt.sig(x);
+    },
+    time(iso, digits = 3) {
       const d = new Date(iso);
       if (Number.isNaN(d.getTime())) return iso || '';
-      return d.toISOString().slice(11, 23);
+      return d.toISOString().slice(11, digits ? 20 + digits : 19);
     },
     bytes(n) {
       if (typeof n !== 'number') return '–';
@@ -109,12 +112,18 @@
 
   // --- plotting --------------------------------------------------------------------------------
 
-  // SVG charts (dashboard/js/svg.js), drawn at the container's width and redrawn when it changes.
+  // SVG charts (dashboard/js/svg.js), drawn for the container's width. The width is measured
+  // once and kept (reading it after each DOM change would force a layout per chart, which with a
+  // 1,000-row list costs more than the drawing); the SVG scales to the container anyway
+  // (width 100%, viewBox), and a resize redraws at the new width.
+  function chartWidth(div) {
+    if (!div.__width) div.__width = div.clientWidth || (div.closest('.view') || document.body).clientWidth - 40 || 900;
+    return div.__width;
+  }
   function drawSvg(div, render) {
     div.__draw = render;
     div.classList.add('svg-plot');
-    const w = div.clientWidth || (div.closest('.view') || document.body).clientWidth - 40 || 900;
-    div.innerHTML = render(w);
+    div.innerHTML = render(chartWidth(div));
   }
   function drawRoad(div, spec, opts) {
     drawSvg(div, (w) => Dash.svg.road(spec, w, opts) + Dash.svg.legend(spec.series));
@@ -125,10 +134,17 @@
   let resizeTimer = null;
   root.addEventListener('resize', () => {
     clearTimeout(resizeTimer);
-    resizeTimer = setTimeout(() => redrawSvg(document), 150);
+    resizeTimer = setTimeout(() => redrawSvg(document, true), 150);
   });
-  function redrawSvg(container) {
-    for (const d of container.querySelectorAll('.svg-plot')) if (d.__draw && d.offsetParent !== null) d.innerHTML = d.__draw(d.clientWidth || 900);
+  // Redraws the visible charts whose container changed width (or all, after a resize).
+  function redrawSvg(container, all) {
+    const charts = [...container.querySelectorAll('.svg-plot')].filter((d) => d.__draw && d.offsetParent !== null);
+    const widths = charts.map((d) => d.clientWidth);
+    charts.forEach((d, k) => {
+      if (!widths[k] || (!all && widths[k] === d.__width)) return;
+      d.__width = widths[k];
+      d.innerHTML = d.__draw(widths[k]);
+    });
   }
 
   // Plotly (the study's box plots, the models' chart), loaded on first use: a few seconds of
@@ -195,9 +211,38 @@
       el('tbody', {}, rows.map((r) => el('tr', r.attrs || {}, (r.cells || r).map((c) => (c instanceof Node && c.tagName === 'TD' ? c : el('td', {}, c)))))));
   }
 
+  // The per-step table of a plan (Dash.data.stepRows): planned ego position, each obstacle's
+  // prediction, their planned distance (red below sqrt(d_safe)) and, for DRCMPC, the certified
+  // bound (red above 0) and the radius used.
+  function stepsTable(view, attrs) {
+    const D = Dash.data;
+    const rows = D.stepRows(view);
+    if (!rows.length) return messageEl('info', 'This response has no planned steps.');
+    const dr = Array.isArray(view.risk) && view.risk.length > 0;
+    const headers = ['i', 'ego plan (x, y)'];
+    for (const o of view.obstacles) headers.push(`${o.id} predicted`, 'distance [m]', ...(dr ? ['DR bound', 'ε used'] : []));
+    if (dr && view.epsilon) headers.push('ε asked');
+    const pt = (p) => (p ? `(${fmt.num(p[0])}, ${fmt.num(p[1])})` : '–');
+    const thr = Math.sqrt(view.dSafe);
+    const body = rows.map((s) => {
+      const cells = [s.i, pt(s.ego)];
+      for (const o of s.obs) {
+        cells.push(pt(o.predicted));
+        cells.push(el('td', { class: o.distance !== null && o.distance < thr ? 'num bad' : 'num' }, fmt.num(o.distance, 3)));
+        if (dr) {
+          cells.push(el('td', { class: typeof o.risk === 'number' && o.risk > 0 ? 'num bad' : 'num' }, o.risk === undefined ? '–' : fmt.bound(o.risk)));
+          cells.push(el('td', { class: 'num' }, o.epsilonEffective === undefined ? '–' : fmt.sig(o.epsilonEffective)));
+        }
+      }
+      if (dr && view.epsilon) cells.push(el('td', { class: 'num' }, fmt.sig(s.epsilon)));
+      return cells;
+    });
+    return table(headers, body, attrs);
+  }
+
   function statusPill(status) {
     return el('span', { class: `pill pill-${String(status || 'none').replace(/[^a-z_]/g, '')}` }, status || '–');
   }
 
-  Dash.ui = { escapeHtml, el, message, messageEl, fmt, ApiError, api, servedByService, drawRoad, drawLine, loadPlotly, plot, purge, resizePlots, readFile, table, statusPill };
+  Dash.ui = { escapeHtml, el, message, messageEl, fmt, ApiError, api, servedByService, drawRoad, drawLine, loadPlotly, plot, purge, resizePlots, readFile, table, stepsTable, statusPill };
 })(typeof self !== 'undefined' ? self : this);
