@@ -52,11 +52,12 @@
             el('div', { class: 'panel' }, el('h3', {}, 'DR-CVaR bound per step (response.risk)'), risk)),
           el('div', { class: 'panel' }, el('h3', {}, 'Per step'), steps),
           el('div', { class: 'panel' }, el('h3', {}, 'Solve time of the loaded responses (click to select)'), history)));
+    const toolbar = el('div', { class: 'toolbar' },
+      el('label', {}, followBox, ' follow newest'),
+      el('label', {}, 'client ', clientSelect),
+      counts);
     section.append(
-      el('div', { class: 'toolbar' },
-        el('label', {}, followBox, ' follow newest'),
-        el('label', {}, 'client ', clientSelect),
-        counts),
+      toolbar,
       feedMsg,
       grid,
     );
@@ -176,7 +177,10 @@
 
     function renderFeedMsg() {
       const n = state.records.length;
-      if (state.error) {
+      if (state.error && state.error.code === 'no_service') {
+        message(feedMsg, 'error', state.error.message);
+        toolbar.hidden = true;
+      } else if (state.error) {
         message(feedMsg, 'error', state.error.message, n
           ? `Showing the ${n} response(s) loaded before; retrying every ${RETRY_MS / 1000} s.`
           : `Retrying every ${RETRY_MS / 1000} s.`);
