@@ -119,6 +119,11 @@ describe('dashboard', { concurrency: false }, () => {
     assert.match(await page.textContent('#status'), /service ok/);
     await shot(page, 'live-empty');
     assert.deepEqual(errors, []);
+    // Served uncompressed even to a client that accepts Brotli (service/http_api.cpp, setBody).
+    const r = await fetch(`${service.url}/vendor/plotly-cartesian.min.js`, { headers: { 'Accept-Encoding': 'br, gzip' } });
+    assert.equal(r.status, 200);
+    assert.equal(r.headers.get('content-encoding'), null);
+    assert.ok((await r.arrayBuffer()).byteLength > 1e6);
   });
 
   test('live view: refreshes as plans arrive; one ego trace of N+1 points, one N-point prediction per obstacle', async () => {
