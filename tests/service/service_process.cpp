@@ -5,6 +5,8 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/file.h>
+#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -40,6 +42,8 @@ pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path,
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error("fork failed");
   if (pid == 0) {
+    // A test (or benchmark) that dies takes its service down with it (SIGTERM: gracefully).
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (!out_path.empty()) {
       const int fd = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       ::dup2(fd, 1);
@@ -83,7 +87,21 @@ ServiceProcess::ServiceProcess(ServiceOptions options) : options_(std::move(opti
   char tmpl[] = "/tmp/drcmpc-service-test-XXXXXX";
   if (!::mkdtemp(tmpl)) throw std::runtime_error("mkdtemp failed");
   dir_ = tmpl;
-  domain_ = options_.domain >= 0 ? options_.domain : 100 + static_cast<int>(::getpid() % 120);
+  domain_ = options_.domain;
+  // Tests run in parallel and two services on one domain would answer each other's clients:
+  // take a domain whose lock file no live process holds (flock dies with its holder).
+  for (int k = 0; domain_ < 0 && k < 100; ++k) {
+    const int candidate = 100 + static_cast<int>((::getpid() + k) % 100);  // domains 100..199
+    const std::string lock = "/tmp/drcmpc-test-dds-domain-" + std::to_string(candidate) + ".lock";
+    const int fd = ::open(lock.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+    if (fd >= 0 && ::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+      domain_ = candidate;
+      domain_lock_ = fd;
+    } else if (fd >= 0) {
+      ::close(fd);
+    }
+  }
+  if (domain_ < 0) throw std::runtime_error("no free DDS domain for the test");
   std::string out;
   if (runCommand({cliBinary(), "fixture-model", "--out", dir_ + "/fixture.json"}, &out) != 0)
     throw std::runtime_error("drcmpc fixture-model failed: " + out);
@@ -112,6 +130,7 @@ ServiceProcess::~ServiceProcess() {
   if (running()) kill9();
   std::error_code ec;
   fs::remove_all(dir_, ec);
+  if (domain_lock_ >= 0) ::close(domain_lock_);
 }
 
 void ServiceProcess::start(std::chrono::seconds timeout) {
