@@ -83,7 +83,11 @@ export class Service {
     const ready = path.join(this.dir, 'ready.json');
     fs.rmSync(ready, { force: true });
     const err = fs.openSync(path.join(this.dir, 'stderr.txt'), 'a');
-    this.proc = spawn(serviceBin, ['--config', this.configPath, '--ready-file', ready], { stdio: ['ignore', 'ignore', err] });
+    // setpriv --pdeathsig: the service dies with this process even when it is killed outright
+    // (a ctest timeout), as tests/service/service_process.cpp arranges with PR_SET_PDEATHSIG.
+    const argv = [serviceBin, '--config', this.configPath, '--ready-file', ready];
+    const wrapped = fs.existsSync('/usr/bin/setpriv') ? ['/usr/bin/setpriv', '--pdeathsig', 'KILL', '--', ...argv] : argv;
+    this.proc = spawn(wrapped[0], wrapped.slice(1), { stdio: ['ignore', 'ignore', err] });
     fs.closeSync(err);
     live.add(this.proc);
     this.exited = new Promise((resolve) => this.proc.on('exit', (code, sig) => {
