@@ -154,7 +154,7 @@
       role: 'history', label: p, color: PLANNER_COLORS[p] || '#868e96', marker: 'circle', markerSize: 4,
       points: records.filter((r) => (r.response.planner || '?') === p).map((r) => [r.seq, isNum(r.response.solve_ms) ? r.response.solve_ms : null]),
     }));
-    return { series, xLabel: 'seq', yLabel: 'solve [ms]', yLog: true, vLine: selectedSeq };
+    return { series, xLabel: 'seq', yLabel: 'solve [ms]', yLog: true, xIntegers: true, vLine: selectedSeq };
   }
 
   // --- Plotly ----------------------------------------------------------------------------------
