@@ -2,4 +2,5 @@ add_subdirectory(unit)
 add_subdirectory(study)
 if(DRCMPC_BUILD_SERVICE)
   add_subdirectory(service)
+  add_subdirectory(browser)  # the dashboard, against the real service
 endif()
