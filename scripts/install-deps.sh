@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Install the Debian packages listed in scripts/packages.txt that are not installed yet.
+# Usage: install-deps.sh [GROUP...]   (no group: all of them; groups are '[name]' lines there)
 # Idempotent: when everything is present it touches nothing (no apt-get at all).
 set -euo pipefail
 
@@ -11,10 +12,23 @@ if [[ ! -r "${pkg_file}" ]]; then
   exit 1
 fi
 
-# Package names: strip comments and whitespace, drop blank lines.
-mapfile -t packages < <(sed -e 's/#.*//' -e 's/[[:space:]]//g' -e '/^$/d' "${pkg_file}")
+# Groups: the arguments ('build', 'runtime', 'test', ...); none means every group.
+mapfile -t known_groups < <(sed -n 's/^[[:space:]]*\[\([a-z-]*\)\].*/\1/p' "${pkg_file}")
+wanted=" ${*} "
+for g in "$@"; do
+  if [[ " ${known_groups[*]} " != *" ${g} "* ]]; then
+    echo "install-deps: unknown group '${g}' (${pkg_file} has: ${known_groups[*]})" >&2
+    exit 2
+  fi
+done
+
+# Package names of the wanted groups: strip comments and whitespace, drop blank lines; a name
+# listed in two groups is installed once.
+mapfile -t packages < <(sed -e 's/#.*//' -e 's/[[:space:]]//g' -e '/^$/d' "${pkg_file}" |
+  awk -v wanted="${wanted}" '/^\[/ { g = substr($0, 2, length($0) - 2); next }
+    wanted == "  " || index(wanted, " " g " ") { if (!seen[$0]++) print }')
 if [[ ${#packages[@]} -eq 0 ]]; then
-  echo "install-deps: ${pkg_file} lists no packages; nothing to do"
+  echo "install-deps: ${pkg_file} lists no packages for '${*}'; nothing to do"
   exit 0
 fi
 

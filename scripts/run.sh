@@ -21,4 +21,10 @@ echo "dashboard: http://127.0.0.1:8080/ (docs/dashboard.md), fed by scripts/dash
 # A short closed-loop drive per planner through the service, once it answers, so that the
 # dashboard has plans to show (in the background; it exits when done).
 python3 scripts/dashboard-demo.py --url http://127.0.0.1:8080 &
+# The Study view's demo study: the smoke study (config/studies/smoke.json, about a minute), written
+# beside the dashboard once (dashboard/demo/study/, git-ignored; the button "load the demo study").
+if [[ ! -f dashboard/demo/study/summary.json ]]; then
+  nice build/bin/drcmpc study --config config/studies/smoke.json --out dashboard/demo/study --jobs 1 \
+    >/dev/null 2>"${TMPDIR:-/tmp}/drcmpc-demo-study.log" &
+fi
 exec build/bin/drcmpc-service --config config/service.json

@@ -27,20 +27,15 @@ using Handler = std::function<void(const httplib::Request&, httplib::Response&)>
 constexpr std::size_t kMaxClientIdLength = 200;
 constexpr std::size_t kMaxLogPage = 1000;
 
-// Successful bodies go out uncompressed. httplib compresses a set_content body for any client that
-// accepts it, and browsers always accept Brotli, which httplib runs at its slowest quality: 0.2 s
-// for a 20 KB model file here, over a minute for the dashboard's 4.8 MB plotting library, and
-// seconds for a page of /v1/log. A sized content provider is never compressed (on loopback
-// compression gains nothing). Error bodies (small) stay plain bodies, since the error handler
-// below tells ours from httplib's by a non-empty body; so does an empty body, which as a
-// content provider of size 0 would be sent without a length, closing the connection.
+// Bodies go out uncompressed (the pre-routing handler below drops Accept-Encoding). httplib
+// compresses a body for any client that accepts it, and browsers always accept Brotli, which
+// httplib runs at its slowest quality: 0.2 s for a 20 KB model file here, over a minute for the
+// dashboard's 4.8 MB plotting library, and seconds for a page of /v1/log; on loopback compression
+// gains nothing. (A content provider would also skip compression, but httplib abandons a
+// provider's body once the server is stopping, so requests in flight at SIGTERM lost their
+// answers: tests/service/service_shutdown_test.cpp.)
 void setBody(httplib::Response& res, std::string body, const char* content_type) {
-  if (body.empty() || res.status >= 400) return res.set_content(body, content_type);
-  auto data = std::make_shared<const std::string>(std::move(body));
-  res.set_content_provider(data->size(), content_type,
-                           [data](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
-                             return sink.write(data->data() + offset, length);
-                           });
+  res.set_content(std::move(body), content_type);
 }
 
 void sendJson(httplib::Response& res, int status, const json& body) {
@@ -447,6 +442,9 @@ struct HttpApi::Impl {
     // Bodies must come with a Content-Length: httplib reads chunked bodies and bodies without a
     // length into memory without applying the payload limit.
     server.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+      // No compression (setBody above): httplib decides from the request's Accept-Encoding when
+      // it writes the response, after routing. The request object is httplib's own, non-const.
+      const_cast<httplib::Request&>(req).headers.erase("Accept-Encoding");
       const bool has_body_method =
           req.method == "POST" || req.method == "PUT" || req.method == "PATCH";
       if (req.has_header("Transfer-Encoding") ||

@@ -3,4 +3,5 @@ add_subdirectory(study)
 if(DRCMPC_BUILD_SERVICE)
   add_subdirectory(service)
   add_subdirectory(browser)  # the dashboard, against the real service
+  add_subdirectory(container)  # docker/Dockerfile with podman
 endif()

@@ -27,9 +27,14 @@
 
     const controls = el('div', { class: 'toolbar' }, el('label', {}, 'scenario ', scenarioSelect), statSelect,
       el('label', {}, logBox, ' log scale'), el('label', {}, nsBox, ' include the N_s sweep'));
+    // The demo study that the run command writes beside the dashboard (scripts/run.sh: the smoke
+    // study into dashboard/demo/study/, git-ignored), fetched from the service on request only:
+    // most services serve none, and an automatic probe would be a 404 in every console.
+    const demoButton = el('button', { id: 'study-demo', type: 'button', hidden: !Dash.ui.servedByService() },
+      'load the demo study (scripts/run.sh)');
     section.append(
       el('div', { class: 'toolbar' },
-        el('label', { class: 'file-label' }, 'open a study\'s summary.json and/or mmd.csv: ', fileInput)),
+        el('label', { class: 'file-label' }, 'open a study\'s summary.json and/or mmd.csv: ', fileInput), demoButton),
       fileMsg, head, controls,
       el('div', { class: 'panel' }, el('h3', {}, 'Minimum distance per run (closest obstacle)'), distPlot),
       el('div', { class: 'panel' }, el('h3', { id: 'study-time-title' }, 'Solve time per run'), timePlot),
@@ -151,6 +156,24 @@
         el('p', { class: 'muted' }, 'Behaviour a\'s half A (even runs) against behaviour b\'s half B (odd runs); a behaviour against itself is the noise floor.'));
     }
 
+    async function loadDemoStudy() {
+      const files = [];
+      for (const name of ['summary.json', 'mmd.csv']) {
+        let res;
+        try {
+          res = await fetch(`demo/study/${name}`, { cache: 'no-store' });
+        } catch (e) {
+          return message(fileMsg, 'error', 'The service does not answer.', e.message);
+        }
+        if (res.ok) files.push(new File([await res.text()], name));
+        else if (name === 'summary.json')
+          return message(fileMsg, 'info', 'This service serves no demo study.',
+            'scripts/run.sh writes one (the smoke study) to dashboard/demo/study/; or open a study\'s files above.');
+      }
+      await openFiles(files);
+    }
+
+    demoButton.addEventListener('click', loadDemoStudy);
     fileInput.addEventListener('change', () => fileInput.files.length && openFiles([...fileInput.files]));
     scenarioSelect.addEventListener('change', () => { state.scenario = scenarioSelect.value; renderPlots(); renderViolations(); });
     statSelect.addEventListener('change', () => { state.stat = statSelect.value; renderPlots(); });

@@ -4,6 +4,7 @@
 // Screenshots: build/screenshots/*.png (DRCMPC_SCREENSHOT_DIR).
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
+import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -91,9 +92,35 @@ async function trainingDone() {
   timings.training_ms = Date.now() - trainJob.started;
 }
 
+// The smoke study (config/studies/smoke.json) run for real by `drcmpc study`, in the background
+// while the first tests run: the study view is tested on its actual summary.json and mmd.csv.
+let smokeStudy;
+function startSmokeStudy(out) {
+  const started = Date.now();
+  smokeStudy = new Promise((resolve, reject) => {
+    const p = spawn(cliBin, ['study', '--config', path.join(sourceDir, 'config/studies/smoke.json'), '--out', out, '--jobs', '1'],
+      { stdio: ['ignore', 'ignore', 'pipe'] });
+    let err = '';
+    p.stderr.on('data', (d) => { err += d; });
+    p.on('error', reject);
+    p.on('exit', (code) => {
+      timings.smoke_study_ms = Date.now() - started;
+      if (code === 0) resolve(out);
+      else reject(new Error(`drcmpc study (smoke) exited ${code}: ${err.slice(-2000)}`));
+    });
+  });
+  smokeStudy.catch(() => {}); // awaited (and reported) by the study test
+}
+
 before(async () => {
   work = fs.mkdtempSync(path.join(os.tmpdir(), 'drcmpc-dashboard-files-'));
-  service = new Service({ token: TOKEN });
+  // The service serves a copy of the dashboard, into which the smoke study writes the demo study
+  // the Study view's button loads (what scripts/run.sh does with dashboard/demo/study/).
+  const dashboard = path.join(work, 'dashboard');
+  fs.cpSync(path.join(sourceDir, 'dashboard'), dashboard, { recursive: true });
+  fs.rmSync(path.join(dashboard, 'demo'), { recursive: true, force: true });
+  startSmokeStudy(path.join(dashboard, 'demo/study'));
+  service = new Service({ token: TOKEN, dashboardDir: dashboard });
   await service.start();
   browser = await launchBrowser();
 });
@@ -234,7 +261,41 @@ describe('dashboard', { concurrency: false }, () => {
     await page.close();
   });
 
-  test('study: box plots by planner x behaviour x epsilon with the threshold; violations and MMD tables', async () => {
+  test('study: the smoke study\'s own summary.json and mmd.csv (drcmpc study, served as the demo study) as box plots and tables', async () => {
+    const out = await smokeStudy;
+    const summary = JSON.parse(fs.readFileSync(path.join(out, 'summary.json'), 'utf8'));
+    const mmdLines = fs.readFileSync(path.join(out, 'mmd.csv'), 'utf8').trim().split('\n');
+    const scenarioI = summary.rows.filter((r) => r.scenario === 'scenario1' && !r.failed && !r.ns_sweep);
+    const label = (r) => (r.planner === 'drcmpc' ? `drcmpc ε=${r.epsilon}` : r.planner);
+    const settings = [...new Set(scenarioI.map(label))].sort();
+    const cells = new Set(scenarioI.map((r) => `${label(r)}|${r.behavior}`));
+    assert.ok(settings.length >= 3 && mmdLines.length > 1, `the smoke study has rows (${settings}) and an MMD table`);
+
+    const { page, errors } = await openPage('#study');
+    await page.click('#study-demo'); // served by the service: demo/study/{summary.json,mmd.csv}
+    await page.waitForFunction(() => document.getElementById('study-distance').data && document.getElementById('study-time').data, null, { timeout: 30000 });
+    assert.match(await page.textContent('#study-msg'), /summary\.json: study "smoke"/);
+    await page.selectOption('#study-scenario', 'scenario1');
+    await page.waitForFunction(() => /^I$/.test(document.querySelector('#study-violations-table tbody tr td').textContent.trim()));
+    for (const id of ['study-distance', 'study-time']) {
+      const t = await traces(page, id);
+      assert.equal(t.length, new Set(scenarioI.map((r) => r.behavior)).size, `${id}: one box trace per behaviour`);
+      assert.ok(t.every((x) => x.type === 'box' && x.n > 0));
+    }
+    const cats = await page.evaluate(() => [...new Set(document.getElementById('study-distance').data.flatMap((t) => t.x))]);
+    assert.deepEqual(cats.sort(), settings);
+    // Every box's points are the rows' minimum distances: the plotted values are the file's.
+    const plotted = await page.evaluate(() => document.getElementById('study-distance').data.flatMap((t) => t.y).sort((a, b) => a - b));
+    assert.deepEqual(plotted, scenarioI.map((r) => r.min_distance_any_m).sort((a, b) => a - b));
+    assert.ok((await page.locator('#study-distance g.trace.boxes path.box').count()) >= cells.size);
+    assert.equal(await page.locator('#study-violations-table tbody tr').count(), cells.size);
+    assert.equal(await page.locator('#study-mmd-table tbody tr').count(), mmdLines.length - 1);
+    await shot(page, 'study-smoke');
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+
+  test('study (fixture with three epsilons and a failed run): box plots by planner x behaviour x epsilon with the threshold; violations and MMD tables', async () => {
     const { page, errors } = await openPage('#study');
     await page.setInputFiles('#study-files', [path.join(fixtures, 'study/summary.json'), path.join(fixtures, 'study/mmd.csv')]);
     await page.waitForFunction(() => document.getElementById('study-distance').data && document.getElementById('study-time').data, null, { timeout: 30000 });

@@ -23,12 +23,14 @@ TEST(Shutdown, SigtermAnswersAdmittedRequestsFlushesTheLogAndExitsZero) {
   svc.start();
   constexpr int kClients = 4;
   std::atomic<int> ok{0};
+  std::vector<std::string> outcome(kClients);  // per client: status and transport error
   std::vector<std::thread> clients;
   for (int c = 0; c < kClients; ++c)
     clients.emplace_back([&, c] {
       HttpClient http(svc.url());
       const auto r =
           http.post("/v1/plan", t::scenarioOneBody("drcmpc", t::tag("in-flight-", c)).dump());
+      outcome[c] = std::to_string(r.status) + " " + r.error + " " + r.body.substr(0, 200);
       if (r.status == 200) ++ok;
     });
   // Wait until the single worker is busy and the others wait in its queue.
@@ -43,7 +45,11 @@ TEST(Shutdown, SigtermAnswersAdmittedRequestsFlushesTheLogAndExitsZero) {
   svc.signal(SIGTERM);
   for (auto& th : clients) th.join();
   EXPECT_EQ(svc.wait(), 0) << svc.stderrText();
-  EXPECT_EQ(ok, kClients);  // admitted before the signal: all answered
+  EXPECT_EQ(ok, kClients) << [&] {  // admitted before the signal: all answered
+    std::string all;
+    for (const auto& o : outcome) all += o + "\n";
+    return all;
+  }();
   // Flushed: one complete line per answer.
   const auto lines = t::readLogLines(svc.logDir());
   EXPECT_EQ(lines.size(), static_cast<std::size_t>(kClients));

@@ -1,0 +1,136 @@
+#!/usr/bin/env bash
+# The container test (ctest: container.podman; docker/README.md): build docker/Dockerfile's
+# runtime image with podman, run it, and check /v1/health and one plan from the host, the image's
+# own health check, and a graceful stop (exit status 0).
+#   - The base image is made locally (no registry is reachable): debootstrap --variant=minbase
+#     bookworm, imported as docker.io/library/debian:bookworm, once per machine.
+#   - Build and run share the host's network namespace (--network host): never podman's default
+#     bridge network, which rewrites the host's iptables. The service listens on 127.0.0.1 only,
+#     on a free port, with a DDS domain of its own.
+#   - Everything the test starts (container, volumes, temporary files) is removed on exit; the
+#     image is kept so that a second run reuses its layers (DRCMPC_CONTAINER_KEEP_IMAGE=0 removes it).
+# Needs root (rootful podman) and podman, runc, debootstrap, curl, python3 (scripts/packages.txt).
+set -euo pipefail
+
+repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "${repo_root}"
+
+base_image=docker.io/library/debian:bookworm
+image=localhost/drcmpc:test
+name="drcmpc-container-test-$$"
+podman_opts=(--runtime runc --ulimit nofile=1024:1024 --ulimit nproc=4096:4096)
+
+fail() {
+  echo "container-test: FAILED: $*" >&2
+  exit 1
+}
+step() { echo "container-test: $* ($(date -u +%H:%M:%S))"; }
+
+for tool in podman runc debootstrap curl python3; do
+  command -v "${tool}" >/dev/null 2>&1 ||
+    fail "'${tool}' not found (scripts/install-deps.sh installs the [container] group)"
+done
+[[ "$(id -u)" -eq 0 ]] || fail "needs root (rootful podman, debootstrap)"
+
+work="$(mktemp -d /tmp/drcmpc-container-test.XXXXXX)"
+cleanup() {
+  podman rm -f -t 5 "${name}" >/dev/null 2>&1 || true
+  podman volume rm -f "${name}-models" "${name}-logs" >/dev/null 2>&1 || true
+  if [[ "${DRCMPC_CONTAINER_KEEP_IMAGE:-1}" == 0 ]]; then
+    podman rmi -f "${image}" >/dev/null 2>&1 || true
+  fi
+  rm -rf "${work}"
+}
+trap cleanup EXIT
+
+# 1. The base image, made locally once.
+if ! podman image exists "${base_image}"; then
+  step "making ${base_image} with debootstrap"
+  debootstrap --variant=minbase bookworm "${work}/rootfs" http://deb.debian.org/debian \
+    >"${work}/debootstrap.log" 2>&1 || {
+    tail -n 20 "${work}/debootstrap.log" >&2
+    fail "debootstrap"
+  }
+  tar -C "${work}/rootfs" -c . | podman import - "${base_image}" >/dev/null
+  rm -rf "${work}/rootfs"
+fi
+
+# 2. The image (build stage, then the runtime stage).
+step "podman build ${image}"
+build_start=${SECONDS}
+# npm inside the build reaches the registry over HTTPS: where the host trusts an extra CA (an
+# intercepting proxy: NODE_EXTRA_CA_CERTS, or the system bundle), the build trusts it too.
+host_ca="${NODE_EXTRA_CA_CERTS:-/etc/ssl/certs/ca-certificates.crt}"
+ca_opts=()
+if [[ -r "${host_ca}" ]]; then
+  ca_opts=(-v "$(readlink -f "${host_ca}"):/run/drcmpc-host-ca.crt:ro" --build-arg HOST_CA=/run/drcmpc-host-ca.crt)
+fi
+podman build "${podman_opts[@]}" "${ca_opts[@]}" --network host --format docker --target runtime \
+  -f docker/Dockerfile -t "${image}" . >"${work}/build.log" 2>&1 || {
+  tail -n 40 "${work}/build.log" >&2
+  fail "podman build (last lines above)"
+}
+size_mb=$(($(podman image inspect --format '{{.Size}}' "${image}") / 1000000))
+step "built in $((SECONDS - build_start)) s; image ${size_mb} MB"
+
+# 3. Run it with a configuration of our own: a free port and a DDS domain nobody else uses.
+port="$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')"
+domain=$((100 + $$ % 100))
+python3 - "${port}" "${domain}" docker/service.json "${work}/service.json" <<'PY'
+import json, sys
+port, domain, src, dst = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3], sys.argv[4]
+c = json.load(open(src))
+c["http"]["port"] = port
+c["dds"]["domain"] = domain
+json.dump(c, open(dst, "w"), indent=1)
+PY
+chmod 644 "${work}/service.json"
+step "podman run (127.0.0.1:${port}, DDS domain ${domain})"
+podman run -d --name "${name}" "${podman_opts[@]}" --network host \
+  -e DRCMPC_HTTP_PORT="${port}" \
+  -v "${work}/service.json:/etc/drcmpc/service.json:ro" \
+  -v "${name}-models:/var/lib/drcmpc/models" -v "${name}-logs:/var/lib/drcmpc/logs" \
+  "${image}" >/dev/null
+url="http://127.0.0.1:${port}"
+
+# 4. Health from the host (the service publishes the fixture model as 'default' at first start).
+health=""
+for _ in $(seq 1 120); do
+  if health="$(curl -fsS --max-time 2 "${url}/v1/health" 2>/dev/null)"; then break; fi
+  [[ "$(podman inspect --format '{{.State.Running}}' "${name}")" == true ]] || {
+    podman logs "${name}" >&2 || true
+    fail "the container exited before answering /v1/health"
+  }
+  sleep 0.5
+done
+[[ -n "${health}" ]] || {
+  podman logs "${name}" >&2 || true
+  fail "no answer from ${url}/v1/health within 60 s"
+}
+python3 -c 'import json, sys; h = json.loads(sys.argv[1]); assert h.get("status") == "ok", h' \
+  "${health}" || fail "/v1/health: ${health}"
+step "health: ${health}"
+
+# 5. One plan from the host.
+plan="$(curl -fsS --max-time 30 -H 'Content-Type: application/json' \
+  --data-binary @config/requests/scenario1.json "${url}/v1/plan")" || fail "POST /v1/plan"
+python3 - "${plan}" <<'PY' || fail "POST /v1/plan answered: ${plan:0:400}"
+import json, sys
+r = json.loads(sys.argv[1])
+assert r["status"] in ("solved", "solved_soft"), r["status"]
+n = len(r["states"])
+assert n > 1 and len(r["controls"]) == n - 1, (n, len(r["controls"]))
+assert r["obstacles"] and r["obstacles"][0]["predictor"] == "ckme", r["obstacles"]
+print("container-test: plan status %s, %d states, model %s" % (r["status"], n, r["model"]))
+PY
+
+# 6. The image's own health check, then a graceful stop: SIGTERM, exit status 0.
+podman healthcheck run "${name}" >/dev/null || fail "the image's HEALTHCHECK reports unhealthy"
+podman stop -t 30 "${name}" >/dev/null
+code="$(podman inspect --format '{{.State.ExitCode}}' "${name}")"
+[[ "${code}" == 0 ]] || {
+  podman logs "${name}" >&2 || true
+  fail "exit status ${code} after SIGTERM (want 0)"
+}
+podman logs "${name}" 2>&1 | tail -n 3
+step "PASSED (health, plan, health check, graceful stop)"
