@@ -11,16 +11,22 @@ ENV DEBIAN_FRONTEND=noninteractive
 WORKDIR /src
 # The package list alone first, so that the package layer is reused when only sources change.
 COPY scripts/packages.txt scripts/install-deps.sh scripts/
-RUN bash scripts/install-deps.sh build dashboard && rm -rf /var/lib/apt/lists/*
+RUN bash scripts/install-deps.sh build && rm -rf /var/lib/apt/lists/*
 COPY . .
-# The plotting library the dashboard serves (no browser tests here: production packages only).
+# The plotting library the dashboard serves: from npm (package-lock.json, production packages
+# only), unless the context already has it (dashboard/vendor/, made from the same lock file by
+# scripts/dashboard-deps.sh, as in the README's commands and scripts/container-test.sh).
 # HOST_CA: a CA bundle mounted into the build (podman build -v) for machines whose HTTPS goes
-# through an intercepting proxy, as on the project's machines (scripts/container-test.sh does it).
+# through an intercepting proxy, as on the project's machines.
 ARG HOST_CA=""
-RUN if [ -n "${HOST_CA}" ]; then export NODE_EXTRA_CA_CERTS="${HOST_CA}"; fi \
- && npm ci --omit=dev --no-audit --no-fund --loglevel=error \
- && mkdir -p dashboard/vendor \
- && cp node_modules/plotly.js-cartesian-dist-min/plotly-cartesian.min.js dashboard/vendor/
+RUN if [ ! -f dashboard/vendor/plotly-cartesian.min.js ]; then \
+      bash scripts/install-deps.sh dashboard && rm -rf /var/lib/apt/lists/* \
+      && if [ -n "${HOST_CA}" ]; then export NODE_EXTRA_CA_CERTS="${HOST_CA}"; fi \
+      && npm ci --omit=dev --no-audit --no-fund --loglevel=error \
+      && mkdir -p dashboard/vendor \
+      && cp node_modules/plotly.js-cartesian-dist-min/plotly-cartesian.min.js dashboard/vendor/ \
+      && rm -rf node_modules; \
+    fi
 RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DDRCMPC_BUILD_TESTS=OFF \
       -DDRCMPC_BUILD_BENCH=OFF \
  && cmake --build build -j"$(nproc)" --target drcmpc drcmpc-service drcmpc-client
