@@ -121,6 +121,8 @@ void WorkerPool::solve(std::size_t slot, PlanJob& job) {
     std::lock_guard<std::mutex> lock(mutex_);
     ++restarts_;
   }
+  // The worker is free before the answer goes out (DDS answers from done; HTTP after it).
+  release(slot);
   try {
     job.done(job, response);
   } catch (...) {
@@ -137,8 +139,7 @@ bool WorkerPool::run(PlanJob& job) {
   const std::size_t slot = acquire(lock);
   --waiting_;
   lock.unlock();
-  solve(slot, job);
-  release(slot);
+  solve(slot, job);  // releases the slot
   return true;
 }
 
@@ -166,8 +167,7 @@ void WorkerPool::runQueued() {
     const std::size_t slot = acquire(lock);  // still counted in waiting_ until it has a worker
     --waiting_;
     lock.unlock();
-    solve(slot, job);
-    release(slot);
+    solve(slot, job);  // releases the slot
   }
 }
 

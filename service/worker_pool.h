@@ -82,7 +82,10 @@ class WorkerPool {
   // With the lock held: waits for a free worker and marks it busy.
   std::size_t acquire(std::unique_lock<std::mutex>& lock);
   void release(std::size_t slot);
-  // Without the lock: the exchange with the slot's process, a restart if it died, job.done.
+  // Without the lock: the exchange with the slot's process, a restart if it died, the slot's
+  // release, job.done. Released before done, so that a client that sends its next request as
+  // soon as it has the answer finds this worker free: a sequential client stays on one worker
+  // (the lowest free one), whose warm start then follows its previous plan.
   void solve(std::size_t slot, PlanJob& job);
   void runQueued();
 
