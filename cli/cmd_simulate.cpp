@@ -1,5 +1,4 @@
 // drcmpc simulate: one closed-loop episode of a scenario, logged as JSON Lines, summary printed.
-#include <cmath>
 #include <cstdio>
 #include <random>
 
@@ -10,28 +9,6 @@
 #include "io/scenario_json.h"
 
 namespace drcmpc::cli {
-namespace {
-
-void printSummary(const Episode& e) {
-  const EpisodeSummary& s = e.summary;
-  std::printf("scenario %s, planner %s, %d steps, seed %llu\n", e.scenario.c_str(),
-              e.planner.c_str(), s.steps, static_cast<unsigned long long>(e.seed));
-  std::printf("%-14s %-18s %12s %12s %18s\n", "obstacle", "behaviour", "min dist [m]",
-              "sqrt(d_safe)", "first below at [s]");
-  for (size_t o = 0; o < s.min_distance.size(); ++o) {
-    char first[32] = "never";
-    if (s.first_violation_t[o]) std::snprintf(first, sizeof first, "%.1f", *s.first_violation_t[o]);
-    std::printf("%-14s %-18s %12.3f %12.3f %18s\n", e.agent_ids[o + 1].c_str(),
-                e.behaviors[o].c_str(), s.min_distance[o], std::sqrt(e.d_safe), first);
-  }
-  std::printf("statuses:");
-  for (const auto& [status, n] : s.statuses) std::printf(" %s=%d", status.c_str(), n);
-  std::printf("\nsolve time [ms]: median %.2f, p90 %.2f, max %.2f; iterations median %.0f\n",
-              s.solve_ms_median, s.solve_ms_p90, s.solve_ms_max, s.iterations_median);
-  std::printf("violation: %s\n", s.violation ? "yes" : "no");
-}
-
-}  // namespace
 
 int simulateCommand(int argc, char** argv) {
   const Args a = parse(argc, argv, 2,
@@ -85,7 +62,7 @@ int simulateCommand(int argc, char** argv) {
   Simulator sim(config, model);
   const Episode e = sim.run(s, ego, opt);
   writeEpisodeLog(e, a.get("--out"));
-  printSummary(e);
+  std::fputs(episodeSummaryText(e).c_str(), stdout);
   std::printf("log: %s\n", a.get("--out").c_str());
   return 0;
 }

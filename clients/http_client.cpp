@@ -27,6 +27,10 @@ HttpClient::HttpClient(const std::string& base_url, std::string token)
 
 HttpClient::~HttpClient() = default;
 
+void HttpClient::setReadTimeout(std::chrono::milliseconds timeout) {
+  impl_->client.set_read_timeout(timeout);
+}
+
 namespace {
 HttpReply reply(const httplib::Result& r) {
   HttpReply out;

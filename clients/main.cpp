@@ -13,12 +13,15 @@
 #include <thread>
 #include <vector>
 
+#include "clients/client_args.h"
 #include "clients/dds_plan_client.h"
+#include "clients/drive.h"
 #include "clients/http_client.h"
 #include "io/json_field_error.h"
 #include "service/dds_convert.h"
 
 using namespace drcmpc;
+using namespace drcmpc::clients;
 using nlohmann::json;
 
 namespace {
@@ -39,49 +42,22 @@ Usage:
       Start a training job (a training configuration, or episode-log records) and print it;
       --wait polls GET /v1/jobs/{id} until it finishes.
   drcmpc-client job --http URL ID
-  drcmpc-client drive ...
-      The simulator closed-loop against the service: comes with core/sim (not built yet).
+  drcmpc-client drive --scenario FILE --via http|dds --out FILE.jsonl
+                [--http URL] [--domain D] [--profile XML] [--client-id ID] [--timeout-ms T]
+                [--planner nmpc|cmpc|drcmpc] [--epsilon E|model] [--model M]
+                [--behavior neutral|cooperative|adversarial|constant_velocity]
+                [--seed S] [--steps K] [--config PLANNER.json]
+      One closed-loop episode of a scenario (config/scenarios/) as drcmpc simulate runs it,
+      the ego's plan of every step requested from the service (--http defaults to
+      http://127.0.0.1:8080, --domain to 0); the obstacles move locally. Writes the episode
+      log (docs/episode-log.md) at the end and prints the summary. --config: the local world's
+      planner configuration (the obstacles' MPCs); docs/service.md.
 
 The token may also come from the environment: DRCMPC_TOKEN. The DDS profile defaults to
 $DRCMPC_DDS_PROFILE, else ./config/dds/loopback.xml, else the source tree's.
 Exit status: 0 success (plans: solved, solved_soft or fallback), 2 usage or invalid request
 (HTTP 4xx), 3 the service did not answer, was busy, or failed (HTTP 5xx).
 )";
-
-[[noreturn]] void usage(const std::string& why) {
-  std::fprintf(stderr, "drcmpc-client: %s\n(see drcmpc-client --help)\n", why.c_str());
-  std::exit(2);
-}
-
-struct Args {
-  std::vector<std::string> positional;
-  std::map<std::string, std::string> options;
-  bool has(const std::string& k) const { return options.count(k) > 0; }
-  std::string get(const std::string& k, const std::string& fallback = "") const {
-    auto it = options.find(k);
-    return it == options.end() ? fallback : it->second;
-  }
-};
-
-Args parse(int argc, char** argv, const std::vector<std::string>& valued,
-           const std::vector<std::string>& flags) {
-  Args a;
-  for (int k = 2; k < argc; ++k) {
-    const std::string s = argv[k];
-    if (s.rfind("--", 0) == 0) {
-      if (std::find(flags.begin(), flags.end(), s) != flags.end()) {
-        a.options.insert_or_assign(s, std::string(1, '1'));
-        continue;
-      }
-      if (std::find(valued.begin(), valued.end(), s) == valued.end()) usage("unknown option " + s);
-      if (k + 1 >= argc) usage(s + " needs a value");
-      a.options[s] = argv[++k];
-    } else {
-      a.positional.push_back(s);
-    }
-  }
-  return a;
-}
 
 std::string readFile(const std::string& path) {
   if (path == "-") {
@@ -94,12 +70,6 @@ std::string readFile(const std::string& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-int number(const std::string& what, const std::string& s) {
-  if (s.empty() || s.size() > 9 || s.find_first_not_of("0123456789") != std::string::npos)
-    usage(what + " must be a whole number, got '" + s + "'");
-  return std::stoi(s);
 }
 
 // Prints an HTTP answer and maps its status to the exit status.
@@ -120,13 +90,6 @@ std::string token(const Args& a) {
   if (a.has("--token")) return a.get("--token");
   const char* env = std::getenv("DRCMPC_TOKEN");
   return env ? env : "";
-}
-
-std::string ddsProfile(const Args& a) {
-  if (a.has("--profile")) return a.get("--profile");
-  if (const char* env = std::getenv("DRCMPC_DDS_PROFILE")) return env;
-  if (std::filesystem::exists("config/dds/loopback.xml")) return "config/dds/loopback.xml";
-  return DRCMPC_SOURCE_DIR "/config/dds/loopback.xml";
 }
 
 int cmdPlan(const Args& a) {
@@ -257,14 +220,12 @@ int main(int argc, char** argv) {
       return cmdTrain(
           parse(argc, argv, {"--http", "--token", "--model", "--config", "--records"}, {"--wait"}));
     if (cmd == "job") return cmdJob(parse(argc, argv, {"--http"}, {}));
-    if (cmd == "drive") {
-      // The seam for the closed loop: the simulator (core/sim) steps the world and asks the
-      // service for each plan through HttpClient or DdsPlanClient.
-      std::fprintf(stderr,
-                   "drcmpc-client drive: needs the simulator (core/sim), which this build does "
-                   "not have yet\n");
-      return 2;
-    }
+    if (cmd == "drive")
+      return driveCommand(parse(argc, argv,
+                                {"--scenario", "--via", "--http", "--domain", "--profile",
+                                 "--client-id", "--timeout-ms", "--planner", "--epsilon", "--model",
+                                 "--behavior", "--seed", "--steps", "--out", "--config"},
+                                {}));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "drcmpc-client %s: %s\n", cmd.c_str(), e.what());
     return 3;

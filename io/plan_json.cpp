@@ -1,6 +1,7 @@
 #include "io/plan_json.h"
 
 #include <cmath>
+#include <limits>
 #include <set>
 
 namespace drcmpc {
@@ -34,6 +35,66 @@ const json& object(const json& obj, const std::string& key, const std::string& f
 State stateFrom(const json& j, const std::string& field) {
   return {number(j, "px", field + ".px"), number(j, "py", field + ".py"),
           number(j, "theta", field + ".theta"), number(j, "v", field + ".v")};
+}
+
+std::string text(const json& obj, const std::string& key, const std::string& field) {
+  auto it = obj.find(key);
+  if (it == obj.end()) throw FieldError(field, "is missing");
+  if (!it->is_string()) throw FieldError(field, "must be a string");
+  return it->get<std::string>();
+}
+
+// An array of `n` finite numbers (n = 0: any length).
+Eigen::VectorXd numbers(const json& j, const std::string& field, Eigen::Index n) {
+  if (!j.is_array() || (n > 0 && static_cast<Eigen::Index>(j.size()) != n))
+    throw FieldError(field, n > 0 ? "must be an array of " + std::to_string(n) + " numbers"
+                                  : std::string("must be an array of numbers"));
+  Eigen::VectorXd v(static_cast<Eigen::Index>(j.size()));
+  for (size_t k = 0; k < j.size(); ++k) {
+    const std::string f = field + "[" + std::to_string(k) + "]";
+    if (!j[k].is_number()) throw FieldError(f, "must be a number");
+    v[static_cast<Eigen::Index>(k)] = j[k].get<double>();
+  }
+  return v;
+}
+
+const json& array(const json& obj, const std::string& key, const std::string& field) {
+  auto it = obj.find(key);
+  if (it == obj.end()) throw FieldError(field, "is missing");
+  if (!it->is_array()) throw FieldError(field, "must be an array");
+  return *it;
+}
+
+// JSON has no NaN or infinity; toJson writes them as null. A null reads back as `null_value`.
+double numberOrNull(const json& obj, const std::string& key, double null_value) {
+  const json& v = obj.at(key);
+  if (v.is_null()) return null_value;
+  if (!v.is_number()) throw FieldError(key, "must be a number or null");
+  return v.get<double>();
+}
+
+// Per obstacle and step. Null entries: -inf for risk (a vacuous bound), NaN otherwise.
+std::vector<std::vector<double>> matrix(const json& j, const std::string& field,
+                                        bool null_is_minus_inf) {
+  if (!j.is_array()) throw FieldError(field, "must be an array of arrays");
+  std::vector<std::vector<double>> out;
+  for (size_t o = 0; o < j.size(); ++o) {
+    const std::string fo = field + "[" + std::to_string(o) + "]";
+    if (!j[o].is_array()) throw FieldError(fo, "must be an array");
+    std::vector<double> row;
+    for (size_t k = 0; k < j[o].size(); ++k) {
+      const json& v = j[o][k];
+      if (v.is_null())
+        row.push_back(null_is_minus_inf ? -std::numeric_limits<double>::infinity()
+                                        : std::numeric_limits<double>::quiet_NaN());
+      else if (v.is_number())
+        row.push_back(v.get<double>());
+      else
+        throw FieldError(fo + "[" + std::to_string(k) + "]", "must be a number");
+    }
+    out.push_back(std::move(row));
+  }
+  return out;
 }
 
 json vec(const Eigen::Ref<const Eigen::VectorXd>& v) {
@@ -163,6 +224,77 @@ json toJson(const PlanResponse& r) {
   if (!r.epsilon_effective.empty()) j["epsilon_effective"] = r.epsilon_effective;
   if (r.status == PlanStatus::SolvedSoft) j["max_slack"] = r.max_slack;
   return j;
+}
+
+PlanResponse planResponseFromJson(const json& j) {
+  if (!j.is_object()) throw FieldError("response", "must be a JSON object");
+  PlanResponse r;
+  r.request_id = text(j, "request_id", "request_id");
+  const std::string status = text(j, "status", "status");
+  bool known = false;
+  for (PlanStatus p :
+       {PlanStatus::Solved, PlanStatus::SolvedSoft, PlanStatus::Fallback, PlanStatus::Invalid})
+    if (status == toString(p)) {
+      r.status = p;
+      known = true;
+    }
+  if (!known) throw FieldError("status", "'" + status + "' is not a plan status");
+  if (j.contains("message")) r.message = text(j, "message", "message");
+  if (j.contains("field")) r.field = text(j, "field", "field");
+  if (j.contains("planner")) r.planner = text(j, "planner", "planner");
+  if (auto m = j.find("model"); m != j.end() && !m->is_null()) {
+    if (!m->is_object()) throw FieldError("model", "must be an object or null");
+    r.model_name = text(*m, "name", "model.name");
+    auto v = m->find("version");
+    if (v == m->end() || !v->is_number_integer())
+      throw FieldError("model.version", "must be an integer");
+    r.model_version = v->get<int>();
+  }
+  if (j.contains("controls")) {
+    const json& a = array(j, "controls", "controls");
+    for (size_t k = 0; k < a.size(); ++k)
+      r.controls.push_back(numbers(a[k], "controls[" + std::to_string(k) + "]", 2));
+  }
+  if (j.contains("states")) {
+    const json& a = array(j, "states", "states");
+    for (size_t k = 0; k < a.size(); ++k)
+      r.states.push_back(numbers(a[k], "states[" + std::to_string(k) + "]", 4));
+  }
+  if (j.contains("obstacles")) {
+    const json& a = array(j, "obstacles", "obstacles");
+    for (size_t o = 0; o < a.size(); ++o) {
+      const std::string f = "obstacles[" + std::to_string(o) + "]";
+      if (!a[o].is_object()) throw FieldError(f, "must be an object");
+      ObstaclePrediction p;
+      p.id = text(a[o], "id", f + ".id");
+      p.predictor = text(a[o], "predictor", f + ".predictor");
+      const json& pts = array(a[o], "predicted", f + ".predicted");
+      for (size_t k = 0; k < pts.size(); ++k)
+        p.predicted.push_back(numbers(pts[k], f + ".predicted[" + std::to_string(k) + "]", 2));
+      r.obstacles.push_back(std::move(p));
+    }
+  }
+  if (auto it = j.find("risk"); it != j.end()) r.risk = matrix(*it, "risk", true);
+  if (auto it = j.find("epsilon"); it != j.end()) {
+    const Eigen::VectorXd e = numbers(*it, "epsilon", 0);
+    r.epsilon.assign(e.data(), e.data() + e.size());
+  }
+  if (auto it = j.find("epsilon_effective"); it != j.end())
+    r.epsilon_effective = matrix(*it, "epsilon_effective", false);
+  if (auto it = j.find("iterations"); it != j.end()) {
+    if (!it->is_number_integer()) throw FieldError("iterations", "must be an integer");
+    r.iterations = it->get<int>();
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (j.contains("solve_ms")) r.solve_ms = numberOrNull(j, "solve_ms", nan);
+  if (j.contains("cost")) r.cost = numberOrNull(j, "cost", nan);
+  if (j.contains("max_slack")) r.max_slack = numberOrNull(j, "max_slack", nan);
+  if (j.contains("solver_status")) r.solver_status = text(j, "solver_status", "solver_status");
+  if (auto it = j.find("warm_started"); it != j.end()) {
+    if (!it->is_boolean()) throw FieldError("warm_started", "must be true or false");
+    r.warm_started = it->get<bool>();
+  }
+  return r;
 }
 
 }  // namespace drcmpc

@@ -12,5 +12,9 @@ namespace drcmpc {
 PlanRequest planRequestFromJson(const nlohmann::json& j);
 nlohmann::json toJson(const PlanRequest& r);
 nlohmann::json toJson(const PlanResponse& r);
+// The reverse of toJson(PlanResponse), for clients of the HTTP API (drcmpc-client drive): a
+// null risk entry reads back as -inf (a vacuous bound, written as null). Throws FieldError
+// naming the field; fields it does not know are ignored (a newer service may add some).
+PlanResponse planResponseFromJson(const nlohmann::json& j);
 
 }  // namespace drcmpc

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace drcmpc {
@@ -45,6 +46,41 @@ EpisodeSummary summarizeEpisode(const std::vector<StepRecord>& steps,
   s.solve_ms_max = solve_ms.empty() ? 0.0 : *std::max_element(solve_ms.begin(), solve_ms.end());
   s.iterations_median = quantile(iterations, 0.5);
   return s;
+}
+
+namespace {
+
+// printf into a std::string (the table's columns are printf widths).
+template <typename... T>
+void appendf(std::string& out, const char* format, T... values) {
+  const int n = std::snprintf(nullptr, 0, format, values...);
+  if (n <= 0) return;
+  std::string buf(static_cast<size_t>(n) + 1, '\0');
+  std::snprintf(buf.data(), buf.size(), format, values...);
+  out.append(buf.data(), static_cast<size_t>(n));
+}
+
+}  // namespace
+
+std::string episodeSummaryText(const Episode& e) {
+  const EpisodeSummary& s = e.summary;
+  std::string out;
+  appendf(out, "scenario %s, planner %s, %d steps, seed %llu\n", e.scenario.c_str(),
+          e.planner.c_str(), s.steps, static_cast<unsigned long long>(e.seed));
+  appendf(out, "%-14s %-18s %12s %12s %18s\n", "obstacle", "behaviour", "min dist [m]",
+          "sqrt(d_safe)", "first below at [s]");
+  for (size_t o = 0; o < s.min_distance.size(); ++o) {
+    char first[32] = "never";
+    if (s.first_violation_t[o]) std::snprintf(first, sizeof first, "%.1f", *s.first_violation_t[o]);
+    appendf(out, "%-14s %-18s %12.3f %12.3f %18s\n", e.agent_ids[o + 1].c_str(),
+            e.behaviors[o].c_str(), s.min_distance[o], std::sqrt(e.d_safe), first);
+  }
+  out += "statuses:";
+  for (const auto& [status, n] : s.statuses) appendf(out, " %s=%d", status.c_str(), n);
+  appendf(out, "\nsolve time [ms]: median %.2f, p90 %.2f, max %.2f; iterations median %.0f\n",
+          s.solve_ms_median, s.solve_ms_p90, s.solve_ms_max, s.iterations_median);
+  appendf(out, "violation: %s\n", s.violation ? "yes" : "no");
+  return out;
 }
 
 }  // namespace drcmpc

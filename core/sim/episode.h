@@ -57,6 +57,11 @@ struct Episode {
 EpisodeSummary summarizeEpisode(const std::vector<StepRecord>& steps,
                                 const std::vector<State>& final_states, double d_safe, double dt);
 
+// The summary table drcmpc simulate and drcmpc-client drive print: scenario, planner and seed,
+// per obstacle its behaviour, minimum distance and first violation, the statuses counted, solve
+// times and iterations, and whether any violation occurred. Lines end with '\n'.
+std::string episodeSummaryText(const Episode& e);
+
 // The value below which a fraction q of the values lie (linear interpolation; 0 for none).
 double quantile(std::vector<double> values, double q);
 

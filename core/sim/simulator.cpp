@@ -91,7 +91,10 @@ Episode Simulator::run(const Scenario& s, const EgoPolicy& ego, const Simulation
   if (ego.non_reactive && ego.constant_velocity)
     throw std::invalid_argument("ego: non_reactive and constant_velocity exclude each other");
   const bool uses_planner = !ego.non_reactive && !ego.constant_velocity;
-  if (uses_planner && ego.planner != PlannerKind::Nmpc && !model_)
+  const bool remote = static_cast<bool>(ego.plan_source);
+  if (remote && !uses_planner)
+    throw std::invalid_argument("ego: a plan source excludes non_reactive and constant_velocity");
+  if (uses_planner && !remote && ego.planner != PlannerKind::Nmpc && !model_)
     throw std::invalid_argument(std::string("planner ") + toString(ego.planner) +
                                 " needs a CKME model (--model)");
   const int steps = opt.steps.value_or(s.steps);
@@ -113,7 +116,7 @@ Episode Simulator::run(const Scenario& s, const EgoPolicy& ego, const Simulation
   }
   ep.epsilon = ego.epsilon;
   ep.epsilon_from_model = ego.epsilon_from_model;
-  if (model_ && uses_planner && ego.planner != PlannerKind::Nmpc) {
+  if (model_ && uses_planner && !remote && ego.planner != PlannerKind::Nmpc) {
     ep.model_name = model_->model().name;
     ep.model_version = model_->model().version;
   }
@@ -166,8 +169,15 @@ Episode Simulator::run(const Scenario& s, const EgoPolicy& ego, const Simulation
     }
     if (ego.constant_velocity)
       rec.response = constantVelocityPlan(req, config_);
+    else if (remote)
+      rec.response = ego.plan_source(req);
     else
       rec.response = ego_nr ? ego_nr->plan(req) : ego_->plan(req);
+    // A remote planner names the model it used (the episode header's model).
+    if (remote && ep.model_name.empty() && !rec.response.model_name.empty()) {
+      ep.model_name = rec.response.model_name;
+      ep.model_version = rec.response.model_version;
+    }
     const Control u_ego = firstControl(rec.response, config_, x[0]);
 
     // The obstacles, on the states at t.

@@ -10,7 +10,8 @@
 //                (uses the ego's true speeds: the law is defined on them)
 //   constant_velocity  speed and heading kept
 // The planners (their NLPs) are built once per Simulator and reused across episodes; a Simulator
-// is for one thread.
+// is for one thread. The ego's plans may instead come from outside (EgoPolicy::plan_source, e.g.
+// the planning service for drcmpc-client drive); the world around it runs exactly the same.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -22,6 +23,12 @@
 
 namespace drcmpc {
 
+// The ego's planner when it is not this Simulator's own: given the request the simulator built
+// for the step (exactly what its own planner would get), returns the plan; controls[0] is
+// applied, and the response is recorded as it is (any status, solver failures included). An
+// exception ends the episode: run() lets it through.
+using EgoPlanSource = std::function<PlanResponse(const PlanRequest&)>;
+
 struct EgoPolicy {
   bool non_reactive = false;  // data generation's ego (SPEC section 7)
   // An ego that keeps its speed and heading (u = 0): a reference for tests and studies. Its
@@ -30,6 +37,10 @@ struct EgoPolicy {
   PlannerKind planner = PlannerKind::Nmpc;
   std::optional<double> epsilon;  // DRCMPC radius (none: the configuration's)
   bool epsilon_from_model = false;
+  // Set: the ego's plans of `planner` come from here instead of the local planners, and no local
+  // model is needed for CMPC or DRCMPC (the episode's model is the one the responses name).
+  // Excludes non_reactive and constant_velocity.
+  EgoPlanSource plan_source;
 };
 
 struct SimulationOptions {

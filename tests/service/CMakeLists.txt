@@ -29,3 +29,6 @@ drcmpc_service_test(service_training_test)
 drcmpc_service_test(service_dds_test)
 drcmpc_service_test(service_shutdown_test)
 drcmpc_service_test(service_openapi_test)
+drcmpc_service_test(service_drive_test)
+# Its busy-service test puts a small httplib front between drcmpc-client drive and the service.
+target_link_libraries(service_drive_test PRIVATE PkgConfig::HTTPLIB)

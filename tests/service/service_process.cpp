@@ -71,15 +71,21 @@ int exitStatus(int status, bool* by_signal) {
 
 }  // namespace
 
-int runCommand(const std::vector<std::string>& argv, std::string* out) {
+int runCommand(const std::vector<std::string>& argv, std::string* out, std::string* err) {
   char tmpl[] = "/tmp/drcmpc-cmd-XXXXXX";
   const int fd = ::mkstemp(tmpl);
   ::close(fd);
-  const pid_t pid = spawn(argv, tmpl, "");
+  char err_tmpl[] = "/tmp/drcmpc-cmd-err-XXXXXX";
+  if (err) ::close(::mkstemp(err_tmpl));
+  const pid_t pid = spawn(argv, tmpl, err ? err_tmpl : "");
   int status = 0;
   ::waitpid(pid, &status, 0);
   if (out) *out = readWhole(tmpl);
   ::unlink(tmpl);
+  if (err) {
+    *err = readWhole(err_tmpl);
+    ::unlink(err_tmpl);
+  }
   return exitStatus(status, nullptr);
 }
 

@@ -78,8 +78,10 @@ struct RawReply {
 RawReply rawHttp(int port, const std::string& bytes,
                  std::chrono::milliseconds timeout = std::chrono::milliseconds(10000));
 
-// Runs a command (argv[0] a path), returns its exit status and captures stdout.
-int runCommand(const std::vector<std::string>& argv, std::string* out = nullptr);
+// Runs a command (argv[0] a path), returns its exit status and captures stdout (and stderr when
+// err is given; else it goes to the test's stderr).
+int runCommand(const std::vector<std::string>& argv, std::string* out = nullptr,
+               std::string* err = nullptr);
 
 // Binaries and folders of this build and source tree.
 std::string serviceBinary();

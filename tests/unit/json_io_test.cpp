@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 
 #include "io/model_json.h"
@@ -324,6 +325,83 @@ TEST(PlanResponseJson, NmpcHasNullModelAndInvalidHasField) {
   EXPECT_TRUE(w["model"].is_null());
   EXPECT_EQ(w["status"], "invalid");
   EXPECT_EQ(w["field"], "ego.px");
+}
+
+TEST(PlanResponseJson, ReadsBackWhatToJsonWritesThroughText) {
+  PlanResponse r;
+  r.request_id = "scenario1-3";
+  r.status = PlanStatus::SolvedSoft;
+  r.message = "softened";
+  r.planner = "drcmpc";
+  r.model_name = "fixture";
+  r.model_version = 2;
+  r.controls = {Control(1.0 / 3.0, -0.1), Control(0.7, 0.0)};
+  r.states = {State(0, 0.5, 0, 10), State(1.0 / 7.0, 0.5, 1e-9, 10.1)};
+  r.obstacles = {{"lead", "ckme", {Eigen::Vector2d(10.1, 0.5), Eigen::Vector2d(10.2, 0.5)}}};
+  r.risk = {{-1.5, -std::numeric_limits<double>::infinity()}};
+  r.epsilon = {0.1, 0.2};
+  r.epsilon_effective = {{0.15, 0.25}};
+  r.iterations = 12;
+  r.solve_ms = 3.5;
+  r.cost = 0.25;
+  r.max_slack = 1e-3;
+  r.solver_status = "solved";
+  r.warm_started = true;
+  const PlanResponse b = planResponseFromJson(json::parse(toJson(r).dump()));
+  EXPECT_EQ(b.request_id, r.request_id);
+  EXPECT_EQ(b.status, r.status);
+  EXPECT_EQ(b.message, r.message);
+  EXPECT_EQ(b.planner, r.planner);
+  EXPECT_EQ(b.model_name, r.model_name);
+  EXPECT_EQ(b.model_version, r.model_version);
+  ASSERT_EQ(b.controls.size(), 2u);
+  ASSERT_EQ(b.states.size(), 2u);
+  // Bit for bit: nlohmann writes the shortest text that reads back as the same double.
+  EXPECT_EQ(b.controls[0], r.controls[0]);
+  EXPECT_EQ(b.states[1], r.states[1]);
+  ASSERT_EQ(b.obstacles.size(), 1u);
+  EXPECT_EQ(b.obstacles[0].id, "lead");
+  EXPECT_EQ(b.obstacles[0].predictor, "ckme");
+  EXPECT_EQ(b.obstacles[0].predicted, r.obstacles[0].predicted);
+  EXPECT_EQ(b.risk, r.risk);  // null reads back as -inf
+  EXPECT_EQ(b.epsilon, r.epsilon);
+  EXPECT_EQ(b.epsilon_effective, r.epsilon_effective);
+  EXPECT_EQ(b.iterations, 12);
+  EXPECT_EQ(b.solve_ms, 3.5);
+  EXPECT_EQ(b.cost, 0.25);
+  EXPECT_EQ(b.max_slack, 1e-3);
+  EXPECT_EQ(b.solver_status, "solved");
+  EXPECT_TRUE(b.warm_started);
+  // Written again, the same JSON.
+  EXPECT_EQ(toJson(b).dump(), toJson(r).dump());
+}
+
+TEST(PlanResponseJson, ReaderNamesTheBadField) {
+  PlanResponse r;
+  r.request_id = "x";
+  r.status = PlanStatus::Solved;
+  r.states = {State(0, 0.5, 0, 10)};
+  const json good = toJson(r);
+  auto fieldOfBad = [&](const std::function<void(json&)>& spoil) {
+    json j = good;
+    spoil(j);
+    try {
+      planResponseFromJson(j);
+    } catch (const FieldError& e) {
+      return e.field();
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(fieldOfBad([](json& j) { j["status"] = "busy"; }), "status");
+  EXPECT_EQ(fieldOfBad([](json& j) { j.erase("request_id"); }), "request_id");
+  EXPECT_EQ(fieldOfBad([](json& j) { j["states"][0] = json::array({1, 2}); }), "states[0]");
+  EXPECT_EQ(fieldOfBad([](json& j) {
+              j["controls"] = json::array({json::array({"a", 0})});
+            }),
+            "controls[0][0]");
+  EXPECT_EQ(fieldOfBad([](json& j) { j["model"] = {{"name", "m"}}; }), "model.version");
+  EXPECT_EQ(fieldOfBad([](json& j) { j["warm_started"] = 1; }), "warm_started");
+  EXPECT_EQ(fieldOfBad([](json& j) { j["newer_field"] = 1; }), "(no error)");
 }
 
 // ---- planner configuration ----

@@ -6,6 +6,7 @@
 
 #include "core/sim/simulator.h"
 #include "io/episode_log.h"
+#include "io/plan_json.h"
 #include "io/scenario_json.h"
 #include "test_fixtures.h"
 
@@ -129,6 +130,68 @@ TEST(Simulator, CmpcWithoutAModelIsRefused) {
   EgoPolicy ego;
   ego.planner = PlannerKind::Drcmpc;
   EXPECT_THROW(sim.run(scenarioFile("scenario1.json"), ego, {}), std::invalid_argument);
+}
+
+// The seam drcmpc-client drive plans through: a plan source that answers with a planner of the
+// same configuration gives the episode of the Simulator's own planner, and it sees exactly the
+// request the Simulator would have given its planner.
+TEST(Simulator, PlanSourceReplacesTheEgoPlannerAndSeesItsRequests) {
+  Simulator sim(test::testConfig(), nullptr);
+  SimulationOptions opt;
+  opt.steps = 8;
+  opt.behavior = ObstacleBehavior::Adversarial;
+  const Scenario s = scenarioFile("scenario1.json");
+  const Episode local = sim.run(s, EgoPolicy{}, opt);
+
+  PlannerSuite remote_planner(test::testConfig(), nullptr);
+  std::vector<PlanRequest> seen;
+  EgoPolicy ego;
+  ego.plan_source = [&](const PlanRequest& r) {
+    seen.push_back(r);
+    PlanResponse out = remote_planner.plan(r);
+    out.model_name = "remote-model";  // as a service names its model
+    out.model_version = 4;
+    return out;
+  };
+  const Episode remote = sim.run(s, ego, opt);
+  ASSERT_EQ(remote.steps.size(), local.steps.size());
+  ASSERT_EQ(seen.size(), local.steps.size());
+  for (size_t k = 0; k < local.steps.size(); ++k) {
+    EXPECT_EQ(toJson(seen[k]), toJson(local.steps[k].request)) << "step " << k;
+    for (size_t a = 0; a < local.steps[k].states.size(); ++a)
+      EXPECT_EQ(remote.steps[k].states[a], local.steps[k].states[a]) << "step " << k;
+  }
+  EXPECT_EQ(remote.summary.final_states, local.summary.final_states);
+  EXPECT_EQ(remote.planner, "nmpc");
+  EXPECT_EQ(remote.model_name, "remote-model");
+  EXPECT_EQ(remote.model_version, 4);
+
+  // A failing source ends the episode with its exception.
+  EgoPolicy failing;
+  failing.plan_source = [](const PlanRequest&) -> PlanResponse {
+    throw std::runtime_error("unreachable");
+  };
+  EXPECT_THROW(sim.run(s, failing, opt), std::runtime_error);
+  // It plans for the planner kinds, not for the non-reactive or constant-velocity egos.
+  failing.constant_velocity = true;
+  EXPECT_THROW(sim.run(s, failing, opt), std::invalid_argument);
+}
+
+// A remote DRCMPC needs no local model: the service has it.
+TEST(Simulator, PlanSourceNeedsNoLocalModelForDrcmpc) {
+  Simulator sim(test::testConfig(), nullptr);
+  PlannerSuite nmpc_planner(test::testConfig(), nullptr);
+  EgoPolicy ego;
+  ego.planner = PlannerKind::Drcmpc;
+  ego.plan_source = [&](const PlanRequest& r) {
+    EXPECT_EQ(r.planner, "drcmpc");
+    PlanRequest nmpc = r;
+    nmpc.planner = "nmpc";
+    return nmpc_planner.plan(nmpc);
+  };
+  SimulationOptions opt;
+  opt.steps = 2;
+  EXPECT_EQ(sim.run(scenarioFile("scenario1.json"), ego, opt).steps.size(), 2u);
 }
 
 // Paper claim (SPEC section 8.1), adversarial obstacle: NMPC breaks the safety distance,
