@@ -9,8 +9,21 @@
 #     on a free port, with a DDS domain of its own.
 #   - Everything the test starts (container, volumes, temporary files) is removed on exit; the
 #     image is kept so that a second run reuses its layers (DRCMPC_CONTAINER_KEEP_IMAGE=0 removes it).
+#   - `--prepare` does only the base image and the build, and exits: scripts/test.sh starts it in
+#     the background before the host build, so that its downloads and layer commits overlap the
+#     compile; the test itself then waits for it (a lock) and finds every layer cached.
 # Needs root (rootful podman) and podman, runc, debootstrap, curl, python3 (scripts/packages.txt).
 set -euo pipefail
+
+prepare_only=0
+case "${1:-}" in
+  "") ;;
+  --prepare) prepare_only=1 ;;
+  *)
+    echo "usage: scripts/container-test.sh [--prepare]" >&2
+    exit 2
+    ;;
+esac
 
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "${repo_root}"
@@ -36,12 +49,16 @@ work="$(mktemp -d /tmp/drcmpc-container-test.XXXXXX)"
 cleanup() {
   podman rm -f -t 5 "${name}" >/dev/null 2>&1 || true
   podman volume rm -f "${name}-models" "${name}-logs" >/dev/null 2>&1 || true
-  if [[ "${DRCMPC_CONTAINER_KEEP_IMAGE:-1}" == 0 ]]; then
+  if [[ "${DRCMPC_CONTAINER_KEEP_IMAGE:-1}" == 0 && "${prepare_only}" == 0 ]]; then
     podman rmi -f "${image}" >/dev/null 2>&1 || true
   fi
   rm -rf "${work}"
 }
 trap cleanup EXIT
+
+# One build at a time: a test started while a --prepare build runs waits for it here.
+exec 9>/tmp/drcmpc-container-build.lock
+flock 9
 
 # 1. The base image, made locally once.
 if ! podman image exists "${base_image}"; then
@@ -72,6 +89,12 @@ podman build "${podman_opts[@]}" "${ca_opts[@]}" --network host --format docker 
 }
 size_mb=$(($(podman image inspect --format '{{.Size}}' "${image}") / 1000000))
 step "built in $((SECONDS - build_start)) s; image ${size_mb} MB"
+
+flock -u 9
+if [[ "${prepare_only}" == 1 ]]; then
+  step "prepared ${image}"
+  exit 0
+fi
 
 # 3. Run it with a configuration of our own: a free port and a DDS domain nobody else uses.
 port="$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')"

@@ -6,6 +6,22 @@ set -euo pipefail
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "${repo_root}"
 
+echo "=== dependencies"
+bash scripts/install-deps.sh
+bash scripts/dashboard-deps.sh
+
+# The container test's image (docker/Dockerfile) builds in the background, beside the host build:
+# its downloads and layer commits overlap the compile, and ctest's container.podman waits for it.
+mkdir -p build
+echo "=== container image: building in the background (build/container-prepare.log)"
+bash scripts/container-test.sh --prepare >build/container-prepare.log 2>&1 &
+prepare_pid=$!
+stop_prepare() {
+  pkill -P "${prepare_pid}" 2>/dev/null || true
+  kill "${prepare_pid}" 2>/dev/null || true
+}
+trap stop_prepare EXIT
+
 echo "=== build"
 bash scripts/build.sh
 
@@ -55,7 +71,7 @@ fi
 
 echo "=== tests (ctest)"
 ctest_log="$(mktemp)"
-trap 'rm -f "${ctest_log}"' EXIT
+trap 'rm -f "${ctest_log}"; stop_prepare' EXIT
 set +e
 # --no-tests=error: an empty test suite is a failure, never a silent pass.
 ctest --test-dir build --output-on-failure --no-tests=error -j"$(nproc)" 2>&1 | tee "${ctest_log}"
