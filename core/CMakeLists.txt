@@ -14,6 +14,7 @@ add_library(drcmpc_core
   ocp/nlp.cpp
   ocp/ocp_layout.cpp
   ocp/tracking_cost.cpp
+  ocp/certificate_regularization.cpp
   ocp/dynamics_constraint.cpp
   ocp/safety_constraint.cpp
   solver/ipopt_solver.cpp

@@ -58,9 +58,26 @@ void readVec(const json& j, const char* key, const std::string& prefix,
 PlannerConfig plannerConfigFromJson(const json& j) {
   PlannerConfig c;
   rejectUnknown(j,
-                {"horizon", "wheelbase", "dt", "v_ref", "y_ref", "d_safe", "alpha", "epsilon",
-                 "max_obstacles", "soft_penalty", "warm_start_radius", "dr_warm_start", "weights",
-                 "solver", "features", "dr_radius_reaches_distributions", "comment"},
+                {"horizon",
+                 "wheelbase",
+                 "dt",
+                 "v_ref",
+                 "y_ref",
+                 "d_safe",
+                 "alpha",
+                 "epsilon",
+                 "max_obstacles",
+                 "soft_penalty",
+                 "warm_start_radius",
+                 "dr_warm_start",
+                 "weights",
+                 "solver",
+                 "features",
+                 "dr_radius_reaches_distributions",
+                 "dr_certificate_regularization",
+                 "dr_mu_strategy",
+                 "dr_max_iterations",
+                 "comment"},
                 "");
   read(j, "horizon", "", c.horizon, 1, 50);
   read(j, "wheelbase", "", c.model.wheelbase, 1e-3, 100.0);
@@ -87,6 +104,14 @@ PlannerConfig plannerConfigFromJson(const json& j) {
     if (!b->is_boolean())
       throw FieldError("dr_radius_reaches_distributions", "must be true or false");
     c.dr_radius_reaches_distributions = b->get<bool>();
+  }
+  read(j, "dr_certificate_regularization", "", c.dr_certificate_regularization, 0.0, 1e6);
+  read(j, "dr_max_iterations", "", c.dr_max_iterations, 1, 100000);
+  if (auto m = j.find("dr_mu_strategy"); m != j.end()) {
+    if (!m->is_string() ||
+        (m->get<std::string>() != "monotone" && m->get<std::string>() != "adaptive"))
+      throw FieldError("dr_mu_strategy", "must be \"monotone\" or \"adaptive\"");
+    c.dr_mu_strategy = m->get<std::string>();
   }
   if (auto w = j.find("weights"); w != j.end()) {
     rejectUnknown(*w, {"R1", "R2", "Q_stage", "Q_terminal"}, "weights.");

@@ -1,9 +1,11 @@
 // The one receding-horizon planner that NMPC, CMPC and DRCMPC share; they differ only in the
 // predictor of each obstacle and in the safety constraint set (point or DR-CVaR).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
 
+#include "core/ocp/certificate_regularization.h"
 #include "core/ocp/dynamics_constraint.h"
 #include "core/ocp/nlp.h"
 #include "core/ocp/safety_constraint.h"
@@ -16,6 +18,10 @@
 #include "core/solver/ipopt_solver.h"
 
 namespace drcmpc {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
 
 const char* toString(PlanStatus s) {
   switch (s) {
@@ -57,7 +63,18 @@ void brakingPlan(const PlannerConfig& c, const State& x0, std::vector<Control>& 
   for (int k = 0; k < c.horizon; ++k) {
     const State& x = states.back();
     // Stop exactly at v = 0 rather than integrating into reverse.
-    const Control u(std::max(c.control_bounds.lo[kAccel], -x[kV] / c.model.dt), 0.0);
+    const double a = std::max(c.control_bounds.lo[kAccel], -x[kV] / c.model.dt);
+    // Straighten the wheels' heading onto the road axis (theta -> 0 mod 2 pi) while braking:
+    // with straight wheels a car heading outwards keeps drifting, and with theta >= 0 (SPEC
+    // section 2) a plan that has crossed py's bound can never come back, so every later
+    // problem would be infeasible. The steering reaches theta = 0 in one step when it can
+    // (no overshoot below the bound) and saturates otherwise.
+    const double heading = x[kTheta] > kPi ? x[kTheta] - 2.0 * kPi : x[kTheta];
+    double delta = 0.0;
+    if (x[kV] > 0.0)
+      delta = std::clamp(std::atan(-heading * c.model.wheelbase / (x[kV] * c.model.dt)),
+                         c.control_bounds.lo[kSteer], c.control_bounds.hi[kSteer]);
+    const Control u(a, delta);
     controls.push_back(u);
     states.push_back(c.model.step(x, u));
   }
@@ -168,6 +185,9 @@ void MpcPlanner::buildProblem(Instance& inst, Problem& p, int n_obs, bool soft) 
 
   p.cost = p.nlp->addCost(std::make_unique<TrackingCost>(L, c_.weights));
   if (soft) p.nlp->addCost(std::make_unique<L1PenaltyCost>(L, c_.soft_penalty));
+  if (L.hasDr() && c_.dr_certificate_regularization > 0.0)
+    p.nlp->addCost(
+        std::make_unique<CertificateRegularization>(L, c_.dr_certificate_regularization));
   p.dynamics = p.nlp->addConstraintSet(std::make_unique<DynamicsConstraint>(L, c_.model));
   for (int o = 0; o < n_obs; ++o) {
     if (kind_ == PlannerKind::Drcmpc)
@@ -178,7 +198,12 @@ void MpcPlanner::buildProblem(Instance& inst, Problem& p, int n_obs, bool soft) 
           std::make_unique<SafetyConstraint>(L, o, *inst.predictors[static_cast<size_t>(o)])));
   }
   p.nlp->finalize();
-  p.solver = std::make_unique<IpoptSolver>(*p.nlp, c_.solver);
+  SolverOptions options = c_.solver;
+  if (kind_ == PlannerKind::Drcmpc) {
+    options.mu_strategy = c_.dr_mu_strategy;
+    options.max_iterations = std::min(c_.solver.max_iterations, c_.dr_max_iterations);
+  }
+  p.solver = std::make_unique<IpoptSolver>(*p.nlp, options);
 
   p.var_successor = L.successors();
   // Constraint rows shift by one step within each set of per-step rows.
@@ -209,6 +234,16 @@ void MpcPlanner::setParameters(Problem& p, const PlanRequest& r, double d_safe, 
   const double y_target = r.goal ? (*r.goal)[1] : r.y_ref.value_or(c_.y_ref);
   p.cost->setParameters(r.u_prev, Eigen::Vector4d(x_target, y_target, 0.0, v_ref));
   p.dynamics->setInitialState(r.ego);
+  // x(1)'s position follows from x(0) alone (forward Euler): when x(0) heads across py's bound
+  // no control can keep py(1) inside it, and with theta >= 0 py cannot decrease afterwards.
+  // Widen py's box at every step to include py(1) so that the problem stays feasible and
+  // the planner can steer back to straight; the road bound holds again as soon as it can.
+  const double py1 = c_.model.step(r.ego, Control::Zero())[kPy];
+  for (int k = 1; k <= p.layout.horizon; ++k) {
+    const int v = p.layout.x(k, kPy);
+    p.nlp->lowerBounds()[v] = std::min(c_.state_bounds.lo[kPy], py1);
+    p.nlp->upperBounds()[v] = std::max(c_.state_bounds.hi[kPy], py1);
+  }
   for (SafetyConstraint* s : p.safety) s->setSafeDistance(d_safe);
   for (size_t o = 0; o < p.dr.size(); ++o)
     p.dr[o]->setParameters(d_safe, alpha, eps.row(static_cast<Eigen::Index>(o)).transpose());
@@ -421,6 +456,14 @@ PlanResponse MpcPlanner::plan(const PlanRequest& request) noexcept {
           warm = true;
           s = p->solver->solve(p->point, true);
           out.iterations += s.iterations;
+          if (!s.usable()) {
+            // From the old solution at mu_init_warm the widened constraint starts violated and
+            // the barrier cannot recover; a cold start at the widened radii usually can.
+            startPoint(*p, r, *inst, d_safe, false);
+            warm = false;
+            s = p->solver->solve(p->point, false);
+            out.iterations += s.iterations;
+          }
         }
       }
       if (widen && s.usable() && p == &inst->hard) {
@@ -432,6 +475,14 @@ PlanResponse MpcPlanner::plan(const PlanRequest& request) noexcept {
           setParameters(*p, r, d_safe, alpha, v_ref, eps_eff);
           s = p->solver->solve(p->point, true);
           out.iterations += s.iterations;
+          if (!s.usable()) {
+            // From the old solution at mu_init_warm the widened constraint starts violated and
+            // the barrier cannot recover; a cold start at the widened radii usually can.
+            startPoint(*p, r, *inst, d_safe, false);
+            warm = false;
+            s = p->solver->solve(p->point, false);
+            out.iterations += s.iterations;
+          }
         }
       }
       out.solver_status = toString(s.status);

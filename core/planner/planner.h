@@ -5,7 +5,7 @@
 //
 //   solved       Ipopt converged on the problem as posed
 //   solved_soft  it did not; the safety rows softened by an exact L1 penalty did converge
-//   fallback     neither did: a braking plan (maximum deceleration, straight wheels)
+//   fallback     neither did: a braking plan (maximum deceleration, heading straightened)
 //   invalid      the request failed validation (field and message say why); nothing solved
 #include <map>
 #include <memory>
@@ -53,7 +53,8 @@ class PlannerSuite {
   std::map<PlannerKind, std::unique_ptr<Planner>> planners_;
 };
 
-// The braking plan of the fallback path (also used by tests): a = max(a_min, -v/Ts), delta = 0.
+// The braking plan of the fallback path (also used by tests): a = max(a_min, -v/Ts), and delta
+// steers theta back to 0 (mod 2 pi), in one step when the steering bound allows.
 void brakingPlan(const PlannerConfig& config, const State& x0, std::vector<Control>& controls,
                  std::vector<State>& states);
 

@@ -51,6 +51,17 @@ struct PlannerConfig {
   // leaves the ball without any distribution: the constraint is then vacuous (risk = -inf).
   // false: the paper's radius as given.
   bool dr_radius_reaches_distributions = true;
+  // DRCMPC: weight rho of the proximal term (rho/2)|certificates|^2 on w, t, g0
+  // (core/ocp/certificate_regularization.h). 0 disables it. It keeps every constraint exact.
+  double dr_certificate_regularization = 1e-2;
+  // DRCMPC's solver options over `solver`'s: adaptive mu, and at most dr_max_iterations per
+  // attempt (the smaller of it and solver.max_iterations).
+  // Measured on 80 Scenario II steps (docs/benchmarks.md, "DRCMPC convergence"): monotone mu
+  // cycled at a fixed barrier parameter on the near-flat certificate directions; adaptive mu
+  // with the regularisation solved 2.4x more of the hard steps in 1/8 of the iterations, and
+  // no step that converged needed more than 200 iterations.
+  std::string dr_mu_strategy = "adaptive";
+  int dr_max_iterations = 200;
   EmbeddingFeatureOptions features;
   SolverOptions solver;
 };

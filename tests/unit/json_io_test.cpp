@@ -426,6 +426,26 @@ TEST(PlannerConfigJson, EmptyObjectGivesDefaults) {
   EXPECT_EQ(c.solver.mu_strategy, d.solver.mu_strategy);
   EXPECT_EQ(c.solver.max_iterations, d.solver.max_iterations);
   EXPECT_EQ(c.features.max_rank, d.features.max_rank);
+  EXPECT_EQ(c.dr_certificate_regularization, d.dr_certificate_regularization);
+  EXPECT_EQ(c.dr_mu_strategy, d.dr_mu_strategy);
+  EXPECT_EQ(c.dr_max_iterations, d.dr_max_iterations);
+}
+
+TEST(PlannerConfigJson, DrSolverFieldsAreRead) {
+  const PlannerConfig c = plannerConfigFromJson(json::parse(R"({
+    "dr_certificate_regularization": 0, "dr_mu_strategy": "monotone", "dr_max_iterations": 77
+  })"));
+  EXPECT_EQ(c.dr_certificate_regularization, 0.0);
+  EXPECT_EQ(c.dr_mu_strategy, "monotone");
+  EXPECT_EQ(c.dr_max_iterations, 77);
+  EXPECT_EQ(fieldOf([] { plannerConfigFromJson(json::parse(R"({"dr_mu_strategy": "fast"})")); }),
+            "dr_mu_strategy");
+  EXPECT_EQ(fieldOf([] { plannerConfigFromJson(json::parse(R"({"dr_max_iterations": 0})")); }),
+            "dr_max_iterations");
+  EXPECT_EQ(fieldOf([] {
+              plannerConfigFromJson(json::parse(R"({"dr_certificate_regularization": -1})"));
+            }),
+            "dr_certificate_regularization");
 }
 
 TEST(PlannerConfigJson, ValuesAreRead) {

@@ -2,6 +2,7 @@
 // a Scenario I trajectory, for each predictor, output form and the soft variants.
 #include <gtest/gtest.h>
 
+#include "core/ocp/certificate_regularization.h"
 #include "core/ocp/dynamics_constraint.h"
 #include "core/ocp/safety_constraint.h"
 #include "core/ocp/tracking_cost.h"
@@ -88,6 +89,7 @@ TEST(OcpDerivatives, DrCvarSetsAtRandomPoints) {
       for (int i = 1; i <= 8; ++i) ranks.push_back(static_cast<int>(model->dr(i).phi.cols()));
       OcpLayout L(8, 1, ranks, soft);
       Nlp nlp(L.size());
+      nlp.addCost(std::make_unique<CertificateRegularization>(L, 0.3));
       auto* dr = nlp.addConstraintSet(std::make_unique<DrCvarConstraint>(L, 0, pred));
       dr->setParameters(0.5, 0.1, Eigen::VectorXd::LinSpaced(8, 0.05, 0.4));
       nlp.finalize();

@@ -201,7 +201,8 @@ TEST_P(PlannerScenario, ScenarioTwoTwoObstacles) {
 // obstacle is then near (0.1, 0.5), 0.9^2 = 0.81 >= d_safe = 0.5 (observed: solved, all three).
 // With the ego's own heading and speed as well, the constant-velocity obstacle is at that very
 // point (1, 0.5), so the hard safety row at step 1 (0 >= d_safe) cannot hold. Observed: every
-// planner then returns solved_soft (the L1-softened problem converges), not fallback.
+// planner then returns solved_soft (the L1-softened problem converges), not fallback. (DRCMPC
+// fell back to braking here until its certificates were regularised: docs/design.md, 13.)
 TEST_P(PlannerScenario, ObstacleOnTopOfTheEgo) {
   const std::string name = GetParam();
   const PlannerConfig c = testConfig();
@@ -216,19 +217,6 @@ TEST_P(PlannerScenario, ObstacleOnTopOfTheEgo) {
   PlanRequest req = scenarioOneRequest(name);
   req.obstacles[0].state = req.ego;  // (0, 0.5, 0, 10)
   const PlanResponse r = suite.plan(req);
-  if (name == "drcmpc") {
-    // Observed: with the radius widened to reach a distribution (docs/design.md), neither the
-    // hard nor the L1-softened DR problem converges within the iteration limit when the
-    // obstacle sits on the ego: the braking plan is returned.
-    ASSERT_EQ(r.status, PlanStatus::Fallback) << describe(r);
-    ASSERT_EQ(r.controls.size(), 8u);
-    for (size_t k = 0; k < r.controls.size(); ++k) {
-      EXPECT_DOUBLE_EQ(r.controls[k][kAccel], std::max(-4.0, -r.states[k][kV] / 0.1));
-      EXPECT_EQ(r.controls[k][kSteer], 0.0);
-      EXPECT_LE(r.states[k + 1][kV], r.states[k][kV]);
-    }
-    return;
-  }
   ASSERT_EQ(r.status, PlanStatus::SolvedSoft) << describe(r);
   checkPlan(req, r, c);
   EXPECT_GT(r.max_slack, 0.0);
@@ -304,6 +292,55 @@ TEST(Planner, BrakingPlan) {
     EXPECT_GE(x[k + 1][kV], -1e-12);
     EXPECT_EQ(x[k + 1], model.step(x[k], u[k]));
   }
+}
+
+// Braking with the heading off the road axis also steers it back: theta falls to 0 (mod 2 pi)
+// without crossing below it, the steering stays within its bounds, and py stops drifting.
+TEST(Planner, BrakingPlanStraightensTheHeading) {
+  const PlannerConfig c = testConfig();
+  const BicycleModel model;
+  for (double theta0 : {0.05, 0.3, 2.0 * 3.14159265358979323846 - 0.1}) {
+    SCOPED_TRACE(theta0);
+    std::vector<Control> u;
+    std::vector<State> x;
+    brakingPlan(c, State(0.0, 1.9, theta0, 10.0), u, x);
+    ASSERT_EQ(u.size(), 8u);
+    for (size_t k = 0; k < u.size(); ++k) {
+      EXPECT_GE(u[k][kSteer], c.control_bounds.lo[kSteer]);
+      EXPECT_LE(u[k][kSteer], c.control_bounds.hi[kSteer]);
+      EXPECT_EQ(x[k + 1], model.step(x[k], u[k]));
+    }
+    // Off by 0.05 rad at 10 m/s the heading is straight after one step; by 0.3 rad the
+    // steering saturates and takes longer, but the heading is straight by the horizon's end.
+    const double off = std::min(x.back()[kTheta], 2.0 * 3.14159265358979323846 - x.back()[kTheta]);
+    EXPECT_LT(off, 1e-9);
+    if (theta0 < 1.0) {
+      for (size_t k = 1; k < x.size(); ++k) EXPECT_GE(x[k][kTheta], -1e-12);
+      EXPECT_EQ(x[x.size() - 1][kPy], x[x.size() - 2][kPy]);  // no more lateral drift
+    }
+  }
+}
+
+// An ego on the road's edge heading outwards (py = 2, theta > 0, e.g. after a fallback):
+// py(1) = 2 + Ts v sin(theta) > 2 is fixed by x(0), and with theta >= 0 py cannot decrease.
+// The planner widens py's bound to py(1) for this solve instead of declaring the problem
+// infeasible (before: every planner fell back to braking, and kept doing so).
+TEST_P(PlannerScenario, EgoOnTheRoadEdgeHeadingOut) {
+  const std::string name = GetParam();
+  const PlannerConfig c = testConfig();
+  PlannerSuite suite(c, sharedCkme());
+  PlanRequest req = scenarioOneRequest(name);
+  req.ego = State(0.0, 2.0, 0.05, 10.0);
+  req.obstacles[0].state = State(10.0, 0.5, 0.0, 1.0);
+  const PlanResponse r = suite.plan(req);
+  ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
+  const double py1 = BicycleModel{}.step(req.ego, Control::Zero())[kPy];
+  ASSERT_GT(py1, 2.0);
+  for (size_t k = 1; k < r.states.size(); ++k) {
+    EXPECT_LE(r.states[k][kPy], py1 + 1e-7) << "step " << k;
+    EXPECT_GE(r.states[k][kTheta], -1e-7) << "step " << k;
+  }
+  EXPECT_NEAR(r.states[1][kPy], py1, 1e-9);
 }
 
 // The fallback path itself: with an iteration budget of 1 neither problem can converge.
