@@ -8,7 +8,9 @@
   bench/plan_requests_bench.py run OUT_DIR --config PLANNER.json [--drcmpc build/bin/drcmpc]
                                    [--store models --model default] [--jobs 2]
       Plans every request once (cold, as `drcmpc plan` does) and prints, per group, the
-      statuses, the total Ipopt iterations and the total solve time.
+      statuses, the total Ipopt iterations and the total solve time. Give PLANNER.json a large
+      solver.max_cpu_time (e.g. {"solver": {"max_cpu_time": 1000}}): with the default 0.5 s
+      deadline, machine load rather than the settings decides which solves fail.
 
 docs/benchmarks.md ("DRCMPC convergence") records what this measured. A replayed request starts
 cold, so it reproduces a study step exactly except for DRCMPC's one warm retry after a failed
