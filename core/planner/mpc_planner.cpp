@@ -456,14 +456,6 @@ PlanResponse MpcPlanner::plan(const PlanRequest& request) noexcept {
           warm = true;
           s = p->solver->solve(p->point, true);
           out.iterations += s.iterations;
-          if (!s.usable()) {
-            // From the old solution at mu_init_warm the widened constraint starts violated and
-            // the barrier cannot recover; a cold start at the widened radii usually can.
-            startPoint(*p, r, *inst, d_safe, false);
-            warm = false;
-            s = p->solver->solve(p->point, false);
-            out.iterations += s.iterations;
-          }
         }
       }
       if (widen && s.usable() && p == &inst->hard) {
