@@ -56,10 +56,10 @@ struct PlannerConfig {
   double dr_certificate_regularization = 1e-2;
   // DRCMPC's solver options over `solver`'s: adaptive mu, and at most dr_max_iterations per
   // attempt (the smaller of it and solver.max_iterations).
-  // Measured on 80 Scenario II steps (docs/benchmarks.md, "DRCMPC convergence"): monotone mu
-  // cycled at a fixed barrier parameter on the near-flat certificate directions; adaptive mu
-  // with the regularisation solved 2.4x more of the hard steps in 1/8 of the iterations, and
-  // no step that converged needed more than 200 iterations.
+  // Measured on 80 replayed Scenario II steps (docs/benchmarks.md, "DRCMPC convergence"):
+  // monotone mu cycled at a fixed barrier parameter on the near-flat certificate directions;
+  // with the regularisation and adaptive mu, 30 of 40 failing steps solved (0 before) in 1/8
+  // of the iterations, and a cap of 200 instead of 500 changed no outcome there.
   std::string dr_mu_strategy = "adaptive";
   int dr_max_iterations = 200;
   EmbeddingFeatureOptions features;
