@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "core/ocp/certificate_regularization.h"
 #include "core/ocp/dynamics_constraint.h"
@@ -18,10 +19,6 @@
 #include "core/solver/ipopt_solver.h"
 
 namespace drcmpc {
-
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}  // namespace
 
 const char* toString(PlanStatus s) {
   switch (s) {
@@ -69,7 +66,8 @@ void brakingPlan(const PlannerConfig& c, const State& x0, std::vector<Control>& 
     // section 2) a plan that has crossed py's bound can never come back, so every later
     // problem would be infeasible. The steering reaches theta = 0 in one step when it can
     // (no overshoot below the bound) and saturates otherwise.
-    const double heading = x[kTheta] > kPi ? x[kTheta] - 2.0 * kPi : x[kTheta];
+    const double heading =
+        x[kTheta] > std::numbers::pi ? x[kTheta] - 2.0 * std::numbers::pi : x[kTheta];
     double delta = 0.0;
     if (x[kV] > 0.0)
       delta = std::clamp(std::atan(-heading * c.model.wheelbase / (x[kV] * c.model.dt)),

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <utility>
 
 #include "core/planner/planner.h"
@@ -299,7 +300,7 @@ TEST(Planner, BrakingPlan) {
 TEST(Planner, BrakingPlanStraightensTheHeading) {
   const PlannerConfig c = testConfig();
   const BicycleModel model;
-  for (double theta0 : {0.05, 0.3, 2.0 * 3.14159265358979323846 - 0.1}) {
+  for (double theta0 : {0.05, 0.3, 2.0 * std::numbers::pi - 0.1}) {
     SCOPED_TRACE(theta0);
     std::vector<Control> u;
     std::vector<State> x;
@@ -312,7 +313,7 @@ TEST(Planner, BrakingPlanStraightensTheHeading) {
     }
     // Off by 0.05 rad at 10 m/s the heading is straight after one step; by 0.3 rad the
     // steering saturates and takes longer, but the heading is straight by the horizon's end.
-    const double off = std::min(x.back()[kTheta], 2.0 * 3.14159265358979323846 - x.back()[kTheta]);
+    const double off = std::min(x.back()[kTheta], 2.0 * std::numbers::pi - x.back()[kTheta]);
     EXPECT_LT(off, 1e-9);
     if (theta0 < 1.0) {
       for (size_t k = 1; k < x.size(); ++k) EXPECT_GE(x[k][kTheta], -1e-12);
