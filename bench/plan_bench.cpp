@@ -3,8 +3,11 @@
 // obstacles move at constant velocity; the episode restarts every 20 steps). "warm" keeps the
 // previous solution; "cold" forgets it before every solve. Counters: median / p90 solve time
 // [ms] and mean Ipopt iterations, so that the figures are robust to a noisy shared machine.
+// DRCMPC runs in both formulations (form 0: lifted, 1: condensed; PlannerConfig::dr_formulation).
+// not_solved counts steps whose status is not `solved`, fallback those that braked.
 //
 //   build/bin/plan_bench --benchmark_counters_tabular=true
+//   build/bin/plan_bench --benchmark_filter='planner:2/Ns:8/obstacles:1/warm:1' ...
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -49,19 +52,21 @@ void BM_Plan(benchmark::State& state) {
   const int obstacles = static_cast<int>(state.range(2));
   const bool warm = state.range(3) != 0;
   PlannerConfig config;
+  config.dr_formulation = state.range(4) == 0 ? DrFormulation::Lifted : DrFormulation::Condensed;
   auto planner = makePlanner(kind, config, kind == PlannerKind::Nmpc ? nullptr : model(samples));
   PlanRequest r = start(kind, obstacles);
   planner->plan(r);  // builds the NLP for this obstacle count outside the timing
   planner->resetWarmStart();
   std::vector<double> ms;
   double iterations = 0;
-  int step = 0, not_solved = 0;
+  int step = 0, not_solved = 0, fallback = 0;
   for (auto _ : state) {
     if (!warm) planner->resetWarmStart();
     const PlanResponse resp = planner->plan(r);
     ms.push_back(resp.solve_ms);
     iterations += resp.iterations;
     not_solved += resp.status != PlanStatus::Solved;
+    fallback += resp.status == PlanStatus::Fallback;
     if (++step == 20 || resp.states.size() < 2) {
       step = 0;
       r = start(kind, obstacles);
@@ -74,21 +79,27 @@ void BM_Plan(benchmark::State& state) {
   }
   state.counters["median_ms"] = quantile(ms, 0.5);
   state.counters["p90_ms"] = quantile(ms, 0.9);
+  state.counters["p99_ms"] = quantile(ms, 0.99);
   state.counters["iters"] = iterations / static_cast<double>(ms.size());
   state.counters["not_solved"] = not_solved;
-  state.SetLabel(std::string(toString(kind)) + (warm ? " warm" : " cold"));
+  state.counters["fallback"] = fallback;
+  std::string label = toString(kind);
+  if (kind == PlannerKind::Drcmpc) label += std::string(" ") + toString(config.dr_formulation);
+  state.SetLabel(label + (warm ? " warm" : " cold"));
 }
 
 void Args(benchmark::internal::Benchmark* b) {
   for (int warm : {1, 0}) {
-    for (int obs : {1, 2, 4}) b->Args({0, 8, obs, warm});
+    for (int obs : {1, 2, 4}) b->Args({0, 8, obs, warm, 0});
     for (int ns : {8, 16, 32, 64, 128, 256})
-      for (int obs : {1, 2, 4}) b->Args({1, ns, obs, warm});
-    for (int ns : {8, 16, 32, 64, 128, 256}) b->Args({2, ns, 1, warm});
-    for (int ns : {8, 32})
-      for (int obs : {2, 4}) b->Args({2, ns, obs, warm});
+      for (int obs : {1, 2, 4}) b->Args({1, ns, obs, warm, 0});
+    for (int form : {1, 0}) {
+      for (int ns : {8, 16, 32, 64, 128, 256}) b->Args({2, ns, 1, warm, form});
+      for (int ns : {8, 32})
+        for (int obs : {2, 4}) b->Args({2, ns, obs, warm, form});
+    }
   }
-  b->ArgNames({"planner", "Ns", "obstacles", "warm"})
+  b->ArgNames({"planner", "Ns", "obstacles", "warm", "form"})
       ->Iterations(40)
       ->Unit(benchmark::kMillisecond);
 }

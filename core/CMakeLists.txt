@@ -11,6 +11,8 @@ add_library(drcmpc_core
   risk/certified_bound.cpp
   risk/simplex_distance.cpp
   risk/dr_cvar_constraint.cpp
+  risk/smoothed_certificate.cpp
+  risk/dr_condensed_constraint.cpp
   ocp/nlp.cpp
   ocp/ocp_layout.cpp
   ocp/tracking_cost.cpp

@@ -70,6 +70,8 @@ PlannerConfig plannerConfigFromJson(const json& j) {
                  "soft_penalty",
                  "warm_start_radius",
                  "dr_warm_start",
+                 "dr_formulation",
+                 "dr_smoothing_gap",
                  "weights",
                  "solver",
                  "features",
@@ -100,6 +102,16 @@ PlannerConfig plannerConfigFromJson(const json& j) {
     if (!known)
       throw FieldError("dr_warm_start", "must be \"cold\", \"primal\" or \"primal_dual\"");
   }
+  if (auto it = j.find("dr_formulation"); it != j.end()) {
+    bool known = false;
+    for (DrFormulation f : {DrFormulation::Lifted, DrFormulation::Condensed})
+      if (it->is_string() && it->get<std::string>() == toString(f)) {
+        c.dr_formulation = f;
+        known = true;
+      }
+    if (!known) throw FieldError("dr_formulation", "must be \"lifted\" or \"condensed\"");
+  }
+  read(j, "dr_smoothing_gap", "", c.dr_smoothing_gap, 1e-12, 1.0);
   if (auto b = j.find("dr_radius_reaches_distributions"); b != j.end()) {
     if (!b->is_boolean())
       throw FieldError("dr_radius_reaches_distributions", "must be true or false");

@@ -14,6 +14,7 @@
 #include "core/planner/planner.h"
 #include "core/planner/request_validation.h"
 #include "core/risk/certified_bound.h"
+#include "core/risk/dr_condensed_constraint.h"
 #include "core/risk/dr_cvar_constraint.h"
 #include "core/risk/simplex_distance.h"
 #include "core/solver/ipopt_solver.h"
@@ -80,6 +81,12 @@ void brakingPlan(const PlannerConfig& c, const State& x0, std::vector<Control>& 
 
 namespace {
 
+// The condensed DR rows are undefined (the inner problem is unbounded) where the MMD ball holds
+// no distribution, so Ipopt must step back from there. Measured on the 40-step Scenario II
+// benchmark episode (2 obstacles, N_s = 8): widening by 1.0 x the start plan's distance gave
+// 15,293 inner failures and 12 braking steps; 1.5 x gave 1,600 and 1; 3 x gave 0 and 1.
+constexpr double kCondensedWideningFactor = 1.5;
+
 // One NLP (hard or soft) for a fixed obstacle count, with its solver and last solution.
 struct Problem {
   OcpLayout layout;
@@ -87,7 +94,8 @@ struct Problem {
   TrackingCost* cost = nullptr;
   DynamicsConstraint* dynamics = nullptr;
   std::vector<SafetyConstraint*> safety;
-  std::vector<DrCvarConstraint*> dr;
+  std::vector<DrCvarConstraint*> dr;                 // lifted DRCMPC
+  std::vector<DrCondensedConstraint*> dr_condensed;  // condensed DRCMPC
   std::unique_ptr<IpoptSolver> solver;
   std::vector<int> var_successor, row_successor;
   PrimalDual point;
@@ -114,6 +122,10 @@ class MpcPlanner final : public Planner {
                                   " differs from the planner's " + std::to_string(c_.horizon));
   }
   PlannerKind kind() const override { return kind_; }
+  // DRCMPC with the certificate variables in the NLP (PlannerConfig::dr_formulation).
+  bool lifted() const {
+    return kind_ == PlannerKind::Drcmpc && c_.dr_formulation == DrFormulation::Lifted;
+  }
   void resetWarmStart() override {
     for (auto& [n, inst] : instances_) inst->hard.has_last = inst->soft.has_last = false;
   }
@@ -158,7 +170,7 @@ Instance& MpcPlanner::instance(int n_obs) {
 void MpcPlanner::buildProblem(Instance& inst, Problem& p, int n_obs, bool soft) {
   const int N = c_.horizon;
   std::vector<int> ranks;
-  if (kind_ == PlannerKind::Drcmpc)
+  if (lifted())
     for (int i = 1; i <= N; ++i) ranks.push_back(static_cast<int>(model_->dr(i).phi.cols()));
   p.layout = OcpLayout(N, n_obs, ranks, soft);
   const OcpLayout& L = p.layout;
@@ -188,16 +200,20 @@ void MpcPlanner::buildProblem(Instance& inst, Problem& p, int n_obs, bool soft) 
         std::make_unique<CertificateRegularization>(L, c_.dr_certificate_regularization));
   p.dynamics = p.nlp->addConstraintSet(std::make_unique<DynamicsConstraint>(L, c_.model));
   for (int o = 0; o < n_obs; ++o) {
-    if (kind_ == PlannerKind::Drcmpc)
-      p.dr.push_back(p.nlp->addConstraintSet(std::make_unique<DrCvarConstraint>(
-          L, o, static_cast<const CkmePredictor&>(*inst.predictors[static_cast<size_t>(o)]))));
+    const ObstaclePredictor& predictor = *inst.predictors[static_cast<size_t>(o)];
+    if (lifted())
+      p.dr.push_back(p.nlp->addConstraintSet(
+          std::make_unique<DrCvarConstraint>(L, o, static_cast<const CkmePredictor&>(predictor))));
+    else if (kind_ == PlannerKind::Drcmpc)
+      p.dr_condensed.push_back(p.nlp->addConstraintSet(std::make_unique<DrCondensedConstraint>(
+          L, o, static_cast<const CkmePredictor&>(predictor))));
     else
       p.safety.push_back(p.nlp->addConstraintSet(
           std::make_unique<SafetyConstraint>(L, o, *inst.predictors[static_cast<size_t>(o)])));
   }
   p.nlp->finalize();
   SolverOptions options = c_.solver;
-  if (kind_ == PlannerKind::Drcmpc) {
+  if (lifted()) {
     options.mu_strategy = c_.dr_mu_strategy;
     options.max_iterations = std::min(c_.solver.max_iterations, c_.dr_max_iterations);
   }
@@ -210,7 +226,9 @@ void MpcPlanner::buildProblem(Instance& inst, Problem& p, int n_obs, bool soft) 
   const int dyn0 = p.nlp->rowOffset(p.dynamics);
   for (int r = 0; r < 4 * (N - 1); ++r)
     p.row_successor[static_cast<size_t>(dyn0 + r)] = dyn0 + r + 4;
-  for (SafetyConstraint* s : p.safety) {
+  std::vector<const ConstraintSet*> row_per_step(p.safety.begin(), p.safety.end());
+  row_per_step.insert(row_per_step.end(), p.dr_condensed.begin(), p.dr_condensed.end());
+  for (const ConstraintSet* s : row_per_step) {
     const int r0 = p.nlp->rowOffset(s);
     for (int r = 0; r < N - 1; ++r) p.row_successor[static_cast<size_t>(r0 + r)] = r0 + r + 1;
   }
@@ -245,6 +263,9 @@ void MpcPlanner::setParameters(Problem& p, const PlanRequest& r, double d_safe, 
   for (SafetyConstraint* s : p.safety) s->setSafeDistance(d_safe);
   for (size_t o = 0; o < p.dr.size(); ++o)
     p.dr[o]->setParameters(d_safe, alpha, eps.row(static_cast<Eigen::Index>(o)).transpose());
+  for (size_t o = 0; o < p.dr_condensed.size(); ++o)
+    p.dr_condensed[o]->setParameters(
+        d_safe, alpha, eps.row(static_cast<Eigen::Index>(o)).transpose(), c_.dr_smoothing_gap);
 }
 
 // Fills p.point with a start; returns whether it is a warm start.
@@ -293,6 +314,16 @@ bool MpcPlanner::startPoint(Problem& p, const PlanRequest& r, Instance& inst, do
           d.values(pt.x, g);
           for (int i = 1; i <= N; ++i)
             pt.x[L.slack(o, i)] = std::max(g[d.rowOfStep(i)], 0.0) + 1e-3;
+          continue;
+        }
+        if (!p.dr_condensed.empty()) {
+          const DrCondensedConstraint& d = *p.dr_condensed[static_cast<size_t>(o)];
+          for (int i = 1; i <= N; ++i) pt.x[L.slack(o, i)] = 0.0;
+          g.resize(d.rows());
+          d.values(pt.x, g);
+          // A row without a minimiser (NaN) starts with a unit slack; Ipopt moves away from it.
+          for (int i = 1; i <= N; ++i)
+            pt.x[L.slack(o, i)] = (std::isfinite(g[i - 1]) ? std::max(g[i - 1], 0.0) : 1.0) + 1e-3;
           continue;
         }
         for (int i = 1; i <= N; ++i) {
@@ -362,7 +393,7 @@ void MpcPlanner::fillPlan(const Problem& p, const Instance& inst, const PlanRequ
       Eigen::VectorXd z;
       cp.context(i, plan, z);
       const DrStepData& dr = model_->dr(i);
-      const Eigen::MatrixXd ph = p.dr[static_cast<size_t>(o)]->samplePositions(i);
+      const Eigen::MatrixXd ph = dr.Y.rowwise() + cp.base(i).transpose();
       CertifiedBoundInput in;
       in.c = (ph.rowwise() - x.segment<2>(L.x(i, kPx)).transpose()).rowwise().squaredNorm();
       in.c = (d_safe - in.c.array()).matrix();
@@ -435,17 +466,21 @@ PlanResponse MpcPlanner::plan(const PlanRequest& request) noexcept {
       setParameters(*p, r, d_safe, alpha, v_ref, eps_eff);
       // DRCMPC starts cold (PlannerConfig::dr_warm_start); the previous solution is kept for
       // one warm retry of the hard problem if the cold solve fails.
-      const bool dr_cold = kind_ == PlannerKind::Drcmpc && c_.dr_warm_start == DrWarmStart::Cold;
+      const bool dr_cold = lifted() && c_.dr_warm_start == DrWarmStart::Cold;
       const bool can_retry_warm = dr_cold && p == &inst->hard && p->has_last;
       PrimalDual previous;
       if (can_retry_warm) previous = p->point;
       bool warm = startPoint(*p, r, *inst, d_safe, !dr_cold);
-      if (widen && p == &inst->hard) {
-        eps_eff += distanceToDistributions(*p, *inst);
+      if (widen) {
+        // Each problem's own start point must see a ball that reaches a distribution (the soft
+        // problem starts elsewhere than the hard one); the radii only ever grow. The condensed
+        // rows are undefined where the ball holds no distribution, so they get room for the
+        // distance to grow as the plan moves during the solve (docs/design.md, decision 15).
+        const double factor = lifted() ? 1.0 : kCondensedWideningFactor;
+        eps_eff = eps_eff.cwiseMax(eps_req + factor * distanceToDistributions(*p, *inst));
         setParameters(*p, r, d_safe, alpha, v_ref, eps_eff);
       }
-      const bool with_multipliers =
-          warm && !(kind_ == PlannerKind::Drcmpc && c_.dr_warm_start == DrWarmStart::Primal);
+      const bool with_multipliers = warm && !(lifted() && c_.dr_warm_start == DrWarmStart::Primal);
       SolveSummary s = p->solver->solve(p->point, with_multipliers);
       out.iterations += s.iterations;
       if (can_retry_warm && !s.usable()) {
@@ -540,6 +575,10 @@ PlanResponse MpcPlanner::plan(const PlanRequest& request) noexcept {
 std::unique_ptr<Planner> makePlanner(PlannerKind kind, const PlannerConfig& config,
                                      std::shared_ptr<const FittedCkme> model) {
   return std::make_unique<MpcPlanner>(kind, config, std::move(model));
+}
+
+const char* toString(DrFormulation f) {
+  return f == DrFormulation::Lifted ? "lifted" : "condensed";
 }
 
 const char* toString(DrWarmStart w) {

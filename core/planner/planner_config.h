@@ -28,6 +28,14 @@ struct ControlBox {
 enum class DrWarmStart { Cold, Primal, PrimalDual };
 const char* toString(DrWarmStart w);
 
+// How DRCMPC poses its DR-CVaR constraint to Ipopt (docs/design.md, decision 15):
+//   lifted     the certificate (w, t, g0) of every step and obstacle is a block of NLP variables,
+//              with 2m + 1 rows per step (core/risk/dr_cvar_constraint.h)
+//   condensed  one row per step and obstacle, the smoothed certified bound evaluated by an inner
+//              barrier solve with exact implicit derivatives (core/risk/dr_condensed_constraint.h)
+enum class DrFormulation { Lifted, Condensed };
+const char* toString(DrFormulation f);
+
 struct PlannerConfig {
   int horizon = 8;  // N
   BicycleModel model;
@@ -44,7 +52,12 @@ struct PlannerConfig {
   // Warm start only when the new x(0) is within this distance of the previous plan's x(1)
   // (weighted max-norm over [px, py, theta, v]): otherwise the previous plan is unrelated.
   double warm_start_radius = 1.0;
+  // The lifted formulation's start (condensed DRCMPC warm-starts like NMPC and CMPC).
   DrWarmStart dr_warm_start = DrWarmStart::Cold;
+  DrFormulation dr_formulation = DrFormulation::Condensed;
+  // [m^2] condensed only: the largest excess of a smoothed row over the exact certified bound
+  // (the inner barrier parameter is gap / (2m + 2)). Smaller is tighter and more curved.
+  double dr_smoothing_gap = 1e-3;
   // DRCMPC: widen each step's MMD radius by the distance from the CKME embedding to the nearest
   // probability distribution (at the solve's starting plan), so that the ambiguity set is never
   // empty. The CKME weights have entries of either sign and the paper's radius alone often

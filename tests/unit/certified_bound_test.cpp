@@ -13,53 +13,14 @@
 #include <random>
 #include <vector>
 
+#include "certificate_instances.h"
+
 namespace drcmpc {
 namespace {
 
+using namespace test;
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// RBF Gram matrix k(a, b) = exp(-|a - b|^2 / (2 l^2)) between the rows of A and B.
-Eigen::MatrixXd gram(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double l) {
-  Eigen::MatrixXd K(A.rows(), B.rows());
-  for (int i = 0; i < A.rows(); ++i)
-    for (int j = 0; j < B.rows(); ++j)
-      K(i, j) = std::exp(-(A.row(i) - B.row(j)).squaredNorm() / (2 * l * l));
-  return K;
-}
-
-// f = sum_i a_i k(., x_i) has f(x_j) = (K a)_j and ||f||^2 = a^T K a; with K = L L^T and
-// w = L^T a, f_j = L.row(j) w and ||f|| = ||w||: Phi = L.
-Eigen::MatrixXd choleskyFeatures(const Eigen::MatrixXd& pts, double l) {
-  return Eigen::LLT<Eigen::MatrixXd>(gram(pts, pts, l)).matrixL();
-}
-
-// Nystrom features on inducing points Z: Phi = K_xZ L_Z^{-T} with K_ZZ = L_Z L_Z^T, again with
-// f_j = Phi_j w and ||f|| = ||w|| for f in the span of k(., z_i).
-Eigen::MatrixXd nystromFeatures(const Eigen::MatrixXd& pts, const Eigen::MatrixXd& z, double l) {
-  const Eigen::MatrixXd lz = Eigen::LLT<Eigen::MatrixXd>(gram(z, z, l)).matrixL();
-  const Eigen::MatrixXd kxz = gram(pts, z, l);
-  return lz.triangularView<Eigen::Lower>().solve(kxz.transpose()).transpose();
-}
-
-// Obstacle sample positions on a jittered grid with the given spacing [m].
-Eigen::MatrixXd samplePositions(int m, double spacing, std::mt19937& rng) {
-  std::uniform_real_distribution<double> jitter(-0.2 * spacing, 0.2 * spacing);
-  const int side = static_cast<int>(std::ceil(std::sqrt(double(m))));
-  Eigen::MatrixXd p(m, 2);
-  for (int j = 0; j < m; ++j) {
-    p(j, 0) = spacing * (j % side) + jitter(rng);
-    p(j, 1) = spacing * (j / side) + jitter(rng);
-  }
-  return p;
-}
-
-// c_j = d_safe - ||p - p_hat_j||^2 [m^2].
-Eigen::VectorXd losses(const Eigen::Vector2d& p, const Eigen::MatrixXd& samples, double d_safe) {
-  Eigen::VectorXd c(samples.rows());
-  for (int j = 0; j < samples.rows(); ++j)
-    c(j) = d_safe - (p.transpose() - samples.row(j)).squaredNorm();
-  return c;
-}
 
 // The primal objective, evaluated from its definition.
 double objective(const CertifiedBoundInput& in, double t, double g0, const Eigen::VectorXd& w) {
@@ -70,23 +31,6 @@ double objective(const CertifiedBoundInput& in, double t, double g0, const Eigen
 double worstSlack(const CertifiedBoundInput& in, double t, double g0, const Eigen::VectorXd& w) {
   const Eigen::VectorXd f = (in.phi * w).array() + g0;
   return std::min((f - in.c).minCoeff() - t, f.minCoeff());
-}
-
-// A realistic instance: m samples 0.5 m apart, Cholesky features (r = m) with length scale 0.5,
-// the vehicle 1.5 m from the cloud's centre, d_safe = 0.5 m^2.
-CertifiedBoundInput realistic(int m, std::mt19937& rng, double eps, double alpha) {
-  CertifiedBoundInput in;
-  const Eigen::MatrixXd pts = samplePositions(m, 0.5, rng);
-  const Eigen::Vector2d centre = pts.colwise().mean().transpose();
-  in.c = losses(centre + Eigen::Vector2d(1.2, 0.9), pts, 0.5);
-  in.phi = choleskyFeatures(pts, 0.5);
-  std::uniform_real_distribution<double> u(0.5, 1.5);
-  in.beta.resize(m);
-  for (int j = 0; j < m; ++j) in.beta(j) = u(rng);
-  in.beta /= in.beta.sum();
-  in.epsilon = eps;
-  in.alpha = alpha;
-  return in;
 }
 
 // Three samples 0.3-1 m apart with Cholesky features (length scale 0.5); K_jj = 1, so every row
@@ -320,28 +264,6 @@ TEST(CertifiedBound, InvalidInputsThrow) {
   throws([&](CertifiedBoundInput& in) { in.phi(2, 1) = kInf; });
   EXPECT_THROW(certifiedBound(good, 0.0), std::invalid_argument);
   EXPECT_THROW(certifiedBound(good, -1e-9), std::invalid_argument);
-}
-
-// Instances the planner produces: m = 9 with r = 9, and m = 65 with r = 20 Nystrom features.
-std::vector<CertifiedBoundInput> plannerInstances() {
-  std::mt19937 rng(21);
-  std::vector<CertifiedBoundInput> out;
-  for (double eps : {0.01, 0.1, 0.5})
-    for (double alpha : {0.05, 0.2}) out.push_back(realistic(9, rng, eps, alpha));
-  std::uniform_int_distribution<int> pick(0, 64);
-  for (double eps : {0.02, 0.2}) {
-    CertifiedBoundInput in;
-    const Eigen::MatrixXd pts = samplePositions(65, 0.3, rng);
-    Eigen::MatrixXd z(20, 2);
-    for (int i = 0; i < 20; ++i) z.row(i) = pts.row(pick(rng));
-    in.phi = nystromFeatures(pts, z, 0.5);
-    in.c = losses(pts.colwise().mean().transpose() + Eigen::Vector2d(1.5, -0.5), pts, 0.5);
-    in.beta = Eigen::VectorXd::Constant(65, 1.0 / 65);
-    in.epsilon = eps;
-    in.alpha = 0.1;
-    out.push_back(in);
-  }
-  return out;
 }
 
 TEST(CertifiedBound, ReturnedPointIsFeasibleAndAttainsTheBound) {

@@ -6,7 +6,9 @@
 #include "core/ocp/dynamics_constraint.h"
 #include "core/ocp/safety_constraint.h"
 #include "core/ocp/tracking_cost.h"
+#include "core/risk/dr_condensed_constraint.h"
 #include "core/risk/dr_cvar_constraint.h"
+#include "core/risk/simplex_distance.h"
 #include "derivative_check.h"
 #include "test_fixtures.h"
 
@@ -97,6 +99,45 @@ TEST(OcpDerivatives, DrCvarSetsAtRandomPoints) {
         checkNlpDerivatives(nlp, randomPoint(L, seed), seed,
                             std::string("dr-cvar ") + toString(out) + (soft ? " soft" : ""));
     }
+}
+
+TEST(OcpDerivatives, DrCondensedSetsAtRandomPoints) {
+  // The condensed rows evaluate an inner solve per step; their derivatives come from its implicit
+  // differentiation composed with c(p(i)) and b(z_i). Each smoothing level, both output forms,
+  // hard and soft, and a far obstacle (all samples safe) as well as a near one.
+  for (CkmeOutput out : {CkmeOutput::ResidualCv, CkmeOutput::Position})
+    for (bool soft : {false, true})
+      for (double obstacle_x : {3.0, 6.0}) {
+        auto model = fixtureCkme(8, out);
+        CkmePredictor pred(model);
+        pred.prepare(State(0, 0.5, 0, 10), State(obstacle_x, 0.7, 0.05, 1));
+        OcpLayout L(8, 1, {}, soft);
+        Nlp nlp(L.size());
+        auto* dr = nlp.addConstraintSet(std::make_unique<DrCondensedConstraint>(L, 0, pred));
+        nlp.finalize();
+        for (double gap : {1e-2, 1e-3}) {
+          for (unsigned seed : {8u, 9u}) {
+            const Eigen::VectorXd x = randomPoint(L, seed);
+            // As the planner does: each step's radius reaches a distribution at this plan (the
+            // CKME weights have either sign), with margin for the finite differences' steps.
+            Eigen::VectorXd eps(8), plan, z;
+            for (int i = 1; i <= 8; ++i) {
+              stackPlan(L, x, i - 1, plan);
+              pred.context(i, plan, z);
+              const Eigen::VectorXd beta = model->sampleWeights(model->step(i).beta(z));
+              eps[i - 1] = 0.1 + mmdDistanceToSimplex(model->dr(i).phi, beta).distance;
+            }
+            dr->setParameters(0.5, 0.1, eps, gap);
+            Eigen::VectorXd g(nlp.constraints());
+            nlp.constraintValues(x, g);
+            ASSERT_TRUE(g.allFinite());
+            checkNlpDerivatives(nlp, x, seed,
+                                std::string("dr-condensed ") + toString(out) +
+                                    (soft ? " soft" : "") + " obstacle x " +
+                                    std::to_string(obstacle_x) + " gap " + std::to_string(gap));
+          }
+        }
+      }
 }
 
 }  // namespace

@@ -1,0 +1,169 @@
+#include "core/risk/dr_condensed_constraint.h"
+
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+
+#include "core/ocp/safety_constraint.h"
+
+namespace drcmpc {
+namespace {
+
+// The inner problem's cone needs a positive radius. A smaller one is raised to this: B grows with
+// epsilon, so that only tightens the constraint, by at most kMinEpsilon ||w|| / alpha.
+constexpr double kMinEpsilon = 1e-6;
+
+}  // namespace
+
+DrCondensedConstraint::DrCondensedConstraint(const OcpLayout& layout, int obstacle,
+                                             const CkmePredictor& predictor)
+    : layout_(layout),
+      obstacle_(obstacle),
+      predictor_(predictor),
+      steps_(static_cast<size_t>(layout.horizon)) {
+  for (int i = 1; i <= layout_.horizon; ++i)
+    steps_[static_cast<size_t>(i - 1)].certificate.setFeatures(predictor_.ckme().dr(i).phi);
+}
+
+void DrCondensedConstraint::setParameters(double d_safe, double alpha,
+                                          const Eigen::VectorXd& epsilon_per_step, double gap) {
+  if (epsilon_per_step.size() != layout_.horizon)
+    throw std::invalid_argument("DrCondensedConstraint: one epsilon per step expected");
+  d_safe_ = d_safe;
+  for (int i = 1; i <= layout_.horizon; ++i) {
+    Step& s = steps_[static_cast<size_t>(i - 1)];
+    s.certificate.setParameters(std::max(epsilon_per_step[i - 1], kMinEpsilon), alpha, gap);
+    s.solved = s.has_derivatives = false;
+    s.at.resize(0);
+  }
+}
+
+void DrCondensedConstraint::resetWarmStart() {
+  for (Step& s : steps_) {
+    s.certificate.resetWarmStart();
+    s.solved = s.has_derivatives = false;
+    s.at.resize(0);
+  }
+}
+
+int DrCondensedConstraint::takeInnerSteps() const {
+  const int n = inner_steps_;
+  inner_steps_ = 0;
+  return n;
+}
+
+std::vector<int> DrCondensedConstraint::blockIndices(int i) const {
+  std::vector<int> idx;
+  for (int k = 1; k <= i; ++k) {
+    idx.push_back(layout_.x(k, kPx));
+    idx.push_back(layout_.x(k, kPy));
+  }
+  return idx;
+}
+
+bool DrCondensedConstraint::evaluate(int i, const Eigen::VectorXd& x, bool with_derivatives) const {
+  Step& s = steps_[static_cast<size_t>(i - 1)];
+  stackPlan(layout_, x, i, plan_);
+  const bool same_point = s.at.size() == plan_.size() && s.at == plan_;
+  if (same_point && (!s.solved || !with_derivatives || s.has_derivatives)) return s.solved;
+
+  const DrStepData& dr = predictor_.ckme().dr(i);
+  const CkmeStep& st = predictor_.ckme().step(i);
+  const int m = static_cast<int>(dr.Y.rows()), np = 2 * (i - 1);
+  const Eigen::Vector2d p = plan_.tail<2>();
+  const Eigen::Vector2d base = predictor_.base(i);
+  // The context depends on p(1..i-1) only.
+  predictor_.context(i, plan_.head(np), context_);
+  st.kernelVector(context_, kernel_);
+  if (!same_point) {
+    losses_.resize(m);
+    for (int j = 0; j < m; ++j)
+      losses_[j] = d_safe_ - (p - base - dr.Y.row(j).transpose()).squaredNorm();
+    weights_ = dr.e;
+    weights_.noalias() += dr.M.transpose() * kernel_;
+    s.at = plan_;
+    s.has_derivatives = false;
+    s.solved = s.certificate.solve(losses_, weights_);
+    inner_steps_ += s.certificate.newtonSteps();
+  }
+  if (!s.solved || !with_derivatives) return s.solved;
+
+  // theta(x) = (c, b) over x = [p(1..i-1), p(i)]: c depends on p(i), b on the context.
+  const int nx = 2 * i;
+  loss_jacobian_.setZero(m, nx);
+  for (int j = 0; j < m; ++j)
+    loss_jacobian_.row(j).tail<2>() = -2.0 * (p - base - dr.Y.row(j).transpose()).transpose();
+  weights_jacobian_.setZero(dr.phi.cols(), nx);
+  if (np > 0) {
+    st.inputKernel().jacobian(st.contexts(), context_, kernel_, kernel_jacobian_);
+    weights_jacobian_.leftCols(np).noalias() =
+        dr.M.transpose() * kernel_jacobian_.middleCols(2, np);
+  }
+  s.certificate.chain(loss_jacobian_, weights_jacobian_, s.grad, s.hess);
+  // Second derivatives of theta itself: d2c_j/dp(i)2 = -2 I, and sum_q (dG/db_q) d2b_q is the
+  // Hessian of k(z)^T (M dG/db) in the context.
+  s.hess.bottomRightCorner<2, 2>().diagonal().array() -= 2.0 * s.certificate.gradientC().sum();
+  if (np > 0) {
+    const Eigen::VectorXd coefficients = dr.M * s.certificate.gradientB();
+    st.inputKernel().weightedHessian(st.contexts(), context_, kernel_, coefficients,
+                                     kernel_hessian_);
+    s.hess.topLeftCorner(np, np) += kernel_hessian_.block(2, 2, np, np);
+  }
+  s.has_derivatives = true;
+  return true;
+}
+
+void DrCondensedConstraint::bounds(Eigen::Ref<Eigen::VectorXd> lo,
+                                   Eigen::Ref<Eigen::VectorXd> hi) const {
+  lo.setConstant(-std::numeric_limits<double>::infinity());
+  hi.setZero();
+}
+
+void DrCondensedConstraint::values(const Eigen::VectorXd& x, Eigen::Ref<Eigen::VectorXd> g) const {
+  for (int i = 1; i <= layout_.horizon; ++i) {
+    const Step& s = steps_[static_cast<size_t>(i - 1)];
+    g[i - 1] =
+        evaluate(i, x, false) ? s.certificate.value() : std::numeric_limits<double>::quiet_NaN();
+    if (layout_.soft) g[i - 1] -= x[layout_.slack(obstacle_, i)];
+  }
+}
+
+void DrCondensedConstraint::jacobianStructure(std::vector<SparseEntry>& out) const {
+  for (int i = 1; i <= layout_.horizon; ++i) {
+    for (int v : blockIndices(i)) out.push_back({i - 1, v});
+    if (layout_.soft) out.push_back({i - 1, layout_.slack(obstacle_, i)});
+  }
+}
+
+void DrCondensedConstraint::jacobianValues(const Eigen::VectorXd& x, double* v) const {
+  int n = 0;
+  for (int i = 1; i <= layout_.horizon; ++i) {
+    const Step& s = steps_[static_cast<size_t>(i - 1)];
+    const bool ok = evaluate(i, x, true);
+    for (int k = 0; k < 2 * i; ++k)
+      v[n++] = ok ? s.grad[k] : std::numeric_limits<double>::quiet_NaN();
+    if (layout_.soft) v[n++] = -1.0;
+  }
+}
+
+void DrCondensedConstraint::hessianStructure(std::vector<SparseEntry>& out) const {
+  for (int i = 1; i <= layout_.horizon; ++i) appendLowerBlock(blockIndices(i), out);
+}
+
+void DrCondensedConstraint::hessianValues(const Eigen::VectorXd& x,
+                                          const Eigen::Ref<const Eigen::VectorXd>& lambda,
+                                          double* v) const {
+  int n = 0;
+  for (int i = 1; i <= layout_.horizon; ++i) {
+    const Step& s = steps_[static_cast<size_t>(i - 1)];
+    if (evaluate(i, x, true)) {
+      n += fillLowerBlock(lambda[i - 1] * s.hess, v + n);
+    } else {
+      const int entries = i * (2 * i + 1);  // lower triangle of a 2i x 2i block
+      std::fill(v + n, v + n + entries, 0.0);
+      n += entries;
+    }
+  }
+}
+
+}  // namespace drcmpc

@@ -1,0 +1,350 @@
+#include "core/risk/smoothed_certificate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace drcmpc {
+namespace {
+
+// Newton's method stops once the decrement lambda (in the barrier's own metric) is below this:
+// the value is then within about mu sqrt(nu) lambda of the centre's, far below any tolerance the
+// planner uses, so that values and derivatives are consistent for the outer solver.
+constexpr double kFinalDecrement = 1e-10;
+constexpr double kRoundingDecrement = 1e-6;
+// Path following of a cold start: each stage centres to this decrement, then divides mu by
+// kMuShrink. Stages start at kMuStart (slacks and objective are O(1) to O(10) there).
+constexpr double kStageDecrement = 0.5;
+constexpr double kMuShrink = 10.0;
+constexpr double kMuStart = 10.0;
+// Steps per centring: quadratic convergence needs a handful; the cap only stops a stall (or a
+// barrier problem that is unbounded below).
+constexpr int kMaxStageSteps = 30;
+constexpr int kMaxWarmSteps = 20;
+constexpr int kMaxBacktracks = 60;
+
+}  // namespace
+
+void SmoothedCertificate::setFeatures(const Mat& phi) {
+  if (phi.rows() < 1 || phi.cols() < 1 || !phi.allFinite())
+    throw std::invalid_argument("SmoothedCertificate: features must be a non-empty finite matrix");
+  const int m = static_cast<int>(phi.rows()), r = static_cast<int>(phi.cols());
+  if (m != m_ || r != r_) has_solution_ = false;
+  m_ = m;
+  r_ = r;
+  n_ = r + 3;
+  Mat gt(r + 1, m);
+  gt.row(0).setOnes();
+  gt.bottomRows(r) = phi.transpose();
+  Eigen::ColPivHouseholderQR<Mat> qr(gt);
+  // Only rounding-level dependence counts as null (see certified_bound.cpp).
+  qr.setThreshold(64 * std::numeric_limits<double>::epsilon() * std::max(m, r + 1));
+  k_ = static_cast<int>(qr.rank());
+  const Mat q = qr.householderQ();
+  kmat_ = gt.transpose() * q.leftCols(k_);
+  wmap_ = q.bottomRows(r);
+  z0_ = q.row(0).transpose();
+  for (Vec* v : {&s1_, &s2_, &s1_try_, &s2_try_, &tmp_m_, &gc_, &a1v_, &a2v_}) v->setZero(m);
+  for (Vec* v : {&grad_, &dz_, &vp_, &qmv_}) v->setZero(n_);
+  if (z_.size() != n_) z_.setZero(n_);
+  z_try_.setZero(n_);
+  hess_.setZero(n_, n_);
+  f_.setZero(n_);
+}
+
+void SmoothedCertificate::setParameters(double epsilon, double alpha, double gap) {
+  if (m_ == 0) throw std::invalid_argument("SmoothedCertificate: setFeatures first");
+  if (!(epsilon > 0) || !std::isfinite(epsilon))
+    throw std::invalid_argument("SmoothedCertificate: epsilon must be finite and > 0");
+  if (!(alpha > 0 && alpha < 1))
+    throw std::invalid_argument("SmoothedCertificate: alpha must lie in (0, 1)");
+  if (!(gap > 0) || !std::isfinite(gap))
+    throw std::invalid_argument("SmoothedCertificate: gap must be finite and > 0");
+  eps_ = epsilon;
+  alpha_ = alpha;
+  gap_ = gap;
+  mu_ = gap / (2.0 * m_ + 2.0);
+}
+
+double SmoothedCertificate::g0() const { return z0_.dot(z_.segment(1, r_ + 1)); }
+
+SmoothedCertificate::Vec SmoothedCertificate::w() const { return wmap_ * z_.segment(1, r_ + 1); }
+
+bool SmoothedCertificate::slacks(const Vec& z) {
+  s2_try_.noalias() = kmat_ * z.segment(1, k_);
+  s1_try_ = s2_try_ - c_;
+  s1_try_.array() -= z(0);
+  if (!((s1_try_.array() > 0).all() && (s2_try_.array() > 0).all())) return false;
+  const double nw = (wmap_ * z.segment(1, r_ + 1)).norm(), u = z(n_ - 1);
+  if (!(u > nw)) return false;
+  // Factored so that a point near the cone's boundary keeps its relative accuracy.
+  q_try_ = (u - nw) * (u + nw);
+  return q_try_ > 0 && std::isfinite(q_try_);
+}
+
+void SmoothedCertificate::newtonSystem(double mu) {
+  const int iu = n_ - 1;
+  const auto yt = z_.segment(1, r_ + 1);
+  const Vec wv = wmap_ * yt;
+  const Vec wtw = wmap_.transpose() * wv;  // W^T w
+  const double u = z_(iu);
+  // Gradient of phi / mu = f^T z / mu + Psi(z).
+  grad_ = f_ / mu;
+  grad_(0) += s1_.cwiseInverse().sum();
+  tmp_m_ = s1_.cwiseInverse() + s2_.cwiseInverse();
+  grad_.segment(1, k_).noalias() -= kmat_.transpose() * tmp_m_;
+  grad_.segment(1, r_ + 1) += (2.0 / q_) * wtw;
+  grad_(iu) -= 2.0 * u / q_;
+  // Hessian of Psi: the rows' sum of a a^T / s^2, then the cone's.
+  hess_.setZero();
+  const Vec i1 = s1_.cwiseInverse().cwiseAbs2(), i2 = s2_.cwiseInverse().cwiseAbs2();
+  hess_(0, 0) = i1.sum();
+  hess_.block(1, 0, k_, 1).noalias() = -kmat_.transpose() * i1;
+  hess_.block(0, 1, 1, k_) = hess_.block(1, 0, k_, 1).transpose();
+  tmp_m_ = (i1 + i2).cwiseSqrt();
+  kd_.noalias() = tmp_m_.asDiagonal() * kmat_;
+  hess_.block(1, 1, k_, k_).noalias() = kd_.transpose() * kd_;
+  // -log(u^2 - ||W y||^2): 4 W^T w w^T W / q^2 + 2 W^T W / q, with W^T W = I - z0 z0^T.
+  auto hyy = hess_.block(1, 1, r_ + 1, r_ + 1);
+  hyy.noalias() += (4.0 / (q_ * q_)) * wtw * wtw.transpose();
+  hyy.diagonal().array() += 2.0 / q_;
+  hyy.noalias() -= (2.0 / q_) * z0_ * z0_.transpose();
+  hess_.block(1, iu, r_ + 1, 1) = (-4.0 * u / (q_ * q_)) * wtw;
+  hess_.block(iu, 1, 1, r_ + 1) = hess_.block(1, iu, r_ + 1, 1).transpose();
+  hess_(iu, iu) = 2.0 * (u * u + wv.squaredNorm()) / (q_ * q_);
+  // Jacobi scaling before the factorisation: the rows' curvatures span many orders of magnitude
+  // (1/s^2 of far samples' rows against nearly active ones), and a factorisation of the scaled
+  // matrix keeps each direction's relative accuracy.
+  scale_ = hess_.diagonal().cwiseMax(std::numeric_limits<double>::min()).cwiseSqrt().cwiseInverse();
+  ldlt_.compute(scale_.asDiagonal() * hess_ * scale_.asDiagonal());
+  factored_ = ldlt_.info() == Eigen::Success && (ldlt_.vectorD().array() > 0).all();
+}
+
+double SmoothedCertificate::lineSearch(double mu) {
+  // Exact minimisation of phi / mu along dz_ by safeguarded Newton in the step length h: the
+  // restriction of a self-concordant function to a line is self-concordant, so a few O(m)
+  // iterations give the minimiser, usually a step far longer than the damped 1 / (1 + lambda).
+  ds2_.noalias() = kmat_ * dz_.segment(1, k_);
+  ds1_ = ds2_;
+  ds1_.array() -= dz_(0);
+  const Vec wv = wmap_ * z_.segment(1, r_ + 1), dw = wmap_ * dz_.segment(1, r_ + 1);
+  const double u = z_(n_ - 1), du = dz_(n_ - 1);
+  const double p1 = u * du - wv.dot(dw), p2 = du * du - dw.squaredNorm();
+  double hi = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < m_; ++j) {
+    if (ds1_(j) < 0) hi = std::min(hi, -s1_(j) / ds1_(j));
+    if (ds2_(j) < 0) hi = std::min(hi, -s2_(j) / ds2_(j));
+  }
+  // The cone's boundary: the smallest positive root of q(h) = q + 2 p1 h + p2 h^2, without
+  // cancellation; and u must stay positive.
+  const double disc = p1 * p1 - p2 * q_;
+  if (disc >= 0) {
+    const double sq = std::sqrt(disc), qq = p1 >= 0 ? -(p1 + sq) : -(p1 - sq);
+    if (qq != 0)
+      for (const double root : {qq / p2, q_ / qq})
+        if (root > 0) hi = std::min(hi, root);
+  }
+  if (du < 0) hi = std::min(hi, -u / du);
+  if (!(hi < std::numeric_limits<double>::infinity())) hi = 1e6;
+  const double slope = f_.dot(dz_) / mu;
+  double lo = 0, h = std::min(1.0, 0.5 * hi);
+  for (int it = 0; it < 30; ++it) {
+    double g = slope, curv = 0;
+    for (int j = 0; j < m_; ++j) {
+      const double a = ds1_(j) / (s1_(j) + h * ds1_(j)), b = ds2_(j) / (s2_(j) + h * ds2_(j));
+      g -= a + b;
+      curv += a * a + b * b;
+    }
+    const double q = q_ + h * (2 * p1 + h * p2), dq = 2 * (p1 + h * p2);
+    g -= dq / q;
+    curv += (dq * dq - 2 * p2 * q) / (q * q);
+    if (g < 0)
+      lo = h;
+    else
+      hi = h;
+    if (g * g <= 1e-12 * curv) break;
+    double next = h - g / curv;
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    h = next;
+  }
+  return h;
+}
+
+bool SmoothedCertificate::centre(double mu, double decrement, int max_steps) {
+  double previous = std::numeric_limits<double>::infinity();
+  for (int it = 0;; ++it) {
+    newtonSystem(mu);
+    if (!factored_) return false;
+    dz_ = -newtonSolve(grad_);
+    const double lam2 = -grad_.dot(dz_);
+    if (!std::isfinite(lam2) || lam2 < 0) return false;
+    if (lam2 <= decrement * decrement) return true;
+    // At small mu the gradient f / mu + grad Psi cancels between large terms: once Newton's
+    // quadratic convergence stops (the decrement no longer shrinks) rounding is the floor.
+    if (lam2 <= kRoundingDecrement * kRoundingDecrement && lam2 > 0.25 * previous) return true;
+    previous = lam2;
+    if (it >= max_steps) return false;
+    // Near the centre the Newton step itself is best (quadratic convergence); further out the
+    // exact line search along it. The backtracking only absorbs rounding.
+    double h = lam2 < 1e-2 ? 1.0 : lineSearch(mu);
+    bool moved = false;
+    for (int bt = 0; bt < kMaxBacktracks && h > 0; ++bt, h *= 0.5) {
+      z_try_ = z_ + h * dz_;
+      if (!slacks(z_try_)) continue;
+      z_.swap(z_try_);
+      s1_.swap(s1_try_);
+      s2_.swap(s2_try_);
+      q_ = q_try_;
+      moved = true;
+      break;
+    }
+    ++steps_;
+    if (!moved) return false;
+    // Every distribution's CVaR is at least min_j c_j, so a feasible value below it proves the
+    // dual empty (B = -inf): the barrier problem has no minimiser, stop looking for one.
+    if (provesUnbounded()) {
+      unbounded_ = true;
+      return false;
+    }
+  }
+}
+
+bool SmoothedCertificate::provesUnbounded() const {
+  return f_.dot(z_) < c_.minCoeff() - 1e-9 * (1.0 + c_.cwiseAbs().maxCoeff());
+}
+
+bool SmoothedCertificate::coldStart() {
+  // (g0, w) = (1, 0): every s2 = 1; t puts every s1 >= 1; u = 1 inside the cone.
+  z_.setZero(n_);
+  z_.segment(1, r_ + 1) = z0_;
+  z_(0) = (1.0 - c_.array()).minCoeff() - 1.0;
+  z_(n_ - 1) = 1.0;
+  if (!slacks(z_)) return false;
+  s1_ = s1_try_;
+  s2_ = s2_try_;
+  q_ = q_try_;
+  // Start at the mu whose centre the start point is nearest (in the barrier's metric): with
+  // g = grad Psi, lambda^2(mu) = a / mu^2 + 2 b / mu + c is least at mu = -a / b.
+  newtonSystem(1.0);
+  if (!factored_) return false;
+  grad_ -= f_;  // grad Psi alone
+  dz_ = newtonSolve(f_);
+  const double a = f_.dot(dz_), b = grad_.dot(dz_);
+  const double mu_start = b < 0 ? std::min(-a / b, kMuStart) : kMuStart;
+  for (double mu = std::max(mu_start, mu_);; mu = std::max(mu / kMuShrink, mu_)) {
+    const bool last = mu <= mu_;
+    if (!centre(mu, last ? kFinalDecrement : kStageDecrement, kMaxStageSteps)) return false;
+    if (last) return true;
+  }
+}
+
+bool SmoothedCertificate::solve(const Vec& c, const Vec& b) {
+  if (c.size() != m_ || b.size() != r_)
+    throw std::invalid_argument("SmoothedCertificate::solve: c has " + std::to_string(c.size()) +
+                                " entries and b " + std::to_string(b.size()) + ", expected " +
+                                std::to_string(m_) + " and " + std::to_string(r_));
+  if (!(mu_ > 0)) throw std::invalid_argument("SmoothedCertificate: setParameters first");
+  c_ = c;
+  // f = grad_z F0: -1 on t, Q^T (1, b) / alpha on the rotated (g0, w), eps / alpha on u.
+  fgw_.resize(r_ + 1);
+  fgw_(0) = 1.0;
+  fgw_.tail(r_) = b;
+  f_(0) = -1.0;
+  f_.segment(1, r_ + 1).noalias() = z0_ * (fgw_(0) / alpha_);
+  f_.segment(1, r_ + 1).noalias() += wmap_.transpose() * (b / alpha_);
+  f_(n_ - 1) = eps_ / alpha_;
+  steps_ = 0;
+  unbounded_ = false;
+
+  bool ok = false;
+  if (has_solution_) {
+    // Warm: keep (g0, w, u); lower t so that the smallest s1 is no smaller than it was.
+    const double floor = s1_.minCoeff();
+    s2_.noalias() = kmat_ * z_.segment(1, k_);
+    const double lowest = (s2_ - c_).minCoeff() - z_(0);
+    if (lowest < floor) z_(0) -= floor - lowest;
+    if (slacks(z_)) {
+      s1_ = s1_try_;
+      s2_ = s2_try_;
+      q_ = q_try_;
+      ok = centre(mu_, kFinalDecrement, kMaxWarmSteps);
+    }
+  }
+  if (!ok && !unbounded_) ok = coldStart();
+  has_solution_ = ok;
+  if (!ok) {
+    value_ = std::numeric_limits<double>::quiet_NaN();
+    return false;
+  }
+  value_ = f_.dot(z_);
+  if (provesUnbounded()) {
+    has_solution_ = false;
+    value_ = std::numeric_limits<double>::quiet_NaN();
+    return false;
+  }
+  derivatives();
+  return true;
+}
+
+void SmoothedCertificate::derivatives() {
+  // ldlt_ holds grad^2 Psi at z_ (the last centring test was taken there); v' = mu v.
+  vp_ = newtonSolve(f_);
+  a2v_.noalias() = kmat_ * vp_.segment(1, k_);
+  a1v_ = a2v_;
+  a1v_.array() -= vp_(0);
+  gc_ = a1v_.cwiseQuotient(s1_.cwiseAbs2());
+  gb_ = (w() - wmap_ * vp_.segment(1, r_ + 1) / mu_) / alpha_;
+}
+
+void SmoothedCertificate::chain(const Mat& Cx, const Mat& Bx, Vec& grad, Mat& hess) {
+  const int nx = static_cast<int>(Cx.cols()), iu = n_ - 1;
+  grad.noalias() = Cx.transpose() * gc_;
+  grad.noalias() += Bx.transpose() * gb_;
+
+  // f_x = df/dx: only the rotated (g0, w) block depends on b.
+  fx_.setZero(n_, nx);
+  fx_.middleRows(1, r_ + 1).noalias() = wmap_.transpose() * Bx / alpha_;
+  // dz/dx = -H^{-1} dF/dx, dF/dx = -mu sum_j a1_j Cx_j / s1_j^2 + f_x, with H = mu grad^2 Psi.
+  const Vec i1 = s1_.cwiseInverse().cwiseAbs2();
+  rhs_.setZero(n_, nx);
+  rhs_.row(0).noalias() = -(i1.transpose() * Cx);
+  rhs_.middleRows(1, k_).noalias() = kmat_.transpose() * (i1.asDiagonal() * Cx);
+  rhs_ -= fx_ / mu_;
+  jx_ = newtonSolve(rhs_);
+
+  hess.noalias() = jx_.transpose() * fx_;
+  hess += hess.transpose().eval();
+  // Rows: 2 sum_k (a_k . v') / s_k^3 D_k D_k^T, D1_j = a1_j^T J - Cx_j, D2_j = a2_j^T J.
+  d2_.noalias() = kmat_ * jx_.middleRows(1, k_);
+  d1_ = d2_ - Cx;
+  d1_.rowwise() -= jx_.row(0);
+  tmp_m_ = 2.0 * a1v_.cwiseQuotient(s1_.cwiseAbs2().cwiseProduct(s1_));
+  hess.noalias() += d1_.transpose() * tmp_m_.asDiagonal() * d1_;
+  tmp_m_ = 2.0 * a2v_.cwiseQuotient(s2_.cwiseAbs2().cwiseProduct(s2_));
+  hess.noalias() += d2_.transpose() * tmp_m_.asDiagonal() * d2_;
+  // Cone: -J^T T_v' J, T_v' = (gq (Qm v')^T + (Qm v') gq^T + (gq . v') Qm) / q^2
+  //                             - 2 (gq . v') gq gq^T / q^3,
+  // gq = grad q = (0, -2 W^T w, 2u), Qm = grad^2 q = diag(0, -2 W^T W, 2).
+  const auto yt = z_.segment(1, r_ + 1);
+  const Vec wv = wmap_ * yt;
+  Vec gradq = Vec::Zero(n_);
+  gradq.segment(1, r_ + 1) = -2.0 * (wmap_.transpose() * wv);
+  gradq(iu) = 2.0 * z_(iu);
+  qmv_.setZero(n_);
+  qmv_.segment(1, r_ + 1) = -2.0 * (wmap_.transpose() * (wmap_ * vp_.segment(1, r_ + 1)));
+  qmv_(iu) = 2.0 * vp_(iu);
+  const double sv = gradq.dot(vp_);
+  gq_ = jx_.transpose() * gradq;
+  const Vec qv = jx_.transpose() * qmv_;
+  const Mat wj = wmap_ * jx_.middleRows(1, r_ + 1);
+  Mat jqj = -2.0 * (wj.transpose() * wj);
+  jqj.noalias() += 2.0 * jx_.row(iu).transpose() * jx_.row(iu);
+  const double q2 = q_ * q_;
+  hess -= (gq_ * qv.transpose() + qv * gq_.transpose() + sv * jqj) / q2;
+  hess += (2.0 * sv / (q2 * q_)) * gq_ * gq_.transpose();
+  hess = 0.5 * (hess + hess.transpose()).eval();
+}
+
+}  // namespace drcmpc
