@@ -1,4 +1,4 @@
-// Per-step solve time of NMPC, CMPC and DRCMPC on Scenario I (SPEC section 7), closed loop:
+// Per-step solve time of NMPC, CMPC, DRCMPC, Scenario I (docs/problem.md section 7.1), closed loop:
 // each benchmark iteration is one plan() of a receding-horizon episode (the ego applies u(0),
 // obstacles move at constant velocity; the episode restarts every 20 steps). "warm" keeps the
 // previous solution; "cold" forgets it before every solve. Counters: median / p90 solve time

@@ -32,7 +32,7 @@ void printReport(const PublishedModel& p, const std::string& name, const ModelSt
   }
 }
 
-// SPEC section 4: held-out error of the paper's forms next to the defaults, on the same data.
+// Held-out error of the paper's forms beside the defaults, same data (docs/problem.md section 4.3).
 void printVariants(const TrainConfig& config, const TrainingOutcome& o) {
   const std::vector<InteractionEpisode> episodes = interactionEpisodes(o.data);
   std::printf(

@@ -1,5 +1,5 @@
 #pragma once
-// The claims of SPEC section 8, each judged from a study's rows and MMD table (never written
+// The claims of docs/problem.md section 8, each judged from a study's rows and MMD table (not put
 // in by hand). A claim is split into parts that can each be checked; each part holds, does not
 // hold, or is not evaluated (the study lacks the runs it needs). The criteria, and the
 // thresholds that turn words like "barely" into numbers, are stated here and in docs/study.md:
@@ -50,7 +50,7 @@ const char* toString(Verdict v);
 
 struct ClaimResult {
   std::string id;     // "1a"
-  std::string claim;  // the words of SPEC section 8
+  std::string claim;  // the words of docs/problem.md section 8
   std::string evidence;
   Verdict verdict = Verdict::NotEvaluated;
 };

@@ -1,5 +1,5 @@
 #pragma once
-// A Monte Carlo study (SPEC section 7, paper "Monte Carlo Simulations"): which scenarios, planner
+// A Monte Carlo study (docs/problem.md section 7.4): which scenarios, planner
 // settings and obstacle behaviours to cross, how many seeded runs of each, and with which CKME
 // model. config/studies/*.json map onto this struct (study/study_config_json.h); docs/study.md
 // explains every field.
@@ -52,7 +52,7 @@ struct PlannerSetting {
 };
 
 // Optional DRCMPC runs over fixture models of growing N_s, for the solve time against N_s
-// (SPEC section 8, claim 5). Fixture models, not the study's model: the sweep measures
+// (docs/problem.md section 8, claim 5). Fixture models, not the study's: the sweep measures
 // computation, and one trained model has one N_s.
 struct NsSweep {
   std::vector<int> samples;  // N_s values; empty: no sweep

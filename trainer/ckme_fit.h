@@ -9,7 +9,7 @@
 //   3. input length scale l_in on a seeded subsample of the pool   (trainer/gp_length_scale.h;
 //      GP likelihood with the noise estimated alongside, or the median heuristic)
 //   4. N_s training pairs by the search on the pool                (trainer/subset_search.h)
-//   5. output length scale l_out = median heuristic on the chosen outputs (SPEC section 4)
+//   5. output length scale l_out: median heuristic, floored        (docs/problem.md section 4.4)
 //   6. epsilon_i by the bootstrap at pool contexts not chosen       (trainer/epsilon_bootstrap.h)
 // and reports, on the held-out episodes only, the mean squared prediction error [m^2] of the
 // chosen subset, the median over random subsets of the same size, and the constant-velocity

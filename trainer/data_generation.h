@@ -1,5 +1,5 @@
 #pragma once
-// Interaction data for the CKME (SPEC section 7, paper "Data generation and training"): episodes
+// Interaction data for the CKME (docs/problem.md section 7.2): episodes
 // of the non-reactive ego among cooperative obstacles, over the data-generation cases
 // (config/scenarios/data_case*.json), each case's initial conditions randomised per episode.
 //

@@ -1,5 +1,5 @@
 #pragma once
-// Calibrated MMD radius epsilon_i of one step (SPEC section 5, `auto`): a bootstrap of the CKME.
+// The MMD radius epsilon_i of one step, by a bootstrap of the CKME (docs/problem.md section 5.6).
 //
 // Resample b draws N_s indices r_1..r_Ns of the training pairs with replacement and refits
 //   beta_b(z) = (K_rr + N_s lambda I)^{-1} k_r(z).

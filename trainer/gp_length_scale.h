@@ -1,5 +1,5 @@
 #pragma once
-// Input length scale of the CKME's RBF kernel (SPEC section 4): by maximising the Gaussian-process
+// Input length scale of the CKME's RBF kernel (docs/problem.md section 4.4): by maximising the GP
 // log marginal likelihood (what the paper's scikit-learn GaussianProcessRegressor does), or by
 // the median heuristic.
 //

@@ -1,5 +1,5 @@
 #pragma once
-// Training-point search (paper "Data generation and training"; SPEC section 4): choose the N_s
+// Training-point search (docs/problem.md section 4.5): choose the N_s
 // pairs S of a step's dataset (Z, P) that minimise the mean squared error of the CKME's mean
 // prediction on the rest of the data,
 //   J(S) = 1/|E \ S| sum_{e in E \ S} || P_e - W_S^T k_S(z_e) ||^2,

@@ -4,7 +4,7 @@
 //   J = sum_{k=0}^{N-1} ||x(k+1) - x_ref||^2_{Q_k} + ||u(k)||^2_{R1} + ||u(k) - u(k-1)||^2_{R2}
 //
 // with diagonal weights, Q_k = Q_stage for k < N-1 and Q_terminal for k = N-1. u(-1) and x_ref
-// are parameters set before each solve. Defaults (SPEC section 2): R1 = 0, R2 = diag(0, 1e-4),
+// are set before each solve. Defaults (docs/problem.md section 2.2): R1 = 0, R2 = diag(0, 1e-4),
 // Q_stage = 0, Q_terminal = 0.1 on v (the paper's diag[0,0,0.1,0] is read as a weight on v).
 #include <Eigen/Dense>
 

@@ -1,5 +1,5 @@
 #pragma once
-// The planners behind one interface (SPEC section 1): NMPC (constant-velocity predictions), CMPC
+// The planners behind one interface (docs/problem.md section 1): NMPC (constant velocity), CMPC
 // (CKME predictions conditioned on the ego's plan) and DRCMPC (CVaR of the collision constraint
 // bounded over the MMD ball around the CKME). plan() never throws: every outcome is a status.
 //

@@ -1,5 +1,5 @@
 #pragma once
-// Everything a planner is configured with, defaults in one place (SPEC sections 2, 3, 5).
+// A planner's whole configuration, defaults in one place (docs/problem.md sections 2, 3, 5).
 #include <string>
 
 #include "core/model/bicycle.h"

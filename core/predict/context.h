@@ -1,6 +1,6 @@
 #pragma once
 // How contexts z_i and outputs are formed from world-frame positions (paper
-// eq:contextual_prediction; SPEC section 4). The trainer and the predictor both call these, so a
+// eq:contextual_prediction; docs/problem.md section 4.2). Trainer and planner both use these, so a
 // model's datasets and the planner's queries can never disagree.
 //
 //   o      = (px_ego(0), 0) in the ego_relative_x frame, (0, 0) in the absolute frame

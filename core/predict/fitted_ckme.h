@@ -1,6 +1,6 @@
 #pragma once
 // A CKME model made ready for planning: every step's operator factorised once, and the
-// per-step data the DR-CVaR constraint needs (SPEC section 5), shared read-only by every planner
+// DR-CVaR constraint's per-step data (docs/problem.md section 5), shared read-only by every planner
 // and predictor that uses the model.
 //
 // DR samples. In the residual_cv output form the CKME weights need not sum to one, so the

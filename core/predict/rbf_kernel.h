@@ -1,7 +1,7 @@
 #pragma once
 // Radial basis function kernel  k(a, b) = exp(-||a - b||^2 / (2 l^2)).
 //
-// For a query z against the rows Z_j of a dataset (SPEC section 4):
+// For a query z against the rows Z_j of a dataset (docs/problem.md section 4.4):
 //   k_j(z)        = exp(-||z - Z_j||^2 / (2 l^2))
 //   dk_j/dz       = -k_j (z - Z_j) / l^2
 //   d2k_j/dz2     =  k_j [ (z - Z_j)(z - Z_j)^T / l^4 - I / l^2 ]
@@ -37,7 +37,7 @@ class RbfKernel {
   double l_;
 };
 
-// Median heuristic l = sqrt(0.5 * median_{i<j} ||x_i - x_j||^2) (SPEC section 4); returns 1 for
+// Median heuristic l = sqrt(0.5 median_{i<j} ||x_i - x_j||^2) (docs/problem.md section 4.4); 1 for
 // fewer than two distinct rows so that callers never divide by zero.
 double medianHeuristicLengthScale(const Eigen::MatrixXd& X);
 

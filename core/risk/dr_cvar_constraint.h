@@ -1,6 +1,6 @@
 #pragma once
 // The distributionally robust CVaR collision constraint (paper eq:dro_cvar_safety, reformulation
-// after_approx; SPEC section 5) for one obstacle, in the well-posed parametrisation of
+// after_approx; docs/problem.md section 5) per obstacle, in the well-posed parametrisation of
 // core/risk/embedding_features.h. Per step i = 1..N, with samples p_hat_j(i) = base_i + Y_j,
 // c_j = d_safe - ||p(i) - p_hat_j(i)||^2, f_j = (Phi w)_j and ||f||_H = ||w||:
 //

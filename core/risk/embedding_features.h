@@ -1,6 +1,6 @@
 #pragma once
 // A well-posed parametrisation of the RKHS function f in the DR-CVaR reformulation
-// (paper after_approx; SPEC section 5, numerics note).
+// (paper after_approx; docs/problem.md section 5.3).
 //
 // The reformulation needs f's values at the sample outputs, (K_X gamma)_j, and its norm
 // ||f||_H = sqrt(gamma^T K_X gamma). K_X is numerically singular, so gamma is not identifiable and

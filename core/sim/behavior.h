@@ -1,5 +1,5 @@
 #pragma once
-// Who the agents are (SPEC section 6). Obstacles:
+// Who the agents are (docs/problem.md section 6). Obstacles:
 //   neutral            an MPC to its destination, no collision avoidance
 //   cooperative        the same MPC plus collision constraints against the ego predicted at
 //                      constant velocity (exactly NMPC from the obstacle's seat)

@@ -1,5 +1,5 @@
 #pragma once
-// A simulated world (SPEC section 7): the ego and its obstacles at t = 0, their targets, and, for
+// A simulated world (docs/problem.md section 7): ego and obstacles at t = 0, their targets and, for
 // data generation and Monte Carlo runs, how the initial conditions are randomised per episode.
 // Files in config/scenarios/ map onto this struct one to one (io/scenario_json.h). Units: SI.
 #include <Eigen/Dense>
@@ -44,7 +44,7 @@ struct ObstacleSpec {
   ObstacleBehavior behavior = ObstacleBehavior::Neutral;
 };
 
-// Obstacle MPC weights (SPEC section 6): terminal cost w_x (px - x_goal)^2 + w_y (py - y_goal)^2,
+// Obstacle MPC weights (docs/problem.md section 6): w_x (px - x_goal)^2 + w_y (py - y_goal)^2 at N,
 // R2 as the ego's.
 struct ObstacleMpcWeights {
   double goal_x = 0.01;

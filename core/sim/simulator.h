@@ -1,5 +1,5 @@
 #pragma once
-// The closed-loop simulator (SPEC sections 6-7). Every step, each agent acts on what it observes
+// The closed-loop simulator (docs/problem.md sections 6-7). Each step, every agent acts on its view
 // of the others at time t (true states plus optional Gaussian noise); then all move by the
 // bicycle model to t + Ts:
 //   ego          its planner's first control (or, non-reactive, an NMPC with no obstacles that
@@ -30,7 +30,7 @@ namespace drcmpc {
 using EgoPlanSource = std::function<PlanResponse(const PlanRequest&)>;
 
 struct EgoPolicy {
-  bool non_reactive = false;  // data generation's ego (SPEC section 7)
+  bool non_reactive = false;  // data generation's ego (docs/problem.md section 7.2)
   // An ego that keeps its speed and heading (u = 0): a reference for tests and studies. Its
   // "response" is the constant-velocity rollout, status solved, planner "constant_velocity".
   bool constant_velocity = false;

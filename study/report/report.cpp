@@ -390,8 +390,8 @@ ReportResult writeReport(const fs::path& dir) {
   h += "<h1>Study " + html(c.name) + "</h1>\n<p>" + html(c.description) + "</p>\n";
   h += "<p>" + html(facts) + ". Model: " + html(model) + ". Solver deadline " + html(deadline) +
        ". " + html(wall) + "</p>\n";
-  h += "<h2>Claims (SPEC section 8)</h2>\n<p>Each verdict is computed from this study's data "
-       "(criteria: docs/study.md, study/claims.h).</p>\n" +
+  h += "<h2>Claims of the paper</h2>\n<p>Each verdict is computed from this study's data "
+       "(claims: docs/problem.md section 8; criteria: docs/study.md, study/claims.h).</p>\n" +
        htmlTable(claim_table);
   h += "<h2>MMD between obstacle behaviours (tab:divergence)</h2>\n" + htmlTable(mmd_table) +
        "<p>" + html(mmd_note) + "</p>\n";
@@ -405,8 +405,8 @@ ReportResult writeReport(const fs::path& dir) {
   // report.md
   std::string m = "# Study " + c.name + "\n\n" + c.description + "\n\n" + facts +
                   ". Model: " + model + ". Solver deadline " + deadline + ". " + wall + "\n\n";
-  m += "## Claims (SPEC section 8)\n\nEach verdict is computed from this study's data (criteria: "
-       "docs/study.md, study/claims.h).\n\n" +
+  m += "## Claims of the paper\n\nEach verdict is computed from this study's data (claims: "
+       "docs/problem.md section 8; criteria: docs/study.md, study/claims.h).\n\n" +
        mdTable(claim_table);
   m += "\n## MMD between obstacle behaviours (tab:divergence)\n\n" + mdTable(mmd_table) + "\n" +
        mmd_note + "\n\n## Figures\n\n";

@@ -2,7 +2,7 @@
 // tests/service/service_process.h does for the C++ tests: a temporary folder with its
 // configuration, a store seeded by `drcmpc fixture-model --out`, a log folder, HTTP on a free
 // loopback port that the service writes to its ready file, DDS off) and Debian's Chromium driven
-// by playwright-core with the flags of PLATFORM.md.
+// by playwright-core with the flags of chromiumArgs below.
 import { spawn, spawnSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -15,7 +15,7 @@ export const cliBin = process.env.DRCMPC_CLI_BIN || path.join(sourceDir, 'build/
 export const screenshotDir = process.env.DRCMPC_SCREENSHOT_DIR || path.join(sourceDir, 'build/screenshots');
 export const chromiumPath = process.env.DRCMPC_CHROMIUM || '/usr/bin/chromium';
 
-// Chromium as PLATFORM.md says it works here: no sandbox (root), no GPU, nothing on the network
+// Chromium as it runs on these machines: no sandbox (root), no GPU, nothing on the network
 // but 127.0.0.1 (every other host name resolves to nothing).
 export const chromiumArgs = [
   '--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',

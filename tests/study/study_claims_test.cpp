@@ -1,4 +1,4 @@
-// The claims of SPEC section 8 judged from rows (study/claims.h): each part can hold and can
+// The claims of docs/problem.md section 8 judged from rows (study/claims.h): each part can hold or
 // fail, depending only on the data; and the statistics they use.
 #include <gtest/gtest.h>
 

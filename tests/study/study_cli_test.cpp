@@ -303,7 +303,7 @@ TEST(StudySmoke, SmokeStudyAndReportHaveEveryFigureAndTheClaims) {
   // Self-contained: nothing loaded from anywhere (the only URL is the SVG namespace's name).
   for (const char* external : {"<script", "<link", "<img", " src=", "href=", "@import", "url("})
     EXPECT_EQ(html.find(external), std::string::npos) << external;
-  // The claims table: every part of SPEC section 8 with a computed verdict.
+  // The claims table: every part of docs/problem.md section 8 with a computed verdict.
   const size_t claims = html.find("<table id=\"claims\">");
   ASSERT_NE(claims, std::string::npos);
   for (const char* id :

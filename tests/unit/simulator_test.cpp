@@ -1,4 +1,4 @@
-// The closed-loop simulator: obstacle behaviours as SPEC section 6 defines them, checked from
+// The closed-loop simulator: obstacle behaviours as docs/problem.md section 6 has them, read from
 // the episode log a run writes; determinism; and the Scenario I outcome the paper reports.
 #include <gtest/gtest.h>
 
@@ -194,7 +194,7 @@ TEST(Simulator, PlanSourceNeedsNoLocalModelForDrcmpc) {
   EXPECT_EQ(sim.run(scenarioFile("scenario1.json"), ego, opt).steps.size(), 2u);
 }
 
-// Paper claim (SPEC section 8.1), adversarial obstacle: NMPC breaks the safety distance,
+// Claim 1 (docs/problem.md section 8), adversarial obstacle: NMPC breaks the safety distance,
 // DRCMPC does not. Both minimum distances are printed; the assertion is on what holds here
 // (docs/design.md records the numbers): DRCMPC keeps sqrt(d_safe).
 TEST(Simulator, ScenarioOneAdversarialNmpcAndDrcmpcMinimumDistances) {

@@ -29,7 +29,7 @@ inline PlannerConfig testConfig() {
   return c;
 }
 
-// Scenario I snapshot (SPEC section 7): ego (0, 0.5, 0, 10), obstacle (10, 0.5, 0, 1).
+// Scenario I at t = 0 (docs/problem.md section 7.1): ego (0, 0.5, 0, 10), obstacle (10, 0.5, 0, 1)
 inline PlanRequest scenarioOneRequest(const std::string& planner) {
   PlanRequest r;
   r.request_id = "scenario-1";
