@@ -36,7 +36,10 @@ cleanup() {
     echo "--- the cluster's logs (last lines)" >&2
     tail -n 15 "${SLURM_LOCAL_DIR}"/log/*.log >&2 || true
     for f in "${work}"/repo/*.log; do
-      [[ -f "${f}" ]] && { echo "--- ${f##*/}" >&2; tail -n 15 "${f}" >&2; }
+      if [[ -f "${f}" ]]; then
+        echo "--- ${f##*/}" >&2
+        tail -n 15 "${f}" >&2
+      fi
     done
   fi
   bash "${src}/scripts/slurm-local.sh" stop >/dev/null || echo "slurm-test: stopping the cluster failed" >&2
