@@ -36,7 +36,7 @@ RUN bash scripts/install-deps.sh test && rm -rf /var/lib/apt/lists/*
 RUN cmake -S . -B build -DDRCMPC_BUILD_TESTS=ON \
  && cmake --build build -j"$(nproc)" \
  && ctest --test-dir build --output-on-failure --no-tests=error -j"$(nproc)" \
-      --exclude-regex '^(browser|container)\.'
+      --exclude-regex '^(browser|container)\.|^study\.slurm$'
 
 FROM ${BASE_IMAGE} AS runtime
 ENV DEBIAN_FRONTEND=noninteractive
