@@ -11,8 +11,8 @@
 # machine's CPUs and memory (`slurmd -C`); controller and node talk over 127.0.0.1 on two free
 # ports. munged runs with its own key, socket, log and pid file (not /etc/munge, /run/munge), so
 # a system munge or Slurm on the machine is not touched. The daemons run as the calling user
-# (SlurmUser = that user): jobs run as that user too, and root is needed only if the user is
-# root. Plugins avoid cgroups (proctrack/linuxproc, task/none), so it runs in containers too.
+# (SlurmUser and SlurmdUser = that user), so jobs run as that user; tested as root (as CI runs).
+# No cgroup plugin (proctrack/linuxproc, task/none): it runs in containers and sandboxes too.
 # Needs the packages of scripts/packages.txt's [slurm] group.
 set -euo pipefail
 

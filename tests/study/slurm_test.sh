@@ -9,8 +9,8 @@
 #      files untouched, runs only the others) and the merge still equals the unsharded study.
 # The cluster is stopped and every file removed on exit, pass or fail. Nothing is skipped: no
 # Slurm, or a cluster that does not come up, is a failure.
-# Takes about 2.5 minutes on two busy cores (137-152 s measured) (three times the smoke study's 42 runs: unsharded,
-# sharded, requeued).
+# Takes about 2.5 minutes on two busy cores (137-152 s measured): the smoke study's 42 runs three
+# times (unsharded, sharded, requeued).
 # Usage: slurm_test.sh DRCMPC_BINARY SOURCE_DIR
 set -euo pipefail
 
