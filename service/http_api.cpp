@@ -159,7 +159,19 @@ struct HttpApi::Impl {
               {"default_model",
                active ? json{{"name", active->name}, {"version", active->version}} : json(nullptr)},
               {"dds", ctx.config.dds.enabled},
-              {"log_seq", ctx.log.lastSeq()}});
+              {"log_seq", ctx.log.lastSeq()},
+              {"dashboard", dashboardFiles()}});
+  }
+
+  // The optional files of the dashboard that its page asks about here instead of probing for
+  // them: a probe of a missing file is a 404 in the browser's console.
+  json dashboardFiles() const {
+    const std::string& dir = ctx.config.dashboard_dir;
+    auto has = [&dir](const char* url_path) {
+      return !dir.empty() && resolveStaticFile(dir, url_path).has_value();
+    };
+    return {{"plotting_library", has("/vendor/plotly-cartesian.min.js")},
+            {"demo_study", has("/demo/study/summary.json")}};
   }
 
   void plan(const httplib::Request& req, httplib::Response& res) {
