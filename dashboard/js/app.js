@@ -24,12 +24,14 @@
   async function health(status) {
     try {
       const h = await api.get('/v1/health', { timeoutMs: 4000 });
+      Dash.ui.setServiceFacts(h);
       const m = h.default_model;
       status.className = 'status ok';
       status.textContent = `service ${h.status || '?'} · v${h.version || '?'} · up ${fmt.num(h.uptime_s, 0)} s · ` +
         `${h.workers ?? '?'} worker(s) · queue ${h.queue_depth ?? '?'}/${h.queue_capacity ?? '?'} · ` +
         `default model ${m ? (m.name || '?') + (m.version ? ' v' + m.version : '') : 'none'} · DDS ${h.dds ? 'on' : 'off'} · log seq ${h.log_seq ?? '?'}`;
     } catch (e) {
+      if (!Dash.ui.serviceFacts()) Dash.ui.setServiceFacts(null);
       status.className = 'status down';
       status.textContent = e.code === 'no_service' ? 'no service (opened from a file): Playback and Study open files' : `service unreachable: ${e.message}`;
     }

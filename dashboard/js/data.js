@@ -28,10 +28,24 @@
 
   // --- JSON and JSON Lines -------------------------------------------------------------------
 
+  // JSON text with every integer literal beyond a double's 53 bits (seeds are 64-bit) turned into
+  // a string of its digits, so that JSON.parse keeps it exactly. Strings are copied as they are;
+  // fractions and exponents are left alone (they are doubles in the files too). The quick test
+  // first: most texts (a page of the log, a model file) have no such integer.
+  const BIG_INTEGER_HINT = /[[:,]\s*-?\d{16,}\s*[,\]}]/;
+  const JSON_TOKENS = /"(?:[^"\\]|\\.)*"|-?\d+(?:\.\d+)?(?:[eE][+-]?\d+)?/g;
+  function quoteBigIntegers(text) {
+    if (!BIG_INTEGER_HINT.test(text)) return text;
+    return text.replace(JSON_TOKENS, (t) =>
+      t[0] !== '"' && /^-?\d{16,}$/.test(t) && !Number.isSafeInteger(Number(t)) ? `"${t}"` : t);
+  }
+  // JSON.parse that keeps 64-bit integers exactly (as strings of their digits).
+  const parseJsonExact = (text) => JSON.parse(quoteBigIntegers(text));
+
   // JSON.parse with a message that names the file.
   function parseJson(text, name) {
     try {
-      return JSON.parse(text);
+      return parseJsonExact(text);
     } catch (e) {
       throw new DataError(`${name}: not JSON (${e.message})`);
     }
@@ -54,7 +68,7 @@
       const last = n === lines.length - 1;
       let value;
       try {
-        value = JSON.parse(line);
+        value = parseJsonExact(line);
       } catch (e) {
         if (last && !terminated) torn += 1;
         else bad.push({ line: n + 1, reason: `not JSON (${e.message})` });
@@ -226,6 +240,9 @@
         obstacleIds: agents.slice(1),
         frames: [],
         summary: null,
+        timeBases: ['sim'],
+        timeBase: 'sim',
+        fileName: name,
       };
       episodes.push(current);
     };
@@ -314,12 +331,43 @@
     return sessions.map((s) => sessionEpisode(s.client, s.records));
   }
 
+  // The step number a client gave a request in its id ("scenario1-12", "drive-12"): drcmpc-client
+  // drive (the simulator) names each request "<scenario>-<k>".
+  function requestStep(r) {
+    const m = /(?:^|[^0-9])(\d{1,9})$/.exec(String(r.request.request_id ?? ''));
+    return m ? Number(m[1]) : null;
+  }
+
+  // Whether a session's plans are consecutive closed-loop steps: numbered k, k+1, ... by their
+  // request ids, or each ego where the previous plan's first step put it (within 0.3 m).
+  function consecutiveSteps(records) {
+    const steps = records.map(requestStep);
+    if (steps.every((n, k) => n !== null && (k === 0 || n === steps[k - 1] + 1))) return steps;
+    const chained = records.every((r, k) => {
+      if (k === 0) return true;
+      const prev = records[k - 1].response.states;
+      const ego = stateOf(r.request.ego);
+      return Array.isArray(prev) && isPoint(prev[1]) && ego && Math.hypot(ego[0] - prev[1][0], ego[1] - prev[1][1]) < 0.3;
+    });
+    return chained ? records.map((r, k) => k) : null;
+  }
+
+  // Playback time of a session: 'sim' (simulated time k dt, for consecutive steps) or 'wall'
+  // (the log's time since the session's first plan).
+  function setTimeBase(ep, base) {
+    const b = base === 'sim' && ep.timeBases.includes('sim') ? 'sim' : ep.timeBases.includes('wall') ? 'wall' : 'sim';
+    ep.timeBase = b;
+    for (const f of ep.frames) f.t = b === 'sim' ? f.tSim : f.tWall;
+    return ep;
+  }
+
   function sessionEpisode(client, records) {
     const t0 = Date.parse(records[0].time);
     const ids = [];
     for (const r of records)
       for (const o of Array.isArray(r.request.obstacles) ? r.request.obstacles : [])
         if (isObject(o) && !ids.includes(String(o.id))) ids.push(String(o.id));
+    const steps = consecutiveSteps(records);
     const frames = records.map((r, k) => {
       const obstacles = {};
       for (const o of Array.isArray(r.request.obstacles) ? r.request.obstacles : []) {
@@ -327,21 +375,25 @@
         if (s) obstacles[String(o.id)] = s;
       }
       const time = Date.parse(r.time);
+      const n = steps ? steps[k] : k;
       return {
-        k,
+        k: n,
         seq: r.seq,
-        t: Number.isFinite(time) && Number.isFinite(t0) ? (time - t0) / 1000 : k * DEFAULT_DT_S,
+        t: 0,
+        tSim: n * DEFAULT_DT_S,
+        tWall: Number.isFinite(time) && Number.isFinite(t0) ? (time - t0) / 1000 : null,
         ego: stateOf(r.request.ego),
         obstacles,
         request: r.request,
         response: r.response,
       };
     });
+    const wall = frames.every((f) => f.tWall !== null);
     const planners = [...new Set(records.map((r) => r.response.planner || r.request.planner))];
     const first = records[0].seq;
     const last = records[records.length - 1].seq;
     const dReq = records.find((r) => isNum(r.request.d_safe));
-    return {
+    const ep = {
       label: `${client}: ${planners.join('+')}, ${records.length} plan(s), seq ${first}–${last}`,
       source: 'service',
       client,
@@ -352,7 +404,12 @@
       obstacleIds: ids,
       frames,
       summary: null,
+      // Simulated time only where the steps are consecutive; wall time whenever the log has it.
+      timeBases: [...(steps ? ['sim'] : []), ...(wall ? ['wall'] : [])],
+      timeBase: null,
     };
+    if (!ep.timeBases.length) ep.timeBases = ['sim'];
+    return setTimeBase(ep, 'sim');
   }
 
   // Any JSON Lines file the dashboard can play: an episode log, or a service log file.
@@ -393,6 +450,46 @@
     }));
   }
 
+  // --- re-running a run ------------------------------------------------------------------------
+
+  // drcmpc simulate's --seed takes at most this (cli/cmd_simulate.cpp); a study's run seeds use
+  // all 64 bits, so a study run is re-run by the study itself.
+  const SIMULATE_MAX_SEED = '999999999999999999';
+  const shellWord = (s) => (/^[A-Za-z0-9_.,:/@=+-]+$/.test(String(s)) ? String(s) : `'${String(s).replace(/'/g, "'\\''")}'`);
+  const digitsAtMost = (a, b) => a.length < b.length || (a.length === b.length && a <= b);
+
+  // A study's run, by its key: without its row the study (which resumes) runs it again and
+  // rewrites its log runs/KEY.jsonl. STUDY_DIR is the folder of summary.json.
+  function studyRerunCommand(key, study) {
+    const config = study ? `config/studies/${shellWord(study)}.json` : 'STUDY.json';
+    return `rm STUDY_DIR/rows/${shellWord(key)}.json && build/bin/drcmpc study --config ${config} --out STUDY_DIR`;
+  }
+
+  // The command that runs an episode file's episode again, from its header: drcmpc simulate
+  // with the same scenario, planner, behaviour, radius, seed, steps and model; a study's run log
+  // (runs/KEY.jsonl, whose seed simulate cannot take) by the study. null when the header does
+  // not say enough.
+  function episodeRerunCommand(header, fileName) {
+    if (!isObject(header) || header.seed === undefined || header.seed === null) return null;
+    const seed = String(header.seed);
+    if (!/^\d+$/.test(seed)) return null;
+    const key = /^(.+)\.jsonl$/.exec(String(fileName || '').split('/').pop() || '');
+    if (!digitsAtMost(seed, SIMULATE_MAX_SEED))
+      return key ? studyRerunCommand(key[1], null) : null;
+    if (typeof header.scenario !== 'string' || typeof header.planner !== 'string') return null;
+    const args = ['build/bin/drcmpc simulate', `--scenario config/scenarios/${shellWord(header.scenario)}.json`,
+      `--planner ${shellWord(header.planner)}`];
+    const behaviors = Array.isArray(header.behaviors) ? [...new Set(header.behaviors)] : [];
+    if (behaviors.length === 1) args.push(`--behavior ${shellWord(behaviors[0])}`);
+    if (header.epsilon !== null && header.epsilon !== undefined) args.push(`--epsilon ${shellWord(header.epsilon)}`);
+    args.push(`--seed ${seed}`);
+    if (isNum(header.steps)) args.push(`--steps ${header.steps}`);
+    if (isObject(header.model) && header.model.name)
+      args.push(`--store models --model ${shellWord(header.model.name)}${header.model.version ? '@' + header.model.version : ''}`);
+    args.push('--out rerun.jsonl');
+    return args.join(' ');
+  }
+
   // --- study -----------------------------------------------------------------------------------
 
   const PLANNER_ORDER = { nmpc: 0, cmpc: 1, drcmpc: 2 };
@@ -400,15 +497,8 @@
   // summary.json of `drcmpc study` (study/study_outputs.h). Rows that lack what the views need
   // are left out and counted; a file that is not a summary is an error.
   function parseStudySummary(text, name) {
-    // Seeds are 64-bit integers, beyond a double's 53 bits: kept as their text where the engine
-    // gives a reviver the source (JSON.parse source text access), else rounded.
-    let j;
-    try {
-      j = JSON.parse(text, (key, value, context) =>
-        key === 'seed' && typeof value === 'number' && context && typeof context.source === 'string' ? context.source : value);
-    } catch (e) {
-      throw new DataError(`${name}: not JSON (${e.message})`);
-    }
+    // Seeds are 64-bit integers, beyond a double's 53 bits: kept as strings of their digits.
+    const j = parseJson(text, name);
     if (!isObject(j)) throw new DataError(`${name}: not a study summary (the top level is not an object)`);
     if (!Array.isArray(j.rows))
       throw new DataError(`${name}: not a study summary (no "rows" array; expected summary.json of drcmpc study)`);
@@ -443,13 +533,16 @@
   }
 
   // The planner setting of a row, as a label and a sort key (NMPC, CMPC, DRCMPC by epsilon).
-  function settingOf(r) {
+  // withScenario: the scenario first ("I · cmpc"), so that pooled scenarios get boxes of their own.
+  function settingOf(r, withScenario = false) {
     let label = r.planner;
     if (r.planner === 'drcmpc')
       label += r.epsilon === null || r.epsilon === undefined ? ' ε=default' : ` ε=${r.epsilon}`;
     if (r.ns_sweep && r.n_s) label += ` N_s=${r.n_s}`;
     const key = [PLANNER_ORDER[r.planner] ?? 9, r.ns_sweep ? 1 : 0, isNum(r.epsilon) ? r.epsilon : -1, r.n_s || 0];
-    return { label, key };
+    if (!withScenario) return { label, key };
+    const scenario = String(r.scenario_label || r.scenario || '?');
+    return { label: `${scenario} · ${label}`, key: [String(r.scenario || scenario), ...key] };
   }
   function compareKeys(a, b) {
     for (let k = 0; k < a.length; ++k) if (a[k] !== b[k]) return a[k] < b[k] ? -1 : 1;
@@ -457,10 +550,10 @@
   }
 
   // Settings (x categories) and behaviours (box colours) present in rows, in display order.
-  function studyAxes(rows) {
+  function studyAxes(rows, withScenario = false) {
     const settings = new Map();
     for (const r of rows) {
-      const s = settingOf(r);
+      const s = settingOf(r, withScenario);
       if (!settings.has(s.label)) settings.set(s.label, s.key);
     }
     const order = ['neutral', 'cooperative', 'adversarial', 'constant_velocity'];
@@ -635,6 +728,10 @@
     sessionsFromLog,
     episodesFromFile,
     episodeDistances,
+    setTimeBase,
+    parseJsonExact,
+    studyRerunCommand,
+    episodeRerunCommand,
     parseStudySummary,
     settingOf,
     studyAxes,

@@ -17,6 +17,7 @@
   // The road of the scenarios (docs/scenarios.md): two lanes, y in [0, 2] [m].
   const ROAD = { yMin: 0, yMax: 2, laneCentres: [0.5, 1.5], divider: 1 };
   const EGO_COLOR = '#1f5fbf';
+  const EGO_PATH_COLOR = '#8fb3ea';
   const OBSTACLE_COLORS = ['#d9480f', '#2b8a3e', '#ae3ec9', '#c92a2a', '#e67700', '#0b7285'];
   const obstacleColor = (k) => OBSTACLE_COLORS[k % OBSTACLE_COLORS.length];
   const PLANNER_COLORS = { nmpc: '#d9480f', cmpc: '#2b8a3e', drcmpc: '#1f5fbf' };
@@ -43,7 +44,7 @@
     const r = Math.sqrt(view.dSafe);
     if (view.plan.length)
       series.push({
-        role: 'ego-plan', label: `ego plan (${view.plan.length} points)`, color: EGO_COLOR, line: 'solid', marker: 'circle',
+        role: 'ego-plan', label: `ego plan (${view.plan.length} points)`, color: EGO_COLOR, line: 'solid', marker: 'circle', halo: true,
         points: view.plan, tips: view.plan.map((p, i) => `ego plan step ${i}: ${xy(p)}`),
       });
     if (view.ego)
@@ -74,7 +75,21 @@
     const pts = [view.ego, ...view.plan, ...view.obstacles.flatMap((o) => [o.now, ...o.predicted])];
     const [lo, hi] = extent(pts);
     const pad = Math.max(1.5, 0.06 * (hi - lo));
-    return { road: ROAD, xRange: [lo - pad, hi + pad], series, circles };
+    return { road: ROAD, xRange: [lo - pad, hi + pad], series, circles, legendExtras: roadKey(view.dSafe, circles.length > 0) };
+  }
+
+  // What the road's unlabelled marks are, for its legend: the safety circles and the lane lines.
+  function roadKey(dSafe, withCircles) {
+    const r = Math.sqrt(dSafe).toFixed(2);
+    const out = [];
+    if (withCircles) {
+      out.push({ kind: 'circle', dash: 'solid', color: '#495057', label: `solid circle: radius √d_safe = ${r} m around an obstacle now (the ego's centre must stay outside)` });
+      out.push({ kind: 'circle', dash: 'dot', color: '#495057', label: 'dotted circles: the same around each predicted position' });
+    }
+    out.push({ kind: 'line', dash: 'solid', color: '#495057', label: 'dark lines: road edges (y = 0, 2 m)' });
+    out.push({ kind: 'line', dash: 'dash', color: '#868e96', label: 'dashed: lane divider (y = 1 m)' });
+    out.push({ kind: 'line', dash: 'dot', color: '#adb5bd', label: 'faint dotted: lane centres (y = 0.5, 1.5 m)' });
+    return out;
   }
 
   // Playback: the paths so far (frames 0..k), the plan and predictions made at frame k. The
@@ -91,7 +106,9 @@
         return { ...(o || { id, predictor: null, predictorLabel: 'no prediction', predicted: [] }), now: f.obstacles[id] || (o && o.now) || null };
       }),
     };
-    const paths = [{ role: 'ego-path', label: 'ego path', color: EGO_COLOR, line: 'solid', width: 4, opacity: 0.35,
+    // The ego's path opaque in a light tint with a halo, not translucent: a translucent path on
+    // the road edge (y = 2 m) took the edge line's colour and vanished.
+    const paths = [{ role: 'ego-path', label: 'ego path', color: EGO_PATH_COLOR, line: 'solid', width: 4, halo: true,
       points: frames.map((g) => g.ego) }];
     ep.obstacleIds.forEach((id, n) =>
       paths.push({ role: 'obstacle-path', obstacle: id, label: `${id} path`, color: obstacleColor(n), line: 'solid', width: 4, opacity: 0.35,
@@ -104,7 +121,17 @@
       const [lo, hi] = extent(ep.frames.flatMap((g) => [g.ego, ...Object.values(g.obstacles)]));
       xRange = [lo - 3, hi + 3];
     }
-    return { road: ROAD, xRange, series: paths.concat(series), circles };
+    return { road: ROAD, xRange, series: paths.concat(series), circles, legendExtras: roadKey(ep.dSafe, circles.length > 0) };
+  }
+
+  // The linear range of the bounds' symmetric log axis: a power of ten below half the smallest
+  // nonzero |bound| (within [1e-6, 1] m^2), so that a nearly active -0.0018 sits well clear of
+  // the 0 line even when another obstacle's bound is -80.
+  function symlogThreshold(risk) {
+    let small = Infinity;
+    for (const bounds of risk || []) for (const b of Array.isArray(bounds) ? bounds : []) if (isNum(b) && b !== 0) small = Math.min(small, Math.abs(b));
+    if (!Number.isFinite(small)) return 1e-3;
+    return Math.min(1, Math.max(1e-6, Math.pow(10, Math.floor(Math.log10(small / 2)))));
   }
 
   // Certified DR-CVaR bound per planning step and obstacle (<= 0 certifies the constraint);
@@ -122,12 +149,13 @@
       if (vac.length) series.push({ role: 'risk-vacuous', obstacle: id, label: `${id}: −∞ (vacuous)`, color: obstacleColor(k), marker: 'triangle-down',
         markerSize: 9, points: vac.map((i) => [i, lo]), tips: vac.map((i) => `${id} step ${i}: −∞ (the MMD ball holds no distribution)`) });
     });
-    return { series, xLabel: 'planning step i', yLabel: 'DR-CVaR bound', yZero: true, xIntegers: true,
-      hLines: [{ y: 0, label: '≤ 0 certified' }] };
+    return { series, xLabel: 'planning step i', yLabel: 'DR-CVaR bound [m²] (symlog)', yZero: true, xIntegers: true,
+      ySymlog: symlogThreshold(view.risk), hLines: [{ y: 0, label: '≤ 0 certified' }] };
   }
 
-  // Episode files carry simulated time; service sessions the time each plan was logged.
-  const timeLabel = (ep) => (ep.source === 'service' ? 't since the session\'s first plan [s] (log time)' : 't [s]');
+  // Episode files and consecutive service sessions in simulated time; others in the log's time.
+  const timeLabel = (ep) =>
+    ep.timeBase === 'wall' ? 't since the session\'s first plan [s] (log time, wall clock)' : 't = k·dt [s] (simulated time)';
 
   // Playback's time series: the distance to each obstacle with the threshold, and solve time.
   function distanceSpec(ep, k) {
@@ -193,22 +221,27 @@
 
   // Models: held-out mean squared error per prediction step (CKME selected subset, the median
   // of random subsets, constant velocity) and the calibrated epsilon.
-  function modelErrorFigure(steps) {
+  function modelErrorFigure(steps, dt = 0.1) {
     const x = steps.map((s) => s.i);
-    const line = (name, y, color, dash) => ({ type: 'scatter', mode: 'lines+markers', name, x, y, line: { color, dash }, meta: { role: 'model-error' } });
+    // A zero error (step 1 is often exact) has no place on a log axis: a gap, not a plunge.
+    const line = (name, y, color, dash) => ({ type: 'scatter', mode: 'lines+markers', name, x, y: y.map((v) => (v > 0 ? v : null)),
+      line: { color, dash }, meta: { role: 'model-error' } });
     return {
       data: [
         line('CKME (selected subset)', steps.map((s) => s.mseSelected), '#1f5fbf'),
         line('random subsets (median)', steps.map((s) => s.mseRandomMedian), '#868e96', 'dot'),
         line('constant velocity', steps.map((s) => s.mseConstantVelocity), '#d9480f', 'dash'),
-        { type: 'bar', name: 'epsilon (model)', x, y: steps.map((s) => s.epsilon), yaxis: 'y2', opacity: 0.3,
+        { type: 'bar', name: 'ε of the model (right axis)', x, y: steps.map((s) => s.epsilon), yaxis: 'y2', opacity: 0.3,
           marker: { color: '#2b8a3e' }, meta: { role: 'model-epsilon' } },
       ],
+      // A log axis for the errors: constant velocity's ~1 m^2 and CKME's ~1e-5 m^2 on one chart.
+      // The radius is an MMD distance in the output kernel's feature space: no unit.
       layout: {
-        margin: { l: 60, r: 60, t: 10, b: 40 },
-        xaxis: { title: { text: 'prediction step i' }, dtick: 1 },
-        yaxis: { title: { text: 'held-out MSE [m²]' }, rangemode: 'tozero' },
-        yaxis2: { title: { text: 'epsilon' }, overlaying: 'y', side: 'right', rangemode: 'tozero', showgrid: false },
+        margin: { l: 70, r: 60, t: 10, b: 40 },
+        xaxis: { title: { text: `prediction step i [steps of ${dt} s]` }, dtick: 1 },
+        yaxis: { title: { text: 'held-out MSE [m²] (log)' }, type: 'log', exponentformat: 'power' },
+        yaxis2: { title: { text: 'ε [dimensionless]' }, overlaying: 'y', side: 'right', rangemode: 'tozero', showgrid: false,
+          tickmode: 'auto', nticks: 5, tickformat: '.2~g' },
         legend: { orientation: 'h', y: -0.3, font: { size: 11 } },
       },
     };

@@ -36,7 +36,8 @@
     const clientSelect = el('select', { id: 'live-client', 'aria-label': 'client' }, el('option', { value: '' }, 'all clients'));
     const counts = el('span', { id: 'live-counts', class: 'muted' }, 'loading…');
     const feedMsg = el('div', { id: 'live-feed-msg' });
-    const list = el('div', { id: 'live-list', class: 'list' });
+    // Focusable: the arrow keys (and Home, End, Page Up, Page Down) move the selection.
+    const list = el('div', { id: 'live-list', class: 'list', tabindex: '0', 'aria-label': 'responses; arrow keys select' });
     const road = el('div', { id: 'live-road', class: 'plot' });
     const facts = el('div', { id: 'live-facts', class: 'facts' });
     const risk = el('div', { id: 'live-risk', class: 'plot' });
@@ -76,6 +77,20 @@
       if (!tr) return;
       followBox.checked = state.follow = false;
       select(Number(tr.dataset.seq));
+      renderHistory();
+    });
+
+    list.addEventListener('keydown', (ev) => {
+      const moves = { ArrowDown: 1, ArrowUp: -1, PageDown: 10, PageUp: -10, End: Infinity, Home: -Infinity };
+      if (!(ev.key in moves)) return;
+      const rows = [...list.querySelectorAll('tr[data-seq]')];
+      if (!rows.length) return;
+      ev.preventDefault();
+      const at = rows.findIndex((tr) => Number(tr.dataset.seq) === state.selected);
+      const m = moves[ev.key];
+      const to = Number.isFinite(m) ? Math.max(0, Math.min(rows.length - 1, (at < 0 ? 0 : at) + m)) : m > 0 ? rows.length - 1 : 0;
+      followBox.checked = state.follow = false;
+      select(Number(rows[to].dataset.seq));
       renderHistory();
     });
 
@@ -221,7 +236,7 @@
           `<td class="num">${s.iterations ?? '–'}</td><td class="num">${fmt.num(s.solveMs, 1)}</td></tr>`);
       }
       list.innerHTML = '<table class="grid compact"><thead><tr><th>seq</th><th>time (UTC)</th><th>client</th>' +
-        '<th>planner</th><th>status</th><th>iters</th><th>solve ms</th></tr></thead><tbody>' + rows.join('') + '</tbody></table>' +
+        '<th>planner</th><th>status</th><th class="num">iters</th><th class="num">solve ms</th></tr></thead><tbody>' + rows.join('') + '</tbody></table>' +
         (recs.length > LIST_ROWS ? `<p class="muted">${recs.length - LIST_ROWS} older response(s) not listed</p>` : '');
     }
 
@@ -235,8 +250,20 @@
       state.selected = seq;
       for (const tr of list.querySelectorAll('tr.selected')) tr.classList.remove('selected');
       const tr = seq !== null ? list.querySelector(`tr[data-seq="${seq}"]`) : null;
-      if (tr) tr.classList.add('selected');
+      if (tr) {
+        tr.classList.add('selected');
+        scrollIntoList(tr);
+      }
       renderSelected();
+    }
+    // Scrolls the list (only the list, never the page) so that the selected row is in view,
+    // below the sticky header.
+    function scrollIntoList(tr) {
+      const head = list.querySelector('thead');
+      const top = tr.offsetTop - (head ? head.offsetHeight : 0);
+      const bottom = tr.offsetTop + tr.offsetHeight;
+      if (top < list.scrollTop) list.scrollTop = top;
+      else if (bottom > list.scrollTop + list.clientHeight) list.scrollTop = bottom - list.clientHeight;
     }
 
     function renderSelected() {

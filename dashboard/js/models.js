@@ -116,7 +116,7 @@
         errPlot.hidden = true;
       } else {
         errPlot.hidden = false;
-        plot(errPlot, F.modelErrorFigure(info.steps));
+        plot(errPlot, F.modelErrorFigure(info.steps, typeof model.dt === 'number' ? model.dt : 0.1));
       }
       const s = info.steps;
       parts.push(table(['step i', 'N_s', 'input ℓ', 'output ℓ', 'pairs (test)', 'MSE CKME [m²]', 'MSE random median [m²]', 'MSE const. velocity [m²]', 'ε (model)', 'ε (calibrated)'],

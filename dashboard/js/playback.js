@@ -24,6 +24,11 @@
     const speedSelect = el('select', { id: 'pb-speed', 'aria-label': 'speed' },
       ['0.25', '0.5', '1', '2', '4'].map((s) => el('option', { value: s, selected: s === '1' }, `${s}×`)));
     const wholeBox = el('input', { id: 'pb-whole', type: 'checkbox' });
+    // Simulated time (k dt) by default where the steps are consecutive; the log's wall-clock
+    // time of a service session is the other choice.
+    const timeSelect = el('select', { id: 'pb-time', 'aria-label': 'time axis', disabled: true },
+      el('option', { value: 'sim' }, 'simulated time (k·dt)'), el('option', { value: 'wall' }, 'log time (wall clock)'));
+    const rerun = el('div', { id: 'pb-rerun' });
     const road = el('div', { id: 'pb-road', class: 'plot' });
     const series = el('div', { id: 'pb-series', class: 'plot' });
     const solve = el('div', { id: 'pb-solve', class: 'plot' });
@@ -36,12 +41,12 @@
         el('label', { class: 'file-label' }, 'or open an episode log (.jsonl): ', fileInput)),
       sourceMsg,
       el('div', { class: 'toolbar player' }, playBtn, slider, stepLabel, el('label', {}, 'speed ', speedSelect),
-        el('label', {}, wholeBox, ' whole episode')),
+        el('label', {}, 'time ', timeSelect), el('label', {}, wholeBox, ' whole episode')),
       el('div', { class: 'panel' }, el('h3', {}, 'Road: paths so far, the plan and predictions at this step'), road),
       el('div', { class: 'live-lower' },
         el('div', { class: 'panel' }, el('h3', {}, 'This step'), facts),
         el('div', { class: 'panel' }, el('h3', {}, 'Distance to each obstacle'), series, el('h3', {}, 'Solve time per step'), solve)),
-      el('div', { class: 'panel' }, el('h3', {}, 'Episode summary'), summary),
+      el('div', { class: 'panel' }, el('h3', {}, 'Episode summary'), summary, rerun),
     );
     message(road, 'info', 'No episode loaded.', 'Choose a client session of the service log, or open an episode log file (drcmpc simulate --out FILE, a study\'s runs/*.jsonl, or a service log file drcmpc-log.*.jsonl).');
 
@@ -110,6 +115,10 @@
       playBtn.disabled = ep.frames.length < 2;
       state.k = 0;
       slider.value = '0';
+      D.setTimeBase(ep, 'sim');
+      timeSelect.value = ep.timeBase;
+      timeSelect.disabled = ep.timeBases.length < 2;
+      for (const o of timeSelect.options) o.disabled = !ep.timeBases.includes(o.value);
       renderSummary();
       render();
     }
@@ -121,7 +130,7 @@
       const f = ep.frames[k];
       const view = f.response || f.request ? D.planView(f.request, f.response) : D.planView({}, {});
       stepLabel.textContent = `step ${f.k} (${k + 1} of ${ep.frames.length}) · t = ${fmt.num(f.t, 2)} s` +
-        (ep.source === 'service' ? ' after the first plan' : '');
+        (ep.timeBase === 'wall' ? ' after the first plan (log time)' : ' (simulated)');
       section.dataset.step = String(k);
       Dash.ui.drawRoad(road, F.playbackRoadSpec(ep, k, view, { whole: state.whole }), { maxHeight: 360 });
       Dash.ui.drawLine(series, F.distanceSpec(ep, k), 200);
@@ -143,7 +152,7 @@
       if (view.message) rows.push(['message', view.message]);
       facts.replaceChildren(el('dl', { class: 'kv' }, rows.flatMap(([a, b]) => [el('dt', {}, a), el('dd', {}, b)])),
         f.response ? el('h4', {}, 'The plan made at this step') : null,
-        f.response ? Dash.ui.stepsTable(view, { id: 'pb-steps-table', class: 'grid compact' }) : null);
+        f.response ? Dash.ui.stepsTable(view, { id: 'pb-steps-table' }) : null);
     }
 
     function renderSummary() {
@@ -155,6 +164,10 @@
       if (h) lines.push(['episode', `${h.scenario || '?'}, planner ${h.planner || '?'}, behaviours ${(h.behaviors || []).join(', ') || '–'}, ε ${h.epsilon ?? 'default'}, seed ${h.seed ?? '–'}, model ${h.model ? h.model.name + ' v' + h.model.version : 'none'}`]);
       else lines.push(['session', `${ep.client}: ${ep.frames.length} plan(s) from the service log (positions are what the client sent)`]);
       lines.push(['d_safe', `${ep.dSafe} m² (threshold ${fmt.num(Math.sqrt(ep.dSafe), 3)} m)`]);
+      if (ep.source === 'service')
+        lines.push(['time', ep.timeBases.includes('sim')
+          ? `simulated, k·${ep.dt} s (the request ids number consecutive steps, or each plan starts where the last one's first step ended); the log's wall-clock time is the other choice`
+          : 'the log\'s wall-clock time (the steps are not consecutive)']);
       if (s) {
         const md = s.min_distance_m || {};
         lines.push(['min distance', Object.entries(md).map(([id, d]) => `${id}: ${fmt.num(d, 3)} m`).join(', ') || '–']);
@@ -163,6 +176,13 @@
         if (s.solve_ms) lines.push(['solve time', `median ${fmt.num(s.solve_ms.median, 1)} ms, p90 ${fmt.num(s.solve_ms.p90, 1)} ms, max ${fmt.num(s.solve_ms.max, 1)} ms`]);
       } else if (ep.source === 'file') lines.push(['summary', 'no summary record (the episode did not finish?)']);
       summary.replaceChildren(el('dl', { class: 'kv' }, lines.flatMap(([a, b]) => [el('dt', {}, a), el('dd', {}, b)])));
+      const cmd = h ? D.episodeRerunCommand(h, ep.fileName) : null;
+      rerun.replaceChildren(...(cmd
+        ? [el('h4', {}, 'Run this episode again'), el('pre', { class: 'command', id: 'pb-rerun-command' }, cmd),
+          el('p', { class: 'muted' }, /drcmpc study/.test(cmd)
+            ? 'A study\'s run (its seed uses all 64 bits): STUDY_DIR is the study\'s folder, --config its configuration.'
+            : 'From the header: same scenario, planner, behaviour, radius, seed, steps and model (the planner configuration is config/planner.json unless --config says otherwise).')]
+        : []));
     }
 
     function setStep(k) {
@@ -203,6 +223,11 @@
       setStep(Number(slider.value));
     });
     speedSelect.addEventListener('change', () => (state.speed = Number(speedSelect.value)));
+    timeSelect.addEventListener('change', () => {
+      if (!state.current) return;
+      D.setTimeBase(state.current, timeSelect.value);
+      render();
+    });
     wholeBox.addEventListener('change', () => {
       state.whole = wholeBox.checked;
       render();

@@ -4,7 +4,7 @@
 (function (root) {
   'use strict';
   const Dash = root.Dash;
-  const { el, message, fmt, plot, table } = Dash.ui;
+  const { el, message, fmt, plot, table, numHeader } = Dash.ui;
   const D = Dash.data;
   const F = Dash.figures;
 
@@ -24,21 +24,27 @@
     const violations = el('div', { id: 'study-violations' });
     const failed = el('div', { id: 'study-failed' });
     const mmd = el('div', { id: 'study-mmd' });
+    const rerun = el('div', { id: 'study-rerun' });
 
     const controls = el('div', { class: 'toolbar' }, el('label', {}, 'scenario ', scenarioSelect), statSelect,
       el('label', {}, logBox, ' log scale'), el('label', {}, nsBox, ' include the N_s sweep'));
     // The demo study that the run command writes beside the dashboard (scripts/run.sh: the smoke
-    // study into dashboard/demo/study/, git-ignored), fetched from the service on request only:
-    // most services serve none, and an automatic probe would be a 404 in every console.
-    const demoButton = el('button', { id: 'study-demo', type: 'button', hidden: !Dash.ui.servedByService() },
+    // study into dashboard/demo/study/, git-ignored). Shown only while the service's health says
+    // it has one (dashboard.demo_study): a probe for it would be a 404 in every console.
+    const demoButton = el('button', { id: 'study-demo', type: 'button', hidden: true },
       'load the demo study (scripts/run.sh)');
+    const showDemoButton = (h) => {
+      demoButton.hidden = !(h && h.dashboard && h.dashboard.demo_study === true);
+    };
+    showDemoButton(Dash.ui.serviceFacts());
+    root.addEventListener('dash-health', (ev) => showDemoButton(ev.detail));
     section.append(
       el('div', { class: 'toolbar' },
         el('label', { class: 'file-label' }, 'open a study\'s summary.json and/or mmd.csv: ', fileInput), demoButton),
       fileMsg, head, controls,
       el('div', { class: 'panel' }, el('h3', {}, 'Minimum distance per run (closest obstacle)'), distPlot),
       el('div', { class: 'panel' }, el('h3', { id: 'study-time-title' }, 'Solve time per run'), timePlot),
-      el('div', { class: 'panel' }, el('h3', {}, 'Violations'), violations),
+      el('div', { class: 'panel' }, el('h3', {}, 'Violations'), violations, rerun),
       el('div', { class: 'panel' }, el('h3', {}, 'MMD between behaviours (mmd.csv)'), mmd),
       failed,
     );
@@ -102,13 +108,14 @@
     function renderPlots() {
       const s = state.summary;
       if (!s) return;
-      const rows = filteredRows().map((r) => ({ ...r, __setting: D.settingOf(r).label }));
+      // With all scenarios the categories are per scenario, so that I and II are not pooled.
+      const rows = filteredRows().map((r) => ({ ...r, __setting: settingLabel(r) }));
       if (!rows.length) {
         message(distPlot, 'info', 'No runs for this choice.');
         message(timePlot, 'info', 'No runs for this choice.');
         return;
       }
-      const axes = D.studyAxes(rows);
+      const axes = D.studyAxes(rows, !state.scenario);
       const thr = Math.sqrt(s.dSafe);
       plot(distPlot, F.studyBoxFigure(rows, axes, (r) => r.min_distance_any_m, 'min distance [m]',
         { value: thr, label: `√d_safe = ${thr.toFixed(3)} m` }));
@@ -122,21 +129,43 @@
       plot(timePlot, fig);
     }
 
+    const settingLabel = (r) => D.settingOf(r, !state.scenario).label;
+
     function renderViolations() {
       if (!state.summary) return violations.replaceChildren();
       const groups = D.violationTable(filteredRows());
       const body = groups.map((g) => [g.scenario, g.setting, g.behavior, g.runs,
         el('td', { class: g.violations ? 'num bad' : 'num' }, `${g.violations} (${(100 * g.rate).toFixed(0)} %)`),
-        el('td', { class: 'num' }, fmt.num(g.minDistance, 3)), el('td', { class: 'num' }, fmt.num(g.medianDistance, 3))]);
-      const parts = [table(['scenario', 'planner', 'behaviour', 'runs', 'violations', 'min distance [m]', 'median min distance [m]'], body, { id: 'study-violations-table' })];
+        el('td', { class: 'num' }, fmt.num(g.minDistance, 3)), el('td', { class: 'num' }, fmt.num(g.medianDistance, 3))]).map((c) => c.map((x, k) => (k === 3 ? el('td', { class: 'num' }, x) : x)));
+      const parts = [table(['scenario', 'planner', 'behaviour', numHeader('runs'), numHeader('violations'), numHeader('min distance [m]'), numHeader('median min distance [m]')],
+        body, { id: 'study-violations-table' })];
       const runs = groups.flatMap((g) => g.violating);
       if (runs.length) {
-        parts.push(el('h4', {}, `Runs with a violation (${runs.length})`));
-        parts.push(table(['run', 'seed', 'min distance [m]', 'first violation [s]'], runs.slice(0, 200).map((r) => [r.key || '–', String(r.seed ?? '–'),
-          fmt.num(r.min_distance_any_m, 3), Object.entries(r.first_violation_t_s || {}).filter(([, t]) => t !== null).map(([id, t]) => `${id}: ${fmt.num(t, 2)}`).join(', ') || '–'])));
+        parts.push(el('h4', {}, `Runs with a violation (${runs.length}; click one for the command that re-runs it)`));
+        parts.push(table(['run', numHeader('seed'), numHeader('min distance [m]'), 'first violation [s]'], runs.slice(0, 200).map((r) => ({
+          attrs: { class: 'clickable', 'data-key': r.key || '' },
+          // The seed as the file has it: 64-bit, kept as its digits (Dash.data.parseJsonExact).
+          cells: [r.key || '–', el('td', { class: 'num seed' }, String(r.seed ?? '–')), el('td', { class: 'num' }, fmt.num(r.min_distance_any_m, 3)),
+            Object.entries(r.first_violation_t_s || {}).filter(([, t]) => t !== null).map(([id, t]) => `${id}: ${fmt.num(t, 2)}`).join(', ') || '–'],
+        })), { id: 'study-violating-runs' }));
       } else parts.push(el('p', { class: 'muted' }, 'No run broke the safety distance.'));
       violations.replaceChildren(...parts);
+      rerun.replaceChildren();
     }
+
+    function showRerun(key) {
+      const r = state.summary && state.summary.rows.concat(state.summary.failed).find((x) => x.key === key);
+      if (!r) return rerun.replaceChildren();
+      for (const tr of violations.querySelectorAll('tr[data-key]')) tr.classList.toggle('selected', tr.dataset.key === key);
+      rerun.replaceChildren(el('h4', {}, `Re-run ${key} (seed ${String(r.seed)})`),
+        el('pre', { class: 'command', id: 'study-rerun-command' }, D.studyRerunCommand(key, state.summary.study)),
+        el('p', { class: 'muted' }, 'STUDY_DIR is the folder of this summary.json. Without its row the study (which resumes) runs this run ' +
+          'again, from the same seed, and rewrites its log runs/' + key + '.jsonl, which Episode playback opens.'));
+    }
+    violations.addEventListener('click', (ev) => {
+      const tr = ev.target.closest('tr[data-key]');
+      if (tr) showRerun(tr.dataset.key);
+    });
 
     function renderFailed() {
       const s = state.summary;
@@ -149,10 +178,11 @@
       const m = state.mmd;
       if (!m) return;
       if (!m.rows.length) return message(mmd, 'info', `${m.name} has no rows.`);
-      const body = m.rows.map((r) => [r.scenario_label || r.scenario, r.behavior_a, r.behavior_b, r.n_a, r.n_b,
+      const body = m.rows.map((r) => [r.scenario_label || r.scenario, r.behavior_a, r.behavior_b, el('td', { class: 'num' }, r.n_a), el('td', { class: 'num' }, r.n_b),
         el('td', { class: 'num' }, fmt.sig(r.length_scale)), el('td', { class: 'num' }, fmt.sig(r.mmd2_biased)),
         el('td', { class: 'num' }, fmt.sig(r.mmd_biased)), el('td', { class: 'num' }, fmt.sig(r.mmd2_unbiased)), r.planners || '–']);
-      mmd.replaceChildren(table(['scenario', 'behaviour a', 'behaviour b', 'n a', 'n b', 'length scale', 'MMD² (biased)', 'MMD (biased)', 'MMD² (unbiased)', 'planners'], body, { id: 'study-mmd-table' }),
+      mmd.replaceChildren(table(['scenario', 'behaviour a', 'behaviour b', numHeader('n a'), numHeader('n b'), numHeader('length scale'), numHeader('MMD² (biased)'),
+        numHeader('MMD (biased)'), numHeader('MMD² (unbiased)'), 'planners'], body, { id: 'study-mmd-table' }),
         el('p', { class: 'muted' }, 'Behaviour a\'s half A (even runs) against behaviour b\'s half B (odd runs); a behaviour against itself is the noise floor.'));
     }
 

@@ -37,7 +37,7 @@
     return out;
   }
   const tickText = (v) =>
-    Math.abs(v) >= 1e6 || (Math.abs(v) < 0.01 && v !== 0) ? v.toPrecision(2) : String(Number(v.toPrecision(6)));
+    Math.abs(v) >= 1e6 || (Math.abs(v) < 0.01 && v !== 0) ? Number(v.toPrecision(2)).toExponential() : String(Number(v.toPrecision(6)));
 
   const DASH = { solid: '', dash: '6 4', dot: '2 3' };
 
@@ -67,6 +67,9 @@
     if (s.line) {
       let run = [];
       const flush = () => {
+        // halo: a white band under the line, so that it stays visible on a dark road-edge line.
+        if (run.length > 1 && s.halo)
+          out += `<polyline class="halo" points="${run.join(' ')}" fill="none" stroke="#fff" stroke-width="${(s.width || 2) + 3}" stroke-linejoin="round"/>`;
         if (run.length > 1)
           out += `<polyline points="${run.join(' ')}" fill="none" stroke="${s.color}" stroke-width="${s.width || 2}"` +
             (DASH[s.line] ? ` stroke-dasharray="${DASH[s.line]}"` : '') + ' stroke-linejoin="round"/>';
@@ -106,42 +109,66 @@
   let clipId = 0;
 
   // The road: spec = {xRange, yRange, road: {yMin, yMax, divider, laneCentres}, series, circles:
-  // [{c: [x, y], r, color, dash}]}. Equal scales on both axes; height from the width, within
-  // [minHeight, maxHeight] by widening the other range.
+  // [{c: [x, y], r, color, dash}]}. By default equal scales on both axes (circles are round);
+  // height from the width, within [minHeight, maxHeight] by widening the other range.
+  // opts.view = {zoom, dx, dy} zooms about the ranges' centre (zoom > 1 shows less) and pans by
+  // (dx, dy) metres; opts.equal === false scales y independently to opts.height pixels, so that
+  // a long episode's road is not a sliver (safety circles then become ellipses).
   function road(spec, width, opts = {}) {
     const L = 46, R = 10, T = 8, B = 40;
     const W = Math.max(200, width - L - R);
     let [x0, x1] = spec.xRange;
     let [y0, y1] = spec.yRange || [spec.road.yMin - 0.6, spec.road.yMax + 0.6];
+    const v = opts.view || {};
+    const zoom = isNum(v.zoom) && v.zoom > 0 ? v.zoom : 1;
+    const equal = opts.equal !== false;
+    const zoomed = (lo, hi, d, z) => {
+      const c = (lo + hi) / 2 + (isNum(d) ? d : 0);
+      const half = (hi - lo) / 2 / z;
+      return [c - half, c + half];
+    };
+    // With unequal scales the zoom is along the road only: the road keeps its height.
+    [x0, x1] = zoomed(x0, x1, v.dx, zoom);
+    [y0, y1] = zoomed(y0, y1, v.dy, equal ? zoom : 1);
     const minH = opts.minHeight || 150;
     const maxH = opts.maxHeight || 380;
     let s = W / (x1 - x0);
-    if (s * (y1 - y0) < minH) {
-      const half = minH / s / 2;
-      const c = (y0 + y1) / 2;
-      [y0, y1] = [c - half, c + half];
-    } else if (s * (y1 - y0) > maxH) {
-      s = maxH / (y1 - y0);
-      const half = W / s / 2;
-      const c = (x0 + x1) / 2;
-      [x0, x1] = [c - half, c + half];
+    let sy = s;
+    let H;
+    if (equal) {
+      if (s * (y1 - y0) < minH) {
+        const half = minH / s / 2;
+        const c = (y0 + y1) / 2;
+        [y0, y1] = [c - half, c + half];
+      } else if (s * (y1 - y0) > maxH) {
+        s = maxH / (y1 - y0);
+        const half = W / s / 2;
+        const c = (x0 + x1) / 2;
+        [x0, x1] = [c - half, c + half];
+      }
+      sy = s;
+      H = Math.round(s * (y1 - y0));
+    } else {
+      H = Math.round(Math.min(maxH, Math.max(minH, opts.height || 240)));
+      sy = H / (y1 - y0);
     }
-    const H = Math.round(s * (y1 - y0));
     const X = (x) => L + (x - x0) * s;
-    const Y = (y) => T + (y1 - y) * s;
+    const Y = (y) => T + (y1 - y) * sy;
     const id = `clip${++clipId}`;
     const rd = spec.road;
     let out = `<svg xmlns="http://www.w3.org/2000/svg" class="chart road" width="100%" ` +
-      `viewBox="0 0 ${L + W + R} ${T + H + B}" data-x-range="${f2(x0)},${f2(x1)}" data-scale="${f2(s)}">` +
+      `viewBox="0 0 ${L + W + R} ${T + H + B}" data-x-range="${f2(x0)},${f2(x1)}" data-y-range="${f2(y0)},${f2(y1)}" ` +
+      `data-scale="${f2(s)}" data-y-scale="${f2(sy)}" data-equal="${equal}" data-left="${L}" data-plot-width="${W}">` +
       `<defs><clipPath id="${id}"><rect x="${L}" y="${T}" width="${W}" height="${H}"/></clipPath></defs>`;
     out += `<g clip-path="url(#${id})"><rect x="${L}" y="${T}" width="${W}" height="${H}" fill="#f6f8f4"/>` +
-      `<rect x="${L}" y="${f2(Y(rd.yMax))}" width="${W}" height="${f2((rd.yMax - rd.yMin) * s)}" fill="#e9ecef"/>`;
-    const hline = (y, color, w, dash) =>
-      `<line x1="${L}" x2="${L + W}" y1="${f2(Y(y))}" y2="${f2(Y(y))}" stroke="${color}" stroke-width="${w}"${dash ? ` stroke-dasharray="${dash}"` : ''}/>`;
-    out += hline(rd.yMin, '#495057', 2) + hline(rd.yMax, '#495057', 2) + hline(rd.divider, '#868e96', 1.5, '8 6');
-    for (const c of rd.laneCentres) out += hline(c, '#ced4da', 1, '2 4');
+      `<rect class="road-surface" x="${L}" y="${f2(Y(rd.yMax))}" width="${W}" height="${f2((rd.yMax - rd.yMin) * sy)}" fill="#e9ecef"/>`;
+    const hline = (cls, y, color, w, dash) =>
+      `<line class="${cls}" x1="${L}" x2="${L + W}" y1="${f2(Y(y))}" y2="${f2(Y(y))}" stroke="${color}" stroke-width="${w}"${dash ? ` stroke-dasharray="${dash}"` : ''}/>`;
+    out += hline('road-edge', rd.yMin, '#495057', 2) + hline('road-edge', rd.yMax, '#495057', 2) +
+      hline('lane-divider', rd.divider, '#868e96', 1.5, '8 6');
+    for (const c of rd.laneCentres) out += hline('lane-centre', c, '#ced4da', 1, '2 4');
     for (const c of spec.circles || [])
-      out += `<circle class="safety" cx="${f2(X(c.c[0]))}" cy="${f2(Y(c.c[1]))}" r="${f2(c.r * s)}" fill="none" stroke="${c.color}" ` +
+      out += `<ellipse class="safety" cx="${f2(X(c.c[0]))}" cy="${f2(Y(c.c[1]))}" rx="${f2(c.r * s)}" ry="${f2(c.r * sy)}" fill="none" stroke="${c.color}" ` +
         `stroke-width="1" opacity="${c.opacity ?? 0.8}"${DASH[c.dash] ? ` stroke-dasharray="${DASH[c.dash]}"` : ''}/>`;
     for (const sr of spec.series || []) out += seriesSvg(sr, X, Y);
     out += '</g>';
@@ -183,16 +210,41 @@
       [y0, y1] = [spec.yZero && y0 === 0 ? 0 : y0 - pad, y1 + pad];
     }
     const X = (x) => L + ((x - x0) / (x1 - x0)) * W;
-    const Y = spec.yLog
+    let Y = spec.yLog
       ? (y) => T + H - ((Math.log10(Math.max(y, y0)) - Math.log10(y0)) / (Math.log10(y1) - Math.log10(y0))) * H
       : (y) => T + H - ((y - y0) / (y1 - y0)) * H;
+    let yTicks = null;
+    if (isNum(spec.ySymlog) && spec.ySymlog > 0) {
+      // Symmetric log: linear within +-c of 0, logarithmic beyond, so that -0.0018 and -80 are
+      // both told apart from 0 on one axis.
+      const c = spec.ySymlog;
+      const S = (y) => Math.sign(y) * Math.log10(1 + Math.abs(y) / c);
+      let lo = ys.length ? Math.min(0, ...ys.map(S)) : -1;
+      let hi = ys.length ? Math.max(0, ...ys.map(S)) : 1;
+      if (!(hi > lo)) [lo, hi] = [lo - 1, hi + 1];
+      const pad = (hi - lo) * 0.08;
+      [lo, hi] = [lo - pad, hi + pad];
+      Y = (y) => T + H - ((S(y) - lo) / (hi - lo)) * H;
+      yTicks = [0];
+      const decades = [];
+      for (let e = Math.floor(Math.log10(c)); e <= 6; ++e) decades.push(Math.pow(10, e));
+      const inside = (v) => S(v) >= lo && S(v) <= hi;
+      // Ticks on a side only where there is data: else the padding's ticks crowd the 0.
+      const pos = ys.some((y) => y > 0) ? decades.filter(inside) : [];
+      const neg = ys.some((y) => y < 0) ? decades.map((d) => -d).filter(inside) : [];
+      // At most about 5 ticks a side: every other decade (or third) when there are more.
+      const thin = (xs) => { const step = Math.ceil(xs.length / 5); return xs.filter((_, k) => (xs.length - 1 - k) % step === 0); };
+      yTicks = [...thin(neg).reverse(), 0, ...thin(pos)].sort((a, b) => a - b);
+      [y0, y1] = [lo, hi];
+    }
     const id = `clip${++clipId}`;
     let out = `<svg xmlns="http://www.w3.org/2000/svg" class="chart line" width="100%" ` +
-      `viewBox="0 0 ${L + W + R} ${T + H + B}" data-x0="${x0}" data-x1="${x1}" data-left="${L}" data-plot-width="${W}">` +
+      `viewBox="0 0 ${L + W + R} ${T + H + B}" data-x0="${x0}" data-x1="${x1}" data-left="${L}" data-plot-width="${W}"` +
+      ` data-y-scale="${isNum(spec.ySymlog) ? 'symlog' : spec.yLog ? 'log' : 'linear'}">` +
       `<defs><clipPath id="${id}"><rect x="${L - 6}" y="${T - 6}" width="${W + 12}" height="${H + 12}"/></clipPath></defs>`;
     let xt = ticks(x0, x1, Math.max(3, Math.round(W / 80)));
     if (spec.xIntegers) xt = xt.filter((v) => Number.isInteger(v));
-    out += axesSvg(L, T, W, H, xt, spec.yLog ? logTicks(y0, y1) : ticks(y0, y1, Math.max(2, Math.round(H / 40))), X, Y, spec.xLabel || '', spec.yLabel || '', true);
+    out += axesSvg(L, T, W, H, xt, yTicks || (spec.yLog ? logTicks(y0, y1) : ticks(y0, y1, Math.max(2, Math.round(H / 40)))), X, Y, spec.xLabel || '', spec.yLabel || '', true);
     out += `<g clip-path="url(#${id})">`;
     for (const h of spec.hLines || [])
       out += `<line class="hline" x1="${L}" x2="${L + W}" y1="${f2(Y(h.y))}" y2="${f2(Y(h.y))}" stroke="${h.color || '#c92a2a'}" stroke-dasharray="5 4"/>` +
@@ -205,14 +257,23 @@
     return out + '</g></svg>';
   }
 
-  // The legend of a spec's series, as HTML.
-  function legend(series) {
-    return '<div class="legend">' + series.filter((s) => s.label && !s.noLegend).map((s) => {
+  // The legend of a spec's series, as HTML, then the extras: marks that are not series (the
+  // road's safety circles and lane lines), [{kind: 'circle' | 'line', dash, color, label}].
+  function legend(series, extras = []) {
+    const items = series.filter((s) => s.label && !s.noLegend).map((s) => {
       const sw = s.line
         ? `<svg width="26" height="10"><line x1="1" y1="5" x2="25" y2="5" stroke="${s.color}" stroke-width="2"${DASH[s.line] ? ` stroke-dasharray="${DASH[s.line]}"` : ''}/>${s.marker ? markerSvg(s.marker, 13, 5, 6, s.color) : ''}</svg>`
         : `<svg width="14" height="12">${markerSvg(s.marker || 'circle', 7, 6, 9, s.color)}</svg>`;
       return `<span class="legend-item">${sw}${esc(s.label)}</span>`;
-    }).join('') + '</div>';
+    });
+    const key = extras.map((x) => {
+      const dash = DASH[x.dash] ? ` stroke-dasharray="${DASH[x.dash]}"` : '';
+      const sw = x.kind === 'circle'
+        ? `<svg width="16" height="16"><circle cx="8" cy="8" r="6.5" fill="none" stroke="${x.color}" stroke-width="1.2"${dash}/></svg>`
+        : `<svg width="26" height="10"><line x1="1" y1="5" x2="25" y2="5" stroke="${x.color}" stroke-width="1.5"${dash}/></svg>`;
+      return `<span class="legend-item legend-key" data-kind="${esc(x.kind)}">${sw}${esc(x.label)}</span>`;
+    });
+    return '<div class="legend">' + items.join('') + '</div>' + (key.length ? '<div class="legend legend-keys">' + key.join('') + '</div>' : '');
   }
 
   return { ticks, road, lineChart, legend };

@@ -3,6 +3,7 @@
 (function (root) {
   'use strict';
   const Dash = (root.Dash = root.Dash || {});
+  const D = () => Dash.data;
 
   function escapeHtml(s) {
     return String(s).replace(/[&<>"']/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;', "'": '&#39;' })[c]);
@@ -93,7 +94,7 @@
     }
     let body = null;
     try {
-      body = text ? JSON.parse(text) : null;
+      body = text ? Dash.data.parseJsonExact(text) : null; // 64-bit integers (seeds) kept exactly
     } catch (e) {
       throw new ApiError(`${path}: HTTP ${res.status}, an answer that is not JSON`, res.status, 'not_json');
     }
@@ -125,8 +126,82 @@
     div.classList.add('svg-plot');
     div.innerHTML = render(chartWidth(div));
   }
-  function drawRoad(div, spec, opts) {
-    drawSvg(div, (w) => Dash.svg.road(spec, w, opts) + Dash.svg.legend(spec.series));
+  // The road with zoom and pan (buttons, the wheel, dragging) and a switch for unequal axis
+  // scales, kept per road across redraws (a new plan, the next playback step): zoom and pan are
+  // relative to the view's own range, which in playback follows the ego.
+  function drawRoad(div, spec, opts = {}) {
+    const view = div.__roadView || (div.__roadView = { zoom: 1, dx: 0, dy: 0, equal: true });
+    if (!div.__roadControls) attachRoadControls(div, view);
+    drawSvg(div, (w) => Dash.svg.road(spec, w, { ...opts, view, equal: view.equal, height: opts.unequalHeight || 260 }) +
+      Dash.svg.legend(spec.series, spec.legendExtras));
+  }
+  const ZOOM_STEP = 1.5;
+  function attachRoadControls(div, view) {
+    const redraw = () => {
+      if (div.__draw) div.innerHTML = div.__draw(chartWidth(div));
+    };
+    const clampZoom = (z) => Math.min(200, Math.max(0.05, z));
+    const equalBox = el('input', { type: 'checkbox', class: 'road-equal', checked: true });
+    const bar = el('div', { class: 'road-controls' },
+      el('button', { type: 'button', class: 'road-zoom-out', title: 'zoom out', 'aria-label': 'zoom out' }, '−'),
+      el('button', { type: 'button', class: 'road-zoom-in', title: 'zoom in', 'aria-label': 'zoom in' }, '+'),
+      el('button', { type: 'button', class: 'road-reset' }, 'reset view'),
+      el('label', {}, equalBox, ' equal axis scales (round circles)'),
+      el('span', { class: 'muted' }, 'drag to pan, wheel to zoom'));
+    div.before(bar);
+    div.__roadControls = bar;
+    div.classList.add('road-plot');
+    bar.addEventListener('click', (ev) => {
+      const b = ev.target.closest('button');
+      if (!b) return;
+      if (b.classList.contains('road-zoom-in')) view.zoom = clampZoom(view.zoom * ZOOM_STEP);
+      else if (b.classList.contains('road-zoom-out')) view.zoom = clampZoom(view.zoom / ZOOM_STEP);
+      else Object.assign(view, { zoom: 1, dx: 0, dy: 0 });
+      redraw();
+    });
+    equalBox.addEventListener('change', () => {
+      view.equal = equalBox.checked;
+      view.dy = 0;
+      redraw();
+    });
+    // Pixel to metres: the SVG is drawn in viewBox units, shown scaled to the element's width.
+    const geometry = () => {
+      const svg = div.querySelector('svg.road');
+      if (!svg) return null;
+      const box = svg.getBoundingClientRect();
+      const unit = svg.viewBox.baseVal.width / box.width;
+      const [x0, x1] = svg.dataset.xRange.split(',').map(Number);
+      return { box, unit, x0, x1, s: Number(svg.dataset.scale), sy: Number(svg.dataset.yScale), left: Number(svg.dataset.left) };
+    };
+    div.addEventListener('wheel', (ev) => {
+      const g = geometry();
+      if (!g) return;
+      ev.preventDefault();
+      const f = ev.deltaY < 0 ? 1.25 : 1 / 1.25;
+      const z = clampZoom(view.zoom * f);
+      // Zoom about the pointer: the x under it stays where it is.
+      const x = g.x0 + ((ev.clientX - g.box.left) * g.unit - g.left) / g.s;
+      const c = (g.x0 + g.x1) / 2;
+      view.dx += (x - c) * (1 - view.zoom / z);
+      view.zoom = z;
+      redraw();
+    }, { passive: false });
+    let drag = null;
+    div.addEventListener('pointerdown', (ev) => {
+      const g = geometry();
+      if (!g || ev.button !== 0) return;
+      drag = { x: ev.clientX, y: ev.clientY, dx: view.dx, dy: view.dy, g };
+      div.setPointerCapture(ev.pointerId);
+    });
+    div.addEventListener('pointermove', (ev) => {
+      if (!drag) return;
+      view.dx = drag.dx - ((ev.clientX - drag.x) * drag.g.unit) / drag.g.s;
+      view.dy = drag.dy + ((ev.clientY - drag.y) * drag.g.unit) / drag.g.sy;
+      redraw();
+    });
+    const end = () => (drag = null);
+    div.addEventListener('pointerup', end);
+    div.addEventListener('pointercancel', end);
   }
   function drawLine(div, spec, height = 240) {
     drawSvg(div, (w) => Dash.svg.lineChart(spec, w, height) + Dash.svg.legend(spec.series));
@@ -147,24 +222,52 @@
     });
   }
 
+  // What the service's health says (GET /v1/health, asked by js/app.js every few seconds): the
+  // page learns from its "dashboard" facts whether the plotting library and the demo study are
+  // there, instead of probing for them (a probe of a missing file is a 404 in the console).
+  let facts = null;
+  let factsArrived;
+  const factsReady = new Promise((resolve) => (factsArrived = resolve));
+  function setServiceFacts(health) {
+    facts = health;
+    factsArrived(health);
+    root.dispatchEvent(new CustomEvent('dash-health', { detail: health }));
+  }
+  const serviceFacts = () => facts;
+
   // Plotly (the study's box plots, the models' chart), loaded on first use: a few seconds of
-  // start-up on a busy machine that the live view must not wait for.
+  // start-up on a busy machine that the live view must not wait for. Tried once per page: when
+  // it is missing every chart says so without asking again.
   const PLOTLY_SRC = 'vendor/plotly-cartesian.min.js';
+  const PLOTLY_MISSING = `dashboard/${PLOTLY_SRC} is not installed in this checkout: run scripts/dashboard-deps.sh ` +
+    '(scripts/build.sh and scripts/run.sh run it), then reload this page.';
   let plotlyPromise = null;
   function loadPlotly() {
     if (root.Plotly) return Promise.resolve(root.Plotly);
     if (!plotlyPromise)
-      plotlyPromise = new Promise((resolve, reject) => {
-        const s = document.createElement('script');
-        s.src = PLOTLY_SRC;
-        s.onload = () => (root.Plotly ? resolve(root.Plotly) : reject(new Error(`${PLOTLY_SRC} loaded but defines no Plotly`)));
-        s.onerror = () => {
-          plotlyPromise = null;
-          reject(new Error(`dashboard/${PLOTLY_SRC} is missing: scripts/build.sh (scripts/dashboard-deps.sh) installs it.`));
-        };
-        document.head.append(s);
-      });
+      plotlyPromise = (async () => {
+        const health = servedByService() ? await Promise.race([factsReady, new Promise((r) => setTimeout(() => r(null), 5000))]) : null;
+        if (health && health.dashboard && health.dashboard.plotting_library === false) throw new Error(PLOTLY_MISSING);
+        await new Promise((resolve, reject) => {
+          const s = document.createElement('script');
+          s.src = PLOTLY_SRC;
+          s.onload = resolve;
+          s.onerror = () => reject(new Error(PLOTLY_MISSING));
+          document.head.append(s);
+        });
+        if (!root.Plotly) throw new Error(`${PLOTLY_SRC} loaded but defines no Plotly`);
+        return root.Plotly;
+      })();
     return plotlyPromise;
+  }
+
+  // The plotting library's failure, said once at the top of the view (its charts point there).
+  function sayPlottingMissing(div, text) {
+    const section = div.closest('.view') || document.body;
+    if (!section.querySelector(':scope > .plotly-missing'))
+      section.prepend(el('div', { class: 'msg msg-error plotly-missing', role: 'alert' },
+        el('strong', {}, 'The plotting library did not load, so the charts of this view are not drawn.'), el('div', { class: 'msg-detail' }, text)));
+    message(div, 'info', 'Chart not drawn: the plotting library is missing (see the message at the top).');
   }
 
   const plotConfig = { responsive: true, displaylogo: false, modeBarButtonsToRemove: ['lasso2d', 'select2d'] };
@@ -177,7 +280,7 @@
     try {
       P = await loadPlotly();
     } catch (e) {
-      if (ticket === div.__plotTicket) message(div, 'error', 'The plotting library did not load.', e.message);
+      if (ticket === div.__plotTicket) sayPlottingMissing(div, e.message);
       return;
     }
     if (ticket !== div.__plotTicket) return;
@@ -204,45 +307,60 @@
     });
   }
 
-  // An HTML table from rows of cells; cells may be strings, numbers or nodes.
+  // An HTML table from rows of cells; cells may be strings, numbers or nodes. A header may be
+  // {text, class}: class "num" right-aligns it over its right-aligned numbers.
   function table(headers, rows, attrs = {}) {
     return el('table', { class: 'grid', ...attrs },
-      el('thead', {}, el('tr', {}, headers.map((h) => el('th', typeof h === 'object' ? h : {}, typeof h === 'object' ? h.text : h)))),
+      el('thead', {}, el('tr', {}, headers.map((h) => (typeof h === 'object' ? el('th', { class: h.class, title: h.title }, h.text) : el('th', {}, h))))),
       el('tbody', {}, rows.map((r) => el('tr', r.attrs || {}, (r.cells || r).map((c) => (c instanceof Node && c.tagName === 'TD' ? c : el('td', {}, c)))))));
   }
+  const numHeader = (text, title) => ({ text, class: 'num', title });
 
-  // The per-step table of a plan (Dash.data.stepRows): planned ego position, each obstacle's
-  // prediction, their planned distance (red below sqrt(d_safe)) and, for DRCMPC, the certified
-  // bound (red above 0) and the radius used.
-  function stepsTable(view, attrs) {
-    const D = Dash.data;
-    const rows = D.stepRows(view);
+  // The per-step tables of a plan (Dash.data.stepRows), one per obstacle so that any number of
+  // obstacles fits the panel: the planned ego position, the obstacle's prediction, their planned
+  // distance (red below sqrt(d_safe)) and, for DRCMPC, the certified bound (red above 0), the
+  // radius used and the radius asked for, with a note when the planner widened the radius.
+  function stepsTable(view, attrs = {}) {
+    const rows = D().stepRows(view);
     if (!rows.length) return messageEl('info', 'This response has no planned steps.');
     const dr = Array.isArray(view.risk) && view.risk.length > 0;
-    const headers = ['i', 'ego plan (x, y)'];
-    for (const o of view.obstacles) headers.push(`${o.id} predicted`, 'distance [m]', ...(dr ? ['DR bound', 'ε used'] : []));
-    if (dr && view.epsilon) headers.push('ε asked');
     const pt = (p) => (p ? `(${fmt.num(p[0])}, ${fmt.num(p[1])})` : '–');
     const thr = Math.sqrt(view.dSafe);
-    const body = rows.map((s) => {
-      const cells = [s.i, pt(s.ego)];
-      for (const o of s.obs) {
-        cells.push(pt(o.predicted));
-        cells.push(el('td', { class: o.distance !== null && o.distance < thr ? 'num bad' : 'num' }, fmt.num(o.distance, 3)));
+    const { id, class: cls, ...rest } = attrs;
+    let widest = null; // the largest epsilon used / epsilon asked
+    const tables = view.obstacles.map((o, k) => {
+      const headers = [numHeader('i'), 'ego plan (x, y) [m]', `${o.id} predicted (x, y) [m]`, numHeader('distance [m]')];
+      if (dr) headers.push(numHeader('DR bound [m²]', '<= 0 certifies the DR-CVaR constraint'), numHeader('ε used'), ...(view.epsilon ? [numHeader('ε asked')] : []));
+      const body = rows.map((s) => {
+        const c = s.obs[k];
+        const cells = [el('td', { class: 'num' }, s.i), pt(s.ego), pt(c.predicted),
+          el('td', { class: c.distance !== null && c.distance < thr ? 'num bad' : 'num' }, fmt.num(c.distance, 3))];
         if (dr) {
-          cells.push(el('td', { class: typeof o.risk === 'number' && o.risk > 0 ? 'num bad' : 'num' }, o.risk === undefined ? '–' : fmt.bound(o.risk)));
-          cells.push(el('td', { class: 'num' }, o.epsilonEffective === undefined ? '–' : fmt.sig(o.epsilonEffective)));
+          cells.push(el('td', { class: typeof c.risk === 'number' && c.risk > 0 ? 'num bad' : 'num' }, c.risk === undefined ? '–' : fmt.bound(c.risk)));
+          const widened = typeof c.epsilonEffective === 'number' && typeof s.epsilon === 'number' && c.epsilonEffective > s.epsilon * 1.01 + 1e-9;
+          if (widened && (!widest || c.epsilonEffective / s.epsilon > widest.ratio))
+            widest = { ratio: c.epsilonEffective / s.epsilon, used: c.epsilonEffective, asked: s.epsilon, obstacle: o.id, i: s.i };
+          cells.push(el('td', { class: widened ? 'num widened' : 'num', title: widened ? 'widened by the planner (see the note below)' : null },
+            c.epsilonEffective === undefined ? '–' : fmt.sig(c.epsilonEffective)));
+          if (view.epsilon) cells.push(el('td', { class: 'num' }, fmt.sig(s.epsilon)));
         }
-      }
-      if (dr && view.epsilon) cells.push(el('td', { class: 'num' }, fmt.sig(s.epsilon)));
-      return cells;
+        return cells;
+      });
+      return el('div', { class: 'table-scroll' }, el('h4', {}, `${o.id} (${o.predictorLabel})`),
+        table(headers, body, { class: `grid compact steps-table`, 'data-obstacle': o.id }));
     });
-    return table(headers, body, attrs);
+    const note = widest
+      ? el('p', { class: 'note epsilon-note' },
+        `ε used > ε asked (up to ${fmt.sig(widest.ratio, 2)}×: ${fmt.sig(widest.used)} for ${widest.asked} at ${widest.obstacle} step ${widest.i}): ` +
+        'the planner widened the MMD radius to ε asked + the distance from the prediction\'s kernel embedding to the nearest ' +
+        'probability distribution, so that the ball holds a distribution and the bound is finite (docs/design.md, 4b; ' +
+        'dr_radius_reaches_distributions: false in the planner configuration keeps the radius asked for).')
+      : null;
+    return el('div', { id, class: `steps ${cls || ''}`.trim(), ...rest }, tables, note);
   }
-
   function statusPill(status) {
     return el('span', { class: `pill pill-${String(status || 'none').replace(/[^a-z_]/g, '')}` }, status || '–');
   }
 
-  Dash.ui = { escapeHtml, el, message, messageEl, fmt, ApiError, api, servedByService, drawRoad, drawLine, loadPlotly, plot, purge, resizePlots, readFile, table, stepsTable, statusPill };
+  Dash.ui = { escapeHtml, el, message, messageEl, fmt, ApiError, api, servedByService, drawRoad, drawLine, loadPlotly, plot, purge, resizePlots, readFile, table, numHeader, stepsTable, statusPill, setServiceFacts, serviceFacts };
 })(typeof self !== 'undefined' ? self : this);

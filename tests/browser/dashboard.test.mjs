@@ -48,6 +48,92 @@ const traces = (page, id) =>
     return (gd && gd.data ? gd.data : []).map((t) => ({ role: t.meta && t.meta.role, name: t.name, n: t.x ? t.x.length : 0, type: t.type }));
   }, id);
 
+// Tables that leave their panel (or the page wider than the window): [] when all fit. A table
+// may scroll inside a container of its own within the panel; the per-step tables must fit whole.
+const tablesOutsidePanels = (page) =>
+  page.evaluate(() => {
+    const bad = [];
+    for (const t of document.querySelectorAll('.view:not([hidden]) table')) {
+      const panel = t.closest('.panel');
+      const a = t.getBoundingClientRect();
+      if (!panel || a.width === 0) continue;
+      let box = t;
+      if (!t.classList.contains('steps-table'))
+        for (let e = t.parentElement; e && e !== panel; e = e.parentElement)
+          if (['auto', 'scroll'].includes(getComputedStyle(e).overflowX)) box = e;
+      const r = box.getBoundingClientRect();
+      const p = panel.getBoundingClientRect();
+      if (r.left < p.left - 1 || r.right > p.right + 1)
+        bad.push(`${t.id || t.dataset.obstacle || t.className}: ${Math.round(r.left)}-${Math.round(r.right)} px, its panel ${Math.round(p.left)}-${Math.round(p.right)} px`);
+    }
+    const w = document.documentElement.scrollWidth;
+    if (w > innerWidth + 1) bad.push(`the page is ${w} px wide in a ${innerWidth} px window`);
+    return bad;
+  });
+// Numeric cells (td.num) under headers that are not right-aligned as they are: [] when none.
+const misalignedHeaders = (page) =>
+  page.evaluate(() => {
+    const bad = [];
+    for (const t of document.querySelectorAll('.view:not([hidden]) table')) {
+      const ths = [...t.querySelectorAll('thead th')];
+      const row = t.querySelector('tbody tr');
+      if (!row) continue;
+      [...row.children].forEach((td, k) => {
+        if (td.classList.contains('num') && ths[k] && getComputedStyle(ths[k]).textAlign !== 'right')
+          bad.push(`${t.id || t.className}: "${ths[k].textContent}"`);
+      });
+    }
+    return bad;
+  });
+// Clicks the live list's row of the response to request_id.
+async function selectLive(page, requestId) {
+  await page.evaluate((id) => {
+    const tr = [...document.querySelectorAll('#live-list tr[data-seq]')].find((t) =>
+      window.Dash.app.views.live.state.bySeq.get(Number(t.dataset.seq)).response.request_id === id);
+    tr.click();
+  }, requestId);
+  await page.waitForFunction((id) => document.querySelector('#live-facts dd[data-key="request id"]').textContent === id, requestId);
+}
+// The colour drawn at a road series' third-last point ([r, g, b, a]; in view, away from the
+// markers at the end): the road's SVG rendered into a canvas, so that what is on top, and how
+// opaque, counts.
+const roadColour = (page, id, role) =>
+  page.evaluate(async ([id, role]) => {
+    const svg = document.querySelector(`#${id} svg.chart`);
+    const line = svg.querySelector(`g.series[data-role="${role}"] polyline:not(.halo)`);
+    const pts = line.getAttribute('points').trim().split(' ').map((p) => p.split(',').map(Number));
+    const [x, y] = pts[pts.length - 3];
+    const vb = svg.viewBox.baseVal;
+    const clone = svg.cloneNode(true);
+    clone.setAttribute('width', vb.width);
+    clone.setAttribute('height', vb.height);
+    const img = new Image();
+    img.src = 'data:image/svg+xml;charset=utf-8,' + encodeURIComponent(new XMLSerializer().serializeToString(clone));
+    await img.decode();
+    const c = document.createElement('canvas');
+    [c.width, c.height] = [vb.width, vb.height];
+    const ctx = c.getContext('2d');
+    ctx.drawImage(img, 0, 0, vb.width, vb.height);
+    return [...ctx.getImageData(Math.round(x), Math.round(y), 1, 1).data];
+  }, [id, role]);
+// The screenshots of docs/dashboard.md: the window at 1280 x 800 (small files), then back.
+async function docShot(page, name) {
+  const size = page.viewportSize();
+  await page.setViewportSize({ width: 1280, height: 800 });
+  await page.waitForTimeout(400); // the charts redraw 150 ms after a resize
+  await page.screenshot({ path: path.join(screenshotDir, `doc-${name}.png`) });
+  await page.setViewportSize(size);
+  await page.waitForTimeout(300);
+}
+
+// Four obstacles, two per lane.
+const fourObstacles = [
+  { id: 'obstacle-1', px: 9, py: 0.5, theta: 0, v: 1 },
+  { id: 'obstacle-2', px: 16, py: 1.5, theta: 0, v: 1 },
+  { id: 'obstacle-3', px: 24, py: 0.5, theta: 0, v: 1 },
+  { id: 'obstacle-4', px: 30, py: 1.5, theta: 0, v: 1 },
+];
+
 const scenario2Obstacles = [
   { id: 'obstacle-1', px: 10, py: 0.5, theta: 0, v: 1 },
   { id: 'obstacle-2', px: 20, py: 1.5, theta: 0, v: 1 },
@@ -55,16 +141,15 @@ const scenario2Obstacles = [
 
 // A client that drives a short closed loop through the service: each step starts where the
 // previous plan's first step ended; the obstacle moves at constant velocity.
-async function drive(client, planner, steps) {
+async function drive(client, planner, steps, obstacles = [{ id: 'obstacle-1', px: 10, py: 0.5, theta: 0, v: 1 }], extra = {}) {
   let ego = { px: 0, py: 0.5, theta: 0, v: 10 };
-  let obstacle = { id: 'obstacle-1', px: 10, py: 0.5, theta: 0, v: 1 };
   let u = { a: 0, delta: 0 };
   for (let k = 0; k < steps; ++k) {
-    const r = await service.plan({ client_id: client, request_id: `${client}-${k}`, planner, ego, obstacles: [obstacle], u_prev: u, v_ref: 15 });
+    const r = await service.plan({ client_id: client, request_id: `${client}-${k}`, planner, ego, obstacles, u_prev: u, v_ref: 15, ...extra });
     const [px, py, theta, v] = r.states[1];
     ego = { px, py, theta: ((theta % (2 * Math.PI)) + 2 * Math.PI) % (2 * Math.PI), v: Math.min(15, Math.max(0, v)) };
     u = { a: r.controls[0][0], delta: r.controls[0][1] };
-    obstacle = { ...obstacle, px: obstacle.px + 0.1 * obstacle.v };
+    obstacles = obstacles.map((o) => ({ ...o, px: o.px + 0.1 * o.v }));
   }
 }
 
@@ -144,6 +229,9 @@ describe('dashboard', { concurrency: false }, () => {
     await page.waitForSelector('#live-road .msg');
     assert.match(await page.textContent('#live-road'), /No plans logged yet/);
     assert.match(await page.textContent('#status'), /service ok/);
+    // No demo study yet (the smoke study is still running): no button for it, and no probe.
+    await page.waitForFunction(() => window.Dash.ui.serviceFacts() !== null);
+    assert.equal(await page.$eval('#study-demo', (b) => b.hidden), true, 'the demo-study button is hidden without a demo study');
     await shot(page, 'live-empty');
     assert.deepEqual(errors, []);
     // Served uncompressed even to a client that accepts Brotli (service/http_api.cpp, setBody).
@@ -158,6 +246,8 @@ describe('dashboard', { concurrency: false }, () => {
     await drive('test-drive', 'cmpc', 12);
     await service.plan({ client_id: 'test-mix', request_id: 'mix-nmpc', planner: 'nmpc', ego: { px: 0, py: 0.5, theta: 0, v: 10 }, obstacles: scenario2Obstacles });
     await service.plan({ client_id: 'test-mix', request_id: 'mix-cmpc', planner: 'cmpc', ego: { px: 0, py: 0.5, theta: 0, v: 10 }, obstacles: scenario2Obstacles });
+    // Four obstacles, three consecutive DRCMPC steps (the layout test's live and playback tables).
+    await drive('test-four', 'drcmpc', 3, fourObstacles, { epsilon: 0.1 });
     const last = await service.plan({ client_id: 'test-mix', request_id: 'mix-drcmpc', planner: 'drcmpc', ego: { px: 0, py: 0.5, theta: 0, v: 10 }, obstacles: scenario2Obstacles, epsilon: 0.1 });
     timings.plans_posted_ms = Date.now() - t0;
     assert.equal(last.states.length, HORIZON + 1);
@@ -165,7 +255,7 @@ describe('dashboard', { concurrency: false }, () => {
 
     const { page, errors } = livePage;
     // The page opened on the empty log picks the plans up by itself (it polls /v1/log).
-    await page.waitForFunction(() => document.querySelectorAll('#live-list tr[data-seq]').length >= 15, null, { timeout: 15000 });
+    await page.waitForFunction(() => document.querySelectorAll('#live-list tr[data-seq]').length >= 18, null, { timeout: 15000 });
     await page.waitForFunction(() => /mix-drcmpc/.test(document.getElementById('live-facts').textContent));
     const t = await series(page, 'live-road');
     const ego = t.filter((x) => x.role === 'ego-plan');
@@ -179,7 +269,17 @@ describe('dashboard', { concurrency: false }, () => {
     }
     assert.equal(t.filter((x) => x.role === 'obstacle-now').length, 2);
     // Safety circles: one around each obstacle now and at each predicted point.
-    assert.equal(await page.locator('#live-road circle.safety').count(), 2 * (1 + HORIZON));
+    assert.equal(await page.locator('#live-road .safety').count(), 2 * (1 + HORIZON));
+    // The legend says what the circles and the lane lines are.
+    const key = await page.$$eval('#live-road .legend-key', (xs) => xs.map((x) => x.textContent));
+    assert.ok(key.some((x) => /solid circle: radius √d_safe = 0\.71 m around an obstacle now/.test(x)), key.join(' | '));
+    assert.ok(key.some((x) => /dotted circles: the same around each predicted position/.test(x)));
+    assert.ok(key.some((x) => /lane centres/.test(x)) && key.some((x) => /road edges/.test(x)) && key.some((x) => /lane divider/.test(x)));
+    // A radius used above the one asked for is explained: the planner widened it.
+    const widened = last.epsilon_effective.flat().some((e, k) => e > 1.01 * last.epsilon[k % HORIZON] + 1e-9);
+    assert.equal(await page.locator('#live-steps .epsilon-note').count(), widened ? 1 : 0);
+    if (widened) assert.match(await page.textContent('#live-steps .epsilon-note'), /widened the MMD radius to ε asked \+ the distance/);
+    timings.epsilon_widened = widened;
     // DR bounds of the DRCMPC response, status, iterations and solve time.
     const risk = await series(page, 'live-risk');
     assert.equal(risk.filter((x) => x.role === 'risk').length, 2);
@@ -187,7 +287,10 @@ describe('dashboard', { concurrency: false }, () => {
     assert.match(facts, /statussolved/);
     assert.match(facts, /iterations\d+/);
     assert.match(facts, /solve time[\d.]+ ms/);
-    assert.equal(await page.locator('#live-steps-table tbody tr').count(), HORIZON);
+    // One per-step table per obstacle, N rows each.
+    assert.equal(await page.locator('#live-steps-table table.steps-table').count(), 2);
+    assert.equal(await page.locator('#live-steps-table tbody tr').count(), 2 * HORIZON);
+    assert.deepEqual(await misalignedHeaders(page), []);
     await shot(page, 'live');
 
     // Selecting an NMPC response: constant-velocity predictions, no DR bounds.
@@ -197,7 +300,55 @@ describe('dashboard', { concurrency: false }, () => {
     assert.ok(n.filter((x) => x.role === 'prediction').every((x) => /constant velocity/.test(x.label)));
     assert.match(await page.textContent('#live-risk'), /Only DRCMPC responses carry them/);
     await shot(page, 'live-nmpc');
+
+    // The DR-CVaR chart of the DRCMPC response with a nearly active bound (-0.0018 m^2) beside a
+    // far obstacle's -80 m^2: the near one is drawn well clear of the 0 line, the unit is said.
+    await selectLive(page, 'mix-drcmpc');
+    const gap = await page.evaluate(() => {
+      const live = window.Dash.app.views.live.state;
+      const r = live.records.find((x) => x.response.request_id === 'mix-drcmpc');
+      const view = window.Dash.data.planView(r.request, r.response);
+      view.risk = [view.risk[0].map(() => -0.0018), view.risk[1].map(() => -80)];
+      const div = document.getElementById('live-risk');
+      window.Dash.ui.drawLine(div, window.Dash.figures.riskSpec(view), 230);
+      const zero = div.querySelector('line.hline').getBoundingClientRect();
+      const near = div.querySelector('g.series[data-role="risk"] circle').getBoundingClientRect();
+      const label = [...div.querySelectorAll('.axis-label')].map((t) => t.textContent).join(' ');
+      return { px: near.top + near.height / 2 - zero.top, label };
+    });
+    assert.ok(gap.px >= 10, `-0.0018 is drawn ${gap.px.toFixed(1)} px from the 0 line`);
+    assert.match(gap.label, /DR-CVaR bound \[m²\]/);
     assert.deepEqual(errors, []);
+  });
+
+  test('layout: every table stays inside its panel with 1, 2 and 4 obstacles at 900 and 1920 px', async () => {
+    const page = await browser.newPage();
+    const errors = watchConsole(page);
+    await page.goto(`${service.url}/#live`);
+    await page.waitForFunction(() => document.querySelectorAll('#live-list tr[data-seq]').length >= 18);
+    for (const width of [900, 1920]) {
+      await page.setViewportSize({ width, height: 900 });
+      for (const id of ['test-drive-11', 'mix-drcmpc', 'test-four-2']) {
+        await selectLive(page, id);
+        assert.deepEqual(await tablesOutsidePanels(page), [], `live, ${id}, ${width} px`);
+      }
+    }
+    await page.setViewportSize({ width: 1400, height: 900 });
+    await docShot(page, 'live');
+    // Playback of the four-obstacle session: the step's tables beside the distance chart.
+    await page.goto(`${service.url}/#playback`);
+    await page.waitForFunction(() => [...document.querySelectorAll('#pb-session option')].some((o) => o.text.startsWith('test-four')));
+    for (const client of ['test-four', 'test-drive']) {
+      const value = await page.$eval('#pb-session', (s, c) => [...s.options].find((o) => o.text.startsWith(c)).value, client);
+      await page.selectOption('#pb-session', value);
+      await page.waitForFunction(() => document.querySelector('#pb-steps-table'));
+      for (const width of [1920, 900]) {
+        await page.setViewportSize({ width, height: 900 });
+        assert.deepEqual(await tablesOutsidePanels(page), [], `playback, ${client}, ${width} px`);
+      }
+    }
+    assert.deepEqual(errors, []);
+    await page.close();
   });
 
   test('playback: a client session of the service log; the slider changes the displayed step', async () => {
@@ -213,6 +364,12 @@ describe('dashboard', { concurrency: false }, () => {
     for (let k = 0; k < 5; ++k) await page.keyboard.press('ArrowRight');
     await page.waitForFunction(() => /6 of 12/.test(document.getElementById('pb-step').textContent));
     const after = { step: await page.textContent('#pb-step'), x: await egoX() };
+    // Simulated time: the drive's request ids number consecutive steps, so step 5 is t = 0.5 s.
+    assert.match(after.step, /step 5 \(6 of 12\) · t = 0\.50 s \(simulated\)/);
+    assert.equal(await page.$eval('#pb-time', (s) => s.value), 'sim');
+    assert.match(await page.textContent('#pb-series'), /t = k·dt \[s\] \(simulated time\)/);
+    const xMax = await page.$eval('#pb-series svg.chart', (svg) => Number(svg.dataset.x1));
+    assert.ok(xMax > 1.1 && xMax < 1.2, `the distance chart ends at t = 1.1 s (+2 %): ${xMax}`);
     assert.notEqual(after.step, before.step);
     assert.ok(after.x > before.x + 1, `the ego moved on (${before.x} -> ${after.x})`);
     // Paths so far: 6 points each; the plan of that step: N+1 points.
@@ -221,6 +378,35 @@ describe('dashboard', { concurrency: false }, () => {
     assert.equal(t.find((x) => x.role === 'ego-plan').n, HORIZON + 1);
     assert.equal(t.filter((x) => x.role === 'prediction').length, 1);
     await shot(page, 'playback-session');
+    // Wall time is the other choice.
+    await page.selectOption('#pb-time', 'wall');
+    await page.waitForFunction(() => /log time/.test(document.getElementById('pb-step').textContent));
+    assert.match(await page.textContent('#pb-series'), /log time, wall clock/);
+    await page.selectOption('#pb-time', 'sim');
+
+    // The whole episode's road: zoom, pan and unequal axis scales.
+    await page.check('#pb-whole');
+    const range = () => page.$eval('#pb-road svg.chart', (svg) => ({ x: svg.dataset.xRange.split(',').map(Number), equal: svg.dataset.equal,
+      road: svg.querySelector('rect.road-surface').getBoundingClientRect().height }));
+    const whole = await range();
+    await page.click('#view-playback .road-zoom-in');
+    const zoomed = await range();
+    const span = (r) => r.x[1] - r.x[0];
+    assert.ok(Math.abs(span(whole) / span(zoomed) - 1.5) < 0.05, `zoom in: ${span(whole)} m -> ${span(zoomed)} m`);
+    const box = await page.locator('#pb-road svg.chart').boundingBox();
+    await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+    await page.mouse.down();
+    await page.mouse.move(box.x + box.width / 2 - 200, box.y + box.height / 2, { steps: 4 });
+    await page.mouse.up();
+    const panned = await range();
+    assert.ok(panned.x[0] > zoomed.x[0] + 1, `dragging left pans right: ${zoomed.x[0]} -> ${panned.x[0]}`);
+    await page.click('#view-playback .road-reset');
+    await page.uncheck('#view-playback .road-equal');
+    const unequal = await range();
+    assert.equal(unequal.equal, 'false');
+    assert.ok(unequal.road >= 150 && unequal.road > whole.road, `the road is ${whole.road.toFixed(0)} px high with equal scales, ${unequal.road.toFixed(0)} px without`);
+    await docShot(page, 'playback');
+    await page.check('#view-playback .road-equal');
     assert.deepEqual(errors, []);
     await page.close();
   });
@@ -248,6 +434,36 @@ describe('dashboard', { concurrency: false }, () => {
     const d = await series(page, 'pb-series');
     assert.equal(d.find((x) => x.role === 'distance').n, 30);
     await shot(page, 'playback-file');
+    const header = JSON.parse(fs.readFileSync(file, 'utf8').split('\n')[0]);
+    assert.equal(await page.textContent('#pb-rerun-command'),
+      `build/bin/drcmpc simulate --scenario config/scenarios/scenario1.json --planner cmpc --behavior adversarial --seed ${header.seed} --steps 30` +
+      (header.model ? ` --store models --model ${header.model.name}@${header.model.version}` : '') + ' --out rerun.jsonl');
+
+    // A study's run file: its 64-bit seed shown exactly, and the study's command re-runs it.
+    const runFile = path.join(work, 'scenario1.cmpc.adversarial.r007.jsonl');
+    fs.writeFileSync(runFile, fs.readFileSync(file, 'utf8').replace(/"seed":\s*\d+/, '"seed": 5948829012792328039'));
+    await page.setInputFiles('#pb-file', runFile);
+    await page.waitForFunction(() => /r007/.test(document.getElementById('pb-session').textContent));
+    assert.match(await page.textContent('#pb-summary'), /seed 5948829012792328039,/);
+    assert.match(await page.textContent('#pb-rerun-command'),
+      /^rm STUDY_DIR\/rows\/scenario1\.cmpc\.adversarial\.r007\.json && build\/bin\/drcmpc study --config STUDY\.json --out STUDY_DIR$/);
+
+    // An ego driving on the road's edge (y = 2 m) stays visible on the edge line: its path is
+    // drawn light blue there, not in the line's dark grey.
+    const edgeFile = path.join(work, 'edge.jsonl');
+    fs.writeFileSync(edgeFile, fs.readFileSync(file, 'utf8').split('\n').map((l) => {
+      if (!l.includes('"record":"step"') && !l.includes('"record": "step"')) return l;
+      const r = JSON.parse(l);
+      r.states.ego[1] = 2;
+      return JSON.stringify(r);
+    }).join('\n'));
+    await page.setInputFiles('#pb-file', edgeFile);
+    await page.waitForFunction(() => /edge\.jsonl/.test(document.getElementById('pb-session').textContent));
+    await page.focus('#pb-slider');
+    await page.keyboard.press('End');
+    await page.waitForFunction(() => /30 of 30/.test(document.getElementById('pb-step').textContent));
+    const [r, g, b] = await roadColour(page, 'pb-road', 'ego-path');
+    assert.ok((r + g + b) / 3 > 120 && b > r + 30, `the ego path on the road edge is drawn rgb(${r}, ${g}, ${b})`);
 
     // Malformed files: a message, the page stays.
     const bad = path.join(work, 'broken.jsonl');
@@ -272,6 +488,8 @@ describe('dashboard', { concurrency: false }, () => {
     assert.ok(settings.length >= 3 && mmdLines.length > 1, `the smoke study has rows (${settings}) and an MMD table`);
 
     const { page, errors } = await openPage('#study');
+    // The service's health now says there is a demo study: the button shows.
+    await page.waitForSelector('#study-demo:not([hidden])', { timeout: 10000 });
     await page.click('#study-demo'); // served by the service: demo/study/{summary.json,mmd.csv}
     await page.waitForFunction(() => document.getElementById('study-distance').data && document.getElementById('study-time').data, null, { timeout: 30000 });
     assert.match(await page.textContent('#study-msg'), /summary\.json: study "smoke"/);
@@ -313,6 +531,25 @@ describe('dashboard', { concurrency: false }, () => {
     assert.equal(await page.locator('#study-violations-table tbody tr').count(), 15); // 5 settings x 3 behaviours, scenario I
     assert.ok((await page.locator('#study-mmd-table tbody tr').count()) === 12);
     await shot(page, 'study');
+    await docShot(page, 'study');
+    assert.deepEqual(await misalignedHeaders(page), []);
+    // Seeds exactly as the file has them (64-bit: JSON.parse alone rounds them), and the command
+    // that re-runs a selected run.
+    const text = fs.readFileSync(path.join(fixtures, 'study/summary.json'), 'utf8');
+    const seedOf = (key) => new RegExp(`"key": "${key.replace(/\./g, '\\.')}"[^}]*?"seed": (\\d+)`).exec(text)[1];
+    const shown = await page.$$eval('#study-violating-runs tbody tr', (trs) => trs.map((tr) => [tr.dataset.key, tr.querySelector('td.seed').textContent]));
+    assert.ok(shown.length >= 2);
+    for (const [key, seed] of shown) assert.equal(seed, seedOf(key), key);
+    assert.ok(shown.some(([, seed]) => BigInt(seed) > BigInt(Number.MAX_SAFE_INTEGER)), 'a seed beyond 2^53 is among them');
+    await page.click(`#study-violating-runs tr[data-key="${shown[0][0]}"]`);
+    assert.equal(await page.textContent('#study-rerun-command'),
+      `rm STUDY_DIR/rows/${shown[0][0]}.json && build/bin/drcmpc study --config config/studies/dashboard-fixture.json --out STUDY_DIR`);
+    assert.match(await page.textContent('#study-rerun'), new RegExp(`seed ${shown[0][1]}`));
+    // All scenarios: I and II in boxes of their own.
+    await page.selectOption('#study-scenario', '');
+    await page.waitForFunction(() => document.getElementById('study-distance').data.some((t) => t.x.some((c) => c.startsWith('II · '))));
+    const all = await page.evaluate(() => [...new Set(document.getElementById('study-distance').data.flatMap((t) => t.x))]);
+    assert.deepEqual(all.sort(), ['I', 'II'].flatMap((sc) => ['cmpc', 'drcmpc ε=0.05', 'drcmpc ε=0.1', 'drcmpc ε=0.2', 'nmpc'].map((x) => `${sc} · ${x}`)).sort());
     await page.selectOption('#study-scenario', 'scenario2');
     await page.waitForFunction(() => /II/.test(document.querySelector('#study-violations-table tbody tr td').textContent));
     assert.match(await page.textContent('#study-failed'), /a run that failed/);
@@ -341,7 +578,18 @@ describe('dashboard', { concurrency: false }, () => {
     const e = await traces(page, 'models-error-plot');
     assert.equal(e.filter((x) => x.role === 'model-error').length, 3);
     assert.ok(e.every((x) => x.n === HORIZON));
+    // Errors on a log axis; every axis says its unit; the radius axis has round ticks.
+    const axes = await page.evaluate(() => {
+      const L = document.getElementById('models-error-plot')._fullLayout;
+      return { type: L.yaxis.type, titles: [L.xaxis, L.yaxis, L.yaxis2].map((a) => a.title.text),
+        y2ticks: [...document.querySelectorAll('#models-error-plot .y2tick text')].map((t) => t.textContent) };
+    });
+    assert.equal(axes.type, 'log');
+    for (const t of axes.titles) assert.match(t, /\[.+\]/, `axis title with a unit: ${t}`);
+    assert.ok(axes.y2ticks.length >= 2);
+    for (const t of axes.y2ticks) assert.ok(/^\d+(\.\d\d?)?$/.test(t) && String(Number(t)).replace(/^0\.0*|\./g, '').length <= 2, `round ε tick: ${t}`);
     await shot(page, 'models');
+    await docShot(page, 'models');
 
     // Version 1 (the fixture) has none: a message says so.
     await page.click('#versions-table tr[data-version="1"] td:first-child');
@@ -365,6 +613,32 @@ describe('dashboard', { concurrency: false }, () => {
     // Expected 401s are answers the dashboard handles; Chromium still logs them as failed loads.
     assert.deepEqual(errors.filter((x) => !/status of 401/.test(x)), []);
     await page.close();
+  });
+
+  test('plotting library missing (a checkout before scripts/dashboard-deps.sh): said once per view, never fetched, no console errors', async () => {
+    const vendor = path.join(work, 'dashboard/vendor');
+    fs.renameSync(vendor, `${vendor}.off`);
+    try {
+      const { page, errors } = await openPage('#study');
+      const asked = [];
+      page.on('request', (r) => /vendor\//.test(r.url()) && asked.push(r.url()));
+      await page.setInputFiles('#study-files', [path.join(fixtures, 'study/summary.json'), path.join(fixtures, 'study/mmd.csv')]);
+      await page.waitForSelector('#view-study > .plotly-missing');
+      await page.waitForFunction(() => /Chart not drawn/.test(document.getElementById('study-time').textContent));
+      assert.match(await page.textContent('#view-study > .plotly-missing'), /run scripts\/dashboard-deps\.sh/);
+      assert.match(await page.textContent('#study-distance'), /Chart not drawn/);
+      await page.selectOption('#study-scenario', 'scenario2'); // redraws: still one message
+      await page.goto(`${service.url}/#models`);
+      await page.waitForSelector('#versions-table');
+      await page.click('#versions-table tr[data-version="2"] td:first-child');
+      await page.waitForSelector('#view-models > .plotly-missing');
+      for (const view of ['#view-study', '#view-models']) assert.equal(await page.locator(`${view} .plotly-missing`).count(), 1, view);
+      assert.deepEqual(asked, [], 'the missing library is never asked for');
+      assert.deepEqual(errors, []);
+      await page.close();
+    } finally {
+      fs.renameSync(`${vendor}.off`, vendor);
+    }
   });
 
   test('live view: first render with 1,000 logged responses', async () => {
@@ -391,7 +665,33 @@ describe('dashboard', { concurrency: false }, () => {
       const history = (await series(page, 'live-history')).reduce((n, x) => n + x.n, 0);
       assert.equal(history, 1000, 'the solve-time chart shows the 1,000 responses');
       assert.ok((await series(page, 'live-road')).some((x) => x.role === 'ego-plan'));
-      if (name) await shot(page, name);
+      if (name) {
+        await shot(page, name);
+        // A click on the solve-time chart's left end selects an old response: the list scrolls
+        // to it. Then the arrow keys move the selection.
+        const before = await page.$eval('#view-live', (v) => v.dataset.selectedSeq);
+        await page.locator('#live-history svg.chart').scrollIntoViewIfNeeded();
+        const box = await page.locator('#live-history svg.chart').boundingBox();
+        await page.mouse.click(box.x + 70, box.y + 60);
+        await page.waitForFunction((b) => document.getElementById('view-live').dataset.selectedSeq !== b, before);
+        const seen = await page.evaluate(() => {
+          const list = document.getElementById('live-list').getBoundingClientRect();
+          const tr = document.querySelector('#live-list tr.selected').getBoundingClientRect();
+          return { seq: Number(document.getElementById('view-live').dataset.selectedSeq), inside: tr.top >= list.top && tr.bottom <= list.bottom + 1 };
+        });
+        assert.ok(seen.inside, `the selected row (seq ${seen.seq}) is scrolled into the list's view`);
+        const rows = await page.$$eval('#live-list tr[data-seq]', (trs) => trs.map((t) => Number(t.dataset.seq)));
+        const at = rows.indexOf(seen.seq);
+        assert.ok(at > 500, `an old response was selected (row ${at})`);
+        await page.focus('#live-list');
+        await page.keyboard.press('ArrowUp');
+        await page.waitForFunction((s) => document.getElementById('view-live').dataset.selectedSeq === String(s), rows[at - 1]);
+        await page.keyboard.press('ArrowDown');
+        await page.waitForFunction((s) => document.getElementById('view-live').dataset.selectedSeq === String(s), rows[at]);
+        await page.keyboard.press('Home');
+        await page.waitForFunction((s) => document.getElementById('view-live').dataset.selectedSeq === String(s), rows[0]);
+        assert.ok(await page.$eval('#live-list', (l) => l.scrollTop < 5), 'Home scrolls the list back to the top');
+      }
       assert.deepEqual(errors, []);
       await page.close();
       return r;

@@ -63,8 +63,59 @@ test('liveRoadSpec and its SVG: roles and point counts', () => {
   assert.equal((svg.match(/class="safety"/g) || []).length, 1 + N);
   // Equal scales: one metre is as many pixels across as up (data-scale).
   const scale = Number(/data-scale="([\d.]+)"/.exec(svg)[1]);
-  const circle = /class="safety" cx="[\d.]+" cy="[\d.]+" r="([\d.]+)"/.exec(svg);
+  const circle = /class="safety" cx="[\d.]+" cy="[\d.]+" rx="([\d.]+)" ry="([\d.]+)"/.exec(svg);
   assert.ok(Math.abs(Number(circle[1]) - Math.sqrt(0.5) * scale) < 0.01);
+  assert.equal(circle[1], circle[2], 'round');
+  // Unequal scales: y fills the height asked for; zoom 2 halves the x range about its centre.
+  const wide = { ...spec, xRange: [0, 90] };
+  const u = S.road(wide, 900, { equal: false, height: 260, view: { zoom: 2, dx: 5, dy: 0 } });
+  assert.match(u, /data-x-range="27.5,72.5"/);
+  assert.match(u, /data-equal="false"/);
+  const surface = Number(/class="road-surface" x="[\d.]+" y="[-\d.]+" width="[\d.]+" height="([\d.]+)"/.exec(u)[1]);
+  assert.ok(surface > 100, `the road is ${surface} px high, not a sliver`);
+});
+
+test('parseJsonExact: 64-bit integers survive as their digits; doubles and strings unchanged', () => {
+  const j = D.parseJsonExact('{"seed": 5948829012792328039, "small": 12, "x": [0.30000000000000004, 1e300], "s": "9007199254740993,"}');
+  assert.equal(j.seed, '5948829012792328039');
+  assert.equal(j.small, 12);
+  assert.deepEqual(j.x, [0.30000000000000004, 1e300]);
+  assert.equal(j.s, '9007199254740993,');
+  const ep = D.episodesFromFile('{"record":"header","scenario":"scenario1","planner":"cmpc","agents":["ego","o"],"behaviors":["neutral"],' +
+    '"epsilon":null,"seed":999999999999999999,"steps":2}\n{"record":"step","k":0,"states":{"ego":[0,0.5,0,10],"o":[5,0.5,0,1]}}\n', 'sim.jsonl');
+  assert.equal(ep.episodes[0].header.seed, '999999999999999999');
+  assert.equal(D.episodeRerunCommand(ep.episodes[0].header, 'sim.jsonl'),
+    'build/bin/drcmpc simulate --scenario config/scenarios/scenario1.json --planner cmpc --behavior neutral --seed 999999999999999999 --steps 2 --out rerun.jsonl');
+  // A study's run seed is beyond simulate's --seed: the study re-runs it.
+  assert.match(D.episodeRerunCommand({ ...ep.episodes[0].header, seed: '5948829012792328039' }, 'scenario1.cmpc.neutral.r003.jsonl'),
+    /^rm STUDY_DIR\/rows\/scenario1\.cmpc\.neutral\.r003\.json && build\/bin\/drcmpc study /);
+});
+
+test('riskSpec: a symmetric log axis sets a nearly active bound apart from 0 next to -80', () => {
+  const view = { risk: [[-0.0018, -0.002], [-80, -60]], obstacles: [{ id: 'a' }, { id: 'b' }] };
+  const spec = F.riskSpec(view);
+  assert.match(spec.yLabel, /m²/);
+  const svg = S.lineChart(spec, 600, 230);
+  assert.match(svg, /data-y-scale="symlog"/);
+  const zero = Number(/class="hline" x1="[\d.]+" x2="[\d.]+" y1="([\d.]+)"/.exec(svg)[1]);
+  const near = /data-obstacle="a"[^>]*>.*?<circle cx="[\d.]+" cy="([\d.]+)"/.exec(svg);
+  assert.ok(Number(near[1]) - zero > 15, `-0.0018 is ${Number(near[1]) - zero} px below the 0 line`);
+});
+
+test('sessions: simulated time for consecutive steps, the log time as the other choice', () => {
+  const rec = (seq, k, px) => ({ record: 'plan', seq, time: `2025-01-01T00:00:0${seq}.000Z`, client_id: 'c',
+    request: { ...request, request_id: `drive-${k}`, ego: { ...request.ego, px } }, response: response() });
+  const [ep] = D.sessionsFromLog([rec(1, 4, 0), rec(2, 5, 1), rec(3, 6, 2)]);
+  assert.deepEqual(ep.timeBases, ['sim', 'wall']);
+  assert.deepEqual(ep.frames.map((f) => Number(f.t.toFixed(6))), [0.4, 0.5, 0.6]);
+  D.setTimeBase(ep, 'wall');
+  assert.deepEqual(ep.frames.map((f) => f.t), [0, 1, 2]);
+});
+
+test('study settings: with all scenarios, per scenario', () => {
+  const r = { planner: 'cmpc', scenario: 'scenario2', scenario_label: 'II', behavior: 'neutral' };
+  assert.equal(D.settingOf(r).label, 'cmpc');
+  assert.equal(D.settingOf(r, true).label, 'II · cmpc');
 });
 
 test('lineChart: null points break the line; ticks are round numbers', () => {
