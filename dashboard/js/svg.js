@@ -243,7 +243,15 @@
       ` data-y-scale="${isNum(spec.ySymlog) ? 'symlog' : spec.yLog ? 'log' : 'linear'}">` +
       `<defs><clipPath id="${id}"><rect x="${L - 6}" y="${T - 6}" width="${W + 12}" height="${H + 12}"/></clipPath></defs>`;
     let xt = ticks(x0, x1, Math.max(3, Math.round(W / 80)));
-    if (spec.xIntegers) xt = xt.filter((v) => Number.isInteger(v));
+    if (spec.xIntegers) {
+      xt = xt.filter((v) => Number.isInteger(v));
+      // Steps of 2.5 leave one integer tick on a narrow chart: whole steps then.
+      if (xt.length < 3 && x1 - x0 >= 2) {
+        const step = Math.max(1, Math.ceil((x1 - x0) / Math.max(3, Math.round(W / 80))));
+        xt = [];
+        for (let v = Math.ceil(x0); v <= x1; v += step) xt.push(v);
+      }
+    }
     out += axesSvg(L, T, W, H, xt, yTicks || (spec.yLog ? logTicks(y0, y1) : ticks(y0, y1, Math.max(2, Math.round(H / 40)))), X, Y, spec.xLabel || '', spec.yLabel || '', true);
     out += `<g clip-path="url(#${id})">`;
     for (const h of spec.hLines || [])

@@ -116,10 +116,10 @@ const roadColour = (page, id, role) =>
     ctx.drawImage(img, 0, 0, vb.width, vb.height);
     return [...ctx.getImageData(Math.round(x), Math.round(y), 1, 1).data];
   }, [id, role]);
-// The screenshots of docs/dashboard.md: the window at 1280 x 800 (small files), then back.
+// The screenshots of docs/dashboard.md: the window at 1200 x 760 (files under 200 KB), then back.
 async function docShot(page, name) {
   const size = page.viewportSize();
-  await page.setViewportSize({ width: 1280, height: 800 });
+  await page.setViewportSize({ width: 1200, height: 760 });
   await page.waitForTimeout(400); // the charts redraw 150 ms after a resize
   await page.screenshot({ path: path.join(screenshotDir, `doc-${name}.png`) });
   await page.setViewportSize(size);
@@ -334,6 +334,8 @@ describe('dashboard', { concurrency: false }, () => {
       }
     }
     await page.setViewportSize({ width: 1400, height: 900 });
+    await page.selectOption('#live-client', 'test-four'); // a short list: a smaller screenshot
+    await page.waitForFunction(() => document.querySelectorAll('#live-list tr[data-seq]').length === 3);
     await docShot(page, 'live');
     // Playback of the four-obstacle session: the step's tables beside the distance chart.
     await page.goto(`${service.url}/#playback`);
