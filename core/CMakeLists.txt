@@ -19,7 +19,13 @@ add_library(drcmpc_core
   ocp/safety_constraint.cpp
   solver/ipopt_solver.cpp
   planner/request_validation.cpp
+  planner/plan_status.cpp
+  planner/braking_plan.cpp
+  planner/problem.cpp
+  planner/plan_check.cpp
+  planner/solve_ladder.cpp
   planner/mpc_planner.cpp
+  planner/planner_suite.cpp
   sim/behavior.cpp
   sim/scenario.cpp
   sim/episode.cpp

@@ -41,6 +41,18 @@ struct ObstaclePrediction {
   std::vector<Eigen::Vector2d> predicted;  // p_obs(1..N) [m]
 };
 
+// One solve (or the braking plan) that plan() tried, in the order tried
+// (core/planner/solve_ladder.h).
+struct PlanAttempt {
+  // cold | warm | warm_retry | widened_radius | widened_radius_cold | soft | soft_warm |
+  // soft_widened_radius | soft_widened_radius_cold | braking
+  std::string kind;
+  std::string status;  // "ok" (its plan was returned), "rejected: <why>" (converged, but the plan
+                       // check failed), or Ipopt's status when the next attempt took over
+  int iterations = 0;  // Ipopt iterations of this attempt
+  double ms = 0.0;     // wall time of this attempt
+};
+
 struct PlanResponse {
   std::string request_id;
   PlanStatus status = PlanStatus::Invalid;
@@ -66,6 +78,7 @@ struct PlanResponse {
   double max_slack = 0.0;     // solved_soft: largest L1 slack [m^2]
   std::string solver_status;  // the last Ipopt attempt's status
   bool warm_started = false;
+  std::vector<PlanAttempt> attempts;  // every attempt, in order; iterations sum to `iterations`
 };
 
 }  // namespace drcmpc

@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 
+#include "core/planner/braking_plan.h"  // brakingPlan()
 #include "core/planner/plan_types.h"
 #include "core/planner/planner_config.h"
 #include "core/predict/fitted_ckme.h"
@@ -52,10 +53,5 @@ class PlannerSuite {
   std::shared_ptr<const FittedCkme> model_;
   std::map<PlannerKind, std::unique_ptr<Planner>> planners_;
 };
-
-// The braking plan of the fallback path (also used by tests): a = max(a_min, -v/Ts), and delta
-// steers theta back to 0 (mod 2 pi), in one step when the steering bound allows.
-void brakingPlan(const PlannerConfig& config, const State& x0, std::vector<Control>& controls,
-                 std::vector<State>& states);
 
 }  // namespace drcmpc

@@ -251,6 +251,10 @@ IpoptSolver::IpoptSolver(const Nlp& nlp, const SolverOptions& options)
   o->SetNumericValue("tol", options.tolerance);
   o->SetNumericValue("constr_viol_tol", options.constraint_tolerance);
   o->SetNumericValue("acceptable_tol", options.acceptable_tolerance);
+  // "Solved to acceptable level" relaxes the KKT tolerance, not feasibility: Ipopt's default
+  // (1e-2) let an acceptable point violate a safety row by 1e-2 m^2. The planner checks every
+  // returned plan to constraint_tolerance anyway (core/planner/plan_check.h).
+  o->SetNumericValue("acceptable_constr_viol_tol", options.constraint_tolerance);
   o->SetIntegerValue("max_iter", options.max_iterations);
   o->SetNumericValue("max_cpu_time", options.max_cpu_time);
   o->SetStringValue("mu_strategy", options.mu_strategy);

@@ -1,0 +1,315 @@
+#include "core/planner/problem.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+#include "core/ocp/certificate_regularization.h"
+#include "core/risk/simplex_distance.h"
+
+namespace drcmpc {
+
+StateBox requestStateBox(const PlannerConfig& c, const State& ego) {
+  StateBox box = c.state_bounds;
+  const double py1 = c.model.step(ego, Control::Zero())[kPy];
+  box.lo[kPy] = std::min(box.lo[kPy], py1);
+  box.hi[kPy] = std::max(box.hi[kPy], py1);
+  return box;
+}
+
+void warmHardFromSoft(Instance& inst) {
+  Problem& h = inst.hard;
+  const Problem& s = inst.soft;
+  const Eigen::Index n = h.layout.size();
+  h.point.x = s.point.x.head(n);
+  h.point.z_L = s.point.z_L.head(n);
+  h.point.z_U = s.point.z_U.head(n);
+  h.point.lambda = s.point.lambda;
+  h.point.has_multipliers = true;
+  h.has_last = true;
+  h.last_x1 = s.last_x1;
+}
+
+PlannerProblems::PlannerProblems(PlannerKind kind, const PlannerConfig& config,
+                                 std::shared_ptr<const FittedCkme> m)
+    : kind_(kind), c_(config), model_(std::move(m)) {
+  std::string err;
+  if (!c_.solver.isValid(&err)) throw std::invalid_argument("solver options: " + err);
+  if (kind_ != PlannerKind::Nmpc && !model_)
+    throw std::invalid_argument(std::string(toString(kind_)) + " needs a CKME model");
+  if (model_ && model_->horizon() != c_.horizon)
+    throw std::invalid_argument("model horizon " + std::to_string(model_->horizon()) +
+                                " differs from the planner's " + std::to_string(c_.horizon));
+}
+
+void PlannerProblems::resetWarmStart() {
+  for (auto& [n, inst] : instances_) inst->hard.has_last = inst->soft.has_last = false;
+}
+
+Instance& PlannerProblems::instance(int n_obs) {
+  auto it = instances_.find(n_obs);
+  if (it != instances_.end()) return *it->second;
+  auto inst = std::make_unique<Instance>();
+  for (int o = 0; o < n_obs; ++o) {
+    if (kind_ == PlannerKind::Nmpc)
+      inst->predictors.push_back(std::make_unique<ConstantVelocityPredictor>(c_.model.dt));
+    else
+      inst->predictors.push_back(std::make_unique<CkmePredictor>(model_));
+  }
+  buildProblem(*inst, inst->hard, n_obs, false);
+  buildProblem(*inst, inst->soft, n_obs, true);
+  return *instances_.emplace(n_obs, std::move(inst)).first->second;
+}
+
+void PlannerProblems::buildProblem(Instance& inst, Problem& p, int n_obs, bool soft) {
+  const int N = c_.horizon;
+  std::vector<int> ranks;
+  if (kind_ == PlannerKind::Drcmpc)
+    for (int i = 1; i <= N; ++i) ranks.push_back(static_cast<int>(model_->dr(i).phi.cols()));
+  p.layout = OcpLayout(N, n_obs, ranks, soft);
+  const OcpLayout& L = p.layout;
+  p.nlp = std::make_unique<Nlp>(L.size());
+  Eigen::VectorXd& lo = p.nlp->lowerBounds();
+  Eigen::VectorXd& hi = p.nlp->upperBounds();
+  for (int k = 0; k < N; ++k) {
+    lo.segment<2>(L.u(k, 0)) = c_.control_bounds.lo;
+    hi.segment<2>(L.u(k, 0)) = c_.control_bounds.hi;
+    lo.segment<4>(L.x(k + 1, 0)) = c_.state_bounds.lo;
+    hi.segment<4>(L.x(k + 1, 0)) = c_.state_bounds.hi;
+  }
+  // Wide boxes on the DR certificate variables only restrict the certificates (conservative) and
+  // keep Ipopt from drifting along directions the bound does not care about.
+  constexpr double kBox = 1e3;
+  for (int v = 6 * N; v < L.size(); ++v) {
+    lo[v] = -kBox;
+    hi[v] = kBox;
+  }
+  for (int o = 0; o < n_obs && soft; ++o)
+    for (int i = 1; i <= N; ++i) lo[L.slack(o, i)] = 0.0;
+
+  p.cost = p.nlp->addCost(std::make_unique<TrackingCost>(L, c_.weights));
+  if (soft) p.nlp->addCost(std::make_unique<L1PenaltyCost>(L, c_.soft_penalty));
+  if (L.hasDr() && c_.dr_certificate_regularization > 0.0)
+    p.nlp->addCost(
+        std::make_unique<CertificateRegularization>(L, c_.dr_certificate_regularization));
+  p.dynamics = p.nlp->addConstraintSet(std::make_unique<DynamicsConstraint>(L, c_.model));
+  addSafetySets(inst, p, n_obs);
+  p.nlp->finalize();
+  SolverOptions options = c_.solver;
+  if (kind_ == PlannerKind::Drcmpc) {
+    options.mu_strategy = c_.dr_mu_strategy;
+    options.max_iterations = std::min(c_.solver.max_iterations, c_.dr_max_iterations);
+  }
+  p.solver = std::make_unique<IpoptSolver>(*p.nlp, options);
+
+  p.var_successor = L.successors();
+  setRowSuccessors(p);
+}
+
+void PlannerProblems::addSafetySets(Instance& inst, Problem& p, int n_obs) {
+  for (int o = 0; o < n_obs; ++o) {
+    const ObstaclePredictor& pred = *inst.predictors[static_cast<size_t>(o)];
+    if (kind_ == PlannerKind::Drcmpc)
+      p.dr.push_back(p.nlp->addConstraintSet(std::make_unique<DrCvarConstraint>(
+          p.layout, o, static_cast<const CkmePredictor&>(pred))));
+    else
+      p.safety.push_back(
+          p.nlp->addConstraintSet(std::make_unique<SafetyConstraint>(p.layout, o, pred)));
+  }
+}
+
+void PlannerProblems::setRowSuccessors(Problem& p) {
+  const int N = p.layout.horizon;
+  p.row_successor.resize(static_cast<size_t>(p.nlp->constraints()));
+  for (int r = 0; r < p.nlp->constraints(); ++r) p.row_successor[static_cast<size_t>(r)] = r;
+  const int dyn0 = p.nlp->rowOffset(p.dynamics);
+  for (int r = 0; r < 4 * (N - 1); ++r)
+    p.row_successor[static_cast<size_t>(dyn0 + r)] = dyn0 + r + 4;
+  for (SafetyConstraint* s : p.safety) {
+    const int r0 = p.nlp->rowOffset(s);
+    for (int r = 0; r < N - 1; ++r) p.row_successor[static_cast<size_t>(r0 + r)] = r0 + r + 1;
+  }
+  for (DrCvarConstraint* d : p.dr) {
+    const int r0 = p.nlp->rowOffset(d);
+    for (int i = 1; i < N; ++i) {
+      if (d->samples(i) != d->samples(i + 1)) continue;
+      const int rows = 2 * d->samples(i) + 1, a = r0 + d->rowOfStep(i),
+                b = r0 + d->rowOfStep(i + 1);
+      for (int r = 0; r < rows; ++r) p.row_successor[static_cast<size_t>(a + r)] = b + r;
+    }
+  }
+}
+
+void PlannerProblems::setParameters(Problem& p, const PlanRequest& r, double d_safe, double alpha,
+                                    double v_ref, const Eigen::MatrixXd& eps) {
+  // px's target is irrelevant with the ego's default weights (0 on px); a goal sets both.
+  const double x_target = r.goal ? (*r.goal)[0] : r.ego[kPx];
+  const double y_target = r.goal ? (*r.goal)[1] : r.y_ref.value_or(c_.y_ref);
+  p.cost->setParameters(r.u_prev, Eigen::Vector4d(x_target, y_target, 0.0, v_ref));
+  p.dynamics->setInitialState(r.ego);
+  // x(1)'s position follows from x(0) alone (forward Euler): when x(0) heads across py's bound
+  // no control can keep py(1) inside it, and with theta >= 0 py cannot decrease afterwards.
+  // Widen py's box at every step to include py(1) so that the problem stays feasible and
+  // the planner can steer back to straight; the road bound holds again as soon as it can.
+  const StateBox box = requestStateBox(c_, r.ego);
+  for (int k = 1; k <= p.layout.horizon; ++k) {
+    const int v = p.layout.x(k, kPy);
+    p.nlp->lowerBounds()[v] = box.lo[kPy];
+    p.nlp->upperBounds()[v] = box.hi[kPy];
+  }
+  for (SafetyConstraint* s : p.safety) s->setSafeDistance(d_safe);
+  for (size_t o = 0; o < p.dr.size(); ++o)
+    p.dr[o]->setParameters(d_safe, alpha, eps.row(static_cast<Eigen::Index>(o)).transpose());
+}
+
+bool PlannerProblems::startPoint(Problem& p, const PlanRequest& r, Instance& inst, double d_safe,
+                                 bool allow_warm) {
+  const OcpLayout& L = p.layout;
+  const int N = L.horizon;
+  const Eigen::Vector4d scale(1.0, 1.0, 0.2, 1.0);  // [m, m, rad, m/s] per unit of radius
+  const bool warm =
+      allow_warm && p.has_last && c_.solver.warm_start &&
+      ((r.ego - p.last_x1).cwiseAbs().cwiseQuotient(scale).maxCoeff() <= c_.warm_start_radius);
+  PrimalDual& pt = p.point;
+  if (warm) {
+    auto shift = [](Eigen::VectorXd& v, const std::vector<int>& succ) {
+      const Eigen::VectorXd old = v;
+      for (size_t k = 0; k < succ.size(); ++k) v[static_cast<Eigen::Index>(k)] = old[succ[k]];
+    };
+    shift(pt.x, p.var_successor);
+    shift(pt.z_L, p.var_successor);
+    shift(pt.z_U, p.var_successor);
+    shift(pt.lambda, p.row_successor);
+    // The step the shift leaves open: hold the last control and propagate the model.
+    const State xN = pt.x.segment<4>(L.x(N, 0));
+    pt.x.segment<4>(L.x(N, 0)) = c_.model.step(xN, pt.x.segment<2>(L.u(N - 1, 0)))
+                                     .cwiseMax(c_.state_bounds.lo)
+                                     .cwiseMin(c_.state_bounds.hi);
+  } else {
+    pt.x.setZero(L.size());
+    pt.has_multipliers = false;
+    State x = r.ego;
+    const Control u = r.u_prev;
+    for (int k = 0; k < N; ++k) {
+      pt.x.segment<2>(L.u(k, 0)) = u;
+      x = c_.model.step(x, u).cwiseMax(c_.state_bounds.lo).cwiseMin(c_.state_bounds.hi);
+      pt.x.segment<4>(L.x(k + 1, 0)) = x;
+    }
+    for (DrCvarConstraint* d : p.dr) d->initialGuess(pt.x);
+    if (L.soft) {
+      // Each slack starts at its row's violation (plus a margin), so that the start is feasible.
+      Eigen::VectorXd plan, g;
+      for (int o = 0; o < L.obstacles; ++o) {
+        if (L.hasDr()) {
+          const DrCvarConstraint& d = *p.dr[static_cast<size_t>(o)];
+          for (int i = 1; i <= N; ++i) pt.x[L.slack(o, i)] = 0.0;
+          g.resize(d.rows());
+          d.values(pt.x, g);
+          for (int i = 1; i <= N; ++i)
+            pt.x[L.slack(o, i)] = std::max(g[d.rowOfStep(i)], 0.0) + 1e-3;
+          continue;
+        }
+        for (int i = 1; i <= N; ++i) {
+          const ObstaclePredictor& pr = *inst.predictors[static_cast<size_t>(o)];
+          stackPlan(L, pt.x, pr.dependence(i), plan);
+          const double gap =
+              d_safe - (pt.x.segment<2>(L.x(i, kPx)) - pr.mean(i, plan, nullptr)).squaredNorm();
+          pt.x[L.slack(o, i)] = std::max(gap, 0.0) + 1e-3;
+        }
+      }
+    }
+  }
+  return warm;
+}
+
+Eigen::MatrixXd PlannerProblems::distanceToDistributions(const Problem& p,
+                                                         const Instance& inst) const {
+  const OcpLayout& L = p.layout;
+  Eigen::MatrixXd d(L.obstacles, L.horizon);
+  Eigen::VectorXd plan, z;
+  for (int o = 0; o < L.obstacles; ++o) {
+    const auto& cp = static_cast<const CkmePredictor&>(*inst.predictors[static_cast<size_t>(o)]);
+    for (int i = 1; i <= L.horizon; ++i) {
+      stackPlan(L, p.point.x, i - 1, plan);
+      cp.context(i, plan, z);
+      const Eigen::VectorXd beta = model_->sampleWeights(model_->step(i).beta(z));
+      d(o, i - 1) = mmdDistanceToSimplex(model_->dr(i).phi, beta).distance;
+    }
+  }
+  return d;
+}
+
+void PlannerProblems::fillPlan(const Problem& p, const Instance& inst, const PlanRequest& r,
+                               double d_safe, double alpha, const Eigen::VectorXd& eps,
+                               const Eigen::MatrixXd& eps_eff, PlanResponse& out) {
+  const OcpLayout& L = p.layout;
+  const Eigen::VectorXd& x = p.point.x;
+  const int N = L.horizon;
+  out.states.assign(1, r.ego);
+  out.controls.clear();
+  for (int k = 0; k < N; ++k) {
+    out.controls.emplace_back(x.segment<2>(L.u(k, 0)));
+    out.states.emplace_back(x.segment<4>(L.x(k + 1, 0)));
+  }
+  out.cost = p.cost->value(x);
+  out.max_slack = 0.0;
+  // With no obstacles there are no slacks (and maxCoeff() of an empty segment is undefined).
+  if (L.soft && L.obstacles > 0)
+    out.max_slack = x.segment(L.slack(0, 1), L.obstacles * N).maxCoeff();
+  Eigen::VectorXd plan;
+  out.obstacles.clear();
+  for (int o = 0; o < L.obstacles; ++o) {
+    const ObstaclePredictor& pr = *inst.predictors[static_cast<size_t>(o)];
+    ObstaclePrediction pred{r.obstacles[static_cast<size_t>(o)].id, pr.name(), {}};
+    for (int i = 1; i <= N; ++i) {
+      stackPlan(L, x, pr.dependence(i), plan);
+      pred.predicted.push_back(pr.mean(i, plan, nullptr));
+    }
+    out.obstacles.push_back(std::move(pred));
+  }
+  out.risk.clear();
+  out.epsilon.clear();
+  out.epsilon_effective.clear();
+  if (kind_ != PlannerKind::Drcmpc) return;
+  out.epsilon.assign(eps.data(), eps.data() + eps.size());
+  for (int o = 0; o < L.obstacles; ++o) {
+    const auto& cp = static_cast<const CkmePredictor&>(*inst.predictors[static_cast<size_t>(o)]);
+    std::vector<double> bounds;
+    for (int i = 1; i <= N; ++i) {
+      stackPlan(L, x, i - 1, plan);
+      Eigen::VectorXd z;
+      cp.context(i, plan, z);
+      const DrStepData& dr = model_->dr(i);
+      const Eigen::MatrixXd ph = p.dr[static_cast<size_t>(o)]->samplePositions(i);
+      CertifiedBoundInput in;
+      in.c = (ph.rowwise() - x.segment<2>(L.x(i, kPx)).transpose()).rowwise().squaredNorm();
+      in.c = (d_safe - in.c.array()).matrix();
+      in.beta = model_->sampleWeights(model_->step(i).beta(z));
+      in.phi = dr.phi;
+      in.epsilon = eps_eff(o, i - 1);
+      in.alpha = alpha;
+      bound_solver_.solve(in, 1e-10, bound_result_);
+      bounds.push_back(bound_result_.bound);
+    }
+    out.risk.push_back(std::move(bounds));
+    const Eigen::VectorXd row = eps_eff.row(o).transpose();
+    out.epsilon_effective.emplace_back(row.data(), row.data() + row.size());
+  }
+}
+
+Eigen::MatrixXd PlannerProblems::safetyExcess(const Problem& p, bool with_slack) const {
+  const OcpLayout& L = p.layout;
+  Eigen::VectorXd x = p.point.x;
+  if (L.soft && !with_slack && L.obstacles > 0)
+    x.segment(L.slack(0, 1), L.obstacles * L.horizon).setZero();
+  Eigen::MatrixXd excess(static_cast<Eigen::Index>(p.safety.size()), L.horizon);
+  Eigen::VectorXd g(L.horizon), lo(L.horizon), hi(L.horizon);
+  for (size_t o = 0; o < p.safety.size(); ++o) {
+    p.safety[o]->values(x, g);
+    p.safety[o]->bounds(lo, hi);
+    excess.row(static_cast<Eigen::Index>(o)) = (g - hi).transpose();
+  }
+  return excess;
+}
+
+}  // namespace drcmpc

@@ -1,0 +1,76 @@
+#pragma once
+// The order in which one plan() call tries to get a plan, as a ladder of named attempts
+// (AttemptKind, core/planner/plan_status.h), each logged in PlanResponse::attempts:
+//
+//   hard problem (safety rows as posed)
+//     cold | warm      warm when warm starts are on (not DRCMPC's default cold mode), a previous
+//                      hard solution exists and x(0) is within warm_start_radius of its x(1)
+//     warm_retry       DRCMPC in cold mode only: the cold solve did not converge and the
+//                      previous hard solution is within the radius; retried from it
+//     widened_radius   DRCMPC with dr_radius_reaches_distributions: the solve converged but at
+//                      its solution the MMD ball no longer reaches a distribution at some step;
+//                      the radii are widened there and the problem re-solved from the solution
+//     widened_radius_cold   that re-solve failed: the same radii from a cold start
+//   The last of these that converged is checked (core/planner/plan_check.h): accepted, the plan
+//   is `solved`; otherwise (no convergence, or the check rejected it) the soft rung follows.
+//   soft problem (safety rows with exact L1 slacks)
+//     soft | soft_warm warm from the soft problem's own previous solution under the same rule
+//     soft_widened_radius, soft_widened_radius_cold   as for the hard problem, at the soft
+//                      solution (the radii were fixed at the hard problem's start point)
+//   Converged, it is `solved` when every slack is within constraint_tolerance and the plan
+//   passes the hard problem's check, else `solved_soft` when it passes the soft check; a
+//   rejected or failed soft solve leads to
+//   braking            the braking plan (core/planner/braking_plan.h): `fallback`
+//
+// An attempt's status is "ok" for the one whose plan is returned, "rejected: <why>" for a
+// converged one the check refused, and otherwise Ipopt's status.
+#include <Eigen/Dense>
+
+#include "core/planner/plan_check.h"
+#include "core/planner/plan_status.h"
+#include "core/planner/plan_types.h"
+#include "core/planner/problem.h"
+
+namespace drcmpc {
+
+// One validated request with its parameters resolved against the configuration.
+struct Situation {
+  PlanRequest request;  // x(0) and u_prev clamped into their boxes
+  double d_safe = 0.5;
+  double alpha = 0.1;
+  double v_ref = 15.0;
+  Eigen::VectorXd epsilon;  // the requested MMD radius per step
+};
+
+class SolveLadder {
+ public:
+  SolveLadder(PlannerProblems& problems, const Situation& situation, PlanResponse& out);
+  // Tries the hard rungs, then the soft one. True when a plan was accepted (it is in `out`
+  // with its status); false when the braking rung is next. May throw on internal errors.
+  bool climb();
+  // The last rung: writes the braking plan for r into `out`, status fallback.
+  static void brake(const PlannerConfig& config, const PlanRequest& r, PlanResponse& out);
+
+ private:
+  bool climbHard(Instance& inst);
+  bool climbSoft(Instance& inst);
+  // DRCMPC: when the converged solution `solved` of p needs wider radii somewhere, widens them
+  // and re-solves (warm_kind from the solution, then cold_kind from a cold start if that
+  // fails); returns the summary of the last solve (`solved` itself when nothing needed it).
+  SolveSummary widenAtSolution(Problem& p, Instance& inst, const SolveSummary& solved,
+                               AttemptKind warm_kind, AttemptKind cold_kind, bool& warm);
+  // Solves p from its current point and logs the attempt.
+  SolveSummary attempt(AttemptKind kind, Problem& p, bool with_multipliers);
+  // The plan check's rules for p's solution: the hard problem's (slacks ignored) or the soft's.
+  PlanRules rules(const Problem& p, bool hard) const;
+  // Marks the last attempt accepted or rejected; returns whether it was accepted.
+  bool judge(const PlanVerdict& verdict, const char* problem);
+
+  PlannerProblems& problems_;
+  const Situation& s_;
+  PlanResponse& out_;
+  bool dr_, widen_;
+  Eigen::MatrixXd eps_req_, eps_eff_;  // radii per obstacle and step: requested, effective
+};
+
+}  // namespace drcmpc
