@@ -289,7 +289,11 @@ void PlannerProblems::fillPlan(const Problem& p, const Instance& inst, const Pla
       in.epsilon = eps_eff(o, i - 1);
       in.alpha = alpha;
       bound_solver_.solve(in, 1e-10, bound_result_);
-      bounds.push_back(bound_result_.bound);
+      // The solver's bound is the objective at its final feasible point: >= B, and within
+      // 1e-10 of it once converged. max_j c_j is another upper bound of B (every distribution's
+      // CVaR of c is at most max_j c_j); it keeps an inner solve that stalled (a ball of radius
+      // ~0 touching the simplex) from reporting a loose positive bound for far-away samples.
+      bounds.push_back(std::min(bound_result_.bound, in.c.maxCoeff()));
     }
     out.risk.push_back(std::move(bounds));
     const Eigen::VectorXd row = eps_eff.row(o).transpose();

@@ -82,13 +82,17 @@ void checkPointSafety(const PlanResponse& r, double d_safe) {
     }
 }
 
-// DRCMPC: one row of N certified bounds per obstacle, each <= 0 (to solver tolerance).
+// DRCMPC: one row of N certified bounds per obstacle, each finite (-inf would be a vacuous
+// constraint) and <= 0 (to solver tolerance).
 void checkRisk(const PlanResponse& r, size_t obstacles, int N, double eps) {
   ASSERT_EQ(r.risk.size(), obstacles) << describe(r);
   for (size_t o = 0; o < obstacles; ++o) {
     ASSERT_EQ(r.risk[o].size(), static_cast<size_t>(N));
-    for (int i = 0; i < N; ++i)
-      EXPECT_LE(r.risk[o][static_cast<size_t>(i)], 1e-6) << "obstacle " << o << " step " << i + 1;
+    for (int i = 0; i < N; ++i) {
+      const double b = r.risk[o][static_cast<size_t>(i)];
+      EXPECT_TRUE(std::isfinite(b)) << "obstacle " << o << " step " << i + 1 << ": " << b;
+      EXPECT_LE(b, 1e-6) << "obstacle " << o << " step " << i + 1;
+    }
   }
   ASSERT_EQ(r.epsilon.size(), static_cast<size_t>(N));
   for (double e : r.epsilon) EXPECT_EQ(e, eps);
@@ -366,6 +370,14 @@ TEST(Planner, FallbackBrakes) {
       EXPECT_LE(r.states[k + 1][kV], r.states[k][kV]);
     }
     EXPECT_NEAR(r.states[8][kV], 10.0 - 8 * 0.4, 1e-12);
+    // The ladder's log: the hard and the soft solve, then the braking plan.
+    ASSERT_EQ(r.attempts.size(), 3u);
+    EXPECT_EQ(r.attempts[0].kind, "cold");
+    EXPECT_EQ(r.attempts[0].status, "max_iterations");
+    EXPECT_EQ(r.attempts[1].kind, "soft");
+    EXPECT_EQ(r.attempts[2].kind, "braking");
+    EXPECT_EQ(r.attempts[2].status, "ok");
+    EXPECT_EQ(r.attempts[0].iterations + r.attempts[1].iterations, r.iterations);
     ASSERT_EQ(r.obstacles.size(), 1u);
     EXPECT_EQ(r.obstacles[0].predictor, "constant_velocity");
     EXPECT_TRUE(r.risk.empty());

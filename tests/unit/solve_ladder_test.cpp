@@ -1,0 +1,403 @@
+// The solve ladder (core/planner/solve_ladder.h) rung by rung, for every planner and 0, 1, 2 and
+// 4 obstacles, through its attempts log; and the plan check (core/planner/plan_check.h) on
+// tampered plans.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "core/planner/braking_plan.h"
+#include "core/planner/plan_check.h"
+#include "core/planner/planner.h"
+#include "core/planner/problem.h"
+#include "test_fixtures.h"
+
+namespace drcmpc::test {
+namespace {
+
+using Kinds = std::vector<std::string>;
+
+std::shared_ptr<const FittedCkme> sharedCkme() {
+  static const auto m = fixtureCkme();
+  return m;
+}
+
+std::string describe(const PlanResponse& r) {
+  std::string s = std::string(toString(r.status)) + " (" + r.message + ") attempts:";
+  for (const PlanAttempt& a : r.attempts)
+    s += " [" + a.kind + ": " + a.status + ", " + std::to_string(a.iterations) + " it]";
+  return s;
+}
+
+Kinds kinds(const PlanResponse& r) {
+  Kinds k;
+  for (const PlanAttempt& a : r.attempts) k.push_back(a.kind);
+  return k;
+}
+
+// What every response's log must satisfy: iterations add up, exactly the last attempt is "ok"
+// (its plan was returned), the others carry Ipopt's status or a rejection.
+void checkLog(const PlanResponse& r) {
+  ASSERT_FALSE(r.attempts.empty()) << describe(r);
+  int sum = 0;
+  for (const PlanAttempt& a : r.attempts) {
+    sum += a.iterations;
+    EXPECT_GE(a.ms, 0.0);
+    EXPECT_FALSE(a.status.empty());
+  }
+  EXPECT_EQ(sum, r.iterations) << describe(r);
+  EXPECT_EQ(r.attempts.back().status, "ok") << describe(r);
+  for (size_t k = 0; k + 1 < r.attempts.size(); ++k)
+    EXPECT_NE(r.attempts[k].status, "ok") << describe(r);
+  EXPECT_EQ(r.attempts.back().kind == "braking", r.status == PlanStatus::Fallback) << describe(r);
+}
+
+// The radius widening of DRCMPC may or may not be needed at a solution: drop those rungs to
+// compare the rest exactly (they are tested on their own below).
+Kinds withoutWidening(const Kinds& k) {
+  Kinds out;
+  for (const std::string& s : k)
+    if (s.find("widened_radius") == std::string::npos) out.push_back(s);
+  return out;
+}
+
+// Scenario I's ego with n obstacles ahead in both lanes, spread along the road.
+PlanRequest requestWith(const std::string& planner, int n, double spacing = 6.0) {
+  PlanRequest r = scenarioOneRequest(planner);
+  r.obstacles.clear();
+  for (int o = 0; o < n; ++o)
+    r.obstacles.push_back({"obstacle-" + std::to_string(o + 1),
+                           State(10.0 + spacing * o, o % 2 == 0 ? 0.5 : 1.5, 0.0, 1.0)});
+  return r;
+}
+
+// The next receding-horizon request: u(0) applied to the ego, obstacles at constant velocity.
+PlanRequest nextRequest(PlanRequest r, const PlanResponse& plan) {
+  const BicycleModel model;
+  r.ego = model.step(r.ego, plan.controls[0]);
+  r.u_prev = plan.controls[0];
+  for (ObstacleObservation& ob : r.obstacles) ob.state = model.step(ob.state, Control::Zero());
+  return r;
+}
+
+struct Case {
+  std::string planner;
+  int obstacles;
+};
+
+class Ladder : public ::testing::TestWithParam<Case> {};
+
+// First call: cold. Second call from the first plan's x(1): warm (for DRCMPC when warm starts
+// are switched on; its default is cold, which the second call keeps).
+TEST_P(Ladder, ColdThenWarm) {
+  const auto [name, n] = GetParam();
+  for (DrWarmStart mode : {DrWarmStart::Cold, DrWarmStart::PrimalDual}) {
+    if (name != "drcmpc" && mode == DrWarmStart::PrimalDual) continue;
+    SCOPED_TRACE(toString(mode));
+    PlannerConfig c = testConfig();
+    c.dr_warm_start = mode;
+    PlannerSuite suite(c, sharedCkme());
+    const PlanRequest first = requestWith(name, n);
+    const PlanResponse a = suite.plan(first);
+    ASSERT_EQ(a.status, PlanStatus::Solved) << describe(a);
+    checkLog(a);
+    EXPECT_EQ(withoutWidening(kinds(a)), Kinds{"cold"}) << describe(a);
+    EXPECT_FALSE(a.warm_started);
+    if (name == "drcmpc") {
+      ASSERT_EQ(a.risk.size(), static_cast<size_t>(n));
+      for (const auto& row : a.risk)
+        for (double b : row) EXPECT_TRUE(std::isfinite(b) && b <= kDrBoundLimit) << b;
+    }
+    const PlanResponse b = suite.plan(nextRequest(first, a));
+    ASSERT_EQ(b.status, PlanStatus::Solved) << describe(b);
+    checkLog(b);
+    const bool warm = name != "drcmpc" || mode != DrWarmStart::Cold;
+    EXPECT_EQ(withoutWidening(kinds(b)), Kinds{warm ? "warm" : "cold"}) << describe(b);
+    EXPECT_EQ(b.warm_started, warm) << describe(b);
+  }
+}
+
+// An obstacle exactly where the ego will be at step 1 (its own state): the hard safety row at
+// step 1 cannot hold, so the soft rung gives the plan (solved_soft, a positive slack).
+// (With no obstacle there is no safety row to violate: SoftRungWithoutObstacles below.)
+class LadderSoft : public ::testing::TestWithParam<Case> {};
+
+TEST_P(LadderSoft, InfeasibleHardProblemReachesSoft) {
+  const auto [name, n] = GetParam();
+  PlannerSuite suite(testConfig(), sharedCkme());
+  // The other obstacles 20 m apart: at 6 m (and at 3 m) DRCMPC's soft problem with 4 obstacles
+  // reached its iteration cap (200, and 500), the lifted form's convergence weakness (issue 12).
+  PlanRequest req = requestWith(name, n, 20.0);
+  req.obstacles[0].state = req.ego;
+  const PlanResponse r = suite.plan(req);
+  ASSERT_EQ(r.status, PlanStatus::SolvedSoft) << describe(r);
+  checkLog(r);
+  EXPECT_EQ(withoutWidening(kinds(r)), (Kinds{"cold", "soft"})) << describe(r);
+  EXPECT_NE(r.attempts.front().status, "ok");
+  EXPECT_GT(r.max_slack, 0.0);
+  ASSERT_EQ(r.obstacles.size(), static_cast<size_t>(n));
+  if (name == "drcmpc") {
+    ASSERT_EQ(r.risk.size(), static_cast<size_t>(n));
+    for (const auto& row : r.risk)
+      for (double b : row) EXPECT_TRUE(std::isfinite(b)) << describe(r);
+  }
+}
+
+// At the road's edge heading out at 1 rad and 10 m/s, py(2) > py(1) whatever the controls
+// (theta(1) >= 1 - 0.1 * 10 tan(0.5) / 2.5 > 0.78, v(1) >= 9.6): no plan satisfies py's box,
+// softened or not, so the ladder ends on the braking rung.
+TEST_P(Ladder, ImpossibleSituationBrakes) {
+  const auto [name, n] = GetParam();
+  PlannerSuite suite(testConfig(), sharedCkme());
+  PlanRequest req = requestWith(name, n);
+  req.ego = State(0.0, 2.0, 1.0, 10.0);
+  const PlanResponse r = suite.plan(req);
+  ASSERT_EQ(r.status, PlanStatus::Fallback) << describe(r);
+  checkLog(r);
+  EXPECT_EQ(kinds(r), (Kinds{"cold", "soft", "braking"})) << describe(r);
+  EXPECT_EQ(r.attempts.back().iterations, 0);
+  ASSERT_EQ(r.controls.size(), 8u);
+  ASSERT_EQ(r.obstacles.size(), static_cast<size_t>(n));
+  EXPECT_TRUE(r.risk.empty());
+}
+
+std::vector<Case> cases(std::vector<int> obstacle_counts) {
+  std::vector<Case> cases;
+  for (const char* p : {"nmpc", "cmpc", "drcmpc"})
+    for (int n : obstacle_counts) cases.push_back({p, n});
+  return cases;
+}
+
+std::string caseName(const ::testing::TestParamInfo<Case>& info) {
+  return info.param.planner + "_" + std::to_string(info.param.obstacles);
+}
+
+INSTANTIATE_TEST_SUITE_P(PlannersAndObstacles, Ladder, ::testing::ValuesIn(cases({0, 1, 2, 4})),
+                         caseName);
+INSTANTIATE_TEST_SUITE_P(PlannersAndObstacles, LadderSoft, ::testing::ValuesIn(cases({1, 2, 4})),
+                         caseName);
+
+// DRCMPC in its default cold mode: when the cold solve fails and a previous hard solution is
+// within the warm-start radius, the solve is retried from it. Here the previous solution comes
+// from the soft rung of an infeasible first step, and the second step is infeasible too.
+TEST(LadderDrcmpc, FailedColdSolveIsRetriedWarm) {
+  for (int n : {1, 2, 4}) {
+    SCOPED_TRACE(n);
+    PlannerSuite suite(testConfig(), sharedCkme());
+    PlanRequest req = requestWith("drcmpc", n, 20.0);  // 20 m: see InfeasibleHardProblemReachesSoft
+    req.obstacles[0].state = req.ego;
+    const PlanResponse a = suite.plan(req);
+    ASSERT_EQ(a.status, PlanStatus::SolvedSoft) << describe(a);
+    const PlanResponse b = suite.plan(nextRequest(req, a));
+    checkLog(b);
+    const Kinds k = withoutWidening(kinds(b));
+    ASSERT_GE(k.size(), 2u) << describe(b);
+    EXPECT_EQ(k[0], "cold") << describe(b);
+    EXPECT_EQ(k[1], "warm_retry") << describe(b);
+    EXPECT_TRUE(b.warm_started) << describe(b);
+  }
+}
+
+// A requested radius of 0: the effective radius is the MMD distance to the nearest
+// distribution at the start point's plan, which the solution moves away from, so the hard
+// problem is re-solved with the radii widened at the solution.
+TEST(LadderDrcmpc, NarrowRadiusIsWidenedAtTheSolution) {
+  for (int n : {1, 2, 4}) {
+    SCOPED_TRACE(n);
+    PlannerSuite suite(testConfig(), sharedCkme());
+    PlanRequest req = requestWith("drcmpc", n);
+    req.epsilon = 0.0;
+    const PlanResponse r = suite.plan(req);
+    ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
+    checkLog(r);
+    // The widened re-solve moves the plan again, and where the ball then misses every
+    // distribution (bound -inf) the check rejects it and the soft rung takes over.
+    const Kinds k = kinds(r);
+    ASSERT_GE(k.size(), 2u) << describe(r);
+    EXPECT_EQ(k[0], "cold") << describe(r);
+    EXPECT_EQ(k[1], "widened_radius") << describe(r);
+    ASSERT_EQ(r.epsilon_effective.size(), static_cast<size_t>(n));
+    for (size_t o = 0; o < r.risk.size(); ++o)
+      for (size_t i = 0; i < r.risk[o].size(); ++i) {
+        EXPECT_TRUE(std::isfinite(r.risk[o][i])) << "obstacle " << o << " step " << i + 1;
+        EXPECT_LE(r.risk[o][i], kDrBoundLimit);
+        EXPECT_GT(r.epsilon_effective[o][i], 0.0);
+      }
+  }
+}
+
+// With no obstacle the soft problem has no slacks: solving it directly (plan() reaches it only
+// when the identical hard problem failed) gives a plan with max_slack 0, for every planner.
+TEST(LadderSoftRung, SoftRungWithoutObstacles) {
+  for (PlannerKind kind : {PlannerKind::Nmpc, PlannerKind::Cmpc, PlannerKind::Drcmpc}) {
+    SCOPED_TRACE(toString(kind));
+    const PlannerConfig c = testConfig();
+    PlannerProblems problems(kind, c, sharedCkme());
+    Instance& inst = problems.instance(0);
+    const PlanRequest r = requestWith(toString(kind), 0);
+    const Eigen::MatrixXd eps(0, c.horizon);
+    problems.setParameters(inst.soft, r, c.d_safe, c.alpha, c.v_ref, eps);
+    EXPECT_FALSE(problems.startPoint(inst.soft, r, inst, c.d_safe, true));
+    const SolveSummary s = inst.soft.solver->solve(inst.soft.point, false);
+    ASSERT_TRUE(s.usable()) << toString(s.status);
+    PlanResponse out;
+    out.max_slack = 1.0;
+    problems.fillPlan(inst.soft, inst, r, c.d_safe, c.alpha,
+                      Eigen::VectorXd::Constant(c.horizon, c.epsilon), eps, out);
+    EXPECT_EQ(out.max_slack, 0.0);
+    EXPECT_TRUE(out.obstacles.empty());
+    EXPECT_TRUE(out.risk.empty());
+    ASSERT_EQ(out.controls.size(), 8u);
+    EXPECT_EQ(problems.safetyExcess(inst.soft, false).rows(), 0);
+  }
+}
+
+// ---- the plan check on tampered plans ----
+
+// A plan that satisfies everything: the braking plan follows the model exactly.
+struct CheckFixture {
+  PlannerConfig c = testConfig();
+  PlanResponse plan;
+  PlanRules rules;
+  CheckFixture(int obstacles = 1, bool dr = false) {
+    brakingPlan(c, State(0.0, 0.5, 0.0, 10.0), plan.controls, plan.states);
+    rules.model = c.model;
+    rules.state_box = requestStateBox(c, plan.states[0]);
+    rules.control_box = c.control_bounds;
+    rules.tolerance = c.solver.constraint_tolerance;
+    if (dr) {
+      rules.dr = true;
+      rules.dr_obstacles = obstacles;
+      plan.risk.assign(static_cast<size_t>(obstacles), std::vector<double>(8, -0.3));
+    } else {
+      rules.safety_excess = Eigen::MatrixXd::Constant(obstacles, 8, -0.1);
+    }
+  }
+};
+
+TEST(PlanCheck, AcceptsAValidPlan) {
+  for (bool dr : {false, true}) {
+    CheckFixture f(2, dr);
+    const PlanVerdict v = verifyPlan(f.plan, f.rules);
+    EXPECT_TRUE(v.passed) << v.reason;
+    EXPECT_TRUE(v.reason.empty());
+  }
+}
+
+TEST(PlanCheck, RejectsAPerturbedControl) {
+  CheckFixture f;
+  f.plan.controls[3][kSteer] += 1e-6;  // x(4) no longer follows from x(3)
+  const PlanVerdict v = verifyPlan(f.plan, f.rules);
+  EXPECT_FALSE(v.passed);
+  EXPECT_NE(v.reason.find("dynamics: x(4)"), std::string::npos) << v.reason;
+}
+
+TEST(PlanCheck, RejectsStatesThatDoNotFollowTheDynamics) {
+  CheckFixture f;
+  f.plan.states[6][kPy] += 1e-7;  // 10 x the tolerance
+  const PlanVerdict v = verifyPlan(f.plan, f.rules);
+  EXPECT_FALSE(v.passed);
+  EXPECT_NE(v.reason.find("dynamics: x(6).py"), std::string::npos) << v.reason;
+  // Within the tolerance it passes.
+  CheckFixture g;
+  g.plan.states[6][kPy] += 1e-9;
+  EXPECT_TRUE(verifyPlan(g.plan, g.rules).passed);
+}
+
+TEST(PlanCheck, RejectsNonFiniteValues) {
+  CheckFixture f;
+  f.plan.states[2][kV] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(verifyPlan(f.plan, f.rules).passed);
+}
+
+TEST(PlanCheck, RejectsAControlOutsideItsBox) {
+  // A consistent plan (states re-simulated) whose u(0) brakes harder than a_min.
+  CheckFixture f;
+  f.plan.controls[0][kAccel] = f.c.control_bounds.lo[kAccel] - 1e-6;
+  for (size_t k = 0; k < f.plan.controls.size(); ++k)
+    f.plan.states[k + 1] = f.c.model.step(f.plan.states[k], f.plan.controls[k]);
+  const PlanVerdict v = verifyPlan(f.plan, f.rules);
+  EXPECT_FALSE(v.passed);
+  EXPECT_NE(v.reason.find("bounds: u(0).a"), std::string::npos) << v.reason;
+}
+
+TEST(PlanCheck, StateBoxIncludesTheUnavoidablePy1) {
+  // Heading out of the road at its edge with straight wheels: py(1) > 2 follows from x(0) alone
+  // and is allowed by the request's box; py(2) > py(1) is not.
+  PlannerConfig c = testConfig();
+  PlanResponse plan;
+  const State x0(0.0, 2.0, 0.05, 10.0);
+  plan.states.assign(1, x0);
+  for (int k = 0; k < 8; ++k) {
+    plan.controls.emplace_back(0.0, 0.0);
+    plan.states.push_back(c.model.step(plan.states.back(), plan.controls.back()));
+  }
+  PlanRules rules;
+  rules.model = c.model;
+  rules.control_box = c.control_bounds;
+  rules.state_box = c.state_bounds;
+  const PlanVerdict narrow = verifyPlan(plan, rules);
+  EXPECT_FALSE(narrow.passed);
+  EXPECT_NE(narrow.reason.find("bounds: x(1).py"), std::string::npos) << narrow.reason;
+  rules.state_box = requestStateBox(c, x0);
+  EXPECT_EQ(rules.state_box.hi[kPy], plan.states[1][kPy]);
+  const PlanVerdict widened = verifyPlan(plan, rules);
+  EXPECT_FALSE(widened.passed);
+  EXPECT_NE(widened.reason.find("bounds: x(2).py"), std::string::npos) << widened.reason;
+}
+
+TEST(PlanCheck, RejectsAViolatedPointSafetyRow) {
+  CheckFixture f(2);
+  f.rules.safety_excess(1, 4) = 1e-7;
+  const PlanVerdict v = verifyPlan(f.plan, f.rules);
+  EXPECT_FALSE(v.passed);
+  EXPECT_NE(v.reason.find("safety: obstacle 1 step 5"), std::string::npos) << v.reason;
+  f.rules.safety_excess(1, 4) = 1e-9;  // within the tolerance
+  EXPECT_TRUE(verifyPlan(f.plan, f.rules).passed);
+}
+
+TEST(PlanCheck, RejectsADrBoundAboveTheLimit) {
+  CheckFixture f(2, true);
+  f.plan.risk[1][7] = 2e-6;
+  const PlanVerdict v = verifyPlan(f.plan, f.rules);
+  EXPECT_FALSE(v.passed);
+  EXPECT_NE(v.reason.find("safety: obstacle 1 step 8"), std::string::npos) << v.reason;
+  // A soft plan's slack allows its step more (slack / alpha).
+  f.rules.dr_allowance = Eigen::MatrixXd::Zero(2, 8);
+  f.rules.dr_allowance(1, 7) = 1e-3;
+  EXPECT_TRUE(verifyPlan(f.plan, f.rules).passed);
+  f.plan.risk[1][7] = 2e-3;
+  EXPECT_FALSE(verifyPlan(f.plan, f.rules).passed);
+}
+
+TEST(PlanCheck, RejectsAVacuousOrNonFiniteDrBound) {
+  for (double bad :
+       {-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+        std::numeric_limits<double>::quiet_NaN()}) {
+    SCOPED_TRACE(bad);
+    CheckFixture f(1, true);
+    f.plan.risk[0][2] = bad;
+    const PlanVerdict v = verifyPlan(f.plan, f.rules);
+    EXPECT_FALSE(v.passed);
+    EXPECT_NE(v.reason.find("step 3"), std::string::npos) << v.reason;
+    // With the paper's radius as given a vacuous step is the configured meaning; +inf and NaN
+    // never pass.
+    f.rules.dr_vacuous_allowed = true;
+    EXPECT_EQ(verifyPlan(f.plan, f.rules).passed, std::isinf(bad) && bad < 0);
+  }
+}
+
+TEST(PlanCheck, RejectsAMissingDrRow) {
+  CheckFixture f(2, true);
+  f.plan.risk.pop_back();
+  EXPECT_FALSE(verifyPlan(f.plan, f.rules).passed);
+  CheckFixture g(1, true);
+  g.plan.risk[0].pop_back();
+  EXPECT_FALSE(verifyPlan(g.plan, g.rules).passed);
+}
+
+}  // namespace
+}  // namespace drcmpc::test
