@@ -203,6 +203,10 @@ json toJson(const PlanResponse& r) {
     for (const Eigen::Vector2d& p : o.predicted) pts.push_back(vec(p));
     obstacles.push_back({{"id", o.id}, {"predictor", o.predictor}, {"predicted", pts}});
   }
+  json attempts = json::array();
+  for (const PlanAttempt& a : r.attempts)
+    attempts.push_back(
+        {{"kind", a.kind}, {"status", a.status}, {"iterations", a.iterations}, {"ms", a.ms}});
   json j = {
       {"request_id", r.request_id},
       {"status", toString(r.status)},
@@ -218,7 +222,8 @@ json toJson(const PlanResponse& r) {
       {"solve_ms", r.solve_ms},
       {"cost", r.cost},
       {"solver_status", r.solver_status},
-      {"warm_started", r.warm_started}};
+      {"warm_started", r.warm_started},
+      {"attempts", attempts}};
   if (!r.field.empty()) j["field"] = r.field;
   if (!r.epsilon.empty()) j["epsilon"] = r.epsilon;
   if (!r.epsilon_effective.empty()) j["epsilon_effective"] = r.epsilon_effective;
@@ -293,6 +298,25 @@ PlanResponse planResponseFromJson(const json& j) {
   if (auto it = j.find("warm_started"); it != j.end()) {
     if (!it->is_boolean()) throw FieldError("warm_started", "must be true or false");
     r.warm_started = it->get<bool>();
+  }
+  if (j.contains("attempts")) {
+    const json& a = array(j, "attempts", "attempts");
+    for (size_t k = 0; k < a.size(); ++k) {
+      const std::string f = "attempts[" + std::to_string(k) + "]";
+      if (!a[k].is_object()) throw FieldError(f, "must be an object");
+      PlanAttempt at;
+      at.kind = text(a[k], "kind", f + ".kind");
+      at.status = text(a[k], "status", f + ".status");
+      auto it = a[k].find("iterations");
+      if (it == a[k].end() || !it->is_number_integer())
+        throw FieldError(f + ".iterations", "must be an integer");
+      at.iterations = it->get<int>();
+      auto ms = a[k].find("ms");
+      if (ms == a[k].end() || !(ms->is_number() || ms->is_null()))
+        throw FieldError(f + ".ms", "must be a number");
+      at.ms = ms->is_null() ? nan : ms->get<double>();
+      r.attempts.push_back(std::move(at));
+    }
   }
   return r;
 }

@@ -111,6 +111,14 @@ msg::PlanResponseMsg toMsg(const PlanResponse& r, const std::string& client_id) 
   m.max_slack(r.max_slack);
   m.solver_status(r.solver_status);
   m.warm_started(r.warm_started);
+  for (const PlanAttempt& a : r.attempts) {
+    msg::PlanAttemptMsg am;
+    am.kind(a.kind);
+    am.status(a.status);
+    am.iterations(a.iterations);
+    am.ms(a.ms);
+    m.attempts().push_back(am);
+  }
   return m;
 }
 
@@ -155,6 +163,8 @@ std::optional<PlanResponse> responseFromMsg(const msg::PlanResponseMsg& m) {
   r.max_slack = m.max_slack();
   r.solver_status = m.solver_status();
   r.warm_started = m.warm_started();
+  for (const auto& a : m.attempts())
+    r.attempts.push_back({a.kind(), a.status(), a.iterations(), a.ms()});
   return r;
 }
 

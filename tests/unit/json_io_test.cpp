@@ -295,10 +295,15 @@ TEST(PlanResponseJson, KeysAndNullForMinusInfinity) {
   r.iterations = 12;
   r.solve_ms = 3.5;
   r.cost = 0.25;
+  r.attempts = {{"cold", "ok", 12, 3.0}};
   const json j = toJson(r);
-  for (const char* key : {"request_id", "status", "message", "planner", "model", "controls",
-                          "states", "obstacles", "risk", "iterations", "solve_ms", "cost"})
+  for (const char* key :
+       {"request_id", "status", "message", "planner", "model", "controls", "states", "obstacles",
+        "risk", "iterations", "solve_ms", "cost", "attempts"})
     EXPECT_TRUE(j.contains(key)) << key;
+  ASSERT_EQ(j["attempts"].size(), 1u);
+  EXPECT_EQ(j["attempts"][0],
+            json({{"kind", "cold"}, {"status", "ok"}, {"iterations", 12}, {"ms", 3.0}}));
   // Through the wire format: the -inf bound is null, the finite one a number.
   const json w = json::parse(j.dump());
   EXPECT_EQ(w["status"], "solved");
@@ -347,6 +352,7 @@ TEST(PlanResponseJson, ReadsBackWhatToJsonWritesThroughText) {
   r.max_slack = 1e-3;
   r.solver_status = "solved";
   r.warm_started = true;
+  r.attempts = {{"cold", "max_iterations", 7, 2.25}, {"soft", "ok", 5, 1.0 / 3.0}};
   const PlanResponse b = planResponseFromJson(json::parse(toJson(r).dump()));
   EXPECT_EQ(b.request_id, r.request_id);
   EXPECT_EQ(b.status, r.status);
@@ -372,6 +378,13 @@ TEST(PlanResponseJson, ReadsBackWhatToJsonWritesThroughText) {
   EXPECT_EQ(b.max_slack, 1e-3);
   EXPECT_EQ(b.solver_status, "solved");
   EXPECT_TRUE(b.warm_started);
+  ASSERT_EQ(b.attempts.size(), 2u);
+  EXPECT_EQ(b.attempts[0].kind, "cold");
+  EXPECT_EQ(b.attempts[0].status, "max_iterations");
+  EXPECT_EQ(b.attempts[0].iterations, 7);
+  EXPECT_EQ(b.attempts[0].ms, 2.25);
+  EXPECT_EQ(b.attempts[1].kind, "soft");
+  EXPECT_EQ(b.attempts[1].ms, 1.0 / 3.0);
   // Written again, the same JSON.
   EXPECT_EQ(toJson(b).dump(), toJson(r).dump());
 }
@@ -401,6 +414,15 @@ TEST(PlanResponseJson, ReaderNamesTheBadField) {
             "controls[0][0]");
   EXPECT_EQ(fieldOfBad([](json& j) { j["model"] = {{"name", "m"}}; }), "model.version");
   EXPECT_EQ(fieldOfBad([](json& j) { j["warm_started"] = 1; }), "warm_started");
+  EXPECT_EQ(fieldOfBad([](json& j) { j["attempts"] = 1; }), "attempts");
+  EXPECT_EQ(fieldOfBad([](json& j) {
+              j["attempts"] = json::array({{{"kind", "cold"}, {"status", "ok"}}});
+            }),
+            "attempts[0].iterations");
+  EXPECT_EQ(fieldOfBad([](json& j) {
+              j["attempts"] = json::array({{{"status", "ok"}, {"iterations", 1}}});
+            }),
+            "attempts[0].kind");
   EXPECT_EQ(fieldOfBad([](json& j) { j["newer_field"] = 1; }), "(no error)");
 }
 
