@@ -3,10 +3,13 @@
 // (CKME predictions conditioned on the ego's plan) and DRCMPC (CVaR of the collision constraint
 // bounded over the MMD ball around the CKME). plan() never throws: every outcome is a status.
 //
-//   solved       Ipopt converged on the problem as posed
-//   solved_soft  it did not; the safety rows softened by an exact L1 penalty did converge
+//   solved       Ipopt converged on the problem as posed (or on the softened one with zero slack)
+//                and the plan passed the plan check (core/planner/plan_check.h)
+//   solved_soft  it did not; the safety rows softened by an exact L1 penalty did converge, and
+//                the plan passed the check with its slacks
 //   fallback     neither did: a braking plan (maximum deceleration, heading straightened)
 //   invalid      the request failed validation (field and message say why); nothing solved
+// PlanResponse::attempts logs each solve tried (the solve ladder, core/planner/solve_ladder.h).
 #include <map>
 #include <memory>
 #include <string>

@@ -7,7 +7,8 @@ namespace drcmpc {
 
 struct SolverOptions {
   double tolerance = 1e-8;             // Ipopt `tol`: scaled KKT error at convergence
-  double constraint_tolerance = 1e-8;  // `constr_viol_tol`: absolute constraint violation
+  double constraint_tolerance = 1e-8;  // `constr_viol_tol` and `acceptable_constr_viol_tol`:
+                                       // absolute constraint violation, also of plan checks
   double acceptable_tolerance = 1e-6;  // `acceptable_tol`: "solved to acceptable level"
   int max_iterations = 500;            // `max_iter` (the deadline is the real limit)
   double max_cpu_time = 0.5;           // `max_cpu_time` [s]: a per-solve deadline

@@ -94,6 +94,14 @@ TEST_F(Http, PlanAnswersEveryPlannerAndLogsEachPlanOnce) {
         << r["status"];
     EXPECT_EQ(r["states"].size(), 9u);  // N + 1 with N = 8
     EXPECT_EQ(r["controls"].size(), 8u);
+    // The solve ladder's log survives the worker's DDS message: at least one attempt, the last
+    // one "ok", iterations summing to the response's.
+    ASSERT_TRUE(r["attempts"].is_array());
+    ASSERT_FALSE(r["attempts"].empty());
+    EXPECT_EQ(r["attempts"].back()["status"], "ok");
+    int iterations = 0;
+    for (const json& a : r["attempts"]) iterations += a["iterations"].get<int>();
+    EXPECT_EQ(iterations, r["iterations"].get<int>());
     if (std::string(planner) == "nmpc") {
       EXPECT_TRUE(r["model"].is_null());
     } else {
