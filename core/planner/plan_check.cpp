@@ -1,5 +1,6 @@
 #include "core/planner/plan_check.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -19,14 +20,27 @@ std::string num(double v) {
 }
 
 PlanVerdict checkDynamics(const PlanResponse& plan, const PlanRules& rules) {
+  Eigen::Vector4d x_move;
+  Eigen::Vector2d u_move;
+  for (int j = 0; j < 4; ++j) x_move[j] = boundMove(rules.state_box.lo[j], rules.state_box.hi[j]);
+  for (int j = 0; j < 2; ++j)
+    u_move[j] = boundMove(rules.control_box.lo[j], rules.control_box.hi[j]);
   for (size_t k = 0; k < plan.controls.size(); ++k) {
     const State next = rules.model.step(plan.states[k], plan.controls[k]);
     const Eigen::Vector4d gap = (plan.states[k + 1] - next).cwiseAbs();
+    // x(k+1) and u(k) may have moved, and x(k) unless it is x(0) (a parameter).
+    Eigen::Matrix<double, 6, 1> moves;
+    moves << (k == 0 ? Eigen::Vector4d::Zero() : x_move), u_move;
+    const Eigen::Vector4d allowed =
+        Eigen::Vector4d::Constant(rules.tolerance) + x_move +
+        rules.model.jacobian(plan.states[k], plan.controls[k]).cwiseAbs() * moves;
+    const Eigen::Vector4d excess = gap - allowed;
     Eigen::Index j = 0;
-    const double worst = gap.allFinite() ? gap.maxCoeff(&j) : std::nan("");
-    if (!(worst <= rules.tolerance))
+    const double worst = excess.allFinite() ? excess.maxCoeff(&j) : std::nan("");
+    if (!(worst <= 0.0))
       return fail("dynamics: x(" + std::to_string(k + 1) + ")." + kStateNames[j] + " is " +
-                  num(worst) + " off the model's step from x(" + std::to_string(k) + ")");
+                  num(gap[j]) + " off the model's step from x(" + std::to_string(k) +
+                  ") (allowed " + num(allowed[j]) + ")");
   }
   return {};
 }
@@ -54,9 +68,10 @@ PlanVerdict checkBounds(const PlanResponse& plan, const PlanRules& rules) {
 
 PlanVerdict checkPointSafety(const PlanRules& rules) {
   const Eigen::MatrixXd& e = rules.safety_excess;
+  const bool allowance = rules.safety_allowance.size() == e.size();
   for (Eigen::Index o = 0; o < e.rows(); ++o)
     for (Eigen::Index i = 0; i < e.cols(); ++i)
-      if (!(e(o, i) <= rules.tolerance))
+      if (!(e(o, i) <= rules.tolerance + (allowance ? rules.safety_allowance(o, i) : 0.0)))
         return fail("safety: obstacle " + std::to_string(o) + " step " + std::to_string(i + 1) +
                     " is " + num(e(o, i)) + " m^2 inside d_safe");
   return {};
@@ -92,6 +107,14 @@ PlanVerdict checkDrBounds(const PlanResponse& plan, const PlanRules& rules, size
 }
 
 }  // namespace
+
+double boundMove(double lo, double hi) {
+  // Ipopt treats |b| >= 1e19 as no bound (nlp_lower/upper_bound_inf).
+  double m = 0.0;
+  if (std::abs(lo) < 1e19) m = std::max(m, kIpoptBoundRelaxFactor * std::max(1.0, std::abs(lo)));
+  if (std::abs(hi) < 1e19) m = std::max(m, kIpoptBoundRelaxFactor * std::max(1.0, std::abs(hi)));
+  return m;
+}
 
 PlanVerdict verifyPlan(const PlanResponse& plan, const PlanRules& rules) {
   if (plan.controls.empty() || plan.states.size() != plan.controls.size() + 1)

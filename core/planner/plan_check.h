@@ -10,6 +10,13 @@
 //              DRCMPC: every exact certified bound (PlanResponse::risk) finite and
 //              <= kDrBoundLimit + allowance (0 for a hard plan; slack / alpha for a soft one)
 //
+// Ipopt relaxes every finite bound b by bound_relax_factor max(1, |b|) while it solves and
+// then moves its solution back inside the original bounds (honor_original_bounds): a variable at
+// its bound moves by up to that much after the constraint rows were last evaluated (observed:
+// 1.5e-7 in v at v = 15, 2e-8 in py at py = 2). The check allows each row exactly what such
+// moves can change it by, on top of `tolerance`: for dynamics through the model's Jacobian,
+// for point safety rows through their gradient (safety_allowance, from the planner).
+//
 // Everything is plain data, so tests can hand it a tampered plan.
 #include <Eigen/Dense>
 #include <string>
@@ -25,13 +32,20 @@ namespace drcmpc {
 // accuracy plus the outer solver's constraint tolerance, scaled by 1 / alpha, stay far below it.
 inline constexpr double kDrBoundLimit = 1e-6;
 
+// Ipopt's default bound_relax_factor (core/solver/ipopt_solver.cpp keeps it).
+inline constexpr double kIpoptBoundRelaxFactor = 1e-8;
+// How far Ipopt's return into the box [lo, hi] can move a variable (0 for a free one).
+double boundMove(double lo, double hi);
+
 struct PlanRules {
   BicycleModel model;
   StateBox state_box;  // the request's box (requestStateBox: py widened to py(1))
   ControlBox control_box;
   double tolerance = 1e-8;  // SolverOptions::constraint_tolerance
-  // NMPC, CMPC: per obstacle (row) and step (column), the safety row's value minus its bound.
+  // NMPC, CMPC: per obstacle (row) and step (column), the safety row's value minus its bound,
+  // and how much the bound moves of the plan's variables can change it (empty: nothing).
   Eigen::MatrixXd safety_excess;
+  Eigen::MatrixXd safety_allowance;
   // DRCMPC: check the plan's risk matrix (one row of N bounds per obstacle).
   bool dr = false;
   int dr_obstacles = 0;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/ocp/certificate_regularization.h"
+#include "core/planner/plan_check.h"
 #include "core/risk/simplex_distance.h"
 
 namespace drcmpc {
@@ -314,6 +315,30 @@ Eigen::MatrixXd PlannerProblems::safetyExcess(const Problem& p, bool with_slack)
     excess.row(static_cast<Eigen::Index>(o)) = (g - hi).transpose();
   }
   return excess;
+}
+
+Eigen::MatrixXd PlannerProblems::safetyAllowance(const Problem& p, const Instance& inst,
+                                                 const StateBox& box) const {
+  const OcpLayout& L = p.layout;
+  const Eigen::Vector2d move(boundMove(box.lo[kPx], box.hi[kPx]),
+                             boundMove(box.lo[kPy], box.hi[kPy]));
+  Eigen::MatrixXd allowance(static_cast<Eigen::Index>(p.safety.size()), L.horizon);
+  Eigen::VectorXd plan;
+  Eigen::MatrixXd dq;
+  for (size_t o = 0; o < p.safety.size(); ++o) {
+    const ObstaclePredictor& pr = *inst.predictors[o];
+    for (int i = 1; i <= L.horizon; ++i) {
+      stackPlan(L, p.point.x, pr.dependence(i), plan);
+      const Eigen::Vector2d r = p.point.x.segment<2>(L.x(i, kPx)) - pr.mean(i, plan, &dq);
+      // d(-||r||^2) = -2 r^T (dp - dq dplan); every position moves by at most `move`.
+      const Eigen::VectorXd plan_move = move.replicate(plan.size() / 2, 1);
+      const Eigen::Vector2d dr =
+          move +
+          (plan.size() > 0 ? Eigen::Vector2d(dq.cwiseAbs() * plan_move) : Eigen::Vector2d::Zero());
+      allowance(static_cast<Eigen::Index>(o), i - 1) = 2.0 * r.norm() * dr.norm();
+    }
+  }
+  return allowance;
 }
 
 }  // namespace drcmpc

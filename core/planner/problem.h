@@ -81,6 +81,10 @@ class PlannerProblems {
   // NMPC, CMPC: per obstacle and step, each point safety row's value minus its upper bound at
   // p's solution (> 0: violated), with the row's slack (soft problems) or without it.
   Eigen::MatrixXd safetyExcess(const Problem& p, bool with_slack) const;
+  // NMPC, CMPC: per obstacle and step, the most the safety row can change when Ipopt moves the
+  // plan's positions back into `box` (plan_check.h), to first order through its gradient.
+  Eigen::MatrixXd safetyAllowance(const Problem& p, const Instance& inst,
+                                  const StateBox& box) const;
 
  private:
   void buildProblem(Instance& inst, Problem& p, int obstacles, bool soft);

@@ -18,6 +18,7 @@ SolveLadder::SolveLadder(PlannerProblems& problems, const Situation& situation, 
 bool SolveLadder::climb() {
   const PlanRequest& r = s_.request;
   Instance& inst = problems_.instance(static_cast<int>(r.obstacles.size()));
+  inst_ = &inst;
   for (size_t o = 0; o < r.obstacles.size(); ++o)
     inst.predictors[o]->prepare(r.ego, r.obstacles[o].state);
   // Effective radii per obstacle and step: the requested ones, widened (by default) so that
@@ -43,6 +44,7 @@ PlanRules SolveLadder::rules(const Problem& p, bool hard) const {
   rules.tolerance = c.solver.constraint_tolerance;
   if (!dr_) {
     rules.safety_excess = problems_.safetyExcess(p, /*with_slack=*/!hard);
+    rules.safety_allowance = problems_.safetyAllowance(p, *inst_, rules.state_box);
     return rules;
   }
   const OcpLayout& L = p.layout;

@@ -69,6 +69,7 @@ class SolveLadder {
   PlannerProblems& problems_;
   const Situation& s_;
   PlanResponse& out_;
+  Instance* inst_ = nullptr;  // this request's problems (set by climb())
   bool dr_, widen_;
   Eigen::MatrixXd eps_req_, eps_eff_;  // radii per obstacle and step: requested, effective
 };

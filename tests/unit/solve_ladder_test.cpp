@@ -295,7 +295,8 @@ TEST(PlanCheck, RejectsAPerturbedControl) {
 
 TEST(PlanCheck, RejectsStatesThatDoNotFollowTheDynamics) {
   CheckFixture f;
-  f.plan.states[6][kPy] += 1e-7;  // 10 x the tolerance
+  // 100 x the tolerance, about 10 x what Ipopt's return into the bounds could explain.
+  f.plan.states[6][kPy] += 1e-6;
   const PlanVerdict v = verifyPlan(f.plan, f.rules);
   EXPECT_FALSE(v.passed);
   EXPECT_NE(v.reason.find("dynamics: x(6).py"), std::string::npos) << v.reason;
@@ -303,6 +304,19 @@ TEST(PlanCheck, RejectsStatesThatDoNotFollowTheDynamics) {
   CheckFixture g;
   g.plan.states[6][kPy] += 1e-9;
   EXPECT_TRUE(verifyPlan(g.plan, g.rules).passed);
+}
+
+// Ipopt returns a solution moved back into the original bounds by up to 1e-8 max(1, |bound|)
+// (1.5e-7 at v = 15): that much is allowed, ten times more is not.
+TEST(PlanCheck, AllowsIpoptsReturnIntoTheBoundsAndNoMore) {
+  EXPECT_EQ(boundMove(0.0, 15.0), 1.5e-7);
+  EXPECT_EQ(boundMove(-1e19, 1e19), 0.0);
+  for (double dv : {1.4e-7, 1.5e-6}) {
+    SCOPED_TRACE(dv);
+    CheckFixture f;
+    f.plan.states[3][kV] -= dv;  // as if v(3) had been at 15 m/s (the check allows any v)
+    EXPECT_EQ(verifyPlan(f.plan, f.rules).passed, dv < 1e-6);
+  }
 }
 
 TEST(PlanCheck, RejectsNonFiniteValues) {
