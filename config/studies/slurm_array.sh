@@ -2,7 +2,7 @@
 # A study as a Slurm job array, one shard per array task; the merge and report follow as a job
 # that depends on the array (docs/study.md, "Sharding and clusters", has the whole recipe):
 #
-#   export OUT=/shared/drcmpc/paper CONFIG=config/studies/paper.json MODEL=/shared/drcmpc/model.json
+#   export OUT=/cluster/drcmpc/paper CONFIG=config/studies/paper.json MODEL=/cluster/drcmpc/model.json
 #   jid=$(sbatch --parsable --array=1-16 config/studies/slurm_array.sh)
 #   sbatch --dependency=afterok:${jid} --kill-on-invalid-dep=yes --job-name=drcmpc-merge \
 #     --output=drcmpc-merge-%j.log --wrap \

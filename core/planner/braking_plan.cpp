@@ -17,10 +17,10 @@ void brakingPlan(const PlannerConfig& c, const State& x0, std::vector<Control>& 
     // Stop exactly at v = 0 rather than integrating into reverse.
     const double a = std::max(c.control_bounds.lo[kAccel], -x[kV] / c.model.dt);
     // Straighten the wheels' heading onto the road axis (theta -> 0 mod 2 pi) while braking:
-    // with straight wheels a car heading outwards keeps drifting, and with theta >= 0 (SPEC
-    // section 2) a plan that has crossed py's bound can never come back, so every later
-    // problem would be infeasible. The steering reaches theta = 0 in one step when it can
-    // (no overshoot below the bound) and saturates otherwise.
+    // with straight wheels a car heading outwards keeps drifting, and with theta >= 0
+    // (docs/problem.md section 2.2) a plan that has crossed py's bound can never come back, so
+    // every later problem would be infeasible. The steering reaches theta = 0 in one step when it
+    // can (no overshoot below the bound) and saturates otherwise.
     const double heading =
         x[kTheta] > std::numbers::pi ? x[kTheta] - 2.0 * std::numbers::pi : x[kTheta];
     double delta = 0.0;

@@ -13,14 +13,17 @@ namespace {
 // the value is then within about mu sqrt(nu) lambda of the centre's, far below any tolerance the
 // planner uses, so that values and derivatives are consistent for the outer solver.
 constexpr double kFinalDecrement = 1e-10;
+// At small mu the decrement may stop shrinking above kFinalDecrement (rounding); below this it
+// counts as converged then.
 constexpr double kRoundingDecrement = 1e-6;
 // Path following of a cold start: each stage centres to this decrement, then divides mu by
-// kMuShrink. Stages start at kMuStart (slacks and objective are O(1) to O(10) there).
+// kMuShrink; the first stage's mu is the start point's best, at most kMuStart. With the exact
+// line search a factor of 10, 30 or 100 took the same 16-22 steps on the test instances.
 constexpr double kStageDecrement = 0.5;
 constexpr double kMuShrink = 10.0;
 constexpr double kMuStart = 10.0;
 // Steps per centring: quadratic convergence needs a handful; the cap only stops a stall (or a
-// barrier problem that is unbounded below).
+// barrier problem that is unbounded below, which costs every evaluation it happens at).
 constexpr int kMaxStageSteps = 30;
 constexpr int kMaxWarmSteps = 20;
 constexpr int kMaxBacktracks = 60;

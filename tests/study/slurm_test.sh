@@ -67,7 +67,7 @@ done
 
 # A repository root as a user's shared file system has it: build/bin/drcmpc and config/.
 repo="${work}/repo"
-mkdir -p "${repo}/build/bin" "${work}/shared"
+mkdir -p "${repo}/build/bin" "${work}/nfs"
 ln -s "${drcmpc_bin}" "${repo}/build/bin/drcmpc"
 ln -s "${src}/config" "${repo}/config"
 cd "${repo}"
@@ -78,7 +78,7 @@ bash "${src}/scripts/slurm-local.sh" start || fail "scripts/slurm-local.sh start
 source "${SLURM_LOCAL_DIR}/env.sh"
 
 # One model file for every shard (and the unsharded reference): the smoke study's fixture.
-export MODEL="${work}/shared/model.json" CONFIG=config/studies/smoke.json
+export MODEL="${work}/nfs/model.json" CONFIG=config/studies/smoke.json
 build/bin/drcmpc fixture-model --out "${MODEL}" --samples 8 --seed 7 >/dev/null
 
 step "the unsharded smoke study (the reference)"
@@ -130,7 +130,7 @@ job_field() { # job_field JOBID FIELD: e.g. JobState
 }
 
 # --- 1. The job array and the dependent merge, as docs/study.md tells a user.
-export OUT="${work}/shared/study"
+export OUT="${work}/nfs/study"
 step "case 1: sbatch --array=1-${shards} config/studies/slurm_array.sh, merge after it"
 array_start=${SECONDS}
 eval "${submit_array}"
@@ -148,7 +148,7 @@ check_merged "${OUT}/merged"
 step "case 1 passed: 4 shards and the merge in ${array_seconds} s; the merge equals the unsharded study"
 
 # --- 2. A task cancelled mid-run, requeued: it resumes from its finished runs.
-export OUT="${work}/shared/requeue"
+export OUT="${work}/nfs/requeue"
 step "case 2: cancel task 1 after some of its runs, requeue it"
 eval "${submit_array}"
 jid="${jid%%;*}"
