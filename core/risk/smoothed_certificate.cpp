@@ -1,5 +1,7 @@
 #include "core/risk/smoothed_certificate.h"
 
+#include "core/risk/certified_bound.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -24,9 +26,11 @@ constexpr double kMuShrink = 10.0;
 constexpr double kMuStart = 10.0;
 // Steps per centring: quadratic convergence needs a handful; the cap only stops a stall (or a
 // barrier problem that is unbounded below, which costs every evaluation it happens at).
-constexpr int kMaxStageSteps = 30;
-constexpr int kMaxWarmSteps = 20;
+constexpr int kMaxStageSteps = 50;
+constexpr int kMaxWarmSteps = 25;
 constexpr int kMaxBacktracks = 60;
+// Cold starts from the exact solver from this many samples on (coldStart()).
+constexpr int kManySamples = 48;
 
 }  // namespace
 
@@ -47,6 +51,8 @@ void SmoothedCertificate::setFeatures(const Mat& phi) {
   k_ = static_cast<int>(qr.rank());
   const Mat q = qr.householderQ();
   kmat_ = gt.transpose() * q.leftCols(k_);
+  phi_ = phi;
+  phi_gram_.compute(phi.transpose() * phi);
   wmap_ = q.bottomRows(r);
   z0_ = q.row(0).transpose();
   for (Vec* v : {&s1_, &s2_, &s1_try_, &s2_try_, &tmp_m_, &gc_, &a1v_, &a2v_}) v->setZero(m);
@@ -219,6 +225,50 @@ bool SmoothedCertificate::provesUnbounded() const {
 }
 
 bool SmoothedCertificate::coldStart() {
+  // Few samples: a primal path following is fastest (16-22 steps at m = 9). Many: it needs
+  // O(nu) steps per stage where many rows are far from active (it stalled at m = 257), and the
+  // exact solver's primal-dual path gives the start. Each falls back to the other.
+  if (m_ < kManySamples) return pathFollowing() || (!unbounded_ && fromExactSolver());
+  return fromExactSolver() || (!unbounded_ && pathFollowing());
+}
+
+bool SmoothedCertificate::fromExactSolver() {
+  // From the exact bound solver's final iterate (core/risk/certified_bound.h) at tolerance gap:
+  // its primal-dual path following ends near the centre for tau = 1 / mu (it stops at
+  // tau = 1.05 nu / tolerance), so a few Newton steps centre it.
+  if (!exact_) exact_ = std::make_unique<CertifiedBoundSolver>();
+  exact_in_.c = c_;
+  // Any beta with Phi^T beta = b will do (the solver sees beta only through Phi^T beta):
+  // the least-norm one.
+  exact_in_.beta = phi_ * phi_gram_.solve(b_);
+  exact_in_.phi = phi_;
+  exact_in_.epsilon = eps_;
+  exact_in_.alpha = alpha_;
+  exact_->solve(exact_in_, gap_, exact_out_);
+  steps_ += exact_out_.iterations;
+  if (exact_out_.bounded && exact_out_.w.size() == r_) {
+    Vec gw(r_ + 1);
+    gw(0) = exact_out_.g0;
+    gw.tail(r_) = exact_out_.w;
+    z_(0) = exact_out_.t;
+    z_.segment(1, r_ + 1).noalias() = z0_ * gw(0);
+    z_.segment(1, r_ + 1).noalias() += wmap_.transpose() * gw.tail(r_);
+    // u from the cone's centre for this w at mu (as the exact solver's centreCone does).
+    const double k = eps_ / (alpha_ * mu_), nw2 = exact_out_.w.squaredNorm();
+    z_(n_ - 1) = (1.0 + std::sqrt(1.0 + k * k * nw2)) / k;
+    if (slacks(z_)) {
+      s1_ = s1_try_;
+      s2_ = s2_try_;
+      q_ = q_try_;
+      if (centre(mu_, kFinalDecrement, kMaxStageSteps)) return true;
+    }
+  } else if (!exact_out_.bounded) {
+    unbounded_ = true;
+  }
+  return false;
+}
+
+bool SmoothedCertificate::pathFollowing() {
   // (g0, w) = (1, 0): every s2 = 1; t puts every s1 >= 1; u = 1 inside the cone.
   z_.setZero(n_);
   z_.segment(1, r_ + 1) = z0_;
@@ -235,7 +285,7 @@ bool SmoothedCertificate::coldStart() {
   grad_ -= f_;  // grad Psi alone
   dz_ = newtonSolve(f_);
   const double a = f_.dot(dz_), b = grad_.dot(dz_);
-  const double mu_start = b < 0 ? std::min(-a / b, kMuStart) : kMuStart;
+  const double mu_start = std::min(b < 0 ? -a / b : kMuStart, kMuStart * 1 / (2.0 * m_ + 2.0));
   for (double mu = std::max(mu_start, mu_);; mu = std::max(mu / kMuShrink, mu_)) {
     const bool last = mu <= mu_;
     if (!centre(mu, last ? kFinalDecrement : kStageDecrement, kMaxStageSteps)) return false;
@@ -249,11 +299,19 @@ bool SmoothedCertificate::solve(const Vec& c, const Vec& b) {
                                 " entries and b " + std::to_string(b.size()) + ", expected " +
                                 std::to_string(m_) + " and " + std::to_string(r_));
   if (!(mu_ > 0)) throw std::invalid_argument("SmoothedCertificate: setParameters first");
-  c_ = c;
+  // Translation equivariance: G(c + k 1) = G(c) + k exactly (t absorbs the shift), so the inner
+  // problem is solved at c - max_j c_j, where its slacks and t are O(1) however far the samples
+  // are (at c ~ -50 cold starts had needed 40-90 steps, and some stalled); derivatives are
+  // unchanged. A warm start's t moves with the shift.
+  const double shift = c.maxCoeff();
+  if (has_solution_) z_(0) += shift - shift_;
+  shift_ = shift;
+  c_ = c.array() - shift;
   // f = grad_z F0: -1 on t, Q^T (1, b) / alpha on the rotated (g0, w), eps / alpha on u.
   fgw_.resize(r_ + 1);
   fgw_(0) = 1.0;
   fgw_.tail(r_) = b;
+  b_ = b;
   f_(0) = -1.0;
   f_.segment(1, r_ + 1).noalias() = z0_ * (fgw_(0) / alpha_);
   f_.segment(1, r_ + 1).noalias() += wmap_.transpose() * (b / alpha_);
@@ -281,7 +339,7 @@ bool SmoothedCertificate::solve(const Vec& c, const Vec& b) {
     value_ = std::numeric_limits<double>::quiet_NaN();
     return false;
   }
-  value_ = f_.dot(z_);
+  value_ = f_.dot(z_) + shift_;
   if (provesUnbounded()) {
     has_solution_ = false;
     value_ = std::numeric_limits<double>::quiet_NaN();

@@ -42,6 +42,9 @@
 // planner evaluates nearby points): lowering t makes every row feasible again, since t only
 // enters s1 with a negative sign. A cold solve follows the central path from mu = 1.
 #include <Eigen/Dense>
+#include <memory>
+
+#include "core/risk/certified_bound.h"
 
 namespace drcmpc {
 
@@ -71,7 +74,7 @@ class SmoothedCertificate {
   void resetWarmStart() { has_solution_ = false; }
 
   // After a successful solve: the minimiser's certificate (t, g0, w) and dG/dc, dG/db.
-  double t() const { return z_(0); }
+  double t() const { return z_(0) - shift_; }
   double g0() const;
   Vec w() const;
   const Vec& gradientC() const { return gc_; }
@@ -92,12 +95,21 @@ class SmoothedCertificate {
   // The step length along dz_ that minimises phi / mu (strictly inside the domain).
   double lineSearch(double mu);
   bool coldStart();
+  bool pathFollowing();
+  bool fromExactSolver();
   bool provesUnbounded() const;
   void derivatives();
 
   int m_ = 0, r_ = 0, k_ = 0, n_ = 0;
   double eps_ = 0, alpha_ = 0.1, gap_ = 1e-3, mu_ = 0;
-  Mat kmat_;  // [1 Phi] Q restricted to the row space, m x k
+  double shift_ = 0;  // the inner problem is solved at c - shift_ (shift_ = max_j c_j)
+  Mat kmat_;          // [1 Phi] Q restricted to the row space, m x k
+  Mat phi_;
+  Eigen::LDLT<Mat> phi_gram_;  // of Phi^T Phi (full rank)
+  Vec b_;
+  std::unique_ptr<CertifiedBoundSolver> exact_;  // cold starts
+  CertifiedBoundInput exact_in_;
+  CertifiedBoundResult exact_out_;
   Mat wmap_;  // w = wmap_ * ytilde, r x (r+1)
   Vec z0_;    // g0 = z0_ . ytilde
   Vec c_, fgw_, f_;
