@@ -32,7 +32,9 @@ const char* toString(DrWarmStart w);
 //   lifted     the certificate (w, t, g0) of every step and obstacle is a block of NLP variables,
 //              with 2m + 1 rows per step (core/risk/dr_cvar_constraint.h)
 //   condensed  one row per step and obstacle, the smoothed certified bound evaluated by an inner
-//              barrier solve with exact implicit derivatives (core/risk/dr_condensed_constraint.h)
+//              barrier solve with exact implicit derivatives (core/risk/dr_condensed_constraint.h);
+//              it needs the widened radius (dr_radius_reaches_distributions): without it DRCMPC
+//              uses the lifted form
 enum class DrFormulation { Lifted, Condensed };
 const char* toString(DrFormulation f);
 

@@ -45,7 +45,14 @@ PlannerProblems::PlannerProblems(PlannerKind kind, const PlannerConfig& config,
 }
 
 void PlannerProblems::resetWarmStart() {
-  for (auto& [n, inst] : instances_) inst->hard.has_last = inst->soft.has_last = false;
+  for (auto& [n, inst] : instances_) {
+    inst->hard.has_last = inst->soft.has_last = false;
+    // The condensed rows' inner solves start from their last solutions too: forgetting them
+    // makes a plan depend on its request alone (a study's sharded and unsharded runs agree to
+    // the last bit).
+    for (Problem* p : {&inst->hard, &inst->soft})
+      for (DrCondensedConstraint* d : p->dr_condensed) d->resetWarmStart();
+  }
 }
 
 Instance& PlannerProblems::instance(int n_obs) {

@@ -63,9 +63,13 @@ class PlannerProblems {
   PlannerKind kind() const { return kind_; }
   const PlannerConfig& config() const { return c_; }
   const std::shared_ptr<const FittedCkme>& model() const { return model_; }
-  // DRCMPC with the certificate variables in the NLP (PlannerConfig::dr_formulation).
+  // DRCMPC with the certificate variables in the NLP (PlannerConfig::dr_formulation). With the
+  // paper's radius as given (dr_radius_reaches_distributions false) the ball may hold no
+  // distribution, where a condensed row has no value (the lifted rows are vacuous there): that
+  // configuration always uses the lifted form.
   bool lifted() const {
-    return kind_ == PlannerKind::Drcmpc && c_.dr_formulation == DrFormulation::Lifted;
+    return kind_ == PlannerKind::Drcmpc &&
+           (c_.dr_formulation == DrFormulation::Lifted || !c_.dr_radius_reaches_distributions);
   }
   // How much the widened radius grows with the distance to the distributions: the condensed
   // rows are undefined (the inner problem unbounded) where the ball holds no distribution, so
