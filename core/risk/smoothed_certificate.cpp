@@ -279,13 +279,15 @@ bool SmoothedCertificate::pathFollowing() {
   s2_ = s2_try_;
   q_ = q_try_;
   // Start at the mu whose centre the start point is nearest (in the barrier's metric): with
-  // g = grad Psi, lambda^2(mu) = a / mu^2 + 2 b / mu + c is least at mu = -a / b.
+  // g = grad Psi, lambda^2(mu) = a / mu^2 + 2 b / mu + c is least at mu = -a / b; but at most
+  // kMuStart / nu, since with unit slacks t's centring condition mu sum_j 1 / s1_j = 1 asks
+  // for mu ~ 1 / m.
   newtonSystem(1.0);
   if (!factored_) return false;
   grad_ -= f_;  // grad Psi alone
   dz_ = newtonSolve(f_);
   const double a = f_.dot(dz_), b = grad_.dot(dz_);
-  const double mu_start = std::min(b < 0 ? -a / b : kMuStart, kMuStart * 1 / (2.0 * m_ + 2.0));
+  const double mu_start = std::min(b < 0 ? -a / b : kMuStart, kMuStart / (2.0 * m_ + 2.0));
   for (double mu = std::max(mu_start, mu_);; mu = std::max(mu / kMuShrink, mu_)) {
     const bool last = mu <= mu_;
     if (!centre(mu, last ? kFinalDecrement : kStageDecrement, kMaxStageSteps)) return false;
