@@ -28,17 +28,26 @@ TEST(Shutdown, SigtermAnswersAdmittedRequestsFlushesTheLogAndExitsZero) {
   for (int c = 0; c < kClients; ++c)
     clients.emplace_back([&, c] {
       HttpClient http(svc.url());
-      const auto r =
-          http.post("/v1/plan", t::scenarioOneBody("drcmpc", t::tag("in-flight-", c)).dump());
+      // Four obstacles make every plan long enough (a first solve of a new obstacle count,
+      // then ~60 ms each) for all clients to be admitted before the first answer.
+      json body = t::scenarioOneBody("drcmpc", t::tag("in-flight-", c));
+      for (int o = 2; o <= 4; ++o)
+        body["obstacles"].push_back({{"id", "obstacle-" + std::to_string(o)},
+                                     {"px", 10.0 + 6.0 * (o - 1)},
+                                     {"py", o % 2 == 0 ? 1.5 : 0.5},
+                                     {"theta", 0.0},
+                                     {"v", 1.0}});
+      const auto r = http.post("/v1/plan", body.dump());
       outcome[c] = std::to_string(r.status) + " " + r.error + " " + r.body.substr(0, 200);
       if (r.status == 200) ++ok;
     });
-  // Wait until the single worker is busy and the others wait in its queue.
+  // Wait until the single worker is busy and every other request waits in its queue (admitted:
+  // the signal must not catch a request still arriving).
   HttpClient probe(svc.url());
   bool queued = false;
   for (int k = 0; k < 5000 && !queued; ++k) {
     const auto h = probe.get("/v1/health");
-    queued = h.status == 200 && json::parse(h.body)["queue_depth"].get<int>() >= 2;
+    queued = h.status == 200 && json::parse(h.body)["queue_depth"].get<int>() >= kClients - 1;
     if (!queued) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   ASSERT_TRUE(queued);
