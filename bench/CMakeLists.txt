@@ -7,3 +7,7 @@ if(TARGET drcmpc_service_harness)
   add_executable(service_bench service_bench.cpp)
   target_link_libraries(service_bench PRIVATE drcmpc_clients drcmpc_service_harness)
 endif()
+
+# The worked example of docs/robustness.md (prints a markdown table; not a timing).
+add_executable(robustness_example robustness_example.cpp)
+target_link_libraries(robustness_example PRIVATE drcmpc_core drcmpc_io)

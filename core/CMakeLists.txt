@@ -7,12 +7,14 @@ add_library(drcmpc_core
   predict/context.cpp
   predict/obstacle_predictor.cpp
   predict/fitted_ckme.cpp
+  predict/reachable_set.cpp
   risk/embedding_features.cpp
   risk/certified_bound.cpp
   risk/simplex_distance.cpp
   risk/dr_cvar_constraint.cpp
   risk/smoothed_certificate.cpp
   risk/dr_condensed_constraint.cpp
+  risk/reachable_support.cpp
   ocp/nlp.cpp
   ocp/ocp_layout.cpp
   ocp/tracking_cost.cpp

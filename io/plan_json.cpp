@@ -227,6 +227,8 @@ json toJson(const PlanResponse& r) {
   if (!r.field.empty()) j["field"] = r.field;
   if (!r.epsilon.empty()) j["epsilon"] = r.epsilon;
   if (!r.epsilon_effective.empty()) j["epsilon_effective"] = r.epsilon_effective;
+  if (!r.dr_support.empty()) j["dr_support"] = r.dr_support;
+  if (!r.dr_support_margin.empty()) j["dr_support_margin"] = r.dr_support_margin;
   if (r.status == PlanStatus::SolvedSoft) j["max_slack"] = r.max_slack;
   return j;
 }
@@ -286,6 +288,13 @@ PlanResponse planResponseFromJson(const json& j) {
   }
   if (auto it = j.find("epsilon_effective"); it != j.end())
     r.epsilon_effective = matrix(*it, "epsilon_effective", false);
+  if (auto it = j.find("dr_support"); it != j.end()) {
+    if (!it->is_string() || (*it != "samples" && *it != "reachable"))
+      throw FieldError("dr_support", "must be \"samples\" or \"reachable\"");
+    r.dr_support = it->get<std::string>();
+  }
+  if (auto it = j.find("dr_support_margin"); it != j.end())
+    r.dr_support_margin = matrix(*it, "dr_support_margin", false);
   if (auto it = j.find("iterations"); it != j.end()) {
     if (!it->is_number_integer()) throw FieldError("iterations", "must be an integer");
     r.iterations = it->get<int>();

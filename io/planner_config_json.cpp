@@ -79,6 +79,9 @@ PlannerConfig plannerConfigFromJson(const json& j) {
                  "dr_certificate_regularization",
                  "dr_mu_strategy",
                  "dr_max_iterations",
+                 "dr_support",
+                 "dr_support_grid",
+                 "obstacle_limits",
                  "comment"},
                 "");
   read(j, "horizon", "", c.horizon, 1, 50);
@@ -124,6 +127,51 @@ PlannerConfig plannerConfigFromJson(const json& j) {
         (m->get<std::string>() != "monotone" && m->get<std::string>() != "adaptive"))
       throw FieldError("dr_mu_strategy", "must be \"monotone\" or \"adaptive\"");
     c.dr_mu_strategy = m->get<std::string>();
+  }
+  if (auto it = j.find("dr_support"); it != j.end()) {
+    bool known = false;
+    for (DrSupport v : {DrSupport::Samples, DrSupport::Reachable})
+      if (it->is_string() && it->get<std::string>() == toString(v)) {
+        c.dr_support = v;
+        known = true;
+      }
+    if (!known) throw FieldError("dr_support", "must be \"samples\" or \"reachable\"");
+  }
+  if (auto g = j.find("dr_support_grid"); g != j.end()) {
+    rejectUnknown(*g, {"spacing", "window", "cell_losses", "margin"}, "dr_support_grid.");
+    for (const char* key : {"cell_losses", "margin"})
+      if (auto b = g->find(key); b != g->end()) {
+        if (!b->is_boolean())
+          throw FieldError(std::string("dr_support_grid.") + key, "must be true or false");
+        (std::string(key) == "margin" ? c.dr_support_grid.margin : c.dr_support_grid.cell_losses) =
+            b->get<bool>();
+      }
+    read(*g, "spacing", "dr_support_grid.", c.dr_support_grid.spacing, 1e-3, 100.0);
+    read(*g, "window", "dr_support_grid.", c.dr_support_grid.window, 0.0, 100.0);
+  }
+  if (auto o = j.find("obstacle_limits"); o != j.end()) {
+    // One class ("vehicle") today: the limits every obstacle is held to.
+    rejectUnknown(*o, {"vehicle"}, "obstacle_limits.");
+    if (auto v = o->find("vehicle"); v != o->end()) {
+      const std::string p = "obstacle_limits.vehicle.";
+      ObstacleLimits& l = c.obstacle_limits;
+      rejectUnknown(*v,
+                    {"v_min", "v_max", "a_min", "a_max", "steer_max", "wheelbase", "theta_min",
+                     "theta_max", "y_min", "y_max"},
+                    p);
+      read(*v, "v_min", p, l.v_min, 0.0, 1e3);
+      read(*v, "v_max", p, l.v_max, 0.0, 1e3);
+      read(*v, "a_min", p, l.a_min, -1e3, 0.0);
+      read(*v, "a_max", p, l.a_max, 0.0, 1e3);
+      read(*v, "steer_max", p, l.steer_max, 0.0, 1.5);
+      read(*v, "wheelbase", p, l.wheelbase, 1e-3, 100.0);
+      read(*v, "theta_min", p, l.theta_min, -100.0, 100.0);
+      read(*v, "theta_max", p, l.theta_max, -100.0, 100.0);
+      read(*v, "y_min", p, l.y_min, -1e6, 1e6);
+      read(*v, "y_max", p, l.y_max, -1e6, 1e6);
+      if (const std::string e = l.validate(); !e.empty())
+        throw FieldError(p + e.substr(0, e.find(':')), e.substr(e.find(':') + 2));
+    }
   }
   if (auto w = j.find("weights"); w != j.end()) {
     rejectUnknown(*w, {"R1", "R2", "Q_stage", "Q_terminal"}, "weights.");

@@ -351,14 +351,85 @@ const char* toString(Verdict v) {
   return "not evaluated";
 }
 
-std::vector<ClaimResult> evaluateClaims(const StudyConfig& c, const std::vector<RunRow>& rows,
-                                        const std::vector<MmdRow>& mmd) {
-  std::vector<ClaimResult> out;
+// The study's goal for the calibrated radius (docs/robustness.md): no violation in any neutral
+// or cooperative cell, fewer than NMPC in every adversarial cell.
+void calibratedRadiusClaim(const StudyConfig& c, const std::vector<RunRow>& rows,
+                           std::vector<ClaimResult>& out) {
+  const char* claim =
+      "Calibrated radius: DRCMPC never violates with neutral or cooperative obstacles, and "
+      "less often than NMPC with adversarial ones";
+  if (!c.epsilon_model) {
+    out.push_back(notEvaluated("6a", claim, "needs Monte Carlo runs at epsilon \"model\""));
+    return;
+  }
+  int cells = 0, passing = 0;
+  std::string ev;
+  for (const StudyScenario& s : c.scenarios)
+    for (ObstacleBehavior b : c.behaviors) {
+      int dr = 0, nm = 0, n_dr = 0, n_nm = 0;
+      for (const RunRow& r : rows) {
+        if (!monteCarlo(r) || r.scenario != s.scenario.name || r.behavior != toString(b)) continue;
+        if (r.setting == "drcmpc-emodel") {
+          ++n_dr;
+          dr += r.violation;
+        } else if (r.setting == "nmpc") {
+          ++n_nm;
+          nm += r.violation;
+        }
+      }
+      if (n_dr == 0) continue;
+      ++cells;
+      const bool adversarial = b == ObstacleBehavior::Adversarial;
+      const bool ok = adversarial ? (n_nm > 0 && dr < nm) : dr == 0;
+      passing += ok;
+      ev += fmt("%s%s/%s: %d of %d runs violate (NMPC %d of %d)%s", ev.empty() ? "" : "; ",
+                s.label.c_str(), toString(b), dr, n_dr, nm, n_nm, ok ? "" : " x");
+    }
+  if (cells == 0)
+    out.push_back(notEvaluated("6a", claim, "needs Monte Carlo runs at epsilon \"model\""));
+  else
+    out.push_back(
+        result("6a", claim, passing == cells, fmt("%d of %d cells: ", passing, cells) + ev));
+}
+
+void claimsOnOneSupport(const StudyConfig& c, const std::vector<RunRow>& rows,
+                        std::vector<ClaimResult>& out) {
   scenarioOne(c, rows, out);
   scenarioTwo(c, rows, out);
   monteCarloClaims(c, rows, out);
+  calibratedRadiusClaim(c, rows, out);
+}
+
+// The rows as the claims see them on one support: NMPC, CMPC and that support's DRCMPC rows,
+// under the samples' setting names ("drcmpc-reach-e0.1" reads as "drcmpc-e0.1").
+std::vector<RunRow> rowsOnSupport(const std::vector<RunRow>& rows, DrSupport support) {
+  const std::string reach = "drcmpc-reach";
+  std::vector<RunRow> out;
+  for (const RunRow& r : rows) {
+    const bool is_reach = r.setting.rfind(reach, 0) == 0;
+    if (r.planner == "drcmpc" && is_reach != (support == DrSupport::Reachable)) continue;
+    out.push_back(r);
+    if (is_reach) out.back().setting = "drcmpc" + r.setting.substr(reach.size());
+  }
+  return out;
+}
+
+std::vector<ClaimResult> evaluateClaims(const StudyConfig& c, const std::vector<RunRow>& rows,
+                                        const std::vector<MmdRow>& mmd) {
+  std::vector<ClaimResult> out;
+  if (c.supports.size() == 1 && c.supports[0] == DrSupport::Samples) {
+    claimsOnOneSupport(c, rows, out);
+  } else {
+    // Claims 1-3 and 6 once per support, their ids marked with it ("3a [reachable]").
+    for (DrSupport support : c.supports) {
+      const size_t first = out.size();
+      claimsOnOneSupport(c, rowsOnSupport(rows, support), out);
+      for (size_t k = first; k < out.size(); ++k)
+        out[k].id += std::string(" [") + toString(support) + "]";
+    }
+  }
   mmdClaim(c, mmd, out);
-  computationClaims(c, rows, out);
+  computationClaims(c, rowsOnSupport(rows, DrSupport::Samples), out);
   return out;
 }
 

@@ -41,6 +41,8 @@ std::string ModelReference::describe() const {
 
 std::string PlannerSetting::name() const {
   std::string s = toString(planner);
+  if (support == DrSupport::Reachable) s += "-reach";
+  if (epsilon_from_model) s += "-emodel";
   if (epsilon) s += "-e" + shortNumber(*epsilon);
   if (ns) s += "-ns" + std::to_string(*ns);
   return s;
@@ -56,7 +58,10 @@ std::vector<PlannerSetting> StudyConfig::settings() const {
       out.push_back({k, std::nullopt, std::nullopt});
       continue;
     }
-    for (double e : epsilons) out.push_back({k, e, std::nullopt});
+    for (DrSupport support : supports) {
+      for (double e : epsilons) out.push_back({k, e, std::nullopt, support, false});
+      if (epsilon_model) out.push_back({k, std::nullopt, std::nullopt, support, true});
+    }
   }
   for (int ns : ns_sweep.samples) out.push_back({PlannerKind::Drcmpc, ns_sweep.epsilon, ns});
   return out;
@@ -117,6 +122,11 @@ void StudyConfig::validate() const {
   if (kinds.size() != planners.size()) fail("planners", "lists a planner twice");
   const bool dr = kinds.count(PlannerKind::Drcmpc) > 0;
   if (dr && epsilons.empty()) fail("epsilons", "drcmpc needs at least one epsilon");
+  if (supports.empty()) fail("supports", "needs at least one support");
+  for (size_t k = 0; k < supports.size(); ++k)
+    for (size_t l = 0; l < k; ++l)
+      if (supports[k] == supports[l])
+        fail("supports[" + std::to_string(k) + "]", "is listed twice");
   std::set<double> eps;
   for (size_t e = 0; e < epsilons.size(); ++e) {
     const std::string f = "epsilons[" + std::to_string(e) + "]";

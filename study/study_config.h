@@ -47,7 +47,12 @@ struct PlannerSetting {
   PlannerKind planner = PlannerKind::Nmpc;
   std::optional<double> epsilon;  // DRCMPC's MMD radius
   std::optional<int> ns;          // N_s sweep: a fixture model with this N_s (none: the study's)
-  // "nmpc", "cmpc", "drcmpc-e0.1", "drcmpc-e0.1-ns16": file-name safe, part of run keys.
+  // DRCMPC: the ambiguity set's support (PlannerConfig::dr_support) and whether the radius is
+  // the model's calibrated one (epsilon: "model", then `epsilon` is empty).
+  DrSupport support = DrSupport::Samples;
+  bool epsilon_from_model = false;
+  // "nmpc", "cmpc", "drcmpc-e0.1", "drcmpc-e0.1-ns16", "drcmpc-emodel", "drcmpc-reach-e0.1":
+  // file-name safe, part of run keys (the samples' support keeps the names it always had).
   std::string name() const;
 };
 
@@ -74,6 +79,11 @@ struct StudyConfig {
   std::vector<StudyScenario> scenarios;
   std::vector<PlannerKind> planners;
   std::vector<double> epsilons = {0.05, 0.1, 0.2, 0.4, 0.8};  // DRCMPC's sweep
+  // DRCMPC also at the model's calibrated radius (a setting "drcmpc-emodel" per support).
+  bool epsilon_model = false;
+  // DRCMPC's sweep is run once per support (same seeds): the report and the claims get the
+  // support as a dimension.
+  std::vector<DrSupport> supports = {DrSupport::Samples};
   std::optional<double> figure_epsilon;  // DRCMPC's setting in figures and claims 1-2
   std::vector<ObstacleBehavior> behaviors;
   ModelReference model;

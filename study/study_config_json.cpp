@@ -168,10 +168,10 @@ void parseModelName(const std::string& text, const std::string& field, std::stri
 }
 
 StudyConfig studyConfigFromJson(const json& j, const fs::path& base) {
-  rejectUnknown(j,
-                {"format", "name", "description", "comment", "seed", "runs", "steps",
-                 "nominal_runs", "scenarios", "planners", "epsilons", "figure_epsilon", "behaviors",
-                 "model", "planner_config", "solver_deadline_s", "mmd", "ns_sweep"},
+  rejectUnknown(j, {"format",   "name",           "description",       "comment",       "seed",
+                    "runs",     "steps",          "nominal_runs",      "scenarios",     "planners",
+                    "epsilons", "figure_epsilon", "behaviors",         "epsilon_model", "supports",
+                    "model",    "planner_config", "solver_deadline_s", "mmd",           "ns_sweep"},
                 "");
   if (!j.contains("format") || j["format"] != kStudyFormat)
     throw FieldError("format", std::string("must be \"") + kStudyFormat + "\"");
@@ -208,6 +208,21 @@ StudyConfig studyConfigFromJson(const json& j, const fs::path& base) {
   }
   if (j.contains("figure_epsilon"))
     c.figure_epsilon = toNumber(j["figure_epsilon"], "figure_epsilon");
+  if (j.contains("epsilon_model")) {
+    if (!j["epsilon_model"].is_boolean())
+      throw FieldError("epsilon_model", "must be true or false");
+    c.epsilon_model = j["epsilon_model"].get<bool>();
+  }
+  if (j.contains("supports")) {
+    const json& sup = requireArray(j, "supports", "supports");
+    c.supports.clear();
+    for (size_t k = 0; k < sup.size(); ++k) {
+      const std::string f = "supports[" + std::to_string(k) + "]";
+      if (!sup[k].is_string() || (sup[k] != "samples" && sup[k] != "reachable"))
+        throw FieldError(f, "must be \"samples\" or \"reachable\"");
+      c.supports.push_back(sup[k] == "reachable" ? DrSupport::Reachable : DrSupport::Samples);
+    }
+  }
   const json& behaviors = requireArray(j, "behaviors", "behaviors");
   for (size_t b = 0; b < behaviors.size(); ++b)
     c.behaviors.push_back(behaviorFrom(behaviors[b], "behaviors[" + std::to_string(b) + "]"));
@@ -277,6 +292,12 @@ json toJson(const StudyConfig& c) {
             {"planner_config", json::parse(c.planner_config_json)},
             {"mmd", {{"planners", c.mmd_planners}}}};
   if (c.figure_epsilon) j["figure_epsilon"] = *c.figure_epsilon;
+  if (c.epsilon_model) j["epsilon_model"] = true;
+  if (c.supports.size() != 1 || c.supports[0] != DrSupport::Samples) {
+    json sup = json::array();
+    for (DrSupport v : c.supports) sup.push_back(toString(v));
+    j["supports"] = sup;
+  }
   if (c.model.kind != ModelReference::Kind::None) j["model"] = modelJson(c.model);
   if (c.solver_deadline_s) j["solver_deadline_s"] = *c.solver_deadline_s;
   if (c.ns_sweep.enabled())

@@ -131,16 +131,18 @@ StudyRunResult StudyRunner::run(const RunnerOptions& options) {
       models_.main ? std::optional<int>(models_.main->n_s) : std::nullopt;
   // In each worker process (after the fork): one Simulator per model, built on first use and
   // reused, so that its NLPs are built once.
-  std::map<int, std::unique_ptr<Simulator>> sims;
+  std::map<std::pair<int, DrSupport>, std::unique_ptr<Simulator>> sims;
   auto simulator = [&](const RunSpec& s) -> Simulator& {
-    auto& sim = sims[s.setting.ns.value_or(0)];
+    auto& sim = sims[{s.setting.ns.value_or(0), s.setting.support}];
     if (!sim) {
+      PlannerConfig config = pc;
+      config.dr_support = s.setting.support;
       std::shared_ptr<const FittedCkme> model;
       if (s.setting.ns)
         model = models_.by_ns.at(*s.setting.ns).fitted;
       else if (models_.main)
         model = models_.main->fitted;
-      sim = std::make_unique<Simulator>(pc, model);
+      sim = std::make_unique<Simulator>(config, model);
     }
     return *sim;
   };
@@ -153,6 +155,7 @@ StudyRunResult StudyRunner::run(const RunnerOptions& options) {
       EgoPolicy ego;
       ego.planner = spec.setting.planner;
       ego.epsilon = spec.setting.epsilon;
+      ego.epsilon_from_model = spec.setting.epsilon_from_model;
       SimulationOptions opt;
       opt.steps = config_.steps;
       opt.behavior = spec.behavior;

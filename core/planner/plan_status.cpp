@@ -42,6 +42,8 @@ const char* toString(DrFormulation f) {
   return f == DrFormulation::Lifted ? "lifted" : "condensed";
 }
 
+const char* toString(DrSupport s) { return s == DrSupport::Reachable ? "reachable" : "samples"; }
+
 const char* toString(DrWarmStart w) {
   switch (w) {
     case DrWarmStart::Cold:

@@ -72,6 +72,11 @@ struct PlanResponse {
   // plus the MMD distance from the CKME embedding to the nearest distribution (unless
   // dr_radius_reaches_distributions is off).
   std::vector<std::vector<double>> epsilon_effective;
+  // DRCMPC: the ambiguity set's support ("samples" or "reachable", PlannerConfig::dr_support) and,
+  // for "reachable", per obstacle and step the radius the certificate adds to epsilon_effective
+  // for its grid of reachable cells (core/risk/reachable_support.h); risk is on that support.
+  std::string dr_support;
+  std::vector<std::vector<double>> dr_support_margin;
   int iterations = 0;         // Ipopt iterations, all attempts
   double solve_ms = 0.0;      // wall time of plan()
   double cost = 0.0;          // tracking cost of the returned plan

@@ -4,7 +4,9 @@
 
 #include "core/model/bicycle.h"
 #include "core/ocp/tracking_cost.h"
+#include "core/predict/reachable_set.h"
 #include "core/risk/embedding_features.h"
+#include "core/risk/reachable_support.h"
 #include "core/solver/solver_options.h"
 
 namespace drcmpc {
@@ -37,6 +39,14 @@ const char* toString(DrWarmStart w);
 //              uses the lifted form
 enum class DrFormulation { Lifted, Condensed };
 const char* toString(DrFormulation f);
+
+// DRCMPC: the support of the ambiguity set (docs/robustness.md). "samples": the CKME samples
+// only (the paper; the worst case moves probability between them). "reachable": the samples and
+// a grid of cells on the obstacle's reachable set near the ego (core/risk/reachable_support.h),
+// so that a large radius keeps the ego sqrt(d_safe) from wherever the obstacle can be.
+// Needs the condensed formulation.
+enum class DrSupport { Samples, Reachable };
+const char* toString(DrSupport s);
 
 struct PlannerConfig {
   int horizon = 8;  // N
@@ -77,6 +87,11 @@ struct PlannerConfig {
   // of the iterations, and a cap of 200 instead of 500 changed no outcome there.
   std::string dr_mu_strategy = "adaptive";
   int dr_max_iterations = 200;
+  DrSupport dr_support = DrSupport::Samples;
+  // "reachable": every obstacle's physical limits (one class, "vehicle", for every obstacle)
+  // and the grid of support cells.
+  ObstacleLimits obstacle_limits;
+  SupportGridOptions dr_support_grid;
   EmbeddingFeatureOptions features;
   SolverOptions solver;
 };

@@ -39,6 +39,12 @@ PlannerProblems::PlannerProblems(PlannerKind kind, const PlannerConfig& config,
   if (!c_.solver.isValid(&err)) throw std::invalid_argument("solver options: " + err);
   if (kind_ != PlannerKind::Nmpc && !model_)
     throw std::invalid_argument(std::string(toString(kind_)) + " needs a CKME model");
+  if (kind_ == PlannerKind::Drcmpc && c_.dr_support == DrSupport::Reachable && lifted())
+    throw std::invalid_argument(
+        "dr_support \"reachable\" needs dr_formulation \"condensed\" and "
+        "dr_radius_reaches_distributions true");
+  if (const std::string e = c_.obstacle_limits.validate(); !e.empty())
+    throw std::invalid_argument("obstacle_limits: " + e);
   if (model_ && model_->horizon() != c_.horizon)
     throw std::invalid_argument("model horizon " + std::to_string(model_->horizon()) +
                                 " differs from the planner's " + std::to_string(c_.horizon));
@@ -217,6 +223,7 @@ bool PlannerProblems::startPoint(Problem& p, const PlanRequest& r, Instance& ins
     pt.x.segment<4>(L.x(N, 0)) = c_.model.step(xN, pt.x.segment<2>(L.u(N - 1, 0)))
                                      .cwiseMax(c_.state_bounds.lo)
                                      .cwiseMin(c_.state_bounds.hi);
+    setSupport(p, r);
   } else {
     pt.x.setZero(L.size());
     pt.has_multipliers = false;
@@ -228,6 +235,7 @@ bool PlannerProblems::startPoint(Problem& p, const PlanRequest& r, Instance& ins
       pt.x.segment<4>(L.x(k + 1, 0)) = x;
     }
     for (DrCvarConstraint* d : p.dr) d->initialGuess(pt.x);
+    setSupport(p, r);
     if (L.soft) {
       // Each slack starts at its row's violation (plus a margin), so that the start is feasible.
       Eigen::VectorXd plan, g;
@@ -262,6 +270,32 @@ bool PlannerProblems::startPoint(Problem& p, const PlanRequest& r, Instance& ins
     }
   }
   return warm;
+}
+
+void PlannerProblems::setSupport(Problem& p, const PlanRequest& r) const {
+  if (p.dr_condensed.empty() || c_.dr_support != DrSupport::Reachable) return;
+  // The cells of each step lie around the point of the reachable box nearest to the start
+  // point's planned position: fixed during a solve (the rows' features stay constant), and
+  // around where the plan will be, as a start is a shifted previous plan or a rollout.
+  const OcpLayout& L = p.layout;
+  std::vector<std::vector<SupportCell>> cells(static_cast<size_t>(L.horizon));
+  for (int o = 0; o < L.obstacles; ++o) {
+    const std::vector<PositionBox> boxes = reachableBoxes(
+        r.obstacles[static_cast<size_t>(o)].state, c_.obstacle_limits, c_.model.dt, L.horizon);
+    for (int i = 1; i <= L.horizon; ++i)
+      cells[static_cast<size_t>(i - 1)] = supportCells(
+          boxes[static_cast<size_t>(i - 1)], p.point.x.segment<2>(L.x(i, kPx)), c_.dr_support_grid);
+    p.dr_condensed[static_cast<size_t>(o)]->setSupport(cells, c_.dr_support_grid,
+                                                       supportFeatures());
+  }
+}
+
+EmbeddingFeatureOptions PlannerProblems::supportFeatures() const {
+  // More support points need more of the kernel's eigen-directions for f to follow the loss
+  // over them; the cap bounds the inner problem's size (r + 3 variables).
+  EmbeddingFeatureOptions f = c_.features;
+  f.max_rank = std::max(f.max_rank, 20);
+  return f;
 }
 
 Eigen::MatrixXd PlannerProblems::distanceToDistributions(const Problem& p,
@@ -312,7 +346,10 @@ void PlannerProblems::fillPlan(const Problem& p, const Instance& inst, const Pla
   out.risk.clear();
   out.epsilon.clear();
   out.epsilon_effective.clear();
+  out.dr_support.clear();
+  out.dr_support_margin.clear();
   if (kind_ != PlannerKind::Drcmpc) return;
+  out.dr_support = toString(supportReachable() ? DrSupport::Reachable : DrSupport::Samples);
   out.epsilon.assign(eps.data(), eps.data() + eps.size());
   for (int o = 0; o < L.obstacles; ++o) {
     const auto& cp = static_cast<const CkmePredictor&>(*inst.predictors[static_cast<size_t>(o)]);
@@ -330,6 +367,10 @@ void PlannerProblems::fillPlan(const Problem& p, const Instance& inst, const Pla
       in.phi = dr.phi;
       in.epsilon = eps_eff(o, i - 1);
       in.alpha = alpha;
+      // The same support as the rows (the reachable cells and their margin, if any).
+      if (!p.dr_condensed.empty())
+        p.dr_condensed[static_cast<size_t>(o)]->extendCertifiedInput(i, x.segment<2>(L.x(i, kPx)),
+                                                                     in);
       bound_solver_.solve(in, 1e-10, bound_result_);
       // The solver's bound is the objective at its final feasible point: >= B, and within
       // 1e-10 of it once converged. max_j c_j is another upper bound of B (every distribution's
@@ -340,6 +381,12 @@ void PlannerProblems::fillPlan(const Problem& p, const Instance& inst, const Pla
     out.risk.push_back(std::move(bounds));
     const Eigen::VectorXd row = eps_eff.row(o).transpose();
     out.epsilon_effective.emplace_back(row.data(), row.data() + row.size());
+    if (supportReachable()) {
+      std::vector<double> margin;
+      for (int i = 1; i <= N; ++i)
+        margin.push_back(p.dr_condensed[static_cast<size_t>(o)]->supportMargin(i));
+      out.dr_support_margin.push_back(std::move(margin));
+    }
   }
 }
 

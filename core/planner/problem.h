@@ -75,6 +75,10 @@ class PlannerProblems {
   // rows are undefined (the inner problem unbounded) where the ball holds no distribution, so
   // they get room for that distance to grow as the plan moves during a solve.
   double wideningFactor() const;
+  // DRCMPC on the reachable support (PlannerConfig::dr_support; condensed only).
+  bool supportReachable() const {
+    return kind_ == PlannerKind::Drcmpc && !lifted() && c_.dr_support == DrSupport::Reachable;
+  }
   // The smallest radius the safety rows accept (0 but for condensed DRCMPC).
   double minimumRadius() const;
 
@@ -105,6 +109,9 @@ class PlannerProblems {
 
  private:
   void buildProblem(Instance& inst, Problem& p, int obstacles, bool soft);
+  // The reachable support's cells around p's start point (a no-op on the samples' support).
+  void setSupport(Problem& p, const PlanRequest& r) const;
+  EmbeddingFeatureOptions supportFeatures() const;
   // The one place that decides which safety set guards each obstacle.
   void addSafetySets(Instance& inst, Problem& p, int obstacles);
   // Constraint rows shift by one step within each set of per-step rows (warm starts).

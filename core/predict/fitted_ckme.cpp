@@ -15,16 +15,23 @@ FittedCkme::FittedCkme(CkmeModel model, const EmbeddingFeatureOptions& features)
     dr.Y.setZero(ns + (virt ? 1 : 0), 2);
     dr.Y.topRows(ns) = st.outputs();
     dr.phi = embeddingFeatures(RbfKernel(d.output_length_scale).gram(dr.Y), features);
-    if (virt) {
-      const Eigen::RowVectorXd phi_v = dr.phi.row(ns);
-      const Eigen::VectorXd a = st.weightMap() * Eigen::VectorXd::Ones(ns);
-      dr.e = phi_v.transpose();
-      dr.M = st.weightMap() * dr.phi.topRows(ns) - a * phi_v;
-    } else {
-      dr.e.setZero(dr.phi.cols());
-      dr.M = st.weightMap() * dr.phi;
-    }
+    embeddingWeightMaps(st, virt, dr.phi, dr.e, dr.M);
     dr_.push_back(std::move(dr));
+  }
+}
+
+void embeddingWeightMaps(const CkmeStep& st, bool virtual_sample, const Eigen::MatrixXd& phi,
+                         Eigen::VectorXd& e, Eigen::MatrixXd& M) {
+  const Eigen::Index ns = st.samples();
+  if (virtual_sample) {
+    // The virtual sample's weight is 1 - sum(beta): b = phi_v + (Phi_s - 1 phi_v)^T beta.
+    const Eigen::RowVectorXd phi_v = phi.row(ns);
+    const Eigen::VectorXd a = st.weightMap() * Eigen::VectorXd::Ones(ns);
+    e = phi_v.transpose();
+    M = st.weightMap() * phi.topRows(ns) - a * phi_v;
+  } else {
+    e.setZero(phi.cols());
+    M = st.weightMap() * phi.topRows(ns);
   }
 }
 

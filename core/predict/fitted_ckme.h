@@ -34,6 +34,12 @@ struct DrStepData {
   Eigen::MatrixXd M;    // N_s x r
 };
 
+// b(z) = Phi^T beta(z) = e + M^T k(z) for features Phi over the step's samples (rows 0..N_s-1),
+// then the virtual sample (row N_s, when virtual_sample) and then any further support points,
+// which carry no nominal weight (core/risk/reachable_support.h).
+void embeddingWeightMaps(const CkmeStep& step, bool virtual_sample, const Eigen::MatrixXd& phi,
+                         Eigen::VectorXd& e, Eigen::MatrixXd& M);
+
 class FittedCkme {
  public:
   explicit FittedCkme(CkmeModel model, const EmbeddingFeatureOptions& features = {});

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "core/ocp/safety_constraint.h"
+#include "core/predict/rbf_kernel.h"
 
 namespace drcmpc {
 namespace {
@@ -30,12 +31,92 @@ void DrCondensedConstraint::setParameters(double d_safe, double alpha,
   if (epsilon_per_step.size() != layout_.horizon)
     throw std::invalid_argument("DrCondensedConstraint: one epsilon per step expected");
   d_safe_ = d_safe;
+  alpha_ = alpha;
+  gap_ = gap;
   for (int i = 1; i <= layout_.horizon; ++i) {
     Step& s = steps_[static_cast<size_t>(i - 1)];
-    s.certificate.setParameters(std::max(epsilon_per_step[i - 1], kMinEpsilon), alpha, gap);
+    s.epsilon = std::max(epsilon_per_step[i - 1], kMinEpsilon);
+    s.certificate.setParameters(s.epsilon + s.support.margin, alpha, gap);
     s.solved = s.has_derivatives = false;
     s.at.resize(0);
   }
+}
+
+void DrCondensedConstraint::setSupport(const std::vector<std::vector<SupportCell>>& cells,
+                                       const SupportGridOptions& options,
+                                       const EmbeddingFeatureOptions& features) {
+  if (static_cast<int>(cells.size()) != layout_.horizon)
+    throw std::invalid_argument("DrCondensedConstraint: one list of support cells per step");
+  const FittedCkme& ckme = predictor_.ckme();
+  for (int i = 1; i <= layout_.horizon; ++i) {
+    Step& s = steps_[static_cast<size_t>(i - 1)];
+    Support& sup = s.support;
+    sup.cells = cells[static_cast<size_t>(i - 1)];
+    const DrStepData& dr = ckme.dr(i);
+    if (sup.cells.empty()) {
+      sup.phi.resize(0, 0);
+      sup.margin = 0.0;
+      s.certificate.setFeatures(dr.phi);
+    } else {
+      // Features over the samples and the cells' centres, relative to the step's base point as
+      // the samples are.
+      const int m = static_cast<int>(dr.Y.rows()), g = static_cast<int>(sup.cells.size());
+      Eigen::MatrixXd points(m + g, 2);
+      points.topRows(m) = dr.Y;
+      double rho = 0.0;
+      for (int k = 0; k < g; ++k) {
+        points.row(m + k) =
+            (sup.cells[static_cast<size_t>(k)].centre - predictor_.base(i)).transpose();
+        rho = std::max(rho, sup.cells[static_cast<size_t>(k)].half.norm());
+      }
+      const double length = ckme.model().steps[static_cast<size_t>(i - 1)].output_length_scale;
+      sup.phi = embeddingFeatures(RbfKernel(length).gram(points), features);
+      embeddingWeightMaps(ckme.step(i), ckme.hasVirtualSample(), sup.phi, sup.e, sup.M);
+      sup.margin = options.margin ? discretisationMargin(rho, length) : 0.0;
+      sup.cell_losses = options.cell_losses;
+      s.certificate.setFeatures(sup.phi);
+    }
+    s.certificate.resetWarmStart();
+    if (s.epsilon > 0) s.certificate.setParameters(s.epsilon + sup.margin, alpha_, gap_);
+    s.solved = s.has_derivatives = false;
+    s.at.resize(0);
+  }
+}
+
+void DrCondensedConstraint::clearSupport() {
+  setSupport(std::vector<std::vector<SupportCell>>(static_cast<size_t>(layout_.horizon)), {}, {});
+}
+
+double DrCondensedConstraint::supportLoss(const Support& sup, int k, const Eigen::Vector2d& p,
+                                          Eigen::Vector2d* gradient,
+                                          Eigen::Vector2d* hessian_diagonal) const {
+  SupportCell cell = sup.cells[static_cast<size_t>(k)];
+  // A point of the finite support is a cell of zero size.
+  if (!sup.cell_losses) cell.half.setZero();
+  return cellLoss(p, cell, d_safe_, gradient, hessian_diagonal);
+}
+
+const std::vector<SupportCell>& DrCondensedConstraint::supportCells(int i) const {
+  return steps_[static_cast<size_t>(i - 1)].support.cells;
+}
+
+double DrCondensedConstraint::supportMargin(int i) const {
+  return steps_[static_cast<size_t>(i - 1)].support.margin;
+}
+
+void DrCondensedConstraint::extendCertifiedInput(int i, const Eigen::Vector2d& position,
+                                                 CertifiedBoundInput& in) const {
+  const Support& sup = steps_[static_cast<size_t>(i - 1)].support;
+  if (sup.cells.empty()) return;
+  const Eigen::Index m = in.c.size(), g = static_cast<Eigen::Index>(sup.cells.size());
+  in.c.conservativeResize(m + g);
+  in.beta.conservativeResize(m + g);
+  for (Eigen::Index k = 0; k < g; ++k) {
+    in.c[m + k] = supportLoss(sup, k, position);
+    in.beta[m + k] = 0.0;
+  }
+  in.phi = sup.phi;
+  in.epsilon += sup.margin;
 }
 
 void DrCondensedConstraint::resetWarmStart() {
@@ -69,18 +150,25 @@ bool DrCondensedConstraint::evaluate(int i, const Eigen::VectorXd& x, bool with_
 
   const DrStepData& dr = predictor_.ckme().dr(i);
   const CkmeStep& st = predictor_.ckme().step(i);
-  const int m = static_cast<int>(dr.Y.rows()), np = 2 * (i - 1);
+  const Support& sup = s.support;
+  const bool extended = !sup.cells.empty();
+  // The weight maps over the whole support (the samples' own without cells).
+  const Eigen::VectorXd& e = extended ? sup.e : dr.e;
+  const Eigen::MatrixXd& M = extended ? sup.M : dr.M;
+  const int m = static_cast<int>(dr.Y.rows()), g = static_cast<int>(sup.cells.size());
+  const int np = 2 * (i - 1);
   const Eigen::Vector2d p = plan_.tail<2>();
   const Eigen::Vector2d base = predictor_.base(i);
   // The context depends on p(1..i-1) only.
   predictor_.context(i, plan_.head(np), context_);
   st.kernelVector(context_, kernel_);
   if (!same_point) {
-    losses_.resize(m);
+    losses_.resize(m + g);
     for (int j = 0; j < m; ++j)
       losses_[j] = d_safe_ - (p - base - dr.Y.row(j).transpose()).squaredNorm();
-    weights_ = dr.e;
-    weights_.noalias() += dr.M.transpose() * kernel_;
+    for (int k = 0; k < g; ++k) losses_[m + k] = supportLoss(sup, k, p);
+    weights_ = e;
+    weights_.noalias() += M.transpose() * kernel_;
     s.at = plan_;
     s.has_derivatives = false;
     s.solved = s.certificate.solve(losses_, weights_);
@@ -90,21 +178,30 @@ bool DrCondensedConstraint::evaluate(int i, const Eigen::VectorXd& x, bool with_
 
   // theta(x) = (c, b) over x = [p(1..i-1), p(i)]: c depends on p(i), b on the context.
   const int nx = 2 * i;
-  loss_jacobian_.setZero(m, nx);
+  loss_jacobian_.setZero(m + g, nx);
   for (int j = 0; j < m; ++j)
     loss_jacobian_.row(j).tail<2>() = -2.0 * (p - base - dr.Y.row(j).transpose()).transpose();
-  weights_jacobian_.setZero(dr.phi.cols(), nx);
+  cell_hessian_.resize(2, g);
+  for (int k = 0; k < g; ++k) {
+    Eigen::Vector2d grad, hdiag;
+    supportLoss(sup, k, p, &grad, &hdiag);
+    loss_jacobian_.row(m + k).tail<2>() = grad.transpose();
+    cell_hessian_.col(k) = hdiag;
+  }
+  weights_jacobian_.setZero(M.cols(), nx);
   if (np > 0) {
     st.inputKernel().jacobian(st.contexts(), context_, kernel_, kernel_jacobian_);
-    weights_jacobian_.leftCols(np).noalias() =
-        dr.M.transpose() * kernel_jacobian_.middleCols(2, np);
+    weights_jacobian_.leftCols(np).noalias() = M.transpose() * kernel_jacobian_.middleCols(2, np);
   }
   s.certificate.chain(loss_jacobian_, weights_jacobian_, s.grad, s.hess);
-  // Second derivatives of theta itself: d2c_j/dp(i)2 = -2 I, and sum_q (dG/db_q) d2b_q is the
-  // Hessian of k(z)^T (M dG/db) in the context.
-  s.hess.bottomRightCorner<2, 2>().diagonal().array() -= 2.0 * s.certificate.gradientC().sum();
+  // Second derivatives of theta itself: d2c_j/dp(i)2 = -2 I for the samples, the cells'
+  // piecewise-constant diagonal for the cells, and sum_q (dG/db_q) d2b_q is the Hessian of
+  // k(z)^T (M dG/db) in the context.
+  const Eigen::VectorXd& gc = s.certificate.gradientC();
+  s.hess.bottomRightCorner<2, 2>().diagonal().array() -= 2.0 * gc.head(m).sum();
+  if (g > 0) s.hess.bottomRightCorner<2, 2>().diagonal() += cell_hessian_ * gc.tail(g);
   if (np > 0) {
-    const Eigen::VectorXd coefficients = dr.M * s.certificate.gradientB();
+    const Eigen::VectorXd coefficients = M * s.certificate.gradientB();
     st.inputKernel().weightedHessian(st.contexts(), context_, kernel_, coefficients,
                                      kernel_hessian_);
     s.hess.topLeftCorner(np, np) += kernel_hessian_.block(2, 2, np, np);

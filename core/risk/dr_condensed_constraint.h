@@ -25,6 +25,8 @@
 #include "core/ocp/nlp.h"
 #include "core/ocp/ocp_layout.h"
 #include "core/predict/fitted_ckme.h"
+#include "core/risk/embedding_features.h"
+#include "core/risk/reachable_support.h"
 #include "core/risk/smoothed_certificate.h"
 
 namespace drcmpc {
@@ -40,6 +42,22 @@ class DrCondensedConstraint final : public ConstraintSet {
   void setParameters(double d_safe, double alpha, const Eigen::VectorXd& epsilon_per_step,
                      double gap);
   void resetWarmStart();
+  // The reachable support (core/risk/reachable_support.h): per step i, the cells (absolute
+  // positions) added to the samples as support points, their features from `features`, and the
+  // radius grown by the discretisation margin. An empty list of cells at a step leaves that
+  // step on the samples alone. Resets the steps' warm starts. clearSupport() returns to the
+  // samples (the paper's support).
+  void setSupport(const std::vector<std::vector<SupportCell>>& cells,
+                  const SupportGridOptions& options, const EmbeddingFeatureOptions& features);
+  void clearSupport();
+  // The exact certified bound's input at x on the same support as the rows: appends the cells'
+  // losses at the planned position p(i) and zero nominal weight to `in` (which holds the
+  // samples' losses, weights and features, and the radius), replaces the features by the
+  // support's and adds the margin to the radius. Does nothing on the samples' support.
+  void extendCertifiedInput(int i, const Eigen::Vector2d& position, CertifiedBoundInput& in) const;
+  // The support points of step i beyond the samples (empty on the samples' support).
+  const std::vector<SupportCell>& supportCells(int i) const;
+  double supportMargin(int i) const;
   void bounds(Eigen::Ref<Eigen::VectorXd> lo, Eigen::Ref<Eigen::VectorXd> hi) const override;
   // A row whose inner problem has no minimiser (the ball holds no distribution there) is NaN:
   // the solver treats it as an evaluation error and shortens its step.
@@ -54,9 +72,24 @@ class DrCondensedConstraint final : public ConstraintSet {
   int takeInnerSteps() const;
 
  private:
+  // Step i's support beyond the samples, with the features and CKME weight maps over all of its
+  // points (samples first): b(z) = e + M^T k(z) as in core/predict/fitted_ckme.h.
+  struct Support {
+    std::vector<SupportCell> cells;
+    Eigen::MatrixXd phi, M;
+    Eigen::VectorXd e;
+    double margin = 0.0;      // added to the radius
+    bool cell_losses = true;  // the cells' largest losses (else the centres' losses)
+  };
+  // The loss of support point k beyond the samples at p, with its derivatives.
+  double supportLoss(const Support& sup, int k, const Eigen::Vector2d& p,
+                     Eigen::Vector2d* gradient = nullptr,
+                     Eigen::Vector2d* hessian_diagonal = nullptr) const;
   struct Step {
     SmoothedCertificate certificate;
-    Eigen::VectorXd at;  // the plan coordinates p(1..i) of the last solve
+    Support support;
+    double epsilon = 0.0;  // the requested radius (the certificate's is epsilon + margin)
+    Eigen::VectorXd at;    // the plan coordinates p(1..i) of the last solve
     bool solved = false, has_derivatives = false;
     Eigen::VectorXd grad;  // dG/d[p(1..i)]
     Eigen::MatrixXd hess;  // d2G/d[p(1..i)]^2
@@ -69,10 +102,11 @@ class DrCondensedConstraint final : public ConstraintSet {
   OcpLayout layout_;
   int obstacle_;
   const CkmePredictor& predictor_;
-  double d_safe_ = 0.5;
+  double d_safe_ = 0.5, alpha_ = 0.1, gap_ = 1e-3;
   mutable std::vector<Step> steps_;
   mutable int inner_steps_ = 0;
   mutable Eigen::VectorXd plan_, context_, kernel_, losses_, weights_;
+  mutable Eigen::MatrixXd cell_hessian_;  // per cell: the diagonal of d2 cbar / dp(i)2
   mutable Eigen::MatrixXd kernel_jacobian_, kernel_hessian_, loss_jacobian_, weights_jacobian_;
 };
 

@@ -47,7 +47,10 @@ std::string md(const std::string& s) {
 std::string plannerTitle(const std::string& setting) {
   if (setting == "nmpc") return "NMPC";
   if (setting == "cmpc") return "CMPC";
+  if (setting == "drcmpc-emodel") return "DRCMPC eps=model";
+  if (setting == "drcmpc-reach-emodel") return "DRCMPC reachable eps=model";
   if (setting.rfind("drcmpc-e", 0) == 0) return "DRCMPC eps=" + setting.substr(8);
+  if (setting.rfind("drcmpc-reach-e", 0) == 0) return "DRCMPC reachable eps=" + setting.substr(14);
   return setting;
 }
 

@@ -60,8 +60,11 @@ inline void expectClose(const Eigen::MatrixXd& exact, const Eigen::MatrixXd& fd,
                         << exact(wr, wc) << " vs finite difference " << fd(wr, wc);
 }
 
+// hessian_tol: the finite-difference Hessian differences gradients, so its error is the
+// gradients' rounding over h; sets whose values come from an inner solve (the condensed DR rows)
+// carry that solve's accuracy, and may need more (each caller says why).
 inline void checkNlpDerivatives(const Nlp& nlp, const Eigen::VectorXd& x, unsigned seed,
-                                const std::string& what) {
+                                const std::string& what, double hessian_tol = 1e-5) {
   const double h = 1e-6;
   const int n = nlp.variables(), m = nlp.constraints();
   std::srand(seed);
@@ -93,7 +96,7 @@ inline void checkNlpDerivatives(const Nlp& nlp, const Eigen::VectorXd& x, unsign
         (lagrangianGradient(nlp, xp, of, lambda) - lagrangianGradient(nlp, xm, of, lambda)) /
         (2 * h);
   }
-  expectClose(denseHessian(nlp, x, of, lambda), Hfd, 1e-5, what + " Lagrangian Hessian");
+  expectClose(denseHessian(nlp, x, of, lambda), Hfd, hessian_tol, what + " Lagrangian Hessian");
 }
 
 }  // namespace drcmpc::test

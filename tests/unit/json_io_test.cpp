@@ -470,6 +470,34 @@ TEST(PlannerConfigJson, DrSolverFieldsAreRead) {
             "dr_certificate_regularization");
 }
 
+TEST(PlannerConfigJson, ReachableSupportFieldsAreRead) {
+  const PlannerConfig c = plannerConfigFromJson(json::parse(R"({
+    "dr_support": "reachable",
+    "dr_support_grid": {"spacing": 0.3, "window": 0.6, "cell_losses": false, "margin": true},
+    "obstacle_limits": {"vehicle": {"a_min": -3, "a_max": 2, "y_max": 3.5}}
+  })"));
+  EXPECT_EQ(c.dr_support, DrSupport::Reachable);
+  EXPECT_EQ(c.dr_support_grid.spacing, 0.3);
+  EXPECT_EQ(c.dr_support_grid.window, 0.6);
+  EXPECT_FALSE(c.dr_support_grid.cell_losses);
+  EXPECT_TRUE(c.dr_support_grid.margin);
+  EXPECT_EQ(c.obstacle_limits.a_min, -3.0);
+  EXPECT_EQ(c.obstacle_limits.a_max, 2.0);
+  EXPECT_EQ(c.obstacle_limits.y_max, 3.5);
+  EXPECT_EQ(c.obstacle_limits.v_max, ObstacleLimits{}.v_max);
+  EXPECT_EQ(plannerConfigFromJson(json::object()).dr_support, DrSupport::Samples);
+  for (const auto& [text, field] : std::vector<std::pair<const char*, const char*>>{
+           {R"({"dr_support": "grid"})", "dr_support"},
+           {R"({"dr_support_grid": {"spacing": 0}})", "dr_support_grid.spacing"},
+           {R"({"dr_support_grid": {"margin": 1}})", "dr_support_grid.margin"},
+           {R"({"dr_support_grid": {"step": 1}})", "dr_support_grid.step"},
+           {R"({"obstacle_limits": {"truck": {}}})", "obstacle_limits.truck"},
+           {R"({"obstacle_limits": {"vehicle": {"a_max": -1}}})", "obstacle_limits.vehicle.a_max"},
+           {R"({"obstacle_limits": {"vehicle": {"y_min": 3, "y_max": 1}}})",
+            "obstacle_limits.vehicle.y_max"}})
+    EXPECT_EQ(fieldOf([&] { plannerConfigFromJson(json::parse(text)); }), field) << text;
+}
+
 TEST(PlannerConfigJson, ValuesAreRead) {
   const PlannerConfig c = plannerConfigFromJson(json::parse(R"({
     "horizon": 6, "d_safe": 0.75, "weights": {"R2": [0.5, 0.25]},

@@ -8,6 +8,7 @@
 #include "core/ocp/tracking_cost.h"
 #include "core/risk/dr_condensed_constraint.h"
 #include "core/risk/dr_cvar_constraint.h"
+#include "core/risk/reachable_support.h"
 #include "core/risk/simplex_distance.h"
 #include "derivative_check.h"
 #include "test_fixtures.h"
@@ -138,6 +139,58 @@ TEST(OcpDerivatives, DrCondensedSetsAtRandomPoints) {
           }
         }
       }
+}
+
+TEST(OcpDerivatives, DrCondensedOnTheReachableSupport) {
+  // The rows with support points beyond the samples (core/risk/reachable_support.h): the cells'
+  // largest losses (C^1, piecewise-constant Hessian) or the centres' losses, and the features
+  // over samples and cells. The obstacle is near the plan so that the cells matter.
+  for (bool cell_losses : {true, false}) {
+    auto model = fixtureCkme(8);
+    CkmePredictor pred(model);
+    const State obstacle(6, 0.7, 0.05, 1);
+    pred.prepare(State(0, 0.5, 0, 10), obstacle);
+    OcpLayout L(8, 1, {}, false);
+    Nlp nlp(L.size());
+    auto* dr = nlp.addConstraintSet(std::make_unique<DrCondensedConstraint>(L, 0, pred));
+    nlp.finalize();
+    for (unsigned seed : {8u, 9u, 12u}) {
+      const Eigen::VectorXd x = randomPoint(L, seed);
+      SupportGridOptions grid;
+      grid.cell_losses = cell_losses;
+      const std::vector<PositionBox> boxes = reachableBoxes(obstacle, ObstacleLimits{}, 0.1, 8);
+      std::vector<std::vector<SupportCell>> cells;
+      for (int i = 1; i <= 8; ++i)
+        // Off the plan itself: a grid centred on p(i) puts p(i) on a cell edge, where the
+        // cells' losses have a kink that finite differences straddle.
+        cells.push_back(supportCells(
+            boxes[i - 1], x.segment<2>(L.x(i, kPx)) + Eigen::Vector2d(0.061, 0.037), grid));
+      Eigen::VectorXd eps(8), plan, z;
+      for (int i = 1; i <= 8; ++i) {
+        stackPlan(L, x, i - 1, plan);
+        pred.context(i, plan, z);
+        const Eigen::VectorXd beta = model->sampleWeights(model->step(i).beta(z));
+        eps[i - 1] = 0.1 + mmdDistanceToSimplex(model->dr(i).phi, beta).distance;
+      }
+      dr->setParameters(0.5, 0.1, eps, 1e-3);
+      EmbeddingFeatureOptions features;
+      features.max_rank = 20;
+      dr->setSupport(cells, grid, features);
+      int extra = 0;
+      for (int i = 1; i <= 8; ++i) extra += static_cast<int>(dr->supportCells(i).size());
+      ASSERT_GT(extra, 8);
+      Eigen::VectorXd g(nlp.constraints());
+      nlp.constraintValues(x, g);
+      ASSERT_TRUE(g.allFinite());
+      // With 16 extra rows nearly orthogonal in the kernel the inner solve's gradients carry
+      // ~1e-10 of rounding, so the finite-difference Hessian (h = 1e-6) is off by up to ~3e-4:
+      // at h = 3e-6 the largest difference fell to 1e-4 (noise, ~1/h), at 1e-5 the truncation
+      // error took over. The Jacobian holds to 1e-6.
+      checkNlpDerivatives(nlp, x, seed,
+                          std::string("dr-condensed reachable") + (cell_losses ? " cells" : ""),
+                          5e-4);
+    }
+  }
 }
 
 }  // namespace
