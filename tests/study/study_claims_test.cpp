@@ -94,6 +94,48 @@ TEST(Claims, MinimumDistanceGrowsWithEpsilonOnlyWhenTheMediansDo) {
   EXPECT_EQ(sweep(0.8, 1.1, 0.9).verdict, Verdict::DoesNotHold);  // rho 0.5
 }
 
+TEST(Claims, EachSupportGetsItsOwnClaims) {
+  StudyConfig c = twoScenarios();
+  c.supports = {DrSupport::Samples, DrSupport::Reachable};
+  std::vector<RunRow> rows;
+  for (int r = 0; r < 3; ++r) {
+    // The samples' sweep is flat, the reachable one grows.
+    rows.push_back(row("scenario1", "drcmpc-e0.1", r, 0.9 + 0.01 * r));
+    rows.push_back(row("scenario1", "drcmpc-e0.4", r, 0.9 + 0.01 * r));
+    rows.push_back(row("scenario1", "drcmpc-e0.8", r, 0.9 + 0.01 * r));
+    rows.push_back(row("scenario1", "drcmpc-reach-e0.1", r, 0.8 + 0.01 * r));
+    rows.push_back(row("scenario1", "drcmpc-reach-e0.4", r, 0.9 + 0.01 * r));
+    rows.push_back(row("scenario1", "drcmpc-reach-e0.8", r, 1.1 + 0.01 * r));
+  }
+  const auto v = evaluateClaims(c, rows, {});
+  EXPECT_EQ(claim(v, "3a [samples]").verdict, Verdict::DoesNotHold);
+  EXPECT_EQ(claim(v, "3a [reachable]").verdict, Verdict::Holds)
+      << claim(v, "3a [reachable]").evidence;
+  EXPECT_THROW(claim(v, "3a"), std::runtime_error);
+}
+
+TEST(Claims, CalibratedRadiusNeedsNoViolationAndFewerThanNmpcWhenAdversarial) {
+  StudyConfig c = twoScenarios();
+  c.epsilon_model = true;
+  c.behaviors = {ObstacleBehavior::Neutral, ObstacleBehavior::Adversarial};
+  auto with = [](RunRow r, const char* behavior) {
+    r.behavior = behavior;
+    return r;
+  };
+  std::vector<RunRow> rows;
+  for (int r = 0; r < 4; ++r) {
+    rows.push_back(row("scenario1", "drcmpc-emodel", r, 0.9));
+    rows.push_back(with(row("scenario1", "drcmpc-emodel", r, r == 0 ? 0.5 : 0.9), "adversarial"));
+    rows.push_back(with(row("scenario1", "nmpc", r, r < 2 ? 0.5 : 0.9), "adversarial"));
+  }
+  EXPECT_EQ(claim(evaluateClaims(c, rows, {}), "6a").verdict, Verdict::Holds)
+      << claim(evaluateClaims(c, rows, {}), "6a").evidence;
+  rows.push_back(row("scenario1", "drcmpc-emodel", 9, 0.6));  // one neutral violation
+  EXPECT_EQ(claim(evaluateClaims(c, rows, {}), "6a").verdict, Verdict::DoesNotHold);
+  c.epsilon_model = false;
+  EXPECT_EQ(claim(evaluateClaims(c, rows, {}), "6a").verdict, Verdict::NotEvaluated);
+}
+
 TEST(Claims, NmpcHoversAndCmpcIsSlightlyAbove) {
   const StudyConfig c = twoScenarios();
   std::vector<RunRow> rows;

@@ -42,11 +42,16 @@ TEST(StudyConfig, PaperStudyIsTheSpecsMonteCarlo) {
   std::vector<std::string> names;
   for (const PlannerSetting& p : c.settings())
     if (!p.ns) names.push_back(p.name());
-  EXPECT_EQ(names, (std::vector<std::string>{"nmpc", "cmpc", "drcmpc-e0.05", "drcmpc-e0.1",
-                                             "drcmpc-e0.2", "drcmpc-e0.4", "drcmpc-e0.8"}));
-  // 2 scenarios x 7 settings x 3 behaviours x 25 runs, a nominal run per (scenario, setting),
+  // DRCMPC on both supports, each at every epsilon and at the calibrated radius; the samples'
+  // settings keep their names.
+  EXPECT_EQ(names, (std::vector<std::string>{
+                       "nmpc", "cmpc", "drcmpc-e0.05", "drcmpc-e0.1", "drcmpc-e0.2", "drcmpc-e0.4",
+                       "drcmpc-e0.8", "drcmpc-emodel", "drcmpc-reach-e0.05", "drcmpc-reach-e0.1",
+                       "drcmpc-reach-e0.2", "drcmpc-reach-e0.4", "drcmpc-reach-e0.8",
+                       "drcmpc-reach-emodel"}));
+  // 2 scenarios x 14 settings x 3 behaviours x 25 runs, a nominal run per (scenario, setting),
   // and the N_s sweep's 4 x 3 runs.
-  EXPECT_EQ(enumerateRuns(c).size(), 1050u + 14u + 12u);
+  EXPECT_EQ(enumerateRuns(c).size(), 2100u + 28u + 12u);
 }
 
 TEST(StudyConfig, SeedsAreCommonAcrossPlannersAndBehavioursAndDifferAcrossRuns) {
