@@ -33,9 +33,14 @@ add_library(drcmpc_core
   sim/episode.cpp
   sim/simulator.cpp
 )
-target_include_directories(drcmpc_core PUBLIC ${PROJECT_SOURCE_DIR})
+# Headers are included as "core/...": the source tree here, <prefix>/include/drcmpc when installed.
+target_include_directories(drcmpc_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                              $<INSTALL_INTERFACE:include/drcmpc>)
 target_link_libraries(drcmpc_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT)
 # Let Ipopt's PLT calls to its timers resolve to the cheap clock in solver/ipopt_solver.cpp.
 target_link_options(drcmpc_core INTERFACE
   "LINKER:--export-dynamic-symbol=_ZN5Ipopt7CpuTimeEv"
   "LINKER:--export-dynamic-symbol=_ZN5Ipopt7SysTimeEv")
+# drcmpc::core, the name other projects link after find_package(drcmpc) (cmake/install.cmake).
+set_target_properties(drcmpc_core PROPERTIES EXPORT_NAME core)
+add_library(drcmpc::core ALIAS drcmpc_core)

@@ -1,5 +1,6 @@
 add_subdirectory(unit)
 add_subdirectory(study)
+add_subdirectory(install)  # cmake --install, then examples/embed/ built against the prefix
 if(DRCMPC_BUILD_SERVICE)
   add_subdirectory(service)
   add_subdirectory(browser)  # the dashboard, against the real service
