@@ -24,6 +24,22 @@ msg::ControlMsg controlMsg(const Control& u) {
   return m;
 }
 
+// A per-obstacle table (risk, epsilon_effective) as rows of Float64Sequence_ and back.
+std::vector<drcmpc_msgs::msg::dds_::Float64Sequence_> rowsMsg(
+    const std::vector<std::vector<double>>& table) {
+  std::vector<drcmpc_msgs::msg::dds_::Float64Sequence_> rows(table.size());
+  for (size_t i = 0; i < table.size(); ++i) rows[i].values(table[i]);
+  return rows;
+}
+
+std::vector<std::vector<double>> rows(
+    const std::vector<drcmpc_msgs::msg::dds_::Float64Sequence_>& m) {
+  std::vector<std::vector<double>> table;
+  table.reserve(m.size());
+  for (const auto& row : m) table.push_back(row.values());
+  return table;
+}
+
 std::optional<PlanStatus> planStatus(const std::string& s) {
   for (PlanStatus p :
        {PlanStatus::Solved, PlanStatus::SolvedSoft, PlanStatus::Fallback, PlanStatus::Invalid})
@@ -102,9 +118,9 @@ msg::PlanResponseMsg toMsg(const PlanResponse& r, const std::string& client_id) 
     }
     m.obstacles().push_back(om);
   }
-  m.risk(r.risk);
+  m.risk(rowsMsg(r.risk));
   m.epsilon(r.epsilon);
-  m.epsilon_effective(r.epsilon_effective);
+  m.epsilon_effective(rowsMsg(r.epsilon_effective));
   m.iterations(r.iterations);
   m.solve_ms(r.solve_ms);
   m.cost(r.cost);
@@ -154,9 +170,9 @@ std::optional<PlanResponse> responseFromMsg(const msg::PlanResponseMsg& m) {
     for (const auto& q : o.predicted()) p.predicted.emplace_back(q.x(), q.y());
     r.obstacles.push_back(std::move(p));
   }
-  r.risk = m.risk();
+  r.risk = rows(m.risk());
   r.epsilon = m.epsilon();
-  r.epsilon_effective = m.epsilon_effective();
+  r.epsilon_effective = rows(m.epsilon_effective());
   r.iterations = m.iterations();
   r.solve_ms = m.solve_ms();
   r.cost = m.cost();

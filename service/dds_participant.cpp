@@ -40,9 +40,10 @@ Participant::Participant(int domain, const std::string& profile_file) {
   if (participant_->register_content_filter_factory(
           kClientIdFilterClass, clientIdFilterFactory()) != ReturnCode_t::RETCODE_OK)
     fail("the client_id content filter");
-  TypeSupport request_type(new msg::PlanRequestMsgPubSubType());
-  TypeSupport response_type(new msg::PlanResponseMsgPubSubType());
-  TypeSupport event_type(new msg::ModelEventMsgPubSubType());
+  // Type names as ROS 2 maps drcmpc_msgs/msg/X: "drcmpc_msgs::msg::dds_::X_" (idl/drcmpc.idl).
+  TypeSupport request_type(new drcmpc_msgs::msg::dds_::PlanRequest_PubSubType());
+  TypeSupport response_type(new drcmpc_msgs::msg::dds_::PlanResponse_PubSubType());
+  TypeSupport event_type(new drcmpc_msgs::msg::dds_::ModelEvent_PubSubType());
   if (request_type.register_type(participant_) != ReturnCode_t::RETCODE_OK ||
       response_type.register_type(participant_) != ReturnCode_t::RETCODE_OK ||
       event_type.register_type(participant_) != ReturnCode_t::RETCODE_OK)

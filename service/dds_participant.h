@@ -17,9 +17,11 @@
 namespace drcmpc::dds {
 
 inline constexpr const char* kProfileName = "drcmpc_loopback";
-inline constexpr const char* kPlanRequestTopic = "drcmpc/plan_request";
-inline constexpr const char* kPlanResponseTopic = "drcmpc/plan_response";
-inline constexpr const char* kModelEventTopic = "drcmpc/model_events";
+// ROS 2 topic names: ROS 2 maps its topic /drcmpc/plan_request to the DDS topic
+// "rt/drcmpc/plan_request" (docs/ros2.md). The QoS of each topic is documented there too.
+inline constexpr const char* kPlanRequestTopic = "rt/drcmpc/plan_request";
+inline constexpr const char* kPlanResponseTopic = "rt/drcmpc/plan_response";
+inline constexpr const char* kModelEventTopic = "rt/drcmpc/model_events";
 
 class Participant {
  public:

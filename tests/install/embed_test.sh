@@ -4,9 +4,11 @@
 # Checks: the prefix holds the package configuration and only the core/ and io/ headers; the
 # example plans the Scenario I snapshot (solved, with DRCMPC's risk bounds); the package's
 # drcmpc_VERSION is the version the programs print; a missing model file is a clear error.
-# Usage: embed_test.sh BUILD_DIR SOURCE_DIR DRCMPC_BIN COMPILER_LAUNCHER [DRCMPC_SERVICE_BIN]
+# Usage: embed_test.sh BUILD_DIR SOURCE_DIR DRCMPC_BIN [DRCMPC_SERVICE_BIN]
+# (DRCMPC_EMBED_COMPILER_LAUNCHER: a compiler launcher for the example, e.g. ccache)
 set -euo pipefail
-build_dir=$1 source_dir=$2 drcmpc_bin=$3 launcher=${4:-} service_bin=${5:-}
+build_dir=$1 source_dir=$2 drcmpc_bin=$3 service_bin=${4:-}
+launcher=${DRCMPC_EMBED_COMPILER_LAUNCHER:-}
 
 fail() {
   echo "install.embed_example: FAILED: $*" >&2

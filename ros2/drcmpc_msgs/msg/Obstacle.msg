@@ -1,0 +1,3 @@
+# An obstacle as observed now.
+string id
+State state

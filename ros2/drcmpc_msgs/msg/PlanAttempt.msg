@@ -1,0 +1,5 @@
+# One attempt of the solve ladder, in the order tried.
+string kind
+string status
+int32 iterations
+float64 ms

@@ -1,0 +1,22 @@
+# Topic /drcmpc/plan_response: the answer to one PlanRequest (the JSON response of docs/api.md).
+string client_id
+string request_id
+string status      # solved | solved_soft | fallback | invalid | busy
+string message
+string field       # for invalid requests: the offending field, e.g. "ego.v"
+string planner
+string model_name  # "" when no model was used (nmpc)
+int32 model_version
+Control[] controls
+State[] states
+ObstaclePrediction[] obstacles
+Float64Sequence[] risk           # per obstacle and step; -inf: a vacuous bound
+float64[] epsilon
+Float64Sequence[] epsilon_effective
+int32 iterations
+float64 solve_ms
+float64 cost
+float64 max_slack
+string solver_status
+bool warm_started
+PlanAttempt[] attempts
