@@ -2,8 +2,11 @@
 #   podman build --format docker --network host -f docker/Dockerfile -t drcmpc .
 # Stages: `build` (compile the three programs), `test` (compile and run the unit tests; only
 # with --target test), `runtime` (the default: a slim image with the programs, the dashboard
-# and the configuration). Every stage installs its Debian packages from scripts/packages.txt,
-# the same list as the README's commands, through the same script.
+# and the configuration, on `runtime-base`: its packages, user and entry point) and
+# `runtime-prebuilt` (the same image with programs a Debian 12 host already compiled from these
+# sources: --target runtime-prebuilt --build-context prebuilt-bin=build/bin; the test command
+# does so, to compile once, not twice). Every stage installs its Debian packages from
+# scripts/packages.txt, the same list as the README's commands, through the same script.
 ARG BASE_IMAGE=docker.io/library/debian:bookworm
 
 FROM ${BASE_IMAGE} AS build
@@ -38,7 +41,7 @@ RUN cmake -S . -B build -DDRCMPC_BUILD_TESTS=ON \
  && ctest --test-dir build --output-on-failure --no-tests=error -j"$(nproc)" \
       --exclude-regex '^(browser|container)\.|^study\.slurm$'
 
-FROM ${BASE_IMAGE} AS runtime
+FROM ${BASE_IMAGE} AS runtime-base
 ENV DEBIAN_FRONTEND=noninteractive
 COPY scripts/packages.txt scripts/install-deps.sh /tmp/drcmpc-deps/
 RUN bash /tmp/drcmpc-deps/install-deps.sh runtime \
@@ -46,11 +49,6 @@ RUN bash /tmp/drcmpc-deps/install-deps.sh runtime \
  && useradd --system --home-dir /var/lib/drcmpc --shell /usr/sbin/nologin drcmpc \
  && mkdir -p /var/lib/drcmpc/models /var/lib/drcmpc/logs \
  && chown -R drcmpc:drcmpc /var/lib/drcmpc
-COPY --from=build /src/build/bin/drcmpc /src/build/bin/drcmpc-service /src/build/bin/drcmpc-client \
-     /usr/local/bin/
-COPY --from=build /src/dashboard /usr/share/drcmpc/dashboard
-COPY --from=build /src/config /etc/drcmpc
-COPY docker/service.json /etc/drcmpc/service.json
 USER drcmpc
 WORKDIR /var/lib/drcmpc
 VOLUME ["/var/lib/drcmpc/models", "/var/lib/drcmpc/logs"]
@@ -61,3 +59,19 @@ HEALTHCHECK --interval=10s --timeout=3s --start-period=30s --retries=3 \
   CMD curl -fsS "http://127.0.0.1:${DRCMPC_HTTP_PORT}/v1/health" || exit 1
 ENTRYPOINT ["drcmpc-service"]
 CMD ["--config", "/etc/drcmpc/service.json"]
+
+# The host's programs (the build context prebuilt-bin), with the context's dashboard (whose
+# dashboard/vendor/ scripts/dashboard-deps.sh made) and configuration.
+FROM runtime-base AS runtime-prebuilt
+COPY --from=prebuilt-bin drcmpc drcmpc-service drcmpc-client /usr/local/bin/
+COPY dashboard /usr/share/drcmpc/dashboard
+COPY config /etc/drcmpc
+COPY docker/service.json /etc/drcmpc/service.json
+
+# The default target: the programs compiled by the build stage.
+FROM runtime-base AS runtime
+COPY --from=build /src/build/bin/drcmpc /src/build/bin/drcmpc-service /src/build/bin/drcmpc-client \
+     /usr/local/bin/
+COPY --from=build /src/dashboard /usr/share/drcmpc/dashboard
+COPY --from=build /src/config /etc/drcmpc
+COPY docker/service.json /etc/drcmpc/service.json

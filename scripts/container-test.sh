@@ -12,24 +12,39 @@
 #   - `--prepare` does only the base image and the build, and exits: scripts/test.sh starts it in
 #     the background before the host build, so that its downloads and layer commits overlap the
 #     compile; the test itself then waits for it (a lock) and finds every layer cached.
+#   - `--binaries DIR`: the image's programs are the ones in DIR (drcmpc, drcmpc-service,
+#     drcmpc-client, compiled on this Debian 12 host from the same sources) instead of a second
+#     compile inside the image (docker/Dockerfile's runtime-prebuilt). The test command does so:
+#     its --prepare builds the runtime packages' layers (`runtime-base`) beside the host build,
+#     and the test adds the host's programs once they exist.
 # Needs root (rootful podman) and podman, runc, debootstrap, curl, python3 (scripts/packages.txt).
 set -euo pipefail
 
 prepare_only=0
-case "${1:-}" in
-  "") ;;
-  --prepare) prepare_only=1 ;;
-  *)
-    echo "usage: scripts/container-test.sh [--prepare]" >&2
-    exit 2
-    ;;
-esac
+binaries=""
+usage() {
+  echo "usage: scripts/container-test.sh [--prepare] [--binaries DIR]" >&2
+  exit 2
+}
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --prepare) prepare_only=1 ;;
+    --binaries)
+      [[ $# -ge 2 ]] || usage
+      binaries="$(realpath -m "$2")"
+      shift
+      ;;
+    *) usage ;;
+  esac
+  shift
+done
 
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "${repo_root}"
 
 base_image=docker.io/library/debian:bookworm
-image=localhost/drcmpc:test
+# DRCMPC_CONTAINER_IMAGE: another tag, for a run beside another checkout's.
+image="${DRCMPC_CONTAINER_IMAGE:-localhost/drcmpc:test}"
 name="drcmpc-container-test-$$"
 podman_opts=(--runtime runc --ulimit nofile=1024:1024 --ulimit nproc=4096:4096)
 
@@ -50,7 +65,7 @@ cleanup() {
   podman rm -f -t 5 "${name}" >/dev/null 2>&1 || true
   podman volume rm -f "${name}-models" "${name}-logs" >/dev/null 2>&1 || true
   if [[ "${DRCMPC_CONTAINER_KEEP_IMAGE:-1}" == 0 && "${prepare_only}" == 0 ]]; then
-    podman rmi -f "${image}" >/dev/null 2>&1 || true
+    podman rmi -f "${image}" "${image}-base" >/dev/null 2>&1 || true
   fi
   rm -rf "${work}"
 }
@@ -82,19 +97,31 @@ ca_opts=()
 if [[ -r "${host_ca}" ]]; then
   ca_opts=(-v "$(readlink -f "${host_ca}"):/run/drcmpc-host-ca.crt:ro" --build-arg HOST_CA=/run/drcmpc-host-ca.crt)
 fi
-podman build "${podman_opts[@]}" "${ca_opts[@]}" --network host --format docker --target runtime \
-  -f docker/Dockerfile -t "${image}" . >"${work}/build.log" 2>&1 || {
+target_opts=(--target runtime -t "${image}")
+if [[ -n "${binaries}" && "${prepare_only}" == 1 ]]; then
+  # The programs do not exist yet: only the runtime packages' layers, for the test to reuse.
+  target_opts=(--target runtime-base -t "${image}-base")
+elif [[ -n "${binaries}" ]]; then
+  for program in drcmpc drcmpc-service drcmpc-client; do
+    [[ -x "${binaries}/${program}" ]] || fail "--binaries: no program ${binaries}/${program}"
+  done
+  # The build stage would fetch the plotting library with npm; the prebuilt one takes the host's.
+  [[ -f dashboard/vendor/plotly-cartesian.min.js ]] ||
+    fail "--binaries: dashboard/vendor/plotly-cartesian.min.js missing (scripts/dashboard-deps.sh makes it)"
+  target_opts=(--target runtime-prebuilt -t "${image}" --build-context "prebuilt-bin=${binaries}")
+fi
+podman build "${podman_opts[@]}" "${ca_opts[@]}" --network host --format docker "${target_opts[@]}" \
+  -f docker/Dockerfile . >"${work}/build.log" 2>&1 || {
   tail -n 40 "${work}/build.log" >&2
   fail "podman build (last lines above)"
 }
-size_mb=$(($(podman image inspect --format '{{.Size}}' "${image}") / 1000000))
-step "built in $((SECONDS - build_start)) s; image ${size_mb} MB"
-
 flock -u 9
 if [[ "${prepare_only}" == 1 ]]; then
-  step "prepared ${image}"
+  step "prepared ${target_opts[*]} in $((SECONDS - build_start)) s"
   exit 0
 fi
+size_mb=$(($(podman image inspect --format '{{.Size}}' "${image}") / 1000000))
+step "built in $((SECONDS - build_start)) s; image ${size_mb} MB"
 
 # 3. Run it with a configuration of our own: a free port and a DDS domain nobody else uses.
 port="$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')"

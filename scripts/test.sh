@@ -10,11 +10,13 @@ echo "=== dependencies"
 bash scripts/install-deps.sh
 bash scripts/dashboard-deps.sh
 
-# The container test's image (docker/Dockerfile) builds in the background, beside the host build:
-# its downloads and layer commits overlap the compile, and ctest's container.podman waits for it.
+# The container test's image (docker/Dockerfile) takes its programs from this build (--binaries):
+# its runtime packages' layers build in the background, beside the host build, so that their
+# downloads and layer commits overlap the compile; ctest's container.podman waits for them and
+# adds the programs.
 mkdir -p build
 echo "=== container image: building in the background (build/container-prepare.log)"
-bash scripts/container-test.sh --prepare >build/container-prepare.log 2>&1 &
+bash scripts/container-test.sh --prepare --binaries build/bin >build/container-prepare.log 2>&1 &
 prepare_pid=$!
 stop_prepare() {
   pkill -P "${prepare_pid}" 2>/dev/null || true
