@@ -7,6 +7,7 @@
 #include "io/planner_config_json.h"
 #include "service/dds_bridge.h"
 #include "service/http_api.h"
+#include "service/iso_time.h"
 #include "service/service_context.h"
 #include "service/worker_process.h"
 #include "trainer/fixture_model.h"
@@ -78,6 +79,11 @@ struct Service::Parts {
       std::fprintf(stderr, "drcmpc-service: model '%s' version %d active (was %d)\n",
                    e.name.c_str(), e.version, e.previous_version);
     });
+    // model_events is transient local: a subscriber that joins later gets the models active at
+    // start-up too, not only the activations since (docs/ros2.md).
+    if (dds)
+      for (const auto& [name, version] : models.activeVersions())
+        dds->publishModelEvent({"activated", name, version, 0, isoTimeNow()});
     context.reset(new ServiceContext{config, planner_config, store, models, *pool, log, metrics,
                                      *gateway, *jobs, *training, std::chrono::steady_clock::now()});
     http = std::make_unique<HttpApi>(*context);

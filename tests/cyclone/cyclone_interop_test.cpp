@@ -225,9 +225,17 @@ TEST(Cyclone, GetsTheSamePlanAsTheFastDdsClientFieldByField) {
 
 TEST(Cyclone, ALateSubscriberGetsTheActiveModel) {
   auto svc = startWithDds();
+  // The model the service started with (the fixture, version 1)...
+  std::string out;
+  ASSERT_EQ(cyclone(*svc, "events", {"1"}, &out), 0) << out << svc->stderrText();
+  auto events = jsonLines(out);
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.back()["name"], "fixture");
+  EXPECT_EQ(events.back()["version"], 1);
+  EXPECT_EQ(events.back()["previous_version"], 0);
+  // ...and one activated later, before the Cyclone reader exists.
   HttpClient http(svc->url());
   ASSERT_EQ(http.post("/v1/train", json{{"config", t::tinyTrainConfig(9)}}.dump()).status, 202);
-  // The activation happens before the Cyclone reader exists.
   bool activated = false;
   for (int k = 0; k < 600 && !activated; ++k) {
     const auto reply = http.get("/v1/models/fixture/versions");
@@ -235,9 +243,8 @@ TEST(Cyclone, ALateSubscriberGetsTheActiveModel) {
     if (!activated) std::this_thread::sleep_for(100ms);
   }
   ASSERT_TRUE(activated) << svc->stderrText();
-  std::string out;
   ASSERT_EQ(cyclone(*svc, "events", {"2"}, &out), 0) << out << svc->stderrText();
-  const auto events = jsonLines(out);
+  events = jsonLines(out);
   ASSERT_FALSE(events.empty());
   const json& last = events.back();
   EXPECT_EQ(last["event"], "activated");
