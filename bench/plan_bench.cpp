@@ -3,7 +3,8 @@
 // obstacles move at constant velocity; the episode restarts every 20 steps). "warm" keeps the
 // previous solution; "cold" forgets it before every solve. Counters: median / p90 solve time
 // [ms] and mean Ipopt iterations, so that the figures are robust to a noisy shared machine.
-// DRCMPC runs in both formulations (form 0: lifted, 1: condensed; PlannerConfig::dr_formulation).
+// DRCMPC runs in both formulations (form 0: lifted, 1: condensed; PlannerConfig::dr_formulation),
+// and condensed on both supports (support 0: samples, 1: reachable; PlannerConfig::dr_support).
 // not_solved counts steps whose status is not `solved`, fallback those that braked.
 //
 //   build/bin/plan_bench --benchmark_counters_tabular=true
@@ -53,6 +54,7 @@ void BM_Plan(benchmark::State& state) {
   const bool warm = state.range(3) != 0;
   PlannerConfig config;
   config.dr_formulation = state.range(4) == 0 ? DrFormulation::Lifted : DrFormulation::Condensed;
+  config.dr_support = state.range(5) == 0 ? DrSupport::Samples : DrSupport::Reachable;
   auto planner = makePlanner(kind, config, kind == PlannerKind::Nmpc ? nullptr : model(samples));
   PlanRequest r = start(kind, obstacles);
   planner->plan(r);  // builds the NLP for this obstacle count outside the timing
@@ -84,22 +86,27 @@ void BM_Plan(benchmark::State& state) {
   state.counters["not_solved"] = not_solved;
   state.counters["fallback"] = fallback;
   std::string label = toString(kind);
-  if (kind == PlannerKind::Drcmpc) label += std::string(" ") + toString(config.dr_formulation);
+  if (kind == PlannerKind::Drcmpc)
+    label += std::string(" ") + toString(config.dr_formulation) +
+             (config.dr_support == DrSupport::Reachable ? " reachable" : "");
   state.SetLabel(label + (warm ? " warm" : " cold"));
 }
 
 void Args(benchmark::internal::Benchmark* b) {
   for (int warm : {1, 0}) {
-    for (int obs : {1, 2, 4}) b->Args({0, 8, obs, warm, 0});
+    for (int obs : {1, 2, 4}) b->Args({0, 8, obs, warm, 0, 0});
     for (int ns : {8, 16, 32, 64, 128, 256})
-      for (int obs : {1, 2, 4}) b->Args({1, ns, obs, warm, 0});
+      for (int obs : {1, 2, 4}) b->Args({1, ns, obs, warm, 0, 0});
     for (int form : {1, 0}) {
-      for (int ns : {8, 16, 32, 64, 128, 256}) b->Args({2, ns, 1, warm, form});
+      for (int ns : {8, 16, 32, 64, 128, 256}) b->Args({2, ns, 1, warm, form, 0});
       for (int ns : {8, 32})
-        for (int obs : {2, 4}) b->Args({2, ns, obs, warm, form});
+        for (int obs : {2, 4}) b->Args({2, ns, obs, warm, form, 0});
     }
+    // The reachable support (condensed only), beside the samples' rows above.
+    for (int ns : {8, 64, 256}) b->Args({2, ns, 1, warm, 1, 1});
+    for (int obs : {2, 4}) b->Args({2, 8, obs, warm, 1, 1});
   }
-  b->ArgNames({"planner", "Ns", "obstacles", "warm", "form"})
+  b->ArgNames({"planner", "Ns", "obstacles", "warm", "form", "support"})
       ->Iterations(40)
       ->Unit(benchmark::kMillisecond);
 }
