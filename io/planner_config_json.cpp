@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <initializer_list>
 #include <set>
 
 namespace drcmpc {
@@ -14,6 +15,22 @@ void rejectUnknown(const json& j, const std::set<std::string>& known, const std:
   for (auto it = j.begin(); it != j.end(); ++it)
     if (!known.count(it.key()))
       throw FieldError(prefix + it.key(), "is not a known configuration field");
+}
+
+// One of an enumeration's values by its name (toString), naming every allowed one otherwise.
+template <typename Enum>
+void readChoice(const json& j, const char* key, std::initializer_list<Enum> values, Enum& out) {
+  auto it = j.find(key);
+  if (it == j.end()) return;
+  std::string names;
+  for (Enum v : values) {
+    if (it->is_string() && it->get<std::string>() == toString(v)) {
+      out = v;
+      return;
+    }
+    names += std::string(names.empty() ? "" : ", ") + "\"" + toString(v) + "\"";
+  }
+  throw FieldError(key, "must be one of " + names);
 }
 
 void read(const json& j, const char* key, const std::string& prefix, double& v, double lo,
@@ -95,25 +112,10 @@ PlannerConfig plannerConfigFromJson(const json& j) {
   read(j, "max_obstacles", "", c.max_obstacles, 0, 256);
   read(j, "soft_penalty", "", c.soft_penalty, 1e-9, 1e12);
   read(j, "warm_start_radius", "", c.warm_start_radius, 0.0, 1e9);
-  if (auto it = j.find("dr_warm_start"); it != j.end()) {
-    bool known = false;
-    for (DrWarmStart w : {DrWarmStart::Cold, DrWarmStart::Primal, DrWarmStart::PrimalDual})
-      if (it->is_string() && it->get<std::string>() == toString(w)) {
-        c.dr_warm_start = w;
-        known = true;
-      }
-    if (!known)
-      throw FieldError("dr_warm_start", "must be \"cold\", \"primal\" or \"primal_dual\"");
-  }
-  if (auto it = j.find("dr_formulation"); it != j.end()) {
-    bool known = false;
-    for (DrFormulation f : {DrFormulation::Lifted, DrFormulation::Condensed})
-      if (it->is_string() && it->get<std::string>() == toString(f)) {
-        c.dr_formulation = f;
-        known = true;
-      }
-    if (!known) throw FieldError("dr_formulation", "must be \"lifted\" or \"condensed\"");
-  }
+  readChoice(j, "dr_warm_start", {DrWarmStart::Cold, DrWarmStart::Primal, DrWarmStart::PrimalDual},
+             c.dr_warm_start);
+  readChoice(j, "dr_formulation", {DrFormulation::Lifted, DrFormulation::Condensed},
+             c.dr_formulation);
   read(j, "dr_smoothing_gap", "", c.dr_smoothing_gap, 1e-12, 1.0);
   if (auto b = j.find("dr_radius_reaches_distributions"); b != j.end()) {
     if (!b->is_boolean())
@@ -128,15 +130,7 @@ PlannerConfig plannerConfigFromJson(const json& j) {
       throw FieldError("dr_mu_strategy", "must be \"monotone\" or \"adaptive\"");
     c.dr_mu_strategy = m->get<std::string>();
   }
-  if (auto it = j.find("dr_support"); it != j.end()) {
-    bool known = false;
-    for (DrSupport v : {DrSupport::Samples, DrSupport::Reachable})
-      if (it->is_string() && it->get<std::string>() == toString(v)) {
-        c.dr_support = v;
-        known = true;
-      }
-    if (!known) throw FieldError("dr_support", "must be \"samples\" or \"reachable\"");
-  }
+  readChoice(j, "dr_support", {DrSupport::Samples, DrSupport::Reachable}, c.dr_support);
   if (auto g = j.find("dr_support_grid"); g != j.end()) {
     rejectUnknown(*g, {"spacing", "window", "cell_losses", "margin"}, "dr_support_grid.");
     for (const char* key : {"cell_losses", "margin"})

@@ -34,6 +34,20 @@ Eigen::VectorXd randomPoint(const OcpLayout& L, unsigned seed) {
   return x;
 }
 
+// As the planner does: each step's radius reaches a distribution at the plan x (the CKME
+// weights have either sign), with 0.1 of margin for the finite differences' steps.
+Eigen::VectorXd radiiReachingDistributions(const OcpLayout& L, const Eigen::VectorXd& x,
+                                           const CkmePredictor& pred, const FittedCkme& model) {
+  Eigen::VectorXd eps(L.horizon), plan, z;
+  for (int i = 1; i <= L.horizon; ++i) {
+    stackPlan(L, x, i - 1, plan);
+    pred.context(i, plan, z);
+    const Eigen::VectorXd beta = model.sampleWeights(model.step(i).beta(z));
+    eps[i - 1] = 0.1 + mmdDistanceToSimplex(model.dr(i).phi, beta).distance;
+  }
+  return eps;
+}
+
 TEST(OcpDerivatives, TrackingCostAndDynamics) {
   for (bool soft : {false, true}) {
     OcpLayout L(8, 1, {}, soft);
@@ -119,16 +133,7 @@ TEST(OcpDerivatives, DrCondensedSetsAtRandomPoints) {
         for (double gap : {1e-2, 1e-3}) {
           for (unsigned seed : {8u, 9u}) {
             const Eigen::VectorXd x = randomPoint(L, seed);
-            // As the planner does: each step's radius reaches a distribution at this plan (the
-            // CKME weights have either sign), with margin for the finite differences' steps.
-            Eigen::VectorXd eps(8), plan, z;
-            for (int i = 1; i <= 8; ++i) {
-              stackPlan(L, x, i - 1, plan);
-              pred.context(i, plan, z);
-              const Eigen::VectorXd beta = model->sampleWeights(model->step(i).beta(z));
-              eps[i - 1] = 0.1 + mmdDistanceToSimplex(model->dr(i).phi, beta).distance;
-            }
-            dr->setParameters(0.5, 0.1, eps, gap);
+            dr->setParameters(0.5, 0.1, radiiReachingDistributions(L, x, pred, *model), gap);
             Eigen::VectorXd g(nlp.constraints());
             nlp.constraintValues(x, g);
             ASSERT_TRUE(g.allFinite());
@@ -165,14 +170,7 @@ TEST(OcpDerivatives, DrCondensedOnTheReachableSupport) {
         // cells' losses have a kink that finite differences straddle.
         cells.push_back(supportCells(
             boxes[i - 1], x.segment<2>(L.x(i, kPx)) + Eigen::Vector2d(0.061, 0.037), grid));
-      Eigen::VectorXd eps(8), plan, z;
-      for (int i = 1; i <= 8; ++i) {
-        stackPlan(L, x, i - 1, plan);
-        pred.context(i, plan, z);
-        const Eigen::VectorXd beta = model->sampleWeights(model->step(i).beta(z));
-        eps[i - 1] = 0.1 + mmdDistanceToSimplex(model->dr(i).phi, beta).distance;
-      }
-      dr->setParameters(0.5, 0.1, eps, 1e-3);
+      dr->setParameters(0.5, 0.1, radiiReachingDistributions(L, x, pred, *model), 1e-3);
       EmbeddingFeatureOptions features;
       features.max_rank = 20;
       dr->setSupport(cells, grid, features);
