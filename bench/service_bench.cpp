@@ -25,9 +25,9 @@
 
 #include "clients/dds_plan_client.h"
 #include "clients/http_client.h"
-#include "service/dds_convert.h"
 #include "service_process.h"
 #include "service_requests.h"
+#include "wire/dds_convert.h"
 
 using drcmpc::clients::DdsPlanClient;
 using drcmpc::clients::HttpClient;
@@ -149,7 +149,7 @@ void ddsOverhead(int n) {
   double cpu0 = 0;
   for (int k = -50; k < n; ++k) {
     if (k == 0) cpu0 = cpuMs(svc.pid());
-    const auto request = drcmpc::dds::wireRequestFromJson(nmpcBody(k + 50)).request;
+    const auto request = drcmpc::wireRequestFromJson(nmpcBody(k + 50)).request;
     const auto t0 = Clock::now();
     const auto r = client.plan(request, "", std::chrono::seconds(30));
     const double total = ms(Clock::now() - t0);

@@ -10,8 +10,8 @@
 #include <stdexcept>
 #include <thread>
 
-#include "service/client_id_filter.h"
-#include "service/dds_convert.h"
+#include "wire/client_id_filter.h"
+#include "wire/dds_convert.h"
 
 namespace drcmpc::clients {
 

@@ -1,7 +1,7 @@
 #pragma once
 // A DDS client of drcmpc-service: writes PlanRequestMsg on drcmpc/plan_request and reads its own
 // PlanResponseMsg from drcmpc/plan_response. "Its own": the reader subscribes through a
-// ContentFilteredTopic "client_id = %0" of the custom filter class of service/client_id_filter.h,
+// ContentFilteredTopic "client_id = %0" of the custom filter class of wire/client_id_filter.h,
 // which Fast DDS 2.9 evaluates at the service's writer, so other clients' responses never reach
 // this process. If the filter cannot be made, the reader takes every response and the client
 // drops the others (filtered() says which).
@@ -13,7 +13,7 @@
 
 #include "core/planner/plan_types.h"
 #include "idl/drcmpc.h"
-#include "service/dds_participant.h"
+#include "wire/dds_participant.h"
 
 namespace drcmpc::clients {
 

@@ -22,11 +22,11 @@
 #include "io/atomic_file.h"
 #include "io/episode_log.h"
 #include "io/json_field_error.h"
-#include "io/model_store.h"
 #include "io/plan_json.h"
 #include "io/planner_config_json.h"
 #include "io/scenario_json.h"
-#include "service/dds_convert.h"
+#include "wire/dds_convert.h"
+#include "wire/model_ref.h"
 
 namespace drcmpc::clients {
 namespace {
@@ -189,20 +189,13 @@ unsigned long long wholeNumber(const Args& a, const char* name, unsigned long lo
   return std::stoull(s);
 }
 
-// NAME or NAME@VERSION as the service reads it (service/model_ref.h), checked here so that a
+// NAME or NAME@VERSION as the service reads it (wire/model_ref.h), checked here so that a
 // typo is an option error rather than a refusal at step 0.
 void checkModelRef(const std::string& ref) {
-  const auto at = ref.find('@');
   try {
-    ModelStore::validateName(ref.substr(0, at));
-  } catch (const StoreError& e) {
-    usage("--model: " + std::string(e.what()));
-  }
-  if (at != std::string::npos) {
-    const std::string v = ref.substr(at + 1);
-    if (v.empty() || v.size() > 9 || v.find_first_not_of("0123456789") != std::string::npos ||
-        std::stoi(v) < 1)
-      usage("--model: the version after '@' must be a whole number >= 1, got '" + v + "'");
+    wire::parseModelRef(ref);
+  } catch (const FieldError& e) {
+    usage("--" + std::string(e.what()));
   }
 }
 

@@ -18,7 +18,9 @@
 #include "clients/drive.h"
 #include "clients/http_client.h"
 #include "io/json_field_error.h"
-#include "service/dds_convert.h"
+#include "io/plan_json.h"
+#include "io/wire_json.h"
+#include "wire/dds_convert.h"
 
 using namespace drcmpc;
 using namespace drcmpc::clients;
@@ -113,9 +115,9 @@ int cmdPlan(const Args& a) {
     clients::HttpClient http(a.get("--http"));
     return show(http.post("/v1/plan", body));
   }
-  drcmpc::dds::WireRequest wire;
+  WireRequest wire;
   try {
-    wire = drcmpc::dds::wireRequestFromJson(json::parse(text));
+    wire = wireRequestFromJson(json::parse(text));
   } catch (const json::exception& e) {
     usage(a.positional[0] + " is not valid JSON: " + e.what());
   } catch (const FieldError& e) {
@@ -135,7 +137,12 @@ int cmdPlan(const Args& a) {
     std::fprintf(stderr, "drcmpc-client: no response within %d ms\n", timeout_ms);
     return 3;
   }
-  std::cout << drcmpc::dds::toJson(*response).dump(2) << "\n";
+  // A plan prints as the HTTP API answers it; "busy" and other refusals keep their status.
+  const auto plan = drcmpc::dds::responseFromMsg(*response);
+  const json out = plan ? toJson(*plan)
+                        : statusResponseJson(response->request_id(), response->status(),
+                                             response->message(), response->field());
+  std::cout << out.dump(2) << "\n";
   const std::string& s = response->status();
   return s == "invalid" ? 2 : s == "busy" ? 3 : 0;
 }

@@ -3,7 +3,7 @@ find_program(FASTDDSGEN fastddsgen REQUIRED)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen/idl)
 # No -typeobject: its generated constructors re-register every type on each construction (about
 # 0.3 ms for one plan response); the client_id filter reads the serialized payload instead
-# (service/client_id_filter.h).
+# (wire/client_id_filter.h).
 set(gen_files ${gen_dir}/drcmpc.h ${gen_dir}/drcmpc.cxx ${gen_dir}/drcmpcPubSubTypes.h
               ${gen_dir}/drcmpcPubSubTypes.cxx)
 add_custom_command(

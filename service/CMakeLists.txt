@@ -1,16 +1,11 @@
 # drcmpc-service: the edges (HTTP via cpp-httplib, DDS via Fast DDS) around the core planners.
 # The core library never sees any of this.
 
-# DDS participant and type conversions, shared by the service and its clients.
-add_library(drcmpc_dds dds_participant.cpp dds_convert.cpp client_id_filter.cpp)
-target_include_directories(drcmpc_dds PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(drcmpc_dds PUBLIC drcmpc_dds_types drcmpc_io)
-
+# The DDS participant, conversions and client rules it shares with its clients are wire/.
 add_library(drcmpc_service
   service_config.cpp
   iso_time.cpp
   json_limits.cpp
-  model_ref.cpp
   model_registry.cpp
   worker_protocol.cpp
   worker_process.cpp
@@ -31,7 +26,7 @@ add_library(drcmpc_service
 )
 target_include_directories(drcmpc_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drcmpc_service
-  PUBLIC drcmpc_core drcmpc_io drcmpc_trainer drcmpc_dds
+  PUBLIC drcmpc_core drcmpc_io drcmpc_trainer drcmpc_wire
          nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PkgConfig::HTTPLIB)
 

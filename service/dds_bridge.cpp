@@ -3,8 +3,8 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <stdexcept>
 
-#include "service/api_error.h"
-#include "service/dds_convert.h"
+#include "io/json_field_error.h"
+#include "wire/dds_convert.h"
 
 namespace drcmpc::service {
 
@@ -46,7 +46,7 @@ void DdsBridge::on_data_available(DataReader* reader) {
   SampleInfo info;
   while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data) continue;
-    dds::WireRequest wire = dds::fromMsg(sample);
+    WireRequest wire = dds::fromMsg(sample);
     const std::string client_id = wire.client_id;
     const std::string request_id = wire.request.request_id;
     if (!accepting_) {
@@ -60,8 +60,8 @@ void DdsBridge::on_data_available(DataReader* reader) {
     call.client_id = client_id;
     call.blocking = false;  // this is Fast DDS's receive thread
     try {
-      if (!wire.model.empty()) call.model = parseModelRef(wire.model);
-    } catch (const ApiError& e) {
+      if (!wire.model.empty()) call.model = wire::parseModelRef(wire.model);
+    } catch (const FieldError& e) {
       msg::PlanResponseMsg bad =
           dds::statusMsg(client_id, request_id, "invalid", e.what(), "model");
       responses_->write(&bad);

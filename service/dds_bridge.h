@@ -8,11 +8,11 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <memory>
 
-#include "service/dds_participant.h"
 #include "service/metrics.h"
 #include "service/model_registry.h"
 #include "service/plan_gateway.h"
 #include "service/service_config.h"
+#include "wire/dds_participant.h"
 
 namespace drcmpc::service {
 

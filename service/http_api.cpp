@@ -182,7 +182,7 @@ struct HttpApi::Impl {
       if (!m->is_string())
         throw ApiError(400, "invalid_request",
                        "model: must be a string, \"name\" or \"name@version\"", "model");
-      call.model = parseModelRef(m->get<std::string>());
+      call.model = wire::parseModelRef(m->get<std::string>());
     }
     call.client_id = "http:" + req.remote_addr;
     if (auto c = j.find("client_id"); c != j.end() && !c->is_null()) {

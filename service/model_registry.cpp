@@ -34,7 +34,7 @@ std::shared_ptr<const ServedModel> ModelRegistry::active(const std::string& name
   return it == active_.end() ? nullptr : it->second;
 }
 
-std::shared_ptr<const ServedModel> ModelRegistry::resolve(const ModelRef& ref) {
+std::shared_ptr<const ServedModel> ModelRegistry::resolve(const wire::ModelRef& ref) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = active_.find(ref.name);

@@ -14,7 +14,7 @@
 #include "core/predict/fitted_ckme.h"
 #include "core/risk/embedding_features.h"
 #include "io/model_store.h"
-#include "service/model_ref.h"
+#include "wire/model_ref.h"
 
 namespace drcmpc::service {
 
@@ -45,7 +45,7 @@ class ModelRegistry {
   // The active model of that name, or nullptr when the store has none.
   std::shared_ptr<const ServedModel> active(const std::string& name) const;
   // The model a request names. Throws StoreError (NotFound for an unknown name or version).
-  std::shared_ptr<const ServedModel> resolve(const ModelRef& ref);
+  std::shared_ptr<const ServedModel> resolve(const wire::ModelRef& ref);
   // Makes version the active one, in the store and for requests; returns the previous version.
   // The new model is loaded before anything changes, so a bad version changes nothing.
   int activate(const std::string& name, int version);

@@ -12,16 +12,16 @@
 #include "core/planner/plan_types.h"
 #include "core/planner/planner_config.h"
 #include "service/metrics.h"
-#include "service/model_ref.h"
 #include "service/model_registry.h"
 #include "service/response_log.h"
 #include "service/worker_pool.h"
+#include "wire/model_ref.h"
 
 namespace drcmpc::service {
 
 struct PlanCall {
   PlanRequest request;
-  std::optional<ModelRef> model;  // none: the default model
+  std::optional<wire::ModelRef> model;  // none: the default model
   Source source = Source::Http;
   std::string client_id;
   // true: solve on the calling thread (it may block; HTTP handlers). false: on a pool thread

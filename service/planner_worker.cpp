@@ -11,9 +11,9 @@
 #include "core/planner/planner.h"
 #include "io/model_store.h"
 #include "io/planner_config_json.h"
-#include "service/dds_convert.h"
-#include "service/model_ref.h"
 #include "service/worker_protocol.h"
+#include "wire/dds_convert.h"
+#include "wire/model_ref.h"
 
 namespace drcmpc::service {
 namespace {
@@ -40,7 +40,7 @@ class Planners {
       }
     std::shared_ptr<const FittedCkme> model;
     if (!key.empty()) {
-      const ModelRef ref = parseModelRef(key);
+      const wire::ModelRef ref = wire::parseModelRef(key);
       CkmeModel m = store_.load(ref.name, ref.version);
       m.name = ref.name;
       m.version = *ref.version;
@@ -86,7 +86,7 @@ int runPlannerWorker(const PlannerWorkerSetup& setup) {
   while (readFrame(setup.fd, frame)) {
     msg::PlanResponseMsg out;
     try {
-      const dds::WireRequest wire = dds::fromMsg(decodeRequest(frame));
+      const WireRequest wire = dds::fromMsg(decodeRequest(frame));
       PlanResponse response;
       try {
         response = planners.forKey(wire.model).plan(wire.request);

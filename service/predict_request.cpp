@@ -5,7 +5,6 @@
 
 #include "core/predict/context.h"
 #include "io/json_field_error.h"
-#include "service/api_error.h"
 
 namespace drcmpc::service {
 namespace {
@@ -48,7 +47,7 @@ PredictRequest predictRequestFromJson(const json& j) {
   if (auto m = j.find("model"); m != j.end() && !m->is_null()) {
     if (!m->is_string())
       throw FieldError("model", "must be a string: \"name\" or \"name@version\"");
-    r.model = parseModelRef(m->get<std::string>());
+    r.model = wire::parseModelRef(m->get<std::string>());
   }
   r.ego = state(j, "ego");
   r.obstacle = state(j, "obstacle");

@@ -15,18 +15,18 @@
 
 #include "core/model/bicycle.h"
 #include "core/predict/fitted_ckme.h"
-#include "service/model_ref.h"
+#include "wire/model_ref.h"
 
 namespace drcmpc::service {
 
 struct PredictRequest {
-  std::optional<ModelRef> model;
+  std::optional<wire::ModelRef> model;
   State ego = State::Zero();
   State obstacle = State::Zero();
   std::vector<Eigen::Vector2d> positions;  // p(1..n) [m]
 };
 
-// Throws FieldError naming the field (ApiError for the model reference).
+// Throws FieldError naming the field (the model reference too).
 PredictRequest predictRequestFromJson(const nlohmann::json& j);
 // Throws FieldError("positions") when fewer than N-1 positions are given for the model's N.
 nlohmann::json predict(std::shared_ptr<const FittedCkme> model, const PredictRequest& request);

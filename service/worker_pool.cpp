@@ -9,9 +9,9 @@
 
 #include "core/planner/planner.h"
 #include "core/predict/context.h"
-#include "service/dds_convert.h"
 #include "service/worker_process.h"
 #include "service/worker_protocol.h"
+#include "wire/dds_convert.h"
 
 namespace drcmpc::service {
 

@@ -12,10 +12,10 @@
 #include "clients/dds_plan_client.h"
 #include "clients/http_client.h"
 #include "idl/drcmpc.h"
-#include "service/dds_convert.h"
-#include "service/dds_participant.h"
 #include "service_process.h"
 #include "service_requests.h"
+#include "wire/dds_convert.h"
+#include "wire/dds_participant.h"
 
 using drcmpc::clients::DdsPlanClient;
 using drcmpc::clients::HttpClient;
@@ -36,7 +36,7 @@ std::unique_ptr<t::ServiceProcess> startWithDds() {
 }
 
 drcmpc::PlanRequest scenarioOne(const std::string& planner) {
-  return drcmpc::dds::wireRequestFromJson(t::scenarioOneBody(planner, "")).request;
+  return drcmpc::wireRequestFromJson(t::scenarioOneBody(planner, "")).request;
 }
 
 }  // namespace

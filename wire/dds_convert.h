@@ -1,20 +1,15 @@
 #pragma once
 // The DDS types of idl/drcmpc.idl and the core's PlanRequest / PlanResponse, field for field
-// (docs/api.md; an optional JSON number is a has_X flag and a value on the wire).
-#include <nlohmann/json.hpp>
+// (docs/api.md; an optional JSON number is a has_X flag and a value on the wire). The JSON of
+// the same requests and responses is io/plan_json.h and io/wire_json.h.
 #include <optional>
 #include <string>
 
 #include "core/planner/plan_types.h"
 #include "idl/drcmpc.h"
+#include "io/wire_json.h"
 
 namespace drcmpc::dds {
-
-struct WireRequest {
-  PlanRequest request;
-  std::string client_id;
-  std::string model;  // "" : the default model
-};
 
 msg::PlanRequestMsg toMsg(const PlanRequest& r, const std::string& client_id,
                           const std::string& model);
@@ -28,9 +23,5 @@ msg::PlanResponseMsg statusMsg(const std::string& client_id, const std::string& 
 // The PlanResponse of a message whose status is a plan status (solved, solved_soft, fallback,
 // invalid); nullopt for "busy" and other non-plan statuses.
 std::optional<PlanResponse> responseFromMsg(const msg::PlanResponseMsg& m);
-// The JSON of docs/api.md, as the HTTP API answers; "busy" responses keep their status.
-nlohmann::json toJson(const msg::PlanResponseMsg& m);
-// A PlanRequest as the wire request of a JSON body (for clients that read request files).
-WireRequest wireRequestFromJson(const nlohmann::json& j);
 
 }  // namespace drcmpc::dds

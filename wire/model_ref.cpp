@@ -1,9 +1,9 @@
-#include "service/model_ref.h"
+#include "wire/model_ref.h"
 
+#include "io/json_field_error.h"
 #include "io/model_store.h"
-#include "service/api_error.h"
 
-namespace drcmpc::service {
+namespace drcmpc::wire {
 
 ModelRef parseModelRef(const std::string& text) {
   ModelRef ref;
@@ -12,18 +12,17 @@ ModelRef parseModelRef(const std::string& text) {
   try {
     ModelStore::validateName(ref.name);
   } catch (const StoreError& e) {
-    throw ApiError(400, "invalid_request", std::string("model: ") + e.what(), "model");
+    throw FieldError("model", e.what());
   }
   if (at != std::string::npos) {
     const std::string v = text.substr(at + 1);
     if (v.empty() || v.size() > 9 || v.find_first_not_of("0123456789") != std::string::npos ||
         std::stoi(v) < 1)
-      throw ApiError(400, "invalid_request",
-                     "model: the version after '@' must be a whole number >= 1, got '" + v + "'",
-                     "model");
+      throw FieldError("model",
+                       "the version after '@' must be a whole number >= 1, got '" + v + "'");
     ref.version = std::stoi(v);
   }
   return ref;
 }
 
-}  // namespace drcmpc::service
+}  // namespace drcmpc::wire

@@ -1,4 +1,4 @@
-#include "service/dds_convert.h"
+#include "wire/dds_convert.h"
 
 #include "io/json_field_error.h"
 #include "io/plan_json.h"
@@ -166,28 +166,6 @@ std::optional<PlanResponse> responseFromMsg(const msg::PlanResponseMsg& m) {
   for (const auto& a : m.attempts())
     r.attempts.push_back({a.kind(), a.status(), a.iterations(), a.ms()});
   return r;
-}
-
-nlohmann::json toJson(const msg::PlanResponseMsg& m) {
-  if (auto r = responseFromMsg(m)) return drcmpc::toJson(*r);
-  nlohmann::json j = {
-      {"request_id", m.request_id()}, {"status", m.status()}, {"message", m.message()}};
-  if (!m.field().empty()) j["field"] = m.field();
-  return j;
-}
-
-WireRequest wireRequestFromJson(const nlohmann::json& j) {
-  WireRequest w;
-  if (auto m = j.find("model"); j.is_object() && m != j.end() && !m->is_null()) {
-    if (!m->is_string()) throw FieldError("model", "must be a string");
-    w.model = m->get<std::string>();
-  }
-  if (auto c = j.find("client_id"); j.is_object() && c != j.end() && !c->is_null()) {
-    if (!c->is_string()) throw FieldError("client_id", "must be a string");
-    w.client_id = c->get<std::string>();
-  }
-  w.request = planRequestFromJson(j);
-  return w;
 }
 
 }  // namespace drcmpc::dds

@@ -1,9 +1,10 @@
 #pragma once
-// How a request names a model: "name" (its active version) or "name@version".
+// How a request names a model: "name" (its active version) or "name@version". The one reading
+// of that text, for the service (HTTP and DDS requests) and its clients alike.
 #include <optional>
 #include <string>
 
-namespace drcmpc::service {
+namespace drcmpc::wire {
 
 struct ModelRef {
   std::string name;
@@ -11,7 +12,7 @@ struct ModelRef {
   std::string text() const { return version ? name + "@" + std::to_string(*version) : name; }
 };
 
-// Throws ApiError 400 (field "model") for a bad name or version.
+// Throws FieldError (field "model") for a bad name or version.
 ModelRef parseModelRef(const std::string& text);
 
-}  // namespace drcmpc::service
+}  // namespace drcmpc::wire

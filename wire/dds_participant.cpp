@@ -1,4 +1,4 @@
-#include "service/dds_participant.h"
+#include "wire/dds_participant.h"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "idl/drcmpcPubSubTypes.h"
-#include "service/client_id_filter.h"
+#include "wire/client_id_filter.h"
 
 namespace drcmpc::dds {
 

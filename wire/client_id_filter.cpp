@@ -1,4 +1,4 @@
-#include "service/client_id_filter.h"
+#include "wire/client_id_filter.h"
 
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <fastdds/dds/topic/IContentFilter.hpp>
