@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "wire/client_id.h"
 #include "wire/client_id_filter.h"
 #include "wire/dds_convert.h"
 
@@ -27,21 +28,13 @@ std::string makeClientId() {
   return buf;
 }
 
-bool validClientId(const std::string& id) {
-  return !id.empty() && id.size() <= 200 && std::all_of(id.begin(), id.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == ':' ||
-           c == '-';
-  });
-}
-
 }  // namespace
 
 DdsPlanClient::DdsPlanClient(int domain, const std::string& profile_file, std::string client_id)
     : client_id_(client_id.empty() ? makeClientId() : std::move(client_id)) {
-  // The id goes into the filter expression between quotes: keep it to characters that cannot
-  // end the literal.
-  if (!validClientId(client_id_))
-    throw std::invalid_argument("client id '" + client_id_ + "' must be 1-200 of [A-Za-z0-9_.:-]");
+  // The id goes into the filter expression between quotes (wire/client_id.h says why the rule).
+  if (!wire::isValidClientId(client_id_))
+    throw std::invalid_argument("client id '" + client_id_ + "' must be " + wire::kClientIdRule);
   dds_ = std::make_unique<dds::Participant>(domain, profile_file);
   std::string filter_name = "drcmpc/plan_response/" + client_id_;
   ContentFilteredTopic* mine = dds_->participant()->create_contentfilteredtopic(

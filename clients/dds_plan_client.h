@@ -19,7 +19,7 @@ namespace drcmpc::clients {
 
 class DdsPlanClient {
  public:
-  // client_id: [A-Za-z0-9_.:-] only; empty: "client-<pid>-<random>".
+  // client_id: as wire/client_id.h allows; empty: "client-<pid>-<random>".
   DdsPlanClient(int domain, const std::string& profile_file, std::string client_id = "");
   ~DdsPlanClient();
 

@@ -25,6 +25,7 @@
 #include "io/plan_json.h"
 #include "io/planner_config_json.h"
 #include "io/scenario_json.h"
+#include "wire/client_id.h"
 #include "wire/dds_convert.h"
 #include "wire/model_ref.h"
 
@@ -170,14 +171,6 @@ std::string makeClientId() {
   return buf;
 }
 
-// The characters DDS filtering allows (dds_plan_client.h), for both transports alike.
-bool validClientId(const std::string& id) {
-  return !id.empty() && id.size() <= 200 && std::all_of(id.begin(), id.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == ':' ||
-           c == '-';
-  });
-}
-
 unsigned long long wholeNumber(const Args& a, const char* name, unsigned long long fallback,
                                unsigned long long max) {
   if (!a.has(name)) return fallback;
@@ -224,8 +217,8 @@ int driveCommand(const Args& a) {
       a.has("--timeout-ms") ? number("--timeout-ms", a.get("--timeout-ms")) : 30000;
   if (timeout_ms < 1) usage("--timeout-ms must be >= 1");
   const std::string client_id = a.has("--client-id") ? a.get("--client-id") : makeClientId();
-  if (!validClientId(client_id))
-    usage("--client-id must be 1-200 characters of [A-Za-z0-9_.:-], got '" + client_id + "'");
+  if (!wire::isValidClientId(client_id))
+    usage("--client-id must be " + std::string(wire::kClientIdRule) + ", got '" + client_id + "'");
 
   EgoPolicy ego;
   try {

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "io/json_field_error.h"
+#include "wire/client_id.h"
 #include "wire/dds_convert.h"
 
 namespace drcmpc::service {
@@ -60,10 +61,11 @@ void DdsBridge::on_data_available(DataReader* reader) {
     call.client_id = client_id;
     call.blocking = false;  // this is Fast DDS's receive thread
     try {
+      wire::checkClientId(client_id);
       if (!wire.model.empty()) call.model = wire::parseModelRef(wire.model);
     } catch (const FieldError& e) {
       msg::PlanResponseMsg bad =
-          dds::statusMsg(client_id, request_id, "invalid", e.what(), "model");
+          dds::statusMsg(client_id, request_id, "invalid", e.what(), e.field());
       responses_->write(&bad);
       continue;
     }

@@ -17,6 +17,7 @@
 #include "service/json_limits.h"
 #include "service/predict_request.h"
 #include "service/static_files.h"
+#include "wire/client_id.h"
 
 namespace drcmpc::service {
 namespace {
@@ -24,7 +25,6 @@ namespace {
 using nlohmann::json;
 using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
 
-constexpr std::size_t kMaxClientIdLength = 200;
 constexpr std::size_t kMaxLogPage = 1000;
 
 // Bodies go out uncompressed (the pre-routing handler below drops Accept-Encoding). httplib
@@ -186,12 +186,9 @@ struct HttpApi::Impl {
     }
     call.client_id = "http:" + req.remote_addr;
     if (auto c = j.find("client_id"); c != j.end() && !c->is_null()) {
-      if (!c->is_string() || c->get<std::string>().size() > kMaxClientIdLength)
-        throw ApiError(400, "invalid_request",
-                       "client_id: must be a string of at most " +
-                           std::to_string(kMaxClientIdLength) + " characters",
-                       "client_id");
+      if (!c->is_string()) throw FieldError("client_id", "must be a string");
       call.client_id = c->get<std::string>();
+      wire::checkClientId(call.client_id);
     }
     call.request = planRequestFromJson(j);  // FieldError: 400 naming the field
     // Blocking: solved on this connection's thread, done runs before submit returns.

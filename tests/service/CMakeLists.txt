@@ -32,3 +32,8 @@ drcmpc_service_test(service_openapi_test)
 drcmpc_service_test(service_drive_test)
 # Its busy-service test puts a small httplib front between drcmpc-client drive and the service.
 target_link_libraries(service_drive_test PRIVATE PkgConfig::HTTPLIB)
+
+# The wire library's rules on their own (no service process).
+add_executable(wire_client_id_test wire_client_id_test.cpp)
+target_link_libraries(wire_client_id_test PRIVATE drcmpc_wire GTest::gtest_main)
+gtest_discover_tests(wire_client_id_test TEST_PREFIX "wire." DISCOVERY_TIMEOUT 60)

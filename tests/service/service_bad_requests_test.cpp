@@ -96,6 +96,11 @@ std::vector<BadCase> corpus() {
        }),
        400, "u_prev.a"},
       {"client_id as number", planWith([](json& b) { b["client_id"] = 5; }), 400, "client_id"},
+      {"client_id with a quote", planWith([](json& b) { b["client_id"] = "car'7"; }), 400,
+       "client_id"},
+      {"client_id empty", planWith([](json& b) { b["client_id"] = ""; }), 400, "client_id"},
+      {"client_id of 201 characters",
+       planWith([](json& b) { b["client_id"] = std::string(201, 'c'); }), 400, "client_id"},
       // Missing fields
       {"no ego", planWith([](json& b) { b.erase("ego"); }), 400, "ego"},
       {"ego without v", planWith([](json& b) { b["ego"].erase("v"); }), 400, "ego.v"},

@@ -112,6 +112,49 @@ TEST(Dds, BadRequestsAreAnsweredInvalidNamingTheField) {
   EXPECT_EQ(t::readLogLines(svc->logDir()).size(), 1u);  // only the plan
 }
 
+TEST(Dds, AClientIdOutsideTheRuleIsAnsweredInvalidNamingClientId) {
+  auto svc = startWithDds();
+  using namespace eprosima::fastdds::dds;
+  // A raw participant: DdsPlanClient refuses such an id before sending, and a filtered reader
+  // could not be made for it; this one reads every response.
+  drcmpc::dds::Participant p(svc->domain(), kProfile);
+  DataReader* responses = p.subscriber()->create_datareader(
+      p.responseTopic(), drcmpc::dds::Participant::planReaderQos());
+  DataWriter* requests =
+      p.publisher()->create_datawriter(p.requestTopic(), drcmpc::dds::Participant::planWriterQos());
+  ASSERT_NE(responses, nullptr);
+  ASSERT_NE(requests, nullptr);
+  PublicationMatchedStatus matched;
+  for (int k = 0; k < 2000 && matched.current_count == 0; ++k) {
+    requests->get_publication_matched_status(matched);
+    if (matched.current_count == 0) std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_GT(matched.current_count, 0);
+  SubscriptionMatchedStatus heard;
+  for (int k = 0; k < 2000 && heard.current_count == 0; ++k) {
+    responses->get_subscription_matched_status(heard);
+    if (heard.current_count == 0) std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_GT(heard.current_count, 0);
+  drcmpc::PlanRequest request = scenarioOne("nmpc");
+  request.request_id = "bad-client-id";
+  drcmpc::msg::PlanRequestMsg m = drcmpc::dds::toMsg(request, "car 7'", "");
+  ASSERT_TRUE(requests->write(&m));
+  drcmpc::msg::PlanResponseMsg r;
+  SampleInfo info;
+  bool got = false;
+  for (int k = 0; k < 3000 && !got; ++k) {
+    while (!got && responses->take_next_sample(&r, &info) ==
+                       eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+      got = info.valid_data && r.request_id() == "bad-client-id";
+    if (!got) std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_TRUE(got);
+  EXPECT_EQ(r.status(), "invalid");
+  EXPECT_EQ(r.field(), "client_id");
+  EXPECT_TRUE(t::readLogLines(svc->logDir()).empty());  // refused before planning
+}
+
 TEST(Dds, ActivationsArePublishedAsModelEvents) {
   auto svc = startWithDds();
   using namespace eprosima::fastdds::dds;
