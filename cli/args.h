@@ -1,36 +1,26 @@
 #pragma once
-// Command-line parsing shared by the drcmpc subcommands: "--name value" options and positionals.
-#include <map>
+// The drcmpc command line: the one parser of io/command_line.h under the name "drcmpc", and the
+// options every subcommand reads the same way (planner configuration, model).
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "core/planner/planner_config.h"
 #include "core/predict/fitted_ckme.h"
+#include "io/command_line.h"
 
 namespace drcmpc::cli {
 
-struct Args {
-  std::vector<std::string> positional;
-  std::map<std::string, std::string> options;
-  std::vector<std::string> flags;  // options without a value
-  bool has(const std::string& name) const { return options.count(name) > 0; }
-  bool flag(const std::string& name) const;
-  std::string get(const std::string& name, const std::string& fallback = "") const;
-};
+using Args = CommandLine;
 
 // Prints "drcmpc: why" and the help hint to stderr, exits 2.
-[[noreturn]] void usage(const std::string& why);
+[[noreturn]] inline void usage(const std::string& why) { usageError("drcmpc", why); }
 
 // Options in `valued` take a value, those in `flags` do not; anything else is a usage error.
-Args parse(int argc, char** argv, int from, const std::vector<std::string>& valued,
-           const std::vector<std::string>& flags = {});
-
-// A whole number in [0, max], or usage() naming the option (std::stoi would accept "8x").
-unsigned long long countOption(const Args& a, const char* name, unsigned long long fallback,
-                               unsigned long long max);
-// A finite number, or usage() naming the option.
-double numberOption(const Args& a, const char* name, double fallback);
+inline Args parse(int argc, char** argv, int from, const std::vector<std::string>& valued,
+                  const std::vector<std::string>& flags = {}) {
+  return parseCommandLine("drcmpc", argc, argv, from, valued, flags);
+}
 
 // --config PLANNER.json, or the defaults.
 PlannerConfig configFrom(const Args& a);

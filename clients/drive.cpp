@@ -171,17 +171,6 @@ std::string makeClientId() {
   return buf;
 }
 
-unsigned long long wholeNumber(const Args& a, const char* name, unsigned long long fallback,
-                               unsigned long long max) {
-  if (!a.has(name)) return fallback;
-  const std::string s = a.get(name);
-  if (s.empty() || s.size() > 18 || s.find_first_not_of("0123456789") != std::string::npos ||
-      std::stoull(s) > max)
-    usage(std::string(name) + " must be a whole number <= " + std::to_string(max) + ", got '" + s +
-          "'");
-  return std::stoull(s);
-}
-
 // NAME or NAME@VERSION as the service reads it (wire/model_ref.h), checked here so that a
 // typo is an option error rather than a refusal at step 0.
 void checkModelRef(const std::string& ref) {
@@ -208,13 +197,12 @@ int driveCommand(const Args& a) {
   const std::string url = a.get("--http", "http://127.0.0.1:8080");
   if (url.rfind("http://", 0) != 0 && url.rfind("https://", 0) != 0)
     usage("--http must be a URL like http://127.0.0.1:8080, got '" + url + "'");
-  const int domain = a.has("--domain") ? number("--domain", a.get("--domain")) : 0;
+  const int domain = static_cast<int>(countOption(a, "--domain", 0, 999999999));
   if (domain > 232) usage("--domain must be a DDS domain id in [0, 232], got " + a.get("--domain"));
   const std::string profile = ddsProfile(a);
   if (via == "dds" && !fs::is_regular_file(profile))
     usage("--profile: no such file '" + profile + "'");
-  const int timeout_ms =
-      a.has("--timeout-ms") ? number("--timeout-ms", a.get("--timeout-ms")) : 30000;
+  const int timeout_ms = static_cast<int>(countOption(a, "--timeout-ms", 30000, 999999999));
   if (timeout_ms < 1) usage("--timeout-ms must be >= 1");
   const std::string client_id = a.has("--client-id") ? a.get("--client-id") : makeClientId();
   if (!wire::isValidClientId(client_id))
@@ -242,9 +230,9 @@ int driveCommand(const Args& a) {
   if (a.has("--model")) checkModelRef(model);
 
   SimulationOptions opt;
-  opt.seed = wholeNumber(a, "--seed", 1, 999999999999999999ull);
+  opt.seed = countOption(a, "--seed", 1, 999999999999999999ull);
   if (a.has("--steps")) {
-    opt.steps = static_cast<int>(wholeNumber(a, "--steps", 0, 100000));
+    opt.steps = static_cast<int>(countOption(a, "--steps", 0, 100000));
     if (*opt.steps < 1) usage("--steps must be >= 1");
   }
   if (a.has("--behavior")) {

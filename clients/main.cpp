@@ -96,10 +96,9 @@ std::string token(const Args& a) {
 
 int cmdPlan(const Args& a) {
   if (a.positional.size() != 1) usage("plan needs exactly one REQUEST.json");
-  if (a.has("--http") == a.has("--dds")) usage("plan needs exactly one of --http URL and --dds");
+  if (a.has("--http") == a.flag("--dds")) usage("plan needs exactly one of --http URL and --dds");
   const std::string text = readFile(a.positional[0]);
-  const int timeout_ms =
-      a.has("--timeout-ms") ? number("--timeout-ms", a.get("--timeout-ms")) : 30000;
+  const int timeout_ms = static_cast<int>(countOption(a, "--timeout-ms", 30000, 999999999));
   if (a.has("--http")) {
     std::string body = text;
     if (a.has("--model")) {
@@ -125,7 +124,7 @@ int cmdPlan(const Args& a) {
     return 2;
   }
   if (a.has("--model")) wire.model = a.get("--model");
-  const int domain = a.has("--domain") ? number("--domain", a.get("--domain")) : 0;
+  const int domain = static_cast<int>(countOption(a, "--domain", 0, 999999999));
   clients::DdsPlanClient client(domain, ddsProfile(a), wire.client_id);
   if (!client.waitForService(std::chrono::milliseconds(std::min(timeout_ms, 10000)))) {
     std::fprintf(stderr, "drcmpc-client: no drcmpc-service on DDS domain %d\n", domain);
@@ -156,14 +155,14 @@ int cmdModels(const Args& a) {
   if (what == "show" && a.positional.size() == 2) {
     std::string path = "/v1/models/" + a.positional[1];
     if (a.has("--version"))
-      path += "?version=" + std::to_string(number("--version", a.get("--version")));
+      path += "?version=" + std::to_string(intNumber(a, "--version", a.get("--version")));
     return show(http.get(path));
   }
   if (what == "versions" && a.positional.size() == 2)
     return show(http.get("/v1/models/" + a.positional[1] + "/versions"));
   if (what == "activate" && a.positional.size() == 3)
     return show(http.post("/v1/models/" + a.positional[1] + "/activate",
-                          json{{"version", number("VERSION", a.positional[2])}}.dump()));
+                          json{{"version", intNumber(a, "VERSION", a.positional[2])}}.dump()));
   usage("models: bad arguments");
 }
 
@@ -189,7 +188,7 @@ int cmdTrain(const Args& a) {
   }
   clients::HttpClient http(a.get("--http"), token(a));
   const clients::HttpReply started = http.post("/v1/train", body.dump());
-  if (!a.has("--wait") || started.status != 202) return show(started);
+  if (!a.flag("--wait") || started.status != 202) return show(started);
   const std::string id = json::parse(started.body)["job"]["id"];
   for (;;) {
     const clients::HttpReply r = http.get("/v1/jobs/" + id);

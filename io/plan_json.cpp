@@ -4,19 +4,14 @@
 #include <limits>
 #include <set>
 
+#include "io/json_read.h"
+
 namespace drcmpc {
 namespace {
 
 using nlohmann::json;
 
-double number(const json& obj, const std::string& key, const std::string& field) {
-  auto it = obj.find(key);
-  if (it == obj.end()) throw FieldError(field, "is missing");
-  if (!it->is_number()) throw FieldError(field, "must be a number");
-  const double v = it->get<double>();
-  if (!std::isfinite(v)) throw FieldError(field, "must be a finite number");
-  return v;
-}
+using json_read::number;  // number(obj, key, prefix): finite, or FieldError "prefix.key"
 
 std::optional<double> optionalNumber(const json& obj, const std::string& key) {
   auto it = obj.find(key);
@@ -33,8 +28,8 @@ const json& object(const json& obj, const std::string& key, const std::string& f
 }
 
 State stateFrom(const json& j, const std::string& field) {
-  return {number(j, "px", field + ".px"), number(j, "py", field + ".py"),
-          number(j, "theta", field + ".theta"), number(j, "v", field + ".v")};
+  return {number(j, "px", field), number(j, "py", field), number(j, "theta", field),
+          number(j, "v", field)};
 }
 
 std::string text(const json& obj, const std::string& key, const std::string& field) {
@@ -124,7 +119,7 @@ PlanRequest planRequestFromJson(const json& j) {
   r.ego = stateFrom(object(j, "ego", "ego"), "ego");
   if (j.contains("u_prev")) {
     const json& u = object(j, "u_prev", "u_prev");
-    r.u_prev = {number(u, "a", "u_prev.a"), number(u, "delta", "u_prev.delta")};
+    r.u_prev = {number(u, "a", "u_prev"), number(u, "delta", "u_prev")};
   }
   if (auto it = j.find("obstacles"); it != j.end()) {
     if (!it->is_array()) throw FieldError("obstacles", "must be an array");
@@ -150,7 +145,7 @@ PlanRequest planRequestFromJson(const json& j) {
   r.y_ref = optionalNumber(j, "y_ref");
   if (auto it = j.find("goal"); it != j.end() && !it->is_null()) {
     const json& g = object(j, "goal", "goal");
-    r.goal = Eigen::Vector2d(number(g, "px", "goal.px"), number(g, "py", "goal.py"));
+    r.goal = Eigen::Vector2d(number(g, "px", "goal"), number(g, "py", "goal"));
   }
   r.alpha = optionalNumber(j, "alpha");
   r.d_safe = optionalNumber(j, "d_safe");

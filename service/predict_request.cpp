@@ -5,6 +5,7 @@
 
 #include "core/predict/context.h"
 #include "io/json_field_error.h"
+#include "io/json_read.h"
 
 namespace drcmpc::service {
 namespace {
@@ -14,15 +15,6 @@ using nlohmann::json;
 // The longest horizon any model may have; bounds the work a request can ask for.
 constexpr std::size_t kMaxPositions = 200;
 
-double finite(const json& obj, const char* key, const std::string& field) {
-  auto it = obj.find(key);
-  if (it == obj.end()) throw FieldError(field, "is missing");
-  if (!it->is_number()) throw FieldError(field, "must be a number");
-  const double v = it->get<double>();
-  if (!std::isfinite(v)) throw FieldError(field, "must be a finite number");
-  return v;
-}
-
 State state(const json& j, const std::string& field) {
   auto it = j.find(field);
   if (it == j.end()) throw FieldError(field, "is missing");
@@ -31,8 +23,9 @@ State state(const json& j, const std::string& field) {
     if (k.key() != "px" && k.key() != "py" && k.key() != "theta" && k.key() != "v" &&
         k.key() != "id")
       throw FieldError(field + "." + k.key(), "is not a state field (px, py, theta, v)");
-  return {finite(*it, "px", field + ".px"), finite(*it, "py", field + ".py"),
-          finite(*it, "theta", field + ".theta"), finite(*it, "v", field + ".v")};
+  using json_read::number;  // finite, or FieldError "field.key"
+  return {number(*it, "px", field), number(*it, "py", field), number(*it, "theta", field),
+          number(*it, "v", field)};
 }
 
 json point(const Eigen::Vector2d& p) { return json::array({p.x(), p.y()}); }

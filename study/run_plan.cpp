@@ -5,17 +5,10 @@
 #include <random>
 #include <stdexcept>
 
+#include "io/fnv1a.h"
+
 namespace drcmpc {
 namespace {
-
-std::uint64_t fnv1a64(const std::string& s) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 // Mixes all 64 bits, so that nearby inputs give unrelated seeds (Steele et al.'s SplitMix64).
 std::uint64_t splitmix64(std::uint64_t x) {

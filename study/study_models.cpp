@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "io/fnv1a.h"
 #include "io/json_field_error.h"
 #include "io/model_json.h"
 #include "io/model_store.h"
@@ -63,17 +64,7 @@ CkmeModel loadReferenced(const ModelReference& ref) {
 
 }  // namespace
 
-std::string modelDigest(const CkmeModel& m) {
-  const std::string text = toJson(m).dump();
-  std::uint64_t h = 14695981039346656037ull;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  char buf[20];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
+std::string modelDigest(const CkmeModel& m) { return fnv1a64Hex(toJson(m).dump()); }
 
 StudyModels loadStudyModels(const StudyConfig& c) {
   StudyModels out;

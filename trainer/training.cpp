@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <ctime>
 
+#include "io/fnv1a.h"
 #include "trainer/data_generation.h"
 
 namespace drcmpc {
@@ -30,17 +31,6 @@ std::string creationTimeUtc() {
 json stateArray(const State& x) { return {x[kPx], x[kPy], x[kTheta], x[kV]}; }
 
 }  // namespace
-
-std::string fnv1a64Hex(const std::string& text) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
 
 std::string interactionDataJsonl(const std::vector<EpisodeTrajectories>& data) {
   std::string out;

@@ -38,7 +38,5 @@ TrainingOutcome fitOnData(const TrainConfig& config, std::vector<EpisodeTrajecto
 // Interaction data in the episode-log schema (header and step records with states only), so
 // that episode logs and stored data are read by the same reader (trajectoriesFromRecords).
 std::string interactionDataJsonl(const std::vector<EpisodeTrajectories>& data);
-// FNV-1a 64 of a text, as 16 hex digits (the data hash in a model's metadata).
-std::string fnv1a64Hex(const std::string& text);
 
 }  // namespace drcmpc

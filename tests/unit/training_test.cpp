@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/sim/simulator.h"
+#include "io/fnv1a.h"
 #include "io/scenario_json.h"
 #include "test_fixtures.h"
 #include "trainer/data_generation.h"
@@ -37,6 +38,13 @@ std::string readText(const fs::path& p) {
 }
 
 TrainConfig smoke() { return loadTrainConfigFile(repo("config/train/smoke.json")); }
+
+// The project's one stable hash (io/fnv1a.h): the published FNV-1a 64 test vectors.
+TEST(Fnv1a, PublishedVectors) {
+  EXPECT_EQ(fnv1a64(""), 0xcbf29ce484222325ull);
+  EXPECT_EQ(fnv1a64Hex("a"), "af63dc4c8601ec8c");
+  EXPECT_EQ(fnv1a64Hex("foobar"), "85944171f73967e8");
+}
 
 TEST(DataGeneration, SameSeedSameDataWhateverTheThreadCount) {
   DataGenerationOptions o;
