@@ -7,7 +7,7 @@
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "cli/study_progress.h"
-#include "io/fork_pool.h"
+#include "io/process_pool.h"
 #include "study/run_plan.h"
 #include "study/study_config_json.h"
 #include "study/study_merge.h"

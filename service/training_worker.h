@@ -4,7 +4,7 @@
 // job.
 //
 // Why a process: the trainer generates data in forked workers and must be called from a
-// single-threaded process (io/fork_pool.h: fork copies only the calling thread), which the
+// single-threaded process (io/process_pool.h: fork copies only the calling thread), which the
 // service is not; and a job that is cancelled or crashes must not take the service with it. The
 // store's publish is atomic, so killing this process at any point leaves the previous active
 // version in place.

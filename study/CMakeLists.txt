@@ -12,7 +12,6 @@ add_library(drcmpc_study
   stats.cpp
   claims.cpp
   study_outputs.cpp
-  process_pool.cpp
   study_runner.cpp
   study_merge.cpp
   report/svg.cpp

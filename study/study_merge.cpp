@@ -16,7 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string readAll(const fs::path& p) {
+std::string readWholeFile(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   if (!in) throw FieldError("file", "cannot read '" + p.string() + "'");
   std::stringstream ss;
@@ -72,8 +72,8 @@ MergeResult mergeStudies(const fs::path& out, const std::vector<fs::path>& dirs)
       auto it = have.find(r.key);
       if (it != have.end() && (it->second || r.failed)) continue;
       if (!r.failed)
-        writeFileAtomically(runLogPath(out, r.key).string(), readAll(runLogPath(dir, r.key)));
-      writeFileAtomically(runRowPath(out, r.key).string(), readAll(runRowPath(dir, r.key)));
+        writeFileAtomically(runLogPath(out, r.key).string(), readWholeFile(runLogPath(dir, r.key)));
+      writeFileAtomically(runRowPath(out, r.key).string(), readWholeFile(runRowPath(dir, r.key)));
       have[r.key] = !r.failed;
       ++result.copied;
     }

@@ -8,9 +8,8 @@
 #include "core/sim/simulator.h"
 #include "io/atomic_file.h"
 #include "io/episode_log.h"
-#include "io/fork_pool.h"
 #include "io/json_read.h"
-#include "study/process_pool.h"
+#include "io/process_pool.h"
 #include "study/study_manifest.h"
 #include "study/study_outputs.h"
 

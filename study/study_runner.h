@@ -4,7 +4,7 @@
 // Before anything is written, the configuration, the models and the directory are checked: a
 // directory that already holds a different study is refused, naming the first field that
 // differs. Then every run of the shard whose log exists and parses is kept (its row read, or
-// recomputed from the log); the others run in `jobs` worker processes (study/process_pool.h; MUMPS
+// recomputed from the log); the others run in `jobs` worker processes (io/process_pool.h; MUMPS
 // is not thread-safe), each with its own Simulator reused from run to run. Each finished run writes
 // its log and then its row, each atomically, so a process killed at any moment leaves complete runs
 // and at most some temporaries, which the next invocation removes. A run that throws is

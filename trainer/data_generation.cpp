@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "core/sim/simulator.h"
-#include "io/fork_pool.h"
+#include "io/process_pool.h"
 
 namespace drcmpc {
 namespace {

@@ -21,7 +21,7 @@ struct DataGenerationOptions {
   int episodes = 100;
   int steps = 0;  // per episode; 0: each case's own
   std::uint64_t seed = 1;
-  // Worker processes (io/fork_pool.h; the solver is not thread-safe); 0: one per core.
+  // Worker processes (io/process_pool.h; the solver is not thread-safe); 0: one per core.
   int threads = 0;
 };
 

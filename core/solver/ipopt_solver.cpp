@@ -33,7 +33,7 @@ namespace {
 // MUMPS keeps state in Fortran module variables and is not thread-safe (its load-balancing
 // module fails with "PB allocation in DMUMPS_LOAD_INIT" when two solves overlap; see also
 // coin-or/Ipopt#733). Every solve in a process therefore takes this lock: threads are safe, and
-// parallel solving uses processes (io/fork_pool.h, the service's worker processes). Ipopt's
+// parallel solving uses processes (io/process_pool.h, the service's worker processes). Ipopt's
 // deadline starts inside OptimizeTNLP, so time spent waiting here does not count against it.
 std::mutex& mumpsMutex() {
   static std::mutex m;

@@ -1,4 +1,4 @@
-#include "study/process_pool.h"
+#include "io/process_pool.h"
 
 #include <poll.h>
 #include <signal.h>
@@ -11,58 +11,31 @@
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
-#include <vector>
+#include <thread>
+
+#include "io/fd_io.h"
 
 namespace drcmpc {
 namespace {
 
-bool writeAll(int fd, const void* data, size_t n) {
-  const char* p = static_cast<const char*>(data);
-  while (n > 0) {
-    const ssize_t w = ::write(fd, p, n);
-    if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) return false;
-    p += w;
-    n -= static_cast<size_t>(w);
-  }
-  return true;
-}
-
-bool readAll(int fd, void* data, size_t n) {
-  char* p = static_cast<char*>(data);
-  while (n > 0) {
-    const ssize_t r = ::read(fd, p, n);
-    if (r < 0 && errno == EINTR) continue;
-    if (r <= 0) return false;
-    p += r;
-    n -= static_cast<size_t>(r);
-  }
-  return true;
-}
-
-// Result frames: uint8 ok, uint64 length, then the bytes. Tasks go the other way as int32.
-constexpr size_t kHeader = sizeof(std::uint8_t) + sizeof(std::uint64_t);
+// Tasks go to a child as an int32 index (-1: stop); results come back as one frame each: a
+// byte ok (1) or failed (0), then the body.
+constexpr std::uint32_t kMaxResultBytes = 1u << 30;
 
 [[noreturn]] void childLoop(int task_fd, int result_fd,
                             const std::function<std::string(int)>& task) {
   for (;;) {
     std::int32_t n = -1;
     if (!readAll(task_fd, &n, sizeof n) || n < 0) ::_exit(0);
-    std::uint8_t ok = 1;
-    std::string body;
+    std::string frame(1, '\1');
     try {
-      body = task(n);
+      frame += task(n);
     } catch (const std::exception& e) {
-      ok = 0;
-      body = e.what();
+      frame = std::string(1, '\0') + e.what();
     } catch (...) {
-      ok = 0;
-      body = "unknown exception";
+      frame = std::string(1, '\0') + "unknown exception";
     }
-    const std::uint64_t length = body.size();
-    if (!writeAll(result_fd, &ok, sizeof ok) || !writeAll(result_fd, &length, sizeof length) ||
-        !writeAll(result_fd, body.data(), body.size()))
-      ::_exit(3);  // the parent is gone
+    if (!writeFrame(result_fd, frame)) ::_exit(3);  // the parent is gone
   }
 }
 
@@ -70,7 +43,6 @@ struct Worker {
   pid_t pid = -1;
   int task_fd = -1, result_fd = -1;
   int busy = -1;  // the task it runs, -1 when idle
-  std::string buffer;
 };
 
 void closeFd(int& fd) {
@@ -91,13 +63,45 @@ std::string reap(Worker& w) {
   return why;
 }
 
+// Which task each worker gets next.
+class TaskQueue {
+ public:
+  TaskQueue(int count, int workers, Schedule schedule)
+      : count_(count), workers_(workers), schedule_(schedule) {
+    if (schedule == Schedule::Fixed)
+      for (int k = 0; k < workers; ++k) next_of_.push_back(k);
+  }
+  bool hasTaskFor(int worker) const {
+    return (schedule_ == Schedule::Fixed ? next_of_[static_cast<size_t>(worker)] : next_) < count_;
+  }
+  // -1 when none is left for this worker.
+  int take(int worker) {
+    if (!hasTaskFor(worker)) return -1;
+    if (schedule_ == Schedule::NextIdle) return next_++;
+    int& n = next_of_[static_cast<size_t>(worker)];
+    const int task = n;
+    n += workers_;
+    return task;
+  }
+
+ private:
+  int count_, workers_;
+  Schedule schedule_;
+  int next_ = 0;
+  std::vector<int> next_of_;
+};
+
 }  // namespace
 
+int coreCount() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }
+
 void runInProcesses(int count, int workers, const std::function<std::string(int)>& task,
-                    const std::function<void(int, bool, const std::string&)>& on_result) {
+                    const std::function<void(int, bool, const std::string&)>& on_result,
+                    Schedule schedule) {
   if (count <= 0) return;
   workers = std::max(1, std::min(workers, count));
   std::vector<Worker> pool(static_cast<size_t>(workers));
+  TaskQueue queue(count, workers, schedule);
   const pid_t parent = ::getpid();
 
   auto spawn = [&](Worker& w) {
@@ -130,18 +134,13 @@ void runInProcesses(int count, int workers, const std::function<std::string(int)
   ignore.sa_handler = SIG_IGN;
   ::sigaction(SIGPIPE, &ignore, &old);
 
-  int next = 0, finished = 0;
+  int finished = 0;
   auto assign = [&](Worker& w) {
-    if (next >= count) {
-      const std::int32_t stop = -1;
-      writeAll(w.task_fd, &stop, sizeof stop);
-      closeFd(w.task_fd);
-      return;
-    }
-    const std::int32_t n = next++;
+    const std::int32_t n = queue.take(static_cast<int>(&w - pool.data()));
     w.busy = n;
     // A worker that cannot take it has died: its result pipe reports EOF, and the task fails.
     writeAll(w.task_fd, &n, sizeof n);
+    if (n < 0) closeFd(w.task_fd);
   };
   try {
     for (Worker& w : pool) {
@@ -164,37 +163,26 @@ void runInProcesses(int count, int workers, const std::function<std::string(int)
       for (size_t k = 0; k < fds.size(); ++k) {
         if (!(fds[k].revents & (POLLIN | POLLHUP | POLLERR))) continue;
         Worker& w = *who[k];
-        char buf[65536];
-        const ssize_t r = ::read(w.result_fd, buf, sizeof buf);
-        if (r < 0 && errno == EINTR) continue;
-        if (r <= 0) {  // the worker is gone
-          const int lost = w.busy;
+        std::string frame;
+        // The child writes a whole frame at once, so this read does not wait on other workers.
+        if (!readFrame(w.result_fd, frame, kMaxResultBytes) || frame.empty()) {
+          const int lost = w.busy;  // the worker is gone
           const std::string why = reap(w);
           if (lost >= 0) {
             ++finished;
             on_result(lost, false, "worker process " + why + " during the run");
-            if (next < count) {
+            if (queue.hasTaskFor(static_cast<int>(&w - pool.data()))) {
               spawn(w);
               assign(w);
             }
           }
           continue;
         }
-        w.buffer.append(buf, static_cast<size_t>(r));
-        while (w.buffer.size() >= kHeader) {
-          std::uint8_t ok;
-          std::uint64_t length;
-          std::memcpy(&ok, w.buffer.data(), sizeof ok);
-          std::memcpy(&length, w.buffer.data() + sizeof ok, sizeof length);
-          if (w.buffer.size() < kHeader + length) break;
-          const std::string body = w.buffer.substr(kHeader, length);
-          w.buffer.erase(0, kHeader + length);
-          const int n = w.busy;
-          w.busy = -1;
-          ++finished;
-          on_result(n, ok != 0, body);
-          assign(w);
-        }
+        const int n = w.busy;
+        w.busy = -1;
+        ++finished;
+        on_result(n, frame[0] == '\1', frame.substr(1));
+        assign(w);
       }
     }
   } catch (...) {
@@ -209,6 +197,29 @@ void runInProcesses(int count, int workers, const std::function<std::string(int)
   for (Worker& w : pool)
     if (w.pid > 0) reap(w);
   ::sigaction(SIGPIPE, &old, nullptr);
+}
+
+std::vector<std::string> forkMap(int count, int workers,
+                                 const std::function<std::string(int)>& task,
+                                 const std::function<void(int, int)>& progress) {
+  std::vector<std::string> results(static_cast<size_t>(std::max(0, count)));
+  if (workers <= 1) {
+    for (int n = 0; n < count; ++n) {
+      results[static_cast<size_t>(n)] = task(n);
+      if (progress) progress(n + 1, count);
+    }
+    return results;
+  }
+  int done = 0;
+  runInProcesses(
+      count, workers, task,
+      [&](int n, bool ok, const std::string& body) {
+        if (!ok) throw std::runtime_error("task " + std::to_string(n) + ": " + body);
+        results[static_cast<size_t>(n)] = body;
+        if (progress) progress(++done, count);
+      },
+      Schedule::Fixed);
+  return results;
 }
 
 }  // namespace drcmpc
