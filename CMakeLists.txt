@@ -25,6 +25,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 add_compile_definitions(DRCMPC_VERSION="${PROJECT_VERSION}")
 
 add_subdirectory(core)     # planning library: Eigen + Ipopt only
+add_subdirectory(tuning)   # Ipopt timers and allocator settings that programs opt into
 add_subdirectory(io)       # JSON edges: model files, requests, responses
 add_subdirectory(trainer)  # model fixture / training
 add_subdirectory(study)    # Monte Carlo study, MMD table, claims, report

@@ -1,9 +1,11 @@
 # Benchmarks, not timed tests: targets are checked here and recorded in docs/benchmarks.md.
 add_executable(plan_bench plan_bench.cpp)
 target_link_libraries(plan_bench PRIVATE drcmpc_core drcmpc_trainer benchmark::benchmark)
+drcmpc_use_ipopt_tuning(plan_bench)
 
 # The service measured from real clients; starts drcmpc-service with the tests' harness.
 if(TARGET drcmpc_service_harness)
   add_executable(service_bench service_bench.cpp)
   target_link_libraries(service_bench PRIVATE drcmpc_clients drcmpc_service_harness)
+  drcmpc_use_ipopt_tuning(service_bench)
 endif()

@@ -35,7 +35,5 @@ add_library(drcmpc_core
 )
 target_include_directories(drcmpc_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drcmpc_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT)
-# Let Ipopt's PLT calls to its timers resolve to the cheap clock in solver/ipopt_solver.cpp.
-target_link_options(drcmpc_core INTERFACE
-  "LINKER:--export-dynamic-symbol=_ZN5Ipopt7CpuTimeEv"
-  "LINKER:--export-dynamic-symbol=_ZN5Ipopt7SysTimeEv")
+# No global side effects: what a program may want to change process-wide for Ipopt (its timers,
+# the allocator) is tuning/, which programs link by choice.

@@ -32,3 +32,4 @@ target_link_libraries(drcmpc_service
 
 add_executable(drcmpc-service main.cpp)
 target_link_libraries(drcmpc-service PRIVATE drcmpc_service)
+drcmpc_use_ipopt_tuning(drcmpc-service)  # its planner worker processes are this binary too

@@ -1,31 +1,13 @@
 #include "core/solver/ipopt_solver.h"
 
-#include <malloc.h>
-#include <time.h>
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
-#include <IpUtils.hpp>
 
 #include <chrono>
 #include <cmath>
 #include <mutex>
 #include <stdexcept>
-
-// Ipopt 3.11 times every phase of every iteration with getrusage (Ipopt::CpuTime/SysTime, ~100
-// calls an iteration); on these VMs that system call alone was 40% of a small solve. Ipopt calls
-// both through its PLT, so these definitions take their place in any program that links this
-// file (the linker flag in core/CMakeLists.txt exports them). CpuTime then reads the monotonic
-// clock through the vDSO: max_cpu_time becomes a wall-clock deadline, which is what a planner's
-// per-solve deadline should be anyway. Ipopt's timing statistics lose their system-time share.
-namespace Ipopt {
-Number CpuTime() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<Number>(ts.tv_sec) + 1e-9 * static_cast<Number>(ts.tv_nsec);
-}
-Number SysTime() { return 0.0; }
-}  // namespace Ipopt
 
 namespace drcmpc {
 namespace {
@@ -90,16 +72,6 @@ double toIpopt(double v) {
   if (v == std::numeric_limits<double>::infinity()) return 2e19;
   if (v == -std::numeric_limits<double>::infinity()) return -2e19;
   return v;
-}
-
-// Ipopt's per-factorisation workspaces are large; keeping them out of mmap avoids a page-fault
-// storm on every solve (measured here on Ipopt's HS071 example: 4.6 ms -> 3.1 ms a solve).
-void tuneAllocatorOnce() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    mallopt(M_MMAP_THRESHOLD, 64 * 1024 * 1024);
-    mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
-  });
 }
 
 class NlpAdapter final : public Ipopt::TNLP {
@@ -237,7 +209,6 @@ IpoptSolver::IpoptSolver(const Nlp& nlp, const SolverOptions& options)
     : impl_(std::make_unique<Impl>()) {
   std::string err;
   if (!options.isValid(&err)) throw std::invalid_argument("solver options: " + err);
-  tuneAllocatorOnce();
   impl_->options = options;
   impl_->tnlp = new NlpAdapter(nlp);
   impl_->app = IpoptApplicationFactory();

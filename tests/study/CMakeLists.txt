@@ -3,6 +3,7 @@
 function(drcmpc_study_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE drcmpc_study GTest::gtest_main)
+  drcmpc_use_ipopt_tuning(${name})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                                              ${PROJECT_SOURCE_DIR}/tests/unit)
   target_compile_definitions(${name} PRIVATE DRCMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -2,6 +2,7 @@
 function(drcmpc_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE drcmpc_core drcmpc_io drcmpc_trainer GTest::gtest_main)
+  drcmpc_use_ipopt_tuning(${name})  # time solves as the programs do
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   # Tests read the repository's own files (config/scenarios/...).
   target_compile_definitions(${name} PRIVATE DRCMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -25,3 +26,9 @@ drcmpc_test(model_store_test)
 drcmpc_test(trainer_fit_test)
 drcmpc_test(training_test)
 drcmpc_test(process_pool_test)
+
+# The core library has no global side effects; the programs opt into tuning/ (docs/design.md,
+# decision 10).
+add_test(NAME CoreLibrary.NoGlobalSideEffects
+         COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DCORE_LIB=$<TARGET_FILE:drcmpc_core>
+                 -DPROGRAM=$<TARGET_FILE:drcmpc> -P ${CMAKE_CURRENT_SOURCE_DIR}/core_side_effects.cmake)

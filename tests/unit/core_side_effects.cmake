@@ -1,0 +1,22 @@
+# The core library has no global side effects, and the programs that opt into tuning/ get it:
+#   - libdrcmpc_core defines no Ipopt function and calls no mallopt
+#   - the drcmpc binary defines Ipopt::CpuTime and exports it (so Ipopt's PLT call reaches it)
+# Run as: cmake -DNM=... -DCORE_LIB=... -DPROGRAM=... -P core_side_effects.cmake
+execute_process(COMMAND ${NM} -C ${CORE_LIB} OUTPUT_VARIABLE core RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "nm ${CORE_LIB} failed (${rc})")
+endif()
+if(core MATCHES " [TW] Ipopt::(CpuTime|SysTime)\\(\\)")
+  message(FATAL_ERROR "drcmpc_core defines Ipopt's timers; they belong in tuning/")
+endif()
+if(core MATCHES " U mallopt")
+  message(FATAL_ERROR "drcmpc_core calls mallopt; allocator settings belong in tuning/")
+endif()
+execute_process(COMMAND ${NM} -D -C ${PROGRAM} OUTPUT_VARIABLE program RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "nm -D ${PROGRAM} failed (${rc})")
+endif()
+if(NOT program MATCHES " T Ipopt::CpuTime\\(\\)")
+  message(FATAL_ERROR "${PROGRAM} does not export Ipopt::CpuTime: the opt-in of tuning/ is lost")
+endif()
+message(STATUS "core: no Ipopt timers, no mallopt; ${PROGRAM}: exports the tuned timers")
