@@ -10,6 +10,7 @@ add_library(drcmpc_study
   mmd.cpp
   mmd_table.cpp
   stats.cpp
+  text_format.cpp
   claims.cpp
   study_outputs.cpp
   study_runner.cpp

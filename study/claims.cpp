@@ -2,26 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
-#include <cstdio>
 #include <limits>
 #include <map>
 
 #include "study/stats.h"
+#include "study/text_format.h"
 
 namespace drcmpc {
 namespace {
 
-std::string fmt(const char* f, ...) {
-  char buf[512];
-  va_list ap;
-  va_start(ap, f);
-  std::vsnprintf(buf, sizeof buf, f, ap);
-  va_end(ap);
-  return buf;
-}
-
-std::string eps(double e) { return fmt("%g", e); }
+std::string eps(double e) { return formatted("%g", e); }
 
 std::string drName(double e) { return "drcmpc-e" + eps(e); }
 
@@ -44,8 +34,8 @@ const RunRow* nominalRow(const std::vector<RunRow>& rows, const std::string& sce
 }
 
 std::string distanceText(const char* who, const RunRow& r) {
-  return fmt("%s %.3f m%s", who, r.min_distance_any.value_or(NAN),
-             r.violation ? " (violation)" : "");
+  return formatted("%s %.3f m%s", who, r.min_distance_any.value_or(NAN),
+                   r.violation ? " (violation)" : "");
 }
 
 double laneChange(const RunRow& r) {
@@ -53,7 +43,8 @@ double laneChange(const RunRow& r) {
 }
 
 std::string laneText(const char* who, const RunRow& r) {
-  return r.lane_change_t ? fmt("%s %.2f s", who, *r.lane_change_t) : fmt("%s never", who);
+  return r.lane_change_t ? formatted("%s %.2f s", who, *r.lane_change_t)
+                         : formatted("%s never", who);
 }
 
 void scenarioOne(const StudyConfig& c, const std::vector<RunRow>& rows,
@@ -77,24 +68,25 @@ void scenarioOne(const StudyConfig& c, const std::vector<RunRow>& rows,
   }
   const double th = std::sqrt(n->d_safe);
   const std::string setting =
-      fmt(" (behaviour %s, sqrt(d_safe) = %.3f m)", n->behavior.c_str(), th);
+      formatted(" (behaviour %s, sqrt(d_safe) = %.3f m)", n->behavior.c_str(), th);
   out.push_back(result("1a", c1a, n->violation, distanceText("NMPC min distance", *n) + setting));
   const double margin = m->min_distance_any.value_or(NAN) - th;
   out.push_back(result("1b", c1b, !m->violation && margin < kBarelyMargin,
                        distanceText("CMPC min distance", *m) +
-                           fmt(", margin %.3f m (barely: < %.2f m)", margin, kBarelyMargin)));
+                           formatted(", margin %.3f m (barely: < %.2f m)", margin, kBarelyMargin)));
   const double dd = d->min_distance_any.value_or(NAN);
   std::string others;
   for (double e : c.epsilons)
     if (const RunRow* r = nominalRow(rows, s->scenario.name, drName(e)))
-      others += fmt("%s%g: %.3f", others.empty() ? "" : ", ", e, r->min_distance_any.value_or(NAN));
-  out.push_back(
-      result("1c", c1c,
-             !d->violation && dd > n->min_distance_any.value_or(NAN) &&
-                 dd > m->min_distance_any.value_or(NAN),
-             fmt("DRCMPC (eps %g) %.3f m%s vs NMPC %.3f m, CMPC %.3f m; DRCMPC by epsilon: %s", *fe,
-                 dd, d->violation ? " (violation)" : "", n->min_distance_any.value_or(NAN),
-                 m->min_distance_any.value_or(NAN), others.c_str())));
+      others +=
+          formatted("%s%g: %.3f", others.empty() ? "" : ", ", e, r->min_distance_any.value_or(NAN));
+  out.push_back(result(
+      "1c", c1c,
+      !d->violation && dd > n->min_distance_any.value_or(NAN) &&
+          dd > m->min_distance_any.value_or(NAN),
+      formatted("DRCMPC (eps %g) %.3f m%s vs NMPC %.3f m, CMPC %.3f m; DRCMPC by epsilon: %s", *fe,
+                dd, d->violation ? " (violation)" : "", n->min_distance_any.value_or(NAN),
+                m->min_distance_any.value_or(NAN), others.c_str())));
   out.push_back(result("1d", c1d,
                        laneChange(*d) < laneChange(*n) && laneChange(*d) < laneChange(*m),
                        laneText("lane change starts (|dy| >= 0.05 m): DRCMPC", *d) + ", " +
@@ -115,18 +107,19 @@ void scenarioTwo(const StudyConfig& c, const std::vector<RunRow>& rows,
     out.push_back(notEvaluated("2b", c2b, why));
     return;
   }
-  out.push_back(result(
-      "2a", c2a, n->violation,
-      distanceText("NMPC closest obstacle", *n) + fmt(" (behaviour %s, sqrt(d_safe) = %.3f m)",
-                                                      n->behavior.c_str(), std::sqrt(n->d_safe))));
+  out.push_back(result("2a", c2a, n->violation,
+                       distanceText("NMPC closest obstacle", *n) +
+                           formatted(" (behaviour %s, sqrt(d_safe) = %.3f m)", n->behavior.c_str(),
+                                     std::sqrt(n->d_safe))));
   std::string all;
   for (double e : c.epsilons)
     if (const RunRow* r = nominalRow(rows, s->scenario.name, drName(e)))
-      all += fmt("%s%g: %.3f%s", all.empty() ? "" : ", ", e, r->min_distance_any.value_or(NAN),
-                 r->violation ? " (violation)" : "");
-  out.push_back(result("2b", c2b, !d->violation,
-                       distanceText(fmt("DRCMPC (eps %g) closest obstacle", *fe).c_str(), *d) +
-                           "; by epsilon: " + all));
+      all += formatted("%s%g: %.3f%s", all.empty() ? "" : ", ", e,
+                       r->min_distance_any.value_or(NAN), r->violation ? " (violation)" : "");
+  out.push_back(
+      result("2b", c2b, !d->violation,
+             distanceText(formatted("DRCMPC (eps %g) closest obstacle", *fe).c_str(), *d) +
+                 "; by epsilon: " + all));
 }
 
 // Per-run closest distances of a setting in a scenario (and behaviour, unless empty).
@@ -162,16 +155,17 @@ void monteCarloClaims(const StudyConfig& c, const std::vector<RunRow>& rows,
         const bool ok = rho >= kRankCorrelation && m.back() > m.front();
         passing += ok;
         std::string meds;
-        for (size_t k = 0; k < e.size(); ++k) meds += fmt("%s%.3f", k ? " " : "", m[k]);
-        ev += fmt("%s%s/%s: medians %s (rho %.2f)%s", ev.empty() ? "" : "; ", s.label.c_str(),
-                  toString(b), meds.c_str(), rho, ok ? "" : " x");
+        for (size_t k = 0; k < e.size(); ++k) meds += formatted("%s%.3f", k ? " " : "", m[k]);
+        ev += formatted("%s%s/%s: medians %s (rho %.2f)%s", ev.empty() ? "" : "; ", s.label.c_str(),
+                        toString(b), meds.c_str(), rho, ok ? "" : " x");
       }
     if (groups == 0)
       out.push_back(notEvaluated("3a", claim, "needs Monte Carlo runs of DRCMPC at two epsilons"));
     else
       out.push_back(result(
           "3a", claim, passing == groups,
-          fmt("%d of %d (scenario, behaviour) groups, epsilon ascending: ", passing, groups) + ev));
+          formatted("%d of %d (scenario, behaviour) groups, epsilon ascending: ", passing, groups) +
+              ev));
   }
   // 3b and 3c: NMPC's and CMPC's medians against the threshold, per scenario.
   {
@@ -192,16 +186,18 @@ void monteCarloClaims(const StudyConfig& c, const std::vector<RunRow>& rows,
             viol += r.violation;
         const bool ok = std::abs(mn - th) <= kHoverBand;
         ok_b += ok;
-        ev_b += fmt("%s%s: median %.3f m vs %.3f m (band +-%.2f), %d of %zu runs violate",
-                    ev_b.empty() ? "" : "; ", s.label.c_str(), mn, th, kHoverBand, viol, nv.size());
+        ev_b += formatted("%s%s: median %.3f m vs %.3f m (band +-%.2f), %d of %zu runs violate",
+                          ev_b.empty() ? "" : "; ", s.label.c_str(), mn, th, kHoverBand, viol,
+                          nv.size());
       }
       if (!cv.empty() && !nv.empty()) {
         ++n_c;
         const double mc = median(cv), mn = median(nv);
         const bool ok = mc > th && mc >= mn && mc - th <= kSlightlyAbove;
         ok_c += ok;
-        ev_c += fmt("%s%s: CMPC median %.3f m, NMPC %.3f m, threshold %.3f m (slightly: <= +%.2f)",
-                    ev_c.empty() ? "" : "; ", s.label.c_str(), mc, mn, th, kSlightlyAbove);
+        ev_c += formatted(
+            "%s%s: CMPC median %.3f m, NMPC %.3f m, threshold %.3f m (slightly: <= +%.2f)",
+            ev_c.empty() ? "" : "; ", s.label.c_str(), mc, mn, th, kSlightlyAbove);
       }
     }
     if (n_b == 0)
@@ -232,8 +228,8 @@ void mmdClaim(const StudyConfig& c, const std::vector<MmdRow>& mmd, std::vector<
     ++n;
     const double ratio = same > 0.0 ? cross / same : std::numeric_limits<double>::infinity();
     ok += ratio >= kFarRatio;
-    ev += fmt("%s%s: largest same %.4f, smallest different %.4f, ratio %.1f (far: >= %.0f)",
-              ev.empty() ? "" : "; ", s.label.c_str(), same, cross, ratio, kFarRatio);
+    ev += formatted("%s%s: largest same %.4f, smallest different %.4f, ratio %.1f (far: >= %.0f)",
+                    ev.empty() ? "" : "; ", s.label.c_str(), same, cross, ratio, kFarRatio);
   }
   if (n == 0)
     out.push_back(
@@ -278,24 +274,26 @@ void computationClaims(const StudyConfig& c, const std::vector<RunRow>& rows,
     }
     if (e.empty()) continue;
     std::string meds;
-    for (size_t k = 0; k < e.size(); ++k) meds += fmt("%s%g: %.1f", k ? ", " : "", e[k], m[k]);
+    for (size_t k = 0; k < e.size(); ++k)
+      meds += formatted("%s%g: %.1f", k ? ", " : "", e[k], m[k]);
     if (!nv.empty() || !cv.empty()) {
       ++n_a;
       const double base = std::max(nv.empty() ? 0.0 : median(nv), cv.empty() ? 0.0 : median(cv));
       const bool ok = *std::min_element(m.begin(), m.end()) > base;
       ok_a += ok;
-      ev_a += fmt("%s%s: median ms/step NMPC %s, CMPC %s, DRCMPC %s", ev_a.empty() ? "" : "; ",
-                  s.label.c_str(), nv.empty() ? "-" : fmt("%.1f", median(nv)).c_str(),
-                  cv.empty() ? "-" : fmt("%.1f", median(cv)).c_str(), meds.c_str());
+      ev_a +=
+          formatted("%s%s: median ms/step NMPC %s, CMPC %s, DRCMPC %s", ev_a.empty() ? "" : "; ",
+                    s.label.c_str(), nv.empty() ? "-" : formatted("%.1f", median(nv)).c_str(),
+                    cv.empty() ? "-" : formatted("%.1f", median(cv)).c_str(), meds.c_str());
     }
     if (e.size() >= 2) {
       ++n_b;
       const double rho = spearman(e, m);
       ok_b += rho >= kRankCorrelation;
-      ev_b +=
-          fmt("%s%s: rho %.2f over epsilon (%s ms); %d of %d DRCMPC steps hit the solver "
-              "deadline",
-              ev_b.empty() ? "" : "; ", s.label.c_str(), rho, meds.c_str(), deadline, steps);
+      ev_b += formatted(
+          "%s%s: rho %.2f over epsilon (%s ms); %d of %d DRCMPC steps hit the solver "
+          "deadline",
+          ev_b.empty() ? "" : "; ", s.label.c_str(), rho, meds.c_str(), deadline, steps);
     }
   }
   if (n_a == 0)
@@ -330,11 +328,13 @@ void computationClaims(const StudyConfig& c, const std::vector<RunRow>& rows,
   }
   const double loglog = linearFit(lx, ly).slope;
   std::string pts;
-  for (size_t k = 0; k < ns.size(); ++k) pts += fmt("%s%g: %.1f", k ? ", " : "", ns[k], med[k]);
-  out.push_back(result("5c", c5c, f.r2 >= kLinearR2 && f.slope > 0.0,
-                       fmt("median ms/step by N_s (fixture models) %s; line fit slope %.3f ms per "
-                           "sample, R^2 %.3f (linear: >= %.2f); log-log slope %.2f",
-                           pts.c_str(), f.slope, f.r2, kLinearR2, loglog)));
+  for (size_t k = 0; k < ns.size(); ++k)
+    pts += formatted("%s%g: %.1f", k ? ", " : "", ns[k], med[k]);
+  out.push_back(
+      result("5c", c5c, f.r2 >= kLinearR2 && f.slope > 0.0,
+             formatted("median ms/step by N_s (fixture models) %s; line fit slope %.3f ms per "
+                       "sample, R^2 %.3f (linear: >= %.2f); log-log slope %.2f",
+                       pts.c_str(), f.slope, f.r2, kLinearR2, loglog)));
 }
 
 }  // namespace

@@ -1,8 +1,6 @@
 #include "study/report/report.h"
 
 #include <cmath>
-#include <cstdarg>
-#include <cstdio>
 #include <map>
 
 #include "core/sim/episode.h"
@@ -19,21 +17,13 @@
 #include "study/stats.h"
 #include "study/study_manifest.h"
 #include "study/study_outputs.h"
+#include "study/text_format.h"
 
 namespace drcmpc {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-std::string fmt(const char* f, ...) {
-  char buf[1024];
-  va_list ap;
-  va_start(ap, f);
-  std::vsnprintf(buf, sizeof buf, f, ap);
-  va_end(ap);
-  return buf;
-}
 
 std::string html(const std::string& s) { return svg::escape(s); }
 
@@ -105,6 +95,14 @@ std::string mdTable(const Table& t) {
   return s;
 }
 
+// A Monte Carlo run (neither the nominal run nor one of the N_s sweep) of one cell of the
+// study: scenario, obstacle behaviour, planner setting. Failed runs are in a cell too.
+bool inCell(const RunRow& r, const std::string& scenario, const std::string& behavior,
+            const std::string& setting) {
+  return !r.nominal() && !r.ns_sweep && r.scenario == scenario && r.behavior == behavior &&
+         r.setting == setting;
+}
+
 // The run a scenario figure shows for a setting: the nominal run, else run 0 of the figure
 // behaviour.
 const RunRow* figureRow(const std::vector<RunRow>& rows, const StudyScenario& s,
@@ -125,9 +123,23 @@ std::vector<PlannerSetting> mainSettings(const StudyConfig& c) {
   return out;
 }
 
-}  // namespace
+// What a study directory holds, read once for every figure and table.
+struct Study {
+  fs::path dir;
+  json manifest;
+  StudyConfig config;
+  std::vector<RunSpec> all;
+  std::vector<RunRow> rows;
+  std::vector<MmdRow> mmd;
+  std::vector<ClaimResult> claims;
+  std::optional<json> timing;
+  std::vector<PlannerSetting> settings;  // without the N_s sweep's
+  std::vector<std::string> series;       // their titles, in order
+};
 
-ReportResult writeReport(const fs::path& dir) {
+Study readStudy(const fs::path& dir) {
+  Study st;
+  st.dir = dir;
   std::optional<json> manifest;
   try {
     manifest = readManifest(dir);
@@ -135,43 +147,38 @@ ReportResult writeReport(const fs::path& dir) {
     throw FieldError("DIR", e.what());
   }
   if (!manifest) throw FieldError("DIR", "'" + dir.string() + "' holds no study.json");
-  const StudyConfig c = configFromManifest(*manifest);
-  const std::vector<RunSpec> all = enumerateRuns(c);
-  const std::vector<RunRow> rows = readRows(dir, all);
-  const std::vector<MmdRow> mmd = mmdTable(c, rows);
-  const std::vector<ClaimResult> claims = evaluateClaims(c, rows, mmd);
-  std::optional<json> timing;
+  st.manifest = *manifest;
+  st.config = configFromManifest(st.manifest);
+  st.all = enumerateRuns(st.config);
+  st.rows = readRows(dir, st.all);
+  st.mmd = mmdTable(st.config, st.rows);
+  st.claims = evaluateClaims(st.config, st.rows, st.mmd);
   try {
     if (fs::exists(dir / "timing.json"))
-      timing = json_read::parseFile((dir / "timing.json").string());
+      st.timing = json_read::parseFile((dir / "timing.json").string());
   } catch (const std::exception&) {
   }
+  st.settings = mainSettings(st.config);
+  for (const PlannerSetting& p : st.settings) st.series.push_back(plannerTitle(p.name()));
+  return st;
+}
 
-  const fs::path out = dir / "report";
-  fs::create_directories(out);
-  std::vector<Figure> figures;
-  auto add = [&](std::string id, std::string title, std::string caption, std::string inline_svg,
-                 std::string file_svg) {
-    figures.push_back({std::move(id), std::move(title), std::move(caption), std::move(inline_svg),
-                       std::move(file_svg)});
-  };
-  const std::vector<PlannerSetting> settings = mainSettings(c);
-  const std::optional<double> fe = c.figureEpsilon();
-
-  // Scenario figures.
-  for (const StudyScenario& s : c.scenarios) {
+// One trajectory figure per scenario: the nominal run (or run 0) of each planner.
+void addTrajectoryFigures(const Study& st, std::vector<Figure>& figures) {
+  const std::optional<double> fe = st.config.figureEpsilon();
+  for (const StudyScenario& s : st.config.scenarios) {
     std::vector<TrajectoryPanel> panels;
     std::string shown;
-    for (const PlannerSetting& p : settings) {
+    for (const PlannerSetting& p : st.settings) {
       if (p.planner == PlannerKind::Drcmpc && p.epsilon != fe) continue;
-      const RunRow* r = figureRow(rows, s, p.name());
+      const RunRow* r = figureRow(st.rows, s, p.name());
       if (!r) continue;
       try {
-        const JsonLines log = readJsonLinesFile(runLogPath(dir, r->key).string());
-        std::string title = plannerTitle(p.name()) + fmt(": min distance %.3f m%s",
-                                                         r->min_distance_any.value_or(NAN),
-                                                         r->violation ? " (VIOLATION)" : "");
-        title += r->lane_change_t ? fmt(", lane change starts at %.2f s", *r->lane_change_t)
+        const JsonLines log = readJsonLinesFile(runLogPath(st.dir, r->key).string());
+        std::string title = plannerTitle(p.name()) + formatted(": min distance %.3f m%s",
+                                                               r->min_distance_any.value_or(NAN),
+                                                               r->violation ? " (VIOLATION)" : "");
+        title += r->lane_change_t ? formatted(", lane change starts at %.2f s", *r->lane_change_t)
                                   : std::string(", stays in its lane");
         panels.push_back(trajectoryPanel(log.records, title));
         shown = r->nominal() ? "nominal run" : "run 0";
@@ -182,140 +189,154 @@ ReportResult writeReport(const fs::path& dir) {
     }
     if (panels.empty()) continue;
     const std::string title = "Scenario " + s.label + " (" + s.scenario.name + "): " + shown;
-    add("traj-" + s.scenario.name, title,
-        "Actual paths of the ego (red) and obstacles (blue), dots every second; dashed: the "
-        "ego's plan at the marked steps k, crosses: the obstacles' positions the planner "
-        "predicted then (constant velocity for NMPC, the CKME mean for CMPC and DRCMPC). The "
-        "dashed ellipse is sqrt(d_safe) around the obstacle at the closest approach.",
-        trajectoryFigureSvg(title, panels, false), trajectoryFigureSvg(title, panels, true));
+    figures.push_back(
+        {"traj-" + s.scenario.name, title,
+         "Actual paths of the ego (red) and obstacles (blue), dots every second; dashed: the "
+         "ego's plan at the marked steps k, crosses: the obstacles' positions the planner "
+         "predicted then (constant velocity for NMPC, the CKME mean for CMPC and DRCMPC). The "
+         "dashed ellipse is sqrt(d_safe) around the obstacle at the closest approach.",
+         trajectoryFigureSvg(title, panels, false), trajectoryFigureSvg(title, panels, true)});
   }
+}
 
-  std::vector<std::string> series;
-  for (const PlannerSetting& p : settings) series.push_back(plannerTitle(p.name()));
-  // Minimum distance box plots, per scenario and obstacle.
-  for (const StudyScenario& s : c.scenarios)
+// Minimum distance box plots, per scenario and obstacle.
+void addMinDistanceFigures(const Study& st, std::vector<Figure>& figures) {
+  for (const StudyScenario& s : st.config.scenarios)
     for (size_t o = 0; o < s.scenario.obstacles.size(); ++o) {
       BoxPlotSpec spec;
       spec.title = "Scenario " + s.label + ": minimum distance to " + s.scenario.obstacles[o].id;
       spec.y_label = "min distance [m]";
-      spec.series = series;
+      spec.series = st.series;
       spec.threshold = std::sqrt(s.scenario.d_safe);
-      spec.threshold_label = fmt("sqrt(d_safe) = %.3f m", *spec.threshold);
-      for (ObstacleBehavior b : c.behaviors) {
+      spec.threshold_label = formatted("sqrt(d_safe) = %.3f m", *spec.threshold);
+      for (ObstacleBehavior b : st.config.behaviors) {
         BoxGroup g;
         g.label = toString(b);
-        for (const PlannerSetting& p : settings) {
+        for (const PlannerSetting& p : st.settings) {
           std::vector<double> v;
-          for (const RunRow& r : rows)
-            if (!r.failed && !r.nominal() && !r.ns_sweep && r.scenario == s.scenario.name &&
-                r.behavior == g.label && r.setting == p.name() && o < r.min_distance.size())
+          for (const RunRow& r : st.rows)
+            if (!r.failed && inCell(r, s.scenario.name, g.label, p.name()) &&
+                o < r.min_distance.size())
               v.push_back(r.min_distance[o]);
           g.values.push_back(v);
         }
         spec.groups.push_back(g);
       }
-      add("mindist-" + s.scenario.name + "-" + s.scenario.obstacles[o].id, spec.title,
-          "Per Monte Carlo run, the minimum over the episode of the distance between the ego and "
-          "this obstacle (paper fig:ambiguity_radius" +
-              std::string(s.scenario.obstacles.size() > 1 ? "_multi" : "") +
-              "). Boxes: quartiles; whiskers: 1.5 IQR; dots: beyond. Red: the safety threshold.",
-          boxPlotSvg(spec, false), boxPlotSvg(spec, true));
+      figures.push_back(
+          {"mindist-" + s.scenario.name + "-" + s.scenario.obstacles[o].id, spec.title,
+           "Per Monte Carlo run, the minimum over the episode of the distance between the ego "
+           "and this obstacle (paper fig:ambiguity_radius" +
+               std::string(s.scenario.obstacles.size() > 1 ? "_multi" : "") +
+               "). Boxes: quartiles; whiskers: 1.5 IQR; dots: beyond. Red: the safety threshold.",
+           boxPlotSvg(spec, false), boxPlotSvg(spec, true)});
     }
-  // Solve time box plots, per scenario.
+}
+
+// Solve time box plots, per scenario.
+void addSolveTimeFigures(const Study& st, std::vector<Figure>& figures) {
+  const StudyConfig& c = st.config;
   for (const StudyScenario& s : c.scenarios) {
     BoxPlotSpec spec;
     spec.title = "Scenario " + s.label + ": solve time per step";
     spec.y_label = "solve time per step [ms] (log)";
-    spec.series = series;
+    spec.series = st.series;
     spec.log_y = true;
     if (c.hasDeadline()) {
       spec.threshold = *c.solver_deadline_s * 1000.0;
-      spec.threshold_label = fmt("solver deadline %.0f ms", *spec.threshold);
+      spec.threshold_label = formatted("solver deadline %.0f ms", *spec.threshold);
     }
     for (ObstacleBehavior b : c.behaviors) {
       BoxGroup g;
       g.label = toString(b);
-      for (const PlannerSetting& p : settings) {
+      for (const PlannerSetting& p : st.settings) {
         std::vector<double> v;
-        for (const RunRow& r : rows)
-          if (!r.failed && !r.nominal() && !r.ns_sweep && r.scenario == s.scenario.name &&
-              r.behavior == g.label && r.setting == p.name())
+        for (const RunRow& r : st.rows)
+          if (!r.failed && inCell(r, s.scenario.name, g.label, p.name()))
             v.insert(v.end(), r.solve_ms_steps.begin(), r.solve_ms_steps.end());
         g.values.push_back(v);
       }
       spec.groups.push_back(g);
     }
-    add("solvetime-" + s.scenario.name, spec.title,
-        std::string("Wall time of every plan() call of the Monte Carlo runs (paper fig:time), "
-                    "pooled over steps and runs.") +
-            (c.hasDeadline() ? " A solve that hits the deadline is retried softened, so a step "
-                               "can take up to twice the deadline before the braking fallback."
-                             : " No deadline: each solve ends at convergence or Ipopt's "
-                               "iteration limit."),
-        boxPlotSvg(spec, false), boxPlotSvg(spec, true));
+    figures.push_back(
+        {"solvetime-" + s.scenario.name, spec.title,
+         std::string("Wall time of every plan() call of the Monte Carlo runs (paper fig:time), "
+                     "pooled over steps and runs.") +
+             (c.hasDeadline() ? " A solve that hits the deadline is retried softened, so a step "
+                                "can take up to twice the deadline before the braking fallback."
+                              : " No deadline: each solve ends at convergence or Ipopt's "
+                                "iteration limit."),
+         boxPlotSvg(spec, false), boxPlotSvg(spec, true)});
   }
-  // Solve time against N_s.
-  std::string ns_note;
-  {
-    LineChartSpec spec;
-    spec.title = "DRCMPC solve time per step against N_s";
-    spec.x_label = "N_s (training samples per step)";
-    spec.y_label = "solve time per step [ms]";
-    LineSeries med{"median", {}}, p90{"p90", {}};
-    for (int n : c.ns_sweep.samples) {
-      PlannerSetting p{PlannerKind::Drcmpc, c.ns_sweep.epsilon, n};
-      std::vector<double> v;
-      for (const RunRow& r : rows)
-        if (!r.failed && r.ns_sweep && r.setting == p.name())
-          v.insert(v.end(), r.solve_ms_steps.begin(), r.solve_ms_steps.end());
-      if (v.empty()) continue;
-      med.points.push_back({static_cast<double>(n), median(v)});
-      p90.points.push_back({static_cast<double>(n), quantile(v, 0.9)});
-    }
-    if (!med.points.empty()) {
-      spec.series = {med, p90};
-      add("solvetime-ns", spec.title,
-          fmt("The N_s sweep: DRCMPC at eps = %g on scenario %s with %s obstacles, %d runs per "
-              "N_s, fixture models (trainer/fixture_model.h) of each N_s.",
-              c.ns_sweep.epsilon, c.ns_sweep.scenario.c_str(), toString(c.ns_sweep.behavior),
-              c.ns_sweep.runs),
-          lineChartSvg(spec, false), lineChartSvg(spec, true));
-    } else {
-      ns_note =
-          "This study has no N_s sweep (ns_sweep in the study configuration), so solve time "
-          "against N_s is not plotted here: it is measured by bench/plan_bench, with the "
-          "results in docs/benchmarks.md of the repository.";
-    }
-  }
+}
 
-  // Tables.
-  Table claim_table{"claims", {"claim", "statement", "evidence (measured)", "verdict"}, {}};
-  for (const ClaimResult& r : claims)
-    claim_table.rows.push_back({r.id, r.claim, r.evidence, toString(r.verdict)});
-  Table mmd_table{"mmd",
-                  {"scenario", "behaviours", "n_a", "n_b", "bandwidth l", "MMD (biased)",
-                   "MMD^2 (biased)", "MMD^2 (unbiased)"},
-                  {}};
-  for (const MmdRow& m : mmd)
-    mmd_table.rows.push_back(
+// Solve time against N_s; without an N_s sweep, the note that says where it is measured instead.
+std::string addNsSweepFigure(const Study& st, std::vector<Figure>& figures) {
+  const StudyConfig& c = st.config;
+  LineChartSpec spec;
+  spec.title = "DRCMPC solve time per step against N_s";
+  spec.x_label = "N_s (training samples per step)";
+  spec.y_label = "solve time per step [ms]";
+  LineSeries med{"median", {}}, p90{"p90", {}};
+  for (int n : c.ns_sweep.samples) {
+    PlannerSetting p{PlannerKind::Drcmpc, c.ns_sweep.epsilon, n};
+    std::vector<double> v;
+    for (const RunRow& r : st.rows)
+      if (!r.failed && r.ns_sweep && r.setting == p.name())
+        v.insert(v.end(), r.solve_ms_steps.begin(), r.solve_ms_steps.end());
+    if (v.empty()) continue;
+    med.points.push_back({static_cast<double>(n), median(v)});
+    p90.points.push_back({static_cast<double>(n), quantile(v, 0.9)});
+  }
+  if (med.points.empty())
+    return "This study has no N_s sweep (ns_sweep in the study configuration), so solve time "
+           "against N_s is not plotted here: it is measured by bench/plan_bench, with the "
+           "results in docs/benchmarks.md of the repository.";
+  spec.series = {med, p90};
+  figures.push_back(
+      {"solvetime-ns", spec.title,
+       formatted("The N_s sweep: DRCMPC at eps = %g on scenario %s with %s obstacles, %d runs per "
+                 "N_s, fixture models (trainer/fixture_model.h) of each N_s.",
+                 c.ns_sweep.epsilon, c.ns_sweep.scenario.c_str(), toString(c.ns_sweep.behavior),
+                 c.ns_sweep.runs),
+       lineChartSvg(spec, false), lineChartSvg(spec, true)});
+  return "";
+}
+
+Table claimTable(const Study& st) {
+  Table t{"claims", {"claim", "statement", "evidence (measured)", "verdict"}, {}};
+  for (const ClaimResult& r : st.claims)
+    t.rows.push_back({r.id, r.claim, r.evidence, toString(r.verdict)});
+  return t;
+}
+
+Table mmdTableOf(const Study& st) {
+  Table t{"mmd",
+          {"scenario", "behaviours", "n_a", "n_b", "bandwidth l", "MMD (biased)", "MMD^2 (biased)",
+           "MMD^2 (unbiased)"},
+          {}};
+  for (const MmdRow& m : st.mmd)
+    t.rows.push_back(
         {m.scenario_label, m.behavior_a + " vs " + m.behavior_b, std::to_string(m.estimate.n),
-         std::to_string(m.estimate.m), fmt("%.4g", m.estimate.length_scale),
-         fmt("%.5f", m.estimate.mmd_biased), fmt("%.6f", m.estimate.mmd2_biased),
-         m.estimate.mmd2_unbiased ? fmt("%.6f", *m.estimate.mmd2_unbiased) : "-"});
-  Table groups{"groups",
-               {"scenario", "behaviour", "planner", "runs", "failed", "violations",
-                "median min distance [m]", "median ms/step", "p90 ms/step", "deadline steps",
-                "fallback steps"},
-               {}};
-  for (const StudyScenario& s : c.scenarios)
-    for (ObstacleBehavior b : c.behaviors)
-      for (const PlannerSetting& p : settings) {
+         std::to_string(m.estimate.m), formatted("%.4g", m.estimate.length_scale),
+         formatted("%.5f", m.estimate.mmd_biased), formatted("%.6f", m.estimate.mmd2_biased),
+         m.estimate.mmd2_unbiased ? formatted("%.6f", *m.estimate.mmd2_unbiased) : "-"});
+  return t;
+}
+
+// One row per (scenario, behaviour, planner) cell that has runs.
+Table groupTable(const Study& st) {
+  Table t{"groups",
+          {"scenario", "behaviour", "planner", "runs", "failed", "violations",
+           "median min distance [m]", "median ms/step", "p90 ms/step", "deadline steps",
+           "fallback steps"},
+          {}};
+  for (const StudyScenario& s : st.config.scenarios)
+    for (ObstacleBehavior b : st.config.behaviors)
+      for (const PlannerSetting& p : st.settings) {
         int n = 0, failed = 0, viol = 0, deadline = 0, fallback = 0;
-        std::vector<double> d, t;
-        for (const RunRow& r : rows) {
-          if (r.nominal() || r.ns_sweep || r.scenario != s.scenario.name ||
-              r.behavior != toString(b) || r.setting != p.name())
-            continue;
+        std::vector<double> d, ms;
+        for (const RunRow& r : st.rows) {
+          if (!inCell(r, s.scenario.name, toString(b), p.name())) continue;
           ++n;
           if (r.failed) {
             ++failed;
@@ -325,61 +346,78 @@ ReportResult writeReport(const fs::path& dir) {
           deadline += r.deadline_steps;
           if (auto it = r.statuses.find("fallback"); it != r.statuses.end()) fallback += it->second;
           if (r.min_distance_any) d.push_back(*r.min_distance_any);
-          t.insert(t.end(), r.solve_ms_steps.begin(), r.solve_ms_steps.end());
+          ms.insert(ms.end(), r.solve_ms_steps.begin(), r.solve_ms_steps.end());
         }
         if (n == 0) continue;
-        groups.rows.push_back({s.label, toString(b), plannerTitle(p.name()), std::to_string(n),
-                               std::to_string(failed), std::to_string(viol),
-                               d.empty() ? "-" : fmt("%.3f", median(d)),
-                               t.empty() ? "-" : fmt("%.1f", median(t)),
-                               t.empty() ? "-" : fmt("%.1f", quantile(t, 0.9)),
-                               std::to_string(deadline), std::to_string(fallback)});
+        t.rows.push_back({s.label, toString(b), plannerTitle(p.name()), std::to_string(n),
+                          std::to_string(failed), std::to_string(viol),
+                          d.empty() ? "-" : formatted("%.3f", median(d)),
+                          ms.empty() ? "-" : formatted("%.1f", median(ms)),
+                          ms.empty() ? "-" : formatted("%.1f", quantile(ms, 0.9)),
+                          std::to_string(deadline), std::to_string(fallback)});
       }
+  return t;
+}
 
-  // Study facts.
+// The sentences about the study itself: what ran, with which model and deadline, how long.
+struct StudyFacts {
+  std::string runs, model, deadline, wall, mmd_note;
+};
+
+StudyFacts studyFacts(const Study& st) {
+  const StudyConfig& c = st.config;
+  StudyFacts f;
   int failed = 0;
-  for (const RunRow& r : rows) failed += r.failed;
-  std::string facts =
-      fmt("%d of %d runs present", static_cast<int>(rows.size()), static_cast<int>(all.size()));
-  facts += fmt(" (%d failed); %d runs per cell, %d steps per episode, seed %llu", failed, c.runs,
-               c.steps, static_cast<unsigned long long>(c.seed));
-  std::string model = "none";
-  if (manifest->contains("model") && (*manifest)["model"].is_object()) {
-    const json& m = (*manifest)["model"];
-    model = fmt("%s v%d (N_s = %d, digest %s)", m.value("name", "?").c_str(), m.value("version", 0),
-                m.value("n_s", 0), m.value("digest", "?").c_str());
+  for (const RunRow& r : st.rows) failed += r.failed;
+  f.runs = formatted("%d of %d runs present", static_cast<int>(st.rows.size()),
+                     static_cast<int>(st.all.size()));
+  f.runs += formatted(" (%d failed); %d runs per cell, %d steps per episode, seed %llu", failed,
+                      c.runs, c.steps, static_cast<unsigned long long>(c.seed));
+  f.model = "none";
+  if (st.manifest.contains("model") && st.manifest["model"].is_object()) {
+    const json& m = st.manifest["model"];
+    f.model = formatted("%s v%d (N_s = %d, digest %s)", m.value("name", "?").c_str(),
+                        m.value("version", 0), m.value("n_s", 0), m.value("digest", "?").c_str());
   }
-  std::string wall;
-  if (timing) {
-    wall =
-        fmt("Last invocation: %.1f s wall, %d jobs, shard %s, %d runs run, %d kept.",
-            timing->value("wall_s", 0.0), timing->value("jobs", 0),
-            timing->value("shard", "?").c_str(), timing->value("ran", 0), timing->value("kept", 0));
-    const size_t n = timing->contains("history") ? (*timing)["history"].size() : 1;
+  if (st.timing) {
+    const json& t = *st.timing;
+    f.wall = formatted("Last invocation: %.1f s wall, %d jobs, shard %s, %d runs run, %d kept.",
+                       t.value("wall_s", 0.0), t.value("jobs", 0), t.value("shard", "?").c_str(),
+                       t.value("ran", 0), t.value("kept", 0));
+    const size_t n = t.contains("history") ? t["history"].size() : 1;
     if (n > 1)
-      wall += fmt(" All %zu recorded invocations: %.1f s wall (killed ones are not recorded).", n,
-                  timing->value("total_wall_s", 0.0));
+      f.wall +=
+          formatted(" All %zu recorded invocations: %.1f s wall (killed ones are not recorded).", n,
+                    t.value("total_wall_s", 0.0));
   }
-  const std::string deadline =
-      c.hasDeadline() ? fmt("%.3g s (wall-clock)", *c.solver_deadline_s)
-                      : std::string("none (offline: outcomes depend on the seed alone)");
-  const std::string mmd_note =
+  f.deadline = c.hasDeadline() ? formatted("%.3g s (wall-clock)", *c.solver_deadline_s)
+                               : std::string("none (offline: outcomes depend on the seed alone)");
+  std::string planners;
+  for (const std::string& p : c.mmd_planners) planners += (planners.empty() ? "" : ", ") + p;
+  f.mmd_note =
       "Featurisation: each run's obstacle trajectories (px - px(0), py) over the whole episode, "
       "flattened (all obstacles). Sets: Monte Carlo runs of " +
-      [&] {
-        std::string s;
-        for (const std::string& p : c.mmd_planners) s += (s.empty() ? "" : ", ") + p;
-        return s;
-      }() +
+      planners +
       "; 'a vs b' compares the even-indexed runs of a with the odd-indexed runs of b (so a vs a "
       "is two independent sets). RBF kernel, bandwidth l by the median heuristic over the "
       "scenario's pooled vectors. MMD (biased) = sqrt of the biased V-statistic MMD^2; the "
       "unbiased U-statistic MMD^2 can be negative.";
+  return f;
+}
 
-  // index.html
+// Everything the two documents show, in the order they show it.
+struct ReportContent {
+  std::string name, description;
+  StudyFacts facts;
+  Table claims, mmd, groups;
+  std::vector<Figure> figures;
+  std::string ns_note;  // empty when the N_s figure is there
+};
+
+std::string indexHtml(const ReportContent& r) {
   std::string h =
       "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>drcmpc study " +
-      html(c.name) +
+      html(r.name) +
       "</title>\n<style>\nbody{font-family:Helvetica,Arial,sans-serif;max-width:1100px;margin:2em "
       "auto;padding:0 1em;color:#222}\ntable{border-collapse:collapse;margin:1em "
       "0;font-size:13px}\nth,td{border:1px solid #ccc;padding:4px 8px;text-align:left;vertical-"
@@ -387,45 +425,74 @@ ReportResult writeReport(const fs::path& dir) {
       "f2dede}\ntd.na{background:#f5f5f5;color:#777}\nfigure{margin:1.5em 0}\nfigcaption{font-"
       "size:13px;color:#444;max-width:900px}\nsvg{max-width:100%;height:auto}\n</style></"
       "head><body>\n";
-  h += "<h1>Study " + html(c.name) + "</h1>\n<p>" + html(c.description) + "</p>\n";
-  h += "<p>" + html(facts) + ". Model: " + html(model) + ". Solver deadline " + html(deadline) +
-       ". " + html(wall) + "</p>\n";
+  h += "<h1>Study " + html(r.name) + "</h1>\n<p>" + html(r.description) + "</p>\n";
+  h += "<p>" + html(r.facts.runs) + ". Model: " + html(r.facts.model) + ". Solver deadline " +
+       html(r.facts.deadline) + ". " + html(r.facts.wall) + "</p>\n";
   h += "<h2>Claims of the paper</h2>\n<p>Each verdict is computed from this study's data "
        "(claims: docs/problem.md section 8; criteria: docs/study.md, study/claims.h).</p>\n" +
-       htmlTable(claim_table);
-  h += "<h2>MMD between obstacle behaviours (tab:divergence)</h2>\n" + htmlTable(mmd_table) +
-       "<p>" + html(mmd_note) + "</p>\n";
+       htmlTable(r.claims);
+  h += "<h2>MMD between obstacle behaviours (tab:divergence)</h2>\n" + htmlTable(r.mmd) + "<p>" +
+       html(r.facts.mmd_note) + "</p>\n";
   h += "<h2>Figures</h2>\n";
-  for (const Figure& f : figures)
+  for (const Figure& f : r.figures)
     h += "<figure id=\"" + f.id + "\">\n" + f.svg_inline + "<figcaption>" + html(f.caption) +
          "</figcaption>\n</figure>\n";
-  if (!ns_note.empty()) h += "<p id=\"solvetime-ns-note\">" + html(ns_note) + "</p>\n";
-  h += "<h2>Per group</h2>\n" + htmlTable(groups) + "</body></html>\n";
+  if (!r.ns_note.empty()) h += "<p id=\"solvetime-ns-note\">" + html(r.ns_note) + "</p>\n";
+  h += "<h2>Per group</h2>\n" + htmlTable(r.groups) + "</body></html>\n";
+  return h;
+}
 
-  // report.md
-  std::string m = "# Study " + c.name + "\n\n" + c.description + "\n\n" + facts +
-                  ". Model: " + model + ". Solver deadline " + deadline + ". " + wall + "\n\n";
+// The figures are the SVG files beside report.md.
+std::string reportMarkdown(const ReportContent& r) {
+  std::string m = "# Study " + r.name + "\n\n" + r.description + "\n\n" + r.facts.runs +
+                  ". Model: " + r.facts.model + ". Solver deadline " + r.facts.deadline + ". " +
+                  r.facts.wall + "\n\n";
   m += "## Claims of the paper\n\nEach verdict is computed from this study's data (claims: "
        "docs/problem.md section 8; criteria: docs/study.md, study/claims.h).\n\n" +
-       mdTable(claim_table);
-  m += "\n## MMD between obstacle behaviours (tab:divergence)\n\n" + mdTable(mmd_table) + "\n" +
-       mmd_note + "\n\n## Figures\n\n";
+       mdTable(r.claims);
+  m += "\n## MMD between obstacle behaviours (tab:divergence)\n\n" + mdTable(r.mmd) + "\n" +
+       r.facts.mmd_note + "\n\n## Figures\n\n";
+  for (const Figure& f : r.figures) {
+    const std::string file = f.id + ".svg";
+    m += "### " + f.title + "\n\n![" + f.title + "](" + file + ")\n\n" + f.caption + "\n\n";
+  }
+  if (!r.ns_note.empty()) m += r.ns_note + "\n\n";
+  m += "## Per group\n\n" + mdTable(r.groups);
+  return m;
+}
+
+}  // namespace
+
+ReportResult writeReport(const fs::path& dir) {
+  const Study st = readStudy(dir);
+  ReportContent content{st.config.name,
+                        st.config.description,
+                        studyFacts(st),
+                        claimTable(st),
+                        mmdTableOf(st),
+                        groupTable(st),
+                        {},
+                        ""};
+  addTrajectoryFigures(st, content.figures);
+  addMinDistanceFigures(st, content.figures);
+  addSolveTimeFigures(st, content.figures);
+  content.ns_note = addNsSweepFigure(st, content.figures);
+
+  const fs::path out = dir / "report";
+  fs::create_directories(out);
   ReportResult result;
-  for (const Figure& f : figures) {
+  for (const Figure& f : content.figures) {
     const std::string file = f.id + ".svg";
     writeFileAtomically((out / file).string(), f.svg_file);
     result.figures.push_back(file);
-    m += "### " + f.title + "\n\n![" + f.title + "](" + file + ")\n\n" + f.caption + "\n\n";
   }
-  if (!ns_note.empty()) m += ns_note + "\n\n";
-  m += "## Per group\n\n" + mdTable(groups);
   result.index_html = out / "index.html";
   result.markdown = out / "report.md";
-  writeFileAtomically(result.index_html.string(), h);
-  writeFileAtomically(result.markdown.string(), m);
-  result.rows = static_cast<int>(rows.size());
-  result.study_runs = static_cast<int>(all.size());
-  result.claims = claims;
+  writeFileAtomically(result.index_html.string(), indexHtml(content));
+  writeFileAtomically(result.markdown.string(), reportMarkdown(content));
+  result.rows = static_cast<int>(st.rows.size());
+  result.study_runs = static_cast<int>(st.all.size());
+  result.claims = st.claims;
   return result;
 }
 

@@ -6,6 +6,7 @@
 
 #include "study/claims.h"
 #include "study/stats.h"
+#include "study/text_format.h"
 
 namespace drcmpc {
 namespace {
@@ -45,6 +46,14 @@ const ClaimResult& claim(const std::vector<ClaimResult>& all, const std::string&
   for (const ClaimResult& c : all)
     if (c.id == id) return c;
   throw std::runtime_error("no claim " + id);
+}
+
+// The evidence and report texts are formatted without a fixed buffer: a long one is whole.
+TEST(TextFormat, ALongTextIsNeverCutOff) {
+  const std::string long_name(5000, 'x');
+  const std::string text = formatted("%s: %.3f m, %d runs", long_name.c_str(), 1.25, 7);
+  EXPECT_EQ(text, long_name + ": 1.250 m, 7 runs");
+  EXPECT_EQ(formatted("%s", ""), "");
 }
 
 TEST(Stats, SpearmanAndLinearFit) {
