@@ -5,3 +5,11 @@ if(DRCMPC_BUILD_SERVICE)
   add_subdirectory(browser)  # the dashboard, against the real service
   add_subdirectory(container)  # docker/Dockerfile with podman
 endif()
+
+# The README's deterministic tables are what the current build measures: the script trains the
+# default model and runs the nine Scenario I episodes (a few minutes on 2 cores; a high COST
+# starts it early, beside the rest of the suite).
+add_test(NAME readme.figures
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/readme-figures.sh --check README.md)
+set_tests_properties(readme.figures PROPERTIES
+  ENVIRONMENT "DRCMPC_BIN=$<TARGET_FILE:drcmpc>" COST 40000 TIMEOUT 1200)
