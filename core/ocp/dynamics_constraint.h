@@ -13,9 +13,9 @@ namespace drcmpc {
 class DynamicsConstraint final : public ConstraintSet {
  public:
   DynamicsConstraint(const OcpLayout& layout, const BicycleModel& model)
-      : L_(layout), model_(model) {}
+      : layout_(layout), model_(model) {}
   std::string name() const override { return "dynamics"; }
-  int rows() const override { return 4 * L_.horizon; }
+  int rows() const override { return 4 * layout_.horizon; }
   void setInitialState(const State& x0) { x0_ = x0; }
   void bounds(Eigen::Ref<Eigen::VectorXd> lo, Eigen::Ref<Eigen::VectorXd> hi) const override {
     lo.setZero();
@@ -30,10 +30,11 @@ class DynamicsConstraint final : public ConstraintSet {
 
  private:
   State stateAt(const Eigen::VectorXd& x, int k) const {
-    return k == 0 ? x0_ : State(x.segment<4>(L_.x(k, 0)));
+    return k == 0 ? x0_ : State(x.segment<4>(layout_.x(k, 0)));
   }
-  int varOf(int k, int j) const { return j < 4 ? L_.x(k, j) : L_.u(k, j - 4); }  // k >= 1 for x
-  OcpLayout L_;
+  // The variable index of column j of step k's [x u] (k >= 1 for x).
+  int varOf(int k, int j) const { return j < 4 ? layout_.x(k, j) : layout_.u(k, j - 4); }
+  OcpLayout layout_;
   BicycleModel model_;
   State x0_ = State::Zero();
 };

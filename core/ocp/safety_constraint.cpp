@@ -11,69 +11,69 @@ void stackPlan(const OcpLayout& L, const Eigen::VectorXd& x, int n, Eigen::Vecto
 
 SafetyConstraint::SafetyConstraint(const OcpLayout& layout, int obstacle,
                                    const ObstaclePredictor& predictor)
-    : L_(layout), obstacle_(obstacle), pred_(predictor) {}
+    : layout_(layout), obstacle_(obstacle), pred_(predictor) {}
 
 const Eigen::VectorXd& SafetyConstraint::plan(const Eigen::VectorXd& x, int i) const {
-  stackPlan(L_, x, pred_.dependence(i), plan_);
+  stackPlan(layout_, x, pred_.dependence(i), plan_);
   return plan_;
 }
 
 std::vector<int> SafetyConstraint::blockIndices(int i) const {
   std::vector<int> idx;
   for (int k = 1; k <= pred_.dependence(i); ++k) {
-    idx.push_back(L_.x(k, kPx));
-    idx.push_back(L_.x(k, kPy));
+    idx.push_back(layout_.x(k, kPx));
+    idx.push_back(layout_.x(k, kPy));
   }
-  idx.push_back(L_.x(i, kPx));
-  idx.push_back(L_.x(i, kPy));
+  idx.push_back(layout_.x(i, kPx));
+  idx.push_back(layout_.x(i, kPy));
   return idx;
 }
 
 void SafetyConstraint::bounds(Eigen::Ref<Eigen::VectorXd> lo,
                               Eigen::Ref<Eigen::VectorXd> hi) const {
   lo.setConstant(-std::numeric_limits<double>::infinity());
-  hi.setConstant(-d_safe_);
+  hi.setConstant(-squared_safe_distance_);
 }
 
 void SafetyConstraint::values(const Eigen::VectorXd& x, Eigen::Ref<Eigen::VectorXd> g) const {
-  for (int i = 1; i <= L_.horizon; ++i) {
+  for (int i = 1; i <= layout_.horizon; ++i) {
     const Eigen::Vector2d q = pred_.mean(i, plan(x, i), nullptr);
-    g[i - 1] = -(x.segment<2>(L_.x(i, kPx)) - q).squaredNorm();
-    if (L_.soft) g[i - 1] -= x[L_.slack(obstacle_, i)];
+    g[i - 1] = -(x.segment<2>(layout_.x(i, kPx)) - q).squaredNorm();
+    if (layout_.soft) g[i - 1] -= x[layout_.slack(obstacle_, i)];
   }
 }
 
 void SafetyConstraint::jacobianStructure(std::vector<SparseEntry>& out) const {
-  for (int i = 1; i <= L_.horizon; ++i) {
+  for (int i = 1; i <= layout_.horizon; ++i) {
     for (int v : blockIndices(i)) out.push_back({i - 1, v});
-    if (L_.soft) out.push_back({i - 1, L_.slack(obstacle_, i)});
+    if (layout_.soft) out.push_back({i - 1, layout_.slack(obstacle_, i)});
   }
 }
 
 void SafetyConstraint::jacobianValues(const Eigen::VectorXd& x, double* v) const {
   int n = 0;
-  for (int i = 1; i <= L_.horizon; ++i) {
-    const Eigen::Vector2d r = x.segment<2>(L_.x(i, kPx)) - pred_.mean(i, plan(x, i), &dq_);
+  for (int i = 1; i <= layout_.horizon; ++i) {
+    const Eigen::Vector2d r = x.segment<2>(layout_.x(i, kPx)) - pred_.mean(i, plan(x, i), &dq_);
     const Eigen::VectorXd d_plan = 2.0 * dq_.transpose() * r;  // d(-||r||^2)/dplan
     for (Eigen::Index k = 0; k < d_plan.size(); ++k) v[n++] = d_plan[k];
     v[n++] = -2.0 * r[0];
     v[n++] = -2.0 * r[1];
-    if (L_.soft) v[n++] = -1.0;
+    if (layout_.soft) v[n++] = -1.0;
   }
 }
 
 void SafetyConstraint::hessianStructure(std::vector<SparseEntry>& out) const {
-  for (int i = 1; i <= L_.horizon; ++i) appendLowerBlock(blockIndices(i), out);
+  for (int i = 1; i <= layout_.horizon; ++i) appendLowerBlock(blockIndices(i), out);
 }
 
 void SafetyConstraint::hessianValues(const Eigen::VectorXd& x,
                                      const Eigen::Ref<const Eigen::VectorXd>& lambda,
                                      double* v) const {
   int n = 0;
-  for (int i = 1; i <= L_.horizon; ++i) {
+  for (int i = 1; i <= layout_.horizon; ++i) {
     const int np = 2 * pred_.dependence(i);
     const Eigen::VectorXd& p = plan(x, i);
-    const Eigen::Vector2d r = x.segment<2>(L_.x(i, kPx)) - pred_.mean(i, p, &dq_);
+    const Eigen::Vector2d r = x.segment<2>(layout_.x(i, kPx)) - pred_.mean(i, p, &dq_);
     // g = -r^T r with r = p(i) - q(plan):  d2g = -2 Jr^T Jr + 2 sum_m r_m d2q_m
     Jr_.resize(2, np + 2);
     Jr_.leftCols(np) = -dq_;

@@ -18,8 +18,10 @@ class SafetyConstraint final : public ConstraintSet {
  public:
   SafetyConstraint(const OcpLayout& layout, int obstacle, const ObstaclePredictor& predictor);
   std::string name() const override { return "safety[" + std::to_string(obstacle_) + "]"; }
-  int rows() const override { return L_.horizon; }
-  void setSafeDistance(double d_safe) { d_safe_ = d_safe; }
+  int rows() const override { return layout_.horizon; }
+  void setSquaredSafeDistance(double squared_distance) {
+    squared_safe_distance_ = squared_distance;
+  }
   void bounds(Eigen::Ref<Eigen::VectorXd> lo, Eigen::Ref<Eigen::VectorXd> hi) const override;
   void values(const Eigen::VectorXd& x, Eigen::Ref<Eigen::VectorXd> g) const override;
   void jacobianStructure(std::vector<SparseEntry>& out) const override;
@@ -32,10 +34,10 @@ class SafetyConstraint final : public ConstraintSet {
   // [p(1); ...; p(n)] for the predictor's dependence n at step i.
   const Eigen::VectorXd& plan(const Eigen::VectorXd& x, int i) const;
   std::vector<int> blockIndices(int i) const;  // [plan vars..., px(i), py(i)]
-  OcpLayout L_;
+  OcpLayout layout_;
   int obstacle_;
   const ObstaclePredictor& pred_;
-  double d_safe_ = 0.5;
+  double squared_safe_distance_ = 0.5;
   mutable Eigen::VectorXd plan_;
   mutable Eigen::MatrixXd dq_, Hq_, H_, Jr_;
 };

@@ -22,7 +22,7 @@ struct CostWeights {
 
 class TrackingCost final : public CostTerm {
  public:
-  TrackingCost(const OcpLayout& layout, const CostWeights& w) : L_(layout), w_(w) {}
+  TrackingCost(const OcpLayout& layout, const CostWeights& w) : layout_(layout), w_(w) {}
   std::string name() const override { return "tracking_cost"; }
   void setParameters(const Eigen::Vector2d& u_prev, const Eigen::Vector4d& x_ref) {
     u_prev_ = u_prev;
@@ -34,8 +34,10 @@ class TrackingCost final : public CostTerm {
   void hessianValues(const Eigen::VectorXd& x, double scale, double* vals) const override;
 
  private:
-  const Eigen::Vector4d& Q(int k) const { return k == L_.horizon - 1 ? w_.Q_terminal : w_.Q_stage; }
-  OcpLayout L_;
+  const Eigen::Vector4d& Q(int k) const {
+    return k == layout_.horizon - 1 ? w_.Q_terminal : w_.Q_stage;
+  }
+  OcpLayout layout_;
   CostWeights w_;
   Eigen::Vector2d u_prev_ = Eigen::Vector2d::Zero();
   Eigen::Vector4d x_ref_ = Eigen::Vector4d::Zero();
@@ -46,7 +48,7 @@ class TrackingCost final : public CostTerm {
 // rho exceeds the constraints' multipliers.
 class L1PenaltyCost final : public CostTerm {
  public:
-  L1PenaltyCost(const OcpLayout& layout, double rho) : L_(layout), rho_(rho) {}
+  L1PenaltyCost(const OcpLayout& layout, double rho) : layout_(layout), rho_(rho) {}
   std::string name() const override { return "l1_penalty"; }
   double value(const Eigen::VectorXd& x) const override;
   void addGradient(const Eigen::VectorXd& x, Eigen::Ref<Eigen::VectorXd> grad) const override;
@@ -54,7 +56,7 @@ class L1PenaltyCost final : public CostTerm {
   void hessianValues(const Eigen::VectorXd&, double, double*) const override {}
 
  private:
-  OcpLayout L_;
+  OcpLayout layout_;
   double rho_;
 };
 

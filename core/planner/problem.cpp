@@ -34,14 +34,14 @@ void warmHardFromSoft(Instance& inst) {
 
 PlannerProblems::PlannerProblems(PlannerKind kind, const PlannerConfig& config,
                                  std::shared_ptr<const FittedCkme> m)
-    : kind_(kind), c_(config), model_(std::move(m)) {
+    : kind_(kind), config_(config), model_(std::move(m)) {
   std::string err;
-  if (!c_.solver.isValid(&err)) throw std::invalid_argument("solver options: " + err);
+  if (!config_.solver.isValid(&err)) throw std::invalid_argument("solver options: " + err);
   if (kind_ != PlannerKind::Nmpc && !model_)
     throw std::invalid_argument(std::string(toString(kind_)) + " needs a CKME model");
-  if (model_ && model_->horizon() != c_.horizon)
+  if (model_ && model_->horizon() != config_.horizon)
     throw std::invalid_argument("model horizon " + std::to_string(model_->horizon()) +
-                                " differs from the planner's " + std::to_string(c_.horizon));
+                                " differs from the planner's " + std::to_string(config_.horizon));
 }
 
 void PlannerProblems::resetWarmStart() {
@@ -61,7 +61,7 @@ Instance& PlannerProblems::instance(int n_obs) {
   auto inst = std::make_unique<Instance>();
   for (int o = 0; o < n_obs; ++o) {
     if (kind_ == PlannerKind::Nmpc)
-      inst->predictors.push_back(std::make_unique<ConstantVelocityPredictor>(c_.model.dt));
+      inst->predictors.push_back(std::make_unique<ConstantVelocityPredictor>(config_.model.dt));
     else
       inst->predictors.push_back(std::make_unique<CkmePredictor>(model_));
   }
@@ -86,7 +86,7 @@ double PlannerProblems::minimumRadius() const {
 }
 
 void PlannerProblems::buildProblem(Instance& inst, Problem& p, int n_obs, bool soft) {
-  const int N = c_.horizon;
+  const int N = config_.horizon;
   std::vector<int> ranks;
   if (lifted())
     for (int i = 1; i <= N; ++i) ranks.push_back(static_cast<int>(model_->dr(i).phi.cols()));
@@ -96,10 +96,10 @@ void PlannerProblems::buildProblem(Instance& inst, Problem& p, int n_obs, bool s
   Eigen::VectorXd& lo = p.nlp->lowerBounds();
   Eigen::VectorXd& hi = p.nlp->upperBounds();
   for (int k = 0; k < N; ++k) {
-    lo.segment<2>(L.u(k, 0)) = c_.control_bounds.lo;
-    hi.segment<2>(L.u(k, 0)) = c_.control_bounds.hi;
-    lo.segment<4>(L.x(k + 1, 0)) = c_.state_bounds.lo;
-    hi.segment<4>(L.x(k + 1, 0)) = c_.state_bounds.hi;
+    lo.segment<2>(L.u(k, 0)) = config_.control_bounds.lo;
+    hi.segment<2>(L.u(k, 0)) = config_.control_bounds.hi;
+    lo.segment<4>(L.x(k + 1, 0)) = config_.state_bounds.lo;
+    hi.segment<4>(L.x(k + 1, 0)) = config_.state_bounds.hi;
   }
   // Wide boxes on the DR certificate variables only restrict the certificates (conservative) and
   // keep Ipopt from drifting along directions the bound does not care about.
@@ -111,18 +111,18 @@ void PlannerProblems::buildProblem(Instance& inst, Problem& p, int n_obs, bool s
   for (int o = 0; o < n_obs && soft; ++o)
     for (int i = 1; i <= N; ++i) lo[L.slack(o, i)] = 0.0;
 
-  p.cost = p.nlp->addCost(std::make_unique<TrackingCost>(L, c_.weights));
-  if (soft) p.nlp->addCost(std::make_unique<L1PenaltyCost>(L, c_.soft_penalty));
-  if (L.hasDr() && c_.dr_certificate_regularization > 0.0)
+  p.cost = p.nlp->addCost(std::make_unique<TrackingCost>(L, config_.weights));
+  if (soft) p.nlp->addCost(std::make_unique<L1PenaltyCost>(L, config_.soft_penalty));
+  if (L.hasDr() && config_.dr_certificate_regularization > 0.0)
     p.nlp->addCost(
-        std::make_unique<CertificateRegularization>(L, c_.dr_certificate_regularization));
-  p.dynamics = p.nlp->addConstraintSet(std::make_unique<DynamicsConstraint>(L, c_.model));
+        std::make_unique<CertificateRegularization>(L, config_.dr_certificate_regularization));
+  p.dynamics = p.nlp->addConstraintSet(std::make_unique<DynamicsConstraint>(L, config_.model));
   addSafetySets(inst, p, n_obs);
   p.nlp->finalize();
-  SolverOptions options = c_.solver;
+  SolverOptions options = config_.solver;
   if (lifted()) {
-    options.mu_strategy = c_.dr_mu_strategy;
-    options.max_iterations = std::min(c_.solver.max_iterations, c_.dr_max_iterations);
+    options.mu_strategy = config_.dr_mu_strategy;
+    options.max_iterations = std::min(config_.solver.max_iterations, config_.dr_max_iterations);
   }
   p.solver = std::make_unique<IpoptSolver>(*p.nlp, options);
 
@@ -169,94 +169,100 @@ void PlannerProblems::setRowSuccessors(Problem& p) {
   }
 }
 
-void PlannerProblems::setParameters(Problem& p, const PlanRequest& r, double d_safe, double alpha,
-                                    double v_ref, const Eigen::MatrixXd& eps) {
+void PlannerProblems::setParameters(Problem& p, const PlanRequest& r, double squared_safe_distance,
+                                    double alpha, double v_ref, const Eigen::MatrixXd& eps) {
   // px's target is irrelevant with the ego's default weights (0 on px); a goal sets both.
   const double x_target = r.goal ? (*r.goal)[0] : r.ego[kPx];
-  const double y_target = r.goal ? (*r.goal)[1] : r.y_ref.value_or(c_.y_ref);
+  const double y_target = r.goal ? (*r.goal)[1] : r.y_ref.value_or(config_.y_ref);
   p.cost->setParameters(r.u_prev, Eigen::Vector4d(x_target, y_target, 0.0, v_ref));
   p.dynamics->setInitialState(r.ego);
   // x(1)'s position follows from x(0) alone (forward Euler): when x(0) heads across py's bound
   // no control can keep py(1) inside it, and with theta >= 0 py cannot decrease afterwards.
   // Widen py's box at every step to include py(1) so that the problem stays feasible and
   // the planner can steer back to straight; the road bound holds again as soon as it can.
-  const StateBox box = requestStateBox(c_, r.ego);
+  const StateBox box = requestStateBox(config_, r.ego);
   for (int k = 1; k <= p.layout.horizon; ++k) {
     const int v = p.layout.x(k, kPy);
     p.nlp->lowerBounds()[v] = box.lo[kPy];
     p.nlp->upperBounds()[v] = box.hi[kPy];
   }
-  for (SafetyConstraint* s : p.safety) s->setSafeDistance(d_safe);
+  for (SafetyConstraint* s : p.safety) s->setSquaredSafeDistance(squared_safe_distance);
   for (size_t o = 0; o < p.dr.size(); ++o)
-    p.dr[o]->setParameters(d_safe, alpha, eps.row(static_cast<Eigen::Index>(o)).transpose());
+    p.dr[o]->setParameters(squared_safe_distance, alpha,
+                           eps.row(static_cast<Eigen::Index>(o)).transpose());
   for (size_t o = 0; o < p.dr_condensed.size(); ++o)
-    p.dr_condensed[o]->setParameters(
-        d_safe, alpha, eps.row(static_cast<Eigen::Index>(o)).transpose(), c_.dr_smoothing_gap);
+    p.dr_condensed[o]->setParameters(squared_safe_distance, alpha,
+                                     eps.row(static_cast<Eigen::Index>(o)).transpose(),
+                                     config_.dr_smoothing_gap);
 }
 
-bool PlannerProblems::startPoint(Problem& p, const PlanRequest& r, Instance& inst, double d_safe,
-                                 bool allow_warm) {
+bool PlannerProblems::startPoint(Problem& p, const PlanRequest& r, Instance& inst,
+                                 double squared_safe_distance, bool allow_warm) {
   const OcpLayout& L = p.layout;
   const int N = L.horizon;
   const Eigen::Vector4d scale(1.0, 1.0, 0.2, 1.0);  // [m, m, rad, m/s] per unit of radius
   const bool warm =
-      allow_warm && p.has_last && c_.solver.warm_start &&
-      ((r.ego - p.last_x1).cwiseAbs().cwiseQuotient(scale).maxCoeff() <= c_.warm_start_radius);
-  PrimalDual& pt = p.point;
+      allow_warm && p.has_last && config_.solver.warm_start &&
+      ((r.ego - p.last_x1).cwiseAbs().cwiseQuotient(scale).maxCoeff() <= config_.warm_start_radius);
+  PrimalDual& start = p.point;
   if (warm) {
     auto shift = [](Eigen::VectorXd& v, const std::vector<int>& succ) {
       const Eigen::VectorXd old = v;
       for (size_t k = 0; k < succ.size(); ++k) v[static_cast<Eigen::Index>(k)] = old[succ[k]];
     };
-    shift(pt.x, p.var_successor);
-    shift(pt.z_L, p.var_successor);
-    shift(pt.z_U, p.var_successor);
-    shift(pt.lambda, p.row_successor);
+    shift(start.x, p.var_successor);
+    shift(start.z_L, p.var_successor);
+    shift(start.z_U, p.var_successor);
+    shift(start.lambda, p.row_successor);
     // The step the shift leaves open: hold the last control and propagate the model.
-    const State xN = pt.x.segment<4>(L.x(N, 0));
-    pt.x.segment<4>(L.x(N, 0)) = c_.model.step(xN, pt.x.segment<2>(L.u(N - 1, 0)))
-                                     .cwiseMax(c_.state_bounds.lo)
-                                     .cwiseMin(c_.state_bounds.hi);
+    const State xN = start.x.segment<4>(L.x(N, 0));
+    start.x.segment<4>(L.x(N, 0)) = config_.model.step(xN, start.x.segment<2>(L.u(N - 1, 0)))
+                                        .cwiseMax(config_.state_bounds.lo)
+                                        .cwiseMin(config_.state_bounds.hi);
   } else {
-    pt.x.setZero(L.size());
-    pt.has_multipliers = false;
+    start.x.setZero(L.size());
+    start.has_multipliers = false;
     State x = r.ego;
     const Control u = r.u_prev;
     for (int k = 0; k < N; ++k) {
-      pt.x.segment<2>(L.u(k, 0)) = u;
-      x = c_.model.step(x, u).cwiseMax(c_.state_bounds.lo).cwiseMin(c_.state_bounds.hi);
-      pt.x.segment<4>(L.x(k + 1, 0)) = x;
+      start.x.segment<2>(L.u(k, 0)) = u;
+      x = config_.model.step(x, u)
+              .cwiseMax(config_.state_bounds.lo)
+              .cwiseMin(config_.state_bounds.hi);
+      start.x.segment<4>(L.x(k + 1, 0)) = x;
     }
-    for (DrCvarConstraint* d : p.dr) d->initialGuess(pt.x);
+    for (DrCvarConstraint* d : p.dr) d->initialGuess(start.x);
     if (L.soft) {
       // Each slack starts at its row's violation (plus a margin), so that the start is feasible.
       Eigen::VectorXd plan, g;
       for (int o = 0; o < L.obstacles; ++o) {
         if (L.hasDr()) {
           const DrCvarConstraint& d = *p.dr[static_cast<size_t>(o)];
-          for (int i = 1; i <= N; ++i) pt.x[L.slack(o, i)] = 0.0;
+          for (int i = 1; i <= N; ++i) start.x[L.slack(o, i)] = 0.0;
           g.resize(d.rows());
-          d.values(pt.x, g);
+          d.values(start.x, g);
           for (int i = 1; i <= N; ++i)
-            pt.x[L.slack(o, i)] = std::max(g[d.rowOfStep(i)], 0.0) + 1e-3;
+            start.x[L.slack(o, i)] = std::max(g[d.rowOfStep(i)], 0.0) + 1e-3;
           continue;
         }
         if (!p.dr_condensed.empty()) {
           const DrCondensedConstraint& d = *p.dr_condensed[static_cast<size_t>(o)];
-          for (int i = 1; i <= N; ++i) pt.x[L.slack(o, i)] = 0.0;
+          for (int i = 1; i <= N; ++i) start.x[L.slack(o, i)] = 0.0;
           g.resize(d.rows());
-          d.values(pt.x, g);
+          d.values(start.x, g);
           // A row without a minimiser (NaN) starts with a unit slack; Ipopt moves away from it.
           for (int i = 1; i <= N; ++i)
-            pt.x[L.slack(o, i)] = (std::isfinite(g[i - 1]) ? std::max(g[i - 1], 0.0) : 1.0) + 1e-3;
+            start.x[L.slack(o, i)] =
+                (std::isfinite(g[i - 1]) ? std::max(g[i - 1], 0.0) : 1.0) + 1e-3;
           continue;
         }
         for (int i = 1; i <= N; ++i) {
-          const ObstaclePredictor& pr = *inst.predictors[static_cast<size_t>(o)];
-          stackPlan(L, pt.x, pr.dependence(i), plan);
+          const ObstaclePredictor& predictor = *inst.predictors[static_cast<size_t>(o)];
+          stackPlan(L, start.x, predictor.dependence(i), plan);
           const double gap =
-              d_safe - (pt.x.segment<2>(L.x(i, kPx)) - pr.mean(i, plan, nullptr)).squaredNorm();
-          pt.x[L.slack(o, i)] = std::max(gap, 0.0) + 1e-3;
+              squared_safe_distance -
+              (start.x.segment<2>(L.x(i, kPx)) - predictor.mean(i, plan, nullptr)).squaredNorm();
+          start.x[L.slack(o, i)] = std::max(gap, 0.0) + 1e-3;
         }
       }
     }
@@ -282,8 +288,9 @@ Eigen::MatrixXd PlannerProblems::distanceToDistributions(const Problem& p,
 }
 
 void PlannerProblems::fillPlan(const Problem& p, const Instance& inst, const PlanRequest& r,
-                               double d_safe, double alpha, const Eigen::VectorXd& eps,
-                               const Eigen::MatrixXd& eps_eff, PlanResponse& out) {
+                               double squared_safe_distance, double alpha,
+                               const Eigen::VectorXd& eps, const Eigen::MatrixXd& eps_eff,
+                               PlanResponse& out) {
   const OcpLayout& L = p.layout;
   const Eigen::VectorXd& x = p.point.x;
   const int N = L.horizon;
@@ -301,11 +308,11 @@ void PlannerProblems::fillPlan(const Problem& p, const Instance& inst, const Pla
   Eigen::VectorXd plan;
   out.obstacles.clear();
   for (int o = 0; o < L.obstacles; ++o) {
-    const ObstaclePredictor& pr = *inst.predictors[static_cast<size_t>(o)];
-    ObstaclePrediction pred{r.obstacles[static_cast<size_t>(o)].id, pr.name(), {}};
+    const ObstaclePredictor& predictor = *inst.predictors[static_cast<size_t>(o)];
+    ObstaclePrediction pred{r.obstacles[static_cast<size_t>(o)].id, predictor.name(), {}};
     for (int i = 1; i <= N; ++i) {
-      stackPlan(L, x, pr.dependence(i), plan);
-      pred.predicted.push_back(pr.mean(i, plan, nullptr));
+      stackPlan(L, x, predictor.dependence(i), plan);
+      pred.predicted.push_back(predictor.mean(i, plan, nullptr));
     }
     out.obstacles.push_back(std::move(pred));
   }
@@ -325,7 +332,7 @@ void PlannerProblems::fillPlan(const Problem& p, const Instance& inst, const Pla
       const Eigen::MatrixXd ph = dr.Y.rowwise() + cp.base(i).transpose();
       CertifiedBoundInput in;
       in.c = (ph.rowwise() - x.segment<2>(L.x(i, kPx)).transpose()).rowwise().squaredNorm();
-      in.c = (d_safe - in.c.array()).matrix();
+      in.c = (squared_safe_distance - in.c.array()).matrix();
       in.beta = model_->sampleWeights(model_->step(i).beta(z));
       in.phi = dr.phi;
       in.epsilon = eps_eff(o, i - 1);
@@ -367,10 +374,10 @@ Eigen::MatrixXd PlannerProblems::safetyAllowance(const Problem& p, const Instanc
   Eigen::VectorXd plan;
   Eigen::MatrixXd dq;
   for (size_t o = 0; o < p.safety.size(); ++o) {
-    const ObstaclePredictor& pr = *inst.predictors[o];
+    const ObstaclePredictor& predictor = *inst.predictors[o];
     for (int i = 1; i <= L.horizon; ++i) {
-      stackPlan(L, p.point.x, pr.dependence(i), plan);
-      const Eigen::Vector2d r = p.point.x.segment<2>(L.x(i, kPx)) - pr.mean(i, plan, &dq);
+      stackPlan(L, p.point.x, predictor.dependence(i), plan);
+      const Eigen::Vector2d r = p.point.x.segment<2>(L.x(i, kPx)) - predictor.mean(i, plan, &dq);
       // d(-||r||^2) = -2 r^T (dp - dq dplan); every position moves by at most `move`.
       const Eigen::VectorXd plan_move = move.replicate(plan.size() / 2, 1);
       const Eigen::Vector2d dr =

@@ -61,15 +61,15 @@ class PlannerProblems {
   PlannerProblems(PlannerKind kind, const PlannerConfig& config,
                   std::shared_ptr<const FittedCkme> model);
   PlannerKind kind() const { return kind_; }
-  const PlannerConfig& config() const { return c_; }
+  const PlannerConfig& config() const { return config_; }
   const std::shared_ptr<const FittedCkme>& model() const { return model_; }
   // DRCMPC with the certificate variables in the NLP (PlannerConfig::dr_formulation). With the
   // paper's radius as given (dr_radius_reaches_distributions false) the ball may hold no
   // distribution, where a condensed row has no value (the lifted rows are vacuous there): that
   // configuration always uses the lifted form.
   bool lifted() const {
-    return kind_ == PlannerKind::Drcmpc &&
-           (c_.dr_formulation == DrFormulation::Lifted || !c_.dr_radius_reaches_distributions);
+    return kind_ == PlannerKind::Drcmpc && (config_.dr_formulation == DrFormulation::Lifted ||
+                                            !config_.dr_radius_reaches_distributions);
   }
   // How much the widened radius grows with the distance to the distributions: the condensed
   // rows are undefined (the inner problem unbounded) where the ball holds no distribution, so
@@ -83,18 +83,19 @@ class PlannerProblems {
   // Forget every previous solution: the next solves start cold.
   void resetWarmStart();
 
-  void setParameters(Problem& p, const PlanRequest& r, double d_safe, double alpha, double v_ref,
-                     const Eigen::MatrixXd& eps);
+  void setParameters(Problem& p, const PlanRequest& r, double squared_safe_distance, double alpha,
+                     double v_ref, const Eigen::MatrixXd& eps);
   // Fills p.point with a start; returns whether it is a warm start.
-  bool startPoint(Problem& p, const PlanRequest& r, Instance& inst, double d_safe, bool allow_warm);
+  bool startPoint(Problem& p, const PlanRequest& r, Instance& inst, double squared_safe_distance,
+                  bool allow_warm);
   // Per obstacle and step: the MMD distance from the CKME embedding at the start point's plan
   // to the nearest distribution (core/risk/simplex_distance.h).
   Eigen::MatrixXd distanceToDistributions(const Problem& p, const Instance& inst) const;
   // The plan at p's solution: controls, states (x(0) = r.ego), predictions, cost, largest slack,
   // and for DRCMPC the exact certified bound per obstacle and step.
-  void fillPlan(const Problem& p, const Instance& inst, const PlanRequest& r, double d_safe,
-                double alpha, const Eigen::VectorXd& eps, const Eigen::MatrixXd& eps_eff,
-                PlanResponse& out);
+  void fillPlan(const Problem& p, const Instance& inst, const PlanRequest& r,
+                double squared_safe_distance, double alpha, const Eigen::VectorXd& eps,
+                const Eigen::MatrixXd& eps_eff, PlanResponse& out);
   // NMPC, CMPC: per obstacle and step, each point safety row's value minus its upper bound at
   // p's solution (> 0: violated), with the row's slack (soft problems) or without it.
   Eigen::MatrixXd safetyExcess(const Problem& p, bool with_slack) const;
@@ -111,7 +112,7 @@ class PlannerProblems {
   void setRowSuccessors(Problem& p);
 
   PlannerKind kind_;
-  PlannerConfig c_;
+  PlannerConfig config_;
   std::shared_ptr<const FittedCkme> model_;
   std::map<int, std::unique_ptr<Instance>> instances_;
   CertifiedBoundSolver bound_solver_;  // reused: no allocation per certified bound

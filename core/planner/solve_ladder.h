@@ -38,7 +38,7 @@ namespace drcmpc {
 // One validated request with its parameters resolved against the configuration.
 struct Situation {
   PlanRequest request;  // x(0) and u_prev clamped into their boxes
-  double d_safe = 0.5;
+  double d_safe = 0.5;  // [m^2] the squared safety distance (the request field's name)
   double alpha = 0.1;
   double v_ref = 15.0;
   Eigen::VectorXd epsilon;  // the requested MMD radius per step

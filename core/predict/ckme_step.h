@@ -18,25 +18,25 @@ class CkmeStep {
  public:
   CkmeStep(const CkmeStepData& data, double lambda);
 
-  int samples() const { return static_cast<int>(Z_.rows()); }
-  int contextDim() const { return static_cast<int>(Z_.cols()); }
-  const Eigen::MatrixXd& contexts() const { return Z_; }
-  const Eigen::MatrixXd& outputs() const { return P_; }
+  int samples() const { return static_cast<int>(contexts_.rows()); }
+  int contextDim() const { return static_cast<int>(contexts_.cols()); }
+  const Eigen::MatrixXd& contexts() const { return contexts_; }
+  const Eigen::MatrixXd& outputs() const { return outputs_; }
   const RbfKernel& inputKernel() const { return kernel_; }
   double outputLengthScale() const { return output_length_scale_; }
   // (K_Z + N_s lambda I)^{-1}: maps k(z) to beta(z).
-  const Eigen::MatrixXd& weightMap() const { return A_inv_; }
+  const Eigen::MatrixXd& weightMap() const { return weight_map_; }
   // W = (K_Z + N_s lambda I)^{-1} P: maps k(z) to the mean output.
-  const Eigen::MatrixXd& meanMap() const { return W_; }
+  const Eigen::MatrixXd& meanMap() const { return mean_map_; }
 
   void kernelVector(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::VectorXd& k) const {
-    kernel_.vector(Z_, z, k);
+    kernel_.vector(contexts_, z, k);
   }
   Eigen::VectorXd beta(const Eigen::Ref<const Eigen::VectorXd>& z) const;
   Eigen::Vector2d meanOutput(const Eigen::Ref<const Eigen::VectorXd>& z) const;
 
  private:
-  Eigen::MatrixXd Z_, P_, A_inv_, W_;
+  Eigen::MatrixXd contexts_, outputs_, weight_map_, mean_map_;
   RbfKernel kernel_;
   double output_length_scale_;
 };

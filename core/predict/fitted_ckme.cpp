@@ -78,8 +78,8 @@ void CkmePredictor::meanHessian(int i, const Eigen::Ref<const Eigen::VectorXd>& 
   const CkmeStep& st = ckme_->step(i);
   context(i, plan, z_);
   st.kernelVector(z_, k_);
-  c_ = st.meanMap() * weights;
-  st.inputKernel().weightedHessian(st.contexts(), z_, k_, c_, Hz_);
+  output_weights_ = st.meanMap() * weights;
+  st.inputKernel().weightedHessian(st.contexts(), z_, k_, output_weights_, Hz_);
   H = Hz_.block(2, 2, 2 * (i - 1), 2 * (i - 1));
 }
 

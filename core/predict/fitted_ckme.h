@@ -77,7 +77,7 @@ class CkmePredictor final : public ObstaclePredictor {
   std::vector<Eigen::Vector2d> base_;
   Eigen::Vector2d p0_ = Eigen::Vector2d::Zero();
   // Workspace: predictors belong to one planner, used by one thread.
-  mutable Eigen::VectorXd z_, k_, c_;
+  mutable Eigen::VectorXd z_, k_, output_weights_;
   mutable Eigen::MatrixXd G_, Hz_;
 };
 

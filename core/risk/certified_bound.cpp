@@ -109,7 +109,7 @@ class BarrierSolver {
   // path (lambda_j < 0: B = -inf; lambda_j = 0: a free direction of zero cost).
   bool zeroRadiusInClosedForm(Outcome<S>& out);
 
-  const Vec* c_ = nullptr;
+  const Vec* losses_ = nullptr;
   const Vec* beta_ = nullptr;
   const Mat* phi_ = nullptr;
   int m_ = 0, r_ = 0, k_ = 0, ny_ = 0, n_ = 0;
@@ -144,7 +144,7 @@ class BarrierSolver {
 
 template <typename S>
 void BarrierSolver<S>::setUp(const Vec& c, const Vec& beta, const Mat& phi, S eps, S alpha) {
-  c_ = &c;
+  losses_ = &c;
   beta_ = &beta;
   phi_ = &phi;
   m_ = static_cast<int>(phi.rows());
@@ -224,7 +224,7 @@ bool BarrierSolver<S>::slacks(S t, S g0, const Vec& w, S s, Vec& u, Vec& sa, Vec
                               S& cone) const {
   u.noalias() = (*phi_) * w;
   u.array() += g0;
-  sa = u - *c_;
+  sa = u - *losses_;
   sa.array() -= t;
   se = u;
   if (!((sa.array() > 0).all() && (se.array() > 0).all())) return false;
@@ -485,7 +485,7 @@ S BarrierSolver<S>::tailMean(const Vec& mu) const {
   S remaining = alpha_, tail = 0;
   for (const int j : order_) {
     const S take = std::min(mu(j), remaining);
-    tail += take * (*c_)(j);
+    tail += take * (*losses_)(j);
     remaining -= take;
     if (remaining <= 0) break;
   }
@@ -518,16 +518,16 @@ bool BarrierSolver<S>::zeroRadiusInClosedForm(Outcome<S>& out) {
   out.mu /= out.mu.sum();
   // Minimiser: t = -VaR, u_j = (c_j + t)_+, and (g0, w) = Q1 R1^{-T} P^T u.
   out.dbound_dc.setZero(m_);
-  S remaining = alpha_, var = (*c_)(order_[0]);
+  S remaining = alpha_, var = (*losses_)(order_[0]);
   for (const int j : order_) {
     if (remaining <= 0) break;
     const S take = std::min(out.mu(j), remaining);
     out.dbound_dc(j) = take / alpha_;
     remaining -= take;
-    var = (*c_)(j);
+    var = (*losses_)(j);
   }
   t_ = -var;
-  u_ = (c_->array() + t_).cwiseMax(S(0)).matrix();
+  u_ = (losses_->array() + t_).cwiseMax(S(0)).matrix();
   mu_cert_ = qr_.colsPermutation().transpose() * u_;
   r1.transpose().solveInPlace(mu_cert_);
   dgw_.noalias() = q_.leftCols(m_) * mu_cert_;

@@ -9,11 +9,11 @@ namespace drcmpc {
 
 DrCvarConstraint::DrCvarConstraint(const OcpLayout& layout, int obstacle,
                                    const CkmePredictor& predictor)
-    : L_(layout),
+    : layout_(layout),
       obstacle_(obstacle),
       pred_(predictor),
       eps_(Eigen::VectorXd::Zero(layout.horizon)) {
-  for (int i = 1; i <= L_.horizon; ++i) {
+  for (int i = 1; i <= layout_.horizon; ++i) {
     step_row_.push_back(rows_);
     rows_ += 2 * samples(i) + 1;
   }
@@ -27,23 +27,23 @@ void DrCvarConstraint::bounds(Eigen::Ref<Eigen::VectorXd> lo,
                               Eigen::Ref<Eigen::VectorXd> hi) const {
   lo.setConstant(-std::numeric_limits<double>::infinity());
   hi.setZero();
-  for (int i = 1; i <= L_.horizon; ++i)
-    hi.segment(rowOfStep(i) + 1, samples(i)).setConstant(-d_safe_);
+  for (int i = 1; i <= layout_.horizon; ++i)
+    hi.segment(rowOfStep(i) + 1, samples(i)).setConstant(-squared_safe_distance_);
 }
 
 void DrCvarConstraint::values(const Eigen::VectorXd& x, Eigen::Ref<Eigen::VectorXd> g) const {
-  for (int i = 1; i <= L_.horizon; ++i) {
+  for (int i = 1; i <= layout_.horizon; ++i) {
     const DrStepData& dr = pred_.ckme().dr(i);
     const int m = samples(i), r = static_cast<int>(dr.phi.cols()), row = rowOfStep(i);
-    const auto w = x.segment(L_.drW(obstacle_, i, 0), r);
-    const double t = x[L_.drT(obstacle_, i)], g0 = x[L_.drG0(obstacle_, i)];
+    const auto w = x.segment(layout_.drW(obstacle_, i, 0), r);
+    const double t = x[layout_.drT(obstacle_, i)], g0 = x[layout_.drG0(obstacle_, i)];
     const double norm = std::sqrt(w.squaredNorm() + kEta * kEta);
-    stackPlan(L_, x, i - 1, plan_);
+    stackPlan(layout_, x, i - 1, plan_);
     pred_.context(i, plan_, z_);
     pred_.ckme().step(i).kernelVector(z_, k_);
     g[row] = g0 + dr.e.dot(w) + k_.dot(dr.M * w) + eps_[i - 1] * norm - alpha_ * t;
-    if (L_.soft) g[row] -= x[L_.slack(obstacle_, i)];
-    const Eigen::Vector2d p = x.segment<2>(L_.x(i, kPx));
+    if (layout_.soft) g[row] -= x[layout_.slack(obstacle_, i)];
+    const Eigen::Vector2d p = x.segment<2>(layout_.x(i, kPx));
     const Eigen::Vector2d base = pred_.base(i);
     for (int j = 0; j < m; ++j) {
       const double f = dr.phi.row(j).dot(w);
@@ -54,22 +54,22 @@ void DrCvarConstraint::values(const Eigen::VectorXd& x, Eigen::Ref<Eigen::Vector
 }
 
 void DrCvarConstraint::jacobianStructure(std::vector<SparseEntry>& out) const {
-  for (int i = 1; i <= L_.horizon; ++i) {
+  for (int i = 1; i <= layout_.horizon; ++i) {
     const int m = samples(i), r = static_cast<int>(pred_.ckme().dr(i).phi.cols());
-    const int row = rowOfStep(i), W = L_.drW(obstacle_, i, 0);
-    const int T = L_.drT(obstacle_, i), G0 = L_.drG0(obstacle_, i);
+    const int row = rowOfStep(i), W = layout_.drW(obstacle_, i, 0);
+    const int T = layout_.drT(obstacle_, i), G0 = layout_.drG0(obstacle_, i);
     for (int k = 1; k < i; ++k) {
-      out.push_back({row, L_.x(k, kPx)});
-      out.push_back({row, L_.x(k, kPy)});
+      out.push_back({row, layout_.x(k, kPx)});
+      out.push_back({row, layout_.x(k, kPy)});
     }
     for (int j = 0; j < r; ++j) out.push_back({row, W + j});
     out.push_back({row, T});
     out.push_back({row, G0});
-    if (L_.soft) out.push_back({row, L_.slack(obstacle_, i)});
+    if (layout_.soft) out.push_back({row, layout_.slack(obstacle_, i)});
     for (int j = 0; j < m; ++j) {
       const int b = row + 1 + j;
-      out.push_back({b, L_.x(i, kPx)});
-      out.push_back({b, L_.x(i, kPy)});
+      out.push_back({b, layout_.x(i, kPx)});
+      out.push_back({b, layout_.x(i, kPy)});
       out.push_back({b, T});
       out.push_back({b, G0});
       for (int q = 0; q < r; ++q) out.push_back({b, W + q});
@@ -84,12 +84,12 @@ void DrCvarConstraint::jacobianStructure(std::vector<SparseEntry>& out) const {
 
 void DrCvarConstraint::jacobianValues(const Eigen::VectorXd& x, double* v) const {
   int n = 0;
-  for (int i = 1; i <= L_.horizon; ++i) {
+  for (int i = 1; i <= layout_.horizon; ++i) {
     const DrStepData& dr = pred_.ckme().dr(i);
     const CkmeStep& st = pred_.ckme().step(i);
     const int m = samples(i), r = static_cast<int>(dr.phi.cols());
-    const auto w = x.segment(L_.drW(obstacle_, i, 0), r);
-    stackPlan(L_, x, i - 1, plan_);
+    const auto w = x.segment(layout_.drW(obstacle_, i, 0), r);
+    stackPlan(layout_, x, i - 1, plan_);
     pred_.context(i, plan_, z_);
     st.kernelVector(z_, k_);
     // (A): d/dplan = G_plan^T M w, d/dw = e + M^T k
@@ -104,8 +104,8 @@ void DrCvarConstraint::jacobianValues(const Eigen::VectorXd& x, double* v) const
     for (int q = 0; q < r; ++q) v[n++] = d_w[q];
     v[n++] = -alpha_;
     v[n++] = 1.0;
-    if (L_.soft) v[n++] = -1.0;
-    const Eigen::Vector2d p = x.segment<2>(L_.x(i, kPx));
+    if (layout_.soft) v[n++] = -1.0;
+    const Eigen::Vector2d p = x.segment<2>(layout_.x(i, kPx));
     const Eigen::Vector2d base = pred_.base(i);
     for (int j = 0; j < m; ++j) {
       const Eigen::Vector2d d = p - base - dr.Y.row(j).transpose();
@@ -123,18 +123,18 @@ void DrCvarConstraint::jacobianValues(const Eigen::VectorXd& x, double* v) const
 }
 
 void DrCvarConstraint::hessianStructure(std::vector<SparseEntry>& out) const {
-  for (int i = 1; i <= L_.horizon; ++i) {
-    const int r = static_cast<int>(pred_.ckme().dr(i).phi.cols()), W = L_.drW(obstacle_, i, 0);
+  for (int i = 1; i <= layout_.horizon; ++i) {
+    const int r = static_cast<int>(pred_.ckme().dr(i).phi.cols()), W = layout_.drW(obstacle_, i, 0);
     std::vector<int> plan_idx;
     for (int k = 1; k < i; ++k) {
-      plan_idx.push_back(L_.x(k, kPx));
-      plan_idx.push_back(L_.x(k, kPy));
+      plan_idx.push_back(layout_.x(k, kPx));
+      plan_idx.push_back(layout_.x(k, kPy));
     }
     appendLowerBlock(plan_idx, out);  // (A): plan x plan
     for (int a : plan_idx)
       for (int q = 0; q < r; ++q) out.push_back(lowerEntry(a, W + q));  // (A): plan x w
-    out.push_back({L_.x(i, kPx), L_.x(i, kPx)});                        // (B): -2 I on p(i)
-    out.push_back({L_.x(i, kPy), L_.x(i, kPy)});
+    out.push_back({layout_.x(i, kPx), layout_.x(i, kPx)});              // (B): -2 I on p(i)
+    out.push_back({layout_.x(i, kPy), layout_.x(i, kPy)});
     std::vector<int> w_idx;
     for (int q = 0; q < r; ++q) w_idx.push_back(W + q);
     appendLowerBlock(w_idx, out);  // (A): eps * Hessian of the smoothed norm
@@ -145,15 +145,15 @@ void DrCvarConstraint::hessianValues(const Eigen::VectorXd& x,
                                      const Eigen::Ref<const Eigen::VectorXd>& lambda,
                                      double* v) const {
   int n = 0;
-  for (int i = 1; i <= L_.horizon; ++i) {
+  for (int i = 1; i <= layout_.horizon; ++i) {
     const DrStepData& dr = pred_.ckme().dr(i);
     const CkmeStep& st = pred_.ckme().step(i);
     const int m = samples(i), r = static_cast<int>(dr.phi.cols()), row = rowOfStep(i);
     const double lA = lambda[row];
-    const auto w = x.segment(L_.drW(obstacle_, i, 0), r);
+    const auto w = x.segment(layout_.drW(obstacle_, i, 0), r);
     if (i > 1) {
       const int np = 2 * (i - 1);
-      stackPlan(L_, x, i - 1, plan_);
+      stackPlan(layout_, x, i - 1, plan_);
       pred_.context(i, plan_, z_);
       st.kernelVector(z_, k_);
       Mw_.noalias() = dr.M * w;
@@ -175,22 +175,22 @@ void DrCvarConstraint::hessianValues(const Eigen::VectorXd& x,
 }
 
 void DrCvarConstraint::initialGuess(Eigen::VectorXd& x) const {
-  for (int i = 1; i <= L_.horizon; ++i) {
+  for (int i = 1; i <= layout_.horizon; ++i) {
     const DrStepData& dr = pred_.ckme().dr(i);
     const int r = static_cast<int>(dr.phi.cols());
     const Eigen::MatrixXd ph = samplePositions(i);
-    const Eigen::Vector2d p = x.segment<2>(L_.x(i, kPx));
+    const Eigen::Vector2d p = x.segment<2>(layout_.x(i, kPx));
     double cmax = -std::numeric_limits<double>::infinity();
     for (Eigen::Index j = 0; j < ph.rows(); ++j)
-      cmax = std::max(cmax, d_safe_ - (p - ph.row(j).transpose()).squaredNorm());
+      cmax = std::max(cmax, squared_safe_distance_ - (p - ph.row(j).transpose()).squaredNorm());
     // With w = 0 the rows need max(cmax + t, 0) <= g0 <= alpha t - eps eta: choose t in the
     // middle of that interval when it exists (a strictly feasible start), else t = 0.
     const double t_lo = eps_[i - 1] * kEta / alpha_;
     const double t_hi = cmax < 0.0 ? -cmax / (1.0 - alpha_) : -1.0;
     const double t = t_hi > t_lo ? 0.5 * (t_lo + t_hi) : 0.0;
-    x.segment(L_.drW(obstacle_, i, 0), r).setZero();
-    x[L_.drT(obstacle_, i)] = t;
-    x[L_.drG0(obstacle_, i)] =
+    x.segment(layout_.drW(obstacle_, i, 0), r).setZero();
+    x[layout_.drT(obstacle_, i)] = t;
+    x[layout_.drG0(obstacle_, i)] =
         std::max(cmax + t, 0.0) + (t_hi > t_lo ? 0.25 * alpha_ * (t_hi - t_lo) : 0.1);
   }
 }

@@ -27,8 +27,9 @@ class DrCvarConstraint final : public ConstraintSet {
   DrCvarConstraint(const OcpLayout& layout, int obstacle, const CkmePredictor& predictor);
   std::string name() const override { return "dr_cvar[" + std::to_string(obstacle_) + "]"; }
   int rows() const override { return rows_; }
-  void setParameters(double d_safe, double alpha, const Eigen::VectorXd& epsilon_per_step) {
-    d_safe_ = d_safe;
+  void setParameters(double squared_safe_distance, double alpha,
+                     const Eigen::VectorXd& epsilon_per_step) {
+    squared_safe_distance_ = squared_safe_distance;
     alpha_ = alpha;
     eps_ = epsilon_per_step;
   }
@@ -49,13 +50,13 @@ class DrCvarConstraint final : public ConstraintSet {
   void initialGuess(Eigen::VectorXd& x) const;
 
  private:
-  OcpLayout L_;
+  OcpLayout layout_;
   int obstacle_;
   const CkmePredictor& pred_;
   int rows_ = 0;
   std::vector<int> step_row_;
   static constexpr double kEta = 1e-3;  // norm smoothing [-]
-  double d_safe_ = 0.5, alpha_ = 0.1;
+  double squared_safe_distance_ = 0.5, alpha_ = 0.1;
   Eigen::VectorXd eps_;
   mutable Eigen::VectorXd plan_, z_, k_, Mw_;
   mutable Eigen::MatrixXd G_, Hz_;

@@ -17,14 +17,15 @@ double quantile(std::vector<double> values, double q) {
 }
 
 EpisodeSummary summarizeEpisode(const std::vector<StepRecord>& steps,
-                                const std::vector<State>& final_states, double d_safe, double dt) {
+                                const std::vector<State>& final_states,
+                                double squared_safe_distance, double dt) {
   EpisodeSummary s;
   s.steps = static_cast<int>(steps.size());
   s.final_states = final_states;
   const size_t n_obs = final_states.empty() ? 0 : final_states.size() - 1;
   s.min_distance.assign(n_obs, std::numeric_limits<double>::infinity());
   s.first_violation_t.assign(n_obs, std::nullopt);
-  const double threshold = std::sqrt(d_safe) - kViolationTolerance;
+  const double threshold = std::sqrt(squared_safe_distance) - kViolationTolerance;
   auto visit = [&](const std::vector<State>& x, double t) {
     for (size_t o = 0; o < n_obs && o + 1 < x.size(); ++o) {
       const double d = (x[0].head<2>() - x[o + 1].head<2>()).norm();

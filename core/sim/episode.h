@@ -48,14 +48,15 @@ struct Episode {
   int model_version = 0;
   std::uint64_t seed = 0;
   double dt = 0.1;
-  double d_safe = 0.5;
+  double d_safe = 0.5;  // [m^2] the squared safety distance (the scenario field's name)
   std::vector<StepRecord> steps;
   EpisodeSummary summary;
 };
 
 // Distances, violation times and solve statistics of recorded steps (final_states appended).
 EpisodeSummary summarizeEpisode(const std::vector<StepRecord>& steps,
-                                const std::vector<State>& final_states, double d_safe, double dt);
+                                const std::vector<State>& final_states,
+                                double squared_safe_distance, double dt);
 
 // The summary table drcmpc simulate and drcmpc-client drive print: scenario, planner and seed,
 // per obstacle its behaviour, minimum distance and first violation, the statuses counted, solve
