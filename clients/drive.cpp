@@ -22,11 +22,12 @@
 #include "io/atomic_file.h"
 #include "io/episode_log.h"
 #include "io/json_field_error.h"
-#include "io/model_store.h"
 #include "io/plan_json.h"
 #include "io/planner_config_json.h"
 #include "io/scenario_json.h"
-#include "service/dds_convert.h"
+#include "wire/client_id.h"
+#include "wire/dds_convert.h"
+#include "wire/model_ref.h"
 
 namespace drcmpc::clients {
 namespace {
@@ -170,39 +171,13 @@ std::string makeClientId() {
   return buf;
 }
 
-// The characters DDS filtering allows (dds_plan_client.h), for both transports alike.
-bool validClientId(const std::string& id) {
-  return !id.empty() && id.size() <= 200 && std::all_of(id.begin(), id.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == ':' ||
-           c == '-';
-  });
-}
-
-unsigned long long wholeNumber(const Args& a, const char* name, unsigned long long fallback,
-                               unsigned long long max) {
-  if (!a.has(name)) return fallback;
-  const std::string s = a.get(name);
-  if (s.empty() || s.size() > 18 || s.find_first_not_of("0123456789") != std::string::npos ||
-      std::stoull(s) > max)
-    usage(std::string(name) + " must be a whole number <= " + std::to_string(max) + ", got '" + s +
-          "'");
-  return std::stoull(s);
-}
-
-// NAME or NAME@VERSION as the service reads it (service/model_ref.h), checked here so that a
+// NAME or NAME@VERSION as the service reads it (wire/model_ref.h), checked here so that a
 // typo is an option error rather than a refusal at step 0.
 void checkModelRef(const std::string& ref) {
-  const auto at = ref.find('@');
   try {
-    ModelStore::validateName(ref.substr(0, at));
-  } catch (const StoreError& e) {
-    usage("--model: " + std::string(e.what()));
-  }
-  if (at != std::string::npos) {
-    const std::string v = ref.substr(at + 1);
-    if (v.empty() || v.size() > 9 || v.find_first_not_of("0123456789") != std::string::npos ||
-        std::stoi(v) < 1)
-      usage("--model: the version after '@' must be a whole number >= 1, got '" + v + "'");
+    wire::parseModelRef(ref);
+  } catch (const FieldError& e) {
+    usage("--" + std::string(e.what()));
   }
 }
 
@@ -222,17 +197,16 @@ int driveCommand(const Args& a) {
   const std::string url = a.get("--http", "http://127.0.0.1:8080");
   if (url.rfind("http://", 0) != 0 && url.rfind("https://", 0) != 0)
     usage("--http must be a URL like http://127.0.0.1:8080, got '" + url + "'");
-  const int domain = a.has("--domain") ? number("--domain", a.get("--domain")) : 0;
+  const int domain = static_cast<int>(countOption(a, "--domain", 0, 999999999));
   if (domain > 232) usage("--domain must be a DDS domain id in [0, 232], got " + a.get("--domain"));
   const std::string profile = ddsProfile(a);
   if (via == "dds" && !fs::is_regular_file(profile))
     usage("--profile: no such file '" + profile + "'");
-  const int timeout_ms =
-      a.has("--timeout-ms") ? number("--timeout-ms", a.get("--timeout-ms")) : 30000;
+  const int timeout_ms = static_cast<int>(countOption(a, "--timeout-ms", 30000, 999999999));
   if (timeout_ms < 1) usage("--timeout-ms must be >= 1");
   const std::string client_id = a.has("--client-id") ? a.get("--client-id") : makeClientId();
-  if (!validClientId(client_id))
-    usage("--client-id must be 1-200 characters of [A-Za-z0-9_.:-], got '" + client_id + "'");
+  if (!wire::isValidClientId(client_id))
+    usage("--client-id must be " + std::string(wire::kClientIdRule) + ", got '" + client_id + "'");
 
   EgoPolicy ego;
   try {
@@ -256,9 +230,9 @@ int driveCommand(const Args& a) {
   if (a.has("--model")) checkModelRef(model);
 
   SimulationOptions opt;
-  opt.seed = wholeNumber(a, "--seed", 1, 999999999999999999ull);
+  opt.seed = countOption(a, "--seed", 1, 999999999999999999ull);
   if (a.has("--steps")) {
-    opt.steps = static_cast<int>(wholeNumber(a, "--steps", 0, 100000));
+    opt.steps = static_cast<int>(countOption(a, "--steps", 0, 100000));
     if (*opt.steps < 1) usage("--steps must be >= 1");
   }
   if (a.has("--behavior")) {

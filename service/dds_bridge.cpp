@@ -3,8 +3,9 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <stdexcept>
 
-#include "service/api_error.h"
-#include "service/dds_convert.h"
+#include "io/json_field_error.h"
+#include "wire/client_id.h"
+#include "wire/dds_convert.h"
 
 namespace drcmpc::service {
 
@@ -46,7 +47,7 @@ void DdsBridge::on_data_available(DataReader* reader) {
   SampleInfo info;
   while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data) continue;
-    dds::WireRequest wire = dds::fromMsg(sample);
+    WireRequest wire = dds::fromMsg(sample);
     const std::string client_id = wire.client_id;
     const std::string request_id = wire.request.request_id;
     if (!accepting_) {
@@ -60,10 +61,11 @@ void DdsBridge::on_data_available(DataReader* reader) {
     call.client_id = client_id;
     call.blocking = false;  // this is Fast DDS's receive thread
     try {
-      if (!wire.model.empty()) call.model = parseModelRef(wire.model);
-    } catch (const ApiError& e) {
+      wire::checkClientId(client_id);
+      if (!wire.model.empty()) call.model = wire::parseModelRef(wire.model);
+    } catch (const FieldError& e) {
       msg::PlanResponseMsg bad =
-          dds::statusMsg(client_id, request_id, "invalid", e.what(), "model");
+          dds::statusMsg(client_id, request_id, "invalid", e.what(), e.field());
       responses_->write(&bad);
       continue;
     }

@@ -10,9 +10,9 @@ add_library(drcmpc_study
   mmd.cpp
   mmd_table.cpp
   stats.cpp
+  text_format.cpp
   claims.cpp
   study_outputs.cpp
-  process_pool.cpp
   study_runner.cpp
   study_merge.cpp
   report/svg.cpp

@@ -16,7 +16,7 @@
 
 #include "clients/dds_plan_client.h"
 #include "clients/http_client.h"
-#include "service/dds_convert.h"
+#include "io/wire_json.h"
 #include "service_process.h"
 #include "service_requests.h"
 
@@ -117,7 +117,7 @@ bool isTiming(const std::string& pointer) {
 }
 
 drcmpc::PlanRequest scenarioOne(const std::string& planner, const std::string& request_id) {
-  return drcmpc::dds::wireRequestFromJson(t::scenarioOneBody(planner, request_id)).request;
+  return drcmpc::wireRequestFromJson(t::scenarioOneBody(planner, request_id)).request;
 }
 
 json planCyclone(const t::ServiceProcess& svc, const std::string& request_id,
