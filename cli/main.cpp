@@ -6,12 +6,14 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "core/planner/planner.h"
+#include "io/json_read.h"
 #include "io/model_json.h"
 #include "io/plan_json.h"
 #include "io/planner_config_json.h"
@@ -69,16 +71,25 @@ int cmdPlan(const Args& a) {
   nlohmann::json req_json;
   try {
     if (a.positional[0] == "-") {
-      req_json = nlohmann::json::parse(std::cin);
+      std::stringstream text;
+      text << std::cin.rdbuf();
+      req_json = drcmpc::json_read::parseStrict(text.str());
     } else {
       std::ifstream in(a.positional[0]);
       if (!in) usage("cannot open " + a.positional[0]);
-      req_json = nlohmann::json::parse(in);
+      std::stringstream text;
+      text << in.rdbuf();
+      req_json = drcmpc::json_read::parseStrict(text.str());
     }
   } catch (const nlohmann::json::parse_error& e) {
     std::cout << nlohmann::json{{"status", "invalid"},
                                 {"field", "request"},
                                 {"message", std::string("request is not valid JSON: ") + e.what()}}
+                     .dump(2)
+              << "\n";
+    return 2;
+  } catch (const FieldError& e) {  // a duplicate key
+    std::cout << nlohmann::json{{"status", "invalid"}, {"field", e.field()}, {"message", e.what()}}
                      .dump(2)
               << "\n";
     return 2;

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -18,6 +19,7 @@
 #include "clients/drive.h"
 #include "clients/http_client.h"
 #include "io/json_field_error.h"
+#include "io/json_read.h"
 #include "service/dds_convert.h"
 
 using namespace drcmpc;
@@ -115,7 +117,7 @@ int cmdPlan(const Args& a) {
   }
   drcmpc::dds::WireRequest wire;
   try {
-    wire = drcmpc::dds::wireRequestFromJson(json::parse(text));
+    wire = drcmpc::dds::wireRequestFromJson(drcmpc::json_read::parseStrict(text));
   } catch (const json::exception& e) {
     usage(a.positional[0] + " is not valid JSON: " + e.what());
   } catch (const FieldError& e) {
@@ -124,7 +126,16 @@ int cmdPlan(const Args& a) {
   }
   if (a.has("--model")) wire.model = a.get("--model");
   const int domain = a.has("--domain") ? number("--domain", a.get("--domain")) : 0;
-  clients::DdsPlanClient client(domain, ddsProfile(a), wire.client_id);
+  std::unique_ptr<clients::DdsPlanClient> dds_client;
+  try {
+    dds_client = std::make_unique<clients::DdsPlanClient>(domain, ddsProfile(a), wire.client_id);
+  } catch (const std::invalid_argument& e) {
+    // A bad client_id is the request's fault, refused here before anything is sent: status 2
+    // like any invalid request (3 is for a service that does not answer).
+    std::fprintf(stderr, "drcmpc-client: client_id: %s\n", e.what());
+    return 2;
+  }
+  clients::DdsPlanClient& client = *dds_client;
   if (!client.waitForService(std::chrono::milliseconds(std::min(timeout_ms, 10000)))) {
     std::fprintf(stderr, "drcmpc-client: no drcmpc-service on DDS domain %d\n", domain);
     return 3;

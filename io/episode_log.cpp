@@ -96,7 +96,7 @@ JsonLines parseJsonLines(const std::string& text, const std::string& source) {
     ++number;
     if (line.empty()) continue;
     try {
-      out.records.push_back(json::parse(line));
+      out.records.push_back(json_read::parseStrict(line));
     } catch (const json::parse_error& e) {
       // Only the last line, unterminated, can be a torn write.
       if (in.peek() == EOF && !ends_with_newline) {
@@ -104,6 +104,8 @@ JsonLines parseJsonLines(const std::string& text, const std::string& source) {
         break;
       }
       throw FieldError(source + ":" + std::to_string(number), std::string("not JSON: ") + e.what());
+    } catch (const FieldError& e) {
+      throw FieldError(source + ":" + std::to_string(number), e.what());
     }
   }
   return out;

@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "io/json_field_error.h"
 
@@ -84,6 +86,74 @@ inline void optionalBool(const json& j, const char* key, const std::string& pref
   }
 }
 
+// Parses JSON text like json::parse, but refuses a key given twice in one object with a
+// FieldError naming its path ("obstacles[0].px"): nlohmann::json keeps the last value silently,
+// so a log reader or proxy that keeps the first would see another request than the one served.
+// Syntax errors are json::parse_error, as from json::parse. Every JSON the service and the
+// command-line tools read goes through here.
+inline json parseStrict(std::string_view text) {
+  struct Level {
+    bool is_object = false;
+    std::set<std::string> keys;
+    std::string key;        // the key being read (objects)
+    std::size_t index = 0;  // the element being read (arrays)
+  };
+  std::vector<Level> levels;
+  auto path = [&levels](const std::string& last) {
+    // Appends, not "[" + std::to_string(k) + "]": GCC 12 warns (-Wrestrict, a false positive).
+    std::string p;
+    for (std::size_t k = 0; k + 1 < levels.size(); ++k) {
+      if (levels[k].is_object) {
+        if (!p.empty()) p += '.';
+        p += levels[k].key;
+      } else {
+        p += '[';
+        p += std::to_string(levels[k].index);
+        p += ']';
+      }
+    }
+    if (!p.empty()) p += '.';
+    p += last;
+    return p;
+  };
+  auto element_done = [&levels] {
+    if (!levels.empty() && !levels.back().is_object) ++levels.back().index;
+  };
+  const json::parser_callback_t check = [&](int, json::parse_event_t event, json& value) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start:
+        levels.push_back(Level{event == json::parse_event_t::object_start, {}, {}, 0});
+        break;
+      case json::parse_event_t::key: {
+        const std::string key = value.get<std::string>();
+        if (!levels.back().keys.insert(key).second)
+          throw FieldError(path(key), "is given twice (a key may appear once in an object)");
+        levels.back().key = key;
+        break;
+      }
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        levels.pop_back();
+        element_done();
+        break;
+      case json::parse_event_t::value:
+        element_done();
+        break;
+    }
+    return true;
+  };
+  return json::parse(text.begin(), text.end(), check);
+}
+
+// A syntax error's description without the text the parser last read ("last read: 'root:x:0'"):
+// a file named in a request may not be the client's to see.
+inline std::string syntaxError(const json::parse_error& e) {
+  std::string what = e.what();
+  if (const auto cut = what.find("; last read:"); cut != std::string::npos) what.erase(cut);
+  return what;
+}
+
 // Parses a whole file; errors name the file (and line/column for syntax errors).
 inline json parseFile(const std::string& path) {
   std::ifstream in(path);
@@ -91,9 +161,9 @@ inline json parseFile(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   try {
-    return json::parse(ss.str());
+    return parseStrict(ss.str());
   } catch (const json::parse_error& e) {
-    throw FieldError("file", "'" + path + "' is not valid JSON: " + e.what());
+    throw FieldError("file", "'" + path + "' is not valid JSON: " + syntaxError(e));
   }
 }
 

@@ -1,4 +1,5 @@
 #include "io/model_json.h"
+#include "io/json_read.h"
 
 #include <fstream>
 #include <sstream>
@@ -142,7 +143,9 @@ CkmeModel loadModelFile(const std::string& path) {
   if (!in) throw FieldError("model", "cannot open '" + path + "'");
   json j;
   try {
-    j = json::parse(in);
+    std::stringstream text;
+    text << in.rdbuf();
+    j = json_read::parseStrict(text.str());
   } catch (const json::parse_error& e) {
     throw FieldError("model", "'" + path + "' is not valid JSON: " + e.what());
   }

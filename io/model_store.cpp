@@ -1,4 +1,5 @@
 #include "io/model_store.h"
+#include "io/json_read.h"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -114,10 +115,12 @@ std::string messageAfterField(const std::string& what, const std::string& field)
 CkmeModel parseModel(const std::string& text, const fs::path& file) {
   json j;
   try {
-    j = json::parse(text);
+    j = json_read::parseStrict(text);
   } catch (const json::exception& e) {
     throw StoreError(Kind::Invalid, "model",
                      "is not valid JSON in " + quoted(file) + " (" + e.what() + ")");
+  } catch (const FieldError& e) {
+    throw StoreError(Kind::Invalid, "model", "in " + quoted(file) + ": " + e.what());
   }
   try {
     return modelFromJson(j);

@@ -4,6 +4,8 @@
 #include <limits>
 #include <set>
 
+#include "io/json_read.h"
+
 namespace drcmpc {
 namespace {
 
@@ -32,7 +34,13 @@ const json& object(const json& obj, const std::string& key, const std::string& f
   return *it;
 }
 
-State stateFrom(const json& j, const std::string& field) {
+// Unknown fields are refused at every level, naming their path ("obstacles[0].vx"): a typo
+// must not silently become a default. `extra` is a further known key (an obstacle's "id").
+State stateFrom(const json& j, const std::string& field, const char* extra = nullptr) {
+  if (extra)
+    json_read::rejectUnknown(j, {"px", "py", "theta", "v", extra}, field);
+  else
+    json_read::rejectUnknown(j, {"px", "py", "theta", "v"}, field);
   return {number(j, "px", field + ".px"), number(j, "py", field + ".py"),
           number(j, "theta", field + ".theta"), number(j, "v", field + ".v")};
 }
@@ -124,6 +132,7 @@ PlanRequest planRequestFromJson(const json& j) {
   r.ego = stateFrom(object(j, "ego", "ego"), "ego");
   if (j.contains("u_prev")) {
     const json& u = object(j, "u_prev", "u_prev");
+    json_read::rejectUnknown(u, {"a", "delta"}, "u_prev");
     r.u_prev = {number(u, "a", "u_prev.a"), number(u, "delta", "u_prev.delta")};
   }
   if (auto it = j.find("obstacles"); it != j.end()) {
@@ -133,16 +142,15 @@ PlanRequest planRequestFromJson(const json& j) {
       const json& ob = (*it)[o];
       if (!ob.is_object()) throw FieldError(f, "must be an object");
       ObstacleObservation obs;
-      obs.id = std::to_string(o);
-      if (auto id = ob.find("id"); id != ob.end()) {
-        if (id->is_string())
-          obs.id = id->get<std::string>();
-        else if (id->is_number_integer())
-          obs.id = std::to_string(id->get<long long>());
-        else
-          throw FieldError(f + ".id", "must be a string or an integer");
-      }
-      obs.state = stateFrom(ob, f);
+      auto id = ob.find("id");
+      if (id == ob.end()) throw FieldError(f + ".id", "is missing (every obstacle needs an id)");
+      if (id->is_string())
+        obs.id = id->get<std::string>();
+      else if (id->is_number_integer())
+        obs.id = std::to_string(id->get<long long>());
+      else
+        throw FieldError(f + ".id", "must be a string or an integer");
+      obs.state = stateFrom(ob, f, "id");
       r.obstacles.push_back(obs);
     }
   }
@@ -150,6 +158,7 @@ PlanRequest planRequestFromJson(const json& j) {
   r.y_ref = optionalNumber(j, "y_ref");
   if (auto it = j.find("goal"); it != j.end() && !it->is_null()) {
     const json& g = object(j, "goal", "goal");
+    json_read::rejectUnknown(g, {"px", "py"}, "goal");
     r.goal = Eigen::Vector2d(number(g, "px", "goal.px"), number(g, "py", "goal.py"));
   }
   r.alpha = optionalNumber(j, "alpha");

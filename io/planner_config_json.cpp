@@ -1,8 +1,10 @@
 #include "io/planner_config_json.h"
+#include "io/json_read.h"
 
 #include <cmath>
 #include <fstream>
 #include <set>
+#include <sstream>
 
 namespace drcmpc {
 namespace {
@@ -174,7 +176,9 @@ PlannerConfig loadPlannerConfigFile(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw FieldError("config", "cannot open '" + path + "'");
   try {
-    return plannerConfigFromJson(json::parse(in));
+    std::stringstream text;
+    text << in.rdbuf();
+    return plannerConfigFromJson(json_read::parseStrict(text.str()));
   } catch (const json::parse_error& e) {
     throw FieldError("config", "'" + path + "' is not valid JSON: " + e.what());
   }

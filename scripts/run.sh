@@ -2,8 +2,9 @@
 # The run command: install dependencies, build, make the default model when it is missing, print
 # the Scenario I demo table, then serve: drcmpc-service --config config/service.json (HTTP on
 # 127.0.0.1:8080, DDS on domain 0 over loopback; the dashboard at /, fed by a demo client) until
-# Ctrl-C. `scripts/run.sh demo` stops after the table. Build output goes to stderr so that the
-# program's own stdout stays clean.
+# Ctrl-C; training and activation need the token in .service-token, made on first start.
+# `scripts/run.sh demo` stops after the table. Build output goes to stderr so that the program's
+# own stdout stays clean.
 set -euo pipefail
 
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -27,4 +28,8 @@ if [[ ! -f dashboard/demo/study/summary.json ]]; then
   nice build/bin/drcmpc study --config config/studies/smoke.json --out dashboard/demo/study --jobs 1 \
     >/dev/null 2>"${TMPDIR:-/tmp}/drcmpc-demo-study.log" &
 fi
-exec build/bin/drcmpc-service --config config/service.json
+# config/service.json sets no token: the service makes one on first start and keeps it in
+# .service-token (git-ignored, readable by its owner only), so that nothing else on this
+# machine, a web page in a local browser included, can train or activate models.
+echo "token: training and activation need 'Authorization: Bearer \$(cat .service-token)'" >&2
+exec build/bin/drcmpc-service --config config/service.json --token-file .service-token

@@ -25,9 +25,12 @@ add_library(drcmpc_service
   api_routes.cpp
   predict_request.cpp
   plan_gateway.cpp
+  http_connection_gate.cpp
+  gated_http_server.cpp
   http_api.cpp
   dds_bridge.cpp
   service.cpp
+  token_file.cpp
 )
 target_include_directories(drcmpc_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drcmpc_service

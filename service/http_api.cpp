@@ -1,12 +1,13 @@
 // Eigen before httplib.h: httplib pulls <resolv.h>, whose _res macro breaks Eigen.
 #include <Eigen/Dense>
-// clang-format off
-#include <httplib.h>
-// clang-format on
+#include "service/gated_http_server.h"  // httplib.h
 
+#include <algorithm>
+#include <cctype>
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <optional>
 
 #include "core/planner/planner.h"
 #include "io/json_field_error.h"
@@ -26,6 +27,7 @@ using Handler = std::function<void(const httplib::Request&, httplib::Response&)>
 
 constexpr std::size_t kMaxClientIdLength = 200;
 constexpr std::size_t kMaxLogPage = 1000;
+constexpr std::size_t kMaxLogPageBytes = 8u << 20;
 
 // Bodies go out uncompressed (the pre-routing handler below drops Accept-Encoding). httplib
 // compresses a body for any client that accepts it, and browsers always accept Brotli, which
@@ -96,14 +98,42 @@ std::string modelNameParam(const httplib::Request& req) {
   return name;
 }
 
+HttpLimits limitsOf(const HttpConfig& h) {
+  HttpLimits l;
+  l.request_timeout_ms = h.request_timeout_ms;
+  l.idle_timeout_ms = h.idle_timeout_ms;
+  l.max_connections = h.max_connections;
+  l.max_connections_per_peer = h.max_connections_per_peer;
+  l.max_header_bytes = h.max_header_bytes;
+  l.body_limit_bytes = h.body_limit_bytes;
+  return l;
+}
+
+// A refusal of the connection gate, as a complete response in the one error format.
+std::string gateRefusal(int status, const std::string& code, const std::string& message,
+                        const std::string& field) {
+  const std::string body = ApiError(status, code, message, field)
+                               .body()
+                               .dump(-1, ' ', false, json::error_handler_t::replace);
+  const char* reason = status == 400   ? "Bad Request"
+                       : status == 408 ? "Request Timeout"
+                       : status == 413 ? "Payload Too Large"
+                       : status == 431 ? "Request Header Fields Too Large"
+                                       : "Service Unavailable";
+  return "HTTP/1.1 " + std::to_string(status) + " " + reason +
+         "\r\nContent-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) +
+         "\r\nConnection: close\r\n" + (status == 503 ? "Retry-After: 1\r\n" : "") + "\r\n" + body;
+}
+
 }  // namespace
 
 struct HttpApi::Impl {
   ServiceContext& ctx;
-  httplib::Server server;
+  GatedServer server;
   int port = 0;
 
-  explicit Impl(ServiceContext& c) : ctx(c) {}
+  explicit Impl(ServiceContext& c)
+      : ctx(c), server(limitsOf(c.config.http), c.config.http.threads, gateRefusal) {}
 
   // Every handler runs inside this: exceptions become the one error format.
   Handler guarded(std::function<void(const httplib::Request&, httplib::Response&)> fn) {
@@ -137,6 +167,32 @@ struct HttpApi::Impl {
                      "this endpoint needs the header 'Authorization: Bearer <token>' with the "
                      "service's token",
                      "Authorization");
+  }
+
+  // A web page open in a local browser can send requests here. A form or a "simple" fetch can
+  // only send text/plain, form or multipart bodies, and an application/json body from another
+  // origin needs a CORS preflight this service never grants; so every POST must say
+  // application/json (415), and one that a browser marks as coming from another origin (Origin
+  // other than this service's own) is refused (403).
+  static std::optional<ApiError> crossSiteRefusal(const httplib::Request& req) {
+    std::string type = req.get_header_value("Content-Type");
+    type = type.substr(0, type.find(';'));
+    type.erase(std::remove_if(type.begin(), type.end(), [](unsigned char c) { return c == ' '; }),
+               type.end());
+    std::transform(type.begin(), type.end(), type.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (type != "application/json")
+      return ApiError(415, "unsupported_media_type",
+                      "Content-Type: POST bodies must be application/json", "Content-Type");
+    if (req.has_header("Origin")) {
+      const std::string origin = req.get_header_value("Origin");
+      if (origin != "http://" + req.get_header_value("Host"))
+        return ApiError(403, "cross_origin",
+                        "Origin: requests from '" + origin.substr(0, 100) +
+                            "' are refused (only the service's own pages may POST)",
+                        "Origin");
+    }
+    return std::nullopt;
   }
 
   json body(const httplib::Request& req) const {
@@ -207,6 +263,7 @@ struct HttpApi::Impl {
 
   void predictRoute(const httplib::Request& req, httplib::Response& res) {
     const PredictRequest p = predictRequestFromJson(body(req));
+    validatePredictRequest(p, ctx.planner_config);
     std::shared_ptr<const ServedModel> model =
         p.model ? ctx.models.resolve(*p.model) : ctx.models.active(ctx.config.models.default_name);
     if (!model)
@@ -343,7 +400,15 @@ struct HttpApi::Impl {
   void logRoute(const httplib::Request& req, httplib::Response& res) {
     const std::uint64_t after = queryNumber(req, "after", 0, 0, ~0ull >> 1);
     const std::size_t limit = queryNumber(req, "limit", 100, 1, kMaxLogPage);
-    const LogPage page = ctx.log.read(after, limit);
+    LogPage page = ctx.log.read(after, limit);
+    // A page stops at about kMaxLogPageBytes (at least one record): a thousand records of
+    // megabytes each (lines written before strings were capped) would be gigabytes.
+    std::size_t bytes = 0, kept = 0;
+    for (; kept < page.records.size(); ++kept) {
+      bytes += page.records[kept].dump(-1, ' ', false, json::error_handler_t::replace).size();
+      if (kept > 0 && bytes > kMaxLogPageBytes) break;
+    }
+    page.records.resize(kept);
     json problems = json::array();
     for (const auto& p : page.problems)
       problems.push_back({{"file", p.file}, {"offset", p.offset}, {"reason", p.reason}});
@@ -444,8 +509,6 @@ struct HttpApi::Impl {
 
   void configure() {
     const HttpConfig& h = ctx.config.http;
-    const int threads = h.threads;
-    server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
     server.set_tcp_nodelay(true);  // else keep-alive clients wait ~40 ms (Nagle + delayed ACK)
     server.set_keep_alive_max_count(static_cast<std::size_t>(h.keep_alive_max_count));
     server.set_payload_max_length(h.body_limit_bytes);
@@ -459,14 +522,23 @@ struct HttpApi::Impl {
       const_cast<httplib::Request&>(req).headers.erase("Accept-Encoding");
       const bool has_body_method =
           req.method == "POST" || req.method == "PUT" || req.method == "PATCH";
+      // A method the path has no route for gets its 405 (or 404), body or not.
+      const auto methods = methodsForPath(req.path);
+      const bool routed = std::find(methods.begin(), methods.end(), req.method) != methods.end();
       if (req.has_header("Transfer-Encoding") ||
-          (has_body_method && !req.has_header("Content-Length"))) {
+          (has_body_method && routed && !req.has_header("Content-Length"))) {
         sendError(res, ApiError(411, "length_required",
                                 "request bodies need a Content-Length header (no chunked "
                                 "transfer encoding)",
                                 "Content-Length"));
         res.set_header("Connection", "close");
         return httplib::Server::HandlerResponse::Handled;
+      }
+      if (req.method == "POST" && routed) {
+        if (auto refusal = crossSiteRefusal(req)) {
+          sendError(res, *refusal);
+          return httplib::Server::HandlerResponse::Handled;
+        }
       }
       return httplib::Server::HandlerResponse::Unhandled;
     });
@@ -531,7 +603,10 @@ int HttpApi::bind() {
   return impl_->port;
 }
 
-void HttpApi::run() { impl_->server.listen_after_bind(); }
+void HttpApi::run() {
+  impl_->server.listen_after_bind();
+  impl_->server.drain();
+}
 
 void HttpApi::stop() { impl_->server.stop(); }
 

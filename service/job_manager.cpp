@@ -2,7 +2,11 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
 
+#include "io/atomic_file.h"
+#include "io/json_read.h"
 #include "service/iso_time.h"
 
 namespace drcmpc::service {
@@ -21,8 +25,52 @@ const char* toString(JobState s) {
   return "?";
 }
 
-JobManager::JobManager(std::size_t max_kept, std::function<void(const JobInfo&)> on_success)
-    : max_kept_(max_kept), on_success_(std::move(on_success)) {
+namespace {
+
+using nlohmann::json;
+
+json recordOf(const JobInfo& j) {
+  return {{"id", j.id},
+          {"kind", j.kind},
+          {"model", j.model},
+          {"state", toString(j.state)},
+          {"progress", j.progress},
+          {"stage", j.stage},
+          {"error", j.error},
+          {"version", j.version ? json(*j.version) : json(nullptr)},
+          {"created", j.created},
+          {"started", j.started},
+          {"finished", j.finished}};
+}
+
+JobInfo jobOf(const json& r) {
+  JobInfo j;
+  j.id = r.at("id").get<std::string>();
+  j.kind = r.at("kind").get<std::string>();
+  j.model = r.at("model").get<std::string>();
+  const std::string state = r.at("state").get<std::string>();
+  j.state = state == "succeeded" ? JobState::Succeeded
+            : state == "failed"  ? JobState::Failed
+            : state == "running" ? JobState::Running
+                                 : JobState::Queued;
+  j.progress = r.at("progress").get<double>();
+  j.stage = r.at("stage").get<std::string>();
+  j.error = r.at("error").get<std::string>();
+  if (!r.at("version").is_null()) j.version = r.at("version").get<int>();
+  j.created = r.at("created").get<std::string>();
+  j.started = r.at("started").get<std::string>();
+  j.finished = r.at("finished").get<std::string>();
+  return j;
+}
+
+}  // namespace
+
+JobManager::JobManager(std::size_t max_kept, std::function<void(const JobInfo&)> on_success,
+                       std::string records_file)
+    : max_kept_(max_kept),
+      records_file_(std::move(records_file)),
+      on_success_(std::move(on_success)) {
+  load();
   char buf[32];
   const auto secs = std::chrono::duration_cast<std::chrono::seconds>(
                         std::chrono::system_clock::now().time_since_epoch())
@@ -47,6 +95,7 @@ JobInfo JobManager::submit(const std::string& kind, const std::string& model, Jo
   order_.push_back(info.id);
   queue_.emplace_back(info.id, std::move(work));
   forget();
+  save();
   wake_.notify_one();
   return info;
 }
@@ -102,6 +151,7 @@ void JobManager::run() {
           j.finished = isoTimeNow();
         }
         queue_.clear();
+        save();
         return;
       }
       id = queue_.front().first;
@@ -111,6 +161,7 @@ void JobManager::run() {
       j.state = JobState::Running;
       j.stage = "starting";
       j.started = isoTimeNow();
+      save();
     }
     const JobProgress progress = [this, &id](double fraction, const std::string& stage) {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -152,6 +203,41 @@ void JobManager::run() {
     }
     j.finished = isoTimeNow();
     forget();
+    save();
+  }
+}
+
+void JobManager::load() {
+  if (records_file_.empty() || !std::filesystem::exists(records_file_)) return;
+  try {
+    const json records = json_read::parseFile(records_file_);
+    for (const json& r : records.at("jobs")) {
+      JobInfo j = jobOf(r);
+      if (j.state == JobState::Queued || j.state == JobState::Running) {
+        j.state = JobState::Failed;
+        j.error = "the service stopped before the job finished";
+        j.finished = isoTimeNow();
+      }
+      if (jobs_.count(j.id)) continue;
+      order_.push_back(j.id);
+      jobs_[j.id] = std::move(j);
+    }
+  } catch (const std::exception& e) {
+    // The jobs are a convenience; a damaged file must not stop the service.
+    std::fprintf(stderr, "drcmpc-service: ignoring the job records in %s: %s\n",
+                 records_file_.c_str(), e.what());
+  }
+  forget();
+}
+
+void JobManager::save() {
+  if (records_file_.empty()) return;
+  json list = json::array();
+  for (const std::string& id : order_) list.push_back(recordOf(jobs_.at(id)));
+  try {
+    writeFileAtomically(records_file_, json{{"jobs", list}}.dump(1) + "\n");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "drcmpc-service: cannot write the job records: %s\n", e.what());
   }
 }
 

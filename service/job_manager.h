@@ -4,8 +4,10 @@
 // only slow everything down). A job is a std::function that reports progress and returns the
 // version it published, so the job system does not depend on what training does.
 //
-// States: queued -> running -> succeeded | failed. Jobs live in memory: after a restart the ids
-// are gone (the store keeps what finished jobs published). At shutdown a running job is
+// States: queued -> running -> succeeded | failed. With a records file, the jobs are also kept
+// there (rewritten atomically at every change of state), so that after a restart a job still
+// reads as what it became: one the restart interrupted reads as failed, not as unknown. At
+// shutdown a running job is
 // cancelled at its next progress report (the report throws JobCancelled), which leaves the
 // store as it was: publishing is the job's last, atomic step.
 #include <condition_variable>
@@ -48,7 +50,9 @@ class JobCancelled : public std::runtime_error {
 class JobManager {
  public:
   // on_success runs on the job thread after the work returned (serve the new version).
-  explicit JobManager(std::size_t max_kept, std::function<void(const JobInfo&)> on_success = {});
+  // records_file: where the jobs are kept across restarts ("" : in memory only).
+  explicit JobManager(std::size_t max_kept, std::function<void(const JobInfo&)> on_success = {},
+                      std::string records_file = "");
   ~JobManager();
   JobManager(const JobManager&) = delete;
   JobManager& operator=(const JobManager&) = delete;
@@ -62,8 +66,11 @@ class JobManager {
  private:
   void run();
   void forget();  // mutex_ held: drop the oldest finished jobs beyond max_kept_
+  void load();    // at start: the jobs of earlier runs
+  void save();    // mutex_ held: write the records file
 
   const std::size_t max_kept_;
+  const std::string records_file_;
   std::function<void(const JobInfo&)> on_success_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;

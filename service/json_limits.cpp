@@ -1,4 +1,5 @@
 #include "service/json_limits.h"
+#include "io/json_read.h"
 
 #include "service/api_error.h"
 
@@ -36,7 +37,7 @@ nlohmann::json parseBodyObject(std::string_view body, int max_depth) {
                    "body");
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(body.begin(), body.end());
+    j = json_read::parseStrict(body);  // FieldError on a duplicate key
   } catch (const nlohmann::json::parse_error& e) {
     throw ApiError(400, "malformed_json",
                    "body is not valid JSON (at byte " + std::to_string(e.byte) + ")", "body");

@@ -13,6 +13,7 @@
 #include "io/model_json.h"
 #include "service/planner_worker.h"
 #include "service/service.h"
+#include "service/token_file.h"
 #include "service/training_worker.h"
 
 using namespace drcmpc;
@@ -22,10 +23,12 @@ namespace {
 const char* kHelp = R"(drcmpc-service - the DRCMPC planning service (HTTP/JSON and Fast DDS)
 
 Usage:
-  drcmpc-service --config CONFIG.json [--ready-file PATH]
+  drcmpc-service --config CONFIG.json [--ready-file PATH] [--token-file PATH]
       CONFIG.json: see config/service.json and docs/service.md.
       --ready-file: once serving, write {"http_port": P, "pid": N} to PATH (atomically); for
       scripts and tests that start the service on port 0.
+      --token-file: when CONFIG.json sets no http.token, use the token in PATH, written there
+      (readable by its owner only) on first use.
   drcmpc-service --help | --version
 Exit status: 0 after a graceful shutdown (SIGINT/SIGTERM), 2 for a bad configuration or
 start-up failure.
@@ -81,7 +84,7 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[k], "--planner-worker-fd") == 0) return workerMain(argc, argv);
     if (std::strcmp(argv[k], "--training-worker-fd") == 0) return trainingMain(argc, argv);
   }
-  std::string config_path, ready_file;
+  std::string config_path, ready_file, token_file;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--help" || a == "-h") {
@@ -92,11 +95,12 @@ int main(int argc, char** argv) {
       std::printf("drcmpc-service %s\n", DRCMPC_VERSION);
       return 0;
     }
-    if ((a == "--config" || a == "--ready-file") && k + 1 < argc) {
-      (a == "--config" ? config_path : ready_file) = argv[++k];
+    const bool valued = a == "--config" || a == "--ready-file" || a == "--token-file";
+    if (valued && k + 1 < argc) {
+      (a == "--config" ? config_path : a == "--ready-file" ? ready_file : token_file) = argv[++k];
       continue;
     }
-    usage(a == "--config" || a == "--ready-file" ? a + " needs a value" : "unknown argument " + a);
+    usage(valued ? a + " needs a value" : "unknown argument " + a);
   }
   if (config_path.empty()) usage("--config CONFIG.json is required");
 
@@ -111,7 +115,15 @@ int main(int argc, char** argv) {
 
   std::unique_ptr<service::Service> svc;
   try {
-    svc = std::make_unique<service::Service>(service::loadServiceConfigFile(config_path));
+    service::ServiceConfig config = service::loadServiceConfigFile(config_path);
+    if (!config.http.token && !token_file.empty()) {
+      config.http.token = service::loadOrCreateToken(token_file);
+      std::fprintf(stderr,
+                   "drcmpc-service: no http.token configured; training and activation need "
+                   "'Authorization: Bearer <the token in %s>'\n",
+                   token_file.c_str());
+    }
+    svc = std::make_unique<service::Service>(std::move(config));
   } catch (const FieldError& e) {
     std::fprintf(stderr, "drcmpc-service: configuration %s: %s\n", config_path.c_str(), e.what());
     return 2;

@@ -2,6 +2,9 @@
 
 #include <cstdio>
 #include <sstream>
+#include <stdexcept>
+
+#include "core/planner/planner.h"
 
 namespace drcmpc::service {
 namespace {
@@ -26,15 +29,35 @@ std::string num(double v) {
   return buf;
 }
 
+// Label values a client chooses (the request's planner, an HTTP method) are mapped onto a fixed
+// set, with every other value counted as "invalid": a label holding a request's string would
+// keep that string, and one more series, for the life of the service (1 MB planner names made
+// /metrics grow by a megabyte a request).
+std::string plannerLabel(const std::string& planner) {
+  try {
+    return toString(plannerKindFromName(planner));
+  } catch (const std::invalid_argument&) {
+    return "invalid";
+  }
+}
+
+std::string methodLabel(const std::string& method) {
+  for (const char* known : {"GET", "HEAD", "POST", "PUT", "PATCH", "DELETE", "OPTIONS"})
+    if (method == known) return method;
+  return "invalid";
+}
+
 }  // namespace
 
 void Metrics::httpRequest(const std::string& route, const std::string& method, int status) {
+  if (status < 100 || status > 599) status = 0;
   std::lock_guard<std::mutex> lock(mutex_);
-  ++http_[{route, method, status}];
+  ++http_[{route, methodLabel(method), status}];
 }
 
-void Metrics::planResponse(const std::string& source, const std::string& planner,
+void Metrics::planResponse(const std::string& source, const std::string& requested_planner,
                            const std::string& status, double solve_ms) {
+  const std::string planner = plannerLabel(requested_planner);
   std::lock_guard<std::mutex> lock(mutex_);
   ++plans_[{source, planner, status}];
   if (status == "invalid") return;

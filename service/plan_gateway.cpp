@@ -93,8 +93,11 @@ void PlanGateway::submit(PlanCall call, std::function<void(PlanOutcome&&)> done)
   try {
     kind = plannerKindFromName(call.request.planner);
   } catch (const std::exception&) {
+    // Echo only the start of it: the name is the client's, of any length.
+    const std::string& name = call.request.planner;
     return invalid(model, "planner",
-                   "'" + call.request.planner + "' is not a planner (nmpc, " + "cmpc or drcmpc)");
+                   "'" + (name.size() > 40 ? name.substr(0, 40) + "..." : name) +
+                       "' is not a planner (nmpc, cmpc or drcmpc)");
   }
   if (kind != PlannerKind::Nmpc && !model)
     return invalid(model, "model",

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <set>
 
+#include "core/planner/request_validation.h"
 #include "core/predict/context.h"
 #include "io/json_field_error.h"
 #include "service/api_error.h"
@@ -68,6 +69,17 @@ PredictRequest predictRequestFromJson(const json& j) {
     r.positions.push_back(v);
   }
   return r;
+}
+
+void validatePredictRequest(const PredictRequest& p, const PlannerConfig& config) {
+  PlanRequest r;
+  r.ego = p.ego;
+  r.obstacles.push_back({"obstacle", p.obstacle});
+  if (auto error = validateRequest(r, config)) {
+    std::string field = error->field;
+    if (field.rfind("obstacles[0]", 0) == 0) field = "obstacle" + field.substr(12);
+    throw FieldError(field, error->message);
+  }
 }
 
 json predict(std::shared_ptr<const FittedCkme> fitted, const PredictRequest& r) {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/model/bicycle.h"
+#include "core/planner/planner_config.h"
 #include "core/predict/fitted_ckme.h"
 #include "service/model_ref.h"
 
@@ -28,6 +29,9 @@ struct PredictRequest {
 
 // Throws FieldError naming the field (ApiError for the model reference).
 PredictRequest predictRequestFromJson(const nlohmann::json& j);
+// The checks /v1/plan applies (core/planner/request_validation.h) to the ego and the obstacle:
+// one validation for both routes. Throws FieldError naming the field ("obstacle.v").
+void validatePredictRequest(const PredictRequest& request, const PlannerConfig& config);
 // Throws FieldError("positions") when fewer than N-1 positions are given for the model's N.
 nlohmann::json predict(std::shared_ptr<const FittedCkme> model, const PredictRequest& request);
 

@@ -66,11 +66,14 @@ struct Service::Parts {
         models.active(config.models.default_name));
     gateway = std::make_unique<PlanGateway>(planner_config, models, *pool, log, metrics,
                                             config.models.default_name);
-    training =
-        makeProcessTrainingBackend(selfExecutable(), config.models.store, config.training_base_dir);
+    training = makeProcessTrainingBackend(selfExecutable(), config.models.store,
+                                          config.training_base_dir, config.training_files_dir);
     // A finished job's version is served before the job reads as succeeded.
-    jobs = std::make_unique<JobManager>(static_cast<std::size_t>(config.max_jobs_kept),
-                                        [this](const JobInfo& job) { models.refresh(job.model); });
+    // The job records live beside the models they published (a file: not a model folder).
+    jobs = std::make_unique<JobManager>(
+        static_cast<std::size_t>(config.max_jobs_kept),
+        [this](const JobInfo& job) { models.refresh(job.model); },
+        config.models.store + "/jobs.json");
     if (config.dds.enabled) dds = std::make_unique<DdsBridge>(config.dds, *gateway);
     models.setEventSink([this](const ModelEvent& e) {
       metrics.modelEvent();

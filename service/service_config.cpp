@@ -1,8 +1,10 @@
 #include "service/service_config.h"
+#include "io/json_read.h"
 
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <sstream>
 #include <thread>
 
 namespace drcmpc::service {
@@ -94,6 +96,12 @@ ServiceConfig serviceConfigFromJson(const json& j, const std::string& base_dir) 
     s.size("body_limit_bytes", c.http.body_limit_bytes, 1024, 1ll << 30);
     s.integer("max_json_depth", c.http.max_json_depth, 2, 1000);
     s.integer("keep_alive_max_count", c.http.keep_alive_max_count, 1, 1 << 30);
+    s.integer("request_timeout_ms", c.http.request_timeout_ms, 100, 600000);
+    s.integer("idle_timeout_ms", c.http.idle_timeout_ms, 100, 3600000);
+    // Each connection is a file descriptor; past about 1000 the process runs out of them.
+    s.integer("max_connections", c.http.max_connections, 1, 900);
+    s.integer("max_connections_per_peer", c.http.max_connections_per_peer, 1, 900);
+    s.size("max_header_bytes", c.http.max_header_bytes, 1024, 1 << 20);
     if (const json* t = s.find("token"); t && !t->is_null()) {
       if (!t->is_string() || t->get<std::string>().size() < 8)
         throw FieldError("http.token", "must be null or a string of at least 8 characters");
@@ -128,6 +136,7 @@ ServiceConfig serviceConfigFromJson(const json& j, const std::string& base_dir) 
   top.string("dashboard_dir", c.dashboard_dir);
   top.integer("max_jobs_kept", c.max_jobs_kept, 1, 100000);
   top.string("training_base_dir", c.training_base_dir, false);
+  top.string("training_files_dir", c.training_files_dir, false);
   top.finish();
 
   c.dds.profile = resolve(base_dir, c.dds.profile);
@@ -137,6 +146,7 @@ ServiceConfig serviceConfigFromJson(const json& j, const std::string& base_dir) 
   c.planner_config = resolve(base_dir, c.planner_config);
   c.dashboard_dir = resolve(base_dir, c.dashboard_dir);
   c.training_base_dir = resolve(base_dir, c.training_base_dir);
+  c.training_files_dir = resolve(base_dir, c.training_files_dir);
   if (c.dds.enabled && !fs::is_regular_file(c.dds.profile))
     throw FieldError("dds.profile", "'" + c.dds.profile + "' is not a readable file");
   if (!c.planner_config.empty() && !fs::is_regular_file(c.planner_config))
@@ -151,7 +161,9 @@ ServiceConfig loadServiceConfigFile(const std::string& path) {
   if (!in) throw FieldError("config", "cannot open '" + path + "'");
   json j;
   try {
-    j = json::parse(in);
+    std::stringstream text;
+    text << in.rdbuf();
+    j = json_read::parseStrict(text.str());  // FieldError naming a duplicate key
   } catch (const json::parse_error& e) {
     throw FieldError("config", "'" + path + "' is not valid JSON: " + e.what());
   }

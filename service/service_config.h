@@ -16,9 +16,15 @@ namespace drcmpc::service {
 struct HttpConfig {
   std::string host = "127.0.0.1";  // loopback by default; anything else is an explicit choice
   int port = 8080;                 // 0: any free port (written to the ready file)
-  // Threads serving connections; each keep-alive connection holds one while it is open, so this
-  // bounds the number of concurrently connected clients (others wait for a thread).
+  // Threads answering requests. A connection holds one only while its request, already arrived
+  // whole, is answered (service/http_connection_gate.h): slow or idle clients hold none.
   int threads = 16;
+  // Connection limits (docs/service.md "Connection limits").
+  int request_timeout_ms = 5000;           // a request's headers and body must arrive within this
+  int idle_timeout_ms = 5000;              // a connection without a request in progress is closed
+  int max_connections = 512;               // open connections in all
+  int max_connections_per_peer = 32;       // open connections from one peer address
+  std::size_t max_header_bytes = 16384;    // larger request headers get 431
   std::size_t body_limit_bytes = 1 << 20;  // larger bodies get 413
   int max_json_depth = 32;                 // deeper bodies get 400 before they are parsed
   // If set, POST /v1/train and POST /v1/models/{name}/activate need "Authorization: Bearer T".
@@ -60,6 +66,10 @@ struct ServiceConfig {
   // Scenario paths in posted training configurations are relative to this folder, so that
   // config/train/*.json can be posted as they are.
   std::string training_base_dir = "train";
+  // The folder every scenario file a posted training configuration names must lie in (after
+  // resolving ".." and symbolic links); "." is the configuration file's folder, which holds
+  // train/ and scenarios/.
+  std::string training_files_dir = ".";
 
   // Worker count after resolving 0 to the number of cores.
   int effectiveWorkers() const;

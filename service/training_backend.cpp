@@ -7,8 +7,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <stdexcept>
 
 #include "io/episode_log.h"
@@ -77,10 +79,15 @@ class TrainingProcess {
 
 class ProcessTrainingBackend final : public TrainingBackend {
  public:
-  ProcessTrainingBackend(std::string exe, std::string store, std::string base_dir)
-      : exe_(std::move(exe)), store_(std::move(store)), base_dir_(std::move(base_dir)) {}
+  ProcessTrainingBackend(std::string exe, std::string store, std::string base_dir,
+                         std::string files_dir)
+      : exe_(std::move(exe)),
+        store_(std::move(store)),
+        base_dir_(std::move(base_dir)),
+        files_dir_(std::move(files_dir)) {}
 
   void checkConfig(const json& config) const override {
+    confineScenarioFiles(config);
     try {
       trainConfigFromJson(config, base_dir_);
     } catch (const FieldError& e) {
@@ -141,16 +148,44 @@ class ProcessTrainingBackend final : public TrainingBackend {
     }
   }
 
-  std::string exe_, store_, base_dir_;
+  // A posted configuration names scenario files relative to training_base_dir; they must lie
+  // inside training_files_dir once ".." and symbolic links are resolved, so that a client can
+  // make the service read no other file (its errors could tell what is in one).
+  void confineScenarioFiles(const json& config) const {
+    namespace fs = std::filesystem;
+    if (!config.contains("data") || !config["data"].is_object()) return;  // checked later
+    const json& cases = config["data"].value("cases", json::array());
+    if (!cases.is_array()) return;
+    std::error_code ec;
+    fs::path root = fs::weakly_canonical(files_dir_, ec);
+    if (root.filename().empty()) root = root.parent_path();  // "dir/" ends in an empty element
+    for (std::size_t k = 0; k < cases.size(); ++k) {
+      if (!cases[k].is_string()) continue;
+      const std::string field = "config.data.cases[" + std::to_string(k) + "]";
+      const fs::path p = cases[k].get<std::string>();
+      if (p.is_absolute())
+        throw FieldError(field, "must be a path relative to the service's training_base_dir");
+      const fs::path resolved = fs::weakly_canonical(fs::path(base_dir_) / p, ec);
+      const auto [end, _] =
+          std::mismatch(root.begin(), root.end(), resolved.begin(), resolved.end());
+      if (ec || end != root.end())
+        throw FieldError(field, "'" + p.string() +
+                                    "' is outside the folder the service reads training files "
+                                    "from (training_files_dir)");
+    }
+  }
+
+  std::string exe_, store_, base_dir_, files_dir_;
 };
 
 }  // namespace
 
 std::unique_ptr<TrainingBackend> makeProcessTrainingBackend(std::string executable,
                                                             std::string store_root,
-                                                            std::string base_dir) {
+                                                            std::string base_dir,
+                                                            std::string files_dir) {
   return std::make_unique<ProcessTrainingBackend>(std::move(executable), std::move(store_root),
-                                                  std::move(base_dir));
+                                                  std::move(base_dir), std::move(files_dir));
 }
 
 }  // namespace drcmpc::service

@@ -30,6 +30,7 @@ class TrainingBackend {
 // resolved (the service's config/train, so config/train/*.json can be posted as they are).
 std::unique_ptr<TrainingBackend> makeProcessTrainingBackend(std::string executable,
                                                             std::string store_root,
-                                                            std::string base_dir);
+                                                            std::string base_dir,
+                                                            std::string files_dir);
 
 }  // namespace drcmpc::service

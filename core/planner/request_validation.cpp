@@ -23,6 +23,10 @@ std::string num(double v) {
 constexpr double kBoundTolerance = 1e-6;
 
 std::optional<ValidationError> validateRequest(const PlanRequest& r, const PlannerConfig& c) {
+  if (r.request_id.size() > RequestLimits::kMaxRequestIdLength)
+    return ValidationError{
+        "request_id",
+        "is longer than " + std::to_string(RequestLimits::kMaxRequestIdLength) + " characters"};
   for (int k = 0; k < 4; ++k) {
     const std::string f = std::string("ego.") + kStateNames[k];
     if (!std::isfinite(r.ego[k])) return ValidationError{f, "must be a finite number"};
@@ -46,15 +50,32 @@ std::optional<ValidationError> validateRequest(const PlanRequest& r, const Plann
                                             " entries, at most " + std::to_string(c.max_obstacles) +
                                             " are allowed"};
   std::set<std::string> ids;
+  using L = RequestLimits;
   for (size_t o = 0; o < r.obstacles.size(); ++o) {
     const std::string base = "obstacles[" + std::to_string(o) + "]";
-    if (!ids.insert(r.obstacles[o].id).second)
-      return ValidationError{base + ".id", "'" + r.obstacles[o].id + "' is not unique"};
+    const ObstacleObservation& ob = r.obstacles[o];
+    if (ob.id.empty()) return ValidationError{base + ".id", "must not be empty"};
+    if (ob.id.size() > L::kMaxObstacleIdLength)
+      return ValidationError{
+          base + ".id",
+          "is longer than " + std::to_string(L::kMaxObstacleIdLength) + " characters"};
+    if (!ids.insert(ob.id).second)
+      return ValidationError{base + ".id", "'" + ob.id + "' is not unique"};
     for (int k = 0; k < 4; ++k)
-      if (!std::isfinite(r.obstacles[o].state[k]))
+      if (!std::isfinite(ob.state[k]))
         return ValidationError{base + "." + kStateNames[k], "must be a finite number"};
-    if (r.obstacles[o].state[kV] < 0.0)
+    for (int k : {kPx, kPy})
+      if (std::abs(ob.state[k] - r.ego[k]) > L::kMaxObstacleDistance)
+        return ValidationError{base + "." + kStateNames[k],
+                               "is " + num(ob.state[k]) + ", more than " +
+                                   num(L::kMaxObstacleDistance) + " m from the ego's"};
+    if (std::abs(ob.state[kTheta]) > L::kMaxHeading)
+      return ValidationError{base + ".theta", "must be within [-4 pi, 4 pi] rad"};
+    if (ob.state[kV] < 0.0)
       return ValidationError{base + ".v", "must be >= 0 (reversing is not modelled)"};
+    if (ob.state[kV] > L::kMaxObstacleSpeed)
+      return ValidationError{base + ".v", "is " + num(ob.state[kV]) + ", above the limit of " +
+                                              num(L::kMaxObstacleSpeed) + " m/s"};
   }
   if (r.v_ref && (!std::isfinite(*r.v_ref) || *r.v_ref < c.state_bounds.lo[kV] ||
                   *r.v_ref > c.state_bounds.hi[kV]))

@@ -61,6 +61,7 @@ export class Service {
       planner_config: path.join(sourceDir, 'config/planner.json'),
       dashboard_dir: dashboardDir,
       training_base_dir: path.join(sourceDir, 'config/train'),
+      training_files_dir: path.join(sourceDir, 'config'),
     };
     this.configPath = path.join(this.dir, 'service.json');
     fs.writeFileSync(this.configPath, JSON.stringify(config, null, 2) + '\n');

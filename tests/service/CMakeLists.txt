@@ -32,3 +32,6 @@ drcmpc_service_test(service_openapi_test)
 drcmpc_service_test(service_drive_test)
 # Its busy-service test puts a small httplib front between drcmpc-client drive and the service.
 target_link_libraries(service_drive_test PRIVATE PkgConfig::HTTPLIB)
+# Slow, silent and flooding clients; its raw sockets and a keep-alive httplib client.
+drcmpc_service_test(service_hostile_test)
+target_link_libraries(service_hostile_test PRIVATE PkgConfig::HTTPLIB)

@@ -127,7 +127,8 @@ ServiceProcess::ServiceProcess(ServiceOptions options) : options_(std::move(opti
       {"queue_capacity", options_.queue_capacity},
       {"planner_config", sourceDir() + "/config/planner.json"},
       {"dashboard_dir", options_.dashboard_dir},
-      {"training_base_dir", sourceDir() + "/config/train"}};
+      {"training_base_dir", sourceDir() + "/config/train"},
+      {"training_files_dir", sourceDir() + "/config"}};
   config.merge_patch(options_.extra);
   std::ofstream(configPath()) << config.dump(2) << "\n";
 }
