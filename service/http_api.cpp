@@ -511,6 +511,8 @@ struct HttpApi::Impl {
     const HttpConfig& h = ctx.config.http;
     server.set_tcp_nodelay(true);  // else keep-alive clients wait ~40 ms (Nagle + delayed ACK)
     server.set_keep_alive_max_count(static_cast<std::size_t>(h.keep_alive_max_count));
+    // Only what the Keep-Alive header announces: the gate closes idle connections itself.
+    server.set_keep_alive_timeout(std::max(1, h.idle_timeout_ms / 1000));
     server.set_payload_max_length(h.body_limit_bytes);
     server.set_read_timeout(10, 0);
     server.set_write_timeout(10, 0);

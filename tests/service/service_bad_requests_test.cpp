@@ -17,7 +17,9 @@ const std::string kToken = "corpus-token-0123456789";
 
 std::string request(const std::string& method, const std::string& path, const std::string& body,
                     const std::string& headers = "") {
+  // POST bodies are JSON (any other Content-Type: 415, tests/service/service_hostile_test.cpp).
   return method + " " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n" + headers +
+         (method == "POST" ? "Content-Type: application/json\r\n" : "") +
          (method == "GET" && body.empty()
               ? std::string()
               : "Content-Length: " + std::to_string(body.size()) + "\r\n") +

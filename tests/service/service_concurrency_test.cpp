@@ -107,11 +107,12 @@ TEST(Concurrency, AFullQueueIsRefusedAtOnceWith503) {
     std::vector<std::thread> burst;
     for (int c = 0; c < 6; ++c)
       burst.emplace_back([&] {
-        const auto r = t::rawHttp(
-            svc.port(),
-            "POST /v1/plan HTTP/1.1\r\nHost: x\r\nConnection: close\r\nContent-Length: " +
-                std::to_string(t::scenarioOneBody("drcmpc", "r").dump().size()) + "\r\n\r\n" +
-                t::scenarioOneBody("drcmpc", "r").dump());
+        const auto r =
+            t::rawHttp(svc.port(),
+                       "POST /v1/plan HTTP/1.1\r\nHost: x\r\nConnection: close\r\nContent-Type: "
+                       "application/json\r\nContent-Length: " +
+                           std::to_string(t::scenarioOneBody("drcmpc", "r").dump().size()) +
+                           "\r\n\r\n" + t::scenarioOneBody("drcmpc", "r").dump());
         if (r.status == 503 && r.headers.find("Retry-After: 1") != std::string::npos) seen = true;
       });
     for (auto& th : burst) th.join();

@@ -76,6 +76,16 @@ std::string readUntilClosed(int fd, std::chrono::milliseconds timeout, bool* clo
   }
 }
 
+// A thread joined when it goes out of scope (a failed ASSERT returns early), stop set first.
+struct JoinedThread {
+  std::atomic<bool>& stop;
+  std::thread thread;
+  ~JoinedThread() {
+    stop = true;
+    if (thread.joinable()) thread.join();
+  }
+};
+
 int statusOf(const std::string& response) {
   if (response.rfind("HTTP/1.1 ", 0) != 0) return 0;
   return std::stoi(response.substr(9, 3));
@@ -107,15 +117,17 @@ TEST(Hostile, SlowAndSilentConnectionsDoNotLockOutANormalClient) {
     (k % 2 == 0 ? slow : silent).push_back(fd);
   }
   std::atomic<bool> done{false};
-  std::thread dribble([&] {
-    const std::string header = "POST /v1/plan HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: ";
-    std::size_t at = 0;
-    while (!done) {
-      for (int fd : slow) ::send(fd, &header[at % header.size()], 1, MSG_NOSIGNAL);
-      ++at;
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    }
-  });
+  JoinedThread dribble{done, std::thread([&] {
+                         const std::string header =
+                             "POST /v1/plan HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: ";
+                         std::size_t at = 0;
+                         while (!done) {
+                           for (int fd : slow)
+                             ::send(fd, &header[at % header.size()], 1, MSG_NOSIGNAL);
+                           ++at;
+                           std::this_thread::sleep_for(std::chrono::milliseconds(200));
+                         }
+                       })};
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // every hostile one is held
   httplib::Client normal("127.0.0.1", svc.port());
   normal.set_read_timeout(5, 0);
@@ -129,7 +141,7 @@ TEST(Hostile, SlowAndSilentConnectionsDoNotLockOutANormalClient) {
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
   }
   done = true;
-  dribble.join();
+  dribble.thread.join();
   // The hostile connections were held all along, not dropped (they are within every limit).
   for (int fd : silent) {
     pollfd p{fd, POLLIN, 0};
@@ -151,20 +163,24 @@ TEST(Hostile, SlowRequestsTimeOutAndIdleConnectionsClose) {
   ASSERT_GE(idle, 0);
   ASSERT_GE(slow, 0);
   const auto start = Clock::now();
-  std::thread dribble([slow] {
-    const std::string header = "GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: aaaaaaaaaa";
-    for (char c : header) {
-      if (::send(slow, &c, 1, MSG_NOSIGNAL) <= 0) return;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-  });
+  std::atomic<bool> stop{false};
+  JoinedThread dribble{stop, std::thread([slow, &stop] {
+                         const std::string header =
+                             "GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: aaaaaaaaaa";
+                         for (char c : header) {
+                           if (stop) return;
+                           if (::send(slow, &c, 1, MSG_NOSIGNAL) <= 0) return;
+                           std::this_thread::sleep_for(std::chrono::milliseconds(100));
+                         }
+                       })};
   bool closed = false;
   readUntilClosed(idle, std::chrono::milliseconds(5000), &closed);
   EXPECT_TRUE(closed);
   EXPECT_LT(msSince(start), 3000.0);
   const std::string answer = readUntilClosed(slow, std::chrono::milliseconds(5000), &closed);
   const double slow_ms = msSince(start);
-  dribble.join();
+  stop = true;
+  dribble.thread.join();
   EXPECT_EQ(statusOf(answer), 408) << answer;
   EXPECT_NE(answer.find("request_timeout_ms"), std::string::npos) << answer;
   EXPECT_TRUE(closed);

@@ -64,8 +64,10 @@ TEST(OpenApi, TheRunningServerAnswersEveryDocumentedRoute) {
         concrete.replace(k, param.size(), value);
     const std::string body = method == "POST" ? "{}" : "";
     const auto r = t::rawHttp(
-        svc.port(), method + " " + concrete + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n" +
-                        (method == "POST" ? "Content-Length: 2\r\n" : "") + "\r\n" + body);
+        svc.port(),
+        method + " " + concrete + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n" +
+            (method == "POST" ? "Content-Length: 2\r\nContent-Type: application/json\r\n" : "") +
+            "\r\n" + body);
     EXPECT_NE(r.status, 0) << path;
     EXPECT_NE(r.status, 405) << path << ": " << r.body;
     if (r.status == 404) {
