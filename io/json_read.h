@@ -91,6 +91,9 @@ inline void optionalBool(const json& j, const char* key, const std::string& pref
 // so a log reader or proxy that keeps the first would see another request than the one served.
 // Syntax errors are json::parse_error, as from json::parse. Every JSON the service and the
 // command-line tools read goes through here.
+// The parse_error id of a number too large for a double (nlohmann::json's out_of_range id).
+constexpr int kNumberOverflow = 406;
+
 inline json parseStrict(std::string_view text) {
   struct Level {
     bool is_object = false;
@@ -143,7 +146,13 @@ inline json parseStrict(std::string_view text) {
     }
     return true;
   };
-  return json::parse(text.begin(), text.end(), check);
+  try {
+    return json::parse(text.begin(), text.end(), check);
+  } catch (const json::out_of_range& e) {
+    // A number beyond a double (1e999): nlohmann::json reports it as out_of_range, which
+    // readers that expect syntax errors as parse_error would not catch. It is a syntax error.
+    throw json::parse_error::create(kNumberOverflow, 0, e.what(), nullptr);
+  }
 }
 
 // A syntax error's description without the text the parser last read ("last read: 'root:x:0'"):

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "idl/drcmpcPubSubTypes.h"
+#include "service/checked_dds_type.h"
 #include "service/client_id_filter.h"
 
 namespace drcmpc::dds {
@@ -40,9 +41,10 @@ Participant::Participant(int domain, const std::string& profile_file) {
   if (participant_->register_content_filter_factory(
           kClientIdFilterClass, clientIdFilterFactory()) != ReturnCode_t::RETCODE_OK)
     fail("the client_id content filter");
-  TypeSupport request_type(new msg::PlanRequestMsgPubSubType());
-  TypeSupport response_type(new msg::PlanResponseMsgPubSubType());
-  TypeSupport event_type(new msg::ModelEventMsgPubSubType());
+  // Checked: a malformed payload is dropped, not thrown into Fast DDS's thread.
+  TypeSupport request_type(new CheckedType<msg::PlanRequestMsgPubSubType>());
+  TypeSupport response_type(new CheckedType<msg::PlanResponseMsgPubSubType>());
+  TypeSupport event_type(new CheckedType<msg::ModelEventMsgPubSubType>());
   if (request_type.register_type(participant_) != ReturnCode_t::RETCODE_OK ||
       response_type.register_type(participant_) != ReturnCode_t::RETCODE_OK ||
       event_type.register_type(participant_) != ReturnCode_t::RETCODE_OK)

@@ -39,6 +39,8 @@ nlohmann::json parseBodyObject(std::string_view body, int max_depth) {
   try {
     j = json_read::parseStrict(body);  // FieldError on a duplicate key
   } catch (const nlohmann::json::parse_error& e) {
+    if (e.id == json_read::kNumberOverflow)  // 1e999; JSON has no infinities
+      throw ApiError(400, "malformed_json", "body: a number is too large for a double", "body");
     throw ApiError(400, "malformed_json",
                    "body is not valid JSON (at byte " + std::to_string(e.byte) + ")", "body");
   } catch (const nlohmann::json::exception& e) {
