@@ -119,7 +119,8 @@ PlanRequest planRequestFromJson(const json& j) {
       "request_id", "planner", "ego",   "u_prev",    "obstacles", "v_ref", "epsilon",
       "alpha",      "d_safe",  "model", "client_id", "y_ref",     "goal"};
   for (auto it = j.begin(); it != j.end(); ++it)
-    if (!known.count(it.key())) throw FieldError(it.key(), "is not a known request field");
+    if (!known.count(it.key()))  // an empty key still needs a name to be reported by
+      throw FieldError(it.key().empty() ? "\"\"" : it.key(), "is not a known request field");
   PlanRequest r;
   if (auto it = j.find("request_id"); it != j.end()) {
     if (!it->is_string()) throw FieldError("request_id", "must be a string");

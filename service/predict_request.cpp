@@ -44,7 +44,8 @@ json point(const Eigen::Vector2d& p) { return json::array({p.x(), p.y()}); }
 PredictRequest predictRequestFromJson(const json& j) {
   static const std::set<std::string> known = {"model", "ego", "obstacle", "positions"};
   for (auto it = j.begin(); it != j.end(); ++it)
-    if (!known.count(it.key())) throw FieldError(it.key(), "is not a known predict field");
+    if (!known.count(it.key()))
+      throw FieldError(it.key().empty() ? "\"\"" : it.key(), "is not a known predict field");
   PredictRequest r;
   if (auto m = j.find("model"); m != j.end() && !m->is_null()) {
     if (!m->is_string())
