@@ -62,8 +62,9 @@ void writeCurrentInput() {
 // A refusal is fine when it explains itself.
 void checkFieldError(const drcmpc::FieldError& e) {
   // A field named by the input may hold a NUL ("plann\u0000er"), which ends what() early.
+  // An unknown empty key ("": 1) is named by an empty field; its message still says what.
   const bool has_nul = e.field().find('\0') != std::string::npos;
-  if (e.field().empty() || (!has_nul && std::strlen(e.what()) <= e.field().size() + 2))
+  if (!has_nul && std::strlen(e.what()) <= e.field().size() + 2)
     throw std::logic_error(std::string("a FieldError without field or message: ") + e.what());
 }
 
