@@ -111,6 +111,8 @@ void GatedServer::serve(ArrivedConnection c) {
     gate_->resume(std::move(c));
 }
 
+void GatedServer::widenBacklog(int connections) { ::listen(svr_sock_, connections); }
+
 void GatedServer::drain() {
   if (draining_.exchange(true)) return;
   gate_->stop();                    // no new requests; waiting connections closed

@@ -20,6 +20,11 @@ class GatedServer : public httplib::Server {
   GatedServer(HttpLimits limits, int threads, ConnectionGate::ErrorResponse error_response);
   ~GatedServer() override;
 
+  // After bind: room for this many connections waiting to be accepted. httplib listens with a
+  // backlog of 5, so a burst of connections (100 hostile ones at once) left later ones, a
+  // well-behaved client's among them, waiting seconds for the kernel to retry their SYN.
+  void widenBacklog(int connections);
+
   // After listen_after_bind() returned: answers the requests that have arrived, closes every
   // other connection.
   void drain();

@@ -602,6 +602,7 @@ int HttpApi::bind() {
                                " (in use, or not an address of this machine)");
     impl_->port = h.port;
   }
+  impl_->server.widenBacklog(h.max_connections);
   return impl_->port;
 }
 
