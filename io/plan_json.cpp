@@ -27,7 +27,13 @@ const json& object(const json& obj, const std::string& key, const std::string& f
   return *it;
 }
 
-State stateFrom(const json& j, const std::string& field) {
+// Unknown fields are refused at every level, naming their path ("obstacles[0].vx"): a typo
+// must not silently become a default. `extra` is a further known key (an obstacle's "id").
+State stateFrom(const json& j, const std::string& field, const char* extra = nullptr) {
+  if (extra)
+    json_read::rejectUnknown(j, {"px", "py", "theta", "v", extra}, field);
+  else
+    json_read::rejectUnknown(j, {"px", "py", "theta", "v"}, field);
   return {number(j, "px", field), number(j, "py", field), number(j, "theta", field),
           number(j, "v", field)};
 }
@@ -106,7 +112,8 @@ PlanRequest planRequestFromJson(const json& j) {
       "request_id", "planner", "ego",   "u_prev",    "obstacles", "v_ref", "epsilon",
       "alpha",      "d_safe",  "model", "client_id", "y_ref",     "goal"};
   for (auto it = j.begin(); it != j.end(); ++it)
-    if (!known.count(it.key())) throw FieldError(it.key(), "is not a known request field");
+    if (!known.count(it.key()))  // an empty key still needs a name to be reported by
+      throw FieldError(it.key().empty() ? "\"\"" : it.key(), "is not a known request field");
   PlanRequest r;
   if (auto it = j.find("request_id"); it != j.end()) {
     if (!it->is_string()) throw FieldError("request_id", "must be a string");
@@ -119,6 +126,7 @@ PlanRequest planRequestFromJson(const json& j) {
   r.ego = stateFrom(object(j, "ego", "ego"), "ego");
   if (j.contains("u_prev")) {
     const json& u = object(j, "u_prev", "u_prev");
+    json_read::rejectUnknown(u, {"a", "delta"}, "u_prev");
     r.u_prev = {number(u, "a", "u_prev"), number(u, "delta", "u_prev")};
   }
   if (auto it = j.find("obstacles"); it != j.end()) {
@@ -128,16 +136,15 @@ PlanRequest planRequestFromJson(const json& j) {
       const json& ob = (*it)[o];
       if (!ob.is_object()) throw FieldError(f, "must be an object");
       ObstacleObservation obs;
-      obs.id = std::to_string(o);
-      if (auto id = ob.find("id"); id != ob.end()) {
-        if (id->is_string())
-          obs.id = id->get<std::string>();
-        else if (id->is_number_integer())
-          obs.id = std::to_string(id->get<long long>());
-        else
-          throw FieldError(f + ".id", "must be a string or an integer");
-      }
-      obs.state = stateFrom(ob, f);
+      auto id = ob.find("id");
+      if (id == ob.end()) throw FieldError(f + ".id", "is missing (every obstacle needs an id)");
+      if (id->is_string())
+        obs.id = id->get<std::string>();
+      else if (id->is_number_integer())
+        obs.id = std::to_string(id->get<long long>());
+      else
+        throw FieldError(f + ".id", "must be a string or an integer");
+      obs.state = stateFrom(ob, f, "id");
       r.obstacles.push_back(obs);
     }
   }
@@ -145,6 +152,7 @@ PlanRequest planRequestFromJson(const json& j) {
   r.y_ref = optionalNumber(j, "y_ref");
   if (auto it = j.find("goal"); it != j.end() && !it->is_null()) {
     const json& g = object(j, "goal", "goal");
+    json_read::rejectUnknown(g, {"px", "py"}, "goal");
     r.goal = Eigen::Vector2d(number(g, "px", "goal"), number(g, "py", "goal"));
   }
   r.alpha = optionalNumber(j, "alpha");

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <set>
 
+#include "core/planner/request_validation.h"
 #include "core/predict/context.h"
 #include "io/json_field_error.h"
 #include "io/json_read.h"
@@ -35,7 +36,8 @@ json point(const Eigen::Vector2d& p) { return json::array({p.x(), p.y()}); }
 PredictRequest predictRequestFromJson(const json& j) {
   static const std::set<std::string> known = {"model", "ego", "obstacle", "positions"};
   for (auto it = j.begin(); it != j.end(); ++it)
-    if (!known.count(it.key())) throw FieldError(it.key(), "is not a known predict field");
+    if (!known.count(it.key()))
+      throw FieldError(it.key().empty() ? "\"\"" : it.key(), "is not a known predict field");
   PredictRequest r;
   if (auto m = j.find("model"); m != j.end() && !m->is_null()) {
     if (!m->is_string())
@@ -60,6 +62,17 @@ PredictRequest predictRequestFromJson(const json& j) {
     r.positions.push_back(v);
   }
   return r;
+}
+
+void validatePredictRequest(const PredictRequest& p, const PlannerConfig& config) {
+  PlanRequest r;
+  r.ego = p.ego;
+  r.obstacles.push_back({"obstacle", p.obstacle});
+  if (auto error = validateRequest(r, config)) {
+    std::string field = error->field;
+    if (field.rfind("obstacles[0]", 0) == 0) field = "obstacle" + field.substr(12);
+    throw FieldError(field, error->message);
+  }
 }
 
 json predict(std::shared_ptr<const FittedCkme> fitted, const PredictRequest& r) {

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "idl/drcmpcPubSubTypes.h"
+#include "wire/checked_dds_type.h"
 #include "wire/client_id_filter.h"
 
 namespace drcmpc::dds {
@@ -41,9 +42,10 @@ Participant::Participant(int domain, const std::string& profile_file) {
           kClientIdFilterClass, clientIdFilterFactory()) != ReturnCode_t::RETCODE_OK)
     fail("the client_id content filter");
   // Type names as ROS 2 maps drcmpc_msgs/msg/X: "drcmpc_msgs::msg::dds_::X_" (idl/drcmpc.idl).
-  TypeSupport request_type(new drcmpc_msgs::msg::dds_::PlanRequest_PubSubType());
-  TypeSupport response_type(new drcmpc_msgs::msg::dds_::PlanResponse_PubSubType());
-  TypeSupport event_type(new drcmpc_msgs::msg::dds_::ModelEvent_PubSubType());
+  // Checked: a malformed payload is dropped, not thrown into Fast DDS's thread.
+  TypeSupport request_type(new CheckedType<drcmpc_msgs::msg::dds_::PlanRequest_PubSubType>());
+  TypeSupport response_type(new CheckedType<drcmpc_msgs::msg::dds_::PlanResponse_PubSubType>());
+  TypeSupport event_type(new CheckedType<drcmpc_msgs::msg::dds_::ModelEvent_PubSubType>());
   if (request_type.register_type(participant_) != ReturnCode_t::RETCODE_OK ||
       response_type.register_type(participant_) != ReturnCode_t::RETCODE_OK ||
       event_type.register_type(participant_) != ReturnCode_t::RETCODE_OK)

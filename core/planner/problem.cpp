@@ -223,8 +223,8 @@ bool PlannerProblems::startPoint(Problem& p, const PlanRequest& r, Instance& ins
     // The step the shift leaves open: hold the last control and propagate the model.
     const State xN = start.x.segment<4>(L.x(N, 0));
     start.x.segment<4>(L.x(N, 0)) = config_.model.step(xN, start.x.segment<2>(L.u(N - 1, 0)))
-                                     .cwiseMax(config_.state_bounds.lo)
-                                     .cwiseMin(config_.state_bounds.hi);
+                                        .cwiseMax(config_.state_bounds.lo)
+                                        .cwiseMin(config_.state_bounds.hi);
     setSupport(p, r);
   } else {
     start.x.setZero(L.size());
@@ -286,11 +286,13 @@ void PlannerProblems::setSupport(Problem& p, const PlanRequest& r) const {
   const OcpLayout& L = p.layout;
   std::vector<std::vector<SupportCell>> cells(static_cast<size_t>(L.horizon));
   for (int o = 0; o < L.obstacles; ++o) {
-    const std::vector<PositionBox> boxes = reachableBoxes(
-        r.obstacles[static_cast<size_t>(o)].state, config_.obstacle_limits, config_.model.dt, L.horizon);
+    const std::vector<PositionBox> boxes =
+        reachableBoxes(r.obstacles[static_cast<size_t>(o)].state, config_.obstacle_limits,
+                       config_.model.dt, L.horizon);
     for (int i = 1; i <= L.horizon; ++i)
-      cells[static_cast<size_t>(i - 1)] = supportCells(
-          boxes[static_cast<size_t>(i - 1)], p.point.x.segment<2>(L.x(i, kPx)), config_.dr_support_grid);
+      cells[static_cast<size_t>(i - 1)] =
+          supportCells(boxes[static_cast<size_t>(i - 1)], p.point.x.segment<2>(L.x(i, kPx)),
+                       config_.dr_support_grid);
     p.dr_condensed[static_cast<size_t>(o)]->setSupport(cells, config_.dr_support_grid,
                                                        supportFeatures());
   }
