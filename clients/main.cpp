@@ -106,9 +106,11 @@ int cmdPlan(const Args& a) {
     if (a.has("--model")) {
       json j;
       try {
-        j = json::parse(text);
+        j = json_read::parseStrict(text);
       } catch (const json::exception& e) {
         usage(a.positional[0] + " is not valid JSON: " + e.what());
+      } catch (const FieldError& e) {
+        usage(a.positional[0] + ": " + e.field() + ": " + e.what());
       }
       j["model"] = a.get("--model");
       body = j.dump();
@@ -185,17 +187,20 @@ int cmdTrain(const Args& a) {
   if (a.has("--model")) body["model"] = a.get("--model");
   try {
     if (a.has("--config")) {
-      body["config"] = json::parse(readFile(a.get("--config")));
+      // Strict like the service (a key given twice is refused here, not lost in transit).
+      body["config"] = json_read::parseStrict(readFile(a.get("--config")));
     } else {
       json records = json::array();
       std::istringstream lines(readFile(a.get("--records")));
       std::string line;
       while (std::getline(lines, line))
-        if (!line.empty()) records.push_back(json::parse(line));
+        if (!line.empty()) records.push_back(json_read::parseStrict(line));
       body["records"] = records;
     }
   } catch (const json::exception& e) {
     usage(std::string("training input is not valid JSON: ") + e.what());
+  } catch (const FieldError& e) {
+    usage(std::string("training input: ") + e.field() + ": " + e.what());
   }
   clients::HttpClient http(a.get("--http"), token(a));
   const clients::HttpReply started = http.post("/v1/train", body.dump());
