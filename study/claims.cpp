@@ -383,7 +383,7 @@ void calibratedRadiusClaim(const StudyConfig& c, const std::vector<RunRow>& rows
       const bool ok = adversarial ? (n_nm > 0 && dr < nm) : dr == 0;
       passing += ok;
       ev += formatted("%s%s/%s: %d of %d runs violate (NMPC %d of %d)%s", ev.empty() ? "" : "; ",
-                s.label.c_str(), toString(b), dr, n_dr, nm, n_nm, ok ? "" : " x");
+                      s.label.c_str(), toString(b), dr, n_dr, nm, n_nm, ok ? "" : " x");
     }
   if (cells == 0)
     out.push_back(notEvaluated("6a", claim, "needs Monte Carlo runs at epsilon \"model\""));
