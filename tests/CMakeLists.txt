@@ -17,3 +17,11 @@ add_test(NAME readme.figures
          COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/readme-figures.sh --check README.md)
 set_tests_properties(readme.figures PROPERTIES
   ENVIRONMENT "DRCMPC_BIN=$<TARGET_FILE:drcmpc>" COST 40000 TIMEOUT 1200)
+
+# The README's violations tables of the paper study are those of its committed summary
+# (docs/results/paper-study/summary.csv): the study itself takes half an hour, its summary does not.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME readme.study_tables
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/readme-study-tables.py
+                 --check README.md
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
