@@ -110,7 +110,7 @@ int cmdPlan(const Args& a) {
       } catch (const json::exception& e) {
         usage(a.positional[0] + " is not valid JSON: " + e.what());
       } catch (const FieldError& e) {
-        usage(a.positional[0] + ": " + e.field() + ": " + e.what());
+        usage(a.positional[0] + ": " + e.what());
       }
       j["model"] = a.get("--model");
       body = j.dump();
@@ -200,7 +200,7 @@ int cmdTrain(const Args& a) {
   } catch (const json::exception& e) {
     usage(std::string("training input is not valid JSON: ") + e.what());
   } catch (const FieldError& e) {
-    usage(std::string("training input: ") + e.field() + ": " + e.what());
+    usage(std::string("training input: ") + e.what());
   }
   clients::HttpClient http(a.get("--http"), token(a));
   const clients::HttpReply started = http.post("/v1/train", body.dump());
