@@ -13,10 +13,9 @@
 #include <string>
 
 #include "core/planner/planner.h"
-#include "core/predict/rbf_kernel.h"
 #include "core/predict/reachable_set.h"
 #include "core/risk/certified_bound.h"
-#include "core/risk/embedding_features.h"
+#include "core/risk/dr_condensed_constraint.h"
 #include "core/risk/reachable_support.h"
 #include "io/model_json.h"
 
@@ -74,27 +73,23 @@ int main(int argc, char** argv) {
     s.alpha = config.alpha;
     const CertifiedBoundResult before = certifiedBound(s, 1e-10);
 
-    // Reachable support: the cells around the point of R_i nearest to p(i).
+    // Reachable support: the cells around the point of R_i nearest to p(i), put on step i of
+    // the planner's own condensed rows, which extend the certified input as fillPlan does.
     const PositionBox box =
         reachableBoxes(req.obstacles[0].state, config.obstacle_limits, config.model.dt,
                        config.horizon)[static_cast<size_t>(step - 1)];
-    const std::vector<SupportCell> cells = supportCells(box, p, config.dr_support_grid);
+    std::vector<std::vector<SupportCell>> cells_per_step(static_cast<size_t>(config.horizon));
+    cells_per_step[static_cast<size_t>(step - 1)] = supportCells(box, p, config.dr_support_grid);
+    const std::vector<SupportCell>& cells = cells_per_step[static_cast<size_t>(step - 1)];
     const int g = static_cast<int>(cells.size());
-    Eigen::MatrixXd points(m + g, 2);
-    points.topRows(m) = dr.Y;
-    for (int k = 0; k < g; ++k)
-      points.row(m + k) = (cells[static_cast<size_t>(k)].centre - base).transpose();
-    const double length = model->model().steps[static_cast<size_t>(step - 1)].output_length_scale;
-    EmbeddingFeatureOptions f = config.features;
-    f.max_rank = std::max(f.max_rank, 20);
+    DrCondensedConstraint rows(OcpLayout(config.horizon, 1, {}, false), 0, pred);
+    rows.setParameters(config.d_safe, config.alpha,
+                       Eigen::VectorXd::Constant(config.horizon, s.epsilon),
+                       config.dr_smoothing_gap);
+    rows.setSupport(cells_per_step, config.dr_support_grid, supportFeatureOptions(config.features));
     CertifiedBoundInput a = s;
-    a.phi = embeddingFeatures(RbfKernel(length).gram(points), f);
-    a.c.conservativeResize(m + g);
-    a.beta.conservativeResize(m + g);
-    for (int k = 0; k < g; ++k) {
-      a.c[m + k] = cellLoss(p, cells[static_cast<size_t>(k)], config.d_safe);
-      a.beta[m + k] = 0.0;
-    }
+    rows.extendCertifiedInput(step, p, a);
+    const double length = model->model().steps[static_cast<size_t>(step - 1)].output_length_scale;
     const CertifiedBoundResult after = certifiedBound(a, 1e-10);
 
     std::printf(

@@ -294,16 +294,8 @@ void PlannerProblems::setSupport(Problem& p, const PlanRequest& r) const {
           supportCells(boxes[static_cast<size_t>(i - 1)], p.point.x.segment<2>(L.x(i, kPx)),
                        config_.dr_support_grid);
     p.dr_condensed[static_cast<size_t>(o)]->setSupport(cells, config_.dr_support_grid,
-                                                       supportFeatures());
+                                                       supportFeatureOptions(config_.features));
   }
-}
-
-EmbeddingFeatureOptions PlannerProblems::supportFeatures() const {
-  // More support points need more of the kernel's eigen-directions for f to follow the loss
-  // over them; the cap bounds the inner problem's size (r + 3 variables).
-  EmbeddingFeatureOptions f = config_.features;
-  f.max_rank = std::max(f.max_rank, 20);
-  return f;
 }
 
 Eigen::MatrixXd PlannerProblems::distanceToDistributions(const Problem& p,

@@ -112,7 +112,6 @@ class PlannerProblems {
   void buildProblem(Instance& inst, Problem& p, int obstacles, bool soft);
   // The reachable support's cells around p's start point (a no-op on the samples' support).
   void setSupport(Problem& p, const PlanRequest& r) const;
-  EmbeddingFeatureOptions supportFeatures() const;
   // The one place that decides which safety set guards each obstacle.
   void addSafetySets(Instance& inst, Problem& p, int obstacles);
   // Constraint rows shift by one step within each set of per-step rows (warm starts).

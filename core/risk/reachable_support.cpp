@@ -54,4 +54,10 @@ double discretisationMargin(double rho, double length_scale) {
       std::max(0.0, -2.0 * std::expm1(-0.5 * rho * rho / (length_scale * length_scale))));
 }
 
+EmbeddingFeatureOptions supportFeatureOptions(const EmbeddingFeatureOptions& samples) {
+  EmbeddingFeatureOptions f = samples;
+  f.max_rank = std::max(f.max_rank, 20);
+  return f;
+}
+
 }  // namespace drcmpc

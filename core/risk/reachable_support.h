@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "core/predict/reachable_set.h"
+#include "core/risk/embedding_features.h"
 
 namespace drcmpc {
 
@@ -58,6 +59,11 @@ std::vector<SupportCell> supportCells(const PositionBox& reachable,
 // cbar(p) = d_safe - dist(p, cell)^2, with its gradient and the diagonal of its Hessian in p.
 double cellLoss(const Eigen::Vector2d& p, const SupportCell& cell, double d_safe,
                 Eigen::Vector2d* gradient = nullptr, Eigen::Vector2d* hessian_diagonal = nullptr);
+
+// The feature options on a support of samples plus cells, from the samples' own: more support
+// points need more of the output kernel's eigen-directions for f to follow the loss over them,
+// so the rank is at least 20; the cap bounds the inner problem's size (rank + 3 variables).
+EmbeddingFeatureOptions supportFeatureOptions(const EmbeddingFeatureOptions& samples);
 
 // kappa for cells of half-diagonal rho under the RBF kernel of length scale `length_scale`.
 double discretisationMargin(double rho, double length_scale);
