@@ -24,7 +24,8 @@ msg::ControlMsg controlMsg(const Control& u) {
   return m;
 }
 
-// A per-obstacle table (risk, epsilon_effective) as rows of Float64Sequence_ and back.
+// A per-obstacle table (risk, epsilon_effective, dr_support_margin) as rows of
+// Float64Sequence_ and back.
 std::vector<drcmpc_msgs::msg::dds_::Float64Sequence_> rowsMsg(
     const std::vector<std::vector<double>>& table) {
   std::vector<drcmpc_msgs::msg::dds_::Float64Sequence_> rows(table.size());
@@ -135,6 +136,8 @@ msg::PlanResponseMsg toMsg(const PlanResponse& r, const std::string& client_id) 
     am.ms(a.ms);
     m.attempts().push_back(am);
   }
+  m.dr_support(r.dr_support);
+  m.dr_support_margin(rowsMsg(r.dr_support_margin));
   return m;
 }
 
@@ -181,6 +184,8 @@ std::optional<PlanResponse> responseFromMsg(const msg::PlanResponseMsg& m) {
   r.warm_started = m.warm_started();
   for (const auto& a : m.attempts())
     r.attempts.push_back({a.kind(), a.status(), a.iterations(), a.ms()});
+  r.dr_support = m.dr_support();
+  r.dr_support_margin = rows(m.dr_support_margin());
   return r;
 }
 

@@ -157,7 +157,10 @@ static void putResponse(const PlanResponse* r) {
     putDouble(a->ms);
     putchar('}');
   }
-  puts("]}");
+  putchar(']');
+  putKey("dr_support", false), putString(r->dr_support);
+  putKey("dr_support_margin", false), putRows(&r->dr_support_margin);
+  puts("}");
 }
 
 // ---- DDS

@@ -91,7 +91,9 @@ json rawJson(const drcmpc::msg::PlanResponseMsg& m) {
             {"max_slack", number(m.max_slack())},
             {"solver_status", m.solver_status()},
             {"warm_started", m.warm_started()},
-            {"attempts", json::array()}};
+            {"attempts", json::array()},
+            {"dr_support", m.dr_support()},
+            {"dr_support_margin", rows(m.dr_support_margin())}};
   for (const auto& u : m.controls()) j["controls"].push_back({{"a", u.a()}, {"delta", u.delta()}});
   for (const auto& x : m.states())
     j["states"].push_back({{"px", x.px()}, {"py", x.py()}, {"theta", x.theta()}, {"v", x.v()}});
@@ -176,6 +178,7 @@ TEST(Cyclone, GetsTheSamePlanAsTheFastDdsClientFieldByField) {
   // same deterministic solve, whichever comes second.
   json planner = json::parse(std::ifstream(DRCMPC_SOURCE_DIR "/config/planner.json"));
   planner["warm_start_radius"] = 0.0;
+  planner["dr_support"] = "reachable";  // so that dr_support and its margins travel too
   planner["solver"]["max_cpu_time"] = 30.0;  // a loaded machine must not cut one solve short
   const std::string planner_file = "/tmp/drcmpc-cyclone-planner-" + std::to_string(::getpid());
   std::ofstream(planner_file) << planner.dump();
@@ -199,6 +202,10 @@ TEST(Cyclone, GetsTheSamePlanAsTheFastDdsClientFieldByField) {
     EXPECT_FALSE(cyclone_json["states"].empty());
     if (planner_name == "drcmpc") {
       EXPECT_FALSE(cyclone_json["risk"].empty());
+      EXPECT_EQ(cyclone_json["dr_support"], "reachable");
+      EXPECT_EQ(cyclone_json["dr_support_margin"].size(), 1u);  // one row per obstacle
+    } else {
+      EXPECT_EQ(cyclone_json["dr_support"], "");
     }
     // Field by field, with the names of those that differ. NMPC's second cold solve is the
     // first one bit for bit; DRCMPC's condensed rows start their inner solves from the previous

@@ -37,6 +37,9 @@ target_link_libraries(service_drive_test PRIVATE PkgConfig::HTTPLIB)
 add_executable(wire_client_id_test wire_client_id_test.cpp)
 target_link_libraries(wire_client_id_test PRIVATE drcmpc_wire GTest::gtest_main)
 gtest_discover_tests(wire_client_id_test TEST_PREFIX "wire." DISCOVERY_TIMEOUT 60)
+add_executable(wire_convert_test wire_convert_test.cpp)
+target_link_libraries(wire_convert_test PRIVATE drcmpc_wire GTest::gtest_main)
+gtest_discover_tests(wire_convert_test TEST_PREFIX "wire." DISCOVERY_TIMEOUT 60)
 
 # Slow, silent and flooding clients; its raw sockets and a keep-alive httplib client.
 drcmpc_service_test(service_hostile_test)

@@ -1,2 +1,2 @@
-# One row of a per-obstacle table (PlanResponse's risk and epsilon_effective).
+# One row of a per-obstacle table (PlanResponse's risk, epsilon_effective, dr_support_margin).
 float64[] values

@@ -20,3 +20,5 @@ float64 max_slack
 string solver_status
 bool warm_started
 PlanAttempt[] attempts
+string dr_support   # drcmpc: samples | reachable ("" for nmpc and cmpc)
+Float64Sequence[] dr_support_margin  # reachable: radius margin per obstacle and step
