@@ -392,12 +392,58 @@ void calibratedRadiusClaim(const StudyConfig& c, const std::vector<RunRow>& rows
         result("6a", claim, passing == cells, formatted("%d of %d cells: ", passing, cells) + ev));
 }
 
+namespace {
+
+// Whether the ego got ahead of every obstacle that started ahead of it, at some step of the run.
+bool passesEveryObstacle(const RunRow& r) {
+  for (const std::vector<Eigen::Vector2d>& path : r.obstacle_paths) {
+    if (path.empty() || path[0].x() <= r.ego_path[0].x()) continue;
+    bool passed = false;
+    for (size_t k = 0; k < std::min(path.size(), r.ego_path.size()) && !passed; ++k)
+      passed = r.ego_path[k].x() > path[k].x();
+    if (!passed) return false;
+  }
+  return true;
+}
+
+// The study's goal that robustness does not freeze the ego (docs/robustness.md): in Scenario I,
+// no DRCMPC Monte Carlo run, at any radius, stays behind the obstacle for its whole episode.
+void getsPastClaim(const StudyConfig& c, const std::vector<RunRow>& rows,
+                   std::vector<ClaimResult>& out) {
+  const char* claim =
+      "Scenario I: no DRCMPC Monte Carlo run stays behind the obstacle for its whole episode";
+  const StudyScenario* s = c.scenarioByLabel("I");
+  int runs = 0, behind = 0;
+  std::map<std::string, int> behind_by;  // setting/behaviour -> runs that stayed behind
+  for (const RunRow& r : rows) {
+    if (!s || !monteCarlo(r) || r.scenario != s->scenario.name || r.planner != "drcmpc" ||
+        r.ego_path.empty())
+      continue;
+    ++runs;
+    if (!passesEveryObstacle(r)) {
+      ++behind;
+      ++behind_by[r.setting + "/" + r.behavior];
+    }
+  }
+  if (runs == 0) {
+    out.push_back(notEvaluated("6b", claim, "needs Monte Carlo runs of DRCMPC with their paths"));
+    return;
+  }
+  std::string ev = formatted("%d of %d runs stay behind", behind, runs);
+  for (const auto& [group, n] : behind_by)
+    ev += formatted("%s %s: %d", group == behind_by.begin()->first ? ":" : ";", group.c_str(), n);
+  out.push_back(result("6b", claim, behind == 0, ev));
+}
+
+}  // namespace
+
 void claimsOnOneSupport(const StudyConfig& c, const std::vector<RunRow>& rows,
                         std::vector<ClaimResult>& out) {
   scenarioOne(c, rows, out);
   scenarioTwo(c, rows, out);
   monteCarloClaims(c, rows, out);
   calibratedRadiusClaim(c, rows, out);
+  getsPastClaim(c, rows, out);
 }
 
 // The rows as the claims see them on one support: NMPC, CMPC and that support's DRCMPC rows,

@@ -29,6 +29,13 @@
 //   5c ... roughly linearly in N_s   the N_s sweep's medians fit a line with R^2 >= kLinearR2 and
 //                                    a positive slope (not evaluated without a sweep; bench/
 //                                    plan_bench measures it, docs/benchmarks.md)
+// 6 The robust planner's goals (docs/robustness.md), Monte Carlo runs:
+//   6a calibrated radius             DRCMPC at epsilon "model" has no violation in any neutral or
+//                                    cooperative (scenario, behaviour) cell, and fewer than NMPC
+//                                    in every adversarial one
+//   6b it still gets past            in Scenario I, every DRCMPC run (any radius) gets ahead of
+//                                    the obstacle at some step (none stays behind it throughout)
+// Claims 1-3 and 6 are judged once per DR support when a study runs more than the samples'.
 #include <string>
 #include <vector>
 

@@ -145,6 +145,30 @@ TEST(Claims, CalibratedRadiusNeedsNoViolationAndFewerThanNmpcWhenAdversarial) {
   EXPECT_EQ(claim(evaluateClaims(c, rows, {}), "6a").verdict, Verdict::NotEvaluated);
 }
 
+TEST(Claims, ARunThatNeverGetsAheadOfTheObstacleFailsGetsPast) {
+  const StudyConfig c = twoScenarios();
+  // The ego starts 10 m behind an obstacle at 1 m/s; at 2 m/s it is past it at t = 10 s.
+  auto run = [](int id, double ego_speed) {
+    RunRow r = row("scenario1", "drcmpc-e0.1", id, 0.9);
+    r.obstacle_paths.assign(1, {});
+    for (int k = 0; k <= 20; ++k) {
+      r.ego_path.emplace_back(ego_speed * k, 0.5);
+      r.obstacle_paths[0].emplace_back(10.0 + k, 0.5);
+    }
+    return r;
+  };
+  std::vector<RunRow> rows = {run(0, 2.0), run(1, 2.0)};
+  EXPECT_EQ(claim(evaluateClaims(c, rows, {}), "6b").verdict, Verdict::Holds)
+      << claim(evaluateClaims(c, rows, {}), "6b").evidence;
+  rows.push_back(run(2, 1.0));  // keeps its distance behind the obstacle
+  const ClaimResult stuck = claim(evaluateClaims(c, rows, {}), "6b");
+  EXPECT_EQ(stuck.verdict, Verdict::DoesNotHold);
+  EXPECT_NE(stuck.evidence.find("1 of 3 runs stay behind"), std::string::npos) << stuck.evidence;
+  // Without paths (rows read without their detail) it is not judged.
+  for (RunRow& r : rows) r.ego_path.clear();
+  EXPECT_EQ(claim(evaluateClaims(c, rows, {}), "6b").verdict, Verdict::NotEvaluated);
+}
+
 TEST(Claims, NmpcHoversAndCmpcIsSlightlyAbove) {
   const StudyConfig c = twoScenarios();
   std::vector<RunRow> rows;
