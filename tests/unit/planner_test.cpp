@@ -151,8 +151,9 @@ void runRecedingHorizon(const std::string& name, const PlannerConfig& c, bool re
       } else if (require_solved) {
         // DRCMPC starts cold by default (PlannerConfig::dr_warm_start) and warm only when it
         // retries a failed cold solve.
-        if (name != "drcmpc" || c.dr_warm_start != DrWarmStart::Cold)
+        if (name != "drcmpc" || c.dr_warm_start != DrWarmStart::Cold) {
           EXPECT_TRUE(r.warm_started) << "t = " << t << ": " << describe(r);
+        }
       }
     }
     req.ego = model.step(req.ego, r.controls[0]);

@@ -254,7 +254,7 @@ TEST(SupportCertificate, IsTheWorstCvarOverTheFiniteSupport) {
   const double alpha = 0.2;
   CertifiedBoundSolver solver;
   CertifiedBoundResult res;
-  for (const Eigen::Vector2d ego : {Eigen::Vector2d(1.2, 0.1), Eigen::Vector2d(0.8, 0.7)})
+  for (const Eigen::Vector2d& ego : {Eigen::Vector2d(1.2, 0.1), Eigen::Vector2d(0.8, 0.7)})
     for (double eps : {0.05, 0.15, 0.3, 0.6}) {
       CertifiedBoundInput in;
       in.c =
