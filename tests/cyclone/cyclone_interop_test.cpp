@@ -178,7 +178,7 @@ TEST(Cyclone, GetsTheSamePlanAsTheFastDdsClientFieldByField) {
   // same deterministic solve, whichever comes second.
   json planner = json::parse(std::ifstream(DRCMPC_SOURCE_DIR "/config/planner.json"));
   planner["warm_start_radius"] = 0.0;
-  planner["dr_support"] = "reachable";  // so that dr_support and its margins travel too
+  planner["dr_support"] = "reachable";       // so that dr_support and its margins travel too
   planner["solver"]["max_cpu_time"] = 30.0;  // a loaded machine must not cut one solve short
   const std::string planner_file = "/tmp/drcmpc-cyclone-planner-" + std::to_string(::getpid());
   std::ofstream(planner_file) << planner.dump();
