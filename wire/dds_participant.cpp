@@ -69,40 +69,34 @@ Participant::~Participant() {
   DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
-DataWriterQos Participant::planWriterQos() {
-  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+namespace {
+
+// Every topic is reliable and keeps the last `depth` samples; only durability differs.
+template <typename Qos>
+Qos reliableKeepLast(Qos q, DurabilityQosPolicyKind durability, int depth) {
   q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-  q.durability().kind = VOLATILE_DURABILITY_QOS;
+  q.durability().kind = durability;
   q.history().kind = KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 256;
+  q.history().depth = depth;
   return q;
+}
+
+}  // namespace
+
+DataWriterQos Participant::planWriterQos() {
+  return reliableKeepLast(DATAWRITER_QOS_DEFAULT, VOLATILE_DURABILITY_QOS, 256);
 }
 
 DataReaderQos Participant::planReaderQos() {
-  DataReaderQos q = DATAREADER_QOS_DEFAULT;
-  q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-  q.durability().kind = VOLATILE_DURABILITY_QOS;
-  q.history().kind = KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 256;
-  return q;
+  return reliableKeepLast(DATAREADER_QOS_DEFAULT, VOLATILE_DURABILITY_QOS, 256);
 }
 
 DataWriterQos Participant::eventWriterQos() {
-  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
-  q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-  q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
-  q.history().kind = KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 16;
-  return q;
+  return reliableKeepLast(DATAWRITER_QOS_DEFAULT, TRANSIENT_LOCAL_DURABILITY_QOS, 16);
 }
 
 DataReaderQos Participant::eventReaderQos() {
-  DataReaderQos q = DATAREADER_QOS_DEFAULT;
-  q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-  q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
-  q.history().kind = KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 16;
-  return q;
+  return reliableKeepLast(DATAREADER_QOS_DEFAULT, TRANSIENT_LOCAL_DURABILITY_QOS, 16);
 }
 
 }  // namespace drcmpc::dds
