@@ -28,15 +28,8 @@ using namespace std::chrono_literals;
 
 namespace {
 
-const std::string kFastDdsProfile = DRCMPC_SOURCE_DIR "/config/dds/loopback.xml";
+const std::string kFastDdsProfile = t::loopbackProfile();
 const std::string kCycloneConfig = DRCMPC_SOURCE_DIR "/config/dds/cyclonedds-loopback.xml";
-
-std::unique_ptr<t::ServiceProcess> startWithDds(t::ServiceOptions o = {}) {
-  o.dds = true;
-  auto svc = std::make_unique<t::ServiceProcess>(o);
-  svc->start();
-  return svc;
-}
 
 // Runs drcmpc-cyclone-client MODE with the loopback configuration on the service's domain.
 int cyclone(const t::ServiceProcess& svc, const std::string& mode,
@@ -136,7 +129,7 @@ json planCyclone(const t::ServiceProcess& svc, const std::string& request_id,
 }  // namespace
 
 TEST(Cyclone, DiscoversTheServiceTopicsByTheirRos2NamesAndTypes) {
-  auto svc = startWithDds();
+  auto svc = t::startWithDds();
   std::string out;
   ASSERT_EQ(cyclone(*svc, "discover", {}, &out), 0) << out << svc->stderrText();
   struct Expected {
@@ -185,7 +178,7 @@ TEST(Cyclone, GetsTheSamePlanAsTheFastDdsClientFieldByField) {
   t::ServiceOptions o;
   o.workers = 1;
   o.extra = {{"planner_config", planner_file}};
-  auto svc = startWithDds(o);  // its planner processes read the file whenever they start
+  auto svc = t::startWithDds(o);  // its planner processes read the file whenever they start
 
   DdsPlanClient fast(svc->domain(), kFastDdsProfile, "fastdds-client");
   ASSERT_TRUE(fast.waitForService(20s));
@@ -231,7 +224,7 @@ TEST(Cyclone, GetsTheSamePlanAsTheFastDdsClientFieldByField) {
 }
 
 TEST(Cyclone, ALateSubscriberGetsTheActiveModel) {
-  auto svc = startWithDds();
+  auto svc = t::startWithDds();
   // The model the service started with (the fixture, version 1)...
   std::string out;
   ASSERT_EQ(cyclone(*svc, "events", {"1"}, &out), 0) << out << svc->stderrText();
@@ -263,7 +256,7 @@ TEST(Cyclone, ALateSubscriberGetsTheActiveModel) {
 }
 
 TEST(Cyclone, MalformedRequestsAreAnsweredInvalidNamingTheFieldAndTheServiceStaysUp) {
-  auto svc = startWithDds();
+  auto svc = t::startWithDds();
   json r = planCyclone(*svc, "negative-speed", "nmpc", -1.0);
   EXPECT_EQ(r["status"], "invalid");
   EXPECT_EQ(r["field"], "ego.v");

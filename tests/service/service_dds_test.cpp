@@ -25,15 +25,7 @@ using namespace std::chrono_literals;
 
 namespace {
 
-const std::string kProfile = DRCMPC_SOURCE_DIR "/config/dds/loopback.xml";
-
-std::unique_ptr<t::ServiceProcess> startWithDds() {
-  t::ServiceOptions o;
-  o.dds = true;
-  auto svc = std::make_unique<t::ServiceProcess>(o);
-  svc->start();
-  return svc;
-}
+const std::string kProfile = t::loopbackProfile();
 
 drcmpc::PlanRequest scenarioOne(const std::string& planner) {
   return drcmpc::wireRequestFromJson(t::scenarioOneBody(planner, "")).request;
@@ -42,7 +34,7 @@ drcmpc::PlanRequest scenarioOne(const std::string& planner) {
 }  // namespace
 
 TEST(Dds, RoundTripFromASeparateClientProcess) {
-  auto svc = startWithDds();
+  auto svc = t::startWithDds();
   const std::string request = svc->dir() + "/request.json";
   std::ofstream(request) << t::scenarioOneBody("cmpc", "dds-round-trip").dump();
   std::string out;
@@ -63,7 +55,7 @@ TEST(Dds, RoundTripFromASeparateClientProcess) {
 }
 
 TEST(Dds, EachClientGetsOnlyItsOwnResponsesThroughTheContentFilter) {
-  auto svc = startWithDds();
+  auto svc = t::startWithDds();
   DdsPlanClient a(svc->domain(), kProfile, "client-a");
   DdsPlanClient b(svc->domain(), kProfile, "client-b");
   EXPECT_TRUE(a.filtered());
@@ -89,7 +81,7 @@ TEST(Dds, EachClientGetsOnlyItsOwnResponsesThroughTheContentFilter) {
 }
 
 TEST(Dds, BadRequestsAreAnsweredInvalidNamingTheField) {
-  auto svc = startWithDds();
+  auto svc = t::startWithDds();
   DdsPlanClient c(svc->domain(), kProfile);
   ASSERT_TRUE(c.waitForService(20s));
   // DDS doubles can carry NaN, which JSON cannot.
@@ -113,7 +105,7 @@ TEST(Dds, BadRequestsAreAnsweredInvalidNamingTheField) {
 }
 
 TEST(Dds, AClientIdOutsideTheRuleIsAnsweredInvalidNamingClientId) {
-  auto svc = startWithDds();
+  auto svc = t::startWithDds();
   using namespace eprosima::fastdds::dds;
   // A raw participant: DdsPlanClient refuses such an id before sending, and a filtered reader
   // could not be made for it; this one reads every response.
@@ -156,7 +148,7 @@ TEST(Dds, AClientIdOutsideTheRuleIsAnsweredInvalidNamingClientId) {
 }
 
 TEST(Dds, ActivationsArePublishedAsModelEvents) {
-  auto svc = startWithDds();
+  auto svc = t::startWithDds();
   using namespace eprosima::fastdds::dds;
   drcmpc::dds::Participant p(svc->domain(), kProfile);
   DataReader* events =

@@ -32,7 +32,7 @@ namespace {
 
 const std::string kScenario = DRCMPC_SOURCE_DIR "/config/scenarios/scenario1.json";
 const std::string kPlannerConfig = DRCMPC_SOURCE_DIR "/config/planner.json";
-const std::string kProfile = DRCMPC_SOURCE_DIR "/config/dds/loopback.xml";
+const std::string kProfile = t::loopbackProfile();
 
 struct Ran {
   int rc = -1;

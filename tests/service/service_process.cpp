@@ -27,6 +27,14 @@ std::string serviceBinary() { return DRCMPC_SERVICE_BIN; }
 std::string cliBinary() { return DRCMPC_CLI_BIN; }
 std::string clientBinary() { return DRCMPC_CLIENT_BIN; }
 std::string sourceDir() { return DRCMPC_SOURCE_DIR; }
+std::string loopbackProfile() { return sourceDir() + "/config/dds/loopback.xml"; }
+
+std::unique_ptr<ServiceProcess> startWithDds(ServiceOptions options) {
+  options.dds = true;
+  auto svc = std::make_unique<ServiceProcess>(options);
+  svc->start();
+  return svc;
+}
 
 namespace {
 
@@ -117,10 +125,7 @@ ServiceProcess::ServiceProcess(ServiceOptions options) : options_(std::move(opti
         {"port", 0},
         {"threads", 24},
         {"token", options_.token ? json(*options_.token) : json(nullptr)}}},
-      {"dds",
-       {{"enabled", options_.dds},
-        {"domain", domain_},
-        {"profile", sourceDir() + "/config/dds/loopback.xml"}}},
+      {"dds", {{"enabled", options_.dds}, {"domain", domain_}, {"profile", loopbackProfile()}}},
       {"models", {{"store", "store"}, {"default", "fixture"}, {"seed_file", "fixture.json"}}},
       {"log", {{"dir", "log"}, {"rotate_bytes", options_.rotate_bytes}}},
       {"workers", options_.workers},

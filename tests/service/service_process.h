@@ -7,6 +7,7 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -64,6 +65,9 @@ class ServiceProcess {
   int domain_lock_ = -1;  // flock on /tmp/drcmpc-test-dds-domain-N.lock while this test uses N
 };
 
+// A service with DDS on (on its own domain, with the Fast DDS loopback profile), started.
+std::unique_ptr<ServiceProcess> startWithDds(ServiceOptions options = {});
+
 // Every complete line of every response-log file in dir, in file order.
 std::vector<nlohmann::json> readLogLines(const std::string& log_dir);
 
@@ -88,5 +92,7 @@ std::string serviceBinary();
 std::string cliBinary();
 std::string clientBinary();
 std::string sourceDir();
+// The Fast DDS profile of every DDS participant in the tests: loopback only, no multicast.
+std::string loopbackProfile();
 
 }  // namespace drcmpc::test
