@@ -15,6 +15,7 @@ add_library(drcmpc_core
   risk/smoothed_certificate.cpp
   risk/dr_condensed_constraint.cpp
   risk/reachable_support.cpp
+  risk/sample_losses.cpp
   ocp/nlp.cpp
   ocp/ocp_layout.cpp
   ocp/tracking_cost.cpp
@@ -25,6 +26,10 @@ add_library(drcmpc_core
   planner/request_validation.cpp
   planner/plan_status.cpp
   planner/braking_plan.cpp
+  planner/safety_kinds.cpp
+  planner/point_safety_set.cpp
+  planner/lifted_dr_set.cpp
+  planner/condensed_dr_set.cpp
   planner/problem.cpp
   planner/plan_check.cpp
   planner/solve_ladder.cpp

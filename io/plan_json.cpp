@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <set>
+#include <stdexcept>
 
 #include "io/json_read.h"
 
@@ -228,6 +229,9 @@ json toJson(const PlanResponse& r) {
       {"warm_started", r.warm_started},
       {"attempts", attempts}};
   if (!r.field.empty()) j["field"] = r.field;
+  // Beside the message: why a fallback braked, as one of a fixed set of names (null otherwise).
+  j["fallback_cause"] =
+      r.fallback_cause == FallbackCause::None ? json(nullptr) : json(toString(r.fallback_cause));
   if (!r.epsilon.empty()) j["epsilon"] = r.epsilon;
   if (!r.epsilon_effective.empty()) j["epsilon_effective"] = r.epsilon_effective;
   if (!r.dr_support.empty()) j["dr_support"] = r.dr_support;
@@ -251,6 +255,18 @@ PlanResponse planResponseFromJson(const json& j) {
   if (!known) throw FieldError("status", "'" + status + "' is not a plan status");
   if (j.contains("message")) r.message = text(j, "message", "message");
   if (j.contains("field")) r.field = text(j, "field", "field");
+  if (auto it = j.find("fallback_cause"); it != j.end() && !it->is_null()) {
+    FallbackCause cause = FallbackCause::None;
+    try {
+      cause = fallbackCauseFromName(text(j, "fallback_cause", "fallback_cause"));
+    } catch (const std::invalid_argument&) {
+    }
+    if (cause == FallbackCause::None)
+      throw FieldError("fallback_cause",
+                       "must be null or one of not_converged, check_rejected, internal_error, "
+                       "worker_lost, deadline");
+    r.fallback_cause = cause;
+  }
   if (j.contains("planner")) r.planner = text(j, "planner", "planner");
   if (auto m = j.find("model"); m != j.end() && !m->is_null()) {
     if (!m->is_object()) throw FieldError("model", "must be an object or null");

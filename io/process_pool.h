@@ -1,6 +1,8 @@
 #pragma once
-// Parallel work in child processes, the one pool of the project (data generation, the study).
-// Processes, not threads: Ipopt's linear solver (MUMPS) is not thread-safe (a process solves one
+// Parallel work in forked child processes for batch jobs: data generation and the study. (The
+// service's planner processes are not these: they are long-lived, fork+exec'ed so that a
+// multithreaded service forks safely, answer one request at a time over a socket and are
+// restarted when they die: service/worker_process.h.) Processes, not threads: Ipopt's linear solver (MUMPS) is not thread-safe (a process solves one
 // problem at a time, core/solver/ipopt_solver.cpp), and a task that crashes its process must not
 // take the caller with it.
 //

@@ -5,7 +5,7 @@
 // seconds, or nothing at all, so holds a file descriptor, never a thread, and never delays a
 // well-behaved client (tests/service/service_hostile_test.cpp).
 //
-// Limits (HttpLimits, docs/service.md "Connection limits"):
+// Limits (HttpLimits, docs/service.md "Limits"):
 //  - a request must arrive, headers and body, within request_timeout_ms of its first byte
 //    (else 408 and the connection is closed);
 //  - a connection without a request in progress is closed after idle_timeout_ms;

@@ -19,7 +19,7 @@ struct HttpConfig {
   // Threads answering requests. A connection holds one only while its request, already arrived
   // whole, is answered (service/http_connection_gate.h): slow or idle clients hold none.
   int threads = 16;
-  // Connection limits (docs/service.md "Connection limits").
+  // Connection limits (docs/service.md "Limits").
   int request_timeout_ms = 5000;           // a request's headers and body must arrive within this
   int idle_timeout_ms = 5000;              // a connection without a request in progress is closed
   int max_connections = 512;               // open connections in all

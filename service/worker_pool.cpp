@@ -8,7 +8,6 @@
 #include <stdexcept>
 
 #include "core/planner/planner.h"
-#include "core/predict/context.h"
 #include "service/worker_process.h"
 #include "service/worker_protocol.h"
 #include "wire/dds_convert.h"
@@ -22,22 +21,13 @@ PlanResponse brakingResponse(const PlannerConfig& config, const PlanJob& job,
   PlanResponse r;
   r.request_id = job.request.request_id;
   r.planner = job.request.planner;
-  r.status = PlanStatus::Fallback;
-  r.message = why + "; braking plan";
+  r.message = why + "; ";
   r.solver_status = "not_solved";
   if (job.model && job.request.planner != "nmpc") {
     r.model_name = job.model->name;
     r.model_version = job.model->version;
   }
-  brakingPlan(config, job.request.ego, r.controls, r.states);
-  for (const ObstacleObservation& o : job.request.obstacles) {
-    ObstaclePrediction p;
-    p.id = o.id;
-    p.predictor = "constant_velocity";
-    for (int i = 1; i <= config.horizon; ++i)
-      p.predicted.push_back(constantVelocityPosition(o.state, i, config.model.dt));
-    r.obstacles.push_back(std::move(p));
-  }
+  brake(config, job.request, FallbackCause::WorkerLost, r);
   return r;
 }
 

@@ -1,7 +1,9 @@
 #pragma once
 // One planner process (service/planner_worker.h) seen from the service: started with fork+exec
 // (the service is multithreaded, so the child does nothing but exec), talked to over a socket
-// pair, restarted when it dies.
+// pair, restarted when it dies. Not io/process_pool.h's batch pool, which forks without exec
+// from a single-threaded parent and runs a fixed list of tasks: this one serves requests for
+// the service's life.
 #include <sys/types.h>
 
 #include <optional>

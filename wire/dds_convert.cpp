@@ -138,6 +138,7 @@ msg::PlanResponseMsg toMsg(const PlanResponse& r, const std::string& client_id) 
   }
   m.dr_support(r.dr_support);
   m.dr_support_margin(rowsMsg(r.dr_support_margin));
+  m.fallback_cause(toString(r.fallback_cause));
   return m;
 }
 
@@ -186,6 +187,11 @@ std::optional<PlanResponse> responseFromMsg(const msg::PlanResponseMsg& m) {
     r.attempts.push_back({a.kind(), a.status(), a.iterations(), a.ms()});
   r.dr_support = m.dr_support();
   r.dr_support_margin = rows(m.dr_support_margin());
+  try {
+    r.fallback_cause = fallbackCauseFromName(m.fallback_cause());
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;  // a cause this build does not know: as an unknown status
+  }
   return r;
 }
 

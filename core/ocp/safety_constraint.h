@@ -2,8 +2,7 @@
 // Collision avoidance against a point prediction (paper eq:mpc_safe_constraint,
 // eq:safety_constraint), one row per step i = 1..N for one obstacle:
 //
-//   R = d_safe - ||p(i) - q_i(plan)||^2 <= 0      written as   -||p(i) - q_i||^2 [- sigma_i] <=
-//   -d_safe
+//   R = d_safe - ||p(i) - q_i(plan)||^2 <= 0    written as   -||p(i) - q_i||^2 [- sigma_i] <= -d_safe
 //
 // so d_safe lives in the bounds. q_i is the predictor's mean: constant velocity (NMPC) or the
 // CKME conditioned on the ego's planned positions p(1..i-1) (CMPC), whose exact derivatives

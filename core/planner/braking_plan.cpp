@@ -1,9 +1,11 @@
 #include "core/planner/braking_plan.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 
+#include "core/planner/plan_status.h"
 #include "core/predict/context.h"
 
 namespace drcmpc {
@@ -33,20 +35,22 @@ void brakingPlan(const PlannerConfig& c, const State& x0, std::vector<Control>& 
   }
 }
 
-void fillBrakingPlan(const PlannerConfig& c, const PlanRequest& r, PlanResponse& out) {
+void brake(const PlannerConfig& c, const PlanRequest& r, FallbackCause cause, PlanResponse& out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  out.clearSolution();
   brakingPlan(c, r.ego, out.controls, out.states);
-  out.obstacles.clear();
   for (const ObstacleObservation& ob : r.obstacles) {
     ObstaclePrediction pred{ob.id, "constant_velocity", {}};
     for (int i = 1; i <= c.horizon; ++i)
       pred.predicted.push_back(constantVelocityPosition(ob.state, i, c.model.dt));
     out.obstacles.push_back(std::move(pred));
   }
-  out.risk.clear();
-  out.epsilon.clear();
-  out.epsilon_effective.clear();
-  out.cost = 0.0;
-  out.max_slack = 0.0;
+  out.status = PlanStatus::Fallback;
+  out.fallback_cause = cause;
+  out.message += "braking plan";
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  out.attempts.push_back({toString(AttemptKind::Braking), "ok", 0, ms});
 }
 
 }  // namespace drcmpc

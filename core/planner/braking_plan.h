@@ -13,9 +13,12 @@ namespace drcmpc {
 void brakingPlan(const PlannerConfig& config, const State& x0, std::vector<Control>& controls,
                  std::vector<State>& states);
 
-// Writes the braking plan from r.ego into `out` (controls, states, constant-velocity
-// predictions of r's obstacles) and clears everything a solved plan would carry (risk, radii,
-// cost, slack).
-void fillBrakingPlan(const PlannerConfig& config, const PlanRequest& r, PlanResponse& out);
+// The one braking response, for the planner's last rung and for the service when no planner
+// could answer: `out` keeps what identifies it (request id, planner, model, the attempts and
+// message so far) and gets the braking plan from r.ego as its whole solution (constant-velocity
+// predictions of r's obstacles; no risk, radii, support, cost or slack of any earlier plan),
+// status fallback with `cause`, "braking plan" appended to the message and a braking attempt.
+void brake(const PlannerConfig& config, const PlanRequest& r, FallbackCause cause,
+           PlanResponse& out);
 
 }  // namespace drcmpc

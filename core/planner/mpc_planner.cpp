@@ -52,6 +52,8 @@ PlanResponse MpcPlanner::plan(const PlanRequest& request) noexcept {
   };
   Situation s;
   s.request = request;
+  // What stops the ladder short of a plan, unless an exception does.
+  FallbackCause cause = FallbackCause::InternalError;
   PlanRequest& r = s.request;
   try {
     if (auto err = validateRequest(r, c)) return invalid(err->field, err->message);
@@ -72,14 +74,16 @@ PlanResponse MpcPlanner::plan(const PlanRequest& request) noexcept {
         s.epsilon[i - 1] = *e;
       }
     }
-    if (SolveLadder(problems_, s, out).climb()) return finish();
+    SolveLadder ladder(problems_, s, out);
+    if (ladder.climb()) return finish();
+    cause = ladder.failure();
   } catch (const std::exception& e) {
     out.message += std::string("internal error: ") + e.what() + "; ";
   } catch (...) {
     out.message += "internal error; ";
   }
   // Neither problem gave an accepted plan: brake.
-  SolveLadder::brake(c, r, out);
+  brake(c, r, cause, out);
   return finish();
 }
 

@@ -19,6 +19,34 @@ const char* toString(PlanStatus s) {
   return "invalid";
 }
 
+const char* toString(FallbackCause c) {
+  switch (c) {
+    case FallbackCause::None:
+      return "";
+    case FallbackCause::NotConverged:
+      return "not_converged";
+    case FallbackCause::CheckRejected:
+      return "check_rejected";
+    case FallbackCause::InternalError:
+      return "internal_error";
+    case FallbackCause::WorkerLost:
+      return "worker_lost";
+    case FallbackCause::Deadline:
+      return "deadline";
+  }
+  return "";
+}
+
+FallbackCause fallbackCauseFromName(const std::string& n) {
+  for (FallbackCause c : {FallbackCause::None, FallbackCause::NotConverged,
+                          FallbackCause::CheckRejected, FallbackCause::InternalError,
+                          FallbackCause::WorkerLost, FallbackCause::Deadline})
+    if (n == toString(c)) return c;
+  throw std::invalid_argument("unknown fallback cause '" + n +
+                              "' (expected not_converged, check_rejected, internal_error, "
+                              "worker_lost or deadline)");
+}
+
 const char* toString(PlannerKind k) {
   switch (k) {
     case PlannerKind::Nmpc:

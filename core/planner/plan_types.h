@@ -53,14 +53,24 @@ struct PlanAttempt {
   double ms = 0.0;     // wall time of this attempt
 };
 
-struct PlanResponse {
-  std::string request_id;
-  PlanStatus status = PlanStatus::Invalid;
-  std::string message;
-  std::string field;  // for invalid requests: the offending field (e.g. "obstacles[1].v")
-  std::string planner;
-  std::string model_name;  // empty for NMPC
-  int model_version = 0;
+// Why a plan fell back to braking (PlanStatus::Fallback), apart from the free-text message.
+enum class FallbackCause {
+  None,           // the plan did not fall back
+  NotConverged,   // the last rung's solve ended without convergence (Ipopt's status in message)
+  CheckRejected,  // the last rung converged, but the plan check refused its plan
+  InternalError,  // an exception inside the planner (the message says which)
+  WorkerLost,     // the service's planner process died or answered garbage
+  Deadline,       // the last rung's solve hit the per-solve deadline (max_cpu_time)
+};
+// "" for None, else not_converged | check_rejected | internal_error | worker_lost | deadline.
+const char* toString(FallbackCause c);
+// The inverse of toString (std::invalid_argument for an unknown name; "" gives None).
+FallbackCause fallbackCauseFromName(const std::string& name);
+
+// What a plan is: everything read out of a solution (or written by the braking plan). One
+// assignment (PlanResponse::clearSolution) resets all of it, so that a response never carries a
+// field of a plan it no longer holds.
+struct PlanSolution {
   std::vector<Control> controls;  // u(0..N-1)
   std::vector<State> states;      // x(0..N); x(0) is the request's state
   std::vector<ObstaclePrediction> obstacles;
@@ -77,13 +87,28 @@ struct PlanResponse {
   // for its grid of reachable cells (core/risk/reachable_support.h); risk is on that support.
   std::string dr_support;
   std::vector<std::vector<double>> dr_support_margin;
+  double cost = 0.0;       // tracking cost of the returned plan
+  double max_slack = 0.0;  // solved_soft: largest L1 slack [m^2]
+};
+
+struct PlanResponse : PlanSolution {
+  std::string request_id;
+  PlanStatus status = PlanStatus::Invalid;
+  std::string message;
+  FallbackCause fallback_cause = FallbackCause::None;  // set exactly when status is fallback
+  std::string field;  // for invalid requests: the offending field (e.g. "obstacles[1].v")
+  std::string planner;
+  std::string model_name;  // empty for NMPC
+  int model_version = 0;
   int iterations = 0;         // Ipopt iterations, all attempts
   double solve_ms = 0.0;      // wall time of plan()
-  double cost = 0.0;          // tracking cost of the returned plan
-  double max_slack = 0.0;     // solved_soft: largest L1 slack [m^2]
   std::string solver_status;  // the last Ipopt attempt's status
   bool warm_started = false;
   std::vector<PlanAttempt> attempts;  // every attempt, in order; iterations sum to `iterations`
+
+  PlanSolution& solution() { return *this; }
+  const PlanSolution& solution() const { return *this; }
+  void clearSolution() { solution() = PlanSolution{}; }
 };
 
 }  // namespace drcmpc

@@ -1,8 +1,9 @@
 #pragma once
 // The NLPs a planner solves and everything done to them between solves: building them (once per
 // obstacle count), setting a request's parameters, choosing start points (cold or shifted warm),
-// and reading a plan out of a solution. The order of solves is not decided here but in
-// core/planner/solve_ladder.h.
+// remembering accepted solutions for the next start, and reading a plan out of a solution. The
+// order of solves is not decided here but in core/planner/solve_ladder.h; what guards each
+// obstacle is a SafetySet (core/planner/safety_set.h), whose kind this file never asks.
 #include <Eigen/Dense>
 #include <map>
 #include <memory>
@@ -11,35 +12,56 @@
 #include "core/ocp/dynamics_constraint.h"
 #include "core/ocp/nlp.h"
 #include "core/ocp/ocp_layout.h"
-#include "core/ocp/safety_constraint.h"
 #include "core/ocp/tracking_cost.h"
+#include "core/planner/plan_check.h"
 #include "core/planner/plan_types.h"
 #include "core/planner/planner.h"
 #include "core/planner/planner_config.h"
+#include "core/planner/safety_set.h"
 #include "core/predict/fitted_ckme.h"
-#include "core/risk/certified_bound.h"
-#include "core/risk/dr_condensed_constraint.h"
-#include "core/risk/dr_cvar_constraint.h"
 #include "core/solver/ipopt_solver.h"
 
 namespace drcmpc {
 
-// One NLP (hard or soft) for a fixed obstacle count, with its solver and last solution.
+// One validated request with its parameters resolved against the configuration.
+struct Situation {
+  PlanRequest request;  // x(0) and u_prev clamped into their boxes
+  double d_safe = 0.5;  // [m^2] the squared safety distance (the request field's name)
+  double alpha = 0.1;
+  double v_ref = 15.0;
+  Eigen::VectorXd epsilon;  // the requested MMD radius per step
+};
+
+// One NLP (hard or soft) for a fixed obstacle count, with its solver and its current point.
 struct Problem {
   OcpLayout layout;
   std::unique_ptr<Nlp> nlp;
   TrackingCost* cost = nullptr;
   DynamicsConstraint* dynamics = nullptr;
-  // The per-obstacle safety sets (addSafetySets): point rows (NMPC, CMPC) or DR-CVaR (DRCMPC).
-  std::vector<SafetyConstraint*> safety;
-  std::vector<DrCvarConstraint*> dr;                 // lifted DRCMPC
-  std::vector<DrCondensedConstraint*> dr_condensed;  // condensed DRCMPC
+  std::vector<SafetySet*> safety;  // one per obstacle, owned by nlp
   std::unique_ptr<IpoptSolver> solver;
   std::vector<int> var_successor, row_successor;
+  // The solver's point: the start it is given, then its solution. After remember() it is also
+  // the memory the next start may shift.
   PrimalDual point;
-  bool has_last = false;
-  State last_x1 = State::Zero();
-  double last_slack = 0.0;  // [m^2] the largest slack of the last solution (soft problems)
+
+  // The warm-start memory, written only through these three. remember(): `point` is an accepted
+  // solution (with its largest slack, soft problems) that the next solve may start from;
+  // forget(): it is not; seedFromSoft(): this hard problem's memory is the soft problem's
+  // accepted solution (the hard variables and rows are a prefix of the soft ones: slacks last).
+  void remember(double largest_slack = 0.0);
+  void forget() { has_last_ = false; }
+  void seedFromSoft(const Problem& soft);
+  // Whether a start at ego may shift the remembered solution: x(0) within `radius` of its x(1)
+  // (per unit of [m, m, 0.2 rad, m/s]).
+  bool canShift(const State& ego, double radius) const;
+  bool remembers() const { return has_last_; }
+  double rememberedSlack() const { return last_slack_; }
+
+ private:
+  bool has_last_ = false;
+  State last_x1_ = State::Zero();
+  double last_slack_ = 0.0;  // [m^2] the largest slack of the remembered solution
 };
 
 // Everything for one obstacle count: the obstacles' predictors, shared by both problems.
@@ -52,10 +74,6 @@ struct Instance {
 // include py(1), which x(0) alone decides (setParameters says why). The plan check uses it too.
 StateBox requestStateBox(const PlannerConfig& config, const State& ego);
 
-// After a soft solution: the hard problem's variables and rows are a prefix of the soft one's
-// (slacks come last, rows are the same), so the next hard solve can start warm from it.
-void warmHardFromSoft(Instance& inst);
-
 class PlannerProblems {
  public:
   PlannerProblems(PlannerKind kind, const PlannerConfig& config,
@@ -63,22 +81,11 @@ class PlannerProblems {
   PlannerKind kind() const { return kind_; }
   const PlannerConfig& config() const { return config_; }
   const std::shared_ptr<const FittedCkme>& model() const { return model_; }
-  // DRCMPC with the certificate variables in the NLP (PlannerConfig::dr_formulation). With the
-  // paper's radius as given (dr_radius_reaches_distributions false) the ball may hold no
-  // distribution, where a condensed row has no value (the lifted rows are vacuous there): that
-  // configuration always uses the lifted form.
-  bool lifted() const {
-    return kind_ == PlannerKind::Drcmpc && (config_.dr_formulation == DrFormulation::Lifted ||
-                                            !config_.dr_radius_reaches_distributions);
-  }
+  bool lifted() const { return liftedDr(kind_, config_); }
   // How much the widened radius grows with the distance to the distributions: the condensed
   // rows are undefined (the inner problem unbounded) where the ball holds no distribution, so
   // they get room for that distance to grow as the plan moves during a solve.
   double wideningFactor() const;
-  // DRCMPC on the reachable support (PlannerConfig::dr_support; condensed only).
-  bool supportReachable() const {
-    return kind_ == PlannerKind::Drcmpc && !lifted() && config_.dr_support == DrSupport::Reachable;
-  }
   // The smallest radius the safety rows accept (0 but for condensed DRCMPC).
   double minimumRadius() const;
 
@@ -87,42 +94,33 @@ class PlannerProblems {
   // Forget every previous solution: the next solves start cold.
   void resetWarmStart();
 
-  void setParameters(Problem& p, const PlanRequest& r, double squared_safe_distance, double alpha,
-                     double v_ref, const Eigen::MatrixXd& eps);
+  // The request's parameters, with `radius` the MMD radius per obstacle (row) and step.
+  void setParameters(Problem& p, const Situation& s, const Eigen::MatrixXd& radius);
   // Fills p.point with a start; returns whether it is a warm start.
-  bool startPoint(Problem& p, const PlanRequest& r, Instance& inst, double squared_safe_distance,
-                  bool allow_warm);
-  // Per obstacle and step: the MMD distance from the CKME embedding at the start point's plan
-  // to the nearest distribution (core/risk/simplex_distance.h).
-  Eigen::MatrixXd distanceToDistributions(const Problem& p, const Instance& inst) const;
-  // The plan at p's solution: controls, states (x(0) = r.ego), predictions, cost, largest slack,
-  // and for DRCMPC the exact certified bound per obstacle and step.
-  void fillPlan(const Problem& p, const Instance& inst, const PlanRequest& r,
-                double squared_safe_distance, double alpha, const Eigen::VectorXd& eps,
-                const Eigen::MatrixXd& eps_eff, PlanResponse& out);
-  // NMPC, CMPC: per obstacle and step, each point safety row's value minus its upper bound at
-  // p's solution (> 0: violated), with the row's slack (soft problems) or without it.
-  Eigen::MatrixXd safetyExcess(const Problem& p, bool with_slack) const;
-  // NMPC, CMPC: per obstacle and step, the most the safety row can change when Ipopt moves the
-  // plan's positions back into `box` (plan_check.h), to first order through its gradient.
-  Eigen::MatrixXd safetyAllowance(const Problem& p, const Instance& inst,
-                                  const StateBox& box) const;
+  bool startPoint(Problem& p, const Situation& s, Instance& inst, bool allow_warm);
+  // Per obstacle and step: the MMD distance from the CKME embedding at p's point's plan to the
+  // nearest distribution (core/risk/simplex_distance.h); 0 for sets without a ball.
+  Eigen::MatrixXd distanceToDistributions(const Problem& p) const;
+  // The plan at p's solution: controls, states (x(0) = the request's), predictions, cost, largest
+  // slack, and what each safety set reports (DRCMPC: the exact certified bound per obstacle and
+  // step at `radius`).
+  void fillPlan(Problem& p, const Instance& inst, const Situation& s,
+                const Eigen::MatrixXd& radius, PlanResponse& out);
+  // The plan check's rules for p's solution: the hard problem's (slacks ignored) or the soft's.
+  PlanRules rules(const Problem& p, const Situation& s, bool hard) const;
 
  private:
   void buildProblem(Instance& inst, Problem& p, int obstacles, bool soft);
-  // The reachable support's cells around p's start point (a no-op on the samples' support).
-  void setSupport(Problem& p, const PlanRequest& r) const;
-  // The one place that decides which safety set guards each obstacle.
-  void addSafetySets(Instance& inst, Problem& p, int obstacles);
   // Constraint rows shift by one step within each set of per-step rows (warm starts).
   void setRowSuccessors(Problem& p);
+  SafetyParameters safetyParameters(const Situation& s, const Eigen::MatrixXd& radius,
+                                    int obstacle) const;
 
   PlannerKind kind_;
   PlannerConfig config_;
   std::shared_ptr<const FittedCkme> model_;
+  std::unique_ptr<SafetyKind> safety_kind_;  // before instances_: their sets refer to it
   std::map<int, std::unique_ptr<Instance>> instances_;
-  CertifiedBoundSolver bound_solver_;  // reused: no allocation per certified bound
-  CertifiedBoundResult bound_result_;
 };
 
 }  // namespace drcmpc

@@ -1,19 +1,31 @@
 #include "core/planner/solve_ladder.h"
 
 #include <algorithm>
-#include <chrono>
 #include <string>
 
-#include "core/planner/braking_plan.h"
-
 namespace drcmpc {
+namespace {
+
+// What differs between the two rungs' solves: the attempt kinds they log, and their names.
+struct RungNames {
+  AttemptKind cold, warm, widened, widened_cold;
+  const char* problem;
+};
+
+constexpr RungNames kHardRung{AttemptKind::Cold, AttemptKind::Warm, AttemptKind::WidenedRadius,
+                              AttemptKind::WidenedRadiusCold, "hard"};
+constexpr RungNames kSoftRung{AttemptKind::Soft, AttemptKind::SoftWarm,
+                              AttemptKind::SoftWidenedRadius, AttemptKind::SoftWidenedRadiusCold,
+                              "soft"};
+
+}  // namespace
 
 SolveLadder::SolveLadder(PlannerProblems& problems, const Situation& situation, PlanResponse& out)
     : problems_(problems),
       s_(situation),
       out_(out),
-      dr_(problems.kind() == PlannerKind::Drcmpc),
-      widen_(dr_ && problems.config().dr_radius_reaches_distributions) {}
+      widen_(problems.kind() == PlannerKind::Drcmpc &&
+             problems.config().dr_radius_reaches_distributions) {}
 
 bool SolveLadder::climb() {
   const PlanRequest& r = s_.request;
@@ -32,17 +44,17 @@ bool SolveLadder::climb() {
   // iterations to prove a hard problem infeasible: start with the soft one. Its exact L1 penalty
   // has zero slack whenever the hard problem is feasible (and is then reported solved), so only
   // the order changes, not what a plan may be called.
-  soft_first_ =
-      inst.soft.has_last && inst.soft.last_slack > problems_.config().solver.constraint_tolerance;
-  if (soft_first_) return climbSoft(inst) || climbHard(inst);
-  return climbHard(inst) || climbSoft(inst);
+  soft_first_ = inst.soft.remembers() &&
+                inst.soft.rememberedSlack() > problems_.config().solver.constraint_tolerance;
+  if (soft_first_) return climb(Rung::Soft) || climb(Rung::Hard);
+  return climb(Rung::Hard) || climb(Rung::Soft);
 }
 
-void SolveLadder::widenAtStart(Problem& p, Instance& inst) {
+void SolveLadder::widenAtStart(Problem& p) {
   // Radii that reach a distribution at this problem's start plan; they only ever grow.
-  eps_eff_ = eps_eff_.cwiseMax(eps_req_ + problems_.wideningFactor() *
-                                              problems_.distanceToDistributions(p, inst));
-  problems_.setParameters(p, s_.request, s_.d_safe, s_.alpha, s_.v_ref, eps_eff_);
+  eps_eff_ = eps_eff_.cwiseMax(eps_req_ +
+                               problems_.wideningFactor() * problems_.distanceToDistributions(p));
+  problems_.setParameters(p, s_, eps_eff_);
 }
 
 SolveSummary SolveLadder::attempt(AttemptKind kind, Problem& p, bool with_multipliers) {
@@ -50,33 +62,6 @@ SolveSummary SolveLadder::attempt(AttemptKind kind, Problem& p, bool with_multip
   out_.iterations += s.iterations;
   out_.attempts.push_back({toString(kind), toString(s.status), s.iterations, s.solve_ms});
   return s;
-}
-
-PlanRules SolveLadder::rules(const Problem& p, bool hard) const {
-  const PlannerConfig& c = problems_.config();
-  PlanRules rules;
-  rules.model = c.model;
-  rules.state_box = requestStateBox(c, s_.request.ego);
-  rules.control_box = c.control_bounds;
-  rules.tolerance = c.solver.constraint_tolerance;
-  if (!dr_) {
-    rules.safety_excess = problems_.safetyExcess(p, /*with_slack=*/!hard);
-    rules.safety_allowance = problems_.safetyAllowance(p, *inst_, rules.state_box);
-    return rules;
-  }
-  const OcpLayout& L = p.layout;
-  rules.dr = true;
-  rules.dr_obstacles = L.obstacles;
-  rules.dr_vacuous_allowed = !c.dr_radius_reaches_distributions;
-  if (!hard && L.soft) {
-    // The soft row (A) is at most its slack sigma_i: the certificate it carries bounds the
-    // CVaR objective by sigma_i / alpha (plus the constraint tolerance, within the limit).
-    rules.dr_allowance.resize(L.obstacles, L.horizon);
-    for (int o = 0; o < L.obstacles; ++o)
-      for (int i = 1; i <= L.horizon; ++i)
-        rules.dr_allowance(o, i - 1) = std::max(p.point.x[L.slack(o, i)], 0.0) / s_.alpha;
-  }
-  return rules;
 }
 
 bool SolveLadder::judge(const PlanVerdict& verdict, const char* problem) {
@@ -88,132 +73,103 @@ bool SolveLadder::judge(const PlanVerdict& verdict, const char* problem) {
   last.status = "rejected: " + verdict.reason;
   out_.message += std::string(problem) + " problem: converged (" + out_.solver_status +
                   ") but the plan check rejected it: " + verdict.reason + "; ";
+  failure_ = FallbackCause::CheckRejected;
   return false;
 }
 
-SolveSummary SolveLadder::widenAtSolution(Problem& p, Instance& inst, const SolveSummary& solved,
+SolveSummary SolveLadder::widenAtSolution(Problem& p, const SolveSummary& solved,
                                           AttemptKind warm_kind, AttemptKind cold_kind,
                                           bool& warm) {
-  const PlanRequest& r = s_.request;
   // The weights moved with the plan: if the ball no longer reaches a distribution at the
   // solution, widen it there and re-solve once from the solution.
   const Eigen::MatrixXd needed =
-      eps_req_ + problems_.wideningFactor() * problems_.distanceToDistributions(p, inst);
+      eps_req_ + problems_.wideningFactor() * problems_.distanceToDistributions(p);
   if (!(needed.array() > eps_eff_.array() + 1e-9).any()) return solved;
   eps_eff_ = eps_eff_.cwiseMax(needed);
-  problems_.setParameters(p, r, s_.d_safe, s_.alpha, s_.v_ref, eps_eff_);
+  problems_.setParameters(p, s_, eps_eff_);
   SolveSummary s = attempt(warm_kind, p, true);
   if (s.usable()) return s;
   // From the old solution at mu_init_warm the widened constraint starts violated and the
   // barrier cannot recover; a cold start at the widened radii usually can.
-  problems_.startPoint(p, r, inst, s_.d_safe, false);
+  problems_.startPoint(p, s_, *inst_, false);
   warm = false;
   return attempt(cold_kind, p, false);
 }
 
-bool SolveLadder::climbHard(Instance& inst) {
+bool SolveLadder::climb(Rung rung) {
   const PlannerConfig& c = problems_.config();
-  const PlanRequest& r = s_.request;
-  Problem& p = inst.hard;
-  problems_.setParameters(p, r, s_.d_safe, s_.alpha, s_.v_ref, eps_eff_);
-  // DRCMPC starts cold (PlannerConfig::dr_warm_start); the previous solution is kept for
-  // one warm retry if the cold solve fails.
+  const bool hard = rung == Rung::Hard;
+  const RungNames& names = hard ? kHardRung : kSoftRung;
+  Problem& p = hard ? inst_->hard : inst_->soft;
+  problems_.setParameters(p, s_, eps_eff_);
+  // The lifted DRCMPC starts cold (PlannerConfig::dr_warm_start); on the hard rung the previous
+  // solution is kept for one warm retry if the cold solve fails.
   const bool dr_cold = problems_.lifted() && c.dr_warm_start == DrWarmStart::Cold;
-  const bool can_retry_warm = dr_cold && p.has_last;
+  const bool can_retry_warm = hard && dr_cold && p.remembers();
   PrimalDual previous;
   if (can_retry_warm) previous = p.point;
-  bool warm = problems_.startPoint(p, r, inst, s_.d_safe, !dr_cold);
-  if (widen_) widenAtStart(p, inst);
+  bool warm = problems_.startPoint(p, s_, *inst_, !dr_cold);
+  // Each problem starts elsewhere (the soft one perhaps first, after a softened plan).
+  if (widen_) widenAtStart(p);
   const bool with_multipliers =
       warm && !(problems_.lifted() && c.dr_warm_start == DrWarmStart::Primal);
-  SolveSummary s = attempt(warm ? AttemptKind::Warm : AttemptKind::Cold, p, with_multipliers);
+  SolveSummary s = attempt(warm ? names.warm : names.cold, p, with_multipliers);
   if (can_retry_warm && !s.usable()) {
     p.point = std::move(previous);
-    if (problems_.startPoint(p, r, inst, s_.d_safe, true)) {
+    if (problems_.startPoint(p, s_, *inst_, true)) {
       warm = true;
       s = attempt(AttemptKind::WarmRetry, p, true);
     }
   }
-  if (widen_ && s.usable())
-    s = widenAtSolution(p, inst, s, AttemptKind::WidenedRadius, AttemptKind::WidenedRadiusCold,
-                        warm);
+  // The radii were fixed at the start; the solution may have moved where they no longer reach
+  // a distribution (a vacuous bound): widen them there.
+  if (widen_ && s.usable()) s = widenAtSolution(p, s, names.widened, names.widened_cold, warm);
   out_.solver_status = toString(s.status);
-  out_.warm_started = warm;
+  // The first rung tried says whether the plan started warm (the hard one, unless the soft one
+  // went first).
+  if (hard || soft_first_) out_.warm_started = warm;
   if (!s.usable()) {
-    p.has_last = false;
-    out_.message += "hard problem: " + std::string(toString(s.status)) + " after " +
+    p.forget();
+    failure_ =
+        s.status == SolveStatus::TimeLimit ? FallbackCause::Deadline : FallbackCause::NotConverged;
+    out_.message += std::string(names.problem) + " problem: " + toString(s.status) + " after " +
                     std::to_string(s.iterations) + " iterations; ";
     return false;
   }
-  problems_.fillPlan(p, inst, r, s_.d_safe, s_.alpha, s_.epsilon, eps_eff_, out_);
-  if (!judge(verifyPlan(out_, rules(p, /*hard=*/true)), "hard")) {
-    p.has_last = false;
+  if (!accept(rung, p)) {
+    p.forget();
     return false;
   }
-  p.has_last = true;
-  p.last_x1 = p.point.x.segment<4>(p.layout.x(1, 0));
-  // A fresh soft solve after a hard success would start cold; keep it consistent.
-  inst.soft.has_last = false;
-  out_.status = PlanStatus::Solved;
-  out_.message = "converged (" + out_.solver_status + ")";
   return true;
 }
 
-bool SolveLadder::climbSoft(Instance& inst) {
-  const PlannerConfig& c = problems_.config();
-  const PlanRequest& r = s_.request;
-  Problem& p = inst.soft;
-  problems_.setParameters(p, r, s_.d_safe, s_.alpha, s_.v_ref, eps_eff_);
-  const bool dr_cold = problems_.lifted() && c.dr_warm_start == DrWarmStart::Cold;
-  bool warm = problems_.startPoint(p, r, inst, s_.d_safe, !dr_cold);
-  // The soft problem starts elsewhere than the hard one (or first, after a softened plan).
-  if (widen_) widenAtStart(p, inst);
-  const bool with_multipliers =
-      warm && !(problems_.lifted() && c.dr_warm_start == DrWarmStart::Primal);
-  SolveSummary s = attempt(warm ? AttemptKind::SoftWarm : AttemptKind::Soft, p, with_multipliers);
-  if (soft_first_) out_.warm_started = warm;
-  // The radii were fixed at the hard problem's start; the soft solution may have moved where
-  // they no longer reach a distribution (a vacuous bound): widen them as the hard rung does.
-  if (widen_ && s.usable())
-    s = widenAtSolution(p, inst, s, AttemptKind::SoftWidenedRadius,
-                        AttemptKind::SoftWidenedRadiusCold, warm);
-  out_.solver_status = toString(s.status);
-  if (!s.usable()) {
-    p.has_last = false;
-    out_.message += "soft problem: " + std::string(toString(s.status)) + " after " +
-                    std::to_string(s.iterations) + " iterations; ";
-    return false;
+bool SolveLadder::accept(Rung rung, Problem& p) {
+  const double tolerance = problems_.config().solver.constraint_tolerance;
+  problems_.fillPlan(p, *inst_, s_, eps_eff_, out_);
+  if (rung == Rung::Hard) {
+    if (!judge(verifyPlan(out_, problems_.rules(p, s_, /*hard=*/true)), "hard")) return false;
+    p.remember();
+    // A fresh soft solve after a hard success would start cold; keep it consistent.
+    inst_->soft.forget();
+    out_.status = PlanStatus::Solved;
+    out_.message = "converged (" + out_.solver_status + ")";
+    return true;
   }
-  problems_.fillPlan(p, inst, r, s_.d_safe, s_.alpha, s_.epsilon, eps_eff_, out_);
   // A soft solution whose slacks are all zero (to the constraint tolerance) satisfies the
   // hard constraints: with an exact penalty it is a solution of the hard problem, reached
   // through the better-conditioned elastic formulation. The hard problem's check confirms it.
-  const bool hard_holds = out_.max_slack <= c.solver.constraint_tolerance &&
-                          verifyPlan(out_, rules(p, /*hard=*/true)).passed;
-  if (!hard_holds && !judge(verifyPlan(out_, rules(p, /*hard=*/false)), "soft")) {
-    p.has_last = false;
+  const bool hard_holds = out_.max_slack <= tolerance &&
+                          verifyPlan(out_, problems_.rules(p, s_, /*hard=*/true)).passed;
+  if (!hard_holds && !judge(verifyPlan(out_, problems_.rules(p, s_, /*hard=*/false)), "soft"))
     return false;
-  }
   out_.attempts.back().status = "ok";
   out_.status = hard_holds ? PlanStatus::Solved : PlanStatus::SolvedSoft;
-  p.has_last = true;
-  p.last_x1 = p.point.x.segment<4>(p.layout.x(1, 0));
-  p.last_slack = out_.max_slack;
-  warmHardFromSoft(inst);
+  p.remember(out_.max_slack);
+  inst_->hard.seedFromSoft(p);
   out_.message += hard_holds ? "the L1-softened problem converged with zero slack"
                              : "softened safety constraints converged, largest slack " +
                                    std::to_string(out_.max_slack) + " m^2";
   return true;
-}
-
-void SolveLadder::brake(const PlannerConfig& config, const PlanRequest& r, PlanResponse& out) {
-  const auto t0 = std::chrono::steady_clock::now();
-  out.status = PlanStatus::Fallback;
-  out.message += "braking plan";
-  fillBrakingPlan(config, r, out);
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  out.attempts.push_back({toString(AttemptKind::Braking), "ok", 0, ms});
 }
 
 }  // namespace drcmpc

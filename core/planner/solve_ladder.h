@@ -5,9 +5,11 @@
 //   After a plan with positive slack the soft problem goes first (then the hard one): the
 //   situation is most likely still infeasible, which Ipopt takes long to prove.
 //   hard problem (safety rows as posed)
-//     cold | warm      warm when warm starts are on (not DRCMPC's default cold mode), a previous
-//                      hard solution exists and x(0) is within warm_start_radius of its x(1)
-//     warm_retry       DRCMPC in cold mode only: the cold solve did not converge and the
+//     cold | warm      warm when warm starts are on, a previous hard solution exists and x(0) is
+//                      within warm_start_radius of its x(1); DRCMPC's lifted form starts cold
+//                      instead (dr_warm_start "cold", its default; the condensed default
+//                      warm-starts like NMPC and CMPC)
+//     warm_retry       lifted DRCMPC in cold mode only: the cold solve did not converge and the
 //                      previous hard solution is within the radius; retried from it
 //     widened_radius   DRCMPC with dr_radius_reaches_distributions: the solve converged but at
 //                      its solution the MMD ball no longer reaches a distribution at some step;
@@ -22,7 +24,8 @@
 //   Converged, it is `solved` when every slack is within constraint_tolerance and the plan
 //   passes the hard problem's check, else `solved_soft` when it passes the soft check; a
 //   rejected or failed soft solve leads to
-//   braking            the braking plan (core/planner/braking_plan.h): `fallback`
+//   braking            the braking plan (core/planner/braking_plan.h): `fallback`, with the
+//                      cause of the last rung's failure (FallbackCause)
 //
 // An attempt's status is "ok" for the one whose plan is returned, "rejected: <why>" for a
 // converged one the check refused, and otherwise Ipopt's status.
@@ -35,38 +38,32 @@
 
 namespace drcmpc {
 
-// One validated request with its parameters resolved against the configuration.
-struct Situation {
-  PlanRequest request;  // x(0) and u_prev clamped into their boxes
-  double d_safe = 0.5;  // [m^2] the squared safety distance (the request field's name)
-  double alpha = 0.1;
-  double v_ref = 15.0;
-  Eigen::VectorXd epsilon;  // the requested MMD radius per step
-};
-
 class SolveLadder {
  public:
+  // situation: the validated request (core/planner/problem.h).
   SolveLadder(PlannerProblems& problems, const Situation& situation, PlanResponse& out);
   // Tries the hard rungs, then the soft one. True when a plan was accepted (it is in `out`
   // with its status); false when the braking rung is next. May throw on internal errors.
   bool climb();
-  // The last rung: writes the braking plan for r into `out`, status fallback.
-  static void brake(const PlannerConfig& config, const PlanRequest& r, PlanResponse& out);
+  // Why the last rung tried gave no plan (after climb() returned false).
+  FallbackCause failure() const { return failure_; }
 
  private:
-  bool climbHard(Instance& inst);
-  bool climbSoft(Instance& inst);
+  enum class Rung { Hard, Soft };
+  // One rung: the problem of that rung, solved from its start (and re-solved as the radii
+  // need); true when its plan was accepted.
+  bool climb(Rung rung);
+  // Reads the converged solution of p into out_ and judges it as the rung's rules say.
+  bool accept(Rung rung, Problem& p);
   // DRCMPC: widens the radii so that the ball reaches a distribution at p's start plan.
-  void widenAtStart(Problem& p, Instance& inst);
+  void widenAtStart(Problem& p);
   // DRCMPC: when the converged solution `solved` of p needs wider radii somewhere, widens them
   // and re-solves (warm_kind from the solution, then cold_kind from a cold start if that
   // fails); returns the summary of the last solve (`solved` itself when nothing needed it).
-  SolveSummary widenAtSolution(Problem& p, Instance& inst, const SolveSummary& solved,
-                               AttemptKind warm_kind, AttemptKind cold_kind, bool& warm);
+  SolveSummary widenAtSolution(Problem& p, const SolveSummary& solved, AttemptKind warm_kind,
+                               AttemptKind cold_kind, bool& warm);
   // Solves p from its current point and logs the attempt.
   SolveSummary attempt(AttemptKind kind, Problem& p, bool with_multipliers);
-  // The plan check's rules for p's solution: the hard problem's (slacks ignored) or the soft's.
-  PlanRules rules(const Problem& p, bool hard) const;
   // Marks the last attempt accepted or rejected; returns whether it was accepted.
   bool judge(const PlanVerdict& verdict, const char* problem);
 
@@ -74,10 +71,11 @@ class SolveLadder {
   const Situation& s_;
   PlanResponse& out_;
   Instance* inst_ = nullptr;  // this request's problems (set by climb())
-  bool dr_, widen_;
+  bool widen_;
   // Radii per obstacle and step: requested (at least the minimum radius), effective.
   Eigen::MatrixXd eps_req_, eps_eff_;
   bool soft_first_ = false;  // the previous plan had positive slack: the soft rung goes first
+  FallbackCause failure_ = FallbackCause::None;
 };
 
 }  // namespace drcmpc

@@ -5,9 +5,8 @@
 // c_j = d_safe - ||p(i) - p_hat_j(i)||^2, f_j = (Phi w)_j and ||f||_H = ||w||:
 //
 //   (A)   g0 + e^T w + k(z_i)^T M w + eps_i sqrt(||w||^2 + eta^2) - alpha t [- sigma_i] <= 0
-//   (B_j) c_j + t - g0 - f_j <= 0            written  -||p(i) - p_hat_j||^2 + t - g0 - f_j <=
-//   -d_safe (C_j) -g0 - f_j <= 0                                                       (m rows
-//   each)
+//   (B_j) c_j + t - g0 - f_j <= 0    written  -||p(i) - p_hat_j||^2 + t - g0 - f_j <= -d_safe
+//   (C_j) -g0 - f_j <= 0                                                         (m rows each)
 //
 // (B) and (C) split (c_j + t)_+ <= g0 + f_j into smooth rows. The norm is smoothed as
 // sqrt(||w||^2 + eta^2) >= ||w|| (eta = 1e-3): conservative by at most eps * eta, and unlike the

@@ -160,6 +160,7 @@ static void putResponse(const PlanResponse* r) {
   putchar(']');
   putKey("dr_support", false), putString(r->dr_support);
   putKey("dr_support_margin", false), putRows(&r->dr_support_margin);
+  putKey("fallback_cause", false), putString(r->fallback_cause);
   puts("}");
 }
 

@@ -86,7 +86,8 @@ json rawJson(const drcmpc::msg::PlanResponseMsg& m) {
             {"warm_started", m.warm_started()},
             {"attempts", json::array()},
             {"dr_support", m.dr_support()},
-            {"dr_support_margin", rows(m.dr_support_margin())}};
+            {"dr_support_margin", rows(m.dr_support_margin())},
+            {"fallback_cause", m.fallback_cause()}};
   for (const auto& u : m.controls()) j["controls"].push_back({{"a", u.a()}, {"delta", u.delta()}});
   for (const auto& x : m.states())
     j["states"].push_back({{"px", x.px()}, {"py", x.py()}, {"theta", x.theta()}, {"v", x.v()}});

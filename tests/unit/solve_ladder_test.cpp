@@ -241,21 +241,25 @@ TEST(LadderSoftRung, SoftRungWithoutObstacles) {
     const PlannerConfig c = testConfig();
     PlannerProblems problems(kind, c, sharedCkme());
     Instance& inst = problems.instance(0);
-    const PlanRequest r = requestWith(toString(kind), 0);
+    Situation s;
+    s.request = requestWith(toString(kind), 0);
+    s.d_safe = c.d_safe;
+    s.alpha = c.alpha;
+    s.v_ref = c.v_ref;
+    s.epsilon = Eigen::VectorXd::Constant(c.horizon, c.epsilon);
     const Eigen::MatrixXd eps(0, c.horizon);
-    problems.setParameters(inst.soft, r, c.d_safe, c.alpha, c.v_ref, eps);
-    EXPECT_FALSE(problems.startPoint(inst.soft, r, inst, c.d_safe, true));
-    const SolveSummary s = inst.soft.solver->solve(inst.soft.point, false);
-    ASSERT_TRUE(s.usable()) << toString(s.status);
+    problems.setParameters(inst.soft, s, eps);
+    EXPECT_FALSE(problems.startPoint(inst.soft, s, inst, true));
+    const SolveSummary sol = inst.soft.solver->solve(inst.soft.point, false);
+    ASSERT_TRUE(sol.usable()) << toString(sol.status);
     PlanResponse out;
     out.max_slack = 1.0;
-    problems.fillPlan(inst.soft, inst, r, c.d_safe, c.alpha,
-                      Eigen::VectorXd::Constant(c.horizon, c.epsilon), eps, out);
+    problems.fillPlan(inst.soft, inst, s, eps, out);
     EXPECT_EQ(out.max_slack, 0.0);
     EXPECT_TRUE(out.obstacles.empty());
     EXPECT_TRUE(out.risk.empty());
     ASSERT_EQ(out.controls.size(), 8u);
-    EXPECT_EQ(problems.safetyExcess(inst.soft, false).rows(), 0);
+    EXPECT_EQ(problems.rules(inst.soft, s, /*hard=*/false).safety_excess.rows(), 0);
   }
 }
 

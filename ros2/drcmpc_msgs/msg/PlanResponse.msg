@@ -22,3 +22,4 @@ bool warm_started
 PlanAttempt[] attempts
 string dr_support   # drcmpc: samples | reachable ("" for nmpc and cmpc)
 Float64Sequence[] dr_support_margin  # reachable: radius margin per obstacle and step
+string fallback_cause  # fallback: not_converged | check_rejected | internal_error | worker_lost | deadline ("" otherwise)

@@ -1,0 +1,88 @@
+// DRCMPC's condensed safety set (the default): one row per step, the smoothed certified bound of
+// core/risk/dr_condensed_constraint.h, on the samples or on the reachable support.
+#include <memory>
+
+#include "core/planner/dr_safety_set.h"
+#include "core/predict/reachable_set.h"
+#include "core/risk/dr_condensed_constraint.h"
+#include "core/risk/reachable_support.h"
+
+namespace drcmpc {
+namespace {
+
+class CondensedDrSet final : public DrSafetySetOver<DrCondensedConstraint> {
+ public:
+  CondensedDrSet(const OcpLayout& layout, int obstacle, const CkmePredictor& predictor,
+                 const PlannerConfig& config)
+      : DrSafetySetOver(layout, obstacle, predictor, config), config_(config) {}
+
+  void setParameters(const SafetyParameters& p) override {
+    rows_.setParameters(p.d_safe, p.alpha, p.epsilon, p.smoothing_gap);
+  }
+  void prepareStart(const Eigen::VectorXd& x, const ObstacleObservation& obstacle) override {
+    if (!reachable()) return;
+    // The cells of each step lie around the point of the reachable box nearest to the start
+    // point's planned position: fixed during a solve (the rows' features stay constant), and
+    // around where the plan will be, as a start is a shifted previous plan or a rollout.
+    const std::vector<PositionBox> boxes = reachableBoxes(
+        obstacle.state, config_.obstacle_limits, config_.model.dt, layout_.horizon);
+    std::vector<std::vector<SupportCell>> cells(static_cast<size_t>(layout_.horizon));
+    for (int i = 1; i <= layout_.horizon; ++i)
+      cells[static_cast<size_t>(i - 1)] =
+          supportCells(boxes[static_cast<size_t>(i - 1)], x.segment<2>(layout_.x(i, kPx)),
+                       config_.dr_support_grid);
+    rows_.setSupport(cells, config_.dr_support_grid, supportFeatureOptions(config_.features));
+  }
+  int slackRow(int i) const override { return i - 1; }
+  void rowSuccessors(int offset, std::vector<int>& successor) const override {
+    for (int r = 0; r < layout_.horizon - 1; ++r)
+      successor[static_cast<size_t>(offset + r)] = offset + r + 1;
+  }
+  void resetWarmStart() override { rows_.resetWarmStart(); }
+
+ protected:
+  void extendCertifiedInput(int i, const Eigen::Vector2d& position,
+                            CertifiedBoundInput& in) const override {
+    rows_.extendCertifiedInput(i, position, in);
+  }
+  void reportSupport(PlanResponse& out) const override {
+    if (!reachable()) return;
+    std::vector<double> margin;
+    for (int i = 1; i <= layout_.horizon; ++i) margin.push_back(rows_.supportMargin(i));
+    out.dr_support_margin.push_back(std::move(margin));
+  }
+
+ private:
+  bool reachable() const { return config_.dr_support == DrSupport::Reachable; }
+  const PlannerConfig& config_;
+};
+
+class CondensedDrKind final : public SafetyKind {
+ public:
+  CondensedDrKind(const PlannerConfig& config, std::shared_ptr<const FittedCkme> model)
+      : config_(config), model_(std::move(model)) {}
+  std::unique_ptr<ObstaclePredictor> makePredictor() const override {
+    return std::make_unique<CkmePredictor>(model_);
+  }
+  std::unique_ptr<SafetySet> makeSet(const OcpLayout& layout, int obstacle,
+                                     const ObstaclePredictor& predictor) const override {
+    return std::make_unique<CondensedDrSet>(layout, obstacle, ckmePredictor(predictor), config_);
+  }
+  void describe(const Eigen::VectorXd& epsilon, PlanResponse& out) const override {
+    out.dr_support = toString(config_.dr_support);
+    out.epsilon.assign(epsilon.data(), epsilon.data() + epsilon.size());
+  }
+
+ private:
+  PlannerConfig config_;  // the sets refer to it: a kind outlives the problems it built
+  std::shared_ptr<const FittedCkme> model_;
+};
+
+}  // namespace
+
+std::unique_ptr<SafetyKind> makeCondensedDrKind(const PlannerConfig& config,
+                                                std::shared_ptr<const FittedCkme> model) {
+  return std::make_unique<CondensedDrKind>(config, std::move(model));
+}
+
+}  // namespace drcmpc

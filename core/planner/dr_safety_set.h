@@ -1,0 +1,110 @@
+#pragma once
+// What the two DRCMPC safety sets (lifted and condensed rows) share as the planner sees them: the
+// exact certified bound they report per step (core/risk/certified_bound.h, at the returned
+// positions, on the same support as the rows), the plan check's DR rules, and the distance from
+// the CKME embedding to the distributions that the radius widening needs.
+#include <Eigen/Dense>
+
+#include "core/ocp/safety_constraint.h"
+#include "core/planner/safety_set.h"
+#include "core/predict/fitted_ckme.h"
+#include "core/risk/certified_bound.h"
+#include "core/risk/sample_losses.h"
+#include "core/risk/simplex_distance.h"
+
+namespace drcmpc {
+
+template <class Rows>
+class DrSafetySetOver : public SafetySetOver<Rows> {
+ public:
+  DrSafetySetOver(const OcpLayout& layout, int obstacle, const CkmePredictor& predictor,
+                  const PlannerConfig& config)
+      : SafetySetOver<Rows>(layout, obstacle, predictor),
+        layout_(layout),
+        obstacle_(obstacle),
+        predictor_(predictor),
+        vacuous_allowed_(!config.dr_radius_reaches_distributions) {}
+
+  void distanceToDistributions(const Eigen::VectorXd& x,
+                               Eigen::Ref<Eigen::RowVectorXd> distance) const override {
+    const FittedCkme& ckme = predictor_.ckme();
+    for (int i = 1; i <= layout_.horizon; ++i) {
+      stackPlan(layout_, x, i - 1, plan_);
+      predictor_.context(i, plan_, z_);
+      const Eigen::VectorXd beta = ckme.sampleWeights(ckme.step(i).beta(z_));
+      distance[i - 1] = mmdDistanceToSimplex(ckme.dr(i).phi, beta).distance;
+    }
+  }
+
+  void report(const Eigen::VectorXd& x, const SafetyParameters& p,
+              const Eigen::VectorXd& effective, PlanResponse& out) override {
+    const FittedCkme& ckme = predictor_.ckme();
+    std::vector<double> bounds;
+    for (int i = 1; i <= layout_.horizon; ++i) {
+      stackPlan(layout_, x, i - 1, plan_);
+      predictor_.context(i, plan_, z_);
+      const DrStepData& dr = ckme.dr(i);
+      const Eigen::Vector2d position = x.segment<2>(layout_.x(i, kPx));
+      input_.c.resize(dr.Y.rows());
+      sampleLosses(position, predictor_.base(i), dr.Y, p.d_safe, input_.c);
+      input_.beta = ckme.sampleWeights(ckme.step(i).beta(z_));
+      input_.phi = dr.phi;
+      input_.epsilon = effective[i - 1];
+      input_.alpha = p.alpha;
+      // The same support as the rows (the reachable cells and their margin, if any).
+      extendCertifiedInput(i, position, input_);
+      bound_solver_.solve(input_, 1e-10, bound_result_);
+      // The solver's bound is the objective at its final feasible point: >= B, and within
+      // 1e-10 of it once converged. max_j c_j is another upper bound of B (every distribution's
+      // CVaR of c is at most max_j c_j); it keeps an inner solve that stalled (a ball of radius
+      // ~0 touching the simplex) from reporting a loose positive bound for far-away samples.
+      bounds.push_back(std::min(bound_result_.bound, input_.c.maxCoeff()));
+    }
+    out.risk.push_back(std::move(bounds));
+    out.epsilon_effective.emplace_back(effective.data(), effective.data() + effective.size());
+    reportSupport(out);
+  }
+
+  void addRules(const Eigen::VectorXd& x, const SafetyParameters& p, bool hard,
+                PlanRules& rules) const override {
+    rules.dr = true;
+    ++rules.dr_obstacles;
+    rules.dr_vacuous_allowed = vacuous_allowed_;
+    if (hard || !layout_.soft) return;
+    // The soft row is at most its slack sigma_i: the certificate it carries bounds the CVaR
+    // objective by sigma_i / alpha (plus the constraint tolerance, within the limit).
+    Eigen::RowVectorXd allowance(layout_.horizon);
+    for (int i = 1; i <= layout_.horizon; ++i)
+      allowance[i - 1] = std::max(x[layout_.slack(obstacle_, i)], 0.0) / p.alpha;
+    appendRow(rules.dr_allowance, allowance);
+  }
+
+ protected:
+  // The certified bound's input beyond the samples (the condensed rows' reachable cells).
+  virtual void extendCertifiedInput(int i, const Eigen::Vector2d& position,
+                                    CertifiedBoundInput& in) const {
+    (void)i;
+    (void)position;
+    (void)in;
+  }
+  // The support's own fields of the response (the reachable support's margins).
+  virtual void reportSupport(PlanResponse& out) const { (void)out; }
+
+  OcpLayout layout_;
+  int obstacle_;
+  const CkmePredictor& predictor_;
+
+ private:
+  bool vacuous_allowed_;
+  CertifiedBoundSolver bound_solver_;  // reused: no allocation per certified bound
+  CertifiedBoundInput input_;
+  CertifiedBoundResult bound_result_;
+  mutable Eigen::VectorXd plan_, z_;
+};
+
+// DRCMPC's predictor: the CKME; the DR sets are built only over the predictor their kind made.
+inline const CkmePredictor& ckmePredictor(const ObstaclePredictor& predictor) {
+  return dynamic_cast<const CkmePredictor&>(predictor);
+}
+
+}  // namespace drcmpc
