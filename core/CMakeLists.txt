@@ -9,6 +9,7 @@ add_library(drcmpc_core
   predict/fitted_ckme.cpp
   predict/reachable_set.cpp
   risk/embedding_features.cpp
+  risk/barrier_core.cpp
   risk/certified_bound.cpp
   risk/simplex_distance.cpp
   risk/dr_cvar_constraint.cpp

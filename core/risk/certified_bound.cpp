@@ -1,5 +1,7 @@
 #include "core/risk/certified_bound.h"
 
+#include "core/risk/barrier_core.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -29,9 +31,10 @@ constexpr double kLineSearchDecrement = 1e-6;
 constexpr double kStepFraction = 0.99;
 constexpr int kMaxBacktracks = 60;
 
-template <typename S>
+using S = double;
+
 struct Outcome {
-  using Vec = Eigen::Matrix<S, Eigen::Dynamic, 1>;
+  using Vec = Eigen::VectorXd;
   S bound = 0;
   S gap = 0;
   bool bounded = true;
@@ -71,15 +74,14 @@ struct Outcome {
 // active rows would swamp that O(1) information by rounding; in y coordinates the null block never
 // sees it.
 //
-// Templated on the scalar so that the double result can be checked against the same algorithm in
-// extended precision.
-template <typename S>
+// The basis, the cone's step limit and centre, the exact line search and the unboundedness test
+// are core/risk/barrier_core.h's, shared with the smoothed certificate.
 class BarrierSolver {
  public:
-  using Vec = Eigen::Matrix<S, Eigen::Dynamic, 1>;
-  using Mat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
+  using Vec = Eigen::VectorXd;
+  using Mat = Eigen::MatrixXd;
 
-  void solve(const Vec& c, const Vec& beta, const Mat& phi, S eps, S alpha, S tol, Outcome<S>& out);
+  void solve(const Vec& c, const Vec& beta, const Mat& phi, S eps, S alpha, S tol, Outcome& out);
 
  private:
   void setUp(const Vec& c, const Vec& beta, const Mat& phi, S eps, S alpha);
@@ -101,13 +103,13 @@ class BarrierSolver {
   bool provesUnbounded() const;
   // Multipliers from the barrier Newton step at tau into out.mu / out.dbound_dc, and the duality
   // gap they certify.
-  S certify(S tau, Outcome<S>& out);
+  S certify(S tau, Outcome& out);
   S tailMean(const Vec& mu) const;
   // eps = 0 with G = [1 Phi] of full row rank: the values u = G (g0, w) are free, so B is the CVaR
   // under the unique lambda with G^T lambda = (1, Phi^T beta). Handles (and returns true for) the
   // cases the barrier cannot: some lambda_j <= 0 leaves no strictly feasible dual, so no central
   // path (lambda_j < 0: B = -inf; lambda_j = 0: a free direction of zero cost).
-  bool zeroRadiusInClosedForm(Outcome<S>& out);
+  bool zeroRadiusInClosedForm(Outcome& out);
 
   const Vec* losses_ = nullptr;
   const Vec* beta_ = nullptr;
@@ -117,11 +119,10 @@ class BarrierSolver {
   S eps_ = 0, alpha_ = 0, nu_ = 0, c_min_ = 0, c_scale_ = 0;
   std::vector<int> order_;  // samples by decreasing loss
 
-  Mat gt_;  // [1 Phi]^T, (r+1) x m
-  Eigen::ColPivHouseholderQR<Mat> qr_;
-  Mat q_;         // (r+1) x (r+1)
-  Vec qwork_;     // Householder workspace
-  Mat kmat_;      // G Q restricted to the row space, m x k
+  RowSpaceBasis basis_;  // G = [1 Phi]: its QR, Q ((r+1) x (r+1)) and kmat = G Q[:, :k]
+  const Eigen::ColPivHouseholderQR<Mat>& qr_ = basis_.qr();
+  const Mat& q_ = basis_.q();
+  const Mat& kmat_ = basis_.kmat();
   Mat kd_;        // diag(.) * kmat_
   Vec b_;         // Phi^T beta
   Vec fgw_, fy_;  // objective on (g0, w) and on y
@@ -136,14 +137,13 @@ class BarrierSolver {
   Mat h_, rhs2_;
   Vec diag_;
   Eigen::LDLT<Mat> ldlt_;
-  Vec gphi_, hf_, hp_, d_, v_, wa_, we_, tmp_m_, dgw_, du_, ad_, ed_, dya_, dye_;
+  Vec gphi_, hf_, hp_, d_, v_, wa_, we_, tmp_m_, dgw_, du_, dsa_, dse_, dya_, dye_;
   Vec mu_cert_, tmp_r_;
   S p1_ = 0, p2_ = 0;          // cone slack along d_: q(h) = q + 2 p1 h + p2 h^2
   S a_ = 0, bq_ = 0, cq_ = 0;  // Newton decrement: lambda^2 = tau^2 a + 2 tau bq + cq
 };
 
-template <typename S>
-void BarrierSolver<S>::setUp(const Vec& c, const Vec& beta, const Mat& phi, S eps, S alpha) {
+void BarrierSolver::setUp(const Vec& c, const Vec& beta, const Mat& phi, S eps, S alpha) {
   losses_ = &c;
   beta_ = &beta;
   phi_ = &phi;
@@ -158,24 +158,8 @@ void BarrierSolver<S>::setUp(const Vec& c, const Vec& beta, const Mat& phi, S ep
   std::iota(order_.begin(), order_.end(), 0);
   std::sort(order_.begin(), order_.end(), [&](int i, int j) { return c(i) > c(j); });
 
-  gt_.resize(r_ + 1, m_);
-  gt_.row(0).setOnes();
-  gt_.bottomRows(r_) = phi.transpose();
-  // Only exact (rounding-level) dependence is treated as null: zeroing a genuinely small column
-  // would drop gradient terms of size |column| / slack, which are not small near the optimum.
-  qr_.setThreshold(S(64) * std::numeric_limits<S>::epsilon() * S(std::max(m_, r_ + 1)));
-  qr_.compute(gt_);
-  k_ = static_cast<int>(qr_.rank());
-  q_.resize(r_ + 1, r_ + 1);
-  qwork_.resize(r_ + 1);
-  // Q = H_0 ... H_{p-1}, applied reflector by reflector to the identity.
-  q_.setIdentity();
-  const auto& packed = qr_.matrixQR();
-  for (int i = static_cast<int>(std::min(r_ + 1, m_)) - 1; i >= 0; --i) {
-    const int len = r_ + 1 - i;
-    q_.bottomRightCorner(len, len).applyHouseholderOnTheLeft(packed.col(i).tail(len - 1),
-                                                             qr_.hCoeffs()(i), qwork_.data());
-  }
+  basis_.compute(phi);
+  k_ = basis_.rank();
 
   b_.resize(r_);
   b_.noalias() = phi.transpose() * beta;
@@ -191,8 +175,6 @@ void BarrierSolver<S>::setUp(const Vec& c, const Vec& beta, const Mat& phi, S ep
   n_ = 1 + ny_ + (cone_ ? 1 : 0);
   nu_ = S(2 * m_ + (cone_ ? 2 : 0));
 
-  kmat_.resize(m_, k_);
-  kmat_.noalias() = gt_.transpose() * q_.leftCols(k_);
   kd_.resize(m_, k_);
   fvec_.resize(n_);
   fvec_(0) = S(-1);
@@ -204,7 +186,7 @@ void BarrierSolver<S>::setUp(const Vec& c, const Vec& beta, const Mat& phi, S ep
   w_try_.resize(r_);
   tmp_r_.resize(r_);
   for (Vec* v : {&u_, &sa_, &se_, &ya_, &ye_, &u_try_, &sa_try_, &se_try_, &wa_, &we_, &tmp_m_,
-                 &du_, &ad_, &ed_, &dya_, &dye_, &mu_cert_})
+                 &du_, &dsa_, &dse_, &dya_, &dye_, &mu_cert_})
     v->setZero(m_);
   h_.resize(n_, n_);
   rhs2_.resize(n_, 2);
@@ -213,14 +195,12 @@ void BarrierSolver<S>::setUp(const Vec& c, const Vec& beta, const Mat& phi, S ep
   dgw_.setZero(r_ + 1);
 }
 
-template <typename S>
-bool BarrierSolver<S>::nullSpaceObjectiveVanishes() const {
+bool BarrierSolver::nullSpaceObjectiveVanishes() const {
   // Without the norm term, moving (g0, w) along null(G) changes the objective and nothing else.
   return fy_.tail(r_ + 1 - k_).norm() <= S(1e-10) * fy_.norm();
 }
 
-template <typename S>
-bool BarrierSolver<S>::slacks(S t, S g0, const Vec& w, S s, Vec& u, Vec& sa, Vec& se,
+bool BarrierSolver::slacks(S t, S g0, const Vec& w, S s, Vec& u, Vec& sa, Vec& se,
                               S& cone) const {
   u.noalias() = (*phi_) * w;
   u.array() += g0;
@@ -236,8 +216,7 @@ bool BarrierSolver<S>::slacks(S t, S g0, const Vec& w, S s, Vec& u, Vec& sa, Vec
   return cone > 0;
 }
 
-template <typename S>
-void BarrierSolver<S>::assemble(const Vec& wa, const Vec& we) {
+void BarrierSolver::assemble(const Vec& wa, const Vec& we) {
   h_.setZero();
   gphi_.setZero();
   h_(0, 0) = wa.sum();
@@ -281,8 +260,7 @@ void BarrierSolver<S>::assemble(const Vec& wa, const Vec& we) {
   cq_ = gphi_.dot(hp_);
 }
 
-template <typename S>
-void BarrierSolver<S>::factorise() {
+void BarrierSolver::factorise() {
   ldlt_.compute(h_);
   if (ldlt_.info() == Eigen::Success && (ldlt_.vectorD().array() > 0).all()) return;
   // The curvature of the nearly active rows (~1/slack^2) can swamp a weakly curved direction
@@ -297,14 +275,13 @@ void BarrierSolver<S>::factorise() {
   }
 }
 
-template <typename S>
-void BarrierSolver<S>::mapDirection() {
+void BarrierSolver::mapDirection() {
   dgw_.noalias() = q_.leftCols(ny_) * d_.segment(1, ny_);
   du_.noalias() = (*phi_) * dgw_.tail(r_);
   du_.array() += dgw_(0);
-  ad_ = du_;
-  ad_.array() -= d_(0);
-  ed_ = du_;
+  dsa_ = du_;
+  dsa_.array() -= d_(0);
+  dse_ = du_;
   if (cone_) {
     const S ds = d_(n_ - 1);
     const auto dw = dgw_.tail(r_);
@@ -313,8 +290,7 @@ void BarrierSolver<S>::mapDirection() {
   }
 }
 
-template <typename S>
-S BarrierSolver<S>::maxDualStep(const Vec& dya, const Vec& dye) const {
+S BarrierSolver::maxDualStep(const Vec& dya, const Vec& dye) const {
   S hi = std::numeric_limits<S>::infinity();
   for (int j = 0; j < m_; ++j) {
     if (dya(j) < 0) hi = std::min(hi, ya_(j) / -dya(j));
@@ -323,79 +299,41 @@ S BarrierSolver<S>::maxDualStep(const Vec& dya, const Vec& dye) const {
   return hi;
 }
 
-template <typename S>
-S BarrierSolver<S>::lineSearch(S tau) const {
+S BarrierSolver::lineSearch(S tau) const {
   const S inf = std::numeric_limits<S>::infinity();
   // Neighbourhood of the path: no slack may fall below kNeighbourhood times the value its
   // multiplier asks for (1 / (tau y)); one already below may at most halve.
   S hi = inf;
   for (int j = 0; j < m_; ++j) {
-    if (ad_(j) < 0) {
+    if (dsa_(j) < 0) {
       const S floor = std::min(S(kNeighbourhood) / (tau * ya_(j)), S(0.5) * sa_(j));
-      hi = std::min(hi, (sa_(j) - floor) / -ad_(j));
+      hi = std::min(hi, (sa_(j) - floor) / -dsa_(j));
     }
-    if (ed_(j) < 0) {
+    if (dse_(j) < 0) {
       const S floor = std::min(S(kNeighbourhood) / (tau * ye_(j)), S(0.5) * se_(j));
-      hi = std::min(hi, (se_(j) - floor) / -ed_(j));
+      hi = std::min(hi, (se_(j) - floor) / -dse_(j));
     }
   }
-  if (cone_) {
-    // The cone's boundary: smallest positive root of q(h), computed without cancellation.
-    const S disc = p1_ * p1_ - p2_ * cone_slack_;
-    if (disc >= 0) {
-      const S sq = std::sqrt(disc);
-      const S qq = p1_ >= 0 ? -(p1_ + sq) : -(p1_ - sq);
-      if (qq != 0) {
-        for (const S root : {qq / p2_, cone_slack_ / qq})
-          if (root > 0) hi = std::min(hi, root);
-      }
-    }
-    const S ds = d_(n_ - 1);
-    if (ds < 0) hi = std::min(hi, s_ / -ds);
-  }
+  if (cone_) hi = std::min(hi, coneStepLimit(cone_slack_, p1_, p2_, s_, d_(n_ - 1)));
   // A recession direction (the unbounded case) has no upper limit; a long finite cap lets the
   // objective run below c_min within a few steps.
   if (!(hi < inf)) hi = S(1e4);
-
-  // Exact minimisation of F_tau along d by safeguarded Newton in the step length: the restriction
-  // of a self-concordant function to a line is self-concordant, so a handful of O(m) iterations
-  // suffice, and it needs no logarithms.
-  const S ft = tau * fvec_.dot(d_);
-  auto derivatives = [&](S h, S& g, S& hess) {
-    g = ft;
-    hess = 0;
-    for (int j = 0; j < m_; ++j) {
-      const S ra = ad_(j) / (sa_(j) + h * ad_(j));
-      const S re = ed_(j) / (se_(j) + h * ed_(j));
-      g -= ra + re;
-      hess += ra * ra + re * re;
-    }
-    if (cone_) {
-      const S q = cone_slack_ + h * (S(2) * p1_ + h * p2_);
-      const S dq = S(2) * (p1_ + h * p2_);
-      g -= dq / q;
-      hess += (dq * dq - S(2) * p2_ * q) / (q * q);
-    }
-  };
-  S lo = 0, h = 0;
-  for (int it = 0; it < 12; ++it) {
-    S g, hess;
-    derivatives(h, g, hess);
-    if (g < 0)
-      lo = h;
-    else
-      hi = h;
-    // The one-dimensional decrement is small: h is the minimiser to many digits.
-    if (g * g <= S(kLineSearchDecrement * kLineSearchDecrement) * hess) break;
-    S next = h - g / hess;
-    if (!(next > lo && next < hi)) next = lo + S(0.5) * (hi - lo);
-    h = next;
-  }
+  // Exact minimisation of F_tau along d (barrier_core.h), from h = 0.
+  BarrierLine line;
+  line.slope = tau * fvec_.dot(d_);
+  line.sa = &sa_;
+  line.dsa = &dsa_;
+  line.se = &se_;
+  line.dse = &dse_;
+  line.cone = cone_;
+  line.cone_slack = cone_slack_;
+  line.p1 = p1_;
+  line.p2 = p2_;
+  const S h = minimiseAlongLine(line, 0, hi, 12, S(kLineSearchDecrement * kLineSearchDecrement));
   return h > 0 ? h : S(1);
 }
 
-template <typename S>
-bool BarrierSolver<S>::takePrimalStep(S h) {
+bool BarrierSolver::takePrimalStep(S h) {
   const int is = n_ - 1;
   for (int bt = 0; bt < kMaxBacktracks && h > 0; ++bt, h *= S(0.5)) {
     w_try_ = w_ + h * dgw_.tail(r_);
@@ -417,34 +355,25 @@ bool BarrierSolver<S>::takePrimalStep(S h) {
   return false;
 }
 
-template <typename S>
-void BarrierSolver<S>::centreCone(S tau) {
+void BarrierSolver::centreCone(S tau) {
   // argmin_s tau eps s / alpha - log(s^2 - ||w||^2), with the slack in closed form (no
   // cancellation): s^2 - ||w||^2 = 2 (1 + R) / k^2.
   if (!cone_) return;
-  const S k = tau * eps_ / alpha_;
-  const S r = std::sqrt(1 + k * k * w_.squaredNorm());
-  s_ = (1 + r) / k;
-  cone_slack_ = 2 * (1 + r) / (k * k);
+  s_ = coneCentre(tau * eps_ / alpha_, w_.squaredNorm(), &cone_slack_);
 }
 
-template <typename S>
-S BarrierSolver<S>::trueObjective() const {
+S BarrierSolver::trueObjective() const {
   return -t_ + (g0_ + b_.dot(w_) + eps_ * w_.norm()) / alpha_;
 }
 
-template <typename S>
-bool BarrierSolver<S>::provesUnbounded() const {
-  // Every distribution's CVaR is at least min_j c_j, so if the dual is feasible then B >= c_min,
-  // and a feasible point below c_min proves the dual empty, i.e. B = -inf. The margin only
-  // absorbs rounding in evaluating the objective.
+bool BarrierSolver::provesUnbounded() const {
+  // The margin scales with the terms of the objective and the losses.
   const S magnitude =
       std::abs(t_) + (std::abs(g0_) + std::abs(b_.dot(w_)) + eps_ * w_.norm()) / alpha_ + c_scale_;
-  return trueObjective() < c_min_ - S(1e-9) * magnitude;
+  return provesEmptyDual(trueObjective(), c_min_, magnitude);
 }
 
-template <typename S>
-S BarrierSolver<S>::certify(S tau, Outcome<S>& out) {
+S BarrierSolver::certify(S tau, Outcome& out) {
   const S inf = std::numeric_limits<S>::infinity();
   // Barrier Newton direction at tau. The multipliers it corrects satisfy stationarity exactly
   // (sum y = 1, sum (y + z) = 1/alpha; the cone's dual is the linearised barrier gradient), and
@@ -458,8 +387,8 @@ S BarrierSolver<S>::certify(S tau, Outcome<S>& out) {
   out.dbound_dc.resize(m_);
   out.mu.resize(m_);
   for (int j = 0; j < m_; ++j) {
-    const S y = (1 - ad_(j) / sa_(j)) / (tau * sa_(j));
-    const S z = (1 - ed_(j) / se_(j)) / (tau * se_(j));
+    const S y = (1 - dsa_(j) / sa_(j)) / (tau * sa_(j));
+    const S z = (1 - dse_(j) / se_(j)) / (tau * se_(j));
     out.dbound_dc(j) = y;
     out.mu(j) = alpha_ * (y + z);
   }
@@ -480,8 +409,7 @@ S BarrierSolver<S>::certify(S tau, Outcome<S>& out) {
   return trueObjective() - tailMean(mu_cert_) + delta * w_.norm() / alpha_;
 }
 
-template <typename S>
-S BarrierSolver<S>::tailMean(const Vec& mu) const {
+S BarrierSolver::tailMean(const Vec& mu) const {
   S remaining = alpha_, tail = 0;
   for (const int j : order_) {
     const S take = std::min(mu(j), remaining);
@@ -492,8 +420,7 @@ S BarrierSolver<S>::tailMean(const Vec& mu) const {
   return tail / alpha_;
 }
 
-template <typename S>
-bool BarrierSolver<S>::zeroRadiusInClosedForm(Outcome<S>& out) {
+bool BarrierSolver::zeroRadiusInClosedForm(Outcome& out) {
   // G^T = Q R P^T with R = [R1; 0], R1 m x m upper triangular, so G^T lambda = (1, b) reads
   // R1 P^T lambda = alpha (Q^T (1, b) / alpha).head(m).
   const auto r1 = qr_.matrixR().topLeftCorner(m_, m_).template triangularView<Eigen::Upper>();
@@ -541,9 +468,8 @@ bool BarrierSolver<S>::zeroRadiusInClosedForm(Outcome<S>& out) {
   return true;
 }
 
-template <typename S>
-void BarrierSolver<S>::solve(const Vec& c, const Vec& beta, const Mat& phi, S eps, S alpha, S tol,
-                             Outcome<S>& out) {
+void BarrierSolver::solve(const Vec& c, const Vec& beta, const Mat& phi, S eps, S alpha, S tol,
+                             Outcome& out) {
   setUp(c, beta, phi, eps, alpha);
   out.iterations = 0;
   out.converged = false;
@@ -597,8 +523,8 @@ void BarrierSolver<S>::solve(const Vec& c, const Vec& beta, const Mat& phi, S ep
     if (out.iterations >= kMaxNewtonSteps) break;
     const S h = lineSearch(tau);
     // Multipliers: primal-dual linearisation of slack * y = 1 / tau along the step.
-    dya_ = (S(1) / tau - ya_.cwiseProduct(ad_).array()).matrix().cwiseQuotient(sa_) - ya_;
-    dye_ = (S(1) / tau - ye_.cwiseProduct(ed_).array()).matrix().cwiseQuotient(se_) - ye_;
+    dya_ = (S(1) / tau - ya_.cwiseProduct(dsa_).array()).matrix().cwiseQuotient(sa_) - ya_;
+    dye_ = (S(1) / tau - ye_.cwiseProduct(dse_).array()).matrix().cwiseQuotient(se_) - ye_;
     const S hd = std::min(S(1), S(kStepFraction) * maxDualStep(dya_, dye_));
     if (!takePrimalStep(h)) break;  // rounding stall: x is still feasible
     centreCone(tau);
@@ -646,8 +572,8 @@ void validate(const CertifiedBoundInput& in, double tolerance) {
 }  // namespace
 
 struct CertifiedBoundSolver::Impl {
-  BarrierSolver<double> solver;
-  Outcome<double> outcome;
+  BarrierSolver solver;
+  Outcome outcome;
 };
 
 CertifiedBoundSolver::CertifiedBoundSolver() : impl_(std::make_unique<Impl>()) {}
@@ -658,7 +584,7 @@ CertifiedBoundSolver& CertifiedBoundSolver::operator=(CertifiedBoundSolver&&) no
 void CertifiedBoundSolver::solve(const CertifiedBoundInput& in, double tolerance,
                                  CertifiedBoundResult& out) {
   validate(in, tolerance);
-  Outcome<double>& o = impl_->outcome;
+  Outcome& o = impl_->outcome;
   impl_->solver.solve(in.c, in.beta, in.phi, in.epsilon, in.alpha, tolerance, o);
   out.bound = o.bound;
   out.bounded = o.bounded;

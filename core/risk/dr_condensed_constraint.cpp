@@ -6,6 +6,7 @@
 
 #include "core/ocp/safety_constraint.h"
 #include "core/predict/rbf_kernel.h"
+#include "core/risk/sample_losses.h"
 
 namespace drcmpc {
 namespace {
@@ -164,8 +165,7 @@ bool DrCondensedConstraint::evaluate(int i, const Eigen::VectorXd& x, bool with_
   st.kernelVector(context_, kernel_);
   if (!same_point) {
     losses_.resize(m + g);
-    for (int j = 0; j < m; ++j)
-      losses_[j] = d_safe_ - (p - base - dr.Y.row(j).transpose()).squaredNorm();
+    sampleLosses(p, base, dr.Y, d_safe_, losses_.head(m));
     for (int k = 0; k < g; ++k) losses_[m + k] = supportLoss(sup, k, p);
     weights_ = e;
     weights_.noalias() += M.transpose() * kernel_;
@@ -179,8 +179,7 @@ bool DrCondensedConstraint::evaluate(int i, const Eigen::VectorXd& x, bool with_
   // theta(x) = (c, b) over x = [p(1..i-1), p(i)]: c depends on p(i), b on the context.
   const int nx = 2 * i;
   loss_jacobian_.setZero(m + g, nx);
-  for (int j = 0; j < m; ++j)
-    loss_jacobian_.row(j).tail<2>() = -2.0 * (p - base - dr.Y.row(j).transpose()).transpose();
+  sampleLossGradients(p, base, dr.Y, loss_jacobian_.block(0, nx - 2, m, 2));
   cell_hessian_.resize(2, g);
   for (int k = 0; k < g; ++k) {
     Eigen::Vector2d grad, hdiag;

@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "core/ocp/safety_constraint.h"
+#include "core/risk/sample_losses.h"
 
 namespace drcmpc {
 
@@ -17,10 +18,6 @@ DrCvarConstraint::DrCvarConstraint(const OcpLayout& layout, int obstacle,
     step_row_.push_back(rows_);
     rows_ += 2 * samples(i) + 1;
   }
-}
-
-Eigen::MatrixXd DrCvarConstraint::samplePositions(int i) const {
-  return pred_.ckme().dr(i).Y.rowwise() + pred_.base(i).transpose();
 }
 
 void DrCvarConstraint::bounds(Eigen::Ref<Eigen::VectorXd> lo,
@@ -43,11 +40,12 @@ void DrCvarConstraint::values(const Eigen::VectorXd& x, Eigen::Ref<Eigen::Vector
     pred_.ckme().step(i).kernelVector(z_, k_);
     g[row] = g0 + dr.e.dot(w) + k_.dot(dr.M * w) + eps_[i - 1] * norm - alpha_ * t;
     if (layout_.soft) g[row] -= x[layout_.slack(obstacle_, i)];
-    const Eigen::Vector2d p = x.segment<2>(layout_.x(i, kPx));
-    const Eigen::Vector2d base = pred_.base(i);
+    // The losses without d_safe, which the (B) rows keep in their bounds.
+    losses_.resize(m);
+    sampleLosses(x.segment<2>(layout_.x(i, kPx)), pred_.base(i), dr.Y, 0.0, losses_);
     for (int j = 0; j < m; ++j) {
       const double f = dr.phi.row(j).dot(w);
-      g[row + 1 + j] = -(p - base - dr.Y.row(j).transpose()).squaredNorm() + t - g0 - f;
+      g[row + 1 + j] = losses_[j] + t - g0 - f;
       g[row + 1 + m + j] = -g0 - f;
     }
   }
@@ -105,12 +103,11 @@ void DrCvarConstraint::jacobianValues(const Eigen::VectorXd& x, double* v) const
     v[n++] = -alpha_;
     v[n++] = 1.0;
     if (layout_.soft) v[n++] = -1.0;
-    const Eigen::Vector2d p = x.segment<2>(layout_.x(i, kPx));
-    const Eigen::Vector2d base = pred_.base(i);
+    loss_gradients_.resize(m, 2);
+    sampleLossGradients(x.segment<2>(layout_.x(i, kPx)), pred_.base(i), dr.Y, loss_gradients_);
     for (int j = 0; j < m; ++j) {
-      const Eigen::Vector2d d = p - base - dr.Y.row(j).transpose();
-      v[n++] = -2.0 * d[0];
-      v[n++] = -2.0 * d[1];
+      v[n++] = loss_gradients_(j, 0);
+      v[n++] = loss_gradients_(j, 1);
       v[n++] = 1.0;
       v[n++] = -1.0;
       for (int q = 0; q < r; ++q) v[n++] = -dr.phi(j, q);
@@ -178,11 +175,10 @@ void DrCvarConstraint::initialGuess(Eigen::VectorXd& x) const {
   for (int i = 1; i <= layout_.horizon; ++i) {
     const DrStepData& dr = pred_.ckme().dr(i);
     const int r = static_cast<int>(dr.phi.cols());
-    const Eigen::MatrixXd ph = samplePositions(i);
-    const Eigen::Vector2d p = x.segment<2>(layout_.x(i, kPx));
-    double cmax = -std::numeric_limits<double>::infinity();
-    for (Eigen::Index j = 0; j < ph.rows(); ++j)
-      cmax = std::max(cmax, squared_safe_distance_ - (p - ph.row(j).transpose()).squaredNorm());
+    losses_.resize(dr.Y.rows());
+    sampleLosses(x.segment<2>(layout_.x(i, kPx)), pred_.base(i), dr.Y, squared_safe_distance_,
+                 losses_);
+    const double cmax = losses_.maxCoeff();
     // With w = 0 the rows need max(cmax + t, 0) <= g0 <= alpha t - eps eta: choose t in the
     // middle of that interval when it exists (a strictly feasible start), else t = 0.
     const double t_lo = eps_[i - 1] * kEta / alpha_;

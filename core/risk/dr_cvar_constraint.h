@@ -42,8 +42,6 @@ class DrCvarConstraint final : public ConstraintSet {
 
   int samples(int i) const { return static_cast<int>(pred_.ckme().dr(i).Y.rows()); }
   int rowOfStep(int i) const { return step_row_[static_cast<size_t>(i - 1)]; }
-  // Sample positions p_hat_j(i) in the world (m x 2), for the solve's situation.
-  Eigen::MatrixXd samplePositions(int i) const;
   // A suitable start for (w, t, g0) given the positions in x: w = 0, t = 0,
   // g0 = max_j (c_j)_+ + margin.
   void initialGuess(Eigen::VectorXd& x) const;
@@ -57,8 +55,8 @@ class DrCvarConstraint final : public ConstraintSet {
   static constexpr double kEta = 1e-3;  // norm smoothing [-]
   double squared_safe_distance_ = 0.5, alpha_ = 0.1;
   Eigen::VectorXd eps_;
-  mutable Eigen::VectorXd plan_, z_, k_, Mw_;
-  mutable Eigen::MatrixXd G_, Hz_;
+  mutable Eigen::VectorXd plan_, z_, k_, Mw_, losses_;
+  mutable Eigen::MatrixXd G_, Hz_, loss_gradients_;
 };
 
 }  // namespace drcmpc

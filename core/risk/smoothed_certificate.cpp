@@ -42,20 +42,15 @@ void SmoothedCertificate::setFeatures(const Mat& phi) {
   m_ = m;
   r_ = r;
   n_ = r + 3;
-  Mat gt(r + 1, m);
-  gt.row(0).setOnes();
-  gt.bottomRows(r) = phi.transpose();
-  Eigen::ColPivHouseholderQR<Mat> qr(gt);
-  // Only rounding-level dependence counts as null (see certified_bound.cpp).
-  qr.setThreshold(64 * std::numeric_limits<double>::epsilon() * std::max(m, r + 1));
-  k_ = static_cast<int>(qr.rank());
-  const Mat q = qr.householderQ();
-  kmat_ = gt.transpose() * q.leftCols(k_);
+  basis_.compute(phi);
+  k_ = basis_.rank();
+  const Mat& q = basis_.q();
+  kmat_ = basis_.kmat();
   phi_ = phi;
   phi_gram_.compute(phi.transpose() * phi);
   wmap_ = q.bottomRows(r);
   z0_ = q.row(0).transpose();
-  for (Vec* v : {&s1_, &s2_, &s1_try_, &s2_try_, &tmp_m_, &gc_, &a1v_, &a2v_}) v->setZero(m);
+  for (Vec* v : {&sa_, &se_, &sa_try_, &se_try_, &tmp_m_, &gc_, &a1v_, &a2v_}) v->setZero(m);
   for (Vec* v : {&grad_, &dz_, &vp_, &qmv_}) v->setZero(n_);
   if (z_.size() != n_) z_.setZero(n_);
   z_try_.setZero(n_);
@@ -82,47 +77,47 @@ double SmoothedCertificate::g0() const { return z0_.dot(z_.segment(1, r_ + 1)); 
 SmoothedCertificate::Vec SmoothedCertificate::w() const { return wmap_ * z_.segment(1, r_ + 1); }
 
 bool SmoothedCertificate::slacks(const Vec& z) {
-  s2_try_.noalias() = kmat_ * z.segment(1, k_);
-  s1_try_ = s2_try_ - c_;
-  s1_try_.array() -= z(0);
-  if (!((s1_try_.array() > 0).all() && (s2_try_.array() > 0).all())) return false;
-  const double nw = (wmap_ * z.segment(1, r_ + 1)).norm(), u = z(n_ - 1);
-  if (!(u > nw)) return false;
+  se_try_.noalias() = kmat_ * z.segment(1, k_);
+  sa_try_ = se_try_ - c_;
+  sa_try_.array() -= z(0);
+  if (!((sa_try_.array() > 0).all() && (se_try_.array() > 0).all())) return false;
+  const double nw = (wmap_ * z.segment(1, r_ + 1)).norm(), s = z(n_ - 1);
+  if (!(s > nw)) return false;
   // Factored so that a point near the cone's boundary keeps its relative accuracy.
-  q_try_ = (u - nw) * (u + nw);
-  return q_try_ > 0 && std::isfinite(q_try_);
+  cone_slack_try_ = (s - nw) * (s + nw);
+  return cone_slack_try_ > 0 && std::isfinite(cone_slack_try_);
 }
 
 void SmoothedCertificate::newtonSystem(double mu) {
-  const int iu = n_ - 1;
+  const int is = n_ - 1;
   const auto yt = z_.segment(1, r_ + 1);
   const Vec wv = wmap_ * yt;
   const Vec wtw = wmap_.transpose() * wv;  // W^T w
-  const double u = z_(iu);
+  const double s = z_(is);
   // Gradient of phi / mu = f^T z / mu + Psi(z).
   grad_ = f_ / mu;
-  grad_(0) += s1_.cwiseInverse().sum();
-  tmp_m_ = s1_.cwiseInverse() + s2_.cwiseInverse();
+  grad_(0) += sa_.cwiseInverse().sum();
+  tmp_m_ = sa_.cwiseInverse() + se_.cwiseInverse();
   grad_.segment(1, k_).noalias() -= kmat_.transpose() * tmp_m_;
-  grad_.segment(1, r_ + 1) += (2.0 / q_) * wtw;
-  grad_(iu) -= 2.0 * u / q_;
+  grad_.segment(1, r_ + 1) += (2.0 / cone_slack_) * wtw;
+  grad_(is) -= 2.0 * s / cone_slack_;
   // Hessian of Psi: the rows' sum of a a^T / s^2, then the cone's.
   hess_.setZero();
-  const Vec i1 = s1_.cwiseInverse().cwiseAbs2(), i2 = s2_.cwiseInverse().cwiseAbs2();
+  const Vec i1 = sa_.cwiseInverse().cwiseAbs2(), i2 = se_.cwiseInverse().cwiseAbs2();
   hess_(0, 0) = i1.sum();
   hess_.block(1, 0, k_, 1).noalias() = -kmat_.transpose() * i1;
   hess_.block(0, 1, 1, k_) = hess_.block(1, 0, k_, 1).transpose();
   tmp_m_ = (i1 + i2).cwiseSqrt();
   kd_.noalias() = tmp_m_.asDiagonal() * kmat_;
   hess_.block(1, 1, k_, k_).noalias() = kd_.transpose() * kd_;
-  // -log(u^2 - ||W y||^2): 4 W^T w w^T W / q^2 + 2 W^T W / q, with W^T W = I - z0 z0^T.
+  // -log(s^2 - ||W y||^2): 4 W^T w w^T W / q^2 + 2 W^T W / q, with W^T W = I - z0 z0^T.
   auto hyy = hess_.block(1, 1, r_ + 1, r_ + 1);
-  hyy.noalias() += (4.0 / (q_ * q_)) * wtw * wtw.transpose();
-  hyy.diagonal().array() += 2.0 / q_;
-  hyy.noalias() -= (2.0 / q_) * z0_ * z0_.transpose();
-  hess_.block(1, iu, r_ + 1, 1) = (-4.0 * u / (q_ * q_)) * wtw;
-  hess_.block(iu, 1, 1, r_ + 1) = hess_.block(1, iu, r_ + 1, 1).transpose();
-  hess_(iu, iu) = 2.0 * (u * u + wv.squaredNorm()) / (q_ * q_);
+  hyy.noalias() += (4.0 / (cone_slack_ * cone_slack_)) * wtw * wtw.transpose();
+  hyy.diagonal().array() += 2.0 / cone_slack_;
+  hyy.noalias() -= (2.0 / cone_slack_) * z0_ * z0_.transpose();
+  hess_.block(1, is, r_ + 1, 1) = (-4.0 * s / (cone_slack_ * cone_slack_)) * wtw;
+  hess_.block(is, 1, 1, r_ + 1) = hess_.block(1, is, r_ + 1, 1).transpose();
+  hess_(is, is) = 2.0 * (s * s + wv.squaredNorm()) / (cone_slack_ * cone_slack_);
   // Jacobi scaling before the factorisation: the rows' curvatures span many orders of magnitude
   // (1/s^2 of far samples' rows against nearly active ones), and a factorisation of the scaled
   // matrix keeps each direction's relative accuracy.
@@ -135,49 +130,29 @@ double SmoothedCertificate::lineSearch(double mu) {
   // Exact minimisation of phi / mu along dz_ by safeguarded Newton in the step length h: the
   // restriction of a self-concordant function to a line is self-concordant, so a few O(m)
   // iterations give the minimiser, usually a step far longer than the damped 1 / (1 + lambda).
-  ds2_.noalias() = kmat_ * dz_.segment(1, k_);
-  ds1_ = ds2_;
-  ds1_.array() -= dz_(0);
+  dse_.noalias() = kmat_ * dz_.segment(1, k_);
+  dsa_ = dse_;
+  dsa_.array() -= dz_(0);
   const Vec wv = wmap_ * z_.segment(1, r_ + 1), dw = wmap_ * dz_.segment(1, r_ + 1);
-  const double u = z_(n_ - 1), du = dz_(n_ - 1);
-  const double p1 = u * du - wv.dot(dw), p2 = du * du - dw.squaredNorm();
+  const double s = z_(n_ - 1), ds = dz_(n_ - 1);
+  const double p1 = s * ds - wv.dot(dw), p2 = ds * ds - dw.squaredNorm();
   double hi = std::numeric_limits<double>::infinity();
   for (int j = 0; j < m_; ++j) {
-    if (ds1_(j) < 0) hi = std::min(hi, -s1_(j) / ds1_(j));
-    if (ds2_(j) < 0) hi = std::min(hi, -s2_(j) / ds2_(j));
+    if (dsa_(j) < 0) hi = std::min(hi, -sa_(j) / dsa_(j));
+    if (dse_(j) < 0) hi = std::min(hi, -se_(j) / dse_(j));
   }
-  // The cone's boundary: the smallest positive root of q(h) = q + 2 p1 h + p2 h^2, without
-  // cancellation; and u must stay positive.
-  const double disc = p1 * p1 - p2 * q_;
-  if (disc >= 0) {
-    const double sq = std::sqrt(disc), qq = p1 >= 0 ? -(p1 + sq) : -(p1 - sq);
-    if (qq != 0)
-      for (const double root : {qq / p2, q_ / qq})
-        if (root > 0) hi = std::min(hi, root);
-  }
-  if (du < 0) hi = std::min(hi, -u / du);
+  hi = std::min(hi, coneStepLimit(cone_slack_, p1, p2, s, ds));
   if (!(hi < std::numeric_limits<double>::infinity())) hi = 1e6;
-  const double slope = f_.dot(dz_) / mu;
-  double lo = 0, h = std::min(1.0, 0.5 * hi);
-  for (int it = 0; it < 30; ++it) {
-    double g = slope, curv = 0;
-    for (int j = 0; j < m_; ++j) {
-      const double a = ds1_(j) / (s1_(j) + h * ds1_(j)), b = ds2_(j) / (s2_(j) + h * ds2_(j));
-      g -= a + b;
-      curv += a * a + b * b;
-    }
-    const double q = q_ + h * (2 * p1 + h * p2), dq = 2 * (p1 + h * p2);
-    g -= dq / q;
-    curv += (dq * dq - 2 * p2 * q) / (q * q);
-    if (g < 0)
-      lo = h;
-    else
-      hi = h;
-    if (g * g <= 1e-12 * curv) break;
-    double next = h - g / curv;
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    h = next;
-  }
+  BarrierLine line;
+  line.slope = f_.dot(dz_) / mu;
+  line.sa = &sa_;
+  line.dsa = &dsa_;
+  line.se = &se_;
+  line.dse = &dse_;
+  line.cone_slack = cone_slack_;
+  line.p1 = p1;
+  line.p2 = p2;
+  const double h = minimiseAlongLine(line, std::min(1.0, 0.5 * hi), hi, 30, 1e-12);
   return h;
 }
 
@@ -203,9 +178,9 @@ bool SmoothedCertificate::centre(double mu, double decrement, int max_steps) {
       z_try_ = z_ + h * dz_;
       if (!slacks(z_try_)) continue;
       z_.swap(z_try_);
-      s1_.swap(s1_try_);
-      s2_.swap(s2_try_);
-      q_ = q_try_;
+      sa_.swap(sa_try_);
+      se_.swap(se_try_);
+      cone_slack_ = cone_slack_try_;
       moved = true;
       break;
     }
@@ -221,7 +196,7 @@ bool SmoothedCertificate::centre(double mu, double decrement, int max_steps) {
 }
 
 bool SmoothedCertificate::provesUnbounded() const {
-  return f_.dot(z_) < c_.minCoeff() - 1e-9 * (1.0 + c_.cwiseAbs().maxCoeff());
+  return provesEmptyDual(f_.dot(z_), c_.minCoeff(), 1.0 + c_.cwiseAbs().maxCoeff());
 }
 
 bool SmoothedCertificate::coldStart() {
@@ -253,13 +228,12 @@ bool SmoothedCertificate::fromExactSolver() {
     z_(0) = exact_out_.t;
     z_.segment(1, r_ + 1).noalias() = z0_ * gw(0);
     z_.segment(1, r_ + 1).noalias() += wmap_.transpose() * gw.tail(r_);
-    // u from the cone's centre for this w at mu (as the exact solver's centreCone does).
-    const double k = eps_ / (alpha_ * mu_), nw2 = exact_out_.w.squaredNorm();
-    z_(n_ - 1) = (1.0 + std::sqrt(1.0 + k * k * nw2)) / k;
+    // s from the cone's centre for this w at mu (as the exact solver's centreCone does).
+    z_(n_ - 1) = coneCentre(eps_ / (alpha_ * mu_), exact_out_.w.squaredNorm());
     if (slacks(z_)) {
-      s1_ = s1_try_;
-      s2_ = s2_try_;
-      q_ = q_try_;
+      sa_ = sa_try_;
+      se_ = se_try_;
+      cone_slack_ = cone_slack_try_;
       if (centre(mu_, kFinalDecrement, kMaxStageSteps)) return true;
     }
   } else if (!exact_out_.bounded) {
@@ -269,18 +243,18 @@ bool SmoothedCertificate::fromExactSolver() {
 }
 
 bool SmoothedCertificate::pathFollowing() {
-  // (g0, w) = (1, 0): every s2 = 1; t puts every s1 >= 1; u = 1 inside the cone.
+  // (g0, w) = (1, 0): every se = 1; t puts every sa >= 1; s = 1 inside the cone.
   z_.setZero(n_);
   z_.segment(1, r_ + 1) = z0_;
   z_(0) = (1.0 - c_.array()).minCoeff() - 1.0;
   z_(n_ - 1) = 1.0;
   if (!slacks(z_)) return false;
-  s1_ = s1_try_;
-  s2_ = s2_try_;
-  q_ = q_try_;
+  sa_ = sa_try_;
+  se_ = se_try_;
+  cone_slack_ = cone_slack_try_;
   // Start at the mu whose centre the start point is nearest (in the barrier's metric): with
   // g = grad Psi, lambda^2(mu) = a / mu^2 + 2 b / mu + c is least at mu = -a / b; but at most
-  // kMuStart / nu, since with unit slacks t's centring condition mu sum_j 1 / s1_j = 1 asks
+  // kMuStart / nu, since with unit slacks t's centring condition mu sum_j 1 / sa_j = 1 asks
   // for mu ~ 1 / m.
   newtonSystem(1.0);
   if (!factored_) return false;
@@ -309,7 +283,7 @@ bool SmoothedCertificate::solve(const Vec& c, const Vec& b) {
   if (has_solution_) z_(0) += shift - shift_;
   shift_ = shift;
   c_ = c.array() - shift;
-  // f = grad_z F0: -1 on t, Q^T (1, b) / alpha on the rotated (g0, w), eps / alpha on u.
+  // f = grad_z F0: -1 on t, Q^T (1, b) / alpha on the rotated (g0, w), eps / alpha on s.
   fgw_.resize(r_ + 1);
   fgw_(0) = 1.0;
   fgw_.tail(r_) = b;
@@ -323,15 +297,15 @@ bool SmoothedCertificate::solve(const Vec& c, const Vec& b) {
 
   bool ok = false;
   if (has_solution_) {
-    // Warm: keep (g0, w, u); lower t so that the smallest s1 is no smaller than it was.
-    const double floor = s1_.minCoeff();
-    s2_.noalias() = kmat_ * z_.segment(1, k_);
-    const double lowest = (s2_ - c_).minCoeff() - z_(0);
+    // Warm: keep (g0, w, s); lower t so that the smallest sa is no smaller than it was.
+    const double floor = sa_.minCoeff();
+    se_.noalias() = kmat_ * z_.segment(1, k_);
+    const double lowest = (se_ - c_).minCoeff() - z_(0);
     if (lowest < floor) z_(0) -= floor - lowest;
     if (slacks(z_)) {
-      s1_ = s1_try_;
-      s2_ = s2_try_;
-      q_ = q_try_;
+      sa_ = sa_try_;
+      se_ = se_try_;
+      cone_slack_ = cone_slack_try_;
       ok = centre(mu_, kFinalDecrement, kMaxWarmSteps);
     }
   }
@@ -357,20 +331,20 @@ void SmoothedCertificate::derivatives() {
   a2v_.noalias() = kmat_ * vp_.segment(1, k_);
   a1v_ = a2v_;
   a1v_.array() -= vp_(0);
-  gc_ = a1v_.cwiseQuotient(s1_.cwiseAbs2());
+  gc_ = a1v_.cwiseQuotient(sa_.cwiseAbs2());
   gb_ = (w() - wmap_ * vp_.segment(1, r_ + 1) / mu_) / alpha_;
 }
 
 void SmoothedCertificate::chain(const Mat& Cx, const Mat& Bx, Vec& grad, Mat& hess) {
-  const int nx = static_cast<int>(Cx.cols()), iu = n_ - 1;
+  const int nx = static_cast<int>(Cx.cols()), is = n_ - 1;
   grad.noalias() = Cx.transpose() * gc_;
   grad.noalias() += Bx.transpose() * gb_;
 
   // f_x = df/dx: only the rotated (g0, w) block depends on b.
   fx_.setZero(n_, nx);
   fx_.middleRows(1, r_ + 1).noalias() = wmap_.transpose() * Bx / alpha_;
-  // dz/dx = -H^{-1} dF/dx, dF/dx = -mu sum_j a1_j Cx_j / s1_j^2 + f_x, with H = mu grad^2 Psi.
-  const Vec i1 = s1_.cwiseInverse().cwiseAbs2();
+  // dz/dx = -H^{-1} dF/dx, dF/dx = -mu sum_j a1_j Cx_j / sa_j^2 + f_x, with H = mu grad^2 Psi.
+  const Vec i1 = sa_.cwiseInverse().cwiseAbs2();
   rhs_.setZero(n_, nx);
   rhs_.row(0).noalias() = -(i1.transpose() * Cx);
   rhs_.middleRows(1, k_).noalias() = kmat_.transpose() * (i1.asDiagonal() * Cx);
@@ -383,9 +357,9 @@ void SmoothedCertificate::chain(const Mat& Cx, const Mat& Bx, Vec& grad, Mat& he
   d2_.noalias() = kmat_ * jx_.middleRows(1, k_);
   d1_ = d2_ - Cx;
   d1_.rowwise() -= jx_.row(0);
-  tmp_m_ = 2.0 * a1v_.cwiseQuotient(s1_.cwiseAbs2().cwiseProduct(s1_));
+  tmp_m_ = 2.0 * a1v_.cwiseQuotient(sa_.cwiseAbs2().cwiseProduct(sa_));
   hess.noalias() += d1_.transpose() * tmp_m_.asDiagonal() * d1_;
-  tmp_m_ = 2.0 * a2v_.cwiseQuotient(s2_.cwiseAbs2().cwiseProduct(s2_));
+  tmp_m_ = 2.0 * a2v_.cwiseQuotient(se_.cwiseAbs2().cwiseProduct(se_));
   hess.noalias() += d2_.transpose() * tmp_m_.asDiagonal() * d2_;
   // Cone: -J^T T_v' J, T_v' = (gq (Qm v')^T + (Qm v') gq^T + (gq . v') Qm) / q^2
   //                             - 2 (gq . v') gq gq^T / q^3,
@@ -394,19 +368,19 @@ void SmoothedCertificate::chain(const Mat& Cx, const Mat& Bx, Vec& grad, Mat& he
   const Vec wv = wmap_ * yt;
   Vec gradq = Vec::Zero(n_);
   gradq.segment(1, r_ + 1) = -2.0 * (wmap_.transpose() * wv);
-  gradq(iu) = 2.0 * z_(iu);
+  gradq(is) = 2.0 * z_(is);
   qmv_.setZero(n_);
   qmv_.segment(1, r_ + 1) = -2.0 * (wmap_.transpose() * (wmap_ * vp_.segment(1, r_ + 1)));
-  qmv_(iu) = 2.0 * vp_(iu);
+  qmv_(is) = 2.0 * vp_(is);
   const double sv = gradq.dot(vp_);
   gq_ = jx_.transpose() * gradq;
   const Vec qv = jx_.transpose() * qmv_;
   const Mat wj = wmap_ * jx_.middleRows(1, r_ + 1);
   Mat jqj = -2.0 * (wj.transpose() * wj);
-  jqj.noalias() += 2.0 * jx_.row(iu).transpose() * jx_.row(iu);
-  const double q2 = q_ * q_;
+  jqj.noalias() += 2.0 * jx_.row(is).transpose() * jx_.row(is);
+  const double q2 = cone_slack_ * cone_slack_;
   hess -= (gq_ * qv.transpose() + qv * gq_.transpose() + sv * jqj) / q2;
-  hess += (2.0 * sv / (q2 * q_)) * gq_ * gq_.transpose();
+  hess += (2.0 * sv / (q2 * cone_slack_)) * gq_ * gq_.transpose();
   hess = 0.5 * (hess + hess.transpose()).eval();
 }
 

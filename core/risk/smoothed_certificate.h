@@ -4,14 +4,14 @@
 //
 // The exact bound, for sample losses c in R^m and b = Phi^T beta in R^r, is the value of
 //
-//   B(c, b) = min over y = (t, g0, w, u) of  F0(y; b) = -t + (g0 + b^T w + eps u) / alpha
-//             s.t. s1_j = g0 + Phi_j w - t - c_j >= 0,  s2_j = g0 + Phi_j w >= 0   (j = 1..m),
-//                  u >= ||w||.
+//   B(c, b) = min over y = (t, g0, w, s) of  F0(y; b) = -t + (g0 + b^T w + eps s) / alpha
+//             s.t. sa_j = g0 + Phi_j w - t - c_j >= 0,  se_j = g0 + Phi_j w >= 0   (j = 1..m),
+//                  s >= ||w||.
 //
 // B is convex and piecewise smooth in c, with kinks where the active set changes. Here, at a fixed
 // barrier parameter mu,
 //
-//   y_mu(c, b) = argmin  F0(y; b) - mu [ sum_j log s1_j + sum_j log s2_j + log(u^2 - ||w||^2) ],
+//   y_mu(c, b) = argmin  F0(y; b) - mu [ sum_j log sa_j + sum_j log se_j + log(s^2 - ||w||^2) ],
 //   G(c, b)    = F0(y_mu(c, b); b).
 //
 // Bound: y_mu is feasible, so G >= B. It lies on the central path of a barrier with parameter
@@ -24,7 +24,7 @@
 // F(y, c, b) = f(b) + mu grad Psi(y, c) = 0 (f = grad_y F0, constant in y; Psi the barrier), with
 // H = mu grad^2 Psi and v = H^{-1} f:
 //
-//   dG/dc_j = mu (a1_j . v) / s1_j^2                 (a1_j = grad_y s1_j)
+//   dG/dc_j = mu (a1_j . v) / sa_j^2                 (a1_j = grad_y sa_j)
 //   dG/db   = (w - v_w) / alpha
 //   d2G     = J^T f_theta + f_theta^T J + 2 mu sum_k (a_k . v) / s_k^3 D_k D_k^T - mu J^T T_v J
 //
@@ -34,16 +34,19 @@
 // through a parametrisation theta(x) of the plan, so the caller gets gradients and Hessians in
 // the plan variables directly.
 //
-// Numerics. Newton's method runs on z = (t, Q^T (g0, w), u), where the first columns of the
-// orthogonal Q span the row space of [1 Phi] (as in certified_bound.cpp): when the constant
+// Numerics. Newton's method runs on z = (t, Q^T (g0, w), s), where the first columns of the
+// orthogonal Q span the row space of [1 Phi] (core/risk/barrier_core.h, with the cone's step
+// limit and centre, the exact line search and the unboundedness test shared with
+// certified_bound.cpp, and the same names sa, se, s, cone_slack): when the constant
 // function lies in the span of Phi (always so when Phi is square), a direction of (g0, w) leaves
 // every row unchanged and is curved only by the cone; in z it never mixes with the ~1/s^2
 // curvature of the nearly active rows. Solves are warm-started from the previous solution (a
 // planner evaluates nearby points): lowering t makes every row feasible again, since t only
-// enters s1 with a negative sign. A cold solve follows the central path from mu = 1.
+// enters sa with a negative sign. A cold solve follows the central path from mu = 1.
 #include <Eigen/Dense>
 #include <memory>
 
+#include "core/risk/barrier_core.h"
 #include "core/risk/certified_bound.h"
 
 namespace drcmpc {
@@ -86,7 +89,7 @@ class SmoothedCertificate {
   void chain(const Mat& Cx, const Mat& Bx, Vec& grad, Mat& hess);
 
  private:
-  // Slacks at z into s1_, s2_, q_; false unless strictly feasible.
+  // Slacks at z into sa_, se_, cone_slack_; false unless strictly feasible.
   bool slacks(const Vec& z);
   // Gradient and Hessian of phi / mu = f^T z / mu + Psi(z) at z_ (slacks current).
   void newtonSystem(double mu);
@@ -101,6 +104,7 @@ class SmoothedCertificate {
   void derivatives();
 
   int m_ = 0, r_ = 0, k_ = 0, n_ = 0;
+  RowSpaceBasis basis_;  // of [1 Phi]
   double eps_ = 0, alpha_ = 0.1, gap_ = 1e-3, mu_ = 0;
   double shift_ = 0;  // the inner problem is solved at c - shift_ (shift_ = max_j c_j)
   Mat kmat_;          // [1 Phi] Q restricted to the row space, m x k
@@ -113,9 +117,9 @@ class SmoothedCertificate {
   Mat wmap_;  // w = wmap_ * ytilde, r x (r+1)
   Vec z0_;    // g0 = z0_ . ytilde
   Vec c_, fgw_, f_;
-  Vec z_, z_try_, s1_, s2_, s1_try_, s2_try_;
-  double q_ = 1, q_try_ = 1;
-  Vec grad_, dz_, ds1_, ds2_, tmp_m_;
+  Vec z_, z_try_, sa_, se_, sa_try_, se_try_;
+  double cone_slack_ = 1, cone_slack_try_ = 1;
+  Vec grad_, dz_, dsa_, dse_, tmp_m_;
   Mat hess_, kd_;
   Eigen::LDLT<Mat> ldlt_;  // of diag(scale_) grad^2 Psi diag(scale_)
   Vec scale_;
