@@ -160,6 +160,8 @@ TEST(Concurrency, AKilledPlannerProcessIsRestartedAndItsRequestGetsTheBrakingPla
   json j = json::parse(r.body);
   EXPECT_EQ(j["status"], "fallback");
   EXPECT_NE(j["message"].get<std::string>().find("planner process failed"), std::string::npos);
+  EXPECT_EQ(j["fallback_cause"], "worker_lost");
+  EXPECT_EQ(j["attempts"].back()["kind"], "braking");
   EXPECT_LE(j["controls"][0][0].get<double>(), 0.0);  // braking
   r = http.post("/v1/plan", t::scenarioOneBody("nmpc", "after").dump());
   ASSERT_EQ(r.status, 200) << r.body;

@@ -51,6 +51,21 @@ TEST(WireConvert, AReachableResponseKeepsItsSupportAndMarginsOverDds) {
   EXPECT_EQ(got->attempts.size(), 1u);
 }
 
+TEST(WireConvert, AFallbackKeepsItsCauseOverDdsAndAnUnknownCauseIsRefused) {
+  PlanResponse r = reachableResponse();
+  r.status = PlanStatus::Fallback;
+  r.fallback_cause = FallbackCause::Deadline;
+  msg::PlanResponseMsg m = toMsg(r, "robot-7");
+  EXPECT_EQ(m.fallback_cause(), "deadline");
+  auto got = responseFromMsg(m);
+  ASSERT_TRUE(got.has_value());
+  EXPECT_EQ(got->fallback_cause, FallbackCause::Deadline);
+  EXPECT_EQ(responseFromMsg(toMsg(reachableResponse(), "robot-7"))->fallback_cause,
+            FallbackCause::None);
+  m.fallback_cause("tired");
+  EXPECT_FALSE(responseFromMsg(m).has_value());
+}
+
 TEST(WireConvert, NonDrPlannersSendAnEmptySupport) {
   PlanResponse r = reachableResponse();
   r.planner = "nmpc";

@@ -318,6 +318,31 @@ TEST(PlanResponseJson, KeysAndNullForMinusInfinity) {
   EXPECT_TRUE(w["risk"][0][1].is_null());
   EXPECT_EQ(w["iterations"], 12);
   EXPECT_FALSE(w.contains("field"));  // only invalid responses carry it
+  EXPECT_TRUE(w["fallback_cause"].is_null());  // only fallbacks have a cause
+}
+
+TEST(PlanResponseJson, AFallbackCauseReadsBackAndAnUnknownOneNamesTheField) {
+  PlanResponse r;
+  r.request_id = "f-1";
+  r.status = PlanStatus::Fallback;
+  for (FallbackCause c : {FallbackCause::NotConverged, FallbackCause::CheckRejected,
+                          FallbackCause::InternalError, FallbackCause::WorkerLost,
+                          FallbackCause::Deadline}) {
+    r.fallback_cause = c;
+    const json w = json::parse(toJson(r).dump());
+    EXPECT_EQ(w["fallback_cause"], toString(c));
+    EXPECT_EQ(planResponseFromJson(w).fallback_cause, c);
+  }
+  json bad = toJson(r);
+  for (const json& value : {json("tired"), json(""), json(3)}) {
+    bad["fallback_cause"] = value;
+    try {
+      planResponseFromJson(bad);
+      ADD_FAILURE() << value.dump() << " was accepted";
+    } catch (const FieldError& e) {
+      EXPECT_EQ(e.field(), "fallback_cause");
+    }
+  }
 }
 
 TEST(PlanResponseJson, NmpcHasNullModelAndInvalidHasField) {

@@ -263,6 +263,74 @@ TEST(LadderSoftRung, SoftRungWithoutObstacles) {
   }
 }
 
+// ---- the braking rung ----
+
+// The one braking response replaces the whole solution: nothing of a plan the ladder rejected
+// (its DR bounds, radii, support, cost, slack) survives in it, and it says why it braked.
+TEST(LadderBraking, TheBrakingResponseCarriesNothingOfARejectedPlan) {
+  const PlannerConfig c = testConfig();
+  const PlanRequest r = requestWith("drcmpc", 2);
+  PlanResponse out;
+  out.request_id = r.request_id;
+  out.message = "hard problem: converged (solved) but the plan check rejected it; ";
+  out.attempts = {{"cold", "rejected: safety", 12, 3.0}};
+  out.controls.assign(8, Control(1.0, 0.1));
+  out.risk = {{0.3}, {0.2}};
+  out.epsilon = {0.1};
+  out.epsilon_effective = {{0.2}, {0.3}};
+  out.dr_support = "reachable";
+  out.dr_support_margin = {{0.1}, {0.1}};
+  out.cost = 4.0;
+  out.max_slack = 0.5;
+  brake(c, r, FallbackCause::CheckRejected, out);
+  EXPECT_EQ(out.status, PlanStatus::Fallback);
+  EXPECT_EQ(out.fallback_cause, FallbackCause::CheckRejected);
+  EXPECT_TRUE(out.risk.empty());
+  EXPECT_TRUE(out.epsilon.empty());
+  EXPECT_TRUE(out.epsilon_effective.empty());
+  EXPECT_TRUE(out.dr_support.empty());
+  EXPECT_TRUE(out.dr_support_margin.empty());
+  EXPECT_EQ(out.cost, 0.0);
+  EXPECT_EQ(out.max_slack, 0.0);
+  // The braking plan itself, and the identity and history of the response kept.
+  std::vector<Control> u;
+  std::vector<State> x;
+  brakingPlan(c, r.ego, u, x);
+  EXPECT_EQ(out.controls, u);
+  EXPECT_EQ(out.states, x);
+  ASSERT_EQ(out.obstacles.size(), 2u);
+  EXPECT_EQ(out.obstacles[1].predictor, "constant_velocity");
+  EXPECT_EQ(out.request_id, r.request_id);
+  ASSERT_EQ(out.attempts.size(), 2u);
+  EXPECT_EQ(out.attempts[1].kind, "braking");
+  EXPECT_EQ(out.message.rfind("braking plan"), out.message.size() - 12);
+}
+
+// Why a plan fell back, for each planner: every rung out of iterations, or out of time.
+TEST(LadderBraking, AFallbackSaysWhetherItRanOutOfIterationsOrTime) {
+  for (PlannerKind kind : {PlannerKind::Nmpc, PlannerKind::Cmpc, PlannerKind::Drcmpc}) {
+    SCOPED_TRACE(toString(kind));
+    PlannerConfig c = testConfig();
+    c.solver.max_iterations = 1;
+    PlanResponse r = makePlanner(kind, c, sharedCkme())->plan(requestWith(toString(kind), 1));
+    checkLog(r);
+    ASSERT_EQ(r.status, PlanStatus::Fallback) << describe(r);
+    EXPECT_EQ(r.fallback_cause, FallbackCause::NotConverged) << describe(r);
+    EXPECT_TRUE(r.risk.empty());
+    EXPECT_TRUE(r.dr_support.empty());
+    c = testConfig();
+    c.solver.max_cpu_time = 1e-9;
+    r = makePlanner(kind, c, sharedCkme())->plan(requestWith(toString(kind), 1));
+    ASSERT_EQ(r.status, PlanStatus::Fallback) << describe(r);
+    EXPECT_EQ(r.fallback_cause, FallbackCause::Deadline) << describe(r);
+  }
+  // A solved plan has no cause.
+  const PlanResponse ok =
+      makePlanner(PlannerKind::Nmpc, testConfig())->plan(requestWith("nmpc", 1));
+  ASSERT_EQ(ok.status, PlanStatus::Solved) << describe(ok);
+  EXPECT_EQ(ok.fallback_cause, FallbackCause::None);
+}
+
 // ---- the plan check on tampered plans ----
 
 // A plan that satisfies everything: the braking plan follows the model exactly.
