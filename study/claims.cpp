@@ -11,10 +11,6 @@
 namespace drcmpc {
 namespace {
 
-std::string eps(double e) { return formatted("%g", e); }
-
-std::string drName(double e) { return "drcmpc-e" + eps(e); }
-
 ClaimResult result(const char* id, const char* claim, bool holds, std::string evidence) {
   return {id, claim, std::move(evidence), holds ? Verdict::Holds : Verdict::DoesNotHold};
 }
@@ -23,11 +19,47 @@ ClaimResult notEvaluated(const char* id, const char* claim, std::string why) {
   return {id, claim, std::move(why), Verdict::NotEvaluated};
 }
 
-bool monteCarlo(const RunRow& r) { return !r.nominal() && !r.ns_sweep && !r.failed; }
+// A claim judged group by group (a (scenario, behaviour) cell, a scenario, a run): it holds when
+// it holds in every group that has the data, and is not evaluated when no group has. The groups'
+// evidence texts are joined by "; ".
+class GroupTally {
+ public:
+  void add(bool holds, const std::string& evidence = "") {
+    ++groups_;
+    holding_ += holds;
+    if (evidence.empty()) return;
+    if (!evidence_.empty()) evidence_ += "; ";
+    evidence_ += evidence;
+  }
+  int groups() const { return groups_; }
+  int holding() const { return holding_; }
+  const std::string& evidence() const { return evidence_; }
+  // "3 of 4 cells: ", to go before the groups' evidence.
+  std::string counted(const char* what) const {
+    return formatted("%d of %d %s: ", holding_, groups_, what);
+  }
+  ClaimResult judge(const char* id, const char* claim, const std::string& why_not_evaluated,
+                    std::string evidence) const {
+    if (groups_ == 0) return notEvaluated(id, claim, why_not_evaluated);
+    return result(id, claim, holding_ == groups_, std::move(evidence));
+  }
+  ClaimResult judge(const char* id, const char* claim, const std::string& why_not_evaluated) const {
+    return judge(id, claim, why_not_evaluated, evidence_);
+  }
+
+ private:
+  int groups_ = 0, holding_ = 0;
+  std::string evidence_;
+};
+
+const PlannerSetting kNmpc = PlannerSetting::baseline(PlannerKind::Nmpc);
+const PlannerSetting kCmpc = PlannerSetting::baseline(PlannerKind::Cmpc);
+
+bool monteCarlo(const RunRow& r) { return !r.nominal() && !r.nsSweep() && !r.failed; }
 
 // The nominal run of a setting in a scenario, if it ran and did not fail.
 const RunRow* nominalRow(const std::vector<RunRow>& rows, const std::string& scenario,
-                         const std::string& setting) {
+                         const PlannerSetting& setting) {
   for (const RunRow& r : rows)
     if (r.nominal() && r.scenario == scenario && r.setting == setting && !r.failed) return &r;
   return nullptr;
@@ -47,7 +79,7 @@ std::string laneText(const char* who, const RunRow& r) {
                          : formatted("%s never", who);
 }
 
-void scenarioOne(const StudyConfig& c, const std::vector<RunRow>& rows,
+void scenarioOne(const StudyConfig& c, const std::vector<RunRow>& rows, DrSupport support,
                  std::vector<ClaimResult>& out) {
   const char* c1a = "Scenario I: NMPC collides";
   const char* c1b = "Scenario I: CMPC barely avoids";
@@ -55,9 +87,10 @@ void scenarioOne(const StudyConfig& c, const std::vector<RunRow>& rows,
   const char* c1d = "Scenario I: DRCMPC starts its lane change earliest";
   const StudyScenario* s = c.scenarioByLabel("I");
   const std::optional<double> fe = c.figureEpsilon();
-  const RunRow* n = s ? nominalRow(rows, s->scenario.name, "nmpc") : nullptr;
-  const RunRow* m = s ? nominalRow(rows, s->scenario.name, "cmpc") : nullptr;
-  const RunRow* d = s && fe ? nominalRow(rows, s->scenario.name, drName(*fe)) : nullptr;
+  const RunRow* n = s ? nominalRow(rows, s->scenario.name, kNmpc) : nullptr;
+  const RunRow* m = s ? nominalRow(rows, s->scenario.name, kCmpc) : nullptr;
+  const RunRow* d =
+      s && fe ? nominalRow(rows, s->scenario.name, PlannerSetting::drcmpc(*fe, support)) : nullptr;
   if (!n || !m || !d) {
     const std::string why =
         "needs the nominal runs of NMPC, CMPC and DRCMPC in a scenario labelled I";
@@ -77,7 +110,7 @@ void scenarioOne(const StudyConfig& c, const std::vector<RunRow>& rows,
   const double dd = d->min_distance_any.value_or(NAN);
   std::string others;
   for (double e : c.epsilons)
-    if (const RunRow* r = nominalRow(rows, s->scenario.name, drName(e)))
+    if (const RunRow* r = nominalRow(rows, s->scenario.name, PlannerSetting::drcmpc(e, support)))
       others +=
           formatted("%s%g: %.3f", others.empty() ? "" : ", ", e, r->min_distance_any.value_or(NAN));
   out.push_back(result(
@@ -93,14 +126,15 @@ void scenarioOne(const StudyConfig& c, const std::vector<RunRow>& rows,
                            laneText("NMPC", *n) + ", " + laneText("CMPC", *m)));
 }
 
-void scenarioTwo(const StudyConfig& c, const std::vector<RunRow>& rows,
+void scenarioTwo(const StudyConfig& c, const std::vector<RunRow>& rows, DrSupport support,
                  std::vector<ClaimResult>& out) {
   const char* c2a = "Scenario II: NMPC collides";
   const char* c2b = "Scenario II: DRCMPC does not collide";
   const StudyScenario* s = c.scenarioByLabel("II");
   const std::optional<double> fe = c.figureEpsilon();
-  const RunRow* n = s ? nominalRow(rows, s->scenario.name, "nmpc") : nullptr;
-  const RunRow* d = s && fe ? nominalRow(rows, s->scenario.name, drName(*fe)) : nullptr;
+  const RunRow* n = s ? nominalRow(rows, s->scenario.name, kNmpc) : nullptr;
+  const RunRow* d =
+      s && fe ? nominalRow(rows, s->scenario.name, PlannerSetting::drcmpc(*fe, support)) : nullptr;
   if (!n || !d) {
     const std::string why = "needs the nominal runs of NMPC and DRCMPC in a scenario labelled II";
     out.push_back(notEvaluated("2a", c2a, why));
@@ -113,7 +147,7 @@ void scenarioTwo(const StudyConfig& c, const std::vector<RunRow>& rows,
                                      std::sqrt(n->d_safe))));
   std::string all;
   for (double e : c.epsilons)
-    if (const RunRow* r = nominalRow(rows, s->scenario.name, drName(e)))
+    if (const RunRow* r = nominalRow(rows, s->scenario.name, PlannerSetting::drcmpc(e, support)))
       all += formatted("%s%g: %.3f%s", all.empty() ? "" : ", ", e,
                        r->min_distance_any.value_or(NAN), r->violation ? " (violation)" : "");
   out.push_back(
@@ -124,7 +158,7 @@ void scenarioTwo(const StudyConfig& c, const std::vector<RunRow>& rows,
 
 // Per-run closest distances of a setting in a scenario (and behaviour, unless empty).
 std::vector<double> distances(const std::vector<RunRow>& rows, const std::string& scenario,
-                              const std::string& behavior, const std::string& setting) {
+                              const std::string& behavior, const PlannerSetting& setting) {
   std::vector<double> v;
   for (const RunRow& r : rows)
     if (monteCarlo(r) && r.scenario == scenario && r.setting == setting &&
@@ -133,88 +167,69 @@ std::vector<double> distances(const std::vector<RunRow>& rows, const std::string
   return v;
 }
 
-void monteCarloClaims(const StudyConfig& c, const std::vector<RunRow>& rows,
+void monteCarloClaims(const StudyConfig& c, const std::vector<RunRow>& rows, DrSupport support,
                       std::vector<ClaimResult>& out) {
   // 3a: medians against epsilon per (scenario, behaviour).
   {
     const char* claim = "Monte Carlo: minimum distance grows with epsilon";
-    int groups = 0, passing = 0;
-    std::string ev;
+    GroupTally t;
     for (const StudyScenario& s : c.scenarios)
       for (ObstacleBehavior b : c.behaviors) {
         std::vector<double> e, m;
         for (double x : c.epsilons) {
-          const auto v = distances(rows, s.scenario.name, toString(b), drName(x));
+          const auto v =
+              distances(rows, s.scenario.name, toString(b), PlannerSetting::drcmpc(x, support));
           if (v.empty()) continue;
           e.push_back(x);
           m.push_back(median(v));
         }
         if (e.size() < 2) continue;
-        ++groups;
         const double rho = spearman(e, m);
         const bool ok = rho >= kRankCorrelation && m.back() > m.front();
-        passing += ok;
         std::string meds;
         for (size_t k = 0; k < e.size(); ++k) meds += formatted("%s%.3f", k ? " " : "", m[k]);
-        ev += formatted("%s%s/%s: medians %s (rho %.2f)%s", ev.empty() ? "" : "; ", s.label.c_str(),
-                        toString(b), meds.c_str(), rho, ok ? "" : " x");
+        t.add(ok, formatted("%s/%s: medians %s (rho %.2f)%s", s.label.c_str(), toString(b),
+                            meds.c_str(), rho, ok ? "" : " x"));
       }
-    if (groups == 0)
-      out.push_back(notEvaluated("3a", claim, "needs Monte Carlo runs of DRCMPC at two epsilons"));
-    else
-      out.push_back(result(
-          "3a", claim, passing == groups,
-          formatted("%d of %d (scenario, behaviour) groups, epsilon ascending: ", passing, groups) +
-              ev));
+    out.push_back(
+        t.judge("3a", claim, "needs Monte Carlo runs of DRCMPC at two epsilons",
+                t.counted("(scenario, behaviour) groups, epsilon ascending") + t.evidence()));
   }
   // 3b and 3c: NMPC's and CMPC's medians against the threshold, per scenario.
   {
     const char* c3b = "Monte Carlo: NMPC hovers around the threshold";
     const char* c3c = "Monte Carlo: CMPC slightly above the threshold";
-    int n_b = 0, ok_b = 0, n_c = 0, ok_c = 0;
-    std::string ev_b, ev_c;
+    GroupTally hover, above;
     for (const StudyScenario& s : c.scenarios) {
       const double th = std::sqrt(s.scenario.d_safe);
-      const auto nv = distances(rows, s.scenario.name, "", "nmpc");
-      const auto cv = distances(rows, s.scenario.name, "", "cmpc");
+      const auto nv = distances(rows, s.scenario.name, "", kNmpc);
+      const auto cv = distances(rows, s.scenario.name, "", kCmpc);
       if (!nv.empty()) {
-        ++n_b;
         const double mn = median(nv);
         int viol = 0;
         for (const RunRow& r : rows)
-          if (monteCarlo(r) && r.scenario == s.scenario.name && r.setting == "nmpc")
+          if (monteCarlo(r) && r.scenario == s.scenario.name && r.setting == kNmpc)
             viol += r.violation;
-        const bool ok = std::abs(mn - th) <= kHoverBand;
-        ok_b += ok;
-        ev_b += formatted("%s%s: median %.3f m vs %.3f m (band +-%.2f), %d of %zu runs violate",
-                          ev_b.empty() ? "" : "; ", s.label.c_str(), mn, th, kHoverBand, viol,
-                          nv.size());
+        hover.add(std::abs(mn - th) <= kHoverBand,
+                  formatted("%s: median %.3f m vs %.3f m (band +-%.2f), %d of %zu runs violate",
+                            s.label.c_str(), mn, th, kHoverBand, viol, nv.size()));
       }
       if (!cv.empty() && !nv.empty()) {
-        ++n_c;
         const double mc = median(cv), mn = median(nv);
-        const bool ok = mc > th && mc >= mn && mc - th <= kSlightlyAbove;
-        ok_c += ok;
-        ev_c += formatted(
-            "%s%s: CMPC median %.3f m, NMPC %.3f m, threshold %.3f m (slightly: <= +%.2f)",
-            ev_c.empty() ? "" : "; ", s.label.c_str(), mc, mn, th, kSlightlyAbove);
+        above.add(mc > th && mc >= mn && mc - th <= kSlightlyAbove,
+                  formatted("%s: CMPC median %.3f m, NMPC %.3f m, threshold %.3f m (slightly: <= "
+                            "+%.2f)",
+                            s.label.c_str(), mc, mn, th, kSlightlyAbove));
       }
     }
-    if (n_b == 0)
-      out.push_back(notEvaluated("3b", c3b, "needs Monte Carlo runs of NMPC"));
-    else
-      out.push_back(result("3b", c3b, ok_b == n_b, ev_b));
-    if (n_c == 0)
-      out.push_back(notEvaluated("3c", c3c, "needs Monte Carlo runs of NMPC and CMPC"));
-    else
-      out.push_back(result("3c", c3c, ok_c == n_c, ev_c));
+    out.push_back(hover.judge("3b", c3b, "needs Monte Carlo runs of NMPC"));
+    out.push_back(above.judge("3c", c3c, "needs Monte Carlo runs of NMPC and CMPC"));
   }
 }
 
 void mmdClaim(const StudyConfig& c, const std::vector<MmdRow>& mmd, std::vector<ClaimResult>& out) {
   const char* claim = "MMD: same-behaviour sets far closer than different-behaviour sets";
-  int n = 0, ok = 0;
-  std::string ev;
+  GroupTally t;
   for (const StudyScenario& s : c.scenarios) {
     double same = -1.0, cross = std::numeric_limits<double>::infinity();
     for (const MmdRow& m : mmd) {
@@ -225,90 +240,84 @@ void mmdClaim(const StudyConfig& c, const std::vector<MmdRow>& mmd, std::vector<
         cross = std::min(cross, m.estimate.mmd_biased);
     }
     if (same < 0.0 || !std::isfinite(cross)) continue;
-    ++n;
     const double ratio = same > 0.0 ? cross / same : std::numeric_limits<double>::infinity();
-    ok += ratio >= kFarRatio;
-    ev += formatted("%s%s: largest same %.4f, smallest different %.4f, ratio %.1f (far: >= %.0f)",
-                    ev.empty() ? "" : "; ", s.label.c_str(), same, cross, ratio, kFarRatio);
+    t.add(ratio >= kFarRatio,
+          formatted("%s: largest same %.4f, smallest different %.4f, ratio %.1f (far: >= %.0f)",
+                    s.label.c_str(), same, cross, ratio, kFarRatio));
   }
-  if (n == 0)
-    out.push_back(
-        notEvaluated("4", claim, "needs an MMD table with same- and different-behaviour pairs"));
-  else
-    out.push_back(result("4", claim, ok == n, ev));
+  out.push_back(t.judge("4", claim, "needs an MMD table with same- and different-behaviour pairs"));
 }
 
-std::vector<double> stepTimes(const std::vector<RunRow>& rows, const std::string& scenario,
-                              const std::string& setting, bool sweep) {
-  std::vector<double> v;
+// The Monte Carlo runs of a setting that are not nominal runs (the N_s sweep's included): in a
+// scenario, or in all of them when scenario is empty.
+std::vector<const RunRow*> timedRuns(const std::vector<RunRow>& rows, const std::string& scenario,
+                                     const PlannerSetting& setting) {
+  std::vector<const RunRow*> v;
   for (const RunRow& r : rows)
-    if (!r.failed && !r.nominal() && r.ns_sweep == sweep && r.setting == setting &&
+    if (!r.failed && !r.nominal() && r.setting == setting &&
         (scenario.empty() || r.scenario == scenario))
-      v.insert(v.end(), r.solve_ms_steps.begin(), r.solve_ms_steps.end());
+      v.push_back(&r);
   return v;
 }
 
+// Their per-step solve times, pooled.
+std::vector<double> stepTimes(const std::vector<RunRow>& rows, const std::string& scenario,
+                              const PlannerSetting& setting) {
+  std::vector<double> v;
+  for (const RunRow* r : timedRuns(rows, scenario, setting))
+    v.insert(v.end(), r->solve_ms_steps.begin(), r->solve_ms_steps.end());
+  return v;
+}
+
+// On the samples' support (the DR support the cost claims are about).
 void computationClaims(const StudyConfig& c, const std::vector<RunRow>& rows,
                        std::vector<ClaimResult>& out) {
   const char* c5a = "Computation: DRCMPC costs more than NMPC and CMPC";
   const char* c5b = "Computation: DRCMPC's cost grows with epsilon";
   const char* c5c = "Computation: DRCMPC's cost grows roughly linearly in N_s";
-  int n_a = 0, ok_a = 0, n_b = 0, ok_b = 0;
-  std::string ev_a, ev_b;
+  GroupTally costs_more, grows;
   for (const StudyScenario& s : c.scenarios) {
-    const auto nv = stepTimes(rows, s.scenario.name, "nmpc", false);
-    const auto cv = stepTimes(rows, s.scenario.name, "cmpc", false);
+    const auto nv = stepTimes(rows, s.scenario.name, kNmpc);
+    const auto cv = stepTimes(rows, s.scenario.name, kCmpc);
     std::vector<double> e, m;
     int deadline = 0, steps = 0;
     for (double x : c.epsilons) {
-      const auto v = stepTimes(rows, s.scenario.name, drName(x), false);
+      const PlannerSetting dr = PlannerSetting::drcmpc(x);
+      const auto v = stepTimes(rows, s.scenario.name, dr);
       if (v.empty()) continue;
       e.push_back(x);
       m.push_back(median(v));
-      for (const RunRow& r : rows)
-        if (!r.failed && !r.nominal() && !r.ns_sweep && r.scenario == s.scenario.name &&
-            r.setting == drName(x)) {
-          deadline += r.deadline_steps;
-          steps += static_cast<int>(r.solve_ms_steps.size());
-        }
+      for (const RunRow* r : timedRuns(rows, s.scenario.name, dr)) {
+        deadline += r->deadline_steps;
+        steps += static_cast<int>(r->solve_ms_steps.size());
+      }
     }
     if (e.empty()) continue;
     std::string meds;
     for (size_t k = 0; k < e.size(); ++k)
       meds += formatted("%s%g: %.1f", k ? ", " : "", e[k], m[k]);
     if (!nv.empty() || !cv.empty()) {
-      ++n_a;
       const double base = std::max(nv.empty() ? 0.0 : median(nv), cv.empty() ? 0.0 : median(cv));
-      const bool ok = *std::min_element(m.begin(), m.end()) > base;
-      ok_a += ok;
-      ev_a +=
-          formatted("%s%s: median ms/step NMPC %s, CMPC %s, DRCMPC %s", ev_a.empty() ? "" : "; ",
-                    s.label.c_str(), nv.empty() ? "-" : formatted("%.1f", median(nv)).c_str(),
-                    cv.empty() ? "-" : formatted("%.1f", median(cv)).c_str(), meds.c_str());
+      costs_more.add(
+          *std::min_element(m.begin(), m.end()) > base,
+          formatted("%s: median ms/step NMPC %s, CMPC %s, DRCMPC %s", s.label.c_str(),
+                    nv.empty() ? "-" : formatted("%.1f", median(nv)).c_str(),
+                    cv.empty() ? "-" : formatted("%.1f", median(cv)).c_str(), meds.c_str()));
     }
     if (e.size() >= 2) {
-      ++n_b;
       const double rho = spearman(e, m);
-      ok_b += rho >= kRankCorrelation;
-      ev_b += formatted(
-          "%s%s: rho %.2f over epsilon (%s ms); %d of %d DRCMPC steps hit the solver "
-          "deadline",
-          ev_b.empty() ? "" : "; ", s.label.c_str(), rho, meds.c_str(), deadline, steps);
+      grows.add(rho >= kRankCorrelation,
+                formatted("%s: rho %.2f over epsilon (%s ms); %d of %d DRCMPC steps hit the "
+                          "solver deadline",
+                          s.label.c_str(), rho, meds.c_str(), deadline, steps));
     }
   }
-  if (n_a == 0)
-    out.push_back(notEvaluated("5a", c5a, "needs Monte Carlo runs of DRCMPC and NMPC or CMPC"));
-  else
-    out.push_back(result("5a", c5a, ok_a == n_a, ev_a));
-  if (n_b == 0)
-    out.push_back(notEvaluated("5b", c5b, "needs Monte Carlo runs of DRCMPC at two epsilons"));
-  else
-    out.push_back(result("5b", c5b, ok_b == n_b, ev_b));
+  out.push_back(costs_more.judge("5a", c5a, "needs Monte Carlo runs of DRCMPC and NMPC or CMPC"));
+  out.push_back(grows.judge("5b", c5b, "needs Monte Carlo runs of DRCMPC at two epsilons"));
 
   std::vector<double> ns, med;
   for (int n : c.ns_sweep.samples) {
-    PlannerSetting p{PlannerKind::Drcmpc, c.ns_sweep.epsilon, n};
-    const auto v = stepTimes(rows, "", p.name(), true);
+    const auto v = stepTimes(rows, "", PlannerSetting::nsSweep(c.ns_sweep.epsilon, n));
     if (v.empty()) continue;
     ns.push_back(n);
     med.push_back(median(v));
@@ -337,62 +346,41 @@ void computationClaims(const StudyConfig& c, const std::vector<RunRow>& rows,
                        pts.c_str(), f.slope, f.r2, kLinearR2, loglog)));
 }
 
-}  // namespace
-
-const char* toString(Verdict v) {
-  switch (v) {
-    case Verdict::Holds:
-      return "holds";
-    case Verdict::DoesNotHold:
-      return "does not hold";
-    case Verdict::NotEvaluated:
-      return "not evaluated";
-  }
-  return "not evaluated";
-}
-
 // The study's goal for the calibrated radius (docs/robustness.md): no violation in any neutral
 // or cooperative cell, fewer than NMPC in every adversarial cell.
-void calibratedRadiusClaim(const StudyConfig& c, const std::vector<RunRow>& rows,
+void calibratedRadiusClaim(const StudyConfig& c, const std::vector<RunRow>& rows, DrSupport support,
                            std::vector<ClaimResult>& out) {
   const char* claim =
       "Calibrated radius: DRCMPC never violates with neutral or cooperative obstacles, and "
       "less often than NMPC with adversarial ones";
+  const char* why = "needs Monte Carlo runs at epsilon \"model\"";
   if (!c.epsilon_model) {
-    out.push_back(notEvaluated("6a", claim, "needs Monte Carlo runs at epsilon \"model\""));
+    out.push_back(notEvaluated("6a", claim, why));
     return;
   }
-  int cells = 0, passing = 0;
-  std::string ev;
+  const PlannerSetting calibrated = PlannerSetting::calibrated(support);
+  GroupTally t;
   for (const StudyScenario& s : c.scenarios)
     for (ObstacleBehavior b : c.behaviors) {
       int dr = 0, nm = 0, n_dr = 0, n_nm = 0;
       for (const RunRow& r : rows) {
         if (!monteCarlo(r) || r.scenario != s.scenario.name || r.behavior != toString(b)) continue;
-        if (r.setting == "drcmpc-emodel") {
+        if (r.setting == calibrated) {
           ++n_dr;
           dr += r.violation;
-        } else if (r.setting == "nmpc") {
+        } else if (r.setting == kNmpc) {
           ++n_nm;
           nm += r.violation;
         }
       }
       if (n_dr == 0) continue;
-      ++cells;
       const bool adversarial = b == ObstacleBehavior::Adversarial;
       const bool ok = adversarial ? (n_nm > 0 && dr < nm) : dr == 0;
-      passing += ok;
-      ev += formatted("%s%s/%s: %d of %d runs violate (NMPC %d of %d)%s", ev.empty() ? "" : "; ",
-                      s.label.c_str(), toString(b), dr, n_dr, nm, n_nm, ok ? "" : " x");
+      t.add(ok, formatted("%s/%s: %d of %d runs violate (NMPC %d of %d)%s", s.label.c_str(),
+                          toString(b), dr, n_dr, nm, n_nm, ok ? "" : " x"));
     }
-  if (cells == 0)
-    out.push_back(notEvaluated("6a", claim, "needs Monte Carlo runs at epsilon \"model\""));
-  else
-    out.push_back(
-        result("6a", claim, passing == cells, formatted("%d of %d cells: ", passing, cells) + ev));
+  out.push_back(t.judge("6a", claim, why, t.counted("cells") + t.evidence()));
 }
-
-namespace {
 
 // Whether the ego got ahead of every obstacle that started ahead of it, at some step of the run.
 bool passesEveryObstacle(const RunRow& r) {
@@ -407,75 +395,70 @@ bool passesEveryObstacle(const RunRow& r) {
 }
 
 // The study's goal that robustness does not freeze the ego (docs/robustness.md): in Scenario I,
-// no DRCMPC Monte Carlo run, at any radius, stays behind the obstacle for its whole episode.
-void getsPastClaim(const StudyConfig& c, const std::vector<RunRow>& rows,
+// no DRCMPC Monte Carlo run on the support, at any radius, stays behind the obstacle for its
+// whole episode. Each run is a group.
+void getsPastClaim(const StudyConfig& c, const std::vector<RunRow>& rows, DrSupport support,
                    std::vector<ClaimResult>& out) {
   const char* claim =
       "Scenario I: no DRCMPC Monte Carlo run stays behind the obstacle for its whole episode";
   const StudyScenario* s = c.scenarioByLabel("I");
-  int runs = 0, behind = 0;
+  GroupTally t;
   std::map<std::string, int> behind_by;  // setting/behaviour -> runs that stayed behind
   for (const RunRow& r : rows) {
-    if (!s || !monteCarlo(r) || r.scenario != s->scenario.name || r.planner != "drcmpc" ||
+    if (!s || !monteCarlo(r) || r.scenario != s->scenario.name ||
+        r.setting.planner != PlannerKind::Drcmpc || r.setting.support != support ||
         r.ego_path.empty())
       continue;
-    ++runs;
-    if (!passesEveryObstacle(r)) {
-      ++behind;
-      ++behind_by[r.setting + "/" + r.behavior];
-    }
+    const bool passes = passesEveryObstacle(r);
+    t.add(passes);
+    if (!passes) ++behind_by[r.setting.name() + "/" + r.behavior];
   }
-  if (runs == 0) {
-    out.push_back(notEvaluated("6b", claim, "needs Monte Carlo runs of DRCMPC with their paths"));
-    return;
-  }
-  std::string ev = formatted("%d of %d runs stay behind", behind, runs);
+  std::string ev = formatted("%d of %d runs stay behind", t.groups() - t.holding(), t.groups());
   for (const auto& [group, n] : behind_by)
     ev += formatted("%s %s: %d", group == behind_by.begin()->first ? ":" : ";", group.c_str(), n);
-  out.push_back(result("6b", claim, behind == 0, ev));
+  out.push_back(t.judge("6b", claim, "needs Monte Carlo runs of DRCMPC with their paths", ev));
+}
+
+// Claims 1-3 and 6 on one DR support: NMPC's and CMPC's runs against that support's DRCMPC runs.
+void claimsOnOneSupport(const StudyConfig& c, const std::vector<RunRow>& rows, DrSupport support,
+                        std::vector<ClaimResult>& out) {
+  scenarioOne(c, rows, support, out);
+  scenarioTwo(c, rows, support, out);
+  monteCarloClaims(c, rows, support, out);
+  calibratedRadiusClaim(c, rows, support, out);
+  getsPastClaim(c, rows, support, out);
 }
 
 }  // namespace
 
-void claimsOnOneSupport(const StudyConfig& c, const std::vector<RunRow>& rows,
-                        std::vector<ClaimResult>& out) {
-  scenarioOne(c, rows, out);
-  scenarioTwo(c, rows, out);
-  monteCarloClaims(c, rows, out);
-  calibratedRadiusClaim(c, rows, out);
-  getsPastClaim(c, rows, out);
-}
-
-// The rows as the claims see them on one support: NMPC, CMPC and that support's DRCMPC rows,
-// under the samples' setting names ("drcmpc-reach-e0.1" reads as "drcmpc-e0.1").
-std::vector<RunRow> rowsOnSupport(const std::vector<RunRow>& rows, DrSupport support) {
-  const std::string reach = "drcmpc-reach";
-  std::vector<RunRow> out;
-  for (const RunRow& r : rows) {
-    const bool is_reach = r.setting.rfind(reach, 0) == 0;
-    if (r.planner == "drcmpc" && is_reach != (support == DrSupport::Reachable)) continue;
-    out.push_back(r);
-    if (is_reach) out.back().setting = "drcmpc" + r.setting.substr(reach.size());
+const char* toString(Verdict v) {
+  switch (v) {
+    case Verdict::Holds:
+      return "holds";
+    case Verdict::DoesNotHold:
+      return "does not hold";
+    case Verdict::NotEvaluated:
+      return "not evaluated";
   }
-  return out;
+  return "not evaluated";
 }
 
 std::vector<ClaimResult> evaluateClaims(const StudyConfig& c, const std::vector<RunRow>& rows,
                                         const std::vector<MmdRow>& mmd) {
   std::vector<ClaimResult> out;
   if (c.supports.size() == 1 && c.supports[0] == DrSupport::Samples) {
-    claimsOnOneSupport(c, rows, out);
+    claimsOnOneSupport(c, rows, DrSupport::Samples, out);
   } else {
     // Claims 1-3 and 6 once per support, their ids marked with it ("3a [reachable]").
     for (DrSupport support : c.supports) {
       const size_t first = out.size();
-      claimsOnOneSupport(c, rowsOnSupport(rows, support), out);
+      claimsOnOneSupport(c, rows, support, out);
       for (size_t k = first; k < out.size(); ++k)
         out[k].id += std::string(" [") + toString(support) + "]";
     }
   }
   mmdClaim(c, mmd, out);
-  computationClaims(c, rowsOnSupport(rows, DrSupport::Samples), out);
+  computationClaims(c, rows, out);
   return out;
 }
 

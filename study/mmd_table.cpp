@@ -29,9 +29,9 @@ std::vector<MmdRow> mmdTable(const StudyConfig& c, const std::vector<RunRow>& ro
     std::vector<Eigen::VectorXd> pooled;
     Eigen::Index dim = -1;
     for (const RunRow& r : rows) {
-      if (r.scenario != s.scenario.name || r.failed || r.nominal() || r.ns_sweep) continue;
+      if (r.scenario != s.scenario.name || r.failed || r.nominal() || r.nsSweep()) continue;
       bool wanted = false;
-      for (const std::string& p : c.mmd_planners) wanted = wanted || p == r.setting;
+      for (const std::string& p : c.mmd_planners) wanted = wanted || p == r.setting.name();
       if (!wanted) continue;
       const Eigen::VectorXd f = trajectoryFeature(r);
       if (dim >= 0 && f.size() != dim) continue;  // a shorter episode cannot be compared

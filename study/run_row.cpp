@@ -19,10 +19,7 @@ RunRow rowFrame(const RunSpec& spec, const StudyConfig& c, std::optional<int> mo
   r.key = spec.key;
   r.scenario_label = s.label;
   r.scenario = s.scenario.name;
-  r.setting = spec.setting.name();
-  r.planner = toString(spec.setting.planner);
-  r.epsilon = spec.setting.epsilon;
-  r.ns_sweep = spec.setting.ns.has_value();
+  r.setting = spec.setting;
   if (spec.setting.ns)
     r.n_s = spec.setting.ns;
   else if (spec.setting.planner != PlannerKind::Nmpc)
@@ -167,14 +164,14 @@ json toJson(const RunRow& r, bool detail) {
   json j = {{"key", r.key},
             {"scenario_label", r.scenario_label},
             {"scenario", r.scenario},
-            {"setting", r.setting},
-            {"planner", r.planner},
-            {"epsilon", optionalJson(r.epsilon)},
+            {"setting", r.setting.name()},
+            {"planner", toString(r.setting.planner)},
+            {"epsilon", optionalJson(r.setting.epsilon)},
             {"n_s", r.n_s ? json(*r.n_s) : json(nullptr)},
             {"behavior", r.behavior},
             {"run", r.run},
             {"nominal", r.nominal()},
-            {"ns_sweep", r.ns_sweep},
+            {"ns_sweep", r.nsSweep()},
             {"seed", r.seed},
             {"d_safe_m2", r.d_safe},
             {"failed", r.failed},
@@ -203,7 +200,7 @@ json toJson(const RunRow& r, bool detail) {
   return j;
 }
 
-RunRow runRowFromJson(const json& j) {
+RunRow runRowFromJson(const json& j, const RunSpec& spec) {
   const std::string f = "row";
   requireObject(j, f);
   RunRow r;
@@ -212,13 +209,13 @@ RunRow runRowFromJson(const json& j) {
     v = string(j[key], join(f, key));
   };
   str("key", r.key);
+  if (r.key != spec.key)
+    throw FieldError("row.key", "is '" + r.key + "', not the run '" + spec.key + "'");
+  r.setting = spec.setting;
   str("scenario_label", r.scenario_label);
   str("scenario", r.scenario);
-  str("setting", r.setting);
-  str("planner", r.planner);
   str("behavior", r.behavior);
   str("error", r.error);
-  r.epsilon = optionalFrom(j, "epsilon", f);
   if (j.contains("n_s") && !j["n_s"].is_null())
     r.n_s = static_cast<int>(integer(j["n_s"], "row.n_s", 1, 1000000));
   r.run = static_cast<int>(integer(j.at("run"), "row.run", kNominalRun, 100000000));
@@ -227,7 +224,6 @@ RunRow runRowFromJson(const json& j) {
   r.seed = j["seed"].get<std::uint64_t>();
   r.d_safe = number(j, "d_safe_m2", f);
   optionalBool(j, "failed", f, r.failed);
-  optionalBool(j, "ns_sweep", f, r.ns_sweep);
   optionalBool(j, "violation", f, r.violation);
   r.steps = static_cast<int>(integer(j.at("steps"), "row.steps", 0, 100000000));
   if (!j.contains("obstacles") || !j["obstacles"].is_array())

@@ -31,10 +31,11 @@ inline constexpr double kLaneChangeOffset = 0.05;  // [m]
 
 struct RunRow {
   std::string key;
-  std::string scenario_label, scenario, setting, planner, behavior;
-  std::optional<double> epsilon;
+  std::string scenario_label, scenario, behavior;
+  // What ran: the run spec's planner setting (planner, epsilon or the model's radius, DR support,
+  // the N_s sweep's N_s). Rows are selected by it; setting.name() is only the label and key part.
+  PlannerSetting setting;
   std::optional<int> n_s;  // the CKME model's N_s (none for NMPC)
-  bool ns_sweep = false;   // a run of the N_s sweep (a fixture model of that N_s)
   int run = 0;             // kNominalRun for the nominal run
   std::uint64_t seed = 0;
   double d_safe = 0.5;  // [m^2]
@@ -61,6 +62,7 @@ struct RunRow {
   std::vector<std::vector<Eigen::Vector2d>> obstacle_paths;  // [obstacle][k]
 
   bool nominal() const { return run == kNominalRun; }
+  bool nsSweep() const { return setting.ns.has_value(); }  // a fixture model of that N_s
 };
 
 // The row of a run from its log's records (header, steps, summary). model_ns: the N_s of the
@@ -71,9 +73,12 @@ RunRow runRowFromLog(const RunSpec& spec, const StudyConfig& c, std::optional<in
 RunRow failedRunRow(const RunSpec& spec, const StudyConfig& c, std::optional<int> model_ns,
                     const std::string& error);
 
-// detail: also the per-step and path fields (rows/<key>.json).
+// detail: also the per-step and path fields (rows/<key>.json). The setting is written as its
+// name, planner, epsilon and ns_sweep (the formats docs/study.md describes).
 nlohmann::json toJson(const RunRow& r, bool detail);
-// Throws FieldError naming the field.
-RunRow runRowFromJson(const nlohmann::json& j);
+// The row of run spec as written by toJson: its setting is the spec's (the run its key names),
+// not read back from the names. Throws FieldError naming the field (row.key when j is another
+// run's row).
+RunRow runRowFromJson(const nlohmann::json& j, const RunSpec& spec);
 
 }  // namespace drcmpc

@@ -48,6 +48,39 @@ std::string PlannerSetting::name() const {
   return s;
 }
 
+PlannerSetting PlannerSetting::baseline(PlannerKind planner) {
+  PlannerSetting p;
+  p.planner = planner;
+  return p;
+}
+
+PlannerSetting PlannerSetting::drcmpc(double epsilon, DrSupport support) {
+  PlannerSetting p = baseline(PlannerKind::Drcmpc);
+  p.epsilon = epsilon;
+  p.support = support;
+  return p;
+}
+
+PlannerSetting PlannerSetting::calibrated(DrSupport support) {
+  PlannerSetting p = baseline(PlannerKind::Drcmpc);
+  p.support = support;
+  p.epsilon_from_model = true;
+  return p;
+}
+
+PlannerSetting PlannerSetting::nsSweep(double epsilon, int ns) {
+  PlannerSetting p = drcmpc(epsilon);
+  p.ns = ns;
+  return p;
+}
+
+bool operator==(const PlannerSetting& a, const PlannerSetting& b) {
+  return a.planner == b.planner && a.epsilon == b.epsilon && a.ns == b.ns &&
+         a.support == b.support && a.epsilon_from_model == b.epsilon_from_model;
+}
+
+bool operator!=(const PlannerSetting& a, const PlannerSetting& b) { return !(a == b); }
+
 std::vector<PlannerSetting> StudyConfig::settings() const {
   std::vector<PlannerSetting> out;
   for (PlannerKind k : {PlannerKind::Nmpc, PlannerKind::Cmpc, PlannerKind::Drcmpc}) {
@@ -55,15 +88,15 @@ std::vector<PlannerSetting> StudyConfig::settings() const {
     for (PlannerKind p : planners) listed = listed || p == k;
     if (!listed) continue;
     if (k != PlannerKind::Drcmpc) {
-      out.push_back({k, std::nullopt, std::nullopt});
+      out.push_back(PlannerSetting::baseline(k));
       continue;
     }
     for (DrSupport support : supports) {
-      for (double e : epsilons) out.push_back({k, e, std::nullopt, support, false});
-      if (epsilon_model) out.push_back({k, std::nullopt, std::nullopt, support, true});
+      for (double e : epsilons) out.push_back(PlannerSetting::drcmpc(e, support));
+      if (epsilon_model) out.push_back(PlannerSetting::calibrated(support));
     }
   }
-  for (int ns : ns_sweep.samples) out.push_back({PlannerKind::Drcmpc, ns_sweep.epsilon, ns});
+  for (int ns : ns_sweep.samples) out.push_back(PlannerSetting::nsSweep(ns_sweep.epsilon, ns));
   return out;
 }
 

@@ -52,9 +52,18 @@ struct PlannerSetting {
   DrSupport support = DrSupport::Samples;
   bool epsilon_from_model = false;
   // "nmpc", "cmpc", "drcmpc-e0.1", "drcmpc-e0.1-ns16", "drcmpc-emodel", "drcmpc-reach-e0.1":
-  // file-name safe, part of run keys (the samples' support keeps the names it always had).
+  // file-name safe, part of run keys (the samples' support keeps the names it always had). A
+  // label: code that picks runs compares settings (==), never their names.
   std::string name() const;
+
+  // The settings a study runs (StudyConfig::settings), by what they are:
+  static PlannerSetting baseline(PlannerKind planner);  // NMPC or CMPC (no radius, no support)
+  static PlannerSetting drcmpc(double epsilon, DrSupport support = DrSupport::Samples);
+  static PlannerSetting calibrated(DrSupport support = DrSupport::Samples);  // epsilon "model"
+  static PlannerSetting nsSweep(double epsilon, int ns);  // on a fixture model of that N_s
 };
+bool operator==(const PlannerSetting& a, const PlannerSetting& b);
+bool operator!=(const PlannerSetting& a, const PlannerSetting& b);
 
 // Optional DRCMPC runs over fixture models of growing N_s, for the solve time against N_s
 // (docs/problem.md section 8, claim 5). Fixture models, not the study's: the sweep measures

@@ -53,12 +53,12 @@ std::string summaryCsv(const std::vector<RunRow>& rows) {
   out << ",status_solved,status_solved_soft,status_fallback,status_invalid,deadline_steps,"
          "iterations_median,solve_ms_median,solve_ms_p90,solve_ms_max,error\n";
   for (const RunRow& r : rows) {
-    out << r.key << "," << r.scenario_label << "," << r.scenario << "," << r.setting << ","
-        << r.planner << "," << num(r.epsilon) << "," << (r.n_s ? std::to_string(*r.n_s) : "") << ","
-        << r.behavior << "," << r.run << "," << (r.nominal() ? "true" : "false") << "," << r.seed
-        << "," << (r.failed ? "true" : "false") << "," << r.steps << ","
-        << (r.violation ? "true" : "false") << "," << num(r.min_distance_any) << ","
-        << num(r.lane_change_t);
+    out << r.key << "," << r.scenario_label << "," << r.scenario << "," << r.setting.name() << ","
+        << toString(r.setting.planner) << "," << num(r.setting.epsilon) << ","
+        << (r.n_s ? std::to_string(*r.n_s) : "") << "," << r.behavior << "," << r.run << ","
+        << (r.nominal() ? "true" : "false") << "," << r.seed << "," << (r.failed ? "true" : "false")
+        << "," << r.steps << "," << (r.violation ? "true" : "false") << ","
+        << num(r.min_distance_any) << "," << num(r.lane_change_t);
     for (size_t o = 0; o < n_obs; ++o) {
       const bool has = o < r.obstacle_initial.size();
       out << "," << (o < r.obstacle_ids.size() ? r.obstacle_ids[o] : "");
@@ -99,8 +99,7 @@ std::vector<RunRow> readRows(const fs::path& dir, const std::vector<RunSpec>& ru
     std::error_code ec;
     if (!fs::exists(file, ec)) continue;
     try {
-      RunRow r = runRowFromJson(json_read::parseFile(file.string()));
-      if (r.key != s.key) continue;
+      RunRow r = runRowFromJson(json_read::parseFile(file.string()), s);
       if (!r.failed && !fs::exists(runLogPath(dir, s.key), ec)) continue;
       out.push_back(std::move(r));
     } catch (const std::exception&) {

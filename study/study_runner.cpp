@@ -84,8 +84,8 @@ std::optional<RunRow> StudyRunner::completedRow(const RunSpec& spec) const {
     const fs::path row_file = runRowPath(out_, spec.key);
     if (fs::exists(row_file, ec)) {
       try {
-        RunRow r = runRowFromJson(json_read::parseFile(row_file.string()));
-        if (r.key == spec.key && !r.failed) return r;
+        RunRow r = runRowFromJson(json_read::parseFile(row_file.string()), spec);
+        if (!r.failed) return r;
       } catch (const std::exception&) {
       }
     }

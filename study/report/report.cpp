@@ -34,14 +34,24 @@ std::string md(const std::string& s) {
   return out;
 }
 
-std::string plannerTitle(const std::string& setting) {
-  if (setting == "nmpc") return "NMPC";
-  if (setting == "cmpc") return "CMPC";
-  if (setting == "drcmpc-emodel") return "DRCMPC eps=model";
-  if (setting == "drcmpc-reach-emodel") return "DRCMPC reachable eps=model";
-  if (setting.rfind("drcmpc-e", 0) == 0) return "DRCMPC eps=" + setting.substr(8);
-  if (setting.rfind("drcmpc-reach-e", 0) == 0) return "DRCMPC reachable eps=" + setting.substr(14);
-  return setting;
+// "NMPC", "CMPC", "DRCMPC eps=0.1", "DRCMPC reachable eps=model", "DRCMPC eps=0.1 N_s=16".
+std::string plannerTitle(const PlannerSetting& p) {
+  switch (p.planner) {
+    case PlannerKind::Nmpc:
+      return "NMPC";
+    case PlannerKind::Cmpc:
+      return "CMPC";
+    case PlannerKind::Drcmpc:
+      break;
+  }
+  std::string t = "DRCMPC";
+  if (p.support == DrSupport::Reachable) t += " reachable";
+  if (p.epsilon_from_model)
+    t += " eps=model";
+  else if (p.epsilon)
+    t += formatted(" eps=%g", *p.epsilon);
+  if (p.ns) t += formatted(" N_s=%d", *p.ns);
+  return t;
 }
 
 struct Figure {
@@ -101,15 +111,15 @@ std::string mdTable(const Table& t) {
 // A Monte Carlo run (neither the nominal run nor one of the N_s sweep) of one cell of the
 // study: scenario, obstacle behaviour, planner setting. Failed runs are in a cell too.
 bool inCell(const RunRow& r, const std::string& scenario, const std::string& behavior,
-            const std::string& setting) {
-  return !r.nominal() && !r.ns_sweep && r.scenario == scenario && r.behavior == behavior &&
+            const PlannerSetting& setting) {
+  return !r.nominal() && !r.nsSweep() && r.scenario == scenario && r.behavior == behavior &&
          r.setting == setting;
 }
 
 // The run a scenario figure shows for a setting: the nominal run, else run 0 of the figure
 // behaviour.
 const RunRow* figureRow(const std::vector<RunRow>& rows, const StudyScenario& s,
-                        const std::string& setting) {
+                        const PlannerSetting& setting) {
   const RunRow* fallback = nullptr;
   for (const RunRow& r : rows) {
     if (r.failed || r.scenario != s.scenario.name || r.setting != setting) continue;
@@ -162,7 +172,7 @@ Study readStudy(const fs::path& dir) {
   } catch (const std::exception&) {
   }
   st.settings = mainSettings(st.config);
-  for (const PlannerSetting& p : st.settings) st.series.push_back(plannerTitle(p.name()));
+  for (const PlannerSetting& p : st.settings) st.series.push_back(plannerTitle(p));
   return st;
 }
 
@@ -174,13 +184,13 @@ void addTrajectoryFigures(const Study& st, std::vector<Figure>& figures) {
     std::string shown;
     for (const PlannerSetting& p : st.settings) {
       if (p.planner == PlannerKind::Drcmpc && p.epsilon != fe) continue;
-      const RunRow* r = figureRow(st.rows, s, p.name());
+      const RunRow* r = figureRow(st.rows, s, p);
       if (!r) continue;
       try {
         const JsonLines log = readJsonLinesFile(runLogPath(st.dir, r->key).string());
-        std::string title = plannerTitle(p.name()) + formatted(": min distance %.3f m%s",
-                                                               r->min_distance_any.value_or(NAN),
-                                                               r->violation ? " (VIOLATION)" : "");
+        std::string title = plannerTitle(p) + formatted(": min distance %.3f m%s",
+                                                        r->min_distance_any.value_or(NAN),
+                                                        r->violation ? " (VIOLATION)" : "");
         title += r->lane_change_t ? formatted(", lane change starts at %.2f s", *r->lane_change_t)
                                   : std::string(", stays in its lane");
         panels.push_back(trajectoryPanel(log.records, title));
@@ -218,8 +228,7 @@ void addMinDistanceFigures(const Study& st, std::vector<Figure>& figures) {
         for (const PlannerSetting& p : st.settings) {
           std::vector<double> v;
           for (const RunRow& r : st.rows)
-            if (!r.failed && inCell(r, s.scenario.name, g.label, p.name()) &&
-                o < r.min_distance.size())
+            if (!r.failed && inCell(r, s.scenario.name, g.label, p) && o < r.min_distance.size())
               v.push_back(r.min_distance[o]);
           g.values.push_back(v);
         }
@@ -254,7 +263,7 @@ void addSolveTimeFigures(const Study& st, std::vector<Figure>& figures) {
       for (const PlannerSetting& p : st.settings) {
         std::vector<double> v;
         for (const RunRow& r : st.rows)
-          if (!r.failed && inCell(r, s.scenario.name, g.label, p.name()))
+          if (!r.failed && inCell(r, s.scenario.name, g.label, p))
             v.insert(v.end(), r.solve_ms_steps.begin(), r.solve_ms_steps.end());
         g.values.push_back(v);
       }
@@ -281,10 +290,10 @@ std::string addNsSweepFigure(const Study& st, std::vector<Figure>& figures) {
   spec.y_label = "solve time per step [ms]";
   LineSeries med{"median", {}}, p90{"p90", {}};
   for (int n : c.ns_sweep.samples) {
-    PlannerSetting p{PlannerKind::Drcmpc, c.ns_sweep.epsilon, n};
+    const PlannerSetting p = PlannerSetting::nsSweep(c.ns_sweep.epsilon, n);
     std::vector<double> v;
     for (const RunRow& r : st.rows)
-      if (!r.failed && r.ns_sweep && r.setting == p.name())
+      if (!r.failed && r.setting == p)
         v.insert(v.end(), r.solve_ms_steps.begin(), r.solve_ms_steps.end());
     if (v.empty()) continue;
     med.points.push_back({static_cast<double>(n), median(v)});
@@ -339,7 +348,7 @@ Table groupTable(const Study& st) {
         int n = 0, failed = 0, viol = 0, deadline = 0, fallback = 0;
         std::vector<double> d, ms;
         for (const RunRow& r : st.rows) {
-          if (!inCell(r, s.scenario.name, toString(b), p.name())) continue;
+          if (!inCell(r, s.scenario.name, toString(b), p)) continue;
           ++n;
           if (r.failed) {
             ++failed;
@@ -352,7 +361,7 @@ Table groupTable(const Study& st) {
           ms.insert(ms.end(), r.solve_ms_steps.begin(), r.solve_ms_steps.end());
         }
         if (n == 0) continue;
-        t.rows.push_back({s.label, toString(b), plannerTitle(p.name()), std::to_string(n),
+        t.rows.push_back({s.label, toString(b), plannerTitle(p), std::to_string(n),
                           std::to_string(failed), std::to_string(viol),
                           d.empty() ? "-" : formatted("%.3f", median(d)),
                           ms.empty() ? "-" : formatted("%.1f", median(ms)),

@@ -26,12 +26,18 @@ StudyConfig twoScenarios() {
   return c;
 }
 
-RunRow row(const std::string& scenario, const std::string& setting, int run, double distance,
+const PlannerSetting kNmpc = PlannerSetting::baseline(PlannerKind::Nmpc);
+const PlannerSetting kCmpc = PlannerSetting::baseline(PlannerKind::Cmpc);
+PlannerSetting dr(double epsilon) { return PlannerSetting::drcmpc(epsilon); }
+PlannerSetting reach(double epsilon) {
+  return PlannerSetting::drcmpc(epsilon, DrSupport::Reachable);
+}
+
+RunRow row(const std::string& scenario, const PlannerSetting& setting, int run, double distance,
            std::optional<double> lane_change = std::nullopt) {
   RunRow r;
   r.scenario = scenario;
   r.setting = setting;
-  r.planner = setting.substr(0, setting.find('-'));
   r.behavior = "neutral";
   r.run = run;
   r.d_safe = 0.5;
@@ -71,17 +77,17 @@ TEST(Stats, SpearmanAndLinearFit) {
 TEST(Claims, ScenarioOneHoldsOrFailsWithTheNominalRuns) {
   const StudyConfig c = twoScenarios();
   // NMPC collides, CMPC keeps 0.8 m (margin 0.09 m), DRCMPC 1.2 m and starts first.
-  std::vector<RunRow> rows = {row("scenario1", "nmpc", kNominalRun, 0.5, 0.6),
-                              row("scenario1", "cmpc", kNominalRun, 0.8, 0.5),
-                              row("scenario1", "drcmpc-e0.1", kNominalRun, 1.2, 0.3)};
+  std::vector<RunRow> rows = {row("scenario1", kNmpc, kNominalRun, 0.5, 0.6),
+                              row("scenario1", kCmpc, kNominalRun, 0.8, 0.5),
+                              row("scenario1", dr(0.1), kNominalRun, 1.2, 0.3)};
   auto v = evaluateClaims(c, rows, {});
   for (const char* id : {"1a", "1b", "1c", "1d"})
     EXPECT_EQ(claim(v, id).verdict, Verdict::Holds) << id << ": " << claim(v, id).evidence;
   EXPECT_EQ(claim(v, "2a").verdict, Verdict::NotEvaluated) << "no Scenario II runs";
 
-  rows[0] = row("scenario1", "nmpc", kNominalRun, 0.9, 0.6);          // NMPC avoids
-  rows[1] = row("scenario1", "cmpc", kNominalRun, 1.5, 0.5);          // CMPC by far
-  rows[2] = row("scenario1", "drcmpc-e0.1", kNominalRun, 1.2, 0.55);  // not the largest, late
+  rows[0] = row("scenario1", kNmpc, kNominalRun, 0.9, 0.6);     // NMPC avoids
+  rows[1] = row("scenario1", kCmpc, kNominalRun, 1.5, 0.5);     // CMPC by far
+  rows[2] = row("scenario1", dr(0.1), kNominalRun, 1.2, 0.55);  // not the largest, late
   v = evaluateClaims(c, rows, {});
   for (const char* id : {"1a", "1b", "1c", "1d"})
     EXPECT_EQ(claim(v, id).verdict, Verdict::DoesNotHold) << id << ": " << claim(v, id).evidence;
@@ -92,9 +98,9 @@ TEST(Claims, MinimumDistanceGrowsWithEpsilonOnlyWhenTheMediansDo) {
   auto sweep = [&](double a, double b, double d) {
     std::vector<RunRow> rows;
     for (int r = 0; r < 3; ++r) {
-      rows.push_back(row("scenario1", "drcmpc-e0.1", r, a + 0.01 * r));
-      rows.push_back(row("scenario1", "drcmpc-e0.4", r, b + 0.01 * r));
-      rows.push_back(row("scenario1", "drcmpc-e0.8", r, d + 0.01 * r));
+      rows.push_back(row("scenario1", dr(0.1), r, a + 0.01 * r));
+      rows.push_back(row("scenario1", dr(0.4), r, b + 0.01 * r));
+      rows.push_back(row("scenario1", dr(0.8), r, d + 0.01 * r));
     }
     return claim(evaluateClaims(c, rows, {}), "3a");
   };
@@ -109,18 +115,64 @@ TEST(Claims, EachSupportGetsItsOwnClaims) {
   std::vector<RunRow> rows;
   for (int r = 0; r < 3; ++r) {
     // The samples' sweep is flat, the reachable one grows.
-    rows.push_back(row("scenario1", "drcmpc-e0.1", r, 0.9 + 0.01 * r));
-    rows.push_back(row("scenario1", "drcmpc-e0.4", r, 0.9 + 0.01 * r));
-    rows.push_back(row("scenario1", "drcmpc-e0.8", r, 0.9 + 0.01 * r));
-    rows.push_back(row("scenario1", "drcmpc-reach-e0.1", r, 0.8 + 0.01 * r));
-    rows.push_back(row("scenario1", "drcmpc-reach-e0.4", r, 0.9 + 0.01 * r));
-    rows.push_back(row("scenario1", "drcmpc-reach-e0.8", r, 1.1 + 0.01 * r));
+    rows.push_back(row("scenario1", dr(0.1), r, 0.9 + 0.01 * r));
+    rows.push_back(row("scenario1", dr(0.4), r, 0.9 + 0.01 * r));
+    rows.push_back(row("scenario1", dr(0.8), r, 0.9 + 0.01 * r));
+    rows.push_back(row("scenario1", reach(0.1), r, 0.8 + 0.01 * r));
+    rows.push_back(row("scenario1", reach(0.4), r, 0.9 + 0.01 * r));
+    rows.push_back(row("scenario1", reach(0.8), r, 1.1 + 0.01 * r));
   }
   const auto v = evaluateClaims(c, rows, {});
   EXPECT_EQ(claim(v, "3a [samples]").verdict, Verdict::DoesNotHold);
   EXPECT_EQ(claim(v, "3a [reachable]").verdict, Verdict::Holds)
       << claim(v, "3a [reachable]").evidence;
   EXPECT_THROW(claim(v, "3a"), std::runtime_error);
+}
+
+// The claims pick runs by their structured setting: the samples' and the reachable support's
+// runs of one epsilon are never mixed, and a run whose label reads like a study setting but whose
+// setting is another is not that setting's run.
+TEST(Claims, RunsAreSelectedByTheirSettingNotTheirLabel) {
+  StudyConfig c = twoScenarios();
+  c.supports = {DrSupport::Samples, DrSupport::Reachable};
+  // Nominal runs: the samples' DRCMPC keeps the largest margin, the reachable one collides.
+  std::vector<RunRow> rows = {row("scenario1", kNmpc, kNominalRun, 0.5, 0.6),
+                              row("scenario1", kCmpc, kNominalRun, 0.8, 0.5),
+                              row("scenario1", dr(0.1), kNominalRun, 1.2, 0.3),
+                              row("scenario1", reach(0.1), kNominalRun, 0.6, 0.3)};
+  // Monte Carlo runs with paths: one reachable run stays behind the obstacle all episode.
+  auto run = [](const PlannerSetting& p, int id, double ego_speed) {
+    RunRow r = row("scenario1", p, id, 0.9);
+    r.obstacle_paths.assign(1, {});
+    for (int k = 0; k <= 20; ++k) {
+      r.ego_path.emplace_back(ego_speed * k, 0.5);
+      r.obstacle_paths[0].emplace_back(10.0 + k, 0.5);
+    }
+    return r;
+  };
+  for (int id = 0; id < 2; ++id) {
+    rows.push_back(run(dr(0.1), id, 2.0));
+    rows.push_back(run(reach(0.1), id, id == 0 ? 1.0 : 2.0));
+  }
+  auto v = evaluateClaims(c, rows, {});
+  EXPECT_EQ(claim(v, "1c [samples]").verdict, Verdict::Holds) << claim(v, "1c [samples]").evidence;
+  EXPECT_EQ(claim(v, "1c [reachable]").verdict, Verdict::DoesNotHold)
+      << claim(v, "1c [reachable]").evidence;
+  EXPECT_EQ(claim(v, "6b [samples]").verdict, Verdict::Holds) << claim(v, "6b [samples]").evidence;
+  const ClaimResult& behind = claim(v, "6b [reachable]");
+  EXPECT_EQ(behind.verdict, Verdict::DoesNotHold);
+  EXPECT_NE(behind.evidence.find("1 of 2 runs stay behind: drcmpc-reach-e0.1/neutral: 1"),
+            std::string::npos)
+      << behind.evidence;
+
+  // Labels that collide: 0.1 + 1e-9 is named "drcmpc-e0.1" too (%g), but it is not the study's
+  // epsilon 0.1, so its colliding nominal run is not the samples' DRCMPC at 0.1.
+  const PlannerSetting near = dr(0.1 + 1e-9);
+  ASSERT_EQ(near.name(), dr(0.1).name());
+  rows[2] = row("scenario1", near, kNominalRun, 0.4, 0.3);
+  v = evaluateClaims(c, rows, {});
+  EXPECT_EQ(claim(v, "1c [samples]").verdict, Verdict::NotEvaluated)
+      << claim(v, "1c [samples]").evidence;
 }
 
 TEST(Claims, CalibratedRadiusNeedsNoViolationAndFewerThanNmpcWhenAdversarial) {
@@ -133,13 +185,14 @@ TEST(Claims, CalibratedRadiusNeedsNoViolationAndFewerThanNmpcWhenAdversarial) {
   };
   std::vector<RunRow> rows;
   for (int r = 0; r < 4; ++r) {
-    rows.push_back(row("scenario1", "drcmpc-emodel", r, 0.9));
-    rows.push_back(with(row("scenario1", "drcmpc-emodel", r, r == 0 ? 0.5 : 0.9), "adversarial"));
-    rows.push_back(with(row("scenario1", "nmpc", r, r < 2 ? 0.5 : 0.9), "adversarial"));
+    rows.push_back(row("scenario1", PlannerSetting::calibrated(), r, 0.9));
+    rows.push_back(
+        with(row("scenario1", PlannerSetting::calibrated(), r, r == 0 ? 0.5 : 0.9), "adversarial"));
+    rows.push_back(with(row("scenario1", kNmpc, r, r < 2 ? 0.5 : 0.9), "adversarial"));
   }
   EXPECT_EQ(claim(evaluateClaims(c, rows, {}), "6a").verdict, Verdict::Holds)
       << claim(evaluateClaims(c, rows, {}), "6a").evidence;
-  rows.push_back(row("scenario1", "drcmpc-emodel", 9, 0.6));  // one neutral violation
+  rows.push_back(row("scenario1", PlannerSetting::calibrated(), 9, 0.6));  // one neutral violation
   EXPECT_EQ(claim(evaluateClaims(c, rows, {}), "6a").verdict, Verdict::DoesNotHold);
   c.epsilon_model = false;
   EXPECT_EQ(claim(evaluateClaims(c, rows, {}), "6a").verdict, Verdict::NotEvaluated);
@@ -149,7 +202,7 @@ TEST(Claims, ARunThatNeverGetsAheadOfTheObstacleFailsGetsPast) {
   const StudyConfig c = twoScenarios();
   // The ego starts 10 m behind an obstacle at 1 m/s; at 2 m/s it is past it at t = 10 s.
   auto run = [](int id, double ego_speed) {
-    RunRow r = row("scenario1", "drcmpc-e0.1", id, 0.9);
+    RunRow r = row("scenario1", dr(0.1), id, 0.9);
     r.obstacle_paths.assign(1, {});
     for (int k = 0; k <= 20; ++k) {
       r.ego_path.emplace_back(ego_speed * k, 0.5);
@@ -173,8 +226,8 @@ TEST(Claims, NmpcHoversAndCmpcIsSlightlyAbove) {
   const StudyConfig c = twoScenarios();
   std::vector<RunRow> rows;
   for (int r = 0; r < 4; ++r) {
-    rows.push_back(row("scenario1", "nmpc", r, 0.66 + 0.03 * r));  // median 0.705
-    rows.push_back(row("scenario1", "cmpc", r, 0.80 + 0.03 * r));  // median 0.845
+    rows.push_back(row("scenario1", kNmpc, r, 0.66 + 0.03 * r));  // median 0.705
+    rows.push_back(row("scenario1", kCmpc, r, 0.80 + 0.03 * r));  // median 0.845
   }
   auto v = evaluateClaims(c, rows, {});
   EXPECT_EQ(claim(v, "3b").verdict, Verdict::Holds) << claim(v, "3b").evidence;
@@ -210,11 +263,11 @@ TEST(Claims, ComputationClaimsReadTheSolveTimes) {
     r.solve_ms_steps = std::move(ms);
     return r;
   };
-  std::vector<RunRow> rows = {timed(row("scenario1", "nmpc", 0, 1), {5, 6, 7}),
-                              timed(row("scenario1", "cmpc", 0, 1), {8, 9, 10}),
-                              timed(row("scenario1", "drcmpc-e0.1", 0, 1), {40, 50, 60}),
-                              timed(row("scenario1", "drcmpc-e0.4", 0, 1), {60, 70, 80}),
-                              timed(row("scenario1", "drcmpc-e0.8", 0, 1), {90, 95, 99})};
+  std::vector<RunRow> rows = {timed(row("scenario1", kNmpc, 0, 1), {5, 6, 7}),
+                              timed(row("scenario1", kCmpc, 0, 1), {8, 9, 10}),
+                              timed(row("scenario1", dr(0.1), 0, 1), {40, 50, 60}),
+                              timed(row("scenario1", dr(0.4), 0, 1), {60, 70, 80}),
+                              timed(row("scenario1", dr(0.8), 0, 1), {90, 95, 99})};
   auto v = evaluateClaims(c, rows, {});
   EXPECT_EQ(claim(v, "5a").verdict, Verdict::Holds) << claim(v, "5a").evidence;
   EXPECT_EQ(claim(v, "5b").verdict, Verdict::Holds) << claim(v, "5b").evidence;
@@ -228,10 +281,7 @@ TEST(Claims, ComputationClaimsReadTheSolveTimes) {
   c.ns_sweep.epsilon = 0.1;
   c.ns_sweep.scenario = "I";
   auto sweepRow = [&](int ns, std::vector<double> ms) {
-    RunRow r = timed(row("scenario1", PlannerSetting{PlannerKind::Drcmpc, 0.1, ns}.name(), 0, 1),
-                     std::move(ms));
-    r.ns_sweep = true;
-    return r;
+    return timed(row("scenario1", PlannerSetting::nsSweep(0.1, ns), 0, 1), std::move(ms));
   };
   rows.push_back(sweepRow(8, {20, 21, 22}));
   rows.push_back(sweepRow(16, {29, 30, 31}));

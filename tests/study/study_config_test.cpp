@@ -218,13 +218,14 @@ TEST(StudyManifest, IdentityIgnoresWhereTheModelCameFromButNotTheStudy) {
 }
 
 TEST(RunRow, JsonRoundTripKeepsEveryField) {
+  RunSpec spec;
+  spec.key = "scenario2.drcmpc-reach-e0.1.adversarial.r004";
+  spec.setting = PlannerSetting::drcmpc(0.1, DrSupport::Reachable);
   RunRow r;
-  r.key = "scenario2.drcmpc-e0.1.adversarial.r004";
+  r.key = spec.key;
   r.scenario_label = "II";
   r.scenario = "scenario2";
-  r.setting = "drcmpc-e0.1";
-  r.planner = "drcmpc";
-  r.epsilon = 0.1;
+  r.setting = spec.setting;
   r.n_s = 8;
   r.behavior = "adversarial";
   r.run = 4;
@@ -250,15 +251,30 @@ TEST(RunRow, JsonRoundTripKeepsEveryField) {
   r.obstacle_paths = {{{9.7, 0.5}, {9.8, 0.5}, {9.9, 0.5}},
                       {{20.2, 1.5}, {20.2, 1.5}, {20.2, 1.5}}};
   const json j = toJson(r, true);
-  EXPECT_EQ(toJson(runRowFromJson(j), true), j);
+  EXPECT_EQ(j["setting"], "drcmpc-reach-e0.1");
+  EXPECT_EQ(j["planner"], "drcmpc");
+  EXPECT_EQ(j["epsilon"], 0.1);
+  const RunRow back = runRowFromJson(j, spec);
+  EXPECT_EQ(toJson(back, true), j);
+  EXPECT_TRUE(back.setting == spec.setting) << "the setting is the run spec's, support and all";
   EXPECT_FALSE(toJson(r, false).contains("detail"));
   json bad = j;
   bad["seed"] = "x";
   try {
-    runRowFromJson(bad);
+    runRowFromJson(bad, spec);
     ADD_FAILURE() << "accepted a bad seed";
   } catch (const FieldError& e) {
     EXPECT_EQ(e.field(), "row.seed");
+  }
+  // Another run's row (the samples' run of the same epsilon) is not this run's.
+  RunSpec samples = spec;
+  samples.key = "scenario2.drcmpc-e0.1.adversarial.r004";
+  samples.setting = PlannerSetting::drcmpc(0.1);
+  try {
+    runRowFromJson(j, samples);
+    ADD_FAILURE() << "read the reachable run's row as the samples' run";
+  } catch (const FieldError& e) {
+    EXPECT_EQ(e.field(), "row.key");
   }
 }
 

@@ -75,8 +75,7 @@ RunRow movingRow(const std::string& behavior, int run, double x0, double v, doub
   r.key = "s." + behavior + "." + std::to_string(run);
   r.scenario = "s";
   r.scenario_label = "S";
-  r.setting = "nmpc";
-  r.planner = "nmpc";
+  r.setting = PlannerSetting::baseline(PlannerKind::Nmpc);
   r.behavior = behavior;
   r.run = run;
   r.obstacle_ids = {"obstacle-1"};
