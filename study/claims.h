@@ -35,7 +35,8 @@
 //                                    in every adversarial one
 //   6b it still gets past            in Scenario I, every DRCMPC run (any radius) gets ahead of
 //                                    the obstacle at some step (none stays behind it throughout)
-// Claims 1-3 and 6 are judged once per DR support when a study runs more than the samples'.
+// Claims 1-3 and 6 are judged once per DR support when a study runs more than the samples'. Runs
+// are picked by their planner setting (RunRow::setting compared with ==), never by its name.
 #include <string>
 #include <vector>
 

@@ -76,9 +76,8 @@ RunRow failedRunRow(const RunSpec& spec, const StudyConfig& c, std::optional<int
 // detail: also the per-step and path fields (rows/<key>.json). The setting is written as its
 // name, planner, epsilon and ns_sweep (the formats docs/study.md describes).
 nlohmann::json toJson(const RunRow& r, bool detail);
-// The row of run spec as written by toJson: its setting is the spec's (the run its key names),
-// not read back from the names. Throws FieldError naming the field (row.key when j is another
-// run's row).
+// The row toJson wrote for spec's run: its setting is the spec's (the run its key names), not read
+// back from the names. Throws FieldError naming the field (row.key when j is another run's row).
 RunRow runRowFromJson(const nlohmann::json& j, const RunSpec& spec);
 
 }  // namespace drcmpc
