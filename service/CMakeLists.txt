@@ -1,6 +1,17 @@
 # drcmpc-service: the edges (HTTP via cpp-httplib, DDS via Fast DDS) around the core planners.
 # The core library never sees any of this.
 
+# The OpenAPI document is compiled in (GET /v1/openapi.json serves it without reading the tree).
+set(openapi_text ${CMAKE_CURRENT_BINARY_DIR}/openapi_text.cpp)
+add_custom_command(
+  OUTPUT ${openapi_text}
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/openapi.json -DOUT=${openapi_text}
+          -DNAME=kOpenApiTemplate -DNAMESPACE=drcmpc::service
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/openapi.json ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  COMMENT "Embedding service/openapi.json"
+  VERBATIM)
+
 # The DDS participant, conversions and client rules it shares with its clients are wire/.
 add_library(drcmpc_service
   service_config.cpp
@@ -18,6 +29,9 @@ add_library(drcmpc_service
   training_backend.cpp
   static_files.cpp
   api_routes.cpp
+  openapi_document.cpp
+  ${openapi_text}
+  response_capture.cpp
   predict_request.cpp
   plan_gateway.cpp
   http_connection_gate.cpp

@@ -23,6 +23,7 @@ inline constexpr ApiRoute kApiRoutes[] = {
     {"POST", "/v1/train"},
     {"GET", "/v1/jobs/{id}"},
     {"GET", "/v1/log"},
+    {"GET", "/v1/openapi.json"},  // this API's OpenAPI document (service/openapi_document.h)
     {"GET", "/metrics"},
     {"GET", "/"},  // the dashboard; every other GET path outside /v1 is a file below it
 };

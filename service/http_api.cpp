@@ -16,7 +16,9 @@
 #include "service/api_routes.h"
 #include "service/http_api.h"
 #include "service/json_limits.h"
+#include "service/openapi_document.h"
 #include "service/predict_request.h"
+#include "service/response_capture.h"
 #include "service/static_files.h"
 #include "wire/client_id.h"
 
@@ -110,11 +112,7 @@ HttpLimits limitsOf(const HttpConfig& h) {
 }
 
 // A refusal of the connection gate, as a complete response in the one error format.
-std::string gateRefusal(int status, const std::string& code, const std::string& message,
-                        const std::string& field) {
-  const std::string body = ApiError(status, code, message, field)
-                               .body()
-                               .dump(-1, ' ', false, json::error_handler_t::replace);
+std::string gateRefusalResponse(int status, const std::string& body) {
   const char* reason = status == 400   ? "Bad Request"
                        : status == 408 ? "Request Timeout"
                        : status == 413 ? "Payload Too Large"
@@ -125,15 +123,46 @@ std::string gateRefusal(int status, const std::string& code, const std::string& 
          "\r\nConnection: close\r\n" + (status == 503 ? "Retry-After: 1\r\n" : "") + "\r\n" + body;
 }
 
+// The method and path of a request line ("GET /v1/log?after=3 HTTP/1.1"), as far as it arrived.
+std::pair<std::string, std::string> methodAndPath(const std::string& line) {
+  const std::size_t sp = line.find(' ');
+  if (sp == std::string::npos) return {line.substr(0, line.find('\r')), ""};
+  const std::size_t end = line.find_first_of(" ?\r", sp + 1);
+  return {line.substr(0, sp), line.substr(sp + 1, end == std::string::npos ? end : end - sp - 1)};
+}
+
 }  // namespace
 
 struct HttpApi::Impl {
   ServiceContext& ctx;
+  ResponseCapture capture;
+  // GET /v1/openapi.json: written once, with this service's limits (service/openapi_document.h).
+  const std::string openapi_text;
   GatedServer server;
   int port = 0;
 
   explicit Impl(ServiceContext& c)
-      : ctx(c), server(limitsOf(c.config.http), c.config.http.threads, gateRefusal) {}
+      : ctx(c),
+        capture(c.config.http.capture_file),
+        openapi_text(openApiDocument(c.planner_config).dump(2)),
+        server(limitsOf(c.config.http), c.config.http.threads,
+               [this](int status, const std::string& code, const std::string& message,
+                      const std::string& field, const std::string& request_line) {
+                 return gateRefusal(status, code, message, field, request_line);
+               }) {}
+
+  // A request the connection gate refused (408, 413, 431, 400, 503): counted and recorded like
+  // every answered request, by the route its request line names.
+  std::string gateRefusal(int status, const std::string& code, const std::string& message,
+                          const std::string& field, const std::string& request_line) {
+    const std::string body = ApiError(status, code, message, field)
+                                 .body()
+                                 .dump(-1, ' ', false, json::error_handler_t::replace);
+    const auto [method, path] = methodAndPath(request_line);
+    ctx.metrics.httpRequest(path.empty() ? "unmatched" : routeLabel(method, path), method, status);
+    capture.record(method, path, status, "application/json", body);
+    return gateRefusalResponse(status, body);
+  }
 
   // Every handler runs inside this: exceptions become the one error format.
   Handler guarded(std::function<void(const httplib::Request&, httplib::Response&)> fn) {
@@ -148,8 +177,11 @@ struct HttpApi::Impl {
         const int status = e.kind() == StoreError::Kind::NotFound  ? 404
                            : e.kind() == StoreError::Kind::Invalid ? 400
                                                                    : 500;
+        // A model that exists without the version asked for is unknown_version.
+        const bool version = status == 404 && e.field() == "version";
         sendError(res, ApiError(status,
-                                status == 404   ? "unknown_model"
+                                version         ? "unknown_version"
+                                : status == 404 ? "unknown_model"
                                 : status == 400 ? "invalid_request"
                                                 : "store_error",
                                 e.what(), e.field()));
@@ -418,6 +450,11 @@ struct HttpApi::Impl {
     sendJson(res, 200, out);
   }
 
+  void openapi(const httplib::Request&, httplib::Response& res) {
+    res.status = 200;
+    setBody(res, openapi_text, "application/json");
+  }
+
   void metrics(const httplib::Request&, httplib::Response& res) {
     MetricsSnapshot g;
     g.queue_depth = ctx.pool.depth();
@@ -469,6 +506,7 @@ struct HttpApi::Impl {
         {{"POST", "/v1/train"}, &Impl::train},
         {{"GET", "/v1/jobs/{id}"}, &Impl::job},
         {{"GET", "/v1/log"}, &Impl::logRoute},
+        {{"GET", "/v1/openapi.json"}, &Impl::openapi},
         {{"GET", "/metrics"}, &Impl::metrics},
         {{"GET", "/"}, &Impl::staticFile},
     };
@@ -579,6 +617,8 @@ struct HttpApi::Impl {
         });
     server.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
       ctx.metrics.httpRequest(routeLabel(req.method, req.path), req.method, res.status);
+      capture.record(req.method, req.path, res.status, res.get_header_value("Content-Type"),
+                     res.body);
     });
     registerRoutes();
   }

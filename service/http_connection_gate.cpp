@@ -172,7 +172,10 @@ void ConnectionGate::release(int fd, const std::string& peer) {
 
 bool ConnectionGate::refuse(Waiting& w, int status, const std::string& code,
                             const std::string& message, const std::string& field) {
-  sendAll(w.c.fd, error_response_(status, code, message, field));
+  // The request line, at most a header block's worth (431 may be for a request line alone).
+  const std::string line = w.buffer.substr(
+      0, std::min({w.buffer.find('\n'), w.buffer.size(), limits_.max_header_bytes}));
+  sendAll(w.c.fd, error_response_(status, code, message, field, line));
   ::shutdown(w.c.fd, SHUT_WR);
   w.closing = true;
   w.deadline = Clock::now() + kLinger;

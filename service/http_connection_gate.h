@@ -49,9 +49,12 @@ struct ArrivedConnection {
 
 class ConnectionGate {
  public:
-  // A refusal's complete HTTP response (status line, headers, body).
-  using ErrorResponse = std::function<std::string(
-      int status, const std::string& code, const std::string& message, const std::string& field)>;
+  // A refusal's complete HTTP response (status line, headers, body). request_line is the
+  // refused request's first line as far as it arrived ("" when nothing did), so that the
+  // refusal can be counted and recorded by route.
+  using ErrorResponse =
+      std::function<std::string(int status, const std::string& code, const std::string& message,
+                                const std::string& field, const std::string& request_line)>;
   // Called on the gate's thread with each complete request; must not block.
   using Ready = std::function<void(ArrivedConnection)>;
 

@@ -61,11 +61,12 @@ void Metrics::planResponse(const std::string& source, const std::string& request
   std::lock_guard<std::mutex> lock(mutex_);
   ++plans_[{source, planner, status}];
   if (status == "invalid") return;
-  Histogram& h = solve_ms_[planner];
-  for (std::size_t b = 0; b < kSolveBucketsMs.size(); ++b)
-    if (solve_ms <= kSolveBucketsMs[b]) ++h.buckets[b];
+  const double seconds = solve_ms / 1000.0;
+  Histogram& h = solve_seconds_[planner];
+  for (std::size_t b = 0; b < kSolveBucketsSeconds.size(); ++b)
+    if (seconds <= kSolveBucketsSeconds[b]) ++h.buckets[b];
   ++h.count;
-  h.sum += solve_ms;
+  h.sum += seconds;
 }
 
 void Metrics::refusal(const std::string& source, const std::string& code) {
@@ -82,7 +83,8 @@ std::string Metrics::render(const MetricsSnapshot& g) const {
   std::ostringstream o;
   std::lock_guard<std::mutex> lock(mutex_);
   o << "# HELP drcmpc_http_requests_total HTTP requests answered, by route template, method and "
-       "status.\n# TYPE drcmpc_http_requests_total counter\n";
+       "status (requests the connection gate refused included).\n# TYPE drcmpc_http_requests_total "
+       "counter\n";
   for (const auto& [k, n] : http_)
     o << "drcmpc_http_requests_total{route=\"" << esc(std::get<0>(k)) << "\",method=\""
       << esc(std::get<1>(k)) << "\",status=\"" << std::get<2>(k) << "\"} " << n << "\n";
@@ -96,16 +98,16 @@ std::string Metrics::render(const MetricsSnapshot& g) const {
   for (const auto& [k, n] : refusals_)
     o << "drcmpc_plan_refusals_total{source=\"" << esc(k.first) << "\",code=\"" << esc(k.second)
       << "\"} " << n << "\n";
-  o << "# HELP drcmpc_solve_ms Planner wall time per request (solve_ms) [ms].\n"
-       "# TYPE drcmpc_solve_ms histogram\n";
-  for (const auto& [planner, h] : solve_ms_) {
-    for (std::size_t b = 0; b < kSolveBucketsMs.size(); ++b)
-      o << "drcmpc_solve_ms_bucket{planner=\"" << esc(planner) << "\",le=\""
-        << num(kSolveBucketsMs[b]) << "\"} " << h.buckets[b] << "\n";
-    o << "drcmpc_solve_ms_bucket{planner=\"" << esc(planner) << "\",le=\"+Inf\"} " << h.count
+  o << "# HELP drcmpc_solve_seconds Planner wall time per request (a response's solve_ms) in "
+       "seconds.\n# TYPE drcmpc_solve_seconds histogram\n";
+  for (const auto& [planner, h] : solve_seconds_) {
+    for (std::size_t b = 0; b < kSolveBucketsSeconds.size(); ++b)
+      o << "drcmpc_solve_seconds_bucket{planner=\"" << esc(planner) << "\",le=\""
+        << num(kSolveBucketsSeconds[b]) << "\"} " << h.buckets[b] << "\n";
+    o << "drcmpc_solve_seconds_bucket{planner=\"" << esc(planner) << "\",le=\"+Inf\"} " << h.count
       << "\n";
-    o << "drcmpc_solve_ms_sum{planner=\"" << esc(planner) << "\"} " << num(h.sum) << "\n";
-    o << "drcmpc_solve_ms_count{planner=\"" << esc(planner) << "\"} " << h.count << "\n";
+    o << "drcmpc_solve_seconds_sum{planner=\"" << esc(planner) << "\"} " << num(h.sum) << "\n";
+    o << "drcmpc_solve_seconds_count{planner=\"" << esc(planner) << "\"} " << h.count << "\n";
   }
   o << "# HELP drcmpc_queue_depth Plan requests waiting for a worker.\n"
        "# TYPE drcmpc_queue_depth gauge\ndrcmpc_queue_depth "

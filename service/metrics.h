@@ -24,10 +24,12 @@ struct MetricsSnapshot {
 
 class Metrics {
  public:
-  // Upper bounds [ms] of the solve-time histogram buckets (+Inf is implicit).
-  static constexpr std::array<double, 12> kSolveBucketsMs = {0.5, 1,   2,   5,   10,   20,
-                                                             50,  100, 200, 500, 1000, 2000};
+  // Upper bounds [s] of the solve-time histogram buckets (+Inf is implicit): Prometheus
+  // histograms are in base units (drcmpc_solve_seconds).
+  static constexpr std::array<double, 12> kSolveBucketsSeconds = {
+      0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2};
 
+  // Every answered request, those the connection gate refused included.
   void httpRequest(const std::string& route, const std::string& method, int status);
   void planResponse(const std::string& source, const std::string& planner,
                     const std::string& status, double solve_ms);
@@ -38,7 +40,7 @@ class Metrics {
 
  private:
   struct Histogram {
-    std::array<std::uint64_t, kSolveBucketsMs.size()> buckets{};
+    std::array<std::uint64_t, kSolveBucketsSeconds.size()> buckets{};
     std::uint64_t count = 0;
     double sum = 0.0;
   };
@@ -46,7 +48,7 @@ class Metrics {
   std::map<std::tuple<std::string, std::string, int>, std::uint64_t> http_;
   std::map<std::tuple<std::string, std::string, std::string>, std::uint64_t> plans_;
   std::map<std::pair<std::string, std::string>, std::uint64_t> refusals_;
-  std::map<std::string, Histogram> solve_ms_;  // by planner
+  std::map<std::string, Histogram> solve_seconds_;  // by planner
   std::uint64_t model_events_ = 0;
 };
 

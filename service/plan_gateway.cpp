@@ -78,6 +78,11 @@ void PlanGateway::submit(PlanCall call, std::function<void(PlanOutcome&&)> done)
     try {
       model = models_.resolve(*call.model);
     } catch (const StoreError& e) {
+      // The store says which part is missing: a model that exists without that version is
+      // unknown_version (as activate says), so a client can tell a typo from a stale version.
+      if (e.kind() == StoreError::Kind::NotFound && e.field() == "version")
+        return refuse(404, "unknown_version", "model: '" + call.model->text() + "': " + e.what(),
+                      "model");
       if (e.kind() == StoreError::Kind::NotFound)
         return refuse(404, "unknown_model",
                       "model: '" + call.model->text() + "' is not in the model store", "model");

@@ -40,7 +40,7 @@ struct PlanOutcome {
   std::shared_ptr<const ServedModel> model;
   // Refused only:
   int http_status = 0;  // 404 unknown model, 503 busy
-  std::string code;     // unknown_model | busy
+  std::string code;     // unknown_model | unknown_version | busy
   std::string message;
   std::string field;
 };

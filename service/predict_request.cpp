@@ -13,16 +13,14 @@ namespace {
 
 using nlohmann::json;
 
-// The longest horizon any model may have; bounds the work a request can ask for.
-constexpr std::size_t kMaxPositions = 200;
-
-State state(const json& j, const std::string& field) {
+// An obstacle may carry its id (of any type: it is unused here), as in a plan request.
+State state(const json& j, const std::string& field, bool may_have_id) {
   auto it = j.find(field);
   if (it == j.end()) throw FieldError(field, "is missing");
   if (!it->is_object()) throw FieldError(field, "must be an object");
   for (auto k = it->begin(); k != it->end(); ++k)
     if (k.key() != "px" && k.key() != "py" && k.key() != "theta" && k.key() != "v" &&
-        k.key() != "id")
+        !(may_have_id && k.key() == "id"))
       throw FieldError(field + "." + k.key(), "is not a state field (px, py, theta, v)");
   using json_read::number;  // finite, or FieldError "field.key"
   return {number(*it, "px", field), number(*it, "py", field), number(*it, "theta", field),
@@ -44,14 +42,14 @@ PredictRequest predictRequestFromJson(const json& j) {
       throw FieldError("model", "must be a string: \"name\" or \"name@version\"");
     r.model = wire::parseModelRef(m->get<std::string>());
   }
-  r.ego = state(j, "ego");
-  r.obstacle = state(j, "obstacle");
+  r.ego = state(j, "ego", false);
+  r.obstacle = state(j, "obstacle", true);
   auto p = j.find("positions");
   if (p == j.end()) throw FieldError("positions", "is missing");
   if (!p->is_array()) throw FieldError("positions", "must be an array of [x, y] pairs");
-  if (p->size() > kMaxPositions)
+  if (p->size() > kMaxPredictPositions)
     throw FieldError("positions", "has " + std::to_string(p->size()) + " entries, at most " +
-                                      std::to_string(kMaxPositions) + " are allowed");
+                                      std::to_string(kMaxPredictPositions) + " are allowed");
   for (std::size_t k = 0; k < p->size(); ++k) {
     const std::string f = "positions[" + std::to_string(k) + "]";
     const json& e = (*p)[k];

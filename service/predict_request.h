@@ -20,6 +20,10 @@
 
 namespace drcmpc::service {
 
+// The most planned positions a request may carry: the longest horizon any model may have bounds
+// the work a request can ask for.
+inline constexpr std::size_t kMaxPredictPositions = 200;
+
 struct PredictRequest {
   std::optional<wire::ModelRef> model;
   State ego = State::Zero();

@@ -102,6 +102,7 @@ ServiceConfig serviceConfigFromJson(const json& j, const std::string& base_dir) 
     s.integer("max_connections", c.http.max_connections, 1, 900);
     s.integer("max_connections_per_peer", c.http.max_connections_per_peer, 1, 900);
     s.size("max_header_bytes", c.http.max_header_bytes, 1024, 1 << 20);
+    s.string("capture_file", c.http.capture_file);
     if (const json* t = s.find("token"); t && !t->is_null()) {
       if (!t->is_string() || t->get<std::string>().size() < 8)
         throw FieldError("http.token", "must be null or a string of at least 8 characters");
@@ -139,6 +140,7 @@ ServiceConfig serviceConfigFromJson(const json& j, const std::string& base_dir) 
   top.string("training_files_dir", c.training_files_dir, false);
   top.finish();
 
+  c.http.capture_file = resolve(base_dir, c.http.capture_file);
   c.dds.profile = resolve(base_dir, c.dds.profile);
   c.models.store = resolve(base_dir, c.models.store);
   c.models.seed_file = resolve(base_dir, c.models.seed_file);

@@ -30,6 +30,8 @@ struct HttpConfig {
   // If set, POST /v1/train and POST /v1/models/{name}/activate need "Authorization: Bearer T".
   std::optional<std::string> token;
   int keep_alive_max_count = 100000;  // requests per keep-alive connection (httplib default 5)
+  // If set, every response is appended there as a JSON line (service/response_capture.h).
+  std::string capture_file;
 };
 
 struct DdsConfig {

@@ -234,9 +234,11 @@ TEST_F(Http, MetricsSpeakPrometheusText) {
        {"drcmpc_http_requests_total{route=\"/v1/plan\",method=\"POST\",status=\"200\"} 1",
         "drcmpc_http_requests_total{route=\"unmatched\",method=\"GET\",status=\"404\"} 1",
         "drcmpc_plan_responses_total{source=\"http\",planner=\"nmpc\",status=\"",
-        "drcmpc_solve_ms_count{planner=\"nmpc\"} 1",
-        "drcmpc_solve_ms_bucket{planner=\"nmpc\",le=\"+Inf\"} 1", "drcmpc_queue_depth 0",
-        "drcmpc_model_active_version{model=\"fixture\"} 1", "# TYPE drcmpc_solve_ms histogram"})
+        "drcmpc_solve_seconds_count{planner=\"nmpc\"} 1",
+        "drcmpc_solve_seconds_bucket{planner=\"nmpc\",le=\"+Inf\"} 1",
+        "drcmpc_solve_seconds_bucket{planner=\"nmpc\",le=\"2\"} 1", "drcmpc_queue_depth 0",
+        "drcmpc_model_active_version{model=\"fixture\"} 1",
+        "# TYPE drcmpc_solve_seconds histogram"})
     EXPECT_NE(r.body.find(line), std::string::npos) << line;
 }
 

@@ -1,16 +1,22 @@
 // service/openapi.json and the routes the server registers (service/api_routes.h, which the
 // server checks its handlers against at start) are the same set, and the running server answers
-// every documented route (no 404 "no route", no 405).
+// every documented route (no 404 "no route", no 405); the server serves the document, with its
+// limits written from the validation's (service/openapi_document.h), and that is the checked-in
+// file; requests generated from the document get declared statuses (openapi_requests.cjs); and
+// /metrics passes promtool's lint. Every response of every service test is checked against the
+// document by service.openapi_responses (openapi_validate.cjs, docs/api.md).
 #include <gtest/gtest.h>
 
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <set>
 
 #include "service/api_routes.h"
 #include "service_process.h"
+#include "service_requests.h"
 
 using nlohmann::json;
 namespace t = drcmpc::test;
@@ -75,4 +81,109 @@ TEST(OpenApi, TheRunningServerAnswersEveryDocumentedRoute) {
     }
   }
   std::filesystem::remove_all(dash);
+}
+
+TEST(OpenApi, TheServiceServesTheCheckedInDocumentWithTheProjectVersion) {
+  t::ServiceProcess svc;
+  svc.start();
+  const auto r = t::rawHttp(
+      svc.port(), "GET /v1/openapi.json HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_NE(r.headers.find("Content-Type: application/json"), std::string::npos) << r.headers;
+  const json served = json::parse(r.body);
+  EXPECT_EQ(served["info"]["version"], DRCMPC_VERSION);
+  // The planner configuration the harness gives the service is config/planner.json, the
+  // default: with it the served limits are the checked-in file's.
+  const json file = json::parse(std::ifstream(DRCMPC_SOURCE_DIR "/service/openapi.json"));
+  if (served != file) {
+    const std::string out = DRCMPC_BINARY_DIR "/openapi.served.json";
+    std::ofstream(out) << served.dump(2) << "\n";
+    ADD_FAILURE() << "GET /v1/openapi.json differs from service/openapi.json (a limit of "
+                     "kSchemaLimits, or the version, changed): the served document is in "
+                  << out << "; copy it over service/openapi.json if the change is meant. Diff: "
+                  << json::diff(file, served).dump().substr(0, 2000);
+  }
+  // The limits are the validation's: one spot check of each kind.
+  const json& s = served["components"]["schemas"];
+  EXPECT_EQ(s["PlanRequest"]["properties"]["obstacles"]["maxItems"], 16);
+  EXPECT_EQ(s["PlanRequest"]["properties"]["request_id"]["maxLength"], 256);
+  EXPECT_EQ(s["EgoState"]["properties"]["v"]["maximum"], 15.0);
+  EXPECT_EQ(s["PredictRequest"]["properties"]["positions"]["minItems"], 7);
+}
+
+TEST(OpenApi, AnotherPlannerConfigurationServesItsOwnLimits) {
+  char dir[] = "/tmp/drcmpc-openapi-config-XXXXXX";
+  ASSERT_NE(mkdtemp(dir), nullptr);
+  json planner = json::parse(std::ifstream(DRCMPC_SOURCE_DIR "/config/planner.json"));
+  planner["max_obstacles"] = 5;
+  const std::string path = std::string(dir) + "/planner.json";
+  std::ofstream(path) << planner.dump(2);
+  t::ServiceOptions o;
+  o.extra = {{"planner_config", path}};
+  t::ServiceProcess svc(o);
+  svc.start();
+  const auto r = t::rawHttp(
+      svc.port(), "GET /v1/openapi.json HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  ASSERT_EQ(r.status, 200);
+  EXPECT_EQ(
+      json::parse(
+          r.body)["components"]["schemas"]["PlanRequest"]["properties"]["obstacles"]["maxItems"],
+      5);
+  std::filesystem::remove_all(dir);
+}
+
+// Each documented example, and requests generated from the request schemas with one refused
+// mutation each, against a running service (tests/service/openapi_requests.cjs).
+TEST(OpenApi, GeneratedRequestsGetDeclaredStatusesAndRefusedOnesAreRefused) {
+  t::ServiceProcess svc;
+  svc.start();
+  std::string out;
+  const int code = t::runCommand(
+      {"/usr/bin/env", "node", DRCMPC_SOURCE_DIR "/tests/service/openapi_requests.cjs", "--spec",
+       DRCMPC_SOURCE_DIR "/service/openapi.json", "--url", svc.url(), "--count", "80", "--min",
+       "200"},
+      &out);
+  std::cout << out;
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("0 requests accepted that the document refuses"), std::string::npos);
+}
+
+// promtool (Debian's prometheus package) lints /metrics: base units, _total counters, HELP and
+// TYPE for every family. The requests the connection gate refuses are counted by status too.
+TEST(Metrics, PromtoolFindsNothingToLintAndGateRefusalsAreCounted) {
+  t::ServiceProcess svc;
+  svc.start();
+  const std::string body = t::scenarioOneBody("nmpc", "p").dump();
+  EXPECT_EQ(t::rawHttp(svc.port(),
+                       "POST /v1/plan HTTP/1.1\r\nHost: x\r\nConnection: "
+                       "close\r\nContent-Type: application/json\r\nContent-Length: " +
+                           std::to_string(body.size()) + "\r\n\r\n" + body)
+                .status,
+            200);
+  EXPECT_EQ(t::rawHttp(svc.port(), "GET /v1/log HTTP/1.1\r\nHost: x\r\nX-Big: " +
+                                       std::string(20000, 'a') + "\r\n\r\n")
+                .status,
+            431);
+  EXPECT_EQ(t::rawHttp(svc.port(),
+                       "POST /v1/plan HTTP/1.1\r\nHost: x\r\nContent-Type: "
+                       "application/json\r\nContent-Length: 99999999\r\n\r\n")
+                .status,
+            413);
+  const auto m =
+      t::rawHttp(svc.port(), "GET /metrics HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  ASSERT_EQ(m.status, 200);
+  for (const char* line :
+       {"drcmpc_http_requests_total{route=\"/v1/log\",method=\"GET\",status=\"431\"} 1",
+        "drcmpc_http_requests_total{route=\"/v1/plan\",method=\"POST\",status=\"413\"} 1",
+        "drcmpc_http_requests_total{route=\"/v1/plan\",method=\"POST\",status=\"200\"} 1",
+        "# TYPE drcmpc_solve_seconds histogram"})
+    EXPECT_NE(m.body.find(line), std::string::npos) << line << "\n" << m.body;
+  EXPECT_EQ(m.body.find("drcmpc_solve_ms"), std::string::npos) << m.body;
+  const std::string file = svc.dir() + "/metrics.txt";
+  std::ofstream(file) << m.body;
+  std::string out;
+  const int code =
+      t::runCommand({"/bin/sh", "-c", "promtool check metrics < '" + file + "' 2>&1"}, &out);
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_EQ(out, "") << out;
 }

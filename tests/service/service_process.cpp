@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -134,6 +135,13 @@ ServiceProcess::ServiceProcess(ServiceOptions options) : options_(std::move(opti
       {"dashboard_dir", options_.dashboard_dir},
       {"training_base_dir", sourceDir() + "/config/train"},
       {"training_files_dir", sourceDir() + "/config"}};
+  // The service tests record every response they receive, one file per service
+  // (tests/service/openapi_validate.cjs checks them all against service/openapi.json).
+  if (const char* capture = std::getenv("DRCMPC_TEST_HTTP_CAPTURE_DIR"); capture && *capture) {
+    fs::create_directories(capture);
+    config["http"]["capture_file"] =
+        (fs::path(capture) / (fs::path(dir_).filename().string() + ".jsonl")).string();
+  }
   config.merge_patch(options_.extra);
   std::ofstream(configPath()) << config.dump(2) << "\n";
 }

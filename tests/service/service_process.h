@@ -3,7 +3,10 @@
 // configuration, model store and response log; the default model seeded from a fixture model
 // file made by `drcmpc fixture-model --out`; HTTP on a free loopback port (the service binds
 // port 0 and writes it to a ready file). The destructor kills a service still running (and
-// cleans Fast DDS shared memory if a signal ended it) and removes the folder.
+// cleans Fast DDS shared memory if a signal ended it) and removes the folder. With
+// DRCMPC_TEST_HTTP_CAPTURE_DIR set (ctest sets it for the service tests), the service records
+// every response it sends to a file of its own there (http.capture_file), which
+// tests/service/openapi_validate.cjs checks against service/openapi.json.
 #include <sys/types.h>
 
 #include <chrono>
