@@ -168,6 +168,15 @@ TEST_F(Http, ModelsListShowAndVersions) {
   EXPECT_GT(versions["versions"][0]["size_bytes"].get<int>(), 1000);
   EXPECT_EQ(getJson("/v1/models/nope", 404)["error"]["code"], "unknown_model");
   EXPECT_EQ(getJson("/v1/models/nope/versions", 404)["error"]["field"], "name");
+  // A model that exists without the version asked for: unknown_version, wherever it is named.
+  EXPECT_EQ(getJson("/v1/models/fixture?version=99", 404)["error"]["code"], "unknown_version");
+  json plan = t::scenarioOneBody("cmpc", "v99");
+  plan["model"] = "fixture@99";
+  const json refused = postJson("/v1/plan", plan, 404)["error"];
+  EXPECT_EQ(refused["code"], "unknown_version");
+  EXPECT_EQ(refused["field"], "model");
+  plan["model"] = "nope@1";
+  EXPECT_EQ(postJson("/v1/plan", plan, 404)["error"]["code"], "unknown_model");
 }
 
 TEST_F(Http, TrainingJobPublishesAndActivatesANewVersion) {
