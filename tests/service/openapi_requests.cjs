@@ -132,19 +132,19 @@ function mutations(s, value, path = '') {
   if (s.allOf) return mutations(mergeAll(s.allOf), value, path);
   if (s.oneOf) {
     const branch = s.oneOf.find((b) => typeOf(value) === b.type || (b.type === 'number' && typeof value === 'number'));
-    out.push({path, apply: () => true});  // in no branch
+    out.push({path: `${path} (in no branch)`, apply: () => true});
     if (branch && !branch.enum) out.push(...mutations(branch, value, path));
     return out;
   }
   if (s.enum) {
-    out.push({path, apply: () => 'not-one-of-them'});
+    out.push({path: `${path} (not in the enum)`, apply: () => 'not-one-of-them'});
     return out;
   }
-  const set = (v) => ({path, apply: () => v});
+  const set = (v, kind) => ({path: `${path} (${kind})`, apply: () => v});
   switch (s.type) {
     case 'object': {
-      out.push({path: `${path}.unknown_field`, apply: (o) => ({...o, unknown_field: 1})});
-      out.push(set('an object was expected'));
+      out.push({path: `${path}.unknown_field (unknown)`, apply: (o) => ({...o, unknown_field: 1})});
+      out.push(set('an object was expected', 'wrong type'));
       for (const name of s.required || [])
         out.push({path: `${path}.${name} (missing)`, apply: (o) => {
           const c = {...o};
@@ -158,7 +158,7 @@ function mutations(s, value, path = '') {
       break;
     }
     case 'array':
-      out.push(set({not: 'an array'}));
+      out.push(set({not: 'an array'}, 'wrong type'));
       if (s.maxItems !== undefined && value.length > 0)
         out.push({path: `${path} (${s.maxItems + 1} items)`, apply: (a) => Array.from({length: s.maxItems + 1}, (_, k) => a[k % a.length])});
       if (s.minItems > 0) out.push({path: `${path} (${s.minItems - 1} items)`, apply: (a) => a.slice(0, s.minItems - 1)});
@@ -168,19 +168,19 @@ function mutations(s, value, path = '') {
       break;
     case 'number':
     case 'integer':
-      out.push(set(String(value)));
-      if (s.maximum !== undefined) out.push(set(s.exclusiveMaximum ? s.maximum : beyond(s.maximum, +1)));
-      if (s.minimum !== undefined) out.push(set(s.exclusiveMinimum ? s.minimum : beyond(s.minimum, -1)));
-      if (s.type === 'integer') out.push(set(value + 0.5));
+      out.push(set(String(value), 'wrong type'));
+      if (s.maximum !== undefined) out.push(set(s.exclusiveMaximum ? s.maximum : beyond(s.maximum, +1), 'over maximum'));
+      if (s.minimum !== undefined) out.push(set(s.exclusiveMinimum ? s.minimum : beyond(s.minimum, -1), 'under minimum'));
+      if (s.type === 'integer') out.push(set(value + 0.5, 'not whole'));
       break;
     case 'string':
-      out.push(set(7));
-      if (s.maxLength !== undefined) out.push(set('a'.repeat(s.maxLength + 1)));
-      if (s.minLength > 0) out.push(set(''));
-      if (s.pattern) out.push(set(`${value} !`));
+      out.push(set(7, 'wrong type'));
+      if (s.maxLength !== undefined) out.push(set('a'.repeat(s.maxLength + 1), 'over maxLength'));
+      if (s.minLength > 0) out.push(set('', 'under minLength'));
+      if (s.pattern) out.push(set(`${value} !`, 'pattern'));
       break;
     case 'boolean':
-      out.push(set('true'));
+      out.push(set('true', 'wrong type'));
       break;
     default:
       break;
@@ -223,6 +223,7 @@ async function main() {
   const violations = [];
   const tally = {examples: 0, valid: 0, accepted: 0, refused: 0, invalid: 0, invalidSkipped: 0};
   const statuses = new Map();
+  const tried = new Map();  // mutation (operation and path) -> times sent
 
   const check = async (template, op, body, what) => {
     const r = await send(url, 'POST', concrete(template), body);
@@ -258,8 +259,11 @@ async function main() {
       if (r.status >= 200 && r.status <= 299) ++tally.accepted;
       else ++tally.refused;
       // One mutation of it that the document refuses: the server must refuse it too.
+      // The least tried kind of mutation first, so that every field and limit gets its turn.
       const options = mutations(media.schema, body);
-      const m = gen.pick(options);
+      const least = Math.min(...options.map((o) => tried.get(`${template}${o.path}`) || 0));
+      const m = gen.pick(options.filter((o) => (tried.get(`${template}${o.path}`) || 0) === least));
+      tried.set(`${template}${m.path}`, least + 1);
       const bad = m.apply(body);
       if (validate(bad)) {
         ++tally.invalidSkipped;  // the mutation happened to stay valid (e.g. a oneOf branch)
@@ -271,6 +275,7 @@ async function main() {
         violations.push(`${template}: accepted (${rb.status}) a request the document refuses (${m.path}): ${JSON.stringify(bad).slice(0, 300)}`);
     }
   }
+  console.log(`${tried.size} distinct mutations (field and kind)`);
   console.log(`openapi_requests: ${tally.examples} documented examples, ${tally.valid} generated schema-valid requests ` +
               `(${tally.accepted} accepted, ${tally.refused} refused with a declared status), ` +
               `${tally.invalid} generated requests the document refuses (${tally.invalidSkipped} mutations that stayed valid not sent)`);

@@ -14,6 +14,7 @@
 #include <regex>
 #include <set>
 
+#include "io/plan_json.h"
 #include "service/api_routes.h"
 #include "service_process.h"
 #include "service_requests.h"
@@ -81,6 +82,40 @@ TEST(OpenApi, TheRunningServerAnswersEveryDocumentedRoute) {
     }
   }
   std::filesystem::remove_all(dash);
+}
+
+// The request fields the parser reads (io/plan_json.cpp writes each one it reads) are the ones
+// PlanRequest and its parts document, both ways: a field the server plans with that the
+// document lacks would be a request the document refuses and the server accepts.
+TEST(OpenApi, PlanRequestDocumentsEveryFieldTheParserReads) {
+  drcmpc::PlanRequest r;
+  r.request_id = "every-field";
+  r.planner = "drcmpc";
+  r.ego << 0.0, 0.5, 0.0, 10.0;
+  r.obstacles.push_back({"o", drcmpc::State(10.0, 0.5, 0.0, 1.0)});
+  r.v_ref = 12.0;
+  r.y_ref = 0.5;
+  r.goal = Eigen::Vector2d(400.0, 0.5);
+  r.epsilon = 0.1;
+  r.alpha = 0.1;
+  r.d_safe = 0.5;
+  json written = drcmpc::toJson(r);
+  written["model"] = "fixture";  // the service's own two fields
+  written["client_id"] = "c-1";
+  const json spec = json::parse(std::ifstream(DRCMPC_SOURCE_DIR "/service/openapi.json"));
+  const json& schemas = spec["components"]["schemas"];
+  auto sameKeys = [](const json& instance, const json& properties, const std::string& where) {
+    std::set<std::string> a, b;
+    for (auto it = instance.begin(); it != instance.end(); ++it) a.insert(it.key());
+    for (auto it = properties.begin(); it != properties.end(); ++it) b.insert(it.key());
+    EXPECT_EQ(a, b) << where;
+  };
+  sameKeys(written, schemas["PlanRequest"]["properties"], "PlanRequest");
+  sameKeys(written["ego"], schemas["EgoState"]["properties"], "EgoState");
+  sameKeys(written["u_prev"], schemas["Control"]["properties"], "Control");
+  sameKeys(written["goal"], schemas["PlanRequest"]["properties"]["goal"]["properties"], "goal");
+  sameKeys(written["obstacles"][0], schemas["ObstacleState"]["properties"], "ObstacleState");
+  EXPECT_NO_THROW(drcmpc::planRequestFromJson(written));
 }
 
 TEST(OpenApi, TheServiceServesTheCheckedInDocumentWithTheProjectVersion) {
