@@ -13,6 +13,7 @@
 #include <fstream>
 #include <regex>
 #include <set>
+#include <thread>
 
 #include "io/plan_json.h"
 #include "service/api_routes.h"
@@ -204,14 +205,25 @@ TEST(Metrics, PromtoolFindsNothingToLintAndGateRefusalsAreCounted) {
                        "application/json\r\nContent-Length: 99999999\r\n\r\n")
                 .status,
             413);
-  const auto m =
-      t::rawHttp(svc.port(), "GET /metrics HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  const char* expected[] = {
+      "drcmpc_http_requests_total{route=\"/v1/log\",method=\"GET\",status=\"431\"} 1",
+      "drcmpc_http_requests_total{route=\"/v1/plan\",method=\"POST\",status=\"413\"} 1",
+      "drcmpc_http_requests_total{route=\"/v1/plan\",method=\"POST\",status=\"200\"} 1",
+      "# TYPE drcmpc_solve_seconds histogram"};
+  auto hasAll = [&expected](const std::string& body) {
+    for (const char* line : expected)
+      if (body.find(line) == std::string::npos) return false;
+    return true;
+  };
+  // httplib counts a request after it has written the answer: the client can be faster.
+  t::RawReply m;
+  for (int k = 0; k < 100; ++k) {
+    m = t::rawHttp(svc.port(), "GET /metrics HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+    if (m.status == 200 && hasAll(m.body)) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
   ASSERT_EQ(m.status, 200);
-  for (const char* line :
-       {"drcmpc_http_requests_total{route=\"/v1/log\",method=\"GET\",status=\"431\"} 1",
-        "drcmpc_http_requests_total{route=\"/v1/plan\",method=\"POST\",status=\"413\"} 1",
-        "drcmpc_http_requests_total{route=\"/v1/plan\",method=\"POST\",status=\"200\"} 1",
-        "# TYPE drcmpc_solve_seconds histogram"})
+  for (const char* line : expected)
     EXPECT_NE(m.body.find(line), std::string::npos) << line << "\n" << m.body;
   EXPECT_EQ(m.body.find("drcmpc_solve_ms"), std::string::npos) << m.body;
   const std::string file = svc.dir() + "/metrics.txt";
