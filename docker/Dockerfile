@@ -36,6 +36,11 @@ RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DDRCMPC_BUILD_TESTS=OFF \
 
 FROM build AS test
 RUN bash scripts/install-deps.sh test && rm -rf /var/lib/apt/lists/*
+# The HTTP API's contract tests run on node with the development packages (ajv, swagger-parser).
+ARG HOST_CA=""
+RUN bash scripts/install-deps.sh dashboard && rm -rf /var/lib/apt/lists/* \
+ && if [ -n "${HOST_CA}" ]; then export NODE_EXTRA_CA_CERTS="${HOST_CA}"; fi \
+ && npm ci --no-audit --no-fund --loglevel=error
 RUN cmake -S . -B build -DDRCMPC_BUILD_TESTS=ON \
  && cmake --build build -j"$(nproc)" \
  && ctest --test-dir build --output-on-failure --no-tests=error -j"$(nproc)" \
