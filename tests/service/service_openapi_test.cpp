@@ -189,13 +189,18 @@ TEST(OpenApi, GeneratedRequestsGetDeclaredStatusesAndRefusedOnesAreRefused) {
 TEST(Metrics, PromtoolFindsNothingToLintAndGateRefusalsAreCounted) {
   t::ServiceProcess svc;
   svc.start();
-  const std::string body = t::scenarioOneBody("nmpc", "p").dump();
-  EXPECT_EQ(t::rawHttp(svc.port(),
-                       "POST /v1/plan HTTP/1.1\r\nHost: x\r\nConnection: "
-                       "close\r\nContent-Type: application/json\r\nContent-Length: " +
-                           std::to_string(body.size()) + "\r\n\r\n" + body)
-                .status,
-            200);
+  auto post = [&svc](const json& plan) {
+    const std::string body = plan.dump();
+    return t::rawHttp(svc.port(),
+                      "POST /v1/plan HTTP/1.1\r\nHost: x\r\nConnection: "
+                      "close\r\nContent-Type: application/json\r\nContent-Length: " +
+                          std::to_string(body.size()) + "\r\n\r\n" + body)
+        .status;
+  };
+  EXPECT_EQ(post(t::scenarioOneBody("nmpc", "p")), 200);
+  json unknown = t::scenarioOneBody("cmpc", "q");
+  unknown["model"] = "nope";  // a refusal before planning: drcmpc_plan_refusals_total
+  EXPECT_EQ(post(unknown), 404);
   EXPECT_EQ(t::rawHttp(svc.port(), "GET /v1/log HTTP/1.1\r\nHost: x\r\nX-Big: " +
                                        std::string(20000, 'a') + "\r\n\r\n")
                 .status,
@@ -209,6 +214,7 @@ TEST(Metrics, PromtoolFindsNothingToLintAndGateRefusalsAreCounted) {
       "drcmpc_http_requests_total{route=\"/v1/log\",method=\"GET\",status=\"431\"} 1",
       "drcmpc_http_requests_total{route=\"/v1/plan\",method=\"POST\",status=\"413\"} 1",
       "drcmpc_http_requests_total{route=\"/v1/plan\",method=\"POST\",status=\"200\"} 1",
+      "drcmpc_plan_refusals_total{source=\"http\",code=\"unknown_model\"} 1",
       "# TYPE drcmpc_solve_seconds histogram"};
   auto hasAll = [&expected](const std::string& body) {
     for (const char* line : expected)
