@@ -2,7 +2,7 @@
 'use strict';
 // The request side of the contract, against a running service (--url): every example the
 // document gives for a request body is sent; then, for each POST operation, --count requests
-// generated from its request schema (each checked valid by ajv before it is sent), and for each
+// generated from its request schema (and --count / 2 queries for each GET with query parameters) (each checked valid by ajv before it is sent), and for each
 // of them one mutation the schema refuses (an unknown field, a bound crossed, a wrong type, a
 // required field missing, a length or count over its limit, a pattern broken; checked invalid by
 // ajv). Every answer must carry a status the operation declares, with its content type and
@@ -201,7 +201,7 @@ function beyond(bound, sign) {
 }
 
 async function send(url, method, path, body) {
-  const res = await fetch(url + path, {
+  const res = await fetch(url + path, body === undefined ? {method} : {
     method,
     headers: {'Content-Type': 'application/json'},
     body: JSON.stringify(body),
@@ -225,12 +225,13 @@ async function main() {
   const statuses = new Map();
   const tried = new Map();  // mutation (operation and path) -> times sent
 
-  const check = async (template, op, body, what) => {
-    const r = await send(url, 'POST', concrete(template), body);
-    const key = `POST ${template} ${r.status}`;
+  const check = async (template, op, body, what, query = '') => {
+    const method = body === undefined ? 'GET' : 'POST';
+    const r = await send(url, method, concrete(template) + query, body);
+    const key = `${method} ${template} ${r.status}`;
     statuses.set(key, (statuses.get(key) || 0) + 1);
     for (const p of contract.checkResponse(op, r.status, r.contentType, r.body, false))
-      violations.push(`${what}: ${r.status}: ${p}: ${JSON.stringify(body).slice(0, 300)}`);
+      violations.push(`${what}: ${r.status}: ${p}: ${String(JSON.stringify(body)).slice(0, 300)}`);
     return r;
   };
 
@@ -273,6 +274,43 @@ async function main() {
       const rb = await check(template, item.post, bad, `${template} mutation ${m.path}`);
       if (rb.status >= 200 && rb.status <= 299)
         violations.push(`${template}: accepted (${rb.status}) a request the document refuses (${m.path}): ${JSON.stringify(bad).slice(0, 300)}`);
+    }
+  }
+
+  // The query parameters of the GET operations: generated values, and values past their schema.
+  const gets = Object.entries(contract.doc.paths).filter(([, item]) => item.get && (item.get.parameters || []).some((p) => p.in === 'query'));
+  for (const [template, item] of gets) {
+    const query = item.get.parameters.filter((p) => p.in === 'query');
+    const text = (values) => Object.entries(values).map(([k, v]) => `${k}=${encodeURIComponent(v)}`).join('&');
+    for (let k = 0; k < count / 2; ++k) {
+      const values = {};
+      for (const p of query) if (p.required || gen.chance(0.7)) values[p.name] = gen.value(p.schema, p.name);
+      ++tally.valid;
+      const r = await check(template, item.get, undefined, `${template}?${text(values)}`, `?${text(values)}`);
+      if (r.status >= 200 && r.status <= 299) ++tally.accepted;
+      else ++tally.refused;
+      // On the wire every value is text: a wrong type is text that is not a number.
+      const options = [];
+      for (const p of query) {
+        const s = p.schema;
+        const set = (v, kind) => options.push({path: `?${p.name} (${kind})`, value: v, param: p});
+        if (s.maximum !== undefined) set(beyond(s.maximum, +1), 'over maximum');
+        if (s.minimum !== undefined) set(beyond(s.minimum, -1), 'under minimum');
+        if (s.type === 'integer') set(1.5, 'not whole');
+        if (s.type === 'integer' || s.type === 'number') set('abc', 'not a number');
+      }
+      const least = Math.min(...options.map((o) => tried.get(`${template}${o.path}`) || 0));
+      const m = gen.pick(options.filter((o) => (tried.get(`${template}${o.path}`) || 0) === least));
+      tried.set(`${template}${m.path}`, least + 1);
+      if (contract.validator(m.param.schema)(m.value)) {
+        ++tally.invalidSkipped;
+        continue;
+      }
+      ++tally.invalid;
+      const bad = text({...values, [m.param.name]: m.value});
+      const rb = await check(template, item.get, undefined, `${template}?${bad}`, `?${bad}`);
+      if (rb.status >= 200 && rb.status <= 299)
+        violations.push(`${template}: accepted (${rb.status}) a query the document refuses (${m.path}): ?${bad}`);
     }
   }
   console.log(`${tried.size} distinct mutations (field and kind)`);
