@@ -168,6 +168,15 @@ TEST_F(Http, ModelsListShowAndVersions) {
   EXPECT_GT(versions["versions"][0]["size_bytes"].get<int>(), 1000);
   EXPECT_EQ(getJson("/v1/models/nope", 404)["error"]["code"], "unknown_model");
   EXPECT_EQ(getJson("/v1/models/nope/versions", 404)["error"]["field"], "name");
+  // A model that exists without the version asked for: unknown_version, wherever it is named.
+  EXPECT_EQ(getJson("/v1/models/fixture?version=99", 404)["error"]["code"], "unknown_version");
+  json plan = t::scenarioOneBody("cmpc", "v99");
+  plan["model"] = "fixture@99";
+  const json refused = postJson("/v1/plan", plan, 404)["error"];
+  EXPECT_EQ(refused["code"], "unknown_version");
+  EXPECT_EQ(refused["field"], "model");
+  plan["model"] = "nope@1";
+  EXPECT_EQ(postJson("/v1/plan", plan, 404)["error"]["code"], "unknown_model");
 }
 
 TEST_F(Http, TrainingJobPublishesAndActivatesANewVersion) {
@@ -234,9 +243,11 @@ TEST_F(Http, MetricsSpeakPrometheusText) {
        {"drcmpc_http_requests_total{route=\"/v1/plan\",method=\"POST\",status=\"200\"} 1",
         "drcmpc_http_requests_total{route=\"unmatched\",method=\"GET\",status=\"404\"} 1",
         "drcmpc_plan_responses_total{source=\"http\",planner=\"nmpc\",status=\"",
-        "drcmpc_solve_ms_count{planner=\"nmpc\"} 1",
-        "drcmpc_solve_ms_bucket{planner=\"nmpc\",le=\"+Inf\"} 1", "drcmpc_queue_depth 0",
-        "drcmpc_model_active_version{model=\"fixture\"} 1", "# TYPE drcmpc_solve_ms histogram"})
+        "drcmpc_solve_seconds_count{planner=\"nmpc\"} 1",
+        "drcmpc_solve_seconds_bucket{planner=\"nmpc\",le=\"+Inf\"} 1",
+        "drcmpc_solve_seconds_bucket{planner=\"nmpc\",le=\"2\"} 1", "drcmpc_queue_depth 0",
+        "drcmpc_model_active_version{model=\"fixture\"} 1",
+        "# TYPE drcmpc_solve_seconds histogram"})
     EXPECT_NE(r.body.find(line), std::string::npos) << line;
 }
 
