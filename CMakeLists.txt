@@ -30,6 +30,7 @@ add_subdirectory(io)       # JSON edges: model files, requests, responses
 add_subdirectory(trainer)  # model fixture / training
 add_subdirectory(study)    # Monte Carlo study, MMD table, claims, report
 add_subdirectory(cli)      # the `drcmpc` command
+add_subdirectory(python)   # the Python module `drcmpc` (pybind11), docs/python.md
 include(cmake/install.cmake)  # cmake --install: drcmpc::core, drcmpc::io, find_package(drcmpc)
 if(DRCMPC_BUILD_SERVICE)
   find_package(Threads REQUIRED)

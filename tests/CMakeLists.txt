@@ -1,6 +1,7 @@
 add_subdirectory(unit)
 add_subdirectory(study)
 add_subdirectory(install)  # cmake --install, then examples/embed/ built against the prefix
+add_subdirectory(python)   # pytest over the Python module, its install and the worked example
 add_subdirectory(ros2)     # ros2/drcmpc_msgs/ against idl/drcmpc.idl
 if(DRCMPC_BUILD_SERVICE)
   add_subdirectory(service)
