@@ -57,24 +57,28 @@ def main():
         print(f"{kind:8} {e.distance.min():16.3f} {str(e.summary['violation']):>9} "
               f"{np.median(e.solve_ms):17.1f}")
 
-    # 3. The figure: paths (top) and distance over time (bottom).
+    # 3. The figure: paths (top) and distance over time (bottom), over the first 3 s: the pass
+    # (afterwards the ego drives away in the other lane).
+    shown = min(30, episodes["nmpc"].steps)
     fig, (paths, dist) = plt.subplots(2, 1, figsize=(8, 6), constrained_layout=True)
     colors = {"nmpc": "tab:red", "drcmpc": "tab:blue"}
     for kind, e in episodes.items():
-        x = e.states  # (K+1, agents, 4)
+        x = e.states[: shown + 1]  # (K+1, agents, 4)
         paths.plot(x[:, 0, 0], x[:, 0, 1], color=colors[kind], label=f"ego, {kind.upper()}")
         paths.plot(x[:, 1, 0], x[:, 1, 1], color=colors[kind], linestyle="--",
                    label=f"obstacle (against {kind.upper()})")
-        t = np.arange(e.steps + 1) * e.dt
-        dist.plot(t, e.distance[:, 0], color=colors[kind], label=kind.upper())
+        t = np.arange(shown + 1) * e.dt
+        dist.plot(t, e.distance[: shown + 1, 0], color=colors[kind],
+                  label=f"{kind.upper()} (min {e.distance.min():.3f} m)")
     paths.set_xlabel("px [m]")
     paths.set_ylabel("py [m]")
-    paths.set_title("Scenario I, adversarial obstacle: paths")
-    paths.legend(fontsize=8, ncol=2)
+    paths.set_title(f"Scenario I, adversarial obstacle: paths over the first {shown * 0.1:.0f} s")
+    paths.legend(fontsize=8, ncol=2, loc="lower right")
     dist.axhline(threshold, color="black", linewidth=0.8, linestyle=":",
                  label=f"sqrt(d_safe) = {threshold:.3f} m")
     dist.set_xlabel("t [s]")
     dist.set_ylabel("distance to obstacle [m]")
+    dist.set_ylim(0.0, None)
     dist.set_title("distance over time")
     dist.legend(fontsize=8)
     fig.savefig(args.out, dpi=100, metadata={"Software": None})

@@ -67,7 +67,8 @@ class Study:
     def __init__(self, directory: pathlib.Path) -> None:
         self.directory = directory
         manifest = directory / "study.json"
-        #: The manifest (the configuration with scenarios inline), or None when absent.
+        #: The manifest (format, "study": the configuration with scenarios inline, the models),
+        #: or None when absent.
         self.manifest: Optional[Dict[str, Any]] = _read_json(manifest) if manifest.exists() else None
         summary_json = directory / "summary.json"
         summary_csv = directory / "summary.csv"

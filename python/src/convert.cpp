@@ -82,12 +82,12 @@ py::object toPython(const nlohmann::json& j) {
     case nlohmann::json::value_t::array: {
       py::list out;
       for (const auto& v : j) out.append(toPython(v));
-      return std::move(out);
+      return out;
     }
     case nlohmann::json::value_t::object: {
       py::dict out;
       for (auto it = j.begin(); it != j.end(); ++it) out[py::str(it.key())] = toPython(it.value());
-      return std::move(out);
+      return out;
     }
     case nlohmann::json::value_t::binary:
       break;

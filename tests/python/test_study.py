@@ -41,7 +41,7 @@ def test_load_a_study(tiny_study):
     s = drcmpc.study.load(tiny_study)
     summary = json.loads((tiny_study / "summary.json").read_text())
     assert s.rows == summary["rows"] and len(s.rows) == 2
-    assert s.manifest is not None and s.manifest["name"] == "python-test"
+    assert s.manifest is not None and s.manifest["study"]["name"] == "python-test"
     assert sorted(s.runs) == sorted(s.keys)
     key = s.keys[0]
     assert s.row(key)["planner"] == "nmpc"
