@@ -6,7 +6,9 @@
 
 1. Call overhead of Planner.plan() over the C++ plan() it wraps, warm NMPC (a receding-horizon
    sequence: each solve warm-starts from the previous plan), median over --plans calls: the
-   wall time of the Python call minus the response's solve_ms (the C++ plan()'s own wall time).
+   wall time of the Python call minus the wall time of the C++ Planner::plan() call inside it
+   (timed by the binding around that call, PlanResponse._plan_call_ms; solve_ms, plan()'s own
+   clock, leaves out the response's copy on return).
    The overhead is converting the request (dict or numpy keywords -> JSON -> PlanRequest, the
    reader the CLI uses), the lock, releasing and retaking the GIL, and wrapping the response.
    Reading arrays is timed apart: states/controls are views, the per-obstacle arrays copies.
@@ -64,8 +66,8 @@ def warm_nmpc_overhead(plans, form):
             wall = time.perf_counter() - t0
         if k % 50 != 0:  # warm solves only
             assert r.warm_started, k
-            overheads.append(wall - 1e-3 * r.solve_ms)
-            solves.append(1e-3 * r.solve_ms)
+            overheads.append(wall - 1e-3 * r._plan_call_ms)
+            solves.append(1e-3 * r._plan_call_ms)
         ego = r.states[1].copy()
         u = r.controls[0].copy()
         obstacle[0, 0] += 0.1
@@ -119,17 +121,22 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--drcmpc", default=os.path.join(REPO, "build", "bin", "drcmpc"))
     ap.add_argument("--plans", type=int, default=300)
+    ap.add_argument("--rounds", type=int, default=5,
+                    help="rounds of --plans calls per form (the machine's load varies)")
     ap.add_argument("--episodes", type=int, default=3)
     args = ap.parse_args()
     print(f"drcmpc {drcmpc.__version__}, {os.cpu_count()} cores; at start: {loadavg()}")
     print()
-    print("| warm NMPC, 1 obstacle | median C++ plan() | median Python overhead |")
-    print("|---|---|---|")
+    print(f"| warm NMPC, 1 obstacle, {args.plans} plans a round | median C++ plan() call | "
+          f"median Python overhead, per round | lowest round |")
+    print("|---|---|---|---|")
     for form in ("dict", "keywords"):
-        overhead, solve = warm_nmpc_overhead(args.plans, form)
+        rounds = [warm_nmpc_overhead(args.plans, form) for _ in range(args.rounds)]
         label = "request dict" if form == "dict" else "numpy keywords"
-        print(f"| {label} ({args.plans} plans) | {1e3 * solve:.3f} ms | "
-              f"{1e6 * overhead:.1f} us |")
+        calls = statistics.median(s for _, s in rounds)
+        per_round = ", ".join(f"{1e6 * o:.1f}" for o, _ in rounds)
+        print(f"| {label} | {1e3 * calls:.3f} ms | {per_round} us | "
+              f"{1e6 * min(o for o, _ in rounds):.1f} us |")
     print()
     print("| reading a 2-obstacle DRCMPC response | median |")
     print("|---|---|")

@@ -1,5 +1,7 @@
 #include "python/src/convert.h"
 
+#include <pybind11/numpy.h>
+
 #include <cmath>
 
 #include "io/json_field_error.h"
@@ -23,6 +25,21 @@ bool isNumpyArray(const py::handle& obj) {
   static const py::handle ndarray =
       py::object(py::module_::import("numpy").attr("ndarray")).release();
   return py::isinstance(obj, ndarray);
+}
+
+// A float array's values read straight from its buffer (shape kept as nested arrays): the
+// numpy keyword form of a request skips building Python lists.
+nlohmann::json floatArrayJson(const double* data, const py::ssize_t* shape, py::ssize_t ndim) {
+  nlohmann::json out = nlohmann::json::array();
+  if (ndim == 1) {
+    for (py::ssize_t k = 0; k < shape[0]; ++k) out.push_back(data[k]);
+    return out;
+  }
+  py::ssize_t inner = 1;
+  for (py::ssize_t d = 1; d < ndim; ++d) inner *= shape[d];
+  for (py::ssize_t k = 0; k < shape[0]; ++k)
+    out.push_back(floatArrayJson(data + k * inner, shape + 1, ndim - 1));
+  return out;
 }
 
 }  // namespace
@@ -55,6 +72,13 @@ nlohmann::json toJsonValue(const py::handle& obj, const std::string& field) {
     size_t k = 0;
     for (auto item : obj) out.push_back(toJsonValue(item, field + "[" + std::to_string(k++) + "]"));
     return out;
+  }
+  if (isNumpyArray(obj)) {
+    const auto a = py::reinterpret_borrow<py::array>(obj);
+    if (a.dtype().kind() == 'f' && a.ndim() >= 1) {
+      const auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+      return floatArrayJson(d.data(), d.shape(), d.ndim());
+    }
   }
   if (isNumpyArray(obj) || isNumpyGeneric(obj)) return toJsonValue(obj.attr("tolist")(), field);
   throw FieldError(field.empty() ? "request" : field,

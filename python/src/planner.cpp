@@ -2,6 +2,8 @@
 
 #include <pybind11/stl.h>
 
+#include <chrono>
+
 #include "io/plan_json.h"
 #include "io/planner_config_json.h"
 #include "python/src/convert.h"
@@ -131,12 +133,16 @@ py::object plan(PyPlanner& p, const py::object& request, const py::kwargs& kw) {
   }
   const PlanRequest req = planRequestFromJson(j);
   PlanResponse resp;
+  double call_ms = 0.0;
   {
     SolveSection section;
+    const auto t0 = std::chrono::steady_clock::now();
     resp = p.planner->plan(req);
+    call_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   }
   if (resp.status == PlanStatus::Invalid) raiseFieldErrorMessage(resp.field, resp.message);
-  return wrapResponse(std::move(resp));
+  return wrapResponse(std::move(resp), call_ms);
 }
 
 }  // namespace

@@ -21,6 +21,7 @@ namespace {
 
 struct Response {
   PlanResponse r;
+  double plan_call_ms;
 };
 
 // A read-only (rows x cols) view of `rows` fixed-size vectors of `cols` doubles, kept alive by
@@ -67,7 +68,9 @@ py::array_t<double> predictions(const PlanResponse& r) {
 
 }  // namespace
 
-py::object wrapResponse(PlanResponse&& response) { return py::cast(Response{std::move(response)}); }
+py::object wrapResponse(PlanResponse&& response, double plan_call_ms) {
+  return py::cast(Response{std::move(response), plan_call_ms});
+}
 
 void bindResponse(py::module_& m) {
   py::class_<Response>(m, "PlanResponse", R"(The planner's answer to one request (docs/api.md).
@@ -151,6 +154,10 @@ the per-obstacle arrays are copied when read.)")
       .def_property_readonly(
           "max_slack", [](const Response& s) { return s.r.max_slack; },
           "solved_soft: the largest L1 slack of a softened safety row [m^2].")
+      .def_property_readonly(
+          "_plan_call_ms", [](const Response& s) { return s.plan_call_ms; },
+          "Wall time of the whole C++ Planner::plan() call [ms] (solve_ms and the copying "
+          "around it), for measuring the binding's overhead; NaN for an episode's responses.")
       .def_property_readonly(
           "solver_status", [](const Response& s) { return s.r.solver_status; },
           "The last Ipopt attempt's status.")

@@ -12,6 +12,8 @@ namespace py = pybind11;
 
 void bindResponse(py::module_& m);
 // The response as a Python drcmpc.PlanResponse (owns it; arrays view or copy out of it).
-py::object wrapResponse(PlanResponse&& response);
+// plan_call_ms: the wall time of the C++ Planner::plan() call that made it, as the binding timed
+// it (bench/python_bench.py subtracts it from the Python call's); NaN when not planned here.
+py::object wrapResponse(PlanResponse&& response, double plan_call_ms);
 
 }  // namespace drcmpc::python

@@ -231,7 +231,8 @@ scenario order). Arrays are float64 copies made when read.)")
       .def(
           "response",
           [](const PyEpisode& s, long long k) {
-            return wrapResponse(PlanResponse(stepAt(*s.e, k).response));
+            return wrapResponse(PlanResponse(stepAt(*s.e, k).response),
+                                std::numeric_limits<double>::quiet_NaN());
           },
           py::arg("k"), "The ego's PlanResponse at step k.")
       .def(
