@@ -26,6 +26,13 @@ py::array_t<double> perStep(const CkmeModel& m, F value) {
   return out;
 }
 
+// Step i (1-based) of the model; FieldError "i" outside 1..N.
+const CkmeStepData& stepOf(const CkmeModel& m, int i) {
+  if (i < 1 || i > static_cast<int>(m.steps.size()))
+    raiseFieldError("i", "must be a step in 1.." + std::to_string(m.steps.size()));
+  return m.steps[static_cast<size_t>(i - 1)];
+}
+
 // A version number from Python: None (the active one) or an int >= 1.
 std::optional<int> versionArgument(const std::optional<int>& v) {
   if (v && *v < 1) raiseFieldError("version", "must be >= 1, got " + std::to_string(*v));
@@ -121,20 +128,10 @@ fixture_model(). Arrays are float64; N is the horizon, N_s the samples per step.
           },
           "(N,) the calibrated MMD radius per step (NaN where the model has none).")
       .def(
-          "contexts",
-          [](const Model& s, int i) -> Eigen::MatrixXd {
-            if (i < 1 || i > static_cast<int>(s.m->steps.size()))
-              raiseFieldError("i", "must be a step in 1.." + std::to_string(s.m->steps.size()));
-            return s.m->steps[static_cast<size_t>(i - 1)].Z;
-          },
+          "contexts", [](const Model& s, int i) -> Eigen::MatrixXd { return stepOf(*s.m, i).Z; },
           py::arg("i"), "(N_s, dim z_i) the contexts of step i (1-based), a copy.")
       .def(
-          "outputs",
-          [](const Model& s, int i) -> Eigen::MatrixXd {
-            if (i < 1 || i > static_cast<int>(s.m->steps.size()))
-              raiseFieldError("i", "must be a step in 1.." + std::to_string(s.m->steps.size()));
-            return s.m->steps[static_cast<size_t>(i - 1)].P;
-          },
+          "outputs", [](const Model& s, int i) -> Eigen::MatrixXd { return stepOf(*s.m, i).P; },
           py::arg("i"), "(N_s, 2) [m] the outputs of step i (1-based), a copy.")
       .def("__repr__", [](const Model& s) {
         return "<drcmpc.Model '" + s.m->name + "' version " + std::to_string(s.m->version) +

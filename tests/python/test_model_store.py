@@ -140,3 +140,12 @@ def test_reading_a_store_while_another_process_publishes(tmp_path):
     assert reads > 5 and len(seen) > 1, (reads, seen)
     # Every version published is whole and loads with its own seed's content.
     assert store.load("live", 5).to_dict()["steps"] == drcmpc.fixture_model(seed=103).to_dict()["steps"]
+
+
+def test_saving_into_a_missing_directory_is_an_error_naming_the_file(model, tmp_path):
+    target = tmp_path / "no" / "such" / "dir" / "m.json"
+    with pytest.raises(Exception) as e:
+        model.save(target)
+    assert "m.json" in str(e.value) and not target.exists()
+    with pytest.raises(TypeError):
+        model.save(3)
