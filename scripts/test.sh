@@ -28,7 +28,7 @@ echo "=== build"
 bash scripts/build.sh
 
 echo "=== format check (clang-format --dry-run --Werror)"
-source_dirs=(core io cli trainer study tests bench service clients wire tuning)
+source_dirs=(core io cli trainer study tests bench service clients wire tuning python)
 if git rev-parse --is-inside-work-tree >/dev/null 2>&1; then
   # Tracked files plus untracked files that are not ignored.
   mapfile -t candidates < <(git ls-files --cached --others --exclude-standard -- "${source_dirs[@]}")
