@@ -168,7 +168,7 @@ version; publishers serialise on a file lock.)")
            py::arg("root"), "Opens (creating if missing) the store at root.")
       .def_property_readonly("root", [](const ModelStore& s) { return s.root().string(); })
       .def("names", &ModelStore::names, "The models with at least one version, sorted.")
-      .def("has", &ModelStore::has, py::arg("name"))
+      .def("has", &ModelStore::has, py::arg("name"), "Whether name has at least one version.")
       .def(
           "versions",
           [](const ModelStore& s, const std::string& name) {

@@ -11,6 +11,7 @@ set(drcmpc_python_tests
   test_train
   test_study
   test_install
+  test_stubs
   test_worked_example)
 foreach(t ${drcmpc_python_tests})
   add_test(NAME python.${t}
