@@ -103,7 +103,9 @@ PyPlanner makePyPlanner(const std::string& kind_name, const py::object& config,
                                  "' needs a CKME model (a Model or a model file)");
   std::shared_ptr<const FittedCkme> fitted;
   {
-    py::gil_scoped_release release;  // factorising the model's operators takes a while
+    // Factorising the model's operators takes a while, and the solver is set up: both with the
+    // GIL released and beside no other solve.
+    SolveSection section;
     if (p.model) fitted = std::make_shared<const FittedCkme>(*p.model, p.config.features);
     p.planner = makePlanner(p.kind, p.config, fitted);
   }
@@ -146,6 +148,17 @@ py::object plan(PyPlanner& p, const py::object& request, const py::kwargs& kw) {
 }
 
 }  // namespace
+
+PyPlanner::~PyPlanner() {
+  if (!planner) return;  // moved from
+  if (PyGILState_Check()) {
+    SolveSection section;
+    planner.reset();
+  } else {
+    std::lock_guard<std::mutex> lock(solveMutex());
+    planner.reset();
+  }
+}
 
 PlannerConfig configArgument(const py::handle& obj) {
   if (obj.is_none()) return PlannerConfig{};

@@ -25,6 +25,12 @@ struct PyPlanner {
   PlannerConfig config;
   std::shared_ptr<const CkmeModel> model;  // null for NMPC without one
   std::unique_ptr<Planner> planner;
+
+  PyPlanner() = default;
+  PyPlanner(PyPlanner&&) = default;
+  // Tearing the solver down ends its MUMPS instance: under the solve lock, never beside another
+  // thread's solve (python/src/solve_lock.h).
+  ~PyPlanner();
 };
 
 void bindPlanner(py::module_& m);

@@ -100,3 +100,15 @@ def test_the_gil_is_released_while_solving(model):
     # Holding the GIL for the whole solve would let the counter tick at most once or twice.
     assert r.solve_ms > 10.0, r.solve_ms
     assert during >= 5, (during, r.solve_ms)
+
+
+def test_planners_made_and_dropped_while_others_solve(model):
+    """Building a planner sets its solver up and dropping it ends its MUMPS instance: both under
+    the same lock as the solves of the other threads."""
+    def work(i):
+        for k in range(6):
+            kind = ("nmpc", "cmpc", "drcmpc")[(i + k) % 3]
+            r = drcmpc.Planner(kind, model=model).plan(snapshot_request(kind, 1 + k % 3))
+            assert r.status in ("solved", "solved_soft"), (kind, r.status)
+
+    _run_threads(work, 4)
