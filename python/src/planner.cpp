@@ -128,10 +128,8 @@ py::object plan(PyPlanner& p, const py::object& request, const py::kwargs& kw) {
     if (it == j.end() || it->is_null())
       j["planner"] = kind;
     else if (it->is_string() && *it != kind)
-      raiseFieldError("planner", "this is a '" + std::string(kind) +
-                                     "' Planner; the request asks "
-                                     "for '" +
-                                     it->get<std::string>() + "'");
+      raiseFieldError("planner", "this is a '" + std::string(kind) + "' Planner; the request " +
+                                     "asks for '" + it->get<std::string>() + "'");
   }
   const PlanRequest req = planRequestFromJson(j);
   PlanResponse resp;

@@ -51,6 +51,8 @@ PyEpisode simulate(const py::object& scenario, const py::object& planner,
     base_config = p.config;
     ckme = p.model;
   } else {
+    if (!PyUnicode_Check(planner.ptr()))
+      throw py::type_error("simulate(): planner must be a planner name or a Planner");
     const std::string name = planner.cast<std::string>();
     if (name == "non_reactive") {
       ego.non_reactive = true;

@@ -105,3 +105,5 @@ def test_simulate_bad_input(source_dir, tmp_path):
         drcmpc.simulate(scenario, "drcmpc", steps=2)
     with pytest.raises(TypeError):
         drcmpc.simulate(scenario, drcmpc.Planner("nmpc"), config={})
+    with pytest.raises(TypeError):
+        drcmpc.simulate(scenario, 3)
