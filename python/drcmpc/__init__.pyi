@@ -89,6 +89,9 @@ class Model:
     @property
     def epsilon(self) -> FloatArray:
         """(N,) calibrated MMD radius per step, NaN where none."""
+    @property
+    def steps(self) -> List[Dict[str, Any]]:
+        """Per step: i, Z (N_s, dim z_i), P (N_s, 2), input/output_length_scale, epsilon."""
     def contexts(self, i: int) -> FloatArray:
         """(N_s, dim z_i) contexts of step i (1-based)."""
     def outputs(self, i: int) -> FloatArray:

@@ -127,6 +127,25 @@ fixture_model(). Arrays are float64; N is the horizon, N_s the samples per step.
             });
           },
           "(N,) the calibrated MMD radius per step (NaN where the model has none).")
+      .def_property_readonly(
+          "steps",
+          [](const Model& s) {
+            py::list out;
+            for (const CkmeStepData& d : s.m->steps) {
+              py::dict step;
+              step["i"] = d.i;
+              step["Z"] = py::cast(d.Z);
+              step["P"] = py::cast(d.P);
+              step["input_length_scale"] = d.input_length_scale;
+              step["output_length_scale"] = d.output_length_scale;
+              step["epsilon"] = d.epsilon ? py::object(py::float_(*d.epsilon)) : py::none();
+              out.append(step);
+            }
+            return out;
+          },
+          "Per step i = 1..N a dict: i, Z (N_s, dim z_i) contexts, P (N_s, 2) [m] outputs, "
+          "input_length_scale, output_length_scale [m], epsilon (None when not calibrated); "
+          "the arrays are copies.")
       .def(
           "contexts", [](const Model& s, int i) -> Eigen::MatrixXd { return stepOf(*s.m, i).Z; },
           py::arg("i"), "(N_s, dim z_i) the contexts of step i (1-based), a copy.")

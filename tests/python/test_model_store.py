@@ -36,6 +36,12 @@ def test_model_arrays(model):
         assert p.shape == (8, 2)
         d = model.to_dict()["steps"][i - 1]
         assert np.array_equal(z, np.array(d["Z"])) and np.array_equal(p, np.array(d["P"]))
+    steps = model.steps
+    assert [s["i"] for s in steps] == list(range(1, n + 1))
+    for i, s in enumerate(steps, start=1):
+        assert s["Z"].dtype == np.float64 and s["Z"].shape == (8, 2 * (i + 1))
+        assert np.array_equal(s["P"], model.outputs(i)) and s["epsilon"] == model.epsilon[i - 1]
+        assert s["input_length_scale"] == model.input_length_scales[i - 1]
     for bad in (0, n + 1):
         with pytest.raises(drcmpc.FieldError):
             model.contexts(bad)

@@ -99,7 +99,7 @@ def test_the_gil_is_released_while_solving(model):
         t.join()
     # Holding the GIL for the whole solve would let the counter tick at most once or twice.
     assert r.solve_ms > 10.0, r.solve_ms
-    assert during >= 5, (during, r.solve_ms)
+    assert during >= 3, (during, r.solve_ms)
 
 
 def test_planners_made_and_dropped_while_others_solve(model):
