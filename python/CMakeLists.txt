@@ -49,6 +49,9 @@ endforeach()
 set(DRCMPC_PYTHON_INSTALL_DIR
     "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
     CACHE STRING "Where `cmake --install` puts the drcmpc Python package, relative to the prefix")
-install(TARGETS drcmpc_python LIBRARY DESTINATION ${DRCMPC_PYTHON_INSTALL_DIR}/drcmpc)
+# COMPONENT python: `cmake --install build --component python` installs the package alone.
+install(TARGETS drcmpc_python LIBRARY DESTINATION ${DRCMPC_PYTHON_INSTALL_DIR}/drcmpc
+        COMPONENT python)
 list(TRANSFORM drcmpc_python_files PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/drcmpc/)
-install(FILES ${drcmpc_python_files} DESTINATION ${DRCMPC_PYTHON_INSTALL_DIR}/drcmpc)
+install(FILES ${drcmpc_python_files} DESTINATION ${DRCMPC_PYTHON_INSTALL_DIR}/drcmpc
+        COMPONENT python)

@@ -68,3 +68,16 @@ def test_a_fresh_interpreter_imports_it_from_the_prefix_and_plans(prefix, drcmpc
                           capture_output=True, text=True, env=_env(_site(prefix)), cwd=tmp_path)
     assert done.returncode == 1 and "no-such-model.json" in done.stderr, done.stderr
     assert "Error" in done.stderr and "Segmentation" not in done.stderr
+
+
+def test_the_python_component_installs_the_package_alone(build_dir, tmp_path):
+    prefix = tmp_path / "prefix"
+    done = subprocess.run(["cmake", "--install", str(build_dir), "--prefix", str(prefix),
+                           "--component", "python"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
+    installed = sorted(str(p.relative_to(prefix)) for p in prefix.rglob("*") if p.is_file())
+    package = _site(prefix).relative_to(prefix) / "drcmpc"
+    assert installed and all(pathlib.Path(f).parent == package for f in installed), installed
+    done = subprocess.run([sys.executable, "-c", "import drcmpc; print(drcmpc.__file__)"],
+                          capture_output=True, text=True, env=_env(_site(prefix)), cwd=tmp_path)
+    assert done.returncode == 0 and str(prefix) in done.stdout, done.stdout + done.stderr
