@@ -126,6 +126,10 @@ class PlanResponse:
     @property
     def message(self) -> str: ...
     @property
+    def fallback_cause(self) -> Optional[str]:
+        """Status 'fallback': why it braked ('not_converged', 'check_rejected', 'internal_error',
+        'worker_lost' or 'deadline'); None otherwise."""
+    @property
     def planner(self) -> str: ...
     @property
     def model_name(self) -> str: ...

@@ -90,6 +90,14 @@ the per-obstacle arrays are copied when read.)")
           "message", [](const Response& s) { return s.r.message; },
           "What happened, when not simply solved.")
       .def_property_readonly(
+          "fallback_cause",
+          [](const Response& s) -> py::object {
+            if (s.r.fallback_cause == FallbackCause::None) return py::none();
+            return py::str(toString(s.r.fallback_cause));
+          },
+          "Status 'fallback': why it braked ('not_converged', 'check_rejected', "
+          "'internal_error', 'worker_lost' or 'deadline'); None otherwise.")
+      .def_property_readonly(
           "planner", [](const Response& s) { return s.r.planner; }, "'nmpc', 'cmpc' or 'drcmpc'.")
       .def_property_readonly(
           "model_name", [](const Response& s) { return s.r.model_name; },
