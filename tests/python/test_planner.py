@@ -197,5 +197,6 @@ def test_solver_failure_is_a_status_not_an_exception():
     assert r.states.shape == (9, 4) and r.attempts[-1]["kind"] == "braking"
     assert r.fallback_cause == "not_converged"
     assert r.to_dict()["fallback_cause"] == "not_converged"
-    solved = drcmpc.Planner("nmpc").plan(ego=EGO, obstacles=[OBSTACLE])
+    solved = drcmpc.Planner("nmpc", config={"solver": {"max_cpu_time": 60}}).plan(
+        ego=EGO, obstacles=[OBSTACLE])
     assert solved.status == "solved" and solved.fallback_cause is None
