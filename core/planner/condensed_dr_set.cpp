@@ -24,8 +24,8 @@ class CondensedDrSet final : public DrSafetySetOver<DrCondensedConstraint> {
     // The cells of each step lie around the point of the reachable box nearest to the start
     // point's planned position: fixed during a solve (the rows' features stay constant), and
     // around where the plan will be, as a start is a shifted previous plan or a rollout.
-    const std::vector<PositionBox> boxes = reachableBoxes(
-        obstacle.state, config_.obstacle_limits, config_.model.dt, layout_.horizon);
+    const std::vector<PositionBox> boxes =
+        reachableBoxes(obstacle.state, config_.obstacle_limits, config_.model.dt, layout_.horizon);
     std::vector<std::vector<SupportCell>> cells(static_cast<size_t>(layout_.horizon));
     for (int i = 1; i <= layout_.horizon; ++i)
       cells[static_cast<size_t>(i - 1)] =

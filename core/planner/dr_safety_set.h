@@ -36,8 +36,8 @@ class DrSafetySetOver : public SafetySetOver<Rows> {
     }
   }
 
-  void report(const Eigen::VectorXd& x, const SafetyParameters& p,
-              const Eigen::VectorXd& effective, PlanResponse& out) override {
+  void report(const Eigen::VectorXd& x, const SafetyParameters& p, const Eigen::VectorXd& effective,
+              PlanResponse& out) override {
     const FittedCkme& ckme = predictor_.ckme();
     std::vector<double> bounds;
     for (int i = 1; i <= layout_.horizon; ++i) {

@@ -38,9 +38,9 @@ const char* toString(FallbackCause c) {
 }
 
 FallbackCause fallbackCauseFromName(const std::string& n) {
-  for (FallbackCause c : {FallbackCause::None, FallbackCause::NotConverged,
-                          FallbackCause::CheckRejected, FallbackCause::InternalError,
-                          FallbackCause::WorkerLost, FallbackCause::Deadline})
+  for (FallbackCause c :
+       {FallbackCause::None, FallbackCause::NotConverged, FallbackCause::CheckRejected,
+        FallbackCause::InternalError, FallbackCause::WorkerLost, FallbackCause::Deadline})
     if (n == toString(c)) return c;
   throw std::invalid_argument("unknown fallback cause '" + n +
                               "' (expected not_converged, check_rejected, internal_error, "

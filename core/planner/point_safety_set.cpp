@@ -16,9 +16,7 @@ class PointSafetySet final : public SafetySetOver<SafetyConstraint> {
         obstacle_(obstacle),
         predictor_(predictor) {}
 
-  void setParameters(const SafetyParameters& p) override {
-    rows_.setSquaredSafeDistance(p.d_safe);
-  }
+  void setParameters(const SafetyParameters& p) override { rows_.setSquaredSafeDistance(p.d_safe); }
   int slackRow(int i) const override { return i - 1; }
   void rowSuccessors(int offset, std::vector<int>& successor) const override {
     for (int r = 0; r < layout_.horizon - 1; ++r)

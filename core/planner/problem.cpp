@@ -154,8 +154,7 @@ SafetyParameters PlannerProblems::safetyParameters(const Situation& s,
   return sp;
 }
 
-void PlannerProblems::setParameters(Problem& p, const Situation& s,
-                                    const Eigen::MatrixXd& radius) {
+void PlannerProblems::setParameters(Problem& p, const Situation& s, const Eigen::MatrixXd& radius) {
   const PlanRequest& r = s.request;
   // px's target is irrelevant with the ego's default weights (0 on px); a goal sets both.
   const double x_target = r.goal ? (*r.goal)[0] : r.ego[kPx];
@@ -176,9 +175,7 @@ void PlannerProblems::setParameters(Problem& p, const Situation& s,
     p.safety[o]->setParameters(safetyParameters(s, radius, static_cast<int>(o)));
 }
 
-bool PlannerProblems::startPoint(Problem& p, const Situation& s, Instance& inst,
-                                 bool allow_warm) {
-  (void)inst;
+bool PlannerProblems::startPoint(Problem& p, const Situation& s, bool allow_warm) {
   const PlanRequest& r = s.request;
   const OcpLayout& L = p.layout;
   const int N = L.horizon;
@@ -199,8 +196,7 @@ bool PlannerProblems::startPoint(Problem& p, const Situation& s, Instance& inst,
     start.x.segment<4>(L.x(N, 0)) = config_.model.step(xN, start.x.segment<2>(L.u(N - 1, 0)))
                                         .cwiseMax(config_.state_bounds.lo)
                                         .cwiseMin(config_.state_bounds.hi);
-    for (size_t o = 0; o < p.safety.size(); ++o)
-      p.safety[o]->prepareStart(start.x, r.obstacles[o]);
+    for (size_t o = 0; o < p.safety.size(); ++o) p.safety[o]->prepareStart(start.x, r.obstacles[o]);
     return true;
   }
   start.x.setZero(L.size());

@@ -97,15 +97,15 @@ class PlannerProblems {
   // The request's parameters, with `radius` the MMD radius per obstacle (row) and step.
   void setParameters(Problem& p, const Situation& s, const Eigen::MatrixXd& radius);
   // Fills p.point with a start; returns whether it is a warm start.
-  bool startPoint(Problem& p, const Situation& s, Instance& inst, bool allow_warm);
+  bool startPoint(Problem& p, const Situation& s, bool allow_warm);
   // Per obstacle and step: the MMD distance from the CKME embedding at p's point's plan to the
   // nearest distribution (core/risk/simplex_distance.h); 0 for sets without a ball.
   Eigen::MatrixXd distanceToDistributions(const Problem& p) const;
   // The plan at p's solution: controls, states (x(0) = the request's), predictions, cost, largest
   // slack, and what each safety set reports (DRCMPC: the exact certified bound per obstacle and
   // step at `radius`).
-  void fillPlan(Problem& p, const Instance& inst, const Situation& s,
-                const Eigen::MatrixXd& radius, PlanResponse& out);
+  void fillPlan(Problem& p, const Instance& inst, const Situation& s, const Eigen::MatrixXd& radius,
+                PlanResponse& out);
   // The plan check's rules for p's solution: the hard problem's (slacks ignored) or the soft's.
   PlanRules rules(const Problem& p, const Situation& s, bool hard) const;
 

@@ -91,7 +91,7 @@ SolveSummary SolveLadder::widenAtSolution(Problem& p, const SolveSummary& solved
   if (s.usable()) return s;
   // From the old solution at mu_init_warm the widened constraint starts violated and the
   // barrier cannot recover; a cold start at the widened radii usually can.
-  problems_.startPoint(p, s_, *inst_, false);
+  problems_.startPoint(p, s_, false);
   warm = false;
   return attempt(cold_kind, p, false);
 }
@@ -108,7 +108,7 @@ bool SolveLadder::climb(Rung rung) {
   const bool can_retry_warm = hard && dr_cold && p.remembers();
   PrimalDual previous;
   if (can_retry_warm) previous = p.point;
-  bool warm = problems_.startPoint(p, s_, *inst_, !dr_cold);
+  bool warm = problems_.startPoint(p, s_, !dr_cold);
   // Each problem starts elsewhere (the soft one perhaps first, after a softened plan).
   if (widen_) widenAtStart(p);
   const bool with_multipliers =
@@ -116,7 +116,7 @@ bool SolveLadder::climb(Rung rung) {
   SolveSummary s = attempt(warm ? names.warm : names.cold, p, with_multipliers);
   if (can_retry_warm && !s.usable()) {
     p.point = std::move(previous);
-    if (problems_.startPoint(p, s_, *inst_, true)) {
+    if (problems_.startPoint(p, s_, true)) {
       warm = true;
       s = attempt(AttemptKind::WarmRetry, p, true);
     }
@@ -158,8 +158,8 @@ bool SolveLadder::accept(Rung rung, Problem& p) {
   // A soft solution whose slacks are all zero (to the constraint tolerance) satisfies the
   // hard constraints: with an exact penalty it is a solution of the hard problem, reached
   // through the better-conditioned elastic formulation. The hard problem's check confirms it.
-  const bool hard_holds = out_.max_slack <= tolerance &&
-                          verifyPlan(out_, problems_.rules(p, s_, /*hard=*/true)).passed;
+  const bool hard_holds =
+      out_.max_slack <= tolerance && verifyPlan(out_, problems_.rules(p, s_, /*hard=*/true)).passed;
   if (!hard_holds && !judge(verifyPlan(out_, problems_.rules(p, s_, /*hard=*/false)), "soft"))
     return false;
   out_.attempts.back().status = "ok";

@@ -200,8 +200,7 @@ bool BarrierSolver::nullSpaceObjectiveVanishes() const {
   return fy_.tail(r_ + 1 - k_).norm() <= S(1e-10) * fy_.norm();
 }
 
-bool BarrierSolver::slacks(S t, S g0, const Vec& w, S s, Vec& u, Vec& sa, Vec& se,
-                              S& cone) const {
+bool BarrierSolver::slacks(S t, S g0, const Vec& w, S s, Vec& u, Vec& sa, Vec& se, S& cone) const {
   u.noalias() = (*phi_) * w;
   u.array() += g0;
   sa = u - *losses_;
@@ -469,7 +468,7 @@ bool BarrierSolver::zeroRadiusInClosedForm(Outcome& out) {
 }
 
 void BarrierSolver::solve(const Vec& c, const Vec& beta, const Mat& phi, S eps, S alpha, S tol,
-                             Outcome& out) {
+                          Outcome& out) {
   setUp(c, beta, phi, eps, alpha);
   out.iterations = 0;
   out.converged = false;

@@ -317,7 +317,7 @@ TEST(PlanResponseJson, KeysAndNullForMinusInfinity) {
   EXPECT_EQ(w["risk"][0][0], -1.5);
   EXPECT_TRUE(w["risk"][0][1].is_null());
   EXPECT_EQ(w["iterations"], 12);
-  EXPECT_FALSE(w.contains("field"));  // only invalid responses carry it
+  EXPECT_FALSE(w.contains("field"));           // only invalid responses carry it
   EXPECT_TRUE(w["fallback_cause"].is_null());  // only fallbacks have a cause
 }
 
@@ -325,9 +325,9 @@ TEST(PlanResponseJson, AFallbackCauseReadsBackAndAnUnknownOneNamesTheField) {
   PlanResponse r;
   r.request_id = "f-1";
   r.status = PlanStatus::Fallback;
-  for (FallbackCause c : {FallbackCause::NotConverged, FallbackCause::CheckRejected,
-                          FallbackCause::InternalError, FallbackCause::WorkerLost,
-                          FallbackCause::Deadline}) {
+  for (FallbackCause c :
+       {FallbackCause::NotConverged, FallbackCause::CheckRejected, FallbackCause::InternalError,
+        FallbackCause::WorkerLost, FallbackCause::Deadline}) {
     r.fallback_cause = c;
     const json w = json::parse(toJson(r).dump());
     EXPECT_EQ(w["fallback_cause"], toString(c));

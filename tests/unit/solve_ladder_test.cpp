@@ -249,7 +249,7 @@ TEST(LadderSoftRung, SoftRungWithoutObstacles) {
     s.epsilon = Eigen::VectorXd::Constant(c.horizon, c.epsilon);
     const Eigen::MatrixXd eps(0, c.horizon);
     problems.setParameters(inst.soft, s, eps);
-    EXPECT_FALSE(problems.startPoint(inst.soft, s, inst, true));
+    EXPECT_FALSE(problems.startPoint(inst.soft, s, true));
     const SolveSummary sol = inst.soft.solver->solve(inst.soft.point, false);
     ASSERT_TRUE(sol.usable()) << toString(sol.status);
     PlanResponse out;
