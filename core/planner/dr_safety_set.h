@@ -26,7 +26,7 @@ class DrSafetySetOver : public SafetySetOver<Rows> {
         vacuous_allowed_(!config.dr_radius_reaches_distributions) {}
 
   void distanceToDistributions(const Eigen::VectorXd& x,
-                               Eigen::Ref<Eigen::RowVectorXd> distance) const override {
+                               SafetySet::DistanceRow distance) const override {
     const FittedCkme& ckme = predictor_.ckme();
     for (int i = 1; i <= layout_.horizon; ++i) {
       stackPlan(layout_, x, i - 1, plan_);

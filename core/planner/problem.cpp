@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/ocp/certificate_regularization.h"
+#include "core/ocp/safety_constraint.h"
 #include "core/planner/plan_check.h"
 
 namespace drcmpc {

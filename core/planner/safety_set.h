@@ -39,6 +39,8 @@ struct SafetyParameters {
 
 class SafetySet : public ConstraintSet {
  public:
+  // One obstacle's row of a per-obstacle, per-step matrix.
+  using DistanceRow = Eigen::Ref<Eigen::RowVectorXd, 0, Eigen::InnerStride<>>;
   // Before every solve: the request's parameters.
   virtual void setParameters(const SafetyParameters& parameters) = 0;
   // A cold start: the set's own variables in x, given the positions already there.
@@ -61,7 +63,7 @@ class SafetySet : public ConstraintSet {
   // (core/risk/simplex_distance.h): what the radius must grow by for the ball to reach one.
   // Sets without a ball write zeros.
   virtual void distanceToDistributions(const Eigen::VectorXd& x,
-                                       Eigen::Ref<Eigen::RowVectorXd> distance) const {
+                                       DistanceRow distance) const {
     (void)x;
     distance.setZero();
   }

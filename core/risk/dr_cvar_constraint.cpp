@@ -175,10 +175,14 @@ void DrCvarConstraint::initialGuess(Eigen::VectorXd& x) const {
   for (int i = 1; i <= layout_.horizon; ++i) {
     const DrStepData& dr = pred_.ckme().dr(i);
     const int r = static_cast<int>(dr.phi.cols());
-    losses_.resize(dr.Y.rows());
-    sampleLosses(x.segment<2>(layout_.x(i, kPx)), pred_.base(i), dr.Y, squared_safe_distance_,
-                 losses_);
-    const double cmax = losses_.maxCoeff();
+    // The sample positions as absolute points, not sampleLosses' p - base - Y_j: the two round
+    // differently, and this start's last bit decides a fragile lifted instance (4 obstacles, one
+    // on the ego: solved_soft from this start, both rungs at their iteration cap from the other).
+    const Eigen::MatrixXd ph = dr.Y.rowwise() + pred_.base(i).transpose();
+    const Eigen::Vector2d p = x.segment<2>(layout_.x(i, kPx));
+    double cmax = -std::numeric_limits<double>::infinity();
+    for (Eigen::Index j = 0; j < ph.rows(); ++j)
+      cmax = std::max(cmax, squared_safe_distance_ - (p - ph.row(j).transpose()).squaredNorm());
     // With w = 0 the rows need max(cmax + t, 0) <= g0 <= alpha t - eps eta: choose t in the
     // middle of that interval when it exists (a strictly feasible start), else t = 0.
     const double t_lo = eps_[i - 1] * kEta / alpha_;
