@@ -62,8 +62,7 @@ class SafetySet : public ConstraintSet {
   // Per step, the MMD distance from the CKME embedding at plan x to the nearest distribution
   // (core/risk/simplex_distance.h): what the radius must grow by for the ball to reach one.
   // Sets without a ball write zeros.
-  virtual void distanceToDistributions(const Eigen::VectorXd& x,
-                                       DistanceRow distance) const {
+  virtual void distanceToDistributions(const Eigen::VectorXd& x, DistanceRow distance) const {
     (void)x;
     distance.setZero();
   }
