@@ -9,10 +9,16 @@
 //
 //   build/bin/plan_bench --benchmark_counters_tabular=true
 //   build/bin/plan_bench --benchmark_filter='planner:2/Ns:8/obstacles:1/warm:1' ...
+//   build/bin/plan_bench --deadline=1000 ...    the per-solve deadline [s] (default: the planner's,
+//                        0.5 s): with a long one the iterations do not depend on machine load, so
+//                        two builds can be compared row by row
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <map>
+#include <string>
 #include <vector>
 
 #include "core/planner/planner.h"
@@ -20,6 +26,9 @@
 
 namespace drcmpc {
 namespace {
+
+// --deadline=S, read before Google Benchmark sees the arguments; 0: the planner's own.
+double g_deadline_s = 0.0;
 
 std::shared_ptr<const FittedCkme> model(int samples) {
   static std::map<int, std::shared_ptr<const FittedCkme>> cache;
@@ -53,6 +62,7 @@ void BM_Plan(benchmark::State& state) {
   const int obstacles = static_cast<int>(state.range(2));
   const bool warm = state.range(3) != 0;
   PlannerConfig config;
+  if (g_deadline_s > 0.0) config.solver.max_cpu_time = g_deadline_s;
   config.dr_formulation = state.range(4) == 0 ? DrFormulation::Lifted : DrFormulation::Condensed;
   config.dr_support = state.range(5) == 0 ? DrSupport::Samples : DrSupport::Reachable;
   auto planner = makePlanner(kind, config, kind == PlannerKind::Nmpc ? nullptr : model(samples));
@@ -115,4 +125,26 @@ BENCHMARK(BM_Plan)->Apply(Args);
 }  // namespace
 }  // namespace drcmpc
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  // Strip --deadline=S (Google Benchmark refuses arguments it does not know).
+  int kept = 1;
+  for (int k = 1; k < argc; ++k) {
+    const std::string arg = argv[k];
+    if (arg.rfind("--deadline=", 0) == 0) {
+      char* end = nullptr;
+      drcmpc::g_deadline_s = std::strtod(arg.c_str() + 11, &end);
+      if (*end != '\0' || !(drcmpc::g_deadline_s > 0.0)) {
+        std::fprintf(stderr, "plan_bench: --deadline must be > 0 seconds\n");
+        return 2;
+      }
+      continue;
+    }
+    argv[kept++] = argv[k];
+  }
+  argc = kept;
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
