@@ -22,11 +22,18 @@ echo "dashboard: http://127.0.0.1:8080/ (docs/dashboard.md), fed by scripts/dash
 # A short closed-loop drive per planner through the service, once it answers, so that the
 # dashboard has plans to show (in the background; it exits when done).
 python3 scripts/dashboard-demo.py --url http://127.0.0.1:8080 &
-# The Study view's demo study: the smoke study (config/studies/smoke.json, about a minute), written
-# beside the dashboard once (dashboard/demo/study/, git-ignored; the button "load the demo study").
+# The Study view's demo study: the smoke study (config/studies/smoke.json, about a minute) and its
+# report (the claims table), written beside the dashboard once (dashboard/demo/study/, git-ignored;
+# the button "load the demo study"). Made in a folder of its own and moved into place when
+# complete, so that the page never sees a summary without its report.
 if [[ ! -f dashboard/demo/study/summary.json ]]; then
-  nice build/bin/drcmpc study --config config/studies/smoke.json --out dashboard/demo/study --jobs 1 \
-    >/dev/null 2>"${TMPDIR:-/tmp}/drcmpc-demo-study.log" &
+  (
+    tmp=dashboard/demo/study.partial
+    rm -rf "${tmp}"
+    nice build/bin/drcmpc study --config config/studies/smoke.json --out "${tmp}" --jobs 1 >/dev/null &&
+      nice build/bin/drcmpc report "${tmp}" >/dev/null &&
+      rm -rf dashboard/demo/study && mv "${tmp}" dashboard/demo/study
+  ) 2>"${TMPDIR:-/tmp}/drcmpc-demo-study.log" &
 fi
 # config/service.json sets no token: the service makes one on first start and keeps it in
 # .service-token (git-ignored, readable by its owner only), so that nothing else on this

@@ -41,31 +41,67 @@
   function start() {
     const nav = document.getElementById('tabs');
     const views = {};
+    // The URL is the view's state, so that a copied link opens the same view: #TAB?key=value&...
+    // (#live?seq=315, #playback?session=CLIENT@SEQ&k=20). Views call setParams when their
+    // selection changes (replaceState: no history entry per step) and get applyParams on load
+    // and on a pasted link.
+    let current = null;
+    let writing = false;
+    const parseHash = () => {
+      const h = (root.location.hash || '#live').slice(1);
+      const q = h.indexOf('?');
+      return { tab: q < 0 ? h : h.slice(0, q), params: new URLSearchParams(q < 0 ? '' : h.slice(q + 1)) };
+    };
+    function setParams(tab, params) {
+      if (tab !== current) return;
+      const q = new URLSearchParams();
+      for (const [k, v] of Object.entries(params)) if (v !== null && v !== undefined && v !== '') q.set(k, String(v));
+      const hash = `#${tab}${[...q].length ? '?' + q.toString() : ''}`;
+      if (hash === root.location.hash) return;
+      writing = true;
+      root.history.replaceState(null, '', hash);
+      writing = false;
+    }
+    Dash.app = { views, setParams };
     for (const [id, label] of TABS) {
       const section = document.getElementById(`view-${id}`);
       views[id] = Dash.views[id].create(section);
-      nav.append(el('a', { href: `#${id}`, id: `tab-${id}`, role: 'tab', 'data-tab': id }, label));
+      nav.append(el('a', { href: `#${id}`, id: `tab-${id}`, role: 'tab', 'data-tab': id, 'aria-controls': `view-${id}`, tabindex: '-1' }, label));
     }
-    let current = null;
+    // The tab list's keys (WAI-ARIA tabs): Left/Right (and Home/End) move to the next tab and open it.
+    nav.addEventListener('keydown', (ev) => {
+      const order = TABS.map(([t]) => t);
+      const at = order.indexOf(current);
+      const to = { ArrowRight: at + 1, ArrowLeft: at - 1, Home: 0, End: order.length - 1 }[ev.key];
+      if (to === undefined) return;
+      ev.preventDefault();
+      const next = order[(to + order.length) % order.length];
+      root.location.hash = `#${next}`;
+      document.getElementById(`tab-${next}`).focus();
+    });
     function route() {
-      const id = (root.location.hash || '#live').slice(1);
+      if (writing) return;
+      const { tab: id, params } = parseHash();
       const tab = views[id] ? id : 'live';
-      if (tab === current) return;
-      if (current) views[current].hide();
-      for (const [t] of TABS) {
-        document.getElementById(`view-${t}`).hidden = t !== tab;
-        document.getElementById(`tab-${t}`).setAttribute('aria-selected', String(t === tab));
+      if (tab !== current) {
+        if (current) views[current].hide();
+        for (const [t] of TABS) {
+          document.getElementById(`view-${t}`).hidden = t !== tab;
+          const a = document.getElementById(`tab-${t}`);
+          a.setAttribute('aria-selected', String(t === tab));
+          a.setAttribute('tabindex', t === tab ? '0' : '-1');
+        }
+        current = tab;
+        views[tab].show();
+        document.body.dataset.view = tab;
       }
-      current = tab;
-      views[tab].show();
-      document.body.dataset.view = tab;
+      if (views[tab].applyParams) views[tab].applyParams(params);
     }
     root.addEventListener('hashchange', route);
     route();
     // The live feed starts at once so that switching to it shows data without waiting.
     if (Dash.ui.servedByService()) views.live.start();
     health(document.getElementById('status'));
-    Dash.app = { views };
     document.body.dataset.ready = '1';
   }
 

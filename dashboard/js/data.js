@@ -131,12 +131,15 @@
         predictor: o.predictor || null,
         predictorLabel: predictorLabel(o.predictor),
         predicted,
+        // The support of the DR row per step when the response carries it (docs/dashboard.md,
+        // horizon scrubber): [{samples: [[x, y]], weights: [w], box: [[x, y], [x, y]], cells}].
+        support: Array.isArray(o.support) ? o.support : null,
       });
     });
     // Obstacles of the request that the response does not predict (e.g. an invalid request).
     for (const [id, now] of nowById)
       if (!seen.has(id))
-        obstacles.push({ id, now, predictor: null, predictorLabel: 'no prediction', predicted: [] });
+        obstacles.push({ id, now, predictor: null, predictorLabel: 'no prediction', predicted: [], support: null });
     const risk = Array.isArray(res.risk) ? res.risk : null;
     return {
       requestId: res.request_id ?? req.request_id ?? null,
@@ -149,6 +152,10 @@
       cost: isNum(res.cost) ? res.cost : null,
       solverStatus: res.solver_status || null,
       warmStarted: typeof res.warm_started === 'boolean' ? res.warm_started : null,
+      attempts: attemptsOf(res),
+      fallbackCause: causeText(res.fallback_cause),
+      drSupport: typeof res.dr_support === 'string' ? res.dr_support : null,
+      drSupportMargin: Array.isArray(res.dr_support_margin) ? res.dr_support_margin : null,
       maxSlack: isNum(res.max_slack) ? res.max_slack : null,
       controls: Array.isArray(res.controls) ? res.controls : [],
       epsilon: Array.isArray(res.epsilon) ? res.epsilon : null,
@@ -183,6 +190,104 @@
       rows.push({ i, ego: p, epsilon: view.epsilon ? view.epsilon[i - 1] : undefined, obs });
     }
     return rows;
+  }
+
+  // --- the solve ladder ------------------------------------------------------------------------
+
+  // The attempts of one plan() call (response.attempts, core/planner/solve_ladder.h: cold, warm,
+  // warm_retry, widened_radius, soft, ..., braking), each with Ipopt's status or "ok" for the one
+  // whose plan was returned, and the fallback cause when the response gives one.
+  function attemptsOf(response) {
+    const list = isObject(response) && Array.isArray(response.attempts) ? response.attempts : [];
+    return list.filter(isObject).map((a) => ({
+      kind: typeof a.kind === 'string' ? a.kind : '?',
+      status: typeof a.status === 'string' ? a.status : '?',
+      iterations: isNum(a.iterations) ? a.iterations : null,
+      ms: isNum(a.ms) ? a.ms : null,
+      fallbackCause: causeText(a.fallback_cause),
+    }));
+  }
+  // A fallback cause as text: a string as it is, anything else as JSON.
+  function causeText(c) {
+    if (c === undefined || c === null || c === '') return null;
+    return typeof c === 'string' ? c : JSON.stringify(c);
+  }
+  // The rung that produced the plan: the attempt whose status is "ok", else the last one tried.
+  function finalRung(response) {
+    const a = attemptsOf(response);
+    if (!a.length) return null;
+    const ok = a.filter((x) => x.status === 'ok');
+    return (ok.length ? ok[ok.length - 1] : a[a.length - 1]).kind;
+  }
+  // The rung's family, for marker shapes: cold/warm starts of the hard problem, widened radii,
+  // the soft problem, the braking fallback.
+  function rungFamily(kind) {
+    if (!kind) return 'unknown';
+    if (kind === 'braking') return 'braking';
+    if (kind.startsWith('soft')) return 'soft';
+    if (kind.includes('widened')) return 'widened';
+    return 'hard';
+  }
+
+  // --- short labels ----------------------------------------------------------------------------
+
+  // Obstacle ids as the tables show them: ids up to maxLength characters as they are, longer ones
+  // cut with an ellipsis (the full id is the element's title). Distinct ids stay distinct: a cut
+  // that collides gets its 1-based index.
+  function shortLabels(ids, maxLength = 14) {
+    const out = ids.map((id) => (id.length <= maxLength ? id : id.slice(0, maxLength - 1) + '…'));
+    const count = new Map();
+    for (const l of out) count.set(l, (count.get(l) || 0) + 1);
+    return out.map((l, k) => (count.get(l) > 1 && l !== ids[k] ? `${l.slice(0, maxLength - 4)}… #${k + 1}` : l));
+  }
+
+  // --- downloads -------------------------------------------------------------------------------
+
+  const csvField = (v) => {
+    const t = v === null || v === undefined ? '' : String(v);
+    return /[",\n\r]/.test(t) ? `"${t.replace(/"/g, '""')}"` : t;
+  };
+  // The per-step table of a plan as CSV: one line per step i and obstacle. risk is empty where
+  // the response has none, "-inf" where the bound is vacuous (null in the JSON).
+  function stepCsv(view) {
+    const lines = [['i', 'ego_x_m', 'ego_y_m', 'obstacle', 'predicted_x_m', 'predicted_y_m', 'distance_m', 'dr_bound_m2',
+      'epsilon_used', 'epsilon_asked'].join(',')];
+    for (const r of stepRows(view))
+      for (const o of r.obs)
+        lines.push([r.i, r.ego ? r.ego[0] : '', r.ego ? r.ego[1] : '', o.id, o.predicted ? o.predicted[0] : '',
+          o.predicted ? o.predicted[1] : '', o.distance ?? '', o.risk === null ? '-inf' : o.risk ?? '', o.epsilonEffective ?? '',
+          r.epsilon ?? ''].map(csvField).join(','));
+    return lines.join('\n') + '\n';
+  }
+
+  // --- episodes: identity and time -------------------------------------------------------------
+
+  // A name for an episode that survives a reload (the URL's session=): a service session by its
+  // client and first seq, a file's episode by the file's name and its number in the file.
+  function episodeKey(ep) {
+    if (ep.source === 'service') return `${ep.client}@${ep.frames[0].seq}`;
+    return `${ep.fileName || 'file'}#${(ep.indexInFile ?? 0) + 1}`;
+  }
+  // The frame index whose time is nearest to t.
+  function nearestFrame(ep, t) {
+    let best = 0;
+    ep.frames.forEach((f, k) => {
+      if (isNum(f.t) && Math.abs(f.t - t) < Math.abs((ep.frames[best].t ?? Infinity) - t)) best = k;
+    });
+    return best;
+  }
+  // Minimum distance to each obstacle over an episode and whether any is below sqrt(d_safe).
+  function episodeMinDistances(ep) {
+    const thr = Math.sqrt(ep.dSafe);
+    const out = episodeDistances(ep).map((s) => {
+      let min = null;
+      let at = null;
+      s.d.forEach((d, k) => {
+        if (isNum(d) && (min === null || d < min)) [min, at] = [d, s.t[k]];
+      });
+      return { id: s.id, min, t: at };
+    });
+    return { perObstacle: out, violation: out.some((o) => o.min !== null && o.min < thr), threshold: thr };
   }
 
   // --- the service log -------------------------------------------------------------------------
@@ -269,9 +374,13 @@
           continue;
         }
         const k = isNum(r.k) ? r.k : current.frames.length;
+        const t = isNum(r.t_s) ? r.t_s : k * current.dt;
+        // An episode file's time is simulated (its t_s, or k dt): tSim is what setTimeBase picks.
         current.frames.push({
           k,
-          t: isNum(r.t_s) ? r.t_s : k * current.dt,
+          t,
+          tSim: t,
+          tWall: null,
           ego,
           obstacles,
           request: isObject(r.request) ? r.request : null,
@@ -289,6 +398,7 @@
       warnings.push(`${episodes.length - usable.length} episode(s) without steps left out`);
     if (!usable.length) throw new DataError(`${name}: no episode with steps in this file`);
     usable.forEach((e, n) => {
+      e.indexInFile = n;
       const h = e.header;
       const parts = [h.scenario, h.planner, (h.behaviors || []).join('+')];
       if (h.epsilon !== undefined && h.epsilon !== null) parts.push(`ε=${h.epsilon}`);
@@ -357,7 +467,12 @@
   function setTimeBase(ep, base) {
     const b = base === 'sim' && ep.timeBases.includes('sim') ? 'sim' : ep.timeBases.includes('wall') ? 'wall' : 'sim';
     ep.timeBase = b;
-    for (const f of ep.frames) f.t = b === 'sim' ? f.tSim : f.tWall;
+    // A frame without the chosen base keeps the time it has (never undefined: every chart and
+    // the step label read f.t).
+    for (const f of ep.frames) {
+      const t = b === 'sim' ? f.tSim : f.tWall;
+      if (isNum(t)) f.t = t;
+    }
     return ep;
   }
 
@@ -683,6 +798,54 @@
     return { rows, warnings };
   }
 
+  // The claims table of a study's report (drcmpc report DIR writes DIR/report/report.md, its
+  // "Claims of the paper" section: claim | statement | evidence | verdict).
+  function parseClaimsMarkdown(text, name) {
+    const lines = String(text).split('\n');
+    const start = lines.findIndex((l) => /^##\s+Claims/.test(l));
+    if (start < 0) throw new DataError(`${name}: no "## Claims" section (expected report.md of drcmpc report)`);
+    const rows = [];
+    let header = null;
+    for (let n = start + 1; n < lines.length; ++n) {
+      const l = lines[n].trim();
+      if (/^##\s/.test(l)) break;
+      if (!l.startsWith('|')) {
+        if (header && rows.length) break;
+        continue;
+      }
+      // Cells split on | not escaped as \|.
+      const cells = l.replace(/^\||\|$/g, '').split(/(?<!\\)\|/).map((c) => c.trim().replace(/\\\|/g, '|'));
+      if (!header) header = cells;
+      else if (!cells.every((c) => /^:?-+:?$/.test(c))) rows.push({ id: cells[0], statement: cells[1] || '', evidence: cells[2] || '', verdict: cells[3] || '' });
+    }
+    if (!rows.length) throw new DataError(`${name}: the Claims section has no table rows`);
+    return rows;
+  }
+
+  // The epsilon dial: DRCMPC runs by epsilon (per scenario when asked), each run's minimum
+  // distance and the share of its steps that fell back to braking. null when fewer than two
+  // epsilons.
+  function epsilonDial(rows) {
+    const dr = rows.filter((r) => r.planner === 'drcmpc' && isNum(r.epsilon) && !r.ns_sweep);
+    const eps = [...new Set(dr.map((r) => r.epsilon))].sort((a, b) => a - b);
+    if (eps.length < 2) return null;
+    const share = (r) => {
+      const st = isObject(r.statuses) ? r.statuses : {};
+      const total = Object.values(st).reduce((a, b) => a + (isNum(b) ? b : 0), 0) || r.steps || 0;
+      return total ? (isNum(st.fallback) ? st.fallback : 0) / total : null;
+    };
+    return {
+      epsilons: eps,
+      runs: dr.map((r) => ({ key: r.key, epsilon: r.epsilon, behavior: r.behavior, distance: r.min_distance_any_m, fallbackShare: share(r) })),
+      perEpsilon: eps.map((e) => {
+        const mine = dr.filter((r) => r.epsilon === e);
+        const shares = mine.map(share).filter(isNum);
+        return { epsilon: e, runs: mine.length, medianDistance: median(mine.map((r) => r.min_distance_any_m)),
+          fallbackShare: shares.length ? shares.reduce((a, b) => a + b, 0) / shares.length : null };
+      }),
+    };
+  }
+
   // --- models ----------------------------------------------------------------------------------
 
   // Per-step facts of a model file: the file's own steps (N_s, length scales, epsilon) joined
@@ -741,5 +904,15 @@
     parseCsv,
     parseMmdCsv,
     modelSteps,
+    attemptsOf,
+    finalRung,
+    rungFamily,
+    shortLabels,
+    stepCsv,
+    episodeKey,
+    nearestFrame,
+    episodeMinDistances,
+    parseClaimsMarkdown,
+    epsilonDial,
   };
 });

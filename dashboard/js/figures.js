@@ -18,10 +18,20 @@
   const ROAD = { yMin: 0, yMax: 2, laneCentres: [0.5, 1.5], divider: 1 };
   const EGO_COLOR = '#1f5fbf';
   const EGO_PATH_COLOR = '#8fb3ea';
-  const OBSTACLE_COLORS = ['#d9480f', '#2b8a3e', '#ae3ec9', '#c92a2a', '#e67700', '#0b7285'];
+  // Obstacle colours, told apart from each other and from the ego's blue (the first four at least
+  // 90 apart in RGB; red and orange were obstacles 1 and 4 before, hard to tell apart).
+  const OBSTACLE_COLORS = ['#d9480f', '#2b8a3e', '#ae3ec9', '#f59f00', '#0b7285', '#862e9c'];
   const obstacleColor = (k) => OBSTACLE_COLORS[k % OBSTACLE_COLORS.length];
   const PLANNER_COLORS = { nmpc: '#d9480f', cmpc: '#2b8a3e', drcmpc: '#1f5fbf' };
+  // Solve-time markers: the colour says the final status, the shape the rung that produced the
+  // plan (response.attempts; core/planner/solve_ladder.h).
+  const STATUS_COLORS = { solved: '#2b8a3e', solved_soft: '#e67700', fallback: '#c92a2a', invalid: '#868e96' };
+  const statusColor = (s) => STATUS_COLORS[s] || '#495057';
+  const RUNG_MARKERS = { hard: 'circle', widened: 'square', soft: 'triangle', braking: 'triangle-down', unknown: 'circle-open' };
+  const COMPARE_COLOR = '#343a40';
   const isNum = (v) => typeof v === 'number' && Number.isFinite(v);
+  // data.js: the page's Dash.data, or required under node.
+  const D = typeof module === 'object' && module.exports ? require('./data.js') : self.Dash.data;
   const xy = (p) => `(${p[0].toFixed(2)}, ${p[1].toFixed(2)})`;
 
   function extent(points) {
@@ -38,9 +48,10 @@
   // Series and circles of one plan: the planned ego trajectory, the ego now, every obstacle now
   // and predicted, circles of radius sqrt(d_safe) around each obstacle (solid now, dotted where
   // predicted).
-  function planLayers(view) {
+  function planLayers(view, scrub = null) {
     const series = [];
     const circles = [];
+    const boxes = [];
     const r = Math.sqrt(view.dSafe);
     if (view.plan.length)
       series.push({
@@ -66,16 +77,53 @@
         circles.push({ c: o.now, r, color, dash: 'solid', opacity: 0.9 });
       }
     });
-    return { series, circles };
+    if (isNum(scrub)) scrubLayers(view, scrub, r, series, circles, boxes);
+    return { series, circles, boxes };
   }
 
+  // The horizon scrubber's step i (0..N): the ego's planned x(i), each obstacle's prediction i
+  // with its circle drawn bold, and, when the response carries them, that step's support of the
+  // DR row (samples sized by their nominal weights, the reachable box and its cells).
+  function scrubLayers(view, i, r, series, circles, boxes) {
+    const p = view.plan[i];
+    if (p)
+      series.push({ role: 'scrub-ego', label: `ego x(${i})`, color: EGO_COLOR, marker: 'circle-open', markerSize: 16, points: [p],
+        tips: [`ego plan step ${i}: ${xy(p)}`] });
+    if (i < 1) return;
+    view.obstacles.forEach((o, k) => {
+      const color = obstacleColor(k);
+      const q = o.predicted[i - 1];
+      if (!q) return;
+      series.push({ role: 'scrub-prediction', obstacle: o.id, label: `${o.id} prediction ${i}`, noLegend: k > 0, color, marker: 'circle',
+        markerSize: 11, points: [q], tips: [`${o.id} predicted step ${i}: ${xy(q)}`] });
+      circles.push({ c: q, r, color, dash: 'solid', opacity: 1, width: 2.5, cls: 'scrub' });
+      const sup = Array.isArray(o.support) ? o.support[i - 1] : null;
+      if (!sup) return;
+      const samples = Array.isArray(sup.samples) ? sup.samples.filter((s) => Array.isArray(s) && isNum(s[0]) && isNum(s[1])) : [];
+      if (samples.length) {
+        const w = Array.isArray(sup.weights) ? sup.weights : [];
+        const wMax = Math.max(1e-12, ...w.filter(isNum).map(Math.abs));
+        series.push({ role: 'scrub-samples', obstacle: o.id, label: `${o.id} samples at step ${i} (size: nominal weight)`, color, marker: 'circle',
+          opacity: 0.75, points: samples, sizes: samples.map((_, n) => (isNum(w[n]) ? 3 + 9 * Math.sqrt(Math.abs(w[n]) / wMax) : 4)),
+          tips: samples.map((s, n) => `${o.id} sample ${n + 1} at step ${i}: ${xy(s)}, weight ${isNum(w[n]) ? w[n].toPrecision(3) : '?'}`) });
+      }
+      if (Array.isArray(sup.box) && sup.box.length === 2 && isPoint2(sup.box[0]) && isPoint2(sup.box[1]))
+        boxes.push({ lo: sup.box[0], hi: sup.box[1], color, label: `${o.id} reachable box at step ${i}` });
+      const cells = Array.isArray(sup.cells) ? sup.cells.filter(isPoint2) : [];
+      if (cells.length)
+        series.push({ role: 'scrub-cells', obstacle: o.id, label: `${o.id} reachable cells at step ${i}`, color, marker: 'square', markerSize: 4,
+          opacity: 0.6, points: cells, tips: cells.map((c, n) => `${o.id} cell ${n + 1}: ${xy(c)}`) });
+    });
+  }
+  const isPoint2 = (p) => Array.isArray(p) && isNum(p[0]) && isNum(p[1]);
+
   // The live view's road for one logged plan.
-  function liveRoadSpec(view) {
-    const { series, circles } = planLayers(view);
+  function liveRoadSpec(view, scrub = null) {
+    const { series, circles, boxes } = planLayers(view, scrub);
     const pts = [view.ego, ...view.plan, ...view.obstacles.flatMap((o) => [o.now, ...o.predicted])];
     const [lo, hi] = extent(pts);
     const pad = Math.max(1.5, 0.06 * (hi - lo));
-    return { road: ROAD, xRange: [lo - pad, hi + pad], series, circles, legendExtras: roadKey(view.dSafe, circles.length > 0) };
+    return { road: ROAD, xRange: [lo - pad, hi + pad], series, circles, boxes, legendExtras: roadKey(view.dSafe, circles.length > 0) };
   }
 
   // What the road's unlabelled marks are, for its legend: the safety circles and the lane lines.
@@ -113,7 +161,20 @@
     ep.obstacleIds.forEach((id, n) =>
       paths.push({ role: 'obstacle-path', obstacle: id, label: `${id} path`, color: obstacleColor(n), line: 'solid', width: 4, opacity: 0.35,
         points: frames.map((g) => g.obstacles[id] || null) }));
-    const { series, circles } = planLayers(v);
+    const { series, circles, boxes } = planLayers(v, opts.scrub);
+    // Compare: the other run's ego path up to the same time, and its plan made then.
+    const cmp = opts.compare;
+    if (cmp && cmp.ep && cmp.ep.frames[cmp.k]) {
+      const g = cmp.ep.frames[cmp.k];
+      paths.push({ role: 'compare-ego-path', label: `compared: ${cmp.name || 'ego path'}`, color: COMPARE_COLOR, line: 'dash', width: 2.5,
+        points: cmp.ep.frames.slice(0, cmp.k + 1).map((x) => x.ego) });
+      const states = g.response && Array.isArray(g.response.states) ? g.response.states.filter((p) => Array.isArray(p) && isNum(p[0])) : [];
+      if (states.length)
+        paths.push({ role: 'compare-ego-plan', label: 'compared: its plan', color: COMPARE_COLOR, line: 'dot', marker: 'circle-open', markerSize: 5,
+          points: states, tips: states.map((p, i) => `compared plan step ${i}: ${xy(p)}`) });
+      if (g.ego) paths.push({ role: 'compare-ego-now', label: 'compared: ego', noLegend: true, color: COMPARE_COLOR, marker: 'triangle', markerSize: 12,
+        points: [g.ego], tips: [`compared ego ${xy(g.ego)} at t = ${isNum(g.t) ? g.t.toFixed(2) : '?'} s`] });
+    }
     const ego = f.ego || [0, 0];
     const window = opts.window || [-10, 26];
     let xRange = [ego[0] + window[0], ego[0] + window[1]];
@@ -121,7 +182,7 @@
       const [lo, hi] = extent(ep.frames.flatMap((g) => [g.ego, ...Object.values(g.obstacles)]));
       xRange = [lo - 3, hi + 3];
     }
-    return { road: ROAD, xRange, series: paths.concat(series), circles, legendExtras: roadKey(ep.dSafe, circles.length > 0) };
+    return { road: ROAD, xRange, series: paths.concat(series), circles, boxes, legendExtras: roadKey(ep.dSafe, circles.length > 0) };
   }
 
   // The linear range of the bounds' symmetric log axis: a power of ten below half the smallest
@@ -158,30 +219,66 @@
     ep.timeBase === 'wall' ? 't since the session\'s first plan [s] (log time, wall clock)' : 't = k·dt [s] (simulated time)';
 
   // Playback's time series: the distance to each obstacle with the threshold, and solve time.
-  function distanceSpec(ep, k) {
+  const distanceOf = (f, id) => (f.ego && f.obstacles[id] ? Math.hypot(f.ego[0] - f.obstacles[id][0], f.ego[1] - f.obstacles[id][1]) : null);
+  function distanceSpec(ep, k, compare = null) {
     const thr = Math.sqrt(ep.dSafe);
-    const series = ep.obstacleIds.map((id, n) => ({
-      role: 'distance', obstacle: id, label: `distance to ${id}`, color: obstacleColor(n), line: 'solid',
-      points: ep.frames.map((f) => (f.ego && f.obstacles[id] ? [f.t, Math.hypot(f.ego[0] - f.obstacles[id][0], f.ego[1] - f.obstacles[id][1])] : null)),
-    }));
+    const series = ep.obstacleIds.map((id, n) => {
+      const pts = ep.frames.map((f) => { const d = distanceOf(f, id); return d === null ? null : [f.t, d]; });
+      return { role: 'distance', obstacle: id, label: `distance to ${id}`, color: obstacleColor(n), line: 'solid', points: pts,
+        marker: 'circle', markerSize: 3, tips: pts.map((p, j) => (p ? `${id}: ${p[1].toFixed(3)} m at t = ${p[0].toFixed(2)} s (step ${ep.frames[j].k})` : null)) };
+    });
+    if (compare && compare.ep)
+      compare.ep.obstacleIds.forEach((id, n) => {
+        const pts = compare.ep.frames.map((f) => { const d = distanceOf(f, id); return d === null ? null : [f.t, d]; });
+        series.push({ role: 'compare-distance', obstacle: id, label: `compared: distance to ${id}`, color: obstacleColor(n), line: 'dash', width: 1.5, points: pts });
+      });
     return { series, xLabel: timeLabel(ep), yLabel: 'distance [m]', yZero: true, vLine: ep.frames[k] ? ep.frames[k].t : null,
       hLines: [{ y: thr, label: `√d_safe = ${thr.toFixed(2)} m` }] };
   }
-  function solveSpec(ep, k) {
-    return {
-      series: [{ role: 'solve-ms', label: 'solve time', color: '#495057', line: 'solid', marker: 'circle', markerSize: 3,
-        points: ep.frames.map((f) => (f.response && isNum(f.response.solve_ms) ? [f.t, f.response.solve_ms] : null)) }],
-      xLabel: timeLabel(ep), yLabel: 'solve [ms]', yZero: true, vLine: ep.frames[k] ? ep.frames[k].t : null,
-    };
+  // Marker series of solve times, one per (final status, rung family): colour and shape.
+  function solveMarkers(items, role, labelPrefix = '') {
+    const groups = new Map();
+    for (const it of items) {
+      const key = `${it.status}|${it.family}`;
+      if (!groups.has(key)) groups.set(key, { status: it.status, family: it.family, points: [], tips: [] });
+      const g = groups.get(key);
+      g.points.push([it.x, it.ms]);
+      g.tips.push(it.tip);
+    }
+    return [...groups.values()].map((g) => ({ role, label: `${labelPrefix}${g.status || '?'} · ${g.family}`, status: g.status, rung: g.family,
+      color: statusColor(g.status), marker: RUNG_MARKERS[g.family] || 'circle', markerSize: 6, points: g.points, tips: g.tips }));
+  }
+  const attemptsTip = (res) => (Array.isArray(res.attempts) && res.attempts.length
+    ? ' · ' + res.attempts.map((a) => `${a.kind} ${a.status} ${isNum(a.ms) ? a.ms.toFixed(1) : '?'} ms`).join(' → ') : '');
+  function solveItems(ep) {
+    return ep.frames.filter((f) => f.response && isNum(f.response.solve_ms) && f.response.solve_ms > 0 && isNum(f.t)).map((f) => {
+      const rung = D.finalRung(f.response);
+      return { x: f.t, ms: f.response.solve_ms, status: f.response.status || '?', family: D.rungFamily(rung),
+        tip: `step ${f.k}, t = ${f.t.toFixed(2)} s: ${f.response.solve_ms.toFixed(1)} ms, ${f.response.status || '?'} via ${rung || '?'}${attemptsTip(f.response)}` };
+    });
+  }
+  // Playback's solve time per step on a log axis (a 500 ms cold first step beside 9 ms steps).
+  function solveSpec(ep, k, compare = null) {
+    const items = solveItems(ep);
+    const series = [{ role: 'solve-line', label: '', noLegend: true, color: '#adb5bd', line: 'solid', width: 1, points: items.map((it) => [it.x, it.ms]) },
+      ...solveMarkers(items, 'solve-ms')];
+    if (compare && compare.ep)
+      series.push({ role: 'compare-solve-ms', label: 'compared run', color: COMPARE_COLOR, line: 'dash', width: 1.5,
+        points: solveItems(compare.ep).map((it) => [it.x, it.ms]) });
+    return { series, xLabel: timeLabel(ep), yLabel: 'solve [ms] (log)', yLog: true, vLine: ep.frames[k] ? ep.frames[k].t : null };
   }
 
   // Live: the solve time of every loaded response, by planner, against seq.
+  // Coloured by final status, shaped by the rung that produced the plan; the planner is in the tip.
   function historySpec(records, selectedSeq) {
-    const planners = [...new Set(records.map((r) => r.response.planner || '?'))];
-    const series = planners.map((p) => ({
-      role: 'history', label: p, color: PLANNER_COLORS[p] || '#868e96', marker: 'circle', markerSize: 4,
-      points: records.filter((r) => (r.response.planner || '?') === p).map((r) => [r.seq, isNum(r.response.solve_ms) ? r.response.solve_ms : null]),
-    }));
+    const items = records.map((r) => {
+      const res = r.response;
+      const rung = D.finalRung(res);
+      const ms = isNum(res.solve_ms) ? res.solve_ms : null;
+      return { x: r.seq, ms, status: res.status || '?', family: D.rungFamily(rung),
+        tip: `seq ${r.seq} · ${res.planner || '?'} · ${res.status || '?'} via ${rung || '?'} · ${ms === null ? '?' : ms.toFixed(1)} ms` };
+    });
+    const series = solveMarkers(items, 'history').map((s) => ({ ...s, markerSize: 5 }));
     return { series, xLabel: 'seq', yLabel: 'solve [ms]', yLog: true, xIntegers: true, vLine: selectedSeq };
   }
 
@@ -247,6 +344,33 @@
     };
   }
 
-  return { ROAD, EGO_COLOR, obstacleColor, planLayers, liveRoadSpec, playbackRoadSpec, riskSpec, distanceSpec, solveSpec,
-    historySpec, studyBoxFigure, modelErrorFigure };
+  // The epsilon dial (Dash.data.epsilonDial): each DRCMPC run's minimum distance against its
+  // radius, the median per radius, and the share of steps that fell back to braking (right axis).
+  function dialFigure(dial, threshold) {
+    const behaviors = [...new Set(dial.runs.map((r) => r.behavior))];
+    const data = behaviors.map((b, n) => {
+      const mine = dial.runs.filter((r) => r.behavior === b);
+      return { type: 'scatter', mode: 'markers', name: `${b}: min distance per run`, x: mine.map((r) => r.epsilon), y: mine.map((r) => r.distance),
+        text: mine.map((r) => r.key), customdata: mine.map((r) => r.key), hovertemplate: '%{text}<br>ε %{x}: %{y:.3f} m<extra></extra>',
+        marker: { size: 7, color: BEHAVIOR_COLORS[b] || OBSTACLE_COLORS[n % OBSTACLE_COLORS.length], opacity: 0.7 }, meta: { role: 'dial-distance' } };
+    });
+    data.push({ type: 'scatter', mode: 'lines+markers', name: 'median min distance', x: dial.perEpsilon.map((p) => p.epsilon),
+      y: dial.perEpsilon.map((p) => p.medianDistance), line: { color: '#212529' }, meta: { role: 'dial-median' } });
+    data.push({ type: 'scatter', mode: 'lines+markers', name: 'fallback share of steps (right axis)', x: dial.perEpsilon.map((p) => p.epsilon),
+      y: dial.perEpsilon.map((p) => p.fallbackShare), yaxis: 'y2', line: { color: '#c92a2a', dash: 'dot' }, meta: { role: 'dial-fallback' } });
+    return {
+      data,
+      layout: {
+        margin: { l: 60, r: 60, t: 30, b: 50 },
+        xaxis: { title: { text: 'ε asked (MMD radius) [dimensionless]' }, type: 'log' },
+        yaxis: { title: { text: 'min distance [m]' }, rangemode: 'tozero' },
+        yaxis2: { title: { text: 'fallback share [0-1]' }, overlaying: 'y', side: 'right', range: [0, 1], showgrid: false },
+        legend: { orientation: 'h', x: 0, y: 1.15, font: { size: 11 } },
+        shapes: threshold ? [{ type: 'line', xref: 'paper', x0: 0, x1: 1, yref: 'y', y0: threshold, y1: threshold, line: { color: '#c92a2a', width: 1.5, dash: 'dash' } }] : [],
+      },
+    };
+  }
+
+  return { ROAD, EGO_COLOR, OBSTACLE_COLORS, STATUS_COLORS, obstacleColor, planLayers, liveRoadSpec, playbackRoadSpec, riskSpec, distanceSpec, solveSpec,
+    historySpec, studyBoxFigure, modelErrorFigure, dialFigure };
 });

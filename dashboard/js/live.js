@@ -30,6 +30,8 @@
       error: null,
       firstRenderMs: null,
       polls: 0,
+      scrub: 1, // the horizon scrubber's step i
+      wanted: null, // a seq asked for by the URL, selected once it is loaded
     };
 
     const followBox = el('input', { type: 'checkbox', id: 'live-follow', checked: true });
@@ -43,13 +45,23 @@
     const risk = el('div', { id: 'live-risk', class: 'plot' });
     const steps = el('div', { id: 'live-steps' });
     const history = el('div', { id: 'live-history', class: 'plot' });
+    const ladder = el('div', { id: 'live-ladder' });
+    const scrubFacts = el('div', { id: 'live-scrub-facts' });
+    const scrubber = Dash.ui.horizonScrubber('live-scrub', (i) => {
+      state.scrub = i;
+      renderSelected();
+    });
+    const jsonBtn = el('button', { type: 'button', id: 'live-download-json', title: 'the logged record: request and response' }, 'plan JSON');
+    const csvBtn = el('button', { type: 'button', id: 'live-download-csv', title: 'the per-step table' }, 'per-step CSV');
 
     const grid = el('div', { class: 'live-grid' },
         el('div', { class: 'panel live-list-panel' }, el('h3', {}, 'Responses (newest first)'), list),
         el('div', { class: 'live-main' },
-          el('div', { class: 'panel' }, el('h3', { id: 'live-title' }, 'Selected plan'), road),
+          el('div', { class: 'panel' }, el('div', { class: 'panel-head' }, el('h3', { id: 'live-title' }, 'Selected plan'),
+            el('span', { class: 'downloads' }, 'download: ', jsonBtn, csvBtn)), road,
+            el('div', { class: 'scrub-row' }, scrubber.box, scrubFacts)),
           el('div', { class: 'live-lower' },
-            el('div', { class: 'panel' }, el('h3', {}, 'Status'), facts),
+            el('div', { class: 'panel' }, el('h3', {}, 'Status'), facts, el('h4', {}, 'Solve ladder (response.attempts)'), ladder),
             el('div', { class: 'panel' }, el('h3', {}, 'DR-CVaR bound per step (response.risk)'), risk)),
           el('div', { class: 'panel' }, el('h3', {}, 'Per step'), steps),
           el('div', { class: 'panel' }, el('h3', {}, 'Solve time of the loaded responses (click to select)'), history)));
@@ -71,7 +83,21 @@
       state.client = clientSelect.value;
       renderList();
       if (state.follow || !visibleRecords().some((r) => r.seq === state.selected)) selectNewest();
+      renderHistory(); // the chart shows the filtered responses too
+      writeUrl();
     });
+    jsonBtn.addEventListener('click', () => {
+      const r = state.bySeq.get(state.selected);
+      if (r) Dash.ui.download(`plan-seq${r.seq}.json`, JSON.stringify(r, null, 2) + '\n', 'application/json');
+    });
+    csvBtn.addEventListener('click', () => {
+      const r = state.bySeq.get(state.selected);
+      if (r) Dash.ui.download(`plan-seq${r.seq}-steps.csv`, D.stepCsv(D.planView(r.request, r.response)), 'text/csv');
+    });
+    // The URL says which response is shown (unless following the newest) and the client filter.
+    function writeUrl() {
+      if (Dash.app && state.visible) Dash.app.setParams('live', { seq: state.follow ? null : state.selected, client: state.client });
+    }
     list.addEventListener('click', (ev) => {
       const tr = ev.target.closest('tr[data-seq]');
       if (!tr) return;
@@ -176,7 +202,12 @@
       renderClients();
       renderList();
       renderFeedMsg();
-      if (state.follow || state.selected === null || !state.bySeq.has(state.selected)) selectNewest();
+      if (state.wanted !== null && state.bySeq.has(state.wanted)) {
+        followBox.checked = state.follow = false;
+        const seq = state.wanted;
+        state.wanted = null;
+        select(seq);
+      } else if (state.follow || state.selected === null || !state.bySeq.has(state.selected)) selectNewest();
       renderHistory();
       if (state.firstRenderMs === null) {
         // Time from navigation start to the next frame after the first data was drawn.
@@ -272,17 +303,27 @@
       const title = section.querySelector('#live-title');
       if (!r) {
         title.textContent = 'Selected plan';
+        // The page knows where it was served from: the command uses this service's address.
+        const origin = Dash.ui.servedByService() ? root.location.origin : 'http://127.0.0.1:PORT';
         message(road, 'info', 'No plans logged yet.',
-          'POST /v1/plan (or run a client: build/bin/drcmpc-client plan --http http://127.0.0.1:PORT config/requests/scenario1.json); this view refreshes every second.');
+          `POST /v1/plan (or run a client: build/bin/drcmpc-client plan --http ${origin} config/requests/scenario1.json); this view refreshes every second.`);
         facts.replaceChildren();
+        ladder.replaceChildren();
+        scrubFacts.replaceChildren();
         risk.replaceChildren();
         steps.replaceChildren();
         return;
       }
       const view = D.planView(r.request, r.response);
       title.textContent = `Selected plan: seq ${r.seq}, ${view.planner || '?'} for ${r.client_id || '?'} at ${fmt.time(r.time)}`;
-      Dash.ui.drawRoad(road, F.liveRoadSpec(view), { maxHeight: 360 });
+      const n = Math.max(view.plan.length - 1, 0);
+      state.scrub = Math.min(state.scrub, n);
+      scrubber.set(state.scrub, n);
+      Dash.ui.drawRoad(road, F.liveRoadSpec(view, state.scrub), { maxHeight: 360 });
+      scrubFacts.replaceChildren(Dash.ui.scrubFacts(view, state.scrub));
       renderFacts(view, r);
+      ladder.replaceChildren(Dash.ui.attemptsTable(view, { id: 'live-attempts' }));
+      writeUrl();
       if (view.risk && view.risk.length) Dash.ui.drawLine(risk, F.riskSpec(view), 230);
       else {
         message(risk, 'info', 'No DR bounds in this response.',
@@ -300,6 +341,8 @@
         ['iterations', view.iterations ?? '–'],
         ['solve time', view.solveMs !== null ? `${fmt.num(view.solveMs, 2)} ms` : '–'],
         ['solver status', view.solverStatus || '–'],
+        ...(view.fallbackCause ? [['fallback cause', view.fallbackCause]] : []),
+        ['final rung', D.finalRung(r.response) || '–'],
         ['warm started', view.warmStarted === null ? '–' : view.warmStarted ? 'yes' : 'no'],
         ['cost', fmt.sig(view.cost, 4)],
         ['request id', view.requestId || '–'],
@@ -313,7 +356,7 @@
     }
 
     function renderSteps(view) {
-      steps.replaceChildren(Dash.ui.stepsTable(view, { id: 'live-steps-table' }));
+      steps.replaceChildren(Dash.ui.stepsTable(view, { id: 'live-steps-table' }, state.scrub));
     }
 
     function renderHistory() {
@@ -347,6 +390,30 @@
       },
       hide() {
         state.visible = false;
+      },
+      // #live?seq=315&client=NAME
+      applyParams(params) {
+        const c = params.get('client');
+        if (c !== null && c !== state.client) {
+          if (![...clientSelect.options].some((o) => o.value === c)) clientSelect.append(el('option', { value: c }, c));
+          clientSelect.value = state.client = c;
+          renderList();
+        }
+        const seq = Number(params.get('seq'));
+        if (params.get('seq') !== null && Number.isInteger(seq) && seq !== state.selected) {
+          followBox.checked = state.follow = false;
+          if (state.bySeq.has(seq)) {
+            select(seq);
+            renderHistory();
+          } else {
+            // Selected when it arrives: with the newest pages, or asked for on its own when older.
+            state.wanted = seq;
+            if (Dash.ui.servedByService())
+              api.get(`/v1/log?after=${Math.max(0, seq - 1)}&limit=1`).then((p) => {
+                if (add(p.records || [])) update();
+              }).catch(() => {});
+          }
+        }
       },
       state,
     };

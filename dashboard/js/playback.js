@@ -12,7 +12,7 @@
 
   function create(section) {
     const state = { episodes: [], serviceEpisodes: [], fileEpisodes: [], current: null, k: 0, playing: false, timer: null,
-      speed: 1, whole: false, loadedService: false };
+      speed: 1, whole: false, loadedService: false, scrub: 1, compare: null, wanted: null, run: null };
 
     const sessionSelect = el('select', { id: 'pb-session', 'aria-label': 'episode' }, el('option', { value: '' }, '(none loaded)'));
     const reloadBtn = el('button', { id: 'pb-reload', type: 'button' }, 'Load sessions from the service log');
@@ -34,6 +34,15 @@
     const solve = el('div', { id: 'pb-solve', class: 'plot' });
     const facts = el('div', { id: 'pb-facts', class: 'facts' });
     const summary = el('div', { id: 'pb-summary' });
+    const ladder = el('div', { id: 'pb-ladder' });
+    const compareSelect = el('select', { id: 'pb-compare', 'aria-label': 'compare with' }, el('option', { value: '' }, '(nothing)'));
+    const scrubFacts = el('div', { id: 'pb-scrub-facts' });
+    const scrubber = Dash.ui.horizonScrubber('pb-scrub', (i) => {
+      state.scrub = i;
+      render();
+    });
+    const jsonBtn = el('button', { type: 'button', id: 'pb-download-json', title: 'this step\'s request and response' }, 'plan JSON');
+    const csvBtn = el('button', { type: 'button', id: 'pb-download-csv', title: 'this step\'s per-step table' }, 'per-step CSV');
 
     section.append(
       el('div', { class: 'toolbar' },
@@ -41,10 +50,13 @@
         el('label', { class: 'file-label' }, 'or open an episode log (.jsonl): ', fileInput)),
       sourceMsg,
       el('div', { class: 'toolbar player' }, playBtn, slider, stepLabel, el('label', {}, 'speed ', speedSelect),
-        el('label', {}, 'time ', timeSelect), el('label', {}, wholeBox, ' whole episode')),
-      el('div', { class: 'panel' }, el('h3', {}, 'Road: paths so far, the plan and predictions at this step'), road),
+        el('label', {}, 'time ', timeSelect), el('label', {}, wholeBox, ' whole episode'),
+        el('label', { title: 'another episode drawn over this one at the same time (one time cursor)' }, 'compare with ', compareSelect)),
+      el('div', { class: 'panel' }, el('div', { class: 'panel-head' }, el('h3', {}, 'Road: paths so far, the plan and predictions at this step'),
+        el('span', { class: 'downloads' }, 'download: ', jsonBtn, csvBtn)), road,
+        el('div', { class: 'scrub-row' }, scrubber.box, scrubFacts)),
       el('div', { class: 'live-lower' },
-        el('div', { class: 'panel' }, el('h3', {}, 'This step'), facts),
+        el('div', { class: 'panel' }, el('h3', {}, 'This step'), facts, el('h4', {}, 'Solve ladder (response.attempts)'), ladder),
         el('div', { class: 'panel' }, el('h3', {}, 'Distance to each obstacle'), series, el('h3', {}, 'Solve time per step'), solve)),
       el('div', { class: 'panel' }, el('h3', {}, 'Episode summary'), summary, rerun),
     );
@@ -55,10 +67,32 @@
       const prev = state.current;
       sessionSelect.replaceChildren();
       if (!state.episodes.length) sessionSelect.append(el('option', { value: '' }, '(none loaded)'));
-      state.episodes.forEach((e, n) => sessionSelect.append(el('option', { value: String(n) }, e.label)));
+      state.episodes.forEach((e, n) => sessionSelect.append(el('option', { value: String(n), 'data-key': D.episodeKey(e) }, e.label)));
+      compareSelect.replaceChildren(el('option', { value: '' }, '(nothing)'),
+        ...state.episodes.map((e, n) => el('option', { value: String(n), 'data-key': D.episodeKey(e) }, e.label)));
+      if (state.compare && state.episodes.includes(state.compare)) compareSelect.value = String(state.episodes.indexOf(state.compare));
+      else state.compare = null;
+      // An episode asked for by the URL (session=KEY&k=K), once it is loaded.
+      const w = state.wanted;
+      const wantedAt = w ? state.episodes.findIndex((e) => D.episodeKey(e) === w.session) : -1;
+      if (wantedAt >= 0) {
+        state.wanted = null;
+        if (w.compare) {
+          const c = state.episodes.findIndex((e) => D.episodeKey(e) === w.compare);
+          if (c >= 0) [state.compare, compareSelect.value] = [state.episodes[c], String(c)];
+        }
+        choose(wantedAt, w.k);
+        return;
+      }
       const keep = prev ? state.episodes.indexOf(prev) : -1;
       if (keep >= 0) sessionSelect.value = String(keep);
       else if (state.episodes.length) choose(0);
+    }
+    // The URL: the episode, the step and the compared episode (and a served run file by its path).
+    function writeUrl() {
+      if (!Dash.app || !state.visible || !state.current) return;
+      Dash.app.setParams('playback', { run: state.current.runUrl || null, session: D.episodeKey(state.current), k: state.k,
+        compare: state.compare ? D.episodeKey(state.compare) : null });
     }
 
     async function loadService() {
@@ -88,23 +122,40 @@
       }
     }
 
-    async function openFile(file) {
+    async function openFile(file, runUrl = null) {
       try {
         const text = await Dash.ui.readFile(file);
         const { episodes, warnings } = D.episodesFromFile(text, file.name);
+        for (const e of episodes) e.runUrl = runUrl;
         state.fileEpisodes = episodes;
         const note = `${file.name}: ${episodes.length} episode(s)`;
         if (warnings.length) message(sourceMsg, 'warn', `${note}, with problems:`, warnings.join('; '));
         else message(sourceMsg, 'info', note);
         state.current = null;
+        const wanted = state.wanted;
         setEpisodes();
-        choose(0);
+        if (!wanted || state.wanted) choose(0, wanted && wanted.k);
+        state.wanted = null;
       } catch (e) {
         message(sourceMsg, 'error', `Cannot play ${file.name}.`, e.message);
       }
     }
+    // A run log the service serves (the demo study's runs/KEY.jsonl): #playback?run=PATH.
+    async function openRunUrl(url, k = null) {
+      state.run = url;
+      message(sourceMsg, 'info', `Reading ${url}…`);
+      let res;
+      try {
+        res = await fetch(url, { cache: 'no-store' });
+      } catch (e) {
+        return message(sourceMsg, 'error', `Cannot read ${url}.`, e.message);
+      }
+      if (!res.ok) return message(sourceMsg, 'error', `Cannot read ${url}: HTTP ${res.status}.`);
+      state.wanted = { session: null, k };
+      await openFile(new File([await res.text()], url.split('/').pop()), url);
+    }
 
-    function choose(n) {
+    function choose(n, k = null) {
       stop();
       const ep = state.episodes[n];
       if (!ep) return;
@@ -113,9 +164,10 @@
       slider.max = String(ep.frames.length - 1);
       slider.disabled = ep.frames.length < 2;
       playBtn.disabled = ep.frames.length < 2;
-      state.k = 0;
-      slider.value = '0';
+      state.k = Number.isInteger(k) ? Math.max(0, Math.min(ep.frames.length - 1, k)) : 0;
+      slider.value = String(state.k);
       D.setTimeBase(ep, 'sim');
+      if (state.compare) D.setTimeBase(state.compare, 'sim');
       timeSelect.value = ep.timeBase;
       timeSelect.disabled = ep.timeBases.length < 2;
       for (const o of timeSelect.options) o.disabled = !ep.timeBases.includes(o.value);
@@ -129,30 +181,42 @@
       const k = Math.min(state.k, ep.frames.length - 1);
       const f = ep.frames[k];
       const view = f.response || f.request ? D.planView(f.request, f.response) : D.planView({}, {});
+      const horizon = Math.max(view.plan.length - 1, 0);
+      state.scrub = Math.min(state.scrub, horizon);
+      scrubber.set(state.scrub, horizon);
+      // Compare: the other episode's frame nearest in time (one time cursor for both).
+      const cmp = state.compare && state.compare !== ep && state.compare.frames.length
+        ? { ep: state.compare, k: D.nearestFrame(state.compare, f.t), name: state.compare.label } : null;
       stepLabel.textContent = `step ${f.k} (${k + 1} of ${ep.frames.length}) · t = ${fmt.num(f.t, 2)} s` +
         (ep.timeBase === 'wall' ? ' after the first plan (log time)' : ' (simulated)');
       section.dataset.step = String(k);
-      Dash.ui.drawRoad(road, F.playbackRoadSpec(ep, k, view, { whole: state.whole }), { maxHeight: 360 });
-      Dash.ui.drawLine(series, F.distanceSpec(ep, k), 200);
-      Dash.ui.drawLine(solve, F.solveSpec(ep, k), 160);
+      Dash.ui.drawRoad(road, F.playbackRoadSpec(ep, k, view, { whole: state.whole, scrub: f.response ? state.scrub : null, compare: cmp }), { maxHeight: 360 });
+      Dash.ui.drawLine(series, F.distanceSpec(ep, k, cmp), 200);
+      Dash.ui.drawLine(solve, F.solveSpec(ep, k, cmp), 170);
+      section.dataset.compareStep = cmp ? String(cmp.k) : '';
+      scrubFacts.replaceChildren(f.response ? Dash.ui.scrubFacts(view, state.scrub) : '');
+      ladder.replaceChildren(f.response ? Dash.ui.attemptsTable(view, { id: 'pb-attempts' }) : '');
+      writeUrl();
       const rows = [
         ['status', f.response ? statusPill(view.status) : 'no plan in this record'],
         ['planner', view.planner || (ep.header && ep.header.planner) || '–'],
         ['iterations', view.iterations ?? '–'],
         ['solve time', view.solveMs !== null ? `${fmt.num(view.solveMs, 2)} ms` : '–'],
+        ...(f.response ? [['final rung', D.finalRung(f.response) || '–']] : []),
+        ...(view.fallbackCause ? [['fallback cause', view.fallbackCause]] : []),
         ['ego', f.ego ? `(${fmt.num(f.ego[0])}, ${fmt.num(f.ego[1])}) at ${fmt.num(f.ego[3])} m/s` : '–'],
       ];
       for (const id of ep.obstacleIds) {
         const o = f.obstacles[id];
         const d = o && f.ego ? Math.hypot(f.ego[0] - o[0], f.ego[1] - o[1]) : null;
         const pred = view.obstacles.find((x) => x.id === id);
-        rows.push([id, o ? `(${fmt.num(o[0])}, ${fmt.num(o[1])}), distance ${fmt.num(d, 3)} m${pred ? ', predicted by ' + pred.predictorLabel : ''}` : '–']);
+        rows.push([el('span', { title: id }, D.shortLabels([id])[0]), o ? `(${fmt.num(o[0])}, ${fmt.num(o[1])}), distance ${fmt.num(d, 3)} m${pred ? ', predicted by ' + pred.predictorLabel : ''}` : '–']);
       }
       if (f.seq !== undefined) rows.push(['log seq', f.seq]);
       if (view.message) rows.push(['message', view.message]);
       facts.replaceChildren(el('dl', { class: 'kv' }, rows.flatMap(([a, b]) => [el('dt', {}, a), el('dd', {}, b)])),
         f.response ? el('h4', {}, 'The plan made at this step') : null,
-        f.response ? Dash.ui.stepsTable(view, { id: 'pb-steps-table' }) : null);
+        f.response ? Dash.ui.stepsTable(view, { id: 'pb-steps-table' }, state.scrub) : null);
     }
 
     function renderSummary() {
@@ -164,6 +228,10 @@
       if (h) lines.push(['episode', `${h.scenario || '?'}, planner ${h.planner || '?'}, behaviours ${(h.behaviors || []).join(', ') || '–'}, ε ${h.epsilon ?? 'default'}, seed ${h.seed ?? '–'}, model ${h.model ? h.model.name + ' v' + h.model.version : 'none'}`]);
       else lines.push(['session', `${ep.client}: ${ep.frames.length} plan(s) from the service log (positions are what the client sent)`]);
       lines.push(['d_safe', `${ep.dSafe} m² (threshold ${fmt.num(Math.sqrt(ep.dSafe), 3)} m)`]);
+      // From the frames themselves, so that a session (no summary record) has them too.
+      const md = D.episodeMinDistances(ep);
+      lines.push(['min distance (frames)', el('span', { id: 'pb-min-distance' }, md.perObstacle.map((o) => `${D.shortLabels([o.id])[0]}: ${fmt.num(o.min, 3)} m at t = ${fmt.num(o.t, 2)} s`).join(', ') || '–')]);
+      lines.push(['violation (frames)', el('span', { id: 'pb-violation', class: md.violation ? 'bad' : '' }, md.violation ? `yes: below √d_safe = ${fmt.num(md.threshold, 3)} m` : 'no')]);
       if (ep.source === 'service')
         lines.push(['time', ep.timeBases.includes('sim')
           ? `simulated, k·${ep.dt} s (the request ids number consecutive steps, or each plan starts where the last one's first step ended); the log's wall-clock time is the other choice`
@@ -192,9 +260,20 @@
       slider.value = String(state.k);
       render();
     }
+    function togglePlay() {
+      if (state.playing) return stop();
+      const ep = state.current;
+      if (!ep || ep.frames.length < 2) return;
+      if (state.k >= ep.frames.length - 1) setStep(0);
+      state.playing = true;
+      playBtn.textContent = '❚❚ Pause';
+      section.dataset.playing = '1';
+      state.timer = setTimeout(tick, 50);
+    }
 
     function stop() {
       state.playing = false;
+      section.dataset.playing = '';
       clearTimeout(state.timer);
       state.timer = null;
       playBtn.textContent = '▶ Play';
@@ -209,14 +288,40 @@
       state.timer = setTimeout(tick, wait);
     }
 
-    playBtn.addEventListener('click', () => {
-      if (state.playing) return stop();
-      const ep = state.current;
-      if (!ep) return;
-      if (state.k >= ep.frames.length - 1) setStep(0);
-      state.playing = true;
-      playBtn.textContent = '❚❚ Pause';
-      state.timer = setTimeout(tick, 50);
+    playBtn.addEventListener('click', togglePlay);
+    // Space plays and pauses (as in a video player), unless a control that takes Space has focus.
+    root.addEventListener('keydown', (ev) => {
+      if (!state.visible || ev.key !== ' ' || ev.ctrlKey || ev.metaKey || ev.altKey) return;
+      const t = ev.target;
+      if (t && t.closest && t.closest('button, select, textarea, input:not([type="range"]), a[href]')) return;
+      ev.preventDefault();
+      togglePlay();
+    });
+    // A click on the distance (or solve-time) chart seeks to the step nearest in time.
+    for (const chart of [series, solve])
+      chart.addEventListener('click', (ev) => {
+        const svg = chart.querySelector('svg.chart');
+        const ep = state.current;
+        if (!svg || !ep) return;
+        const box = svg.getBoundingClientRect();
+        const unit = svg.viewBox.baseVal.width / box.width;
+        const x0 = Number(svg.dataset.x0), x1 = Number(svg.dataset.x1);
+        const t = x0 + (((ev.clientX - box.left) * unit - Number(svg.dataset.left)) / Number(svg.dataset.plotWidth)) * (x1 - x0);
+        stop();
+        setStep(D.nearestFrame(ep, t));
+      });
+    compareSelect.addEventListener('change', () => {
+      state.compare = compareSelect.value === '' ? null : state.episodes[Number(compareSelect.value)];
+      if (state.compare) D.setTimeBase(state.compare, state.current ? state.current.timeBase : 'sim');
+      render();
+    });
+    jsonBtn.addEventListener('click', () => {
+      const f = state.current && state.current.frames[state.k];
+      if (f) Dash.ui.download(`step-${f.k}.json`, JSON.stringify({ k: f.k, t_s: f.t, seq: f.seq, request: f.request, response: f.response }, null, 2) + '\n', 'application/json');
+    });
+    csvBtn.addEventListener('click', () => {
+      const f = state.current && state.current.frames[state.k];
+      if (f && f.response) Dash.ui.download(`step-${f.k}-plan.csv`, D.stepCsv(D.planView(f.request, f.response)), 'text/csv');
     });
     slider.addEventListener('input', () => {
       stop();
@@ -226,6 +331,7 @@
     timeSelect.addEventListener('change', () => {
       if (!state.current) return;
       D.setTimeBase(state.current, timeSelect.value);
+      if (state.compare) D.setTimeBase(state.compare, timeSelect.value);
       render();
     });
     wholeBox.addEventListener('change', () => {
@@ -238,6 +344,7 @@
 
     return {
       show() {
+        state.visible = true;
         if (!state.loadedService && Dash.ui.servedByService()) loadService();
         else if (!Dash.ui.servedByService()) {
           reloadBtn.disabled = true;
@@ -246,8 +353,24 @@
         Dash.ui.resizePlots(section);
       },
       hide() {
+        state.visible = false;
         stop();
       },
+      // #playback?session=KEY&k=20 (KEY: CLIENT@FIRST_SEQ of a service session, FILE#N of a file's
+      // episode), &compare=KEY, or run=PATH for a run log the service serves.
+      applyParams(params) {
+        const k = params.get('k') !== null && Number.isInteger(Number(params.get('k'))) ? Number(params.get('k')) : null;
+        const run = params.get('run');
+        const session = params.get('session');
+        if (run && run !== state.run) return void openRunUrl(run, k);
+        if (!session) return;
+        const at = state.episodes.findIndex((e) => D.episodeKey(e) === session);
+        if (at >= 0 && state.episodes[at] !== state.current) choose(at, k);
+        else if (at >= 0 && k !== null && k !== state.k) setStep(k);
+        else if (at < 0) state.wanted = { session, k, compare: params.get('compare') };
+      },
+      openFile,
+      openRunUrl,
       state,
     };
   }

@@ -4,14 +4,18 @@
 (function (root) {
   'use strict';
   const Dash = root.Dash;
-  const { el, message, fmt, plot, table, numHeader } = Dash.ui;
+  const { el, message, fmt, plot, purge, table, numHeader } = Dash.ui;
   const D = Dash.data;
   const F = Dash.figures;
 
   function create(section) {
-    const state = { summary: null, mmd: null, scenario: '', stat: 'median', logScale: true, nsSweep: false };
+    // runFiles: runs/KEY.jsonl opened with the study (its folder), by key; runBase: the URL of a
+    // served study's folder (the demo study), whose runs/KEY.jsonl playback fetches itself.
+    const state = { summary: null, mmd: null, claims: null, scenario: '', stat: 'median', logScale: true, nsSweep: false,
+      runFiles: new Map(), runBase: null };
 
-    const fileInput = el('input', { id: 'study-files', type: 'file', accept: '.json,.csv', multiple: true });
+    const fileInput = el('input', { id: 'study-files', type: 'file', accept: '.json,.csv,.md,.jsonl', multiple: true });
+    const folderInput = el('input', { id: 'study-folder', type: 'file', webkitdirectory: true, multiple: true });
     const fileMsg = el('div', { id: 'study-msg' });
     const scenarioSelect = el('select', { id: 'study-scenario', 'aria-label': 'scenario' });
     const statSelect = el('select', { id: 'study-stat', 'aria-label': 'solve-time statistic' },
@@ -25,6 +29,10 @@
     const failed = el('div', { id: 'study-failed' });
     const mmd = el('div', { id: 'study-mmd' });
     const rerun = el('div', { id: 'study-rerun' });
+    const claims = el('div', { id: 'study-claims' });
+    const dialPlot = el('div', { id: 'study-dial', class: 'plot plot-box' });
+    const dialPanel = el('div', { class: 'panel', id: 'study-dial-panel', hidden: true },
+      el('h3', {}, 'The ε dial: DRCMPC\'s minimum distance and fallback share against ε (click a point to play its run)'), dialPlot);
 
     const controls = el('div', { class: 'toolbar' }, el('label', {}, 'scenario ', scenarioSelect), statSelect,
       el('label', {}, logBox, ' log scale'), el('label', {}, nsBox, ' include the N_s sweep'));
@@ -40,10 +48,13 @@
     root.addEventListener('dash-health', (ev) => showDemoButton(ev.detail));
     section.append(
       el('div', { class: 'toolbar' },
-        el('label', { class: 'file-label' }, 'open a study\'s summary.json and/or mmd.csv: ', fileInput), demoButton),
+        el('label', { class: 'file-label' }, 'open a study\'s summary.json, mmd.csv, report/report.md, runs/*.jsonl: ', fileInput),
+        el('label', { class: 'file-label' }, 'or its folder: ', folderInput), demoButton),
       fileMsg, head, controls,
       el('div', { class: 'panel' }, el('h3', {}, 'Minimum distance per run (closest obstacle)'), distPlot),
       el('div', { class: 'panel' }, el('h3', { id: 'study-time-title' }, 'Solve time per run'), timePlot),
+      dialPanel,
+      el('div', { class: 'panel' }, el('h3', {}, 'Claims of the paper (the study\'s report: drcmpc report DIR, report/report.md)'), claims),
       el('div', { class: 'panel' }, el('h3', {}, 'Violations'), violations, rerun),
       el('div', { class: 'panel' }, el('h3', {}, 'MMD between behaviours (mmd.csv)'), mmd),
       failed,
@@ -51,14 +62,27 @@
     controls.hidden = true;
     message(distPlot, 'info', 'No study loaded.', 'Open summary.json of a study directory (drcmpc study --config config/studies/smoke.json --out DIR), and its mmd.csv for the MMD table.');
     message(mmd, 'info', 'No MMD table loaded.', 'Open the study\'s mmd.csv (written once every run of the study is present).');
+    message(claims, 'info', 'No report loaded.', 'drcmpc report DIR writes DIR/report/report.md with the claims table; open it here (or the study\'s folder).');
 
     async function openFiles(files) {
       const notes = [];
       const errors = [];
       let warned = false;
       for (const file of files) {
+        const rel = file.webkitRelativePath || file.name;
+        // A study folder: the run logs are kept for playback, the rows/ and other files skipped.
+        if (/\.jsonl$/i.test(file.name)) {
+          state.runFiles.set(file.name.replace(/\.jsonl$/i, ''), file);
+          continue;
+        }
+        if (files.length > 3 && !/(^|\/)(summary\.json|mmd\.csv|report\.md)$/.test(rel)) continue;
         try {
           const text = await Dash.ui.readFile(file);
+          if (/\.md$/i.test(file.name)) {
+            state.claims = { rows: D.parseClaimsMarkdown(text, file.name), name: file.name };
+            notes.push(`${file.name}: ${state.claims.rows.length} claim(s)`);
+            continue;
+          }
           const isCsv = /\.csv$/i.test(file.name) || (!/\.json$/i.test(file.name) && !text.trimStart().startsWith('{'));
           if (isCsv) {
             const t = D.parseMmdCsv(text, file.name);
@@ -78,6 +102,7 @@
       if (errors.length) message(fileMsg, 'error', errors.length === 1 ? 'Cannot read this file.' : 'Cannot read these files.', errors.join(' · '));
       else message(fileMsg, warned ? 'warn' : 'info', notes.join(' · '));
       if (errors.length && notes.length) fileMsg.append(Dash.ui.messageEl('info', notes.join(' · ')));
+      if (state.runFiles.size) fileMsg.append(Dash.ui.messageEl('info', `${state.runFiles.size} run log(s) (runs/*.jsonl): click a run to play it.`));
       renderAll();
     }
 
@@ -103,6 +128,48 @@
       renderViolations();
       renderFailed();
       renderMmd();
+      renderClaims();
+    }
+
+    // Opens a run in Episode playback: its log opened with the study, or fetched from the served
+    // study's folder (a link that can be shared: #playback?run=PATH).
+    function openRun(key) {
+      const file = state.runFiles.get(key);
+      if (file) {
+        root.location.hash = '#playback';
+        Dash.app.views.playback.openFile(file);
+        return true;
+      }
+      if (state.runBase) {
+        root.location.hash = `#playback?run=${encodeURIComponent(`${state.runBase}runs/${key}.jsonl`)}&k=0`;
+        return true;
+      }
+      message(fileMsg, 'info', `To play ${key}, open its log too: the study folder, or ${key}.jsonl from its runs/ folder.`);
+      return false;
+    }
+    const onPointClick = (div) => {
+      if (div.__clicks) return;
+      div.__clicks = true;
+      div.on('plotly_click', (ev) => {
+        const p = ev && ev.points && ev.points[0];
+        const key = p && (p.customdata || p.text);
+        if (key) openRun(String(key));
+      });
+    };
+
+    function renderClaims() {
+      const c = state.claims;
+      if (!c) return;
+      const cls = (v) => (/^holds/.test(v) ? 'ok' : /does not hold/.test(v) ? 'bad' : 'muted');
+      claims.replaceChildren(table(['claim', 'statement', 'evidence (measured)', 'verdict'], c.rows.map((r) => [r.id, r.statement,
+        el('td', { class: 'evidence' }, r.evidence), el('td', { class: cls(r.verdict) }, r.verdict)]), { id: 'study-claims-table', class: 'grid wrap' }));
+    }
+
+    function renderDial(rows, thr) {
+      const dial = D.epsilonDial(rows);
+      dialPanel.hidden = !dial;
+      if (!dial) return purge(dialPlot);
+      plot(dialPlot, F.dialFigure(dial, thr)).then(() => dialPlot.on && onPointClick(dialPlot));
     }
 
     function renderPlots() {
@@ -118,7 +185,8 @@
       const axes = D.studyAxes(rows, !state.scenario);
       const thr = Math.sqrt(s.dSafe);
       plot(distPlot, F.studyBoxFigure(rows, axes, (r) => r.min_distance_any_m, 'min distance [m]',
-        { value: thr, label: `√d_safe = ${thr.toFixed(3)} m` }));
+        { value: thr, label: `√d_safe = ${thr.toFixed(3)} m` })).then(() => distPlot.on && onPointClick(distPlot));
+      renderDial(rows, thr);
       const fig = F.studyBoxFigure(rows, axes, (r) => r.solve_ms[state.stat], `solve time ${state.stat} [ms]`);
       if (state.logScale) {
         fig.layout.yaxis.type = 'log';
@@ -126,7 +194,7 @@
         delete fig.layout.yaxis.rangemode;
       }
       section.querySelector('#study-time-title').textContent = `Solve time per run (${state.stat} over the run's steps)`;
-      plot(timePlot, fig);
+      plot(timePlot, fig).then(() => timePlot.on && onPointClick(timePlot));
     }
 
     const settingLabel = (r) => D.settingOf(r, !state.scenario).label;
@@ -145,7 +213,8 @@
         parts.push(table(['run', numHeader('seed'), numHeader('min distance [m]'), 'first violation [s]'], runs.slice(0, 200).map((r) => ({
           attrs: { class: 'clickable', 'data-key': r.key || '' },
           // The seed as the file has it: 64-bit, kept as its digits (Dash.data.parseJsonExact).
-          cells: [r.key || '–', el('td', { class: 'num seed' }, String(r.seed ?? '–')), el('td', { class: 'num' }, fmt.num(r.min_distance_any_m, 3)),
+          cells: [el('td', { class: 'run-key' }, el('a', { href: '#', class: 'open-run', 'data-key': r.key || '', title: 'play this run in Episode playback' }, r.key || '–')),
+            el('td', { class: 'num seed' }, String(r.seed ?? '–')), el('td', { class: 'num' }, fmt.num(r.min_distance_any_m, 3)),
             Object.entries(r.first_violation_t_s || {}).filter(([, t]) => t !== null).map(([id, t]) => `${id}: ${fmt.num(t, 2)}`).join(', ') || '–'],
         })), { id: 'study-violating-runs' }));
       } else parts.push(el('p', { class: 'muted' }, 'No run broke the safety distance.'));
@@ -163,6 +232,12 @@
           'again, from the same seed, and rewrites its log runs/' + key + '.jsonl, which Episode playback opens.'));
     }
     violations.addEventListener('click', (ev) => {
+      const a = ev.target.closest('a.open-run');
+      if (a) {
+        ev.preventDefault();
+        openRun(a.dataset.key);
+        return;
+      }
       const tr = ev.target.closest('tr[data-key]');
       if (tr) showRerun(tr.dataset.key);
     });
@@ -188,23 +263,30 @@
 
     async function loadDemoStudy() {
       const files = [];
-      for (const name of ['summary.json', 'mmd.csv']) {
+      for (const name of ['summary.json', 'mmd.csv', 'report/report.md']) {
         let res;
         try {
           res = await fetch(`demo/study/${name}`, { cache: 'no-store' });
         } catch (e) {
           return message(fileMsg, 'error', 'The service does not answer.', e.message);
         }
-        if (res.ok) files.push(new File([await res.text()], name));
+        if (res.ok) files.push(new File([await res.text()], name.split('/').pop()));
         else if (name === 'summary.json')
           return message(fileMsg, 'info', 'This service serves no demo study.',
             'scripts/run.sh writes one (the smoke study) to dashboard/demo/study/; or open a study\'s files above.');
       }
+      state.runBase = 'demo/study/';
       await openFiles(files);
     }
 
     demoButton.addEventListener('click', loadDemoStudy);
     fileInput.addEventListener('change', () => fileInput.files.length && openFiles([...fileInput.files]));
+    folderInput.addEventListener('change', () => {
+      if (!folderInput.files.length) return;
+      state.runFiles.clear();
+      state.runBase = null;
+      openFiles([...folderInput.files]);
+    });
     scenarioSelect.addEventListener('change', () => { state.scenario = scenarioSelect.value; renderPlots(); renderViolations(); });
     statSelect.addEventListener('change', () => { state.stat = statSelect.value; renderPlots(); });
     logBox.addEventListener('change', () => { state.logScale = logBox.checked; renderPlots(); });

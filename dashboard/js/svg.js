@@ -61,7 +61,10 @@
   // One series: a polyline through its points (null points break it) and markers.
   function seriesSvg(s, X, Y) {
     const pts = s.points || [];
-    const attrs = `class="series" data-role="${esc(s.role || '')}" data-points="${pts.length}" data-label="${esc(s.label || '')}"` +
+    // data-drawn: the points actually drawn (finite x and y); data-points counts gaps too.
+    const drawn = pts.filter((p) => p && isNum(p[0]) && isNum(p[1])).length;
+    const attrs = `class="series" data-role="${esc(s.role || '')}" data-points="${pts.length}" data-drawn="${drawn}" data-label="${esc(s.label || '')}"` +
+      (s.status ? ` data-status="${esc(s.status)}"` : '') + (s.rung ? ` data-rung="${esc(s.rung)}"` : '') + ` data-color="${esc(s.color || '')}"` +
       (s.obstacle ? ` data-obstacle="${esc(s.obstacle)}"` : '') + (s.opacity !== undefined ? ` opacity="${s.opacity}"` : '');
     let out = `<g ${attrs}>`;
     if (s.line) {
@@ -83,7 +86,8 @@
     }
     if (s.marker)
       pts.forEach((p, k) => {
-        if (p && isNum(p[0]) && isNum(p[1])) out += markerSvg(s.marker, X(p[0]), Y(p[1]), s.markerSize || 6, s.color, s.tips ? s.tips[k] : null);
+        if (p && isNum(p[0]) && isNum(p[1]))
+          out += markerSvg(s.marker, X(p[0]), Y(p[1]), s.sizes && isNum(s.sizes[k]) ? s.sizes[k] : s.markerSize || 6, s.color, s.tips ? s.tips[k] : null);
       });
     return out + '</g>';
   }
@@ -92,15 +96,21 @@
     let out = '';
     for (const v of xt) {
       const x = X(v);
-      if (grid) out += `<line x1="${f2(x)}" y1="${T}" x2="${f2(x)}" y2="${T + H}" stroke="#f1f3f5"/>`;
+      if (grid) out += `<line class="grid-line" x1="${f2(x)}" y1="${T}" x2="${f2(x)}" y2="${T + H}" stroke="#f1f3f5"/>`;
       out += `<text x="${f2(x)}" y="${T + H + 14}" text-anchor="middle" class="tick">${tickText(v)}</text>`;
     }
+    // Y tick labels at least 12 px apart (the symlog axis's 1e-4, 0 and -1e-4 overlapped): a
+    // label too close to one already kept is left out (0 is kept first).
+    const kept = [];
+    const order = [...yt].sort((a, b) => (a === 0 ? -1 : b === 0 ? 1 : 0));
+    for (const v of order) if (kept.every((u) => Math.abs(Y(u) - Y(v)) >= 12)) kept.push(v);
+    yt = yt.filter((v) => kept.includes(v));
     for (const v of yt) {
       const y = Y(v);
-      if (grid) out += `<line x1="${L}" y1="${f2(y)}" x2="${L + W}" y2="${f2(y)}" stroke="#f1f3f5"/>`;
+      if (grid) out += `<line class="grid-line" x1="${L}" y1="${f2(y)}" x2="${L + W}" y2="${f2(y)}" stroke="#f1f3f5"/>`;
       out += `<text x="${L - 5}" y="${f2(y + 4)}" text-anchor="end" class="tick">${tickText(v)}</text>`;
     }
-    out += `<rect x="${L}" y="${T}" width="${W}" height="${H}" fill="none" stroke="#adb5bd"/>`;
+    out += `<rect class="frame" x="${L}" y="${T}" width="${W}" height="${H}" fill="none" stroke="#adb5bd"/>`;
     out += `<text x="${L + W / 2}" y="${T + H + 30}" text-anchor="middle" class="axis-label">${esc(xLabel)}</text>`;
     out += `<text transform="translate(12 ${T + H / 2}) rotate(-90)" text-anchor="middle" class="axis-label">${esc(yLabel)}</text>`;
     return out;
@@ -160,7 +170,7 @@
       `viewBox="0 0 ${L + W + R} ${T + H + B}" data-x-range="${f2(x0)},${f2(x1)}" data-y-range="${f2(y0)},${f2(y1)}" ` +
       `data-scale="${f2(s)}" data-y-scale="${f2(sy)}" data-equal="${equal}" data-left="${L}" data-plot-width="${W}">` +
       `<defs><clipPath id="${id}"><rect x="${L}" y="${T}" width="${W}" height="${H}"/></clipPath></defs>`;
-    out += `<g clip-path="url(#${id})"><rect x="${L}" y="${T}" width="${W}" height="${H}" fill="#f6f8f4"/>` +
+    out += `<g clip-path="url(#${id})"><rect class="road-bg" x="${L}" y="${T}" width="${W}" height="${H}" fill="#f6f8f4"/>` +
       `<rect class="road-surface" x="${L}" y="${f2(Y(rd.yMax))}" width="${W}" height="${f2((rd.yMax - rd.yMin) * sy)}" fill="#e9ecef"/>`;
     const hline = (cls, y, color, w, dash) =>
       `<line class="${cls}" x1="${L}" x2="${L + W}" y1="${f2(Y(y))}" y2="${f2(Y(y))}" stroke="${color}" stroke-width="${w}"${dash ? ` stroke-dasharray="${dash}"` : ''}/>`;
@@ -168,8 +178,13 @@
       hline('lane-divider', rd.divider, '#868e96', 1.5, '8 6');
     for (const c of rd.laneCentres) out += hline('lane-centre', c, '#ced4da', 1, '2 4');
     for (const c of spec.circles || [])
-      out += `<ellipse class="safety" cx="${f2(X(c.c[0]))}" cy="${f2(Y(c.c[1]))}" rx="${f2(c.r * s)}" ry="${f2(c.r * sy)}" fill="none" stroke="${c.color}" ` +
-        `stroke-width="1" opacity="${c.opacity ?? 0.8}"${DASH[c.dash] ? ` stroke-dasharray="${DASH[c.dash]}"` : ''}/>`;
+      out += `<ellipse class="safety${c.cls ? ' ' + c.cls : ''}" cx="${f2(X(c.c[0]))}" cy="${f2(Y(c.c[1]))}" rx="${f2(c.r * s)}" ry="${f2(c.r * sy)}" fill="none" stroke="${c.color}" ` +
+        `stroke-width="${c.width || 1}" opacity="${c.opacity ?? 0.8}"${DASH[c.dash] ? ` stroke-dasharray="${DASH[c.dash]}"` : ''}/>`;
+    // Reachable boxes (the horizon scrubber's step, when the response carries them).
+    for (const b of spec.boxes || [])
+      out += `<rect class="reach-box" x="${f2(X(Math.min(b.lo[0], b.hi[0])))}" y="${f2(Y(Math.max(b.lo[1], b.hi[1])))}" ` +
+        `width="${f2(Math.abs(b.hi[0] - b.lo[0]) * s)}" height="${f2(Math.abs(b.hi[1] - b.lo[1]) * sy)}" fill="${b.color}" fill-opacity="0.08" ` +
+        `stroke="${b.color}" stroke-dasharray="4 3"><title>${esc(b.label || '')}</title></rect>`;
     for (const sr of spec.series || []) out += seriesSvg(sr, X, Y);
     out += '</g>';
     out += axesSvg(L, T, W, H, ticks(x0, x1, Math.max(4, Math.round(W / 90))), ticks(y0, y1, Math.max(2, Math.round(H / 45))), X, Y, 'x [m]', 'y [m]', false);

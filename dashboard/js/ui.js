@@ -79,7 +79,7 @@
   async function apiFetch(path, options = {}) {
     if (!servedByService())
       throw new ApiError('This page was opened from a file, not from drcmpc-service: there is no service to ask ' +
-        '(open files in Playback and Study; for Live and Models open http://127.0.0.1:PORT/ of a running service).', 0, 'no_service');
+        '(open files in Playback and Study; for Live and Models open http://127.0.0.1:PORT/ of a running service, PORT its http.port).', 0, 'no_service');
     const ctl = new AbortController();
     const timer = setTimeout(() => ctl.abort(), options.timeoutMs || 10000);
     let res;
@@ -124,7 +124,65 @@
   function drawSvg(div, render) {
     div.__draw = render;
     div.classList.add('svg-plot');
+    if (!div.__tools) attachChartTools(div);
     div.innerHTML = render(chartWidth(div));
+  }
+
+  // Under every SVG chart: a hover readout (the nearest marker's description, and the pointer's
+  // coordinates on the road) and a download of the chart as an SVG file.
+  function attachChartTools(div) {
+    const readout = el('div', { class: 'readout', id: div.id ? `${div.id}-readout` : null, 'aria-live': 'polite' }, '\u00a0');
+    const save = el('button', { type: 'button', class: 'svg-download', title: 'download this chart as an SVG file' }, 'SVG');
+    const bar = el('div', { class: 'chart-tools' }, readout, save);
+    div.after(bar);
+    div.__tools = bar;
+    save.addEventListener('click', () => {
+      const svg = div.querySelector('svg.chart');
+      if (svg) download(`${div.id || 'chart'}.svg`, svgText(svg), 'image/svg+xml');
+    });
+    div.addEventListener('mousemove', (ev) => {
+      const svg = ev.target.closest && ev.target.closest('svg.chart');
+      if (!svg) return;
+      let best = null;
+      let bestD = 24; // px: markers farther than this from the pointer are not read out
+      for (const m of svg.querySelectorAll('g.series > :is(circle, rect, path)')) {
+        const t = m.querySelector('title');
+        if (!t) continue;
+        const b = m.getBoundingClientRect();
+        const d = Math.hypot(b.left + b.width / 2 - ev.clientX, b.top + b.height / 2 - ev.clientY);
+        if (d < bestD) [best, bestD] = [t.textContent, d];
+      }
+      let where = '';
+      if (svg.classList.contains('road')) {
+        const box = svg.getBoundingClientRect();
+        const unit = svg.viewBox.baseVal.width / box.width;
+        const [x0] = svg.dataset.xRange.split(',').map(Number);
+        const [, y1] = svg.dataset.yRange.split(',').map(Number);
+        const x = x0 + ((ev.clientX - box.left) * unit - Number(svg.dataset.left)) / Number(svg.dataset.scale);
+        const y = y1 - ((ev.clientY - box.top) * unit - 8) / Number(svg.dataset.yScale);
+        where = `pointer (${x.toFixed(2)}, ${y.toFixed(2)}) m`;
+      }
+      readout.textContent = [best, where].filter(Boolean).join(' · ') || '\u00a0';
+      div.dataset.readout = best || '';
+    });
+  }
+  // A standalone SVG file of a chart: the XML header, the namespace, and its size in pixels.
+  function svgText(svg) {
+    const clone = svg.cloneNode(true);
+    const vb = svg.viewBox.baseVal;
+    clone.setAttribute('width', vb.width);
+    clone.setAttribute('height', vb.height);
+    clone.setAttribute('font-family', 'sans-serif');
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + new XMLSerializer().serializeToString(clone);
+  }
+  // Saves text as a file through the browser (no server).
+  function download(name, text, type) {
+    const url = URL.createObjectURL(new Blob([text], { type }));
+    const a = el('a', { href: url, download: name, hidden: true });
+    document.body.append(a);
+    a.click();
+    a.remove();
+    setTimeout(() => URL.revokeObjectURL(url), 1000);
   }
   // The road with zoom and pan (buttons, the wheel, dragging) and a switch for unequal axis
   // scales, kept per road across redraws (a new plan, the next playback step): zoom and pan are
@@ -320,8 +378,9 @@
   // obstacles fits the panel: the planned ego position, the obstacle's prediction, their planned
   // distance (red below sqrt(d_safe)) and, for DRCMPC, the certified bound (red above 0), the
   // radius used and the radius asked for, with a note when the planner widened the radius.
-  function stepsTable(view, attrs = {}) {
+  function stepsTable(view, attrs = {}, scrub = null) {
     const rows = D().stepRows(view);
+    const labels = D().shortLabels(view.obstacles.map((o) => o.id));
     if (!rows.length) return messageEl('info', 'This response has no planned steps.');
     const dr = Array.isArray(view.risk) && view.risk.length > 0;
     const pt = (p) => (p ? `(${fmt.num(p[0])}, ${fmt.num(p[1])})` : '–');
@@ -329,8 +388,12 @@
     const { id, class: cls, ...rest } = attrs;
     let widest = null; // the largest epsilon used / epsilon asked
     const tables = view.obstacles.map((o, k) => {
-      const headers = [numHeader('i'), 'ego plan (x, y) [m]', `${o.id} predicted (x, y) [m]`, numHeader('distance [m]')];
-      if (dr) headers.push(numHeader('DR bound [m²]', '<= 0 certifies the DR-CVaR constraint'), numHeader('ε used'), ...(view.epsilon ? [numHeader('ε asked')] : []));
+      // Short headers (the obstacle is the table's title, its full id on hover): with four
+      // obstacles and 64-character ids every column stays in the panel.
+      const headers = [numHeader('i', 'planning step'), { text: 'ego (x, y) [m]', title: 'the planned ego position x(i)' },
+        { text: 'pred. (x, y) [m]', title: `${o.id}: predicted position at step i` }, numHeader('dist. [m]', 'planned distance ego - prediction')];
+      if (dr) headers.push(numHeader('bound [m²]', 'DR-CVaR bound; <= 0 certifies the constraint'), numHeader('ε used', 'epsilon_effective'),
+        ...(view.epsilon ? [numHeader('ε asked', 'the radius asked for (epsilon)')] : []));
       const body = rows.map((s) => {
         const c = s.obs[k];
         const cells = [el('td', { class: 'num' }, s.i), pt(s.ego), pt(c.predicted),
@@ -344,9 +407,9 @@
             c.epsilonEffective === undefined ? '–' : fmt.sig(c.epsilonEffective)));
           if (view.epsilon) cells.push(el('td', { class: 'num' }, fmt.sig(s.epsilon)));
         }
-        return cells;
+        return { attrs: { 'data-i': String(s.i), class: s.i === scrub ? 'scrubbed' : null }, cells };
       });
-      return el('div', { class: 'table-scroll' }, el('h4', {}, `${o.id} (${o.predictorLabel})`),
+      return el('div', { class: 'table-scroll' }, el('h4', { title: o.id, class: 'obstacle-title' }, `${labels[k]} (${o.predictorLabel})`),
         table(headers, body, { class: `grid compact steps-table`, 'data-obstacle': o.id }));
     });
     const note = widest
@@ -358,9 +421,57 @@
       : null;
     return el('div', { id, class: `steps ${cls || ''}`.trim(), ...rest }, tables, note);
   }
+  // The solve ladder of one response: every attempt (kind, status, iterations, ms, and the
+  // fallback cause when there is one), the one whose plan was returned marked.
+  function attemptsTable(view, attrs = {}) {
+    const a = view.attempts || [];
+    if (!a.length) return messageEl('info', 'This response lists no attempts (response.attempts).');
+    const withCause = a.some((x) => x.fallbackCause);
+    const headers = [numHeader('#'), 'attempt', 'status', numHeader('iters'), numHeader('ms'), ...(withCause ? ['fallback cause'] : [])];
+    const body = a.map((x, n) => ({
+      attrs: { class: x.status === 'ok' ? 'attempt-ok' : null, 'data-kind': x.kind },
+      cells: [el('td', { class: 'num' }, n + 1), x.kind, el('td', { class: x.status === 'ok' ? 'ok' : 'attempt-status', title: x.status }, x.status),
+        el('td', { class: 'num' }, x.iterations ?? '–'), el('td', { class: 'num' }, fmt.num(x.ms, 1)),
+        ...(withCause ? [el('td', { class: 'cause', title: x.fallbackCause || '' }, x.fallbackCause || '–')] : [])],
+    }));
+    return table(headers, body, { class: 'grid compact attempts-table', ...attrs });
+  }
+
+  // A range input over the plan's steps 0..N: the horizon scrubber.
+  function horizonScrubber(id, onChange) {
+    const input = el('input', { type: 'range', id, min: 0, max: 0, value: 0, step: 1, 'aria-label': 'horizon step i' });
+    const label = el('span', { class: 'scrub-label', id: `${id}-label` }, 'step i = 0');
+    const box = el('label', { class: 'scrubber' }, 'horizon step ', input, label);
+    input.addEventListener('input', () => onChange(Number(input.value)));
+    return { box, input, label, set(n, max) { input.max = String(max); input.value = String(n); label.textContent = `i = ${n} of ${max}`; } };
+  }
+
+  // What step i of a plan says: the ego's x(i), and per obstacle its prediction, distance,
+  // bound, epsilon asked and used (and the reachable support's margin when there is one).
+  function scrubFacts(view, i) {
+    const rows = D().stepRows(view);
+    const p = view.plan[i];
+    const lines = [el('div', {}, el('strong', {}, `step ${i}`), `: ego x(${i}) = `, p ? `(${fmt.num(p[0])}, ${fmt.num(p[1])}) m` : '–')];
+    const r = rows[i - 1];
+    if (r)
+      view.obstacles.forEach((o, k) => {
+        const c = r.obs[k];
+        const margin = view.drSupportMargin && Array.isArray(view.drSupportMargin[k]) ? view.drSupportMargin[k][i - 1] : undefined;
+        lines.push(el('div', { class: 'scrub-obstacle', title: o.id, 'data-obstacle': o.id },
+          `${D().shortLabels([o.id])[0]}: predicted ${c.predicted ? `(${fmt.num(c.predicted[0])}, ${fmt.num(c.predicted[1])})` : '–'}, distance ${fmt.num(c.distance, 3)} m`,
+          c.risk !== undefined ? `, bound ${fmt.bound(c.risk)} m²` : '',
+          r.epsilon !== undefined ? `, ε asked ${fmt.sig(r.epsilon)}` : '',
+          c.epsilonEffective !== undefined ? `, ε used ${fmt.sig(c.epsilonEffective)}` : '',
+          margin !== undefined ? `, support margin ${fmt.sig(margin)}` : ''));
+      });
+    else if (i === 0) lines.push(el('div', { class: 'muted' }, 'step 0 is the request\'s state; predictions start at step 1.'));
+    return el('div', { class: 'scrub-facts' }, lines);
+  }
+
   function statusPill(status) {
     return el('span', { class: `pill pill-${String(status || 'none').replace(/[^a-z_]/g, '')}` }, status || '–');
   }
 
-  Dash.ui = { escapeHtml, el, message, messageEl, fmt, ApiError, api, servedByService, drawRoad, drawLine, loadPlotly, plot, purge, resizePlots, readFile, table, numHeader, stepsTable, statusPill, setServiceFacts, serviceFacts };
+  Dash.ui = { escapeHtml, el, message, messageEl, fmt, ApiError, api, servedByService, drawRoad, drawLine, loadPlotly, plot, purge, resizePlots, readFile, table, numHeader, stepsTable, statusPill, setServiceFacts, serviceFacts,
+    attemptsTable, horizonScrubber, scrubFacts, download, svgText };
 })(typeof self !== 'undefined' ? self : this);

@@ -203,3 +203,62 @@ test('modelSteps: joins metadata.steps by step; a fixture model has no report', 
   assert.equal(D.modelSteps({ steps: [{ i: 1 }], metadata: { source: 'fixture' } }).hasReport, false);
   assert.throws(() => D.modelSteps({}), /no "steps" array/);
 });
+
+test('episode files keep their time under setTimeBase (issue 28: t was undefined for simulate and study files)', () => {
+  const lines = [
+    { record: 'header', agents: ['ego', 'obstacle-1'], dt_s: 0.1 },
+    ...[0, 1, 2].map((k) => ({ record: 'step', k, t_s: k * 0.1, states: { ego: [k, 0.5, 0, 10], 'obstacle-1': [10, 0.5, 0, 1] } })),
+  ].map((r) => JSON.stringify(r)).join('\n') + '\n';
+  const { episodes } = D.episodesFromFile(lines, 'sim.jsonl');
+  const ep = D.setTimeBase(episodes[0], 'sim');
+  assert.deepEqual(ep.frames.map((f) => f.t), [0, 0.1, 0.2]);
+  D.setTimeBase(ep, 'wall'); // a file has no wall time: the simulated one stays
+  assert.deepEqual(ep.frames.map((f) => f.t), [0, 0.1, 0.2]);
+  assert.equal(D.episodeKey(ep), 'sim.jsonl#1');
+  assert.equal(D.nearestFrame(ep, 0.14), 1);
+  const md = D.episodeMinDistances(ep);
+  assert.ok(Math.abs(md.perObstacle[0].min - 8) < 1e-12 && md.violation === false);
+});
+
+test('attempts, final rung and its family', () => {
+  const res = { attempts: [{ kind: 'cold', status: 'time_limit', iterations: 138, ms: 505, fallback_cause: { why: 'deadline' } },
+    { kind: 'soft', status: 'ok', iterations: 30, ms: 100 }] };
+  const a = D.attemptsOf(res);
+  assert.equal(a.length, 2);
+  assert.equal(a[0].fallbackCause, '{"why":"deadline"}');
+  assert.equal(a[1].fallbackCause, null);
+  assert.equal(D.finalRung(res), 'soft');
+  assert.equal(D.finalRung({ attempts: [{ kind: 'cold', status: 'x' }] }), 'cold');
+  assert.equal(D.finalRung({}), null);
+  assert.deepEqual(['cold', 'warm_retry', 'widened_radius', 'soft_warm', 'braking', null].map(D.rungFamily),
+    ['hard', 'hard', 'widened', 'soft', 'braking', 'unknown']);
+});
+
+test('shortLabels: short ids as they are, long ones cut and still distinct', () => {
+  const long = 'x'.repeat(64);
+  const l = D.shortLabels(['obstacle-1', long, long + 'y']);
+  assert.equal(l[0], 'obstacle-1');
+  assert.ok(l.every((s) => s.length <= 14));
+  assert.equal(new Set(l).size, 3);
+});
+
+test('stepCsv: one line per step and obstacle; a vacuous bound is -inf', () => {
+  const csv = D.stepCsv(D.planView(request, response('drcmpc'))).trim().split('\n');
+  assert.equal(csv.length, 1 + N);
+  assert.equal(csv[2].split(',')[7], '-inf');
+  assert.equal(csv[1].split(',')[3], 'obstacle-1');
+});
+
+test('claims from report.md; the epsilon dial needs two radii', () => {
+  const md = '# r\n\n## Claims of the paper\n\ntext\n\n| claim | statement | evidence (measured) | verdict |\n| --- | --- | --- | --- |\n' +
+    '| 1a | NMPC collides | min 0.5 \\| 0.7 | holds |\n| 1b | CMPC barely | x | does not hold |\n\n## MMD\n| a | b |\n';
+  const c = D.parseClaimsMarkdown(md, 'report.md');
+  assert.deepEqual(c.map((r) => r.id), ['1a', '1b']);
+  assert.equal(c[0].evidence, 'min 0.5 | 0.7');
+  assert.throws(() => D.parseClaimsMarkdown('# nothing', 'r.md'), /no "## Claims" section/);
+  const s = D.parseStudySummary(fs.readFileSync(path.join(__dirname, 'fixtures/study/summary.json'), 'utf8'), 'summary.json');
+  const dial = D.epsilonDial(s.rows);
+  assert.deepEqual(dial.epsilons, [0.05, 0.1, 0.2]);
+  assert.ok(dial.perEpsilon.every((p) => p.runs > 0 && typeof p.medianDistance === 'number'));
+  assert.equal(D.epsilonDial(s.rows.filter((r) => r.epsilon === 0.1 || r.planner !== 'drcmpc')), null);
+});
