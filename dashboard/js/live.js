@@ -261,12 +261,12 @@
       for (let k = recs.length - 1; k >= 0 && rows.length < LIST_ROWS; --k) {
         const s = D.logSummary(recs[k]);
         const cls = s.seq === state.selected ? ' class="selected"' : '';
-        rows.push(`<tr data-seq="${s.seq}"${cls}><td>${s.seq}</td><td title="${escapeHtml(s.time)}">${escapeHtml(fmt.time(s.time, 1))}</td>` +
+        rows.push(`<tr data-seq="${s.seq}"${cls}><td>${s.seq}</td><td title="${escapeHtml(s.time)}">${escapeHtml(fmt.time(s.time, 0))}</td>` +
           `<td title="${escapeHtml(s.client)}">${escapeHtml(s.client)}</td><td>${escapeHtml(s.planner)}</td>` +
           `<td><span class="pill pill-${escapeHtml(s.status.replace(/[^a-z_]/g, ''))}">${escapeHtml(s.status)}</span></td>` +
           `<td class="num">${s.iterations ?? '–'}</td><td class="num">${fmt.num(s.solveMs, 1)}</td></tr>`);
       }
-      list.innerHTML = '<table class="grid compact"><thead><tr><th>seq</th><th>time (UTC)</th><th>client</th>' +
+      list.innerHTML = '<table class="grid compact"><thead><tr><th>seq</th><th title="the time logged, UTC">UTC</th><th>client</th>' +
         '<th>planner</th><th>status</th><th class="num">iters</th><th class="num">solve ms</th></tr></thead><tbody>' + rows.join('') + '</tbody></table>' +
         (recs.length > LIST_ROWS ? `<p class="muted">${recs.length - LIST_ROWS} older response(s) not listed</p>` : '');
     }

@@ -73,7 +73,12 @@ const overflowing = (page) =>
       }
     }
     const w = document.documentElement.scrollWidth;
-    if (w > innerWidth + 1) bad.push(`the page is ${w} px wide in a ${innerWidth} px window`);
+    if (w > innerWidth + 1) {
+      // Name the outermost elements that stick out, for the message.
+      const out = [...document.querySelectorAll('body *')].filter((e) => e.getBoundingClientRect().right > innerWidth + 1 &&
+        !(e.parentElement && e.parentElement.getBoundingClientRect().right > innerWidth + 1));
+      bad.push(`the page is ${w} px wide in a ${innerWidth} px window: ${out.slice(0, 3).map((e) => e.id || e.className || e.tagName).join(', ')}`);
+    }
     return [...new Set(bad)].slice(0, 10);
   });
 
@@ -142,7 +147,8 @@ let simFile;
 before(async () => {
   work = fs.mkdtempSync(path.join(os.tmpdir(), 'drcmpc-dashboard-debugger-'));
   dashboard = path.join(work, 'dashboard');
-  fs.cpSync(path.join(sourceDir, 'dashboard'), dashboard, { recursive: true });
+  // DRCMPC_DASHBOARD_SRC: another checkout's dashboard/ (to see these tests fail on an older page).
+  fs.cpSync(process.env.DRCMPC_DASHBOARD_SRC || path.join(sourceDir, 'dashboard'), dashboard, { recursive: true });
   fs.rmSync(path.join(dashboard, 'demo'), { recursive: true, force: true });
   startStudy();
   service = new Service({ dashboardDir: dashboard });
@@ -298,7 +304,7 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     }
     assert.ok(h.some((s) => s.status === 'fallback' && s.rung === 'braking'), 'the changed response is a fallback via braking');
     assert.equal(h.reduce((n, s) => n + s.drawn, 0), await page.locator('#live-list tr[data-seq]').count());
-    await docShot(page, 'ladder', '.live-lower');
+    await docShot(page, 'ladder', '#view-live .live-lower');
     // Playback: the ladder of the step, and the solve time on a log axis, markers by status.
     await page.goto(`${service.url}/#playback`);
     await page.waitForFunction(() => [...document.querySelectorAll('#pb-session option')].some((o) => o.text.startsWith('dbg-cmpc')));
@@ -323,25 +329,26 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
       await page.$eval('#live-scrub', (s, i) => { s.value = String(i); s.dispatchEvent(new Event('input')); }, i);
       await page.waitForFunction((i) => document.getElementById('live-scrub-label').textContent.startsWith(`i = ${i} `), i);
     };
-    await scrub(5);
+    const i1 = Math.min(5, HORIZON - 1);
+    const i2 = HORIZON;
+    await scrub(i1);
     const t = await series(page, 'live-road');
     const ego = t.filter((s) => s.role === 'scrub-ego');
     assert.equal(ego.length, 1);
-    assert.match(ego[0].tips[0], new RegExp(`ego plan step 5: \\(${r.states[5][0].toFixed(2)}, ${r.states[5][1].toFixed(2)}\\)`));
+    assert.match(ego[0].tips[0], new RegExp(`ego plan step ${i1}: \\(${r.states[i1][0].toFixed(2)}, ${r.states[i1][1].toFixed(2)}\\)`));
     const pred = t.filter((s) => s.role === 'scrub-prediction');
     assert.equal(pred.length, 4, 'one highlighted prediction per obstacle');
-    r.obstacles.forEach((o, k) => assert.match(pred[k].tips[0], new RegExp(`predicted step 5: \\(${o.predicted[4][0].toFixed(2)}, ${o.predicted[4][1].toFixed(2)}\\)`)));
+    r.obstacles.forEach((o, k) => assert.match(pred[k].tips[0], new RegExp(`predicted step ${i1}: \\(${o.predicted[i1 - 1][0].toFixed(2)}, ${o.predicted[i1 - 1][1].toFixed(2)}\\)`)));
     assert.equal(await page.locator('#live-road ellipse.safety.scrub').count(), 4, 'its circles drawn bold');
     const facts = await page.textContent('#live-scrub-facts');
-    assert.match(facts, /step 5/);
-    for (const o of r.obstacles) assert.ok(facts.includes(`bound ${o.id === r.obstacles[0].id ? '' : ''}`));
+    assert.match(facts, new RegExp(`step ${i1}`));
     assert.equal((facts.match(/bound /g) || []).length, 4);
     assert.equal((facts.match(/ε asked /g) || []).length, 4);
     assert.equal((facts.match(/ε used /g) || []).length, 4);
-    assert.equal(await page.locator('#live-steps tr.scrubbed[data-i="5"]').count(), 4, 'the step\'s row in each table');
-    await scrub(9);
-    assert.equal(await page.locator('#live-steps tr.scrubbed[data-i="9"]').count(), 4);
-    assert.match((await series(page, 'live-road')).find((s) => s.role === 'scrub-ego').tips[0], /ego plan step 9/);
+    assert.equal(await page.locator(`#live-steps tr.scrubbed[data-i="${i1}"]`).count(), 4, 'the step\'s row in each table');
+    await scrub(i2);
+    assert.equal(await page.locator(`#live-steps tr.scrubbed[data-i="${i2}"]`).count(), 4);
+    assert.match((await series(page, 'live-road')).find((s) => s.role === 'scrub-ego').tips[0], new RegExp(`ego plan step ${i2}:`));
     await docShot(page, 'scrubber', '#live-road');
 
     // Hover readouts: over a marker of the ego's plan, the readout says what it is.
@@ -353,6 +360,7 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     await page.mouse.move(spot.x, spot.y);
     await page.waitForFunction((tip) => document.getElementById('live-road-readout').textContent.includes(tip), spot.tip);
     assert.match(await page.textContent('#live-road-readout'), /pointer \(-?[\d.]+, -?[\d.]+\) m/);
+    await page.locator('#live-history').scrollIntoViewIfNeeded();
     const chartSpot = await page.evaluate(() => {
       const m = document.querySelector('#live-history g.series circle, #live-history g.series rect, #live-history g.series path');
       const b = m.getBoundingClientRect();
@@ -365,7 +373,7 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     // weights, the reachable box and its cells.
     await page.evaluate(() => {
       const live = window.Dash.app.views.live.state;
-      const rec = live.records[live.records.length - 1];
+      const rec = live.bySeq.get(live.selected);
       rec.response.obstacles[0].support = rec.response.obstacles[0].predicted.map(([x, y]) => ({
         samples: [[x - 0.3, y], [x, y + 0.1], [x + 0.3, y]], weights: [0.1, 0.8, 0.1],
         box: [[x - 0.6, y - 0.3], [x + 0.6, y + 0.3]], cells: [[x - 0.5, y - 0.2], [x + 0.5, y + 0.2]],
