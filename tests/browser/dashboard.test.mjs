@@ -4,11 +4,10 @@
 // Screenshots: build/screenshots/*.png (DRCMPC_SCREENSHOT_DIR).
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { Service, cliBin, launchBrowser, run, screenshotDir, sourceDir, watchConsole } from './harness.mjs';
+import { Service, cliBin, launchBrowser, run, screenshotDir, sourceDir, studyWithReport, watchConsole } from './harness.mjs';
 
 const TOKEN = 'dashboard-test-token';
 const HORIZON = JSON.parse(fs.readFileSync(path.join(sourceDir, 'config/planner.json'), 'utf8')).horizon; // N
@@ -177,22 +176,15 @@ async function trainingDone() {
   timings.training_ms = Date.now() - trainJob.started;
 }
 
-// The smoke study (config/studies/smoke.json) run for real by `drcmpc study`, in the background
-// while the first tests run: the study view is tested on its actual summary.json and mmd.csv.
+// The smoke study (config/studies/smoke.json) run for real by `drcmpc study` (and its report,
+// whose claims the Study view shows), in the background while the first tests run: the study view
+// is tested on its actual summary.json and mmd.csv.
 let smokeStudy;
 function startSmokeStudy(out) {
   const started = Date.now();
-  smokeStudy = new Promise((resolve, reject) => {
-    const p = spawn(cliBin, ['study', '--config', path.join(sourceDir, 'config/studies/smoke.json'), '--out', out, '--jobs', '1'],
-      { stdio: ['ignore', 'ignore', 'pipe'] });
-    let err = '';
-    p.stderr.on('data', (d) => { err += d; });
-    p.on('error', reject);
-    p.on('exit', (code) => {
-      timings.smoke_study_ms = Date.now() - started;
-      if (code === 0) resolve(out);
-      else reject(new Error(`drcmpc study (smoke) exited ${code}: ${err.slice(-2000)}`));
-    });
+  smokeStudy = studyWithReport(path.join(sourceDir, 'config/studies/smoke.json'), out).then((dir) => {
+    timings.smoke_study_ms = Date.now() - started;
+    return dir;
   });
   smokeStudy.catch(() => {}); // awaited (and reported) by the study test
 }
@@ -269,7 +261,7 @@ describe('dashboard', { concurrency: false }, () => {
     }
     assert.equal(t.filter((x) => x.role === 'obstacle-now').length, 2);
     // Safety circles: one around each obstacle now and at each predicted point.
-    assert.equal(await page.locator('#live-road .safety').count(), 2 * (1 + HORIZON));
+    assert.equal(await page.locator('#live-road .safety:not(.scrub)').count(), 2 * (1 + HORIZON));
     // The legend says what the circles and the lane lines are.
     const key = await page.$$eval('#live-road .legend-key', (xs) => xs.map((x) => x.textContent));
     assert.ok(key.some((x) => /solid circle: radius √d_safe = 0\.71 m around an obstacle now/.test(x)), key.join(' | '));

@@ -7,11 +7,10 @@
 //   node --test tests/browser/debugger.test.mjs
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { Service, cliBin, launchBrowser, run, screenshotDir, sourceDir, watchConsole } from './harness.mjs';
+import { Service, cliBin, launchBrowser, run, screenshotDir, sourceDir, studyWithReport, watchConsole } from './harness.mjs';
 
 const HORIZON = JSON.parse(fs.readFileSync(path.join(sourceDir, 'config/planner.json'), 'utf8')).horizon; // N
 const fixtures = path.join(sourceDir, 'tests/browser/fixtures');
@@ -123,23 +122,10 @@ function startStudy() {
   };
   const configPath = path.join(work, 'study.json');
   fs.writeFileSync(configPath, JSON.stringify(config, null, 2));
-  const partial = path.join(work, 'study.partial');
-  const exec = (argv) => new Promise((resolve, reject) => {
-    const p = spawn(argv[0], argv.slice(1), { stdio: ['ignore', 'ignore', 'pipe'] });
-    let err = '';
-    p.stderr.on('data', (d) => { err += d; });
-    p.on('error', reject);
-    p.on('exit', (code) => (code === 0 ? resolve() : reject(new Error(`${argv.join(' ')} exited ${code}: ${err.slice(-2000)}`))));
-  });
-  study = (async () => {
-    await exec([cliBin, 'study', '--config', configPath, '--out', partial, '--jobs', '1']);
-    await exec([cliBin, 'report', partial]);
-    const out = path.join(dashboard, 'demo/study');
-    fs.mkdirSync(path.dirname(out), { recursive: true });
-    fs.renameSync(partial, out);
+  study = studyWithReport(configPath, path.join(dashboard, 'demo/study')).then((out) => {
     timings.study_ms = Date.now() - started;
     return out;
-  })();
+  });
   study.catch(() => {}); // awaited (and reported) by the tests that need it
 }
 

@@ -203,3 +203,26 @@ export function watchConsole(page) {
   page.on('pageerror', (e) => errors.push(`page error: ${e.message}`));
   return errors;
 }
+
+// A process to its end: resolves on exit status 0, rejects with the end of its stderr otherwise.
+export function runAsync(argv) {
+  return new Promise((resolve, reject) => {
+    const p = spawn(argv[0], argv.slice(1), { stdio: ['ignore', 'ignore', 'pipe'] });
+    let err = '';
+    p.stderr.on('data', (d) => { err += d; });
+    p.on('error', reject);
+    p.on('exit', (code) => (code === 0 ? resolve() : reject(new Error(`${argv.join(' ')} exited ${code}: ${err.slice(-2000)}`))));
+  });
+}
+
+// `drcmpc study` and then `drcmpc report` into a folder of their own, moved to out when both are
+// done (as scripts/run.sh makes the demo study): a page never sees a summary without its report.
+export async function studyWithReport(configPath, out) {
+  const partial = `${out}.partial`;
+  fs.rmSync(partial, { recursive: true, force: true });
+  await runAsync([cliBin, 'study', '--config', configPath, '--out', partial, '--jobs', '1']);
+  await runAsync([cliBin, 'report', partial]);
+  fs.mkdirSync(path.dirname(out), { recursive: true });
+  fs.renameSync(partial, out);
+  return out;
+}
