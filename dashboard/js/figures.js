@@ -94,7 +94,7 @@
       const color = obstacleColor(k);
       const q = o.predicted[i - 1];
       if (!q) return;
-      series.push({ role: 'scrub-prediction', obstacle: o.id, label: `${o.id} prediction ${i}`, noLegend: k > 0, color, marker: 'circle',
+      series.push({ role: 'scrub-prediction', obstacle: o.id, label: `prediction ${i} of each obstacle (bold circle)`, noLegend: k > 0, color, marker: 'circle',
         markerSize: 11, points: [q], tips: [`${o.id} predicted step ${i}: ${xy(q)}`] });
       circles.push({ c: q, r, color, dash: 'solid', opacity: 1, width: 2.5, cls: 'scrub' });
       const sup = Array.isArray(o.support) ? o.support[i - 1] : null;
@@ -362,9 +362,10 @@
       data,
       layout: {
         margin: { l: 60, r: 60, t: 30, b: 50 },
-        xaxis: { title: { text: 'ε asked (MMD radius) [dimensionless]' }, type: 'log' },
+        xaxis: { title: { text: 'ε asked (MMD radius) [dimensionless]' }, type: 'log', tickvals: dial.epsilons, ticktext: dial.epsilons.map(String) },
         yaxis: { title: { text: 'min distance [m]' }, rangemode: 'tozero' },
-        yaxis2: { title: { text: 'fallback share [0-1]' }, overlaying: 'y', side: 'right', range: [0, 1], showgrid: false },
+        yaxis2: { title: { text: 'fallback share of steps [%]' }, overlaying: 'y', side: 'right', range: [0, 1], showgrid: false,
+          tickmode: 'linear', tick0: 0, dtick: 0.25, tickformat: '.0%' },
         legend: { orientation: 'h', x: 0, y: 1.15, font: { size: 11 } },
         shapes: threshold ? [{ type: 'line', xref: 'paper', x0: 0, x1: 1, yref: 'y', y0: threshold, y1: threshold, line: { color: '#c92a2a', width: 1.5, dash: 'dash' } }] : [],
       },

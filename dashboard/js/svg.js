@@ -282,12 +282,16 @@
 
   // The legend of a spec's series, as HTML, then the extras: marks that are not series (the
   // road's safety circles and lane lines), [{kind: 'circle' | 'line', dash, color, label}].
+  // A legend label with a long obstacle id cut short (Dash.data.shortLabels); the whole label is
+  // the item's tooltip.
+  const D = typeof module === 'object' && module.exports ? require('./data.js') : self.Dash.data;
+  const legendText = (s) => (s.obstacle && s.obstacle.length > 14 ? s.label.split(s.obstacle).join(D.shortLabels([s.obstacle])[0]) : s.label);
   function legend(series, extras = []) {
     const items = series.filter((s) => s.label && !s.noLegend).map((s) => {
       const sw = s.line
         ? `<svg width="26" height="10"><line x1="1" y1="5" x2="25" y2="5" stroke="${s.color}" stroke-width="2"${DASH[s.line] ? ` stroke-dasharray="${DASH[s.line]}"` : ''}/>${s.marker ? markerSvg(s.marker, 13, 5, 6, s.color) : ''}</svg>`
         : `<svg width="14" height="12">${markerSvg(s.marker || 'circle', 7, 6, 9, s.color)}</svg>`;
-      return `<span class="legend-item">${sw}${esc(s.label)}</span>`;
+      return `<span class="legend-item" title="${esc(s.label)}">${sw}${esc(legendText(s))}</span>`;
     });
     const key = extras.map((x) => {
       const dash = DASH[x.dash] ? ` stroke-dasharray="${DASH[x.dash]}"` : '';

@@ -544,6 +544,17 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
       await page.waitForSelector('#live-steps-table table.steps-table');
       assert.equal(await page.locator('#live-steps-table table.steps-table').count(), 4);
       assert.deepEqual(await overflowing(page), [], `live at ${size.width}x${size.height}`);
+      // A ladder with long statuses and a long fallback cause stays in the status panel too.
+      await page.evaluate((seq) => {
+        const rec = window.Dash.app.views.live.state.bySeq.get(seq);
+        rec.response.attempts = [{ kind: 'cold', status: 'rejected: the plan check found a safety row violated by 0.0123 m² at step 7',
+          iterations: 138, ms: 505.2, fallback_cause: 'time_limit: Maximum_CpuTime_Exceeded after 138 iterations in the cold start of the hard problem' },
+        { kind: 'widened_radius_cold', status: 'ok', iterations: 36, ms: 121.6 }];
+        document.querySelector('#live-list tr[data-seq]:not(.selected)').click();
+        document.querySelector(`#live-list tr[data-seq="${seq}"]`).click();
+      }, seq);
+      await page.waitForFunction(() => document.querySelectorAll('#live-attempts tbody tr').length === 2);
+      assert.deepEqual(await overflowing(page), [], `live, a long ladder, at ${size.width}x${size.height}`);
       const titles = await page.$$eval('#live-steps h4.obstacle-title', (hs) => hs.map((h) => [h.textContent, h.title]));
       assert.deepEqual(titles.map((t) => t[1]), fourLong.map((o) => o.id), 'the full id on hover');
       assert.ok(titles.every((t) => t[0].length < 40), 'short labels');
@@ -554,7 +565,7 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
         return { right: td.right, panel: p.right };
       });
       assert.ok(solve.right <= solve.panel, `solve ms column ends at ${solve.right} px, its panel at ${solve.panel} px`);
-      if (size.width === 1280) await docShot(page, 'live');
+      if (size.width === 1280) await docShot(page, 'live-1280');
       await page.goto(`${service.url}/#playback`);
       await page.waitForFunction((c) => [...document.querySelectorAll('#pb-session option')].some((o) => o.text.startsWith(c)), LONG_CLIENT);
       const value = await page.$eval('#pb-session', (s, c) => [...s.options].find((o) => o.text.startsWith(c)).value, LONG_CLIENT);
@@ -564,7 +575,7 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
       await page.keyboard.press('End');
       await page.waitForFunction(() => /3 of 3/.test(document.getElementById('pb-step').textContent));
       assert.deepEqual(await overflowing(page), [], `playback at ${size.width}x${size.height}`);
-      if (size.width === 1280) await docShot(page, 'playback');
+      if (size.width === 1280) await docShot(page, 'playback-1280');
       assert.deepEqual(errors, []);
       await page.close();
     }
