@@ -426,15 +426,15 @@
   function attemptsTable(view, attrs = {}) {
     const a = view.attempts || [];
     if (!a.length) return messageEl('info', 'This response lists no attempts (response.attempts).');
-    const withCause = a.some((x) => x.fallbackCause);
-    const headers = [numHeader('#'), 'attempt', 'status', numHeader('iters'), numHeader('ms'), ...(withCause ? ['fallback cause'] : [])];
-    const body = a.map((x, n) => ({
+    // A fallback cause is a row of its own under its attempt: a column would not fit the panel.
+    const body = a.flatMap((x, n) => [{
       attrs: { class: x.status === 'ok' ? 'attempt-ok' : null, 'data-kind': x.kind },
-      cells: [el('td', { class: 'num' }, n + 1), x.kind, el('td', { class: x.status === 'ok' ? 'ok' : 'attempt-status', title: x.status }, x.status),
-        el('td', { class: 'num' }, x.iterations ?? '–'), el('td', { class: 'num' }, fmt.num(x.ms, 1)),
-        ...(withCause ? [el('td', { class: 'cause', title: x.fallbackCause || '' }, x.fallbackCause || '–')] : [])],
-    }));
-    return table(headers, body, { class: 'grid compact attempts-table', ...attrs });
+      cells: [el('td', { class: 'num' }, n + 1), el('td', { class: 'attempt-kind' }, x.kind),
+        el('td', { class: x.status === 'ok' ? 'ok' : 'attempt-status', title: x.status }, x.status),
+        el('td', { class: 'num' }, x.iterations ?? '–'), el('td', { class: 'num' }, fmt.num(x.ms, 1))],
+    }, ...(x.fallbackCause ? [{ attrs: { class: 'cause-row', 'data-attempt': String(n + 1) },
+      cells: [el('td', {}), el('td', { class: 'cause', colspan: '4' }, `fallback cause: ${x.fallbackCause}`)] }] : [])]);
+    return table([numHeader('#'), 'attempt', 'status', numHeader('iters'), numHeader('ms')], body, { class: 'grid compact attempts-table', ...attrs });
   }
 
   // A range input over the plan's steps 0..N: the horizon scrubber.

@@ -248,7 +248,8 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     // The newest response (NMPC's last) is selected: its attempts as the response lists them.
     const last = responses.nmpc[responses.nmpc.length - 1];
     await page.waitForFunction((id) => document.querySelector('#live-facts dd[data-key="request id"]')?.textContent === id, last.request_id);
-    const rows = () => page.$$eval('#live-attempts tbody tr', (trs) => trs.map((tr) => [...tr.children].map((td) => td.textContent)));
+    const rows = () => page.$$eval('#live-attempts tbody tr:not(.cause-row)', (trs) => trs.map((tr) => [...tr.children].map((td) => td.textContent)));
+    const causes = () => page.$$eval('#live-attempts tbody tr.cause-row', (trs) => trs.map((tr) => [tr.dataset.attempt, tr.textContent]));
     let shown = await rows();
     assert.equal(shown.length, last.attempts.length);
     last.attempts.forEach((a, n) => {
@@ -271,11 +272,10 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
       r.response.fallback_cause = 'soft problem infeasible';
       document.querySelector(`#live-list tr[data-seq="${r.seq}"]`).click();
     });
-    await page.waitForFunction(() => document.querySelectorAll('#live-attempts tbody tr').length === 3);
+    await page.waitForFunction(() => document.querySelectorAll('#live-attempts tbody tr:not(.cause-row)').length === 3);
     shown = await rows();
     assert.deepEqual(shown.map((r) => r[1]), ['cold', 'soft', 'braking']);
-    assert.equal(shown[0][5], 'time_limit after 138 iterations');
-    assert.equal(shown[1][5], '–');
+    assert.deepEqual(await causes(), [['1', 'fallback cause: time_limit after 138 iterations']], 'the cause under its attempt, only there');
     assert.equal(await page.textContent('#live-facts dd[data-key="fallback cause"]'), 'soft problem infeasible');
     assert.equal(await page.textContent('#live-facts dd[data-key="final rung"]'), 'braking');
     // The solve-time history: markers coloured by the final status, shaped by the rung.
@@ -297,7 +297,7 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     const value = await page.$eval('#pb-session', (s) => [...s.options].find((o) => o.text.startsWith('dbg-cmpc')).value);
     await page.selectOption('#pb-session', value);
     await page.waitForSelector('#pb-attempts');
-    assert.equal(await page.locator('#pb-attempts tbody tr').count(), responses.cmpc[0].attempts.length);
+    assert.equal(await page.locator('#pb-attempts tbody tr:not(.cause-row)').count(), responses.cmpc[0].attempts.length);
     assert.equal(await page.$eval('#pb-solve svg.chart', (s) => s.dataset.yScale), 'log');
     const ps = await series(page, 'pb-solve');
     assert.ok(ps.filter((s) => s.role === 'solve-ms').every((s) => s.status && s.rung && (!STATUS[s.status] || s.color === STATUS[s.status])));
@@ -553,7 +553,7 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
         document.querySelector('#live-list tr[data-seq]:not(.selected)').click();
         document.querySelector(`#live-list tr[data-seq="${seq}"]`).click();
       }, seq);
-      await page.waitForFunction(() => document.querySelectorAll('#live-attempts tbody tr').length === 2);
+      await page.waitForFunction(() => document.querySelectorAll('#live-attempts tbody tr:not(.cause-row)').length === 2);
       assert.deepEqual(await overflowing(page), [], `live, a long ladder, at ${size.width}x${size.height}`);
       const titles = await page.$$eval('#live-steps h4.obstacle-title', (hs) => hs.map((h) => [h.textContent, h.title]));
       assert.deepEqual(titles.map((t) => t[1]), fourLong.map((o) => o.id), 'the full id on hover');
