@@ -700,5 +700,17 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     timings.live_first_render_1000_ms = first;
     timings.live_page_bytes = bytes;
     assert.ok(first.every((t) => t > 0));
+    // What drawing with Plotly costs instead: the Study view's first figure (the library loaded
+    // on first use), and the library's size.
+    const { page, errors } = await openPage('#study');
+    const t0 = await page.evaluate(() => performance.now());
+    await page.setInputFiles('#study-files', path.join(fixtures, 'study/summary.json'));
+    await page.waitForFunction(() => document.getElementById('study-distance').data, null, { timeout: 30000 });
+    timings.study_first_plotly_figure_ms = Math.round((await page.evaluate(() => performance.now())) - t0);
+    timings.plotly_bytes = await page.evaluate(() => performance.getEntriesByType('resource').filter((e) => /plotly/.test(e.name))
+      .reduce((n, e) => n + (e.encodedBodySize || 0), 0));
+    assert.ok(timings.plotly_bytes > 1e6);
+    assert.deepEqual(errors, []);
+    await page.close();
   });
 });
