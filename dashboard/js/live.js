@@ -51,14 +51,16 @@
       state.scrub = i;
       renderSelected();
     });
-    const jsonBtn = el('button', { type: 'button', id: 'live-download-json', title: 'the logged record: request and response' }, 'plan JSON');
-    const csvBtn = el('button', { type: 'button', id: 'live-download-csv', title: 'the per-step table' }, 'per-step CSV');
+    const downloads = Dash.ui.planDownloads('live', () => {
+      const r = state.bySeq.get(state.selected);
+      return r ? { name: `plan-seq${r.seq}`, record: r, request: r.request, response: r.response } : null;
+    });
 
     const grid = el('div', { class: 'live-grid' },
         el('div', { class: 'panel live-list-panel' }, el('h3', {}, 'Responses (newest first)'), list),
         el('div', { class: 'live-main' },
           el('div', { class: 'panel' }, el('div', { class: 'panel-head' }, el('h3', { id: 'live-title' }, 'Selected plan'),
-            el('span', { class: 'downloads' }, 'download: ', jsonBtn, csvBtn)), road,
+            downloads), road,
             el('div', { class: 'scrub-row' }, scrubber.box, scrubFacts)),
           el('div', { class: 'live-lower' },
             el('div', { class: 'panel' }, el('h3', {}, 'Status'), facts, el('h4', {}, 'Solve ladder (response.attempts)'), ladder),
@@ -85,14 +87,6 @@
       if (state.follow || !visibleRecords().some((r) => r.seq === state.selected)) selectNewest();
       renderHistory(); // the chart shows the filtered responses too
       writeUrl();
-    });
-    jsonBtn.addEventListener('click', () => {
-      const r = state.bySeq.get(state.selected);
-      if (r) Dash.ui.download(`plan-seq${r.seq}.json`, JSON.stringify(r, null, 2) + '\n', 'application/json');
-    });
-    csvBtn.addEventListener('click', () => {
-      const r = state.bySeq.get(state.selected);
-      if (r) Dash.ui.download(`plan-seq${r.seq}-steps.csv`, D.stepCsv(D.planView(r.request, r.response)), 'text/csv');
     });
     // The URL says which response is shown (unless following the newest) and the client filter.
     function writeUrl() {

@@ -41,8 +41,11 @@
       state.scrub = i;
       render();
     });
-    const jsonBtn = el('button', { type: 'button', id: 'pb-download-json', title: 'this step\'s request and response' }, 'plan JSON');
-    const csvBtn = el('button', { type: 'button', id: 'pb-download-csv', title: 'this step\'s per-step table' }, 'per-step CSV');
+    const downloads = Dash.ui.planDownloads('pb', () => {
+      const f = state.current && state.current.frames[state.k];
+      return f ? { name: `step-${f.k}`, record: { k: f.k, t_s: f.t, seq: f.seq, request: f.request, response: f.response },
+        request: f.request, response: f.response } : null;
+    });
 
     section.append(
       el('div', { class: 'toolbar' },
@@ -53,7 +56,7 @@
         el('label', {}, 'time ', timeSelect), el('label', {}, wholeBox, ' whole episode'),
         el('label', { title: 'another episode drawn over this one at the same time (one time cursor)' }, 'compare with ', compareSelect)),
       el('div', { class: 'panel' }, el('div', { class: 'panel-head' }, el('h3', {}, 'Road: paths so far, the plan and predictions at this step'),
-        el('span', { class: 'downloads' }, 'download: ', jsonBtn, csvBtn)), road,
+        downloads), road,
         el('div', { class: 'scrub-row' }, scrubber.box, scrubFacts)),
       el('div', { class: 'live-lower' },
         el('div', { class: 'panel' }, el('h3', {}, 'This step'), facts, el('h4', {}, 'Solve ladder (response.attempts)'), ladder),
@@ -314,14 +317,6 @@
       state.compare = compareSelect.value === '' ? null : state.episodes[Number(compareSelect.value)];
       if (state.compare) D.setTimeBase(state.compare, state.current ? state.current.timeBase : 'sim');
       render();
-    });
-    jsonBtn.addEventListener('click', () => {
-      const f = state.current && state.current.frames[state.k];
-      if (f) Dash.ui.download(`step-${f.k}.json`, JSON.stringify({ k: f.k, t_s: f.t, seq: f.seq, request: f.request, response: f.response }, null, 2) + '\n', 'application/json');
-    });
-    csvBtn.addEventListener('click', () => {
-      const f = state.current && state.current.frames[state.k];
-      if (f && f.response) Dash.ui.download(`step-${f.k}-plan.csv`, D.stepCsv(D.planView(f.request, f.response)), 'text/csv');
     });
     slider.addEventListener('input', () => {
       stop();

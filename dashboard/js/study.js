@@ -11,7 +11,8 @@
   function create(section) {
     // runFiles: runs/KEY.jsonl opened with the study (its folder), by key; runBase: the URL of a
     // served study's folder (the demo study), whose runs/KEY.jsonl playback fetches itself.
-    const state = { summary: null, mmd: null, claims: null, scenario: '', stat: 'median', logScale: true, nsSweep: false,
+    // scenario: an id, '' for all scenarios, null until a summary is loaded (then the first one).
+    const state = { summary: null, mmd: null, claims: null, scenario: null, stat: 'median', logScale: true, nsSweep: false,
       runFiles: new Map(), runBase: null };
 
     const fileInput = el('input', { id: 'study-files', type: 'file', accept: '.json,.csv,.md,.jsonl', multiple: true });
@@ -116,7 +117,8 @@
       const s = state.summary;
       if (s) {
         const scenarios = D.scenariosOf(s.rows);
-        if (!scenarios.some((x) => x.id === state.scenario)) state.scenario = scenarios.length ? scenarios[0].id : '';
+        if (state.scenario === null || (state.scenario !== '' && !scenarios.some((x) => x.id === state.scenario)))
+          state.scenario = scenarios.length ? scenarios[0].id : '';
         scenarioSelect.replaceChildren(...scenarios.map((x) => el('option', { value: x.id, selected: x.id === state.scenario }, x.label)),
           el('option', { value: '', selected: state.scenario === '' }, 'all scenarios'));
         controls.hidden = false;
@@ -276,23 +278,64 @@
             'scripts/run.sh writes one (the smoke study) to dashboard/demo/study/; or open a study\'s files above.');
       }
       state.runBase = 'demo/study/';
+      state.demo = true;
       await openFiles(files);
+      if (state.wantedScenario !== undefined) {
+        state.scenario = state.wantedScenario;
+        delete state.wantedScenario;
+        renderAll();
+      }
+      writeUrl();
+    }
+    // The URL: the demo study (files opened from disk cannot be reopened by a link) and the scenario.
+    function writeUrl() {
+      if (Dash.app && state.visible) Dash.app.setParams('study', state.demo ? { demo: 1, scenario: state.scenario || 'all' } : {});
     }
 
     demoButton.addEventListener('click', loadDemoStudy);
-    fileInput.addEventListener('change', () => fileInput.files.length && openFiles([...fileInput.files]));
+    const fromDisk = () => {
+      state.demo = false;
+      state.runBase = null;
+      writeUrl();
+    };
+    fileInput.addEventListener('change', () => {
+      if (!fileInput.files.length) return;
+      fromDisk();
+      openFiles([...fileInput.files]);
+    });
     folderInput.addEventListener('change', () => {
       if (!folderInput.files.length) return;
       state.runFiles.clear();
-      state.runBase = null;
+      fromDisk();
       openFiles([...folderInput.files]);
     });
-    scenarioSelect.addEventListener('change', () => { state.scenario = scenarioSelect.value; renderPlots(); renderViolations(); });
+    scenarioSelect.addEventListener('change', () => { state.scenario = scenarioSelect.value; renderPlots(); renderViolations(); writeUrl(); });
     statSelect.addEventListener('change', () => { state.stat = statSelect.value; renderPlots(); });
     logBox.addEventListener('change', () => { state.logScale = logBox.checked; renderPlots(); });
     nsBox.addEventListener('change', () => { state.nsSweep = nsBox.checked; renderPlots(); renderViolations(); });
 
-    return { show() { Dash.ui.resizePlots(section); }, hide() {}, state, openFiles };
+    return {
+      show() {
+        state.visible = true;
+        Dash.ui.resizePlots(section);
+      },
+      hide() {
+        state.visible = false;
+      },
+      // #study?demo=1&scenario=ID (or all)
+      applyParams(params) {
+        const sc = params.get('scenario');
+        if (params.get('demo') === '1' && !state.demo) {
+          if (sc !== null) state.wantedScenario = sc === 'all' ? '' : sc;
+          loadDemoStudy();
+        } else if (state.demo && sc !== null && (sc === 'all' ? '' : sc) !== state.scenario) {
+          state.scenario = sc === 'all' ? '' : sc;
+          renderAll();
+        }
+      },
+      state,
+      openFiles,
+    };
   }
 
   (Dash.views = Dash.views || {}).study = { create };

@@ -437,6 +437,22 @@
     return table([numHeader('#'), 'attempt', 'status', numHeader('iters'), numHeader('ms')], body, { class: 'grid compact attempts-table', ...attrs });
   }
 
+  // The downloads of the plan on screen: its JSON (request and response) and its per-step CSV.
+  // current() gives {name, record, request, response} of what is shown, or null.
+  function planDownloads(prefix, current) {
+    const jsonBtn = el('button', { type: 'button', id: `${prefix}-download-json`, title: 'the request and the response' }, 'plan JSON');
+    const csvBtn = el('button', { type: 'button', id: `${prefix}-download-csv`, title: 'the per-step table' }, 'per-step CSV');
+    jsonBtn.addEventListener('click', () => {
+      const c = current();
+      if (c) download(`${c.name}.json`, JSON.stringify(c.record, null, 2) + '\n', 'application/json');
+    });
+    csvBtn.addEventListener('click', () => {
+      const c = current();
+      if (c && c.response) download(`${c.name}-steps.csv`, D().stepCsv(D().planView(c.request, c.response)), 'text/csv');
+    });
+    return el('span', { class: 'downloads' }, 'download: ', jsonBtn, csvBtn);
+  }
+
   // A range input over the plan's steps 0..N: the horizon scrubber.
   function horizonScrubber(id, onChange) {
     const input = el('input', { type: 'range', id, min: 0, max: 0, value: 0, step: 1, 'aria-label': 'horizon step i' });
@@ -473,5 +489,5 @@
   }
 
   Dash.ui = { escapeHtml, el, message, messageEl, fmt, ApiError, api, servedByService, drawRoad, drawLine, loadPlotly, plot, purge, resizePlots, readFile, table, numHeader, stepsTable, statusPill, setServiceFacts, serviceFacts,
-    attemptsTable, horizonScrubber, scrubFacts, download, svgText };
+    attemptsTable, horizonScrubber, scrubFacts, planDownloads, download, svgText };
 })(typeof self !== 'undefined' ? self : this);

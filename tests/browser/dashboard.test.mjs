@@ -7,7 +7,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { Service, cliBin, launchBrowser, run, screenshotDir, sourceDir, studyWithReport, watchConsole } from './harness.mjs';
+import { Service, cliBin, launchBrowser, run, screenshotDir, sourceDir, studyWithReport, tearDown, watchConsole } from './harness.mjs';
 
 const TOKEN = 'dashboard-test-token';
 const HORIZON = JSON.parse(fs.readFileSync(path.join(sourceDir, 'config/planner.json'), 'utf8')).horizon; // N
@@ -203,12 +203,7 @@ before(async () => {
 });
 
 after(async () => {
-  if (browser) await browser.close();
-  if (service) {
-    await service.stop();
-    service.remove();
-  }
-  if (work) fs.rmSync(work, { recursive: true, force: true });
+  await tearDown(browser, service, work);
   if (Object.keys(timings).length) console.log(`# dashboard timings: ${JSON.stringify(timings)}`);
 });
 

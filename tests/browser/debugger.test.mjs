@@ -10,7 +10,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { Service, cliBin, launchBrowser, run, screenshotDir, sourceDir, studyWithReport, watchConsole } from './harness.mjs';
+import { Service, cliBin, launchBrowser, run, screenshotDir, sourceDir, studyWithReport, tearDown, watchConsole } from './harness.mjs';
 
 const HORIZON = JSON.parse(fs.readFileSync(path.join(sourceDir, 'config/planner.json'), 'utf8')).horizon; // N
 const fixtures = path.join(sourceDir, 'tests/browser/fixtures');
@@ -147,14 +147,22 @@ before(async () => {
 });
 
 after(async () => {
-  if (browser) await browser.close();
-  if (service) {
-    await service.stop();
-    service.remove();
-  }
-  if (work) fs.rmSync(work, { recursive: true, force: true });
+  await tearDown(browser, service, work);
   if (Object.keys(timings).length) console.log(`# dashboard debugger timings: ${JSON.stringify(timings)}`);
 });
+
+// Chooses the episode (or, with select '#pb-compare', the compared one) whose label starts with prefix.
+async function chooseSession(page, prefix, select = '#pb-session') {
+  await page.waitForFunction(([sel, c]) => [...document.querySelectorAll(`${sel} option`)].some((o) => o.text.startsWith(c)), [select, prefix]);
+  await page.selectOption(select, await page.$eval(select, (s, c) => [...s.options].find((o) => o.text.startsWith(c)).value, prefix));
+}
+// Live, filtered to the four-obstacle client, its newest plan shown.
+async function openFourObstacles(viewport) {
+  const opened = await openPage(`#live?client=${LONG_CLIENT}`, viewport);
+  await opened.page.waitForFunction(() => document.querySelectorAll('#live-list tr[data-seq]').length === 3);
+  await opened.page.waitForFunction((id) => document.querySelector('#live-facts dd[data-key="request id"]')?.textContent === id, `${LONG_CLIENT}-2`);
+  return opened;
+}
 
 // The step label's time and every playback chart's drawn points, for the frame at the slider.
 async function playbackCharts(page) {
@@ -234,9 +242,7 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     assert.match(await page.textContent('#pb-rerun-command'), /drcmpc study/);
 
     // And a service session (simulated time from its request ids).
-    await page.waitForFunction(() => [...document.querySelectorAll('#pb-session option')].some((o) => o.text.startsWith('dbg-cmpc')));
-    const value = await page.$eval('#pb-session', (s) => [...s.options].find((o) => o.text.startsWith('dbg-cmpc')).value);
-    await page.selectOption('#pb-session', value);
+    await chooseSession(page, 'dbg-cmpc');
     await checkPlaybackData(page, 10, 1);
     assert.deepEqual(errors, []);
     await page.close();
@@ -293,9 +299,7 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     await docShot(page, 'ladder', '#view-live .live-lower');
     // Playback: the ladder of the step, and the solve time on a log axis, markers by status.
     await page.goto(`${service.url}/#playback`);
-    await page.waitForFunction(() => [...document.querySelectorAll('#pb-session option')].some((o) => o.text.startsWith('dbg-cmpc')));
-    const value = await page.$eval('#pb-session', (s) => [...s.options].find((o) => o.text.startsWith('dbg-cmpc')).value);
-    await page.selectOption('#pb-session', value);
+    await chooseSession(page, 'dbg-cmpc');
     await page.waitForSelector('#pb-attempts');
     assert.equal(await page.locator('#pb-attempts tbody tr:not(.cause-row)').count(), responses.cmpc[0].attempts.length);
     assert.equal(await page.$eval('#pb-solve svg.chart', (s) => s.dataset.yScale), 'log');
@@ -307,10 +311,8 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
   });
 
   test('3. horizon scrubber: step i highlights x(i), each prediction i and its circle, that step\'s bound and radii; samples and the reachable box when the response has them; hover readouts', async () => {
-    const { page, errors } = await openPage(`#live?client=${LONG_CLIENT}`);
-    await page.waitForFunction(() => document.querySelectorAll('#live-list tr[data-seq]').length === 3);
+    const { page, errors } = await openFourObstacles();
     const r = responses.four[2];
-    await page.waitForFunction((id) => document.querySelector('#live-facts dd[data-key="request id"]')?.textContent === id, r.request_id);
     const scrub = async (i) => {
       await page.$eval('#live-scrub', (s, i) => { s.value = String(i); s.dispatchEvent(new Event('input')); }, i);
       await page.waitForFunction((i) => document.getElementById('live-scrub-label').textContent.startsWith(`i = ${i} `), i);
@@ -394,9 +396,7 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
 
     // Playback: the session and the step (and the compared session).
     await page.goto(`${service.url}/#playback`);
-    await page.waitForFunction(() => [...document.querySelectorAll('#pb-session option')].some((o) => o.text.startsWith('dbg-nmpc')));
-    const value = await page.$eval('#pb-session', (s) => [...s.options].find((o) => o.text.startsWith('dbg-nmpc')).value);
-    await page.selectOption('#pb-session', value);
+    await chooseSession(page, 'dbg-nmpc');
     await page.focus('#pb-slider');
     for (let k = 0; k < 4; ++k) await page.keyboard.press('ArrowRight');
     await page.waitForFunction(() => /[?&]k=4\b/.test(location.hash));
@@ -426,6 +426,13 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     assert.deepEqual(dial.find((t) => t.role === 'dial-median').x, [0.05, 0.4]);
     assert.deepEqual(dial.find((t) => t.role === 'dial-fallback').x, [0.05, 0.4]);
     await docShot(page, 'study-dial', '#study-dial-panel');
+    // The demo study and its scenario are in the URL: a new page opens them.
+    await page.waitForFunction(() => location.hash === '#study?demo=1&scenario=scenario1');
+    const sixth = await openPage('#study?demo=1&scenario=all');
+    await sixth.page.waitForSelector('#study-claims-table');
+    await sixth.page.waitForFunction(() => document.getElementById('study-scenario').value === '' && document.getElementById('study-distance').data);
+    assert.deepEqual(sixth.errors, []);
+    await sixth.page.close();
     // A click on a run's point: Plotly's own click event (a real click on the drawn marker).
     const point = await page.evaluate(() => {
       const p = document.querySelector('#study-dial .scatterlayer .trace:first-child .points path');
@@ -466,10 +473,8 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
   });
 
   test('5. downloads: the plan as JSON, the per-step table as CSV, road and charts as SVG', async () => {
-    const { page, errors } = await openPage(`#live?client=${LONG_CLIENT}`);
-    await page.waitForFunction(() => document.querySelectorAll('#live-list tr[data-seq]').length === 3);
+    const { page, errors } = await openFourObstacles();
     const r = responses.four[2];
-    await page.waitForFunction((id) => document.querySelector('#live-facts dd[data-key="request id"]')?.textContent === id, r.request_id);
     const fetchDownload = async (selector) => {
       const [d] = await Promise.all([page.waitForEvent('download'), page.click(selector)]);
       const file = path.join(work, d.suggestedFilename());
@@ -496,9 +501,7 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     assert.match(historySvg.text, /data-role="history"/);
     // Playback's charts too.
     await page.goto(`${service.url}/#playback`);
-    await page.waitForFunction(() => [...document.querySelectorAll('#pb-session option')].some((o) => o.text.startsWith('dbg-cmpc')));
-    const value = await page.$eval('#pb-session', (s) => [...s.options].find((o) => o.text.startsWith('dbg-cmpc')).value);
-    await page.selectOption('#pb-session', value);
+    await chooseSession(page, 'dbg-cmpc');
     const dist = await fetchDownload('#pb-series + .chart-tools .svg-download');
     assert.match(dist.text, /data-role="distance"/);
     const step = JSON.parse((await fetchDownload('#pb-download-json')).text);
@@ -509,10 +512,8 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
 
   test('6. compare: two runs overlaid with one time cursor', async () => {
     const { page, errors } = await openPage('#playback');
-    await page.waitForFunction(() => [...document.querySelectorAll('#pb-session option')].some((o) => o.text.startsWith('dbg-nmpc')));
-    const pick = (sel, c) => page.$eval(sel, (s, c) => [...s.options].find((o) => o.text.startsWith(c)).value, c);
-    await page.selectOption('#pb-session', await pick('#pb-session', 'dbg-cmpc'));
-    await page.selectOption('#pb-compare', await pick('#pb-compare', 'dbg-nmpc'));
+    await chooseSession(page, 'dbg-cmpc');
+    await chooseSession(page, 'dbg-nmpc', '#pb-compare');
     await page.focus('#pb-slider');
     for (let k = 0; k < 6; ++k) await page.keyboard.press('ArrowRight');
     await page.waitForFunction(() => /7 of 10/.test(document.getElementById('pb-step').textContent));
@@ -567,9 +568,7 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
       assert.ok(solve.right <= solve.panel, `solve ms column ends at ${solve.right} px, its panel at ${solve.panel} px`);
       if (size.width === 1280) await docShot(page, 'live-1280');
       await page.goto(`${service.url}/#playback`);
-      await page.waitForFunction((c) => [...document.querySelectorAll('#pb-session option')].some((o) => o.text.startsWith(c)), LONG_CLIENT);
-      const value = await page.$eval('#pb-session', (s, c) => [...s.options].find((o) => o.text.startsWith(c)).value, LONG_CLIENT);
-      await page.selectOption('#pb-session', value);
+      await chooseSession(page, LONG_CLIENT);
       await page.waitForSelector('#pb-steps-table table.steps-table');
       await page.focus('#pb-slider');
       await page.keyboard.press('End');
@@ -637,9 +636,7 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     await page.waitForFunction(() => document.body.dataset.view === 'live');
     // Space plays and pauses playback; a click on the distance chart seeks.
     await page.goto(`${service.url}/#playback`);
-    await page.waitForFunction(() => [...document.querySelectorAll('#pb-session option')].some((o) => o.text.startsWith('dbg-cmpc')));
-    const value = await page.$eval('#pb-session', (s) => [...s.options].find((o) => o.text.startsWith('dbg-cmpc')).value);
-    await page.selectOption('#pb-session', value);
+    await chooseSession(page, 'dbg-cmpc');
     await page.waitForFunction(() => /1 of 10/.test(document.getElementById('pb-step').textContent));
     await page.locator('#pb-road').click({ position: { x: 5, y: 5 } }); // focus away from the select
     await page.keyboard.press(' ');
@@ -662,9 +659,7 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     // Dark mode: the system's preference.
     const dark = await openPage('#playback');
     await dark.page.emulateMedia({ colorScheme: 'dark' });
-    await dark.page.waitForFunction(() => [...document.querySelectorAll('#pb-session option')].some((o) => o.text.startsWith('dbg-cmpc')));
-    const v2 = await dark.page.$eval('#pb-session', (s) => [...s.options].find((o) => o.text.startsWith('dbg-cmpc')).value);
-    await dark.page.selectOption('#pb-session', v2);
+    await chooseSession(dark.page, 'dbg-cmpc');
     await dark.page.waitForSelector('#pb-road svg.chart');
     const lum = (c) => { const m = c.match(/\d+(\.\d+)?/g).map(Number); return (m[0] + m[1] + m[2]) / 3; };
     const look = await dark.page.evaluate(() => ({

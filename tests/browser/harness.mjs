@@ -226,3 +226,14 @@ export async function studyWithReport(configPath, out) {
   fs.renameSync(partial, out);
   return out;
 }
+
+// The end of a test file: the browser closed, the service stopped and its folder removed, the
+// test's own folder removed (each may be missing when the start failed).
+export async function tearDown(browser, service, work) {
+  if (browser) await browser.close();
+  if (service) {
+    await service.stop();
+    service.remove();
+  }
+  if (work) fs.rmSync(work, { recursive: true, force: true });
+}
