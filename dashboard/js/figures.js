@@ -118,9 +118,23 @@
   const isPoint2 = (p) => Array.isArray(p) && isNum(p[0]) && isNum(p[1]);
 
   // The live view's road for one logged plan.
-  function liveRoadSpec(view, scrub = null) {
+  // compare: another plan (a planView) drawn under this one, grey: its ego plan and predictions.
+  function liveRoadSpec(view, scrub = null, compare = null, compareName = '') {
     const { series, circles, boxes } = planLayers(view, scrub);
     const pts = [view.ego, ...view.plan, ...view.obstacles.flatMap((o) => [o.now, ...o.predicted])];
+    if (compare) {
+      const under = [];
+      if (compare.plan.length)
+        under.push({ role: 'compare-ego-plan', label: `compared: ${compareName} ego plan`, color: COMPARE_COLOR, line: 'dash', marker: 'circle-open', markerSize: 5,
+          points: compare.plan, tips: compare.plan.map((p, i) => `compared plan (${compareName}) step ${i}: ${xy(p)}`) });
+      compare.obstacles.forEach((o, k) => {
+        if (o.predicted.length)
+          under.push({ role: 'compare-prediction', obstacle: o.id, label: `compared: predictions (${o.predictorLabel})`, noLegend: k > 0, color: COMPARE_COLOR,
+            line: 'dot', points: o.predicted, tips: o.predicted.map((p, i) => `compared ${o.id} predicted step ${i + 1}: ${xy(p)}`), marker: 'circle', markerSize: 3 });
+      });
+      series.unshift(...under);
+      pts.push(...compare.plan);
+    }
     const [lo, hi] = extent(pts);
     const pad = Math.max(1.5, 0.06 * (hi - lo));
     return { road: ROAD, xRange: [lo - pad, hi + pad], series, circles, boxes, legendExtras: roadKey(view.dSafe, circles.length > 0) };

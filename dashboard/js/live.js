@@ -32,6 +32,7 @@
       polls: 0,
       scrub: 1, // the horizon scrubber's step i
       wanted: null, // a seq asked for by the URL, selected once it is loaded
+      compare: null, // a pinned seq whose plan is drawn under the selected one
     };
 
     const followBox = el('input', { type: 'checkbox', id: 'live-follow', checked: true });
@@ -51,6 +52,12 @@
       state.scrub = i;
       renderSelected();
     });
+    // Compare two plans: the pinned one is drawn grey under whichever is selected next.
+    const pinBtn = el('button', { type: 'button', id: 'live-pin', title: 'draw this plan under the next ones selected, to compare' }, 'pin to compare');
+    pinBtn.addEventListener('click', () => {
+      state.compare = state.compare === null ? state.selected : null;
+      renderSelected();
+    });
     const downloads = Dash.ui.planDownloads('live', () => {
       const r = state.bySeq.get(state.selected);
       return r ? { name: `plan-seq${r.seq}`, record: r, request: r.request, response: r.response } : null;
@@ -60,7 +67,7 @@
         el('div', { class: 'panel live-list-panel' }, el('h3', {}, 'Responses (newest first)'), list),
         el('div', { class: 'live-main' },
           el('div', { class: 'panel' }, el('div', { class: 'panel-head' }, el('h3', { id: 'live-title' }, 'Selected plan'),
-            downloads), road,
+            downloads, pinBtn), road,
             el('div', { class: 'scrub-row' }, scrubber.box, scrubFacts)),
           el('div', { class: 'live-lower' },
             el('div', { class: 'panel' }, el('h3', {}, 'Status'), facts, el('h4', {}, 'Solve ladder (response.attempts)'), ladder),
@@ -90,7 +97,8 @@
     });
     // The URL says which response is shown (unless following the newest) and the client filter.
     function writeUrl() {
-      if (Dash.app && state.visible) Dash.app.setParams('live', { seq: state.follow ? null : state.selected, client: state.client });
+      if (Dash.app && state.visible)
+        Dash.app.setParams('live', { seq: state.follow ? null : state.selected, client: state.client, compare: state.compare });
     }
     list.addEventListener('click', (ev) => {
       const tr = ev.target.closest('tr[data-seq]');
@@ -202,6 +210,8 @@
         state.wanted = null;
         select(seq);
       } else if (state.follow || state.selected === null || !state.bySeq.has(state.selected)) selectNewest();
+      else if (state.compare !== null && state.compare !== state.selected && !state.compareDrawn && state.bySeq.has(state.compare))
+        renderSelected(); // the pinned plan (from the URL) arrived after the selected one
       renderHistory();
       if (state.firstRenderMs === null) {
         // Time from navigation start to the next frame after the first data was drawn.
@@ -313,7 +323,11 @@
       const n = Math.max(view.plan.length - 1, 0);
       state.scrub = Math.min(state.scrub, n);
       scrubber.set(state.scrub, n);
-      Dash.ui.drawRoad(road, F.liveRoadSpec(view, state.scrub), { maxHeight: 360 });
+      const pinned = state.compare !== null && state.compare !== r.seq ? state.bySeq.get(state.compare) : null;
+      state.compareDrawn = !!pinned;
+      pinBtn.textContent = state.compare === null ? 'pin to compare' : `unpin seq ${state.compare}`;
+      Dash.ui.drawRoad(road, F.liveRoadSpec(view, state.scrub, pinned ? D.planView(pinned.request, pinned.response) : null,
+        pinned ? `seq ${pinned.seq}, ${pinned.response.planner || '?'}` : ''), { maxHeight: 360 });
       scrubFacts.replaceChildren(Dash.ui.scrubFacts(view, state.scrub));
       renderFacts(view, r);
       ladder.replaceChildren(Dash.ui.attemptsTable(view, { id: 'live-attempts' }));
@@ -385,8 +399,10 @@
       hide() {
         state.visible = false;
       },
-      // #live?seq=315&client=NAME
+      // #live?seq=315&client=NAME&compare=SEQ
       applyParams(params) {
+        const cmp = Number(params.get('compare'));
+        if (params.get('compare') !== null && Number.isInteger(cmp)) state.compare = cmp;
         const c = params.get('client');
         if (c !== null && c !== state.client) {
           if (![...clientSelect.options].some((o) => o.value === c)) clientSelect.append(el('option', { value: c }, c));

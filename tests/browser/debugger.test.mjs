@@ -510,7 +510,7 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     await page.close();
   });
 
-  test('6. compare: two runs overlaid with one time cursor', async () => {
+  test('6. compare: two runs overlaid with one time cursor, two plans on one road', async () => {
     const { page, errors } = await openPage('#playback');
     await chooseSession(page, 'dbg-cmpc');
     await chooseSession(page, 'dbg-nmpc', '#pb-compare');
@@ -532,6 +532,31 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     assert.match(road.find((s) => s.role === 'compare-ego-plan').tips[1], new RegExp(`\\(${nmpcPlan[1][0].toFixed(2)}, ${nmpcPlan[1][1].toFixed(2)}\\)`));
     assert.match(page.url(), /compare=dbg-nmpc%40\d+/);
     await docShot(page, 'compare');
+
+    // Two plans in Live: the CMPC plan at step 3 pinned, the NMPC plan at step 3 selected.
+    await page.goto(`${service.url}/#live`);
+    await page.waitForFunction(() => document.querySelectorAll('#live-list tr[data-seq]').length >= 23);
+    const seqOf = (id) => page.evaluate((id) => window.Dash.app.views.live.state.records.find((r) => r.response.request_id === id).seq, id);
+    const [a, b] = [await seqOf('dbg-cmpc-3'), await seqOf('dbg-nmpc-3')];
+    await page.click(`#live-list tr[data-seq="${a}"]`);
+    await page.click('#live-pin');
+    await page.click(`#live-list tr[data-seq="${b}"]`);
+    await page.waitForFunction((b) => document.getElementById('view-live').dataset.selectedSeq === String(b), b);
+    const live = await series(page, 'live-road');
+    const pinned = live.find((s) => s.role === 'compare-ego-plan');
+    assert.equal(pinned.drawn, HORIZON + 1);
+    const cp = responses.cmpc[3].states[2];
+    assert.match(pinned.tips[2], new RegExp(`seq ${a}, cmpc\\) step 2: \\(${cp[0].toFixed(2)}, ${cp[1].toFixed(2)}\\)`));
+    assert.equal(drawnOf(live, 'ego-plan'), HORIZON + 1);
+    assert.equal(drawnOf(live, 'compare-prediction'), HORIZON);
+    assert.match(page.url(), new RegExp(`#live\\?seq=${b}&compare=${a}$`));
+    const again = await openPage(page.url().slice(service.url.length + 1));
+    await again.page.waitForFunction(() => document.querySelector('#live-road g.series[data-role="compare-ego-plan"]'));
+    assert.equal(await again.page.textContent('#live-pin'), `unpin seq ${a}`);
+    assert.deepEqual(again.errors, []);
+    await again.page.close();
+    await page.click('#live-pin');
+    assert.equal(drawnOf(await series(page, 'live-road'), 'compare-ego-plan'), 0, 'unpinned: no compared plan');
     assert.deepEqual(errors, []);
     await page.close();
   });
