@@ -375,6 +375,18 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     assert.ok(samples.sizes[1] > samples.sizes[0] * 1.5, `the heavier sample is drawn larger (${samples.sizes})`);
     assert.equal(sup.find((s) => s.role === 'scrub-cells').drawn, 2);
     assert.equal(await page.locator('#live-road rect.reach-box').count(), 1);
+
+    // Playback has the scrubber too, for the plan made at the step shown.
+    await page.goto(`${service.url}/#playback`);
+    await chooseSession(page, LONG_CLIENT);
+    await page.waitForSelector('#pb-road svg.chart');
+    await page.$eval('#pb-scrub', (s, i) => { s.value = String(i); s.dispatchEvent(new Event('input')); }, i1);
+    await page.waitForFunction((i) => document.getElementById('pb-scrub-label').textContent.startsWith(`i = ${i} `), i1);
+    const pb = await series(page, 'pb-road');
+    assert.equal(pb.filter((s) => s.role === 'scrub-prediction').length, 4);
+    assert.match(pb.find((s) => s.role === 'scrub-ego').tips[0], new RegExp(`ego plan step ${i1}: \\(${responses.four[0].states[i1][0].toFixed(2)}, `));
+    assert.equal(await page.locator(`#pb-steps tr.scrubbed[data-i="${i1}"], #pb-steps-table tr.scrubbed[data-i="${i1}"]`).count(), 4);
+    assert.equal(((await page.textContent('#pb-scrub-facts')).match(/ε used /g) || []).length, 4);
     assert.deepEqual(errors, []);
     await page.close();
   });
