@@ -36,8 +36,7 @@ class DrSafetySetOver : public SafetySetOver<Rows> {
     }
   }
 
-  void report(const Eigen::VectorXd& x, const SafetyParameters& p, const Eigen::VectorXd& effective,
-              PlanResponse& out) override {
+  void report(const Eigen::VectorXd& x, const SafetyParameters& p, PlanResponse& out) override {
     const FittedCkme& ckme = predictor_.ckme();
     std::vector<double> bounds;
     for (int i = 1; i <= layout_.horizon; ++i) {
@@ -49,7 +48,7 @@ class DrSafetySetOver : public SafetySetOver<Rows> {
       sampleLosses(position, predictor_.base(i), dr.Y, p.d_safe, input_.c);
       input_.beta = ckme.sampleWeights(ckme.step(i).beta(z_));
       input_.phi = dr.phi;
-      input_.epsilon = effective[i - 1];
+      input_.epsilon = p.epsilon[i - 1];
       input_.alpha = p.alpha;
       // The same support as the rows (the reachable cells and their margin, if any).
       extendCertifiedInput(i, position, input_);
@@ -61,7 +60,7 @@ class DrSafetySetOver : public SafetySetOver<Rows> {
       bounds.push_back(std::min(bound_result_.bound, input_.c.maxCoeff()));
     }
     out.risk.push_back(std::move(bounds));
-    out.epsilon_effective.emplace_back(effective.data(), effective.data() + effective.size());
+    out.epsilon_effective.emplace_back(p.epsilon.data(), p.epsilon.data() + p.epsilon.size());
     reportSupport(out);
   }
 

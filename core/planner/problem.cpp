@@ -269,10 +269,8 @@ void PlannerProblems::fillPlan(Problem& p, const Instance& inst, const Situation
     out.obstacles.push_back(std::move(pred));
   }
   safety_kind_->describe(s.epsilon, out);
-  for (size_t o = 0; o < p.safety.size(); ++o) {
-    const SafetyParameters sp = safetyParameters(s, radius, static_cast<int>(o));
-    p.safety[o]->report(x, sp, sp.epsilon, out);
-  }
+  for (size_t o = 0; o < p.safety.size(); ++o)
+    p.safety[o]->report(x, safetyParameters(s, radius, static_cast<int>(o)), out);
 }
 
 PlanRules PlannerProblems::rules(const Problem& p, const Situation& s, bool hard) const {

@@ -66,13 +66,12 @@ class SafetySet : public ConstraintSet {
     (void)x;
     distance.setZero();
   }
-  // The response at solution x: this obstacle's rows of the DR fields (risk, epsilon_effective,
-  // dr_support_margin); `effective` is the radius per step the set was solved with.
+  // The response at solution x, solved with `parameters` (their epsilon the radius the rows
+  // used): this obstacle's rows of the DR fields (risk, epsilon_effective, dr_support_margin).
   virtual void report(const Eigen::VectorXd& x, const SafetyParameters& parameters,
-                      const Eigen::VectorXd& effective, PlanResponse& out) {
+                      PlanResponse& out) {
     (void)x;
     (void)parameters;
-    (void)effective;
     (void)out;
   }
   // The plan check's rules for this obstacle at solution x (plan_check.h): the hard problem's
