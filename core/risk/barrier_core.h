@@ -62,17 +62,29 @@ inline double coneStepLimit(double cone_slack, double p1, double p2, double s, d
 // slope along d, the linear slacks sa + h dsa, se + h dse and, when `cone`, the cone slack
 // cone_slack + 2 p1 h + p2 h^2, its first (g) and second (curvature) derivatives in h.
 struct BarrierLine {
-  double slope = 0;
-  const Eigen::VectorXd *sa = nullptr, *dsa = nullptr, *se = nullptr, *dse = nullptr;
-  bool cone = true;
-  double cone_slack = 1, p1 = 0, p2 = 0;
+  BarrierLine(double slope, const Eigen::VectorXd& sa, const Eigen::VectorXd& dsa,
+              const Eigen::VectorXd& se, const Eigen::VectorXd& dse, bool cone, double cone_slack,
+              double p1, double p2)
+      : slope(slope),
+        sa(sa),
+        dsa(dsa),
+        se(se),
+        dse(dse),
+        cone(cone),
+        cone_slack(cone_slack),
+        p1(p1),
+        p2(p2) {}
+  double slope;
+  const Eigen::VectorXd &sa, &dsa, &se, &dse;
+  bool cone;
+  double cone_slack, p1, p2;
 
   void derivatives(double h, double& g, double& curvature) const {
     g = slope;
     curvature = 0;
-    for (Eigen::Index j = 0; j < sa->size(); ++j) {
-      const double ra = (*dsa)(j) / ((*sa)(j) + h * (*dsa)(j));
-      const double re = (*dse)(j) / ((*se)(j) + h * (*dse)(j));
+    for (Eigen::Index j = 0; j < sa.size(); ++j) {
+      const double ra = dsa(j) / (sa(j) + h * dsa(j));
+      const double re = dse(j) / (se(j) + h * dse(j));
       g -= ra + re;
       curvature += ra * ra + re * re;
     }

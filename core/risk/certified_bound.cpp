@@ -318,16 +318,7 @@ S BarrierSolver::lineSearch(S tau) const {
   // objective run below c_min within a few steps.
   if (!(hi < inf)) hi = S(1e4);
   // Exact minimisation of F_tau along d (barrier_core.h), from h = 0.
-  BarrierLine line;
-  line.slope = tau * fvec_.dot(d_);
-  line.sa = &sa_;
-  line.dsa = &dsa_;
-  line.se = &se_;
-  line.dse = &dse_;
-  line.cone = cone_;
-  line.cone_slack = cone_slack_;
-  line.p1 = p1_;
-  line.p2 = p2_;
+  const BarrierLine line(tau * fvec_.dot(d_), sa_, dsa_, se_, dse_, cone_, cone_slack_, p1_, p2_);
   const S h = minimiseAlongLine(line, 0, hi, 12, S(kLineSearchDecrement * kLineSearchDecrement));
   return h > 0 ? h : S(1);
 }

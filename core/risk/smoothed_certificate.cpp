@@ -143,15 +143,7 @@ double SmoothedCertificate::lineSearch(double mu) {
   }
   hi = std::min(hi, coneStepLimit(cone_slack_, p1, p2, s, ds));
   if (!(hi < std::numeric_limits<double>::infinity())) hi = 1e6;
-  BarrierLine line;
-  line.slope = f_.dot(dz_) / mu;
-  line.sa = &sa_;
-  line.dsa = &dsa_;
-  line.se = &se_;
-  line.dse = &dse_;
-  line.cone_slack = cone_slack_;
-  line.p1 = p1;
-  line.p2 = p2;
+  const BarrierLine line(f_.dot(dz_) / mu, sa_, dsa_, se_, dse_, true, cone_slack_, p1, p2);
   const double h = minimiseAlongLine(line, std::min(1.0, 0.5 * hi), hi, 30, 1e-12);
   return h;
 }
