@@ -27,7 +27,7 @@ struct SchemaLimit {
 
 // Every limit of the request schemas that validation enforces. A limit the server checks that
 // is missing here is a document that accepts what the server refuses (the request-side test in
-// tests/service/openapi_requests.mjs sends such requests); one here whose schema path is gone
+// tests/service/openapi_requests.cjs sends such requests); one here whose schema path is gone
 // stops the service at start.
 const SchemaLimit kSchemaLimits[] = {
     {"/PlanRequest/properties/request_id", "maxLength",

@@ -2,7 +2,7 @@
 // A record of every HTTP response the service sends, one JSON line each (http.capture_file):
 // {"method", "path", "status", "content_type", "body"} (the body when it is JSON, else only
 // "body_bytes"). The service tests turn it on so that every response they receive is checked
-// against service/openapi.json (tests/service/openapi_validate.mjs, docs/api.md). Off (no
+// against service/openapi.json (tests/service/openapi_validate.cjs, docs/api.md). Off (no
 // file) by default.
 #include <cstddef>
 #include <fstream>

@@ -68,6 +68,18 @@ class CondensedDrKind final : public SafetyKind {
                                      const ObstaclePredictor& predictor) const override {
     return std::make_unique<CondensedDrSet>(layout, obstacle, ckmePredictor(predictor), config_);
   }
+  // A ball of radius ~0 around the nominal embedding leaves the inner barrier problem almost no
+  // interior (its dual is nearly a point) and Newton's method stalls: on the Scenario I
+  // snapshot, radii 0 and 0.02 braked, 0.05 solved. 0.05 is the study's smallest radius.
+  double minimumRadius() const override { return 0.05; }
+  // The condensed rows are undefined (the inner problem unbounded) where the ball holds no
+  // distribution, so they always widen (safety_kinds.cpp sends the paper's radius as given to
+  // the lifted rows), with room for that distance to grow as the plan moves during a solve.
+  // Measured on the 40-step Scenario II benchmark episode (2 obstacles, N_s = 8): widening by
+  // 1.0 x the start plan's distance gave 15,293 inner failures and 12 braking steps; 1.5 x gave
+  // 1,600 and 1; 3 x gave 0 and 1 (docs/design.md, decision 15).
+  bool widensRadius() const override { return true; }
+  double wideningFactor() const override { return 1.5; }
   void describe(const Eigen::VectorXd& epsilon, PlanResponse& out) const override {
     out.dr_support = toString(config_.dr_support);
     out.epsilon.assign(epsilon.data(), epsilon.data() + epsilon.size());

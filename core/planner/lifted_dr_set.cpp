@@ -52,6 +52,14 @@ class LiftedDrKind final : public SafetyKind {
     options.max_iterations = std::min(planner.max_iterations, config_.dr_max_iterations);
     return options;
   }
+  // The lifted rows stay defined (vacuous) where the ball holds no distribution, and keep the
+  // paper's widening (1 x the distance), when the radius is widened at all.
+  bool widensRadius() const override { return config_.dr_radius_reaches_distributions; }
+  // PlannerConfig::dr_warm_start (default cold: decision 13 of docs/design.md).
+  bool startsCold() const override { return config_.dr_warm_start == DrWarmStart::Cold; }
+  bool warmStartsMultipliers() const override {
+    return config_.dr_warm_start != DrWarmStart::Primal;
+  }
   void describe(const Eigen::VectorXd& epsilon, PlanResponse& out) const override {
     out.dr_support = toString(DrSupport::Samples);
     out.epsilon.assign(epsilon.data(), epsilon.data() + epsilon.size());

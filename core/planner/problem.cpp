@@ -80,21 +80,6 @@ Instance& PlannerProblems::instance(int n_obs) {
   return *instances_.emplace(n_obs, std::move(inst)).first->second;
 }
 
-double PlannerProblems::wideningFactor() const {
-  // Measured on the 40-step Scenario II benchmark episode (2 obstacles, N_s = 8): widening by
-  // 1.0 x the start plan's distance gave 15,293 inner failures and 12 braking steps; 1.5 x gave
-  // 1,600 and 1; 3 x gave 0 and 1 (docs/design.md, decision 15). The lifted rows stay defined
-  // (vacuous) there and keep the paper's widening.
-  return lifted() ? 1.0 : 1.5;
-}
-
-double PlannerProblems::minimumRadius() const {
-  // A ball of radius ~0 around the nominal embedding leaves the inner barrier problem almost no
-  // interior (its dual is nearly a point) and Newton's method stalls: on the Scenario I
-  // snapshot, radii 0 and 0.02 braked, 0.05 solved. 0.05 is the study's smallest radius.
-  return kind_ == PlannerKind::Drcmpc && !lifted() ? 0.05 : 0.0;
-}
-
 void PlannerProblems::buildProblem(Instance& inst, Problem& p, int n_obs, bool soft) {
   const int N = config_.horizon;
   p.layout = OcpLayout(N, n_obs, safety_kind_->blockRanks(), soft);

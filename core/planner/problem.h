@@ -82,12 +82,8 @@ class PlannerProblems {
   const PlannerConfig& config() const { return config_; }
   const std::shared_ptr<const FittedCkme>& model() const { return model_; }
   bool lifted() const { return liftedDr(kind_, config_); }
-  // How much the widened radius grows with the distance to the distributions: the condensed
-  // rows are undefined (the inner problem unbounded) where the ball holds no distribution, so
-  // they get room for that distance to grow as the plan moves during a solve.
-  double wideningFactor() const;
-  // The smallest radius the safety rows accept (0 but for condensed DRCMPC).
-  double minimumRadius() const;
+  // The kind of safety set that guards this planner's obstacles, with its ladder policies.
+  const SafetyKind& safetyKind() const { return *safety_kind_; }
 
   // The problems for this obstacle count, built on first use.
   Instance& instance(int obstacles);

@@ -128,6 +128,16 @@ class SafetyKind {
   virtual std::vector<int> blockRanks() const { return {}; }
   // The solver options of this kind's problems, from the planner's.
   virtual SolverOptions solverOptions(const SolverOptions& planner) const { return planner; }
+  // The solve ladder's policies for this kind (core/planner/solve_ladder.h). The radius: the
+  // smallest one the rows accept, and whether (and by how much of the distance from the CKME
+  // embedding to the distributions) it is widened so that the MMD ball reaches a distribution.
+  virtual double minimumRadius() const { return 0.0; }
+  virtual bool widensRadius() const { return false; }
+  virtual double wideningFactor() const { return 1.0; }
+  // The start: whether the hard rung starts cold (the previous solution kept for one warm retry)
+  // and whether a warm start takes the multipliers with the primal point.
+  virtual bool startsCold() const { return false; }
+  virtual bool warmStartsMultipliers() const { return true; }
   // Response fields of the kind itself, with or without obstacles (DRCMPC: the support and the
   // requested radii).
   virtual void describe(const Eigen::VectorXd& epsilon, PlanResponse& out) const {

@@ -21,11 +21,7 @@ constexpr RungNames kSoftRung{AttemptKind::Soft, AttemptKind::SoftWarm,
 }  // namespace
 
 SolveLadder::SolveLadder(PlannerProblems& problems, const Situation& situation, PlanResponse& out)
-    : problems_(problems),
-      s_(situation),
-      out_(out),
-      widen_(problems.kind() == PlannerKind::Drcmpc &&
-             problems.config().dr_radius_reaches_distributions) {}
+    : problems_(problems), s_(situation), out_(out), widen_(problems.safetyKind().widensRadius()) {}
 
 bool SolveLadder::climb() {
   const PlanRequest& r = s_.request;
@@ -38,7 +34,7 @@ bool SolveLadder::climb() {
   eps_req_ = s_.epsilon.transpose().replicate(static_cast<Eigen::Index>(r.obstacles.size()), 1);
   // The condensed rows' inner problem needs room inside the ball; a radius below the planner's
   // minimum is raised to it (B grows with epsilon: only more conservative).
-  eps_req_ = eps_req_.cwiseMax(problems_.minimumRadius());
+  eps_req_ = eps_req_.cwiseMax(problems_.safetyKind().minimumRadius());
   eps_eff_ = eps_req_;
   // After a softened plan the situation is most likely still infeasible, and Ipopt needs many
   // iterations to prove a hard problem infeasible: start with the soft one. Its exact L1 penalty
@@ -52,8 +48,8 @@ bool SolveLadder::climb() {
 
 void SolveLadder::widenAtStart(Problem& p) {
   // Radii that reach a distribution at this problem's start plan; they only ever grow.
-  eps_eff_ = eps_eff_.cwiseMax(eps_req_ +
-                               problems_.wideningFactor() * problems_.distanceToDistributions(p));
+  eps_eff_ = eps_eff_.cwiseMax(eps_req_ + problems_.safetyKind().wideningFactor() *
+                                              problems_.distanceToDistributions(p));
   problems_.setParameters(p, s_, eps_eff_);
 }
 
@@ -83,7 +79,7 @@ SolveSummary SolveLadder::widenAtSolution(Problem& p, const SolveSummary& solved
   // The weights moved with the plan: if the ball no longer reaches a distribution at the
   // solution, widen it there and re-solve once from the solution.
   const Eigen::MatrixXd needed =
-      eps_req_ + problems_.wideningFactor() * problems_.distanceToDistributions(p);
+      eps_req_ + problems_.safetyKind().wideningFactor() * problems_.distanceToDistributions(p);
   if (!(needed.array() > eps_eff_.array() + 1e-9).any()) return solved;
   eps_eff_ = eps_eff_.cwiseMax(needed);
   problems_.setParameters(p, s_, eps_eff_);
@@ -97,22 +93,21 @@ SolveSummary SolveLadder::widenAtSolution(Problem& p, const SolveSummary& solved
 }
 
 bool SolveLadder::climb(Rung rung) {
-  const PlannerConfig& c = problems_.config();
+  const SafetyKind& kind = problems_.safetyKind();
   const bool hard = rung == Rung::Hard;
   const RungNames& names = hard ? kHardRung : kSoftRung;
   Problem& p = hard ? inst_->hard : inst_->soft;
   problems_.setParameters(p, s_, eps_eff_);
-  // The lifted DRCMPC starts cold (PlannerConfig::dr_warm_start); on the hard rung the previous
-  // solution is kept for one warm retry if the cold solve fails.
-  const bool dr_cold = problems_.lifted() && c.dr_warm_start == DrWarmStart::Cold;
-  const bool can_retry_warm = hard && dr_cold && p.remembers();
+  // A kind that starts cold (the lifted DRCMPC's default) keeps the previous solution of the hard
+  // rung for one warm retry if the cold solve fails.
+  const bool cold = kind.startsCold();
+  const bool can_retry_warm = hard && cold && p.remembers();
   PrimalDual previous;
   if (can_retry_warm) previous = p.point;
-  bool warm = problems_.startPoint(p, s_, !dr_cold);
+  bool warm = problems_.startPoint(p, s_, !cold);
   // Each problem starts elsewhere (the soft one perhaps first, after a softened plan).
   if (widen_) widenAtStart(p);
-  const bool with_multipliers =
-      warm && !(problems_.lifted() && c.dr_warm_start == DrWarmStart::Primal);
+  const bool with_multipliers = warm && kind.warmStartsMultipliers();
   SolveSummary s = attempt(warm ? names.warm : names.cold, p, with_multipliers);
   if (can_retry_warm && !s.usable()) {
     p.point = std::move(previous);

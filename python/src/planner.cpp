@@ -149,7 +149,12 @@ py::object plan(PyPlanner& p, const py::object& request, const py::kwargs& kw) {
 
 PyPlanner::~PyPlanner() {
   if (!planner) return;  // moved from
-  if (PyGILState_Check()) {
+  if (inTrainingCallback()) {
+    // Freed inside train()'s progress callback (its last reference dropped, or the garbage
+    // collector): train() holds the lock for this thread's job and solves nothing meanwhile,
+    // and a destructor cannot refuse.
+    planner.reset();
+  } else if (PyGILState_Check()) {
     SolveSection section;
     planner.reset();
   } else {

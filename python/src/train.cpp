@@ -43,6 +43,7 @@ py::dict train(const py::object& config_path, const py::object& store, const py:
   if (!progress.is_none())
     on_progress = [&](double fraction, const std::string& stage) {
       py::gil_scoped_acquire gil;
+      InCallback marked;
       try {
         progress(fraction, stage);
       } catch (py::error_already_set& e) {

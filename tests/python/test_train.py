@@ -50,6 +50,28 @@ def test_a_raising_progress_callback_aborts_before_publishing(source_dir, tmp_pa
     assert drcmpc.ModelStore(tmp_path / "s").names() == []
 
 
+def test_planning_from_the_progress_callback_is_refused_not_a_deadlock(source_dir, tmp_path):
+    # train() holds the solver for the whole job: a plan from its callback would wait for itself.
+    config = source_dir / "config" / "train" / "smoke.json"
+    planner = drcmpc.Planner("nmpc", config={"solver": {"max_cpu_time": 60}})
+    seen = []
+
+    def progress(fraction, stage):
+        if stage == "fitting" and not seen:
+            try:
+                planner.plan(ego=[0.0, 0.5, 0.0, 10.0])
+            except RuntimeError as e:
+                seen.append(str(e))
+                raise
+
+    with pytest.raises(RuntimeError):
+        drcmpc.train(config, tmp_path / "s", progress=progress, threads=2)
+    assert seen and "progress callback" in seen[0]
+    assert drcmpc.ModelStore(tmp_path / "s").names() == []
+    # Outside the callback the planner works as before.
+    assert planner.plan(ego=[0.0, 0.5, 0.0, 10.0]).status == "solved"
+
+
 def test_train_bad_input(source_dir, tmp_path):
     config = source_dir / "config" / "train" / "smoke.json"
     with pytest.raises(ValueError) as e:
