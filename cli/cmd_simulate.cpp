@@ -25,17 +25,10 @@ int simulateCommand(int argc, char** argv) {
   auto model = modelFrom(a, config);
 
   EgoPolicy ego;
-  const std::string planner = a.get("--planner", "nmpc");
-  if (planner == "non_reactive") {
-    ego.non_reactive = true;
-  } else if (planner == "constant_velocity") {
-    ego.constant_velocity = true;
-  } else {
-    try {
-      ego.planner = plannerKindFromName(planner);
-    } catch (const std::invalid_argument& e) {
-      usage(std::string("--planner: ") + e.what() + " (or non_reactive, constant_velocity)");
-    }
+  try {
+    setEgoDriver(ego, a.get("--planner", "nmpc"));
+  } catch (const std::invalid_argument& e) {
+    usage(std::string("--planner: ") + e.what());
   }
   if (a.has("--epsilon")) {
     if (a.get("--epsilon") == "model")

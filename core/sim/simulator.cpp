@@ -51,6 +51,20 @@ State clampToBox(const State& x, const StateBox& box) {
 
 }  // namespace
 
+void setEgoDriver(EgoPolicy& ego, const std::string& name) {
+  if (name == "non_reactive") {
+    ego.non_reactive = true;
+  } else if (name == "constant_velocity") {
+    ego.constant_velocity = true;
+  } else {
+    try {
+      ego.planner = plannerKindFromName(name);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string(e.what()) + " (or non_reactive, constant_velocity)");
+    }
+  }
+}
+
 PlannerConfig offlineConfig(PlannerConfig config, double deadline_s) {
   config.solver.max_cpu_time = deadline_s > 0.0 ? deadline_s : 1e9;
   return config;

@@ -43,6 +43,10 @@ struct EgoPolicy {
   EgoPlanSource plan_source;
 };
 
+// The ego's driver by name: nmpc | cmpc | drcmpc (that planner), non_reactive or
+// constant_velocity. Throws std::invalid_argument naming the choices for any other name.
+void setEgoDriver(EgoPolicy& ego, const std::string& name);
+
 struct SimulationOptions {
   std::optional<int> steps;                  // default: the scenario's
   std::optional<ObstacleBehavior> behavior;  // overrides every obstacle's own

@@ -53,17 +53,10 @@ PyEpisode simulate(const py::object& scenario, const py::object& planner,
   } else {
     if (!PyUnicode_Check(planner.ptr()))
       throw py::type_error("simulate(): planner must be a planner name or a Planner");
-    const std::string name = planner.cast<std::string>();
-    if (name == "non_reactive") {
-      ego.non_reactive = true;
-    } else if (name == "constant_velocity") {
-      ego.constant_velocity = true;
-    } else {
-      try {
-        ego.planner = plannerKindFromName(name);
-      } catch (const std::invalid_argument& e) {
-        raiseFieldError("planner", std::string(e.what()) + " (or non_reactive, constant_velocity)");
-      }
+    try {
+      setEgoDriver(ego, planner.cast<std::string>());
+    } catch (const std::invalid_argument& e) {
+      raiseFieldError("planner", e.what());
     }
     base_config = configArgument(config);
     ckme = modelArgument(model);
