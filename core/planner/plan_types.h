@@ -13,6 +13,9 @@ namespace drcmpc {
 struct ObstacleObservation {
   std::string id;
   State state = State::Zero();  // [px, py, theta, v] as observed now
+  // The declared class whose physical limits bound where the obstacle can be (the reachable
+  // support, PlannerConfig::obstacle_classes); empty: the configuration's default class.
+  std::string obstacle_class;
 };
 
 struct PlanRequest {
@@ -30,15 +33,32 @@ struct PlanRequest {
   bool epsilon_from_model = false;  // "epsilon": "model": the model's per-step values
   std::optional<double> alpha;      // CVaR level in (0, 1)
   std::optional<double> d_safe;     // [m^2] squared safety distance
+  // DRCMPC: also return each obstacle's support per step (ObstaclePrediction::support). Off by
+  // default: at N_s = 64 it is about 30 KB per obstacle and plan.
+  bool report_support = false;
 };
 
 enum class PlanStatus { Solved, SolvedSoft, Fallback, Invalid };
 const char* toString(PlanStatus s);
 
+// The support of one step's DR row as the planner used it (PlanRequest::report_support).
+struct StepSupport {
+  std::vector<Eigen::Vector2d> samples;  // the CKME's sample positions p_hat_j(i) [m]
+  // The ball's centre: a probability distribution on the support, its first entries on the
+  // samples (the CKME embedding's own signed weights under dr_centre "embedding").
+  std::vector<double> weights;
+  // The reachable support: the obstacle's reachable box R_i and the cells' centres (empty on the
+  // samples' support).
+  bool has_box = false;
+  Eigen::Vector2d box_lo = Eigen::Vector2d::Zero(), box_hi = Eigen::Vector2d::Zero();  // [m]
+  std::vector<Eigen::Vector2d> cells;                                                  // [m]
+};
+
 struct ObstaclePrediction {
   std::string id;
   std::string predictor;                   // constant_velocity | ckme
   std::vector<Eigen::Vector2d> predicted;  // p_obs(1..N) [m]
+  std::vector<StepSupport> support;        // per step, when asked (PlanRequest::report_support)
 };
 
 // One solve (or the braking plan) that plan() tried, in the order tried
@@ -51,6 +71,9 @@ struct PlanAttempt {
                        // check failed), or Ipopt's status when the next attempt took over
   int iterations = 0;  // Ipopt iterations of this attempt
   double ms = 0.0;     // wall time of this attempt
+  // Trial points at which a safety row could not be evaluated (reported to Ipopt as evaluation
+  // errors, so that it shortened its step).
+  int evaluation_errors = 0;
 };
 
 // Why a plan fell back to braking (PlanStatus::Fallback), apart from the free-text message.
@@ -87,6 +110,17 @@ struct PlanSolution {
   // for its grid of reachable cells (core/risk/reachable_support.h); risk is on that support.
   std::string dr_support;
   std::vector<std::vector<double>> dr_support_margin;
+  // DRCMPC, the dial's range per obstacle and step (docs/robustness.md): the saturation radius
+  // (the smallest epsilon at which the worst-case CVaR equals the largest support loss, so larger
+  // radii change nothing) and the MMD distance from the CKME embedding to the nearest probability
+  // distribution on the support.
+  std::vector<std::vector<double>> saturation_radius;
+  std::vector<std::vector<double>> distance_to_distributions;
+  // DRCMPC: the ball's centre ("distribution": a probability distribution made from the CKME
+  // weights; "embedding": the CKME embedding itself, the paper's) and the length scale [m] of the
+  // kernel that measures the ball (the MMD's geometry).
+  std::string dr_centre;
+  double dr_kernel_length = 0.0;
   double cost = 0.0;       // tracking cost of the returned plan
   double max_slack = 0.0;  // solved_soft: largest L1 slack [m^2]
 };
