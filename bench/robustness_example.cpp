@@ -75,9 +75,9 @@ int main(int argc, char** argv) {
 
     // Reachable support: the cells around the point of R_i nearest to p(i), put on step i of
     // the planner's own condensed rows, which extend the certified input as fillPlan does.
-    const PositionBox box =
-        reachableBoxes(req.obstacles[0].state, config.obstacle_limits, config.model.dt,
-                       config.horizon)[static_cast<size_t>(step - 1)];
+    const PositionBox box = reachableBoxes(
+        req.obstacles[0].state, config.obstacleLimits(req.obstacles[0].obstacle_class),
+        config.model.dt, config.horizon)[static_cast<size_t>(step - 1)];
     std::vector<std::vector<SupportCell>> cells_per_step(static_cast<size_t>(config.horizon));
     cells_per_step[static_cast<size_t>(step - 1)] = supportCells(box, p, config.dr_support_grid);
     const std::vector<SupportCell>& cells = cells_per_step[static_cast<size_t>(step - 1)];

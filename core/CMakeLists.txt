@@ -12,6 +12,8 @@ add_library(drcmpc_core
   risk/barrier_core.cpp
   risk/certified_bound.cpp
   risk/simplex_distance.cpp
+  risk/ball_centre.cpp
+  risk/saturation_radius.cpp
   risk/dr_cvar_constraint.cpp
   risk/smoothed_certificate.cpp
   risk/dr_condensed_constraint.cpp

@@ -101,6 +101,8 @@ PlannerConfig plannerConfigFromJson(const json& j) {
                  "dr_support",
                  "dr_support_grid",
                  "obstacle_limits",
+                 "default_obstacle_class",
+                 "dr_centre",
                  "comment"},
                 "");
   read(j, "horizon", "", c.horizon, 1, 50);
@@ -146,11 +148,15 @@ PlannerConfig plannerConfigFromJson(const json& j) {
     read(*g, "window", "dr_support_grid.", c.dr_support_grid.window, 0.0, 100.0);
   }
   if (auto o = j.find("obstacle_limits"); o != j.end()) {
-    // One class ("vehicle") today: the limits every obstacle is held to.
-    rejectUnknown(*o, {"vehicle"}, "obstacle_limits.");
-    if (auto v = o->find("vehicle"); v != o->end()) {
-      const std::string p = "obstacle_limits.vehicle.";
-      ObstacleLimits& l = c.obstacle_limits;
+    // The declared obstacle classes: each named object changes the limits of that class (a new
+    // name declares a class, starting from the "vehicle" defaults).
+    if (!o->is_object()) throw FieldError("obstacle_limits", "must be an object of classes");
+    for (auto v = o->begin(); v != o->end(); ++v) {
+      const std::string p = "obstacle_limits." + v.key() + ".";
+      if (v.key().empty() || v.key().size() > 64)
+        throw FieldError("obstacle_limits", "a class name must have 1 to 64 characters");
+      if (!v->is_object()) throw FieldError(p.substr(0, p.size() - 1), "must be an object");
+      ObstacleLimits& l = c.obstacle_classes[v.key()];
       rejectUnknown(*v,
                     {"v_min", "v_max", "a_min", "a_max", "steer_max", "wheelbase", "theta_min",
                      "theta_max", "y_min", "y_max"},
@@ -169,6 +175,14 @@ PlannerConfig plannerConfigFromJson(const json& j) {
         throw FieldError(p + e.substr(0, e.find(':')), e.substr(e.find(':') + 2));
     }
   }
+  if (auto d = j.find("default_obstacle_class"); d != j.end()) {
+    if (!d->is_string()) throw FieldError("default_obstacle_class", "must be a string");
+    c.default_obstacle_class = d->get<std::string>();
+  }
+  if (!c.obstacle_classes.count(c.default_obstacle_class))
+    throw FieldError("default_obstacle_class",
+                     "\"" + c.default_obstacle_class + "\" is not a class of obstacle_limits");
+  readChoice(j, "dr_centre", {DrCentre::Distribution, DrCentre::Embedding}, c.dr_centre);
   if (auto w = j.find("weights"); w != j.end()) {
     rejectUnknown(*w, {"R1", "R2", "Q_stage", "Q_terminal"}, "weights.");
     readVec<2>(*w, "R1", "weights.", c.weights.R1);

@@ -112,7 +112,11 @@ StepResult fitStep(const std::vector<InteractionEpisode>& episodes, const CkmeFi
   // The median heuristic, floored: MPC-driven obstacles often repeat the same output exactly
   // (an obstacle at its input bound moves the same way every time), and a median distance of
   // micrometres would make the output kernel a delta and every MMD radius near its maximum.
-  d.output_length_scale = std::max(medianHeuristic(d.P), opt.min_output_length_scale);
+  // The declared ambiguity geometry (FitOptions::ambiguity_length_scale), else the floored
+  // median heuristic.
+  d.output_length_scale = opt.ambiguity_length_scale > 0.0
+                              ? opt.ambiguity_length_scale
+                              : std::max(medianHeuristic(d.P), opt.min_output_length_scale);
   rep.input_length_scale = d.input_length_scale;
   rep.output_length_scale = d.output_length_scale;
 
@@ -137,6 +141,7 @@ StepResult fitStep(const std::vector<InteractionEpisode>& episodes, const CkmeFi
     EpsilonBootstrapOptions bo;
     bo.resamples = opt.bootstrap_resamples;
     bo.seed = deriveSeed(opt.seed, SeedPurpose::Bootstrap, i);
+    bo.centre = opt.epsilon_centre;
     d.epsilon = calibrateEpsilon(d, opt.lambda, spec.output, selectRows(ds.Z, ctx),
                                  opt.epsilon_confidence, bo);
     rep.epsilon = d.epsilon;
@@ -162,6 +167,8 @@ bool FitOptions::isValid(std::string* error) const {
         "search_evaluation_points must exceed samples (N_s): the search measures its "
         "error on evaluation rows that are not training points");
   if (random_subsets < 0) return bad("random_subsets must be >= 0");
+  if (!(ambiguity_length_scale >= 0.0) || !std::isfinite(ambiguity_length_scale))
+    return bad("ambiguity_length_scale must be a finite number >= 0 (0: the median heuristic)");
   if (!(min_output_length_scale >= 0.0) || !std::isfinite(min_output_length_scale))
     return bad("min_output_length_scale must be a finite number >= 0");
   if (!(test_fraction > 0.0 && test_fraction < 1.0)) return bad("test_fraction must be in (0, 1)");

@@ -26,6 +26,7 @@
 
 #include "core/predict/ckme_model.h"
 #include "core/predict/context.h"
+#include "core/risk/ball_centre.h"
 #include "trainer/dataset.h"
 #include "trainer/gp_length_scale.h"
 
@@ -54,8 +55,13 @@ struct FitOptions {
   // Pool rows (a seeded subsample) the search measures its error on; bounds the cost of one
   // evaluation at O(points (d + N_s)).
   int search_evaluation_points = 1000;  // > samples
-  // [m] floor on the output length scale (median heuristic otherwise): outputs closer than this
-  // are the same position for a collision constraint at sqrt(d_safe) = 0.71 m.
+  // [m] the output kernel's length scale, which is the MMD ball's geometry (the CKME's weights and
+  // prediction come from the input kernel alone): what "close" means for the robustness radius
+  // (docs/robustness.md, "The dial"). 0: the median heuristic over the outputs, floored at
+  // min_output_length_scale (the paper's way).
+  double ambiguity_length_scale = 0.5;
+  // [m] floor on the median heuristic's output length scale: outputs closer than this are the
+  // same position for a collision constraint at sqrt(d_safe) = 0.71 m.
   double min_output_length_scale = 0.05;
   int random_subsets = 20;     // for the random-subset baseline of the report (0: skip it)
   double test_fraction = 0.2;  // of the episodes, held out for the report (at least one)
@@ -63,6 +69,8 @@ struct FitOptions {
   int bootstrap_resamples = 200;  // B
   int bootstrap_contexts = 100;   // held-out pool contexts the distances are taken at
   double epsilon_confidence = 0.95;
+  // The ball's centre the radius is calibrated around (the planner's dr_centre).
+  DrCentre epsilon_centre = DrCentre::Distribution;
   std::uint64_t seed = 1;
   int threads = 1;  // steps fitted in parallel; the result does not depend on it
 

@@ -32,9 +32,10 @@ Eigen::MatrixXd ridgeSolve(const Eigen::MatrixXd& K, double ridge, const Eigen::
 }  // namespace
 
 EmbeddingBootstrap::EmbeddingBootstrap(const CkmeStepData& step, double lambda, CkmeOutput output,
-                                       const Eigen::MatrixXd& held_out_contexts)
+                                       const Eigen::MatrixXd& held_out_contexts, DrCentre centre)
     : ridge_(static_cast<double>(step.Z.rows()) * lambda),
-      virtual_sample_(output == CkmeOutput::ResidualCv) {
+      virtual_sample_(output == CkmeOutput::ResidualCv),
+      centre_(centre) {
   const Eigen::Index ns = step.Z.rows(), h = held_out_contexts.rows();
   if (ns < 1 || step.P.rows() != ns || step.P.cols() != 2)
     throw std::invalid_argument(
@@ -76,6 +77,17 @@ Eigen::RowVectorXd EmbeddingBootstrap::distances(const std::vector<int>& r) cons
   d.topRows(ns) = beta_;
   for (Eigen::Index a = 0; a < ns; ++a) d.row(r[static_cast<size_t>(a)]) -= beta_r.row(a);
   if (virtual_sample_) d.row(ns) = -d.topRows(ns).colwise().sum();
+  if (centre_ == DrCentre::Distribution) {
+    // The completed weights of the embedding (beta, 1 - sum beta) and of the refit (beta - d);
+    // each is replaced by its centre, and d by the difference of the centres.
+    for (Eigen::Index c = 0; c < d.cols(); ++c) {
+      Eigen::VectorXd mu = Eigen::VectorXd::Zero(d.rows());
+      mu.head(ns) = beta_.col(c);
+      if (virtual_sample_) mu[ns] = 1.0 - mu.head(ns).sum();
+      const Eigen::VectorXd refit = mu - d.col(c);
+      d.col(c) = distributionCentre(mu) - distributionCentre(refit);
+    }
+  }
   const Eigen::RowVectorXd d2 = (d.array() * (Ky_ * d).array()).colwise().sum();
   // d^T K_Y d >= 0 in exact arithmetic; rounding can leave -1e-17.
   return d2.cwiseMax(0.0).cwiseSqrt();
@@ -87,7 +99,7 @@ Eigen::MatrixXd bootstrapEmbeddingDistances(const CkmeStepData& step, double lam
                                             const EpsilonBootstrapOptions& opt) {
   std::string error;
   if (!opt.isValid(&error)) throw std::invalid_argument("EpsilonBootstrapOptions: " + error);
-  const EmbeddingBootstrap boot(step, lambda, output, held_out_contexts);
+  const EmbeddingBootstrap boot(step, lambda, output, held_out_contexts, opt.centre);
   const int ns = boot.samples();
   std::mt19937_64 rng(opt.seed);
   Eigen::MatrixXd distances(opt.resamples, held_out_contexts.rows());

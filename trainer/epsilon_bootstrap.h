@@ -18,6 +18,12 @@
 // context drawn like the planner's queries with probability conf; the pooled quantile estimates
 // exactly that. Averaging over contexts first would estimate a quantile of the mean distance,
 // which hides the contexts where the fit is least stable (the far ones) and so under-covers.
+//
+// Centre. The planner's ball is centred at a distribution made from the CKME weights by default
+// (core/risk/ball_centre.h), so with centre "distribution" both embeddings are replaced by their
+// centres before the distance is taken: d = c(beta) - c(w_b), each the simplex projection of the
+// completed weights. The radius is then calibrated in the ball's own geometry and around its own
+// centre. Centre "embedding" keeps the paper's distance between the embeddings themselves.
 // The quantile is the inverse empirical CDF (the smallest distance v with F(v) >= conf): for
 // fixed draws it is non-decreasing in conf, and with the same seed the draws do not depend on
 // conf, so a higher confidence never gives a smaller radius.
@@ -27,12 +33,14 @@
 #include <vector>
 
 #include "core/predict/ckme_model.h"
+#include "core/risk/ball_centre.h"
 
 namespace drcmpc {
 
 struct EpsilonBootstrapOptions {
   int resamples = 200;  // B
   std::uint64_t seed = 1;
+  DrCentre centre = DrCentre::Distribution;
 
   // False (with a message naming the field) when an option is out of range.
   bool isValid(std::string* error) const;
@@ -44,7 +52,8 @@ class EmbeddingBootstrap {
  public:
   // Throws std::invalid_argument on mismatched dimensions or a non-positive lambda.
   EmbeddingBootstrap(const CkmeStepData& step, double lambda, CkmeOutput output,
-                     const Eigen::MatrixXd& held_out_contexts);
+                     const Eigen::MatrixXd& held_out_contexts,
+                     DrCentre centre = DrCentre::Distribution);
   int samples() const { return static_cast<int>(Kss_.rows()); }
   // ||mu(z_c) - mu_r(z_c)|| for every held-out context c, for the refit on the pairs
   // r_1..r_Ns (indices into the step's pairs, repeats allowed).
@@ -54,6 +63,7 @@ class EmbeddingBootstrap {
   Eigen::MatrixXd Kss_, Khs_, beta_, Ky_;
   double ridge_;
   bool virtual_sample_;
+  DrCentre centre_;
 };
 
 // B x h distances ||mu(z_c) - mu_b(z_c)|| for the rows z_c of held_out_contexts (h >= 1, each

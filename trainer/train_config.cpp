@@ -84,7 +84,8 @@ TrainConfig trainConfigFromJson(const json& j, const std::string& base_dir) {
     rejectUnknown(*it,
                   {"samples", "lambda", "input_length_scale", "length_scale_points",
                    "search_restarts", "search_budget", "search_evaluation_points",
-                   "min_output_length_scale_m", "random_subsets", "test_fraction", "epsilon"},
+                   "min_output_length_scale_m", "ambiguity_length_scale_m", "random_subsets",
+                   "test_fraction", "epsilon"},
                   f);
     FitOptions& o = c.fit;
     optionalInt(*it, "samples", f, o.samples, 1, 4096);
@@ -98,10 +99,15 @@ TrainConfig trainConfigFromJson(const json& j, const std::string& base_dir) {
     optionalInt(*it, "search_budget", f, o.search_budget, 1, 100000000);
     optionalInt(*it, "search_evaluation_points", f, o.search_evaluation_points, 1, 10000000);
     optionalNumber(*it, "min_output_length_scale_m", f, o.min_output_length_scale);
+    optionalNumber(*it, "ambiguity_length_scale_m", f, o.ambiguity_length_scale);
     optionalInt(*it, "random_subsets", f, o.random_subsets, 0, 100000);
     optionalNumber(*it, "test_fraction", f, o.test_fraction);
     if (auto e = it->find("epsilon"); e != it->end()) {
-      rejectUnknown(*e, {"calibrate", "resamples", "contexts", "confidence"}, "fit.epsilon");
+      rejectUnknown(*e, {"calibrate", "resamples", "contexts", "confidence", "centre"},
+                    "fit.epsilon");
+      if (e->contains("centre"))
+        o.epsilon_centre = enumFrom((*e)["centre"], "fit.epsilon.centre",
+                                    {DrCentre::Distribution, DrCentre::Embedding});
       optionalBool(*e, "calibrate", "fit.epsilon", o.calibrate_epsilon);
       optionalInt(*e, "resamples", "fit.epsilon", o.bootstrap_resamples, 1, 100000);
       optionalInt(*e, "contexts", "fit.epsilon", o.bootstrap_contexts, 1, 100000);
@@ -127,7 +133,8 @@ TrainConfig trainConfigFromJson(const json& j, const std::string& base_dir) {
         {"bootstrap_contexts", "fit.epsilon.contexts"},
         {"epsilon_confidence", "fit.epsilon.confidence"},
         {"threads", "data.threads"},
-        {"min_output_length_scale", "fit.min_output_length_scale_m"}};
+        {"min_output_length_scale", "fit.min_output_length_scale_m"},
+        {"ambiguity_length_scale", "fit.ambiguity_length_scale_m"}};
     auto it = path.find(option);
     throw FieldError(it != path.end() ? it->second : "fit." + option, why);
   }
@@ -166,13 +173,15 @@ json toJson(const TrainConfig& c) {
               {"search_budget", o.search_budget},
               {"search_evaluation_points", o.search_evaluation_points},
               {"min_output_length_scale_m", o.min_output_length_scale},
+              {"ambiguity_length_scale_m", o.ambiguity_length_scale},
               {"random_subsets", o.random_subsets},
               {"test_fraction", o.test_fraction},
               {"epsilon",
                {{"calibrate", o.calibrate_epsilon},
                 {"resamples", o.bootstrap_resamples},
                 {"contexts", o.bootstrap_contexts},
-                {"confidence", o.epsilon_confidence}}}}}};
+                {"confidence", o.epsilon_confidence},
+                {"centre", toString(o.epsilon_centre)}}}}}};
   if (!c.planner_json.empty()) j["planner"] = c.planner_json;
   return j;
 }

@@ -40,7 +40,7 @@ void brake(const PlannerConfig& c, const PlanRequest& r, FallbackCause cause, Pl
   out.clearSolution();
   brakingPlan(c, r.ego, out.controls, out.states);
   for (const ObstacleObservation& ob : r.obstacles) {
-    ObstaclePrediction pred{ob.id, "constant_velocity", {}};
+    ObstaclePrediction pred{ob.id, "constant_velocity", {}, {}};
     for (int i = 1; i <= c.horizon; ++i)
       pred.predicted.push_back(constantVelocityPosition(ob.state, i, c.model.dt));
     out.obstacles.push_back(std::move(pred));

@@ -63,6 +63,7 @@ class LiftedDrKind final : public SafetyKind {
   void describe(const Eigen::VectorXd& epsilon, PlanResponse& out) const override {
     out.dr_support = toString(DrSupport::Samples);
     out.epsilon.assign(epsilon.data(), epsilon.data() + epsilon.size());
+    describeBall(config_, *model_, out);
   }
 
  private:

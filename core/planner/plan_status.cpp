@@ -72,6 +72,14 @@ const char* toString(DrFormulation f) {
 
 const char* toString(DrSupport s) { return s == DrSupport::Reachable ? "reachable" : "samples"; }
 
+const ObstacleLimits& PlannerConfig::obstacleLimits(const std::string& obstacle_class) const {
+  const std::string& name = obstacle_class.empty() ? default_obstacle_class : obstacle_class;
+  const auto it = obstacle_classes.find(name);
+  if (it == obstacle_classes.end())
+    throw std::invalid_argument("obstacle class \"" + name + "\" is not declared");
+  return it->second;
+}
+
 const char* toString(DrWarmStart w) {
   switch (w) {
     case DrWarmStart::Cold:

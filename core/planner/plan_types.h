@@ -15,7 +15,7 @@ struct ObstacleObservation {
   State state = State::Zero();  // [px, py, theta, v] as observed now
   // The declared class whose physical limits bound where the obstacle can be (the reachable
   // support, PlannerConfig::obstacle_classes); empty: the configuration's default class.
-  std::string obstacle_class;
+  std::string obstacle_class{};
 };
 
 struct PlanRequest {

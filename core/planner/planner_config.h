@@ -1,10 +1,12 @@
 #pragma once
 // A planner's whole configuration, defaults in one place (docs/problem.md sections 2, 3, 5).
+#include <map>
 #include <string>
 
 #include "core/model/bicycle.h"
 #include "core/ocp/tracking_cost.h"
 #include "core/predict/reachable_set.h"
+#include "core/risk/ball_centre.h"
 #include "core/risk/embedding_features.h"
 #include "core/risk/reachable_support.h"
 #include "core/solver/solver_options.h"
@@ -70,11 +72,16 @@ struct PlannerConfig {
   // [m^2] condensed only: the largest excess of a smoothed row over the exact certified bound
   // (the inner barrier parameter is gap / (2m + 2)). Smaller is tighter and more curved.
   double dr_smoothing_gap = 1e-3;
-  // DRCMPC: widen each step's MMD radius by the distance from the CKME embedding to the nearest
-  // probability distribution (at the solve's starting plan), so that the ambiguity set is never
-  // empty. The CKME weights have entries of either sign and the paper's radius alone often
-  // leaves the ball without any distribution: the constraint is then vacuous (risk = -inf).
-  // false: the paper's radius as given.
+  // DRCMPC: the centre of the MMD ball (core/risk/ball_centre.h). "distribution" (default): a
+  // probability distribution made from the CKME weights, so that the balls are nested in epsilon
+  // and epsilon is the radius as asked. "embedding": the paper's centre, the CKME embedding, with
+  // the radius widened as below.
+  DrCentre dr_centre = DrCentre::Distribution;
+  // DRCMPC, embedding centre only: widen each step's MMD radius by the distance from the CKME
+  // embedding to the nearest probability distribution (at the solve's starting plan), so that the
+  // ambiguity set is never empty. The CKME weights have entries of either sign and the paper's
+  // radius alone often leaves the ball without any distribution: the constraint is then vacuous
+  // (risk = -inf). false: the paper's radius as given.
   bool dr_radius_reaches_distributions = true;
   // DRCMPC: weight rho of the proximal term (rho/2)|certificates|^2 on w, t, g0
   // (core/ocp/certificate_regularization.h). 0 disables it. It keeps every constraint exact.
@@ -88,12 +95,17 @@ struct PlannerConfig {
   std::string dr_mu_strategy = "adaptive";
   int dr_max_iterations = 200;
   DrSupport dr_support = DrSupport::Samples;
-  // "reachable": every obstacle's physical limits (one class, "vehicle", for every obstacle)
-  // and the grid of support cells.
-  ObstacleLimits obstacle_limits;
+  // "reachable": the declared obstacle classes' physical limits (a request's obstacles[i].class
+  // names one; default_obstacle_class otherwise) and the grid of support cells.
+  std::map<std::string, ObstacleLimits> obstacle_classes = defaultObstacleClasses();
+  std::string default_obstacle_class = "car";
   SupportGridOptions dr_support_grid;
   EmbeddingFeatureOptions features;
   SolverOptions solver;
+
+  // The limits of the named class ("" the default class); std::invalid_argument naming the class
+  // when it is not declared.
+  const ObstacleLimits& obstacleLimits(const std::string& obstacle_class) const;
 };
 
 }  // namespace drcmpc

@@ -50,10 +50,12 @@ PlannerProblems::PlannerProblems(PlannerKind kind, const PlannerConfig& config,
     throw std::invalid_argument(std::string(toString(kind_)) + " needs a CKME model");
   if (kind_ == PlannerKind::Drcmpc && config_.dr_support == DrSupport::Reachable && lifted())
     throw std::invalid_argument(
-        "dr_support \"reachable\" needs dr_formulation \"condensed\" and "
-        "dr_radius_reaches_distributions true");
-  if (const std::string e = config_.obstacle_limits.validate(); !e.empty())
-    throw std::invalid_argument("obstacle_limits: " + e);
+        "dr_support \"reachable\" needs dr_formulation \"condensed\" (and, with dr_centre "
+        "\"embedding\", dr_radius_reaches_distributions true)");
+  for (const auto& [name, limits] : config_.obstacle_classes)
+    if (const std::string e = limits.validate(); !e.empty())
+      throw std::invalid_argument("obstacle_classes." + name + "." + e);
+  config_.obstacleLimits("");  // the default class is declared
   if (model_ && model_->horizon() != config_.horizon)
     throw std::invalid_argument("model horizon " + std::to_string(model_->horizon()) +
                                 " differs from the planner's " + std::to_string(config_.horizon));
@@ -137,6 +139,7 @@ SafetyParameters PlannerProblems::safetyParameters(const Situation& s,
   sp.alpha = s.alpha;
   if (radius.rows() > obstacle) sp.epsilon = radius.row(obstacle).transpose();
   sp.smoothing_gap = config_.dr_smoothing_gap;
+  sp.report_support = s.request.report_support;
   return sp;
 }
 
@@ -246,7 +249,8 @@ void PlannerProblems::fillPlan(Problem& p, const Instance& inst, const Situation
   Eigen::VectorXd plan;
   for (int o = 0; o < L.obstacles; ++o) {
     const ObstaclePredictor& predictor = *inst.predictors[static_cast<size_t>(o)];
-    ObstaclePrediction pred{s.request.obstacles[static_cast<size_t>(o)].id, predictor.name(), {}};
+    ObstaclePrediction pred{
+        s.request.obstacles[static_cast<size_t>(o)].id, predictor.name(), {}, {}};
     for (int i = 1; i <= N; ++i) {
       stackPlan(L, x, predictor.dependence(i), plan);
       pred.predicted.push_back(predictor.mean(i, plan, nullptr));

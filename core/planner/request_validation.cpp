@@ -73,6 +73,13 @@ std::optional<ValidationError> validateRequest(const PlanRequest& r, const Plann
       return ValidationError{base + ".theta", "must be within [-4 pi, 4 pi] rad"};
     if (ob.state[kV] < 0.0)
       return ValidationError{base + ".v", "must be >= 0 (reversing is not modelled)"};
+    if (!ob.obstacle_class.empty() && !c.obstacle_classes.count(ob.obstacle_class)) {
+      std::string declared;
+      for (const auto& entry : c.obstacle_classes)
+        declared += (declared.empty() ? "" : ", ") + entry.first;
+      return ValidationError{base + ".class", "'" + ob.obstacle_class.substr(0, 64) +
+                                                  "' is not a declared class (" + declared + ")"};
+    }
     if (ob.state[kV] > L::kMaxObstacleSpeed)
       return ValidationError{base + ".v", "is " + num(ob.state[kV]) + ", above the limit of " +
                                               num(L::kMaxObstacleSpeed) + " m/s"};

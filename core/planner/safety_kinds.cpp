@@ -15,11 +15,12 @@ std::unique_ptr<SafetyKind> makeCondensedDrKind(const PlannerConfig&,
                                                 std::shared_ptr<const FittedCkme>);
 
 bool liftedDr(PlannerKind planner, const PlannerConfig& c) {
-  // With the paper's radius as given (dr_radius_reaches_distributions false) the ball may hold no
-  // distribution, where a condensed row has no value (the lifted rows are vacuous there): that
-  // configuration always uses the lifted form.
+  // Around the embedding with the paper's radius as given (dr_radius_reaches_distributions false)
+  // the ball may hold no distribution, where a condensed row has no value (the lifted rows are
+  // vacuous there): that configuration always uses the lifted form.
   return planner == PlannerKind::Drcmpc &&
-         (c.dr_formulation == DrFormulation::Lifted || !c.dr_radius_reaches_distributions);
+         (c.dr_formulation == DrFormulation::Lifted ||
+          (c.dr_centre == DrCentre::Embedding && !c.dr_radius_reaches_distributions));
 }
 
 std::unique_ptr<SafetyKind> makeSafetyKind(PlannerKind planner, const PlannerConfig& config,

@@ -35,6 +35,7 @@ struct SafetyParameters {
   double alpha = 0.1;           // CVaR level in (0, 1) (DR sets)
   Eigen::VectorXd epsilon;      // MMD radius per step i = 1..N, this obstacle's (DR sets)
   double smoothing_gap = 1e-3;  // [m^2] condensed DR rows: the smoothed bound's largest excess
+  bool report_support = false;  // DR sets: report the support per step (PlanRequest)
 };
 
 class SafetySet : public ConstraintSet {

@@ -52,6 +52,13 @@ Interval clip(Interval x, double lo, double hi, double x0) {
 
 }  // namespace
 
+std::map<std::string, ObstacleLimits> defaultObstacleClasses() {
+  ObstacleLimits car;
+  car.a_min = -4.0;
+  car.a_max = 4.0;
+  return {{"vehicle", ObstacleLimits{}}, {"car", car}};
+}
+
 std::string ObstacleLimits::validate() const {
   // "<field>: <what is wrong>", one field each.
   auto finite = [](double v) { return std::isfinite(v); };

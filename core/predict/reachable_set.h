@@ -9,6 +9,8 @@
 // approximation: conservative, never optimistic). Intervals lose the coupling between speed and
 // heading, so the boxes are larger than the true reachable sets, most of all laterally.
 #include <Eigen/Dense>
+#include <map>
+#include <string>
 #include <vector>
 
 #include "core/model/bicycle.h"
@@ -20,7 +22,9 @@ namespace drcmpc {
 // MPCs within the planner's control box (|a| <= 4 m/s^2, |delta| <= 0.5 rad) and state box
 // (0 <= py <= 2 m, theta >= 0, 0 <= v <= 15 m/s); an adversarial obstacle keeps lane and heading
 // and changes its speed by twice the ego's change per step, so by up to 2 x 4 m/s^2: the default
-// acceleration bound is that, +-8 m/s^2.
+// acceleration bound is that, +-8 m/s^2. defaultObstacleClasses() also declares "car", an
+// ordinary car's limits (|a| <= 4 m/s^2, the neutral and cooperative obstacles'), so that an
+// obstacle declared as a car is not treated as an 8 m/s^2 adversary.
 struct ObstacleLimits {
   double v_min = 0.0, v_max = 15.0;      // [m/s]
   double a_min = -8.0, a_max = 8.0;      // [m/s^2]
@@ -32,6 +36,10 @@ struct ObstacleLimits {
   // Empty when valid; otherwise names the first wrong field.
   std::string validate() const;
 };
+
+// The declared classes by default: "vehicle" (the limits above, every simulated behaviour) and
+// "car" (|a| <= 4 m/s^2).
+std::map<std::string, ObstacleLimits> defaultObstacleClasses();
 
 struct PositionBox {
   Eigen::Vector2d lo, hi;  // [px, py]

@@ -23,8 +23,24 @@ DrCondensedConstraint::DrCondensedConstraint(const OcpLayout& layout, int obstac
       obstacle_(obstacle),
       predictor_(predictor),
       steps_(static_cast<size_t>(layout.horizon)) {
-  for (int i = 1; i <= layout_.horizon; ++i)
-    steps_[static_cast<size_t>(i - 1)].certificate.setFeatures(predictor_.ckme().dr(i).phi);
+  const FittedCkme& ckme = predictor_.ckme();
+  for (int i = 1; i <= layout_.horizon; ++i) {
+    Step& s = steps_[static_cast<size_t>(i - 1)];
+    s.certificate.setFeatures(ckme.dr(i).phi);
+    s.centre = BallCentre(ckme.step(i), ckme.hasVirtualSample(), ckme.dr(i).phi);
+  }
+}
+
+void DrCondensedConstraint::setCentre(DrCentre centre) {
+  centre_ = centre;
+  resetWarmStart();
+}
+
+Eigen::VectorXd DrCondensedConstraint::centreWeights(int i, const Eigen::VectorXd& x) const {
+  stackPlan(layout_, x, i - 1, plan_);
+  predictor_.context(i, plan_, context_);
+  predictor_.ckme().step(i).kernelVector(context_, kernel_);
+  return steps_[static_cast<size_t>(i - 1)].centre.weights(centre_, kernel_);
 }
 
 void DrCondensedConstraint::setParameters(double d_safe, double alpha,
@@ -58,6 +74,7 @@ void DrCondensedConstraint::setSupport(const std::vector<std::vector<SupportCell
       sup.phi.resize(0, 0);
       sup.margin = 0.0;
       s.certificate.setFeatures(dr.phi);
+      s.centre = BallCentre(ckme.step(i), ckme.hasVirtualSample(), dr.phi);
     } else {
       // Features over the samples and the cells' centres, relative to the step's base point as
       // the samples are.
@@ -72,7 +89,7 @@ void DrCondensedConstraint::setSupport(const std::vector<std::vector<SupportCell
       }
       const double length = ckme.model().steps[static_cast<size_t>(i - 1)].output_length_scale;
       sup.phi = embeddingFeatures(RbfKernel(length).gram(points), features);
-      embeddingWeightMaps(ckme.step(i), ckme.hasVirtualSample(), sup.phi, sup.e, sup.M);
+      s.centre = BallCentre(ckme.step(i), ckme.hasVirtualSample(), sup.phi);
       sup.margin = options.margin ? discretisationMargin(rho, length) : 0.0;
       sup.cell_losses = options.cell_losses;
       s.certificate.setFeatures(sup.phi);
@@ -152,10 +169,6 @@ bool DrCondensedConstraint::evaluate(int i, const Eigen::VectorXd& x, bool with_
   const DrStepData& dr = predictor_.ckme().dr(i);
   const CkmeStep& st = predictor_.ckme().step(i);
   const Support& sup = s.support;
-  const bool extended = !sup.cells.empty();
-  // The weight maps over the whole support (the samples' own without cells).
-  const Eigen::VectorXd& e = extended ? sup.e : dr.e;
-  const Eigen::MatrixXd& M = extended ? sup.M : dr.M;
   const int m = static_cast<int>(dr.Y.rows()), g = static_cast<int>(sup.cells.size());
   const int np = 2 * (i - 1);
   const Eigen::Vector2d p = plan_.tail<2>();
@@ -167,14 +180,17 @@ bool DrCondensedConstraint::evaluate(int i, const Eigen::VectorXd& x, bool with_
     losses_.resize(m + g);
     sampleLosses(p, base, dr.Y, d_safe_, losses_.head(m));
     for (int k = 0; k < g; ++k) losses_[m + k] = supportLoss(sup, k, p);
-    weights_ = e;
-    weights_.noalias() += M.transpose() * kernel_;
+    // b = e + M^T k at this context (constant maps under the embedding centre, the projection's
+    // local affine maps under the distribution centre): s.centre keeps M for the derivatives.
+    s.centre.evaluate(centre_, kernel_);
+    weights_ = s.centre.b();
     s.at = plan_;
     s.has_derivatives = false;
     s.solved = s.certificate.solve(losses_, weights_);
     inner_steps_ += s.certificate.newtonSteps();
   }
   if (!s.solved || !with_derivatives) return s.solved;
+  const Eigen::MatrixXd& M = s.centre.M();
 
   // theta(x) = (c, b) over x = [p(1..i-1), p(i)]: c depends on p(i), b on the context.
   const int nx = 2 * i;

@@ -6,9 +6,9 @@
 //
 // where G_i is the smooth conservative certified bound of core/risk/smoothed_certificate.h
 // (B_i <= G_i <= B_i + gap), c_j = d_safe - ||p(i) - p_hat_j(i)||^2 are the sample losses at the
-// planned position and b(z_i) = Phi^T beta(z_i) = e + M^T k(z_i) (core/predict/fitted_ckme.h)
-// carries the CKME weights at the context z_i, which depends on the planned positions
-// p(1..i-1). The certificate (t, g0, w) is not a decision variable of the NLP: each row is
+// planned position and b(z_i) = Phi^T c(z_i) is the embedding of the ball's centre c at the
+// context z_i (core/risk/ball_centre.h: a distribution made from the CKME weights, or the CKME
+// embedding itself), which depends on the planned positions p(1..i-1). The certificate (t, g0, w) is not a decision variable of the NLP: each row is
 // evaluated by an inner barrier solve, warm-started from its previous solution. The exact
 // Jacobian and Hessian come from the inner problem's implicit derivatives (smoothed_certificate.h)
 // composed with the exact derivatives of c(p(i)) and of k(z_i). sigma_i is the L1 slack of the
@@ -25,6 +25,7 @@
 #include "core/ocp/nlp.h"
 #include "core/ocp/ocp_layout.h"
 #include "core/predict/fitted_ckme.h"
+#include "core/risk/ball_centre.h"
 #include "core/risk/embedding_features.h"
 #include "core/risk/reachable_support.h"
 #include "core/risk/smoothed_certificate.h"
@@ -42,6 +43,12 @@ class DrCondensedConstraint final : public ConstraintSet {
   void setParameters(double d_safe, double alpha, const Eigen::VectorXd& epsilon_per_step,
                      double gap);
   void resetWarmStart();
+  // The ball's centre (default: the distribution, core/risk/ball_centre.h). Resets the steps'
+  // warm starts.
+  void setCentre(DrCentre centre);
+  DrCentre centre() const { return centre_; }
+  // The centre's weights over step i's whole support at plan x (zero beyond the samples).
+  Eigen::VectorXd centreWeights(int i, const Eigen::VectorXd& x) const;
   // The reachable support (core/risk/reachable_support.h): per step i, the cells (absolute
   // positions) added to the samples as support points, their features from `features`, and the
   // radius grown by the discretisation margin. An empty list of cells at a step leaves that
@@ -59,8 +66,9 @@ class DrCondensedConstraint final : public ConstraintSet {
   const std::vector<SupportCell>& supportCells(int i) const;
   double supportMargin(int i) const;
   void bounds(Eigen::Ref<Eigen::VectorXd> lo, Eigen::Ref<Eigen::VectorXd> hi) const override;
-  // A row whose inner problem has no minimiser (the ball holds no distribution there) is NaN:
-  // the solver treats it as an evaluation error and shortens its step.
+  // A row whose inner problem has no minimiser (under the embedding centre: the ball holds no
+  // distribution there) is NaN: the solver treats it as an evaluation error and shortens its
+  // step.
   void values(const Eigen::VectorXd& x, Eigen::Ref<Eigen::VectorXd> g) const override;
   void jacobianStructure(std::vector<SparseEntry>& out) const override;
   void jacobianValues(const Eigen::VectorXd& x, double* vals) const override;
@@ -72,12 +80,11 @@ class DrCondensedConstraint final : public ConstraintSet {
   int takeInnerSteps() const;
 
  private:
-  // Step i's support beyond the samples, with the features and CKME weight maps over all of its
-  // points (samples first): b(z) = e + M^T k(z) as in core/predict/fitted_ckme.h.
+  // Step i's support beyond the samples, with the features over all of its points (samples
+  // first).
   struct Support {
     std::vector<SupportCell> cells;
-    Eigen::MatrixXd phi, M;
-    Eigen::VectorXd e;
+    Eigen::MatrixXd phi;
     double margin = 0.0;      // added to the radius
     bool cell_losses = true;  // the cells' largest losses (else the centres' losses)
   };
@@ -88,6 +95,7 @@ class DrCondensedConstraint final : public ConstraintSet {
   struct Step {
     SmoothedCertificate certificate;
     Support support;
+    BallCentre centre;     // over the support's features
     double epsilon = 0.0;  // the requested radius (the certificate's is epsilon + margin)
     Eigen::VectorXd at;    // the plan coordinates p(1..i) of the last solve
     bool solved = false, has_derivatives = false;
@@ -103,6 +111,7 @@ class DrCondensedConstraint final : public ConstraintSet {
   int obstacle_;
   const CkmePredictor& predictor_;
   double d_safe_ = 0.5, alpha_ = 0.1, gap_ = 1e-3;
+  DrCentre centre_ = DrCentre::Distribution;
   mutable std::vector<Step> steps_;
   mutable int inner_steps_ = 0;
   mutable Eigen::VectorXd plan_, context_, kernel_, losses_, weights_;

@@ -14,9 +14,11 @@ DrCvarConstraint::DrCvarConstraint(const OcpLayout& layout, int obstacle,
       obstacle_(obstacle),
       pred_(predictor),
       eps_(Eigen::VectorXd::Zero(layout.horizon)) {
+  const FittedCkme& ckme = pred_.ckme();
   for (int i = 1; i <= layout_.horizon; ++i) {
     step_row_.push_back(rows_);
     rows_ += 2 * samples(i) + 1;
+    centres_.emplace_back(ckme.step(i), ckme.hasVirtualSample(), ckme.dr(i).phi);
   }
 }
 
@@ -38,7 +40,9 @@ void DrCvarConstraint::values(const Eigen::VectorXd& x, Eigen::Ref<Eigen::Vector
     stackPlan(layout_, x, i - 1, plan_);
     pred_.context(i, plan_, z_);
     pred_.ckme().step(i).kernelVector(z_, k_);
-    g[row] = g0 + dr.e.dot(w) + k_.dot(dr.M * w) + eps_[i - 1] * norm - alpha_ * t;
+    const BallCentre& centre = centres_[static_cast<size_t>(i - 1)];
+    centre.evaluate(centre_, k_);
+    g[row] = g0 + centre.b().dot(w) + eps_[i - 1] * norm - alpha_ * t;
     if (layout_.soft) g[row] -= x[layout_.slack(obstacle_, i)];
     // The losses without d_safe, which the (B) rows keep in their bounds.
     losses_.resize(m);
@@ -90,15 +94,17 @@ void DrCvarConstraint::jacobianValues(const Eigen::VectorXd& x, double* v) const
     stackPlan(layout_, x, i - 1, plan_);
     pred_.context(i, plan_, z_);
     st.kernelVector(z_, k_);
-    // (A): d/dplan = G_plan^T M w, d/dw = e + M^T k
+    const BallCentre& centre = centres_[static_cast<size_t>(i - 1)];
+    centre.evaluate(centre_, k_);
+    // (A): d/dplan = G_plan^T M w, d/dw = b = e + M^T k
     if (i > 1) {
       st.inputKernel().jacobian(st.contexts(), z_, k_, G_);
-      Mw_.noalias() = dr.M * w;
+      Mw_.noalias() = centre.M() * w;
       const Eigen::VectorXd d_plan = G_.middleCols(2, 2 * (i - 1)).transpose() * Mw_;
       for (Eigen::Index k = 0; k < d_plan.size(); ++k) v[n++] = d_plan[k];
     }
     const double norm = std::sqrt(w.squaredNorm() + kEta * kEta);
-    const Eigen::VectorXd d_w = dr.e + dr.M.transpose() * k_ + (eps_[i - 1] / norm) * w;
+    const Eigen::VectorXd d_w = centre.b() + (eps_[i - 1] / norm) * w;
     for (int q = 0; q < r; ++q) v[n++] = d_w[q];
     v[n++] = -alpha_;
     v[n++] = 1.0;
@@ -153,11 +159,15 @@ void DrCvarConstraint::hessianValues(const Eigen::VectorXd& x,
       stackPlan(layout_, x, i - 1, plan_);
       pred_.context(i, plan_, z_);
       st.kernelVector(z_, k_);
-      Mw_.noalias() = dr.M * w;
+      // The centre is affine in k where its active set holds (ball_centre.h): b's second
+      // derivatives in the plan are M^T's times k's.
+      const BallCentre& centre = centres_[static_cast<size_t>(i - 1)];
+      centre.evaluate(centre_, k_);
+      Mw_.noalias() = centre.M() * w;
       st.inputKernel().weightedHessian(st.contexts(), z_, k_, Mw_, Hz_);
       n += fillLowerBlock(lA * Hz_.block(2, 2, np, np), v + n);
       st.inputKernel().jacobian(st.contexts(), z_, k_, G_);
-      const Eigen::MatrixXd cross = lA * G_.middleCols(2, np).transpose() * dr.M;  // np x r
+      const Eigen::MatrixXd cross = lA * G_.middleCols(2, np).transpose() * centre.M();  // np x r
       for (int a = 0; a < np; ++a)
         for (int q = 0; q < r; ++q) v[n++] = cross(a, q);
     }

@@ -19,8 +19,8 @@ PlanResponse reachableResponse() {
   r.model_version = 3;
   r.controls = {Control(0.5, -0.1)};
   r.states = {State(0.0, 0.5, 0.0, 10.0), State(1.0, 0.5, 0.0, 10.05)};
-  r.obstacles = {{"obstacle-1", "ckme", {Eigen::Vector2d(10.1, 0.5)}},
-                 {"obstacle-2", "ckme", {Eigen::Vector2d(20.1, 1.5)}}};
+  r.obstacles = {{"obstacle-1", "ckme", {Eigen::Vector2d(10.1, 0.5)}, {}},
+                 {"obstacle-2", "ckme", {Eigen::Vector2d(20.1, 1.5)}, {}}};
   r.risk = {{-0.2}, {-std::numeric_limits<double>::infinity()}};
   r.epsilon = {0.1};
   r.epsilon_effective = {{0.1}, {0.1}};

@@ -28,6 +28,7 @@ drcmpc_test(trainer_fit_test)
 drcmpc_test(training_test)
 drcmpc_test(process_pool_test)
 drcmpc_test(reachable_support_test)
+drcmpc_test(dial_test)
 
 # The core library has no global side effects; the programs opt into tuning/ (docs/design.md,
 # decision 10).

@@ -289,7 +289,7 @@ TEST(PlanResponseJson, KeysAndNullForMinusInfinity) {
   r.model_version = 3;
   r.controls = {Control(1.0, 0.1)};
   r.states = {State(0, 0.5, 0, 10), State(1, 0.5, 0, 10.1)};
-  r.obstacles = {{"lead", "ckme", {Eigen::Vector2d(10.1, 0.5)}}};
+  r.obstacles = {{"lead", "ckme", {Eigen::Vector2d(10.1, 0.5)}, {}}};
   r.risk = {{-1.5, -std::numeric_limits<double>::infinity()}};
   r.epsilon = {0.1, 0.1};
   r.iterations = 12;
@@ -367,7 +367,7 @@ TEST(PlanResponseJson, ReadsBackWhatToJsonWritesThroughText) {
   r.model_version = 2;
   r.controls = {Control(1.0 / 3.0, -0.1), Control(0.7, 0.0)};
   r.states = {State(0, 0.5, 0, 10), State(1.0 / 7.0, 0.5, 1e-9, 10.1)};
-  r.obstacles = {{"lead", "ckme", {Eigen::Vector2d(10.1, 0.5), Eigen::Vector2d(10.2, 0.5)}}};
+  r.obstacles = {{"lead", "ckme", {Eigen::Vector2d(10.1, 0.5), Eigen::Vector2d(10.2, 0.5)}, {}}};
   r.risk = {{-1.5, -std::numeric_limits<double>::infinity()}};
   r.epsilon = {0.1, 0.2};
   r.epsilon_effective = {{0.15, 0.25}};
@@ -506,17 +506,20 @@ TEST(PlannerConfigJson, ReachableSupportFieldsAreRead) {
   EXPECT_EQ(c.dr_support_grid.window, 0.6);
   EXPECT_FALSE(c.dr_support_grid.cell_losses);
   EXPECT_TRUE(c.dr_support_grid.margin);
-  EXPECT_EQ(c.obstacle_limits.a_min, -3.0);
-  EXPECT_EQ(c.obstacle_limits.a_max, 2.0);
-  EXPECT_EQ(c.obstacle_limits.y_max, 3.5);
-  EXPECT_EQ(c.obstacle_limits.v_max, ObstacleLimits{}.v_max);
+  EXPECT_EQ(c.obstacle_classes.at("vehicle").a_min, -3.0);
+  EXPECT_EQ(c.obstacle_classes.at("vehicle").a_max, 2.0);
+  EXPECT_EQ(c.obstacle_classes.at("vehicle").y_max, 3.5);
+  EXPECT_EQ(c.obstacle_classes.at("vehicle").v_max, ObstacleLimits{}.v_max);
   EXPECT_EQ(plannerConfigFromJson(json::object()).dr_support, DrSupport::Samples);
   for (const auto& [text, field] : std::vector<std::pair<const char*, const char*>>{
            {R"({"dr_support": "grid"})", "dr_support"},
            {R"({"dr_support_grid": {"spacing": 0}})", "dr_support_grid.spacing"},
            {R"({"dr_support_grid": {"margin": 1}})", "dr_support_grid.margin"},
            {R"({"dr_support_grid": {"step": 1}})", "dr_support_grid.step"},
-           {R"({"obstacle_limits": {"truck": {}}})", "obstacle_limits.truck"},
+           {R"({"obstacle_limits": {"truck": 1}})", "obstacle_limits.truck"},
+           {R"({"obstacle_limits": {"truck": {"jerk": 1}}})", "obstacle_limits.truck.jerk"},
+           {R"({"default_obstacle_class": "bus"})", "default_obstacle_class"},
+           {R"({"dr_centre": "middle"})", "dr_centre"},
            {R"({"obstacle_limits": {"vehicle": {"a_max": -1}}})", "obstacle_limits.vehicle.a_max"},
            {R"({"obstacle_limits": {"vehicle": {"y_min": 3, "y_max": 1}}})",
             "obstacle_limits.vehicle.y_max"}})

@@ -370,7 +370,7 @@ TEST(ReachablePlanner, DistanceToTheReachableSetGrowsWithEpsilon) {
   PlanRequest req = scenarioOneRequest("drcmpc");
   req.ego = State(6.0, 0.9, 0.0, 10.0);
   const std::vector<PositionBox> boxes =
-      reachableBoxes(req.obstacles[0].state, c.obstacle_limits, c.model.dt, c.horizon);
+      reachableBoxes(req.obstacles[0].state, c.obstacleLimits(""), c.model.dt, c.horizon);
   double last = 0.0;
   for (double eps : {0.05, 0.1, 0.2, 0.8}) {
     req.epsilon = eps;
