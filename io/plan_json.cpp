@@ -5,6 +5,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "core/planner/request_validation.h"
 #include "io/json_read.h"
 
 namespace drcmpc {
@@ -29,10 +30,10 @@ const json& object(const json& obj, const std::string& key, const std::string& f
 }
 
 // Unknown fields are refused at every level, naming their path ("obstacles[0].vx"): a typo
-// must not silently become a default. `extra` is a further known key (an obstacle's "id").
-State stateFrom(const json& j, const std::string& field, const char* extra = nullptr) {
-  if (extra)
-    json_read::rejectUnknown(j, {"px", "py", "theta", "v", extra}, field);
+// must not silently become a default. An obstacle's state sits beside its "id" and "class".
+State stateFrom(const json& j, const std::string& field, bool of_obstacle = false) {
+  if (of_obstacle)
+    json_read::rejectUnknown(j, {"id", "class", "px", "py", "theta", "v"}, field);
   else
     json_read::rejectUnknown(j, {"px", "py", "theta", "v"}, field);
   return {number(j, "px", field), number(j, "py", field), number(j, "theta", field),
@@ -105,13 +106,56 @@ json vec(const Eigen::Ref<const Eigen::VectorXd>& v) {
   return a;
 }
 
+json points(const std::vector<Eigen::Vector2d>& ps) {
+  json a = json::array();
+  for (const Eigen::Vector2d& p : ps) a.push_back(vec(p));
+  return a;
+}
+
+std::vector<Eigen::Vector2d> pointsFrom(const json& obj, const std::string& key,
+                                        const std::string& field) {
+  const json& a = array(obj, key, field);
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(a.size());
+  for (size_t k = 0; k < a.size(); ++k)
+    out.emplace_back(numbers(a[k], field + "[" + std::to_string(k) + "]", 2));
+  return out;
+}
+
+// obstacles[k].support[i-1] (docs/dashboard.md): {samples, weights, box (absent without one),
+// cells}.
+json toJson(const StepSupport& s) {
+  json weights = json::array();
+  for (double w : s.weights) weights.push_back(w);
+  json j = {{"samples", points(s.samples)}, {"weights", weights}, {"cells", points(s.cells)}};
+  if (s.has_box) j["box"] = {vec(s.box_lo), vec(s.box_hi)};
+  return j;
+}
+
+StepSupport stepSupportFrom(const json& j, const std::string& field) {
+  if (!j.is_object()) throw FieldError(field, "must be an object");
+  StepSupport s;
+  s.samples = pointsFrom(j, "samples", field + ".samples");
+  const Eigen::VectorXd w = numbers(array(j, "weights", field + ".weights"), field + ".weights", 0);
+  s.weights.assign(w.data(), w.data() + w.size());
+  if (auto box = j.find("box"); box != j.end() && !box->is_null()) {
+    if (!box->is_array() || box->size() != 2)
+      throw FieldError(field + ".box", "must be [[xmin, ymin], [xmax, ymax]]");
+    s.has_box = true;
+    s.box_lo = numbers((*box)[0], field + ".box[0]", 2);
+    s.box_hi = numbers((*box)[1], field + ".box[1]", 2);
+  }
+  if (j.contains("cells")) s.cells = pointsFrom(j, "cells", field + ".cells");
+  return s;
+}
+
 }  // namespace
 
 PlanRequest planRequestFromJson(const json& j) {
   if (!j.is_object()) throw FieldError("request", "must be a JSON object");
   static const std::set<std::string> known = {
       "request_id", "planner", "ego",   "u_prev",    "obstacles", "v_ref", "epsilon",
-      "alpha",      "d_safe",  "model", "client_id", "y_ref",     "goal"};
+      "alpha",      "d_safe",  "model", "client_id", "y_ref",     "goal",  "report_support"};
   for (auto it = j.begin(); it != j.end(); ++it)
     if (!known.count(it.key()))  // an empty key still needs a name to be reported by
       throw FieldError(it.key().empty() ? "\"\"" : it.key(), "is not a known request field");
@@ -145,7 +189,17 @@ PlanRequest planRequestFromJson(const json& j) {
         obs.id = std::to_string(id->get<long long>());
       else
         throw FieldError(f + ".id", "must be a string or an integer");
-      obs.state = stateFrom(ob, f, "id");
+      if (auto c = ob.find("class"); c != ob.end()) {
+        // Which classes exist is the planner configuration's (the planner checks the name);
+        // here only that it is a name.
+        if (!c->is_string()) throw FieldError(f + ".class", "must be a string");
+        obs.obstacle_class = c->get<std::string>();
+        if (obs.obstacle_class.size() > RequestLimits::kMaxObstacleIdLength)
+          throw FieldError(f + ".class", "is longer than " +
+                                             std::to_string(RequestLimits::kMaxObstacleIdLength) +
+                                             " characters");
+      }
+      obs.state = stateFrom(ob, f, true);
       r.obstacles.push_back(obs);
     }
   }
@@ -169,17 +223,20 @@ PlanRequest planRequestFromJson(const json& j) {
       throw FieldError("epsilon", "must be a number or the string \"model\"");
     }
   }
+  json_read::optionalBool(j, "report_support", "", r.report_support);
   return r;
 }
 
 json toJson(const PlanRequest& r) {
   json obs = json::array();
-  for (const auto& o : r.obstacles)
+  for (const auto& o : r.obstacles) {
     obs.push_back({{"id", o.id},
                    {"px", o.state[kPx]},
                    {"py", o.state[kPy]},
                    {"theta", o.state[kTheta]},
                    {"v", o.state[kV]}});
+    if (!o.obstacle_class.empty()) obs.back()["class"] = o.obstacle_class;
+  }
   json j = {
       {"request_id", r.request_id},
       {"planner", r.planner},
@@ -195,6 +252,7 @@ json toJson(const PlanRequest& r) {
     j["epsilon"] = *r.epsilon;
   if (r.alpha) j["alpha"] = *r.alpha;
   if (r.d_safe) j["d_safe"] = *r.d_safe;
+  if (r.report_support) j["report_support"] = true;
   return j;
 }
 
@@ -203,14 +261,21 @@ json toJson(const PlanResponse& r) {
   for (const Control& u : r.controls) controls.push_back(vec(u));
   for (const State& x : r.states) states.push_back(vec(x));
   for (const ObstaclePrediction& o : r.obstacles) {
-    json pts = json::array();
-    for (const Eigen::Vector2d& p : o.predicted) pts.push_back(vec(p));
-    obstacles.push_back({{"id", o.id}, {"predictor", o.predictor}, {"predicted", pts}});
+    obstacles.push_back(
+        {{"id", o.id}, {"predictor", o.predictor}, {"predicted", points(o.predicted)}});
+    if (!o.support.empty()) {
+      json support = json::array();
+      for (const StepSupport& s : o.support) support.push_back(toJson(s));
+      obstacles.back()["support"] = std::move(support);
+    }
   }
   json attempts = json::array();
   for (const PlanAttempt& a : r.attempts)
-    attempts.push_back(
-        {{"kind", a.kind}, {"status", a.status}, {"iterations", a.iterations}, {"ms", a.ms}});
+    attempts.push_back({{"kind", a.kind},
+                        {"status", a.status},
+                        {"iterations", a.iterations},
+                        {"ms", a.ms},
+                        {"evaluation_errors", a.evaluation_errors}});
   json j = {
       {"request_id", r.request_id},
       {"status", toString(r.status)},
@@ -236,6 +301,13 @@ json toJson(const PlanResponse& r) {
   if (!r.epsilon_effective.empty()) j["epsilon_effective"] = r.epsilon_effective;
   if (!r.dr_support.empty()) j["dr_support"] = r.dr_support;
   if (!r.dr_support_margin.empty()) j["dr_support_margin"] = r.dr_support_margin;
+  if (!r.saturation_radius.empty()) j["saturation_radius"] = r.saturation_radius;
+  if (!r.distance_to_distributions.empty())
+    j["distance_to_distributions"] = r.distance_to_distributions;
+  if (!r.dr_centre.empty()) {
+    j["dr_centre"] = r.dr_centre;
+    j["dr_kernel_length"] = r.dr_kernel_length;
+  }
   if (r.status == PlanStatus::SolvedSoft) j["max_slack"] = r.max_slack;
   return j;
 }
@@ -297,6 +369,11 @@ PlanResponse planResponseFromJson(const json& j) {
       const json& pts = array(a[o], "predicted", f + ".predicted");
       for (size_t k = 0; k < pts.size(); ++k)
         p.predicted.push_back(numbers(pts[k], f + ".predicted[" + std::to_string(k) + "]", 2));
+      if (a[o].contains("support")) {
+        const json& steps = array(a[o], "support", f + ".support");
+        for (size_t k = 0; k < steps.size(); ++k)
+          p.support.push_back(stepSupportFrom(steps[k], f + ".support[" + std::to_string(k) + "]"));
+      }
       r.obstacles.push_back(std::move(p));
     }
   }
@@ -314,6 +391,13 @@ PlanResponse planResponseFromJson(const json& j) {
   }
   if (auto it = j.find("dr_support_margin"); it != j.end())
     r.dr_support_margin = matrix(*it, "dr_support_margin", false);
+  if (auto it = j.find("saturation_radius"); it != j.end())
+    r.saturation_radius = matrix(*it, "saturation_radius", false);
+  if (auto it = j.find("distance_to_distributions"); it != j.end())
+    r.distance_to_distributions = matrix(*it, "distance_to_distributions", false);
+  if (j.contains("dr_centre")) r.dr_centre = text(j, "dr_centre", "dr_centre");
+  if (auto it = j.find("dr_kernel_length"); it != j.end())
+    r.dr_kernel_length = json_read::toNumber(*it, "dr_kernel_length");
   if (auto it = j.find("iterations"); it != j.end()) {
     if (!it->is_number_integer()) throw FieldError("iterations", "must be an integer");
     r.iterations = it->get<int>();
@@ -343,6 +427,9 @@ PlanResponse planResponseFromJson(const json& j) {
       if (ms == a[k].end() || !(ms->is_number() || ms->is_null()))
         throw FieldError(f + ".ms", "must be a number");
       at.ms = ms->is_null() ? nan : ms->get<double>();
+      if (auto e = a[k].find("evaluation_errors"); e != a[k].end())
+        at.evaluation_errors = static_cast<int>(
+            json_read::integer(*e, f + ".evaluation_errors", 0, std::numeric_limits<int>::max()));
       r.attempts.push_back(std::move(at));
     }
   }

@@ -21,7 +21,8 @@ msg::PlanResponseMsg statusMsg(const std::string& client_id, const std::string& 
                                const std::string& status, const std::string& message,
                                const std::string& field);
 // The PlanResponse of a message whose status is a plan status (solved, solved_soft, fallback,
-// invalid); nullopt for "busy" and other non-plan statuses.
+// invalid); nullopt for "busy" and other non-plan statuses, and for a support list out of
+// order.
 std::optional<PlanResponse> responseFromMsg(const msg::PlanResponseMsg& m);
 
 }  // namespace drcmpc::dds

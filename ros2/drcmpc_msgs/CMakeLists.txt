@@ -15,6 +15,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   msg/PlanRequest.msg
   msg/ObstaclePrediction.msg
   msg/PlanAttempt.msg
+  msg/StepSupport.msg
   msg/Float64Sequence.msg
   msg/PlanResponse.msg
   msg/ModelEvent.msg

@@ -9,6 +9,7 @@
 #include <functional>
 #include <limits>
 
+#include "core/planner/request_validation.h"
 #include "io/model_json.h"
 #include "io/plan_json.h"
 #include "io/planner_config_json.h"
@@ -277,6 +278,43 @@ TEST(PlanRequestJson, OtherTypeErrorsNameTheirField) {
   EXPECT_EQ(fieldOf([&] { planRequestFromJson(json::array()); }), "request");
 }
 
+TEST(PlanRequestJson, ReportSupportIsAStrictBoolAndClassAShortString) {
+  json j = fullRequest();
+  EXPECT_FALSE(planRequestFromJson(j).report_support);  // off unless asked
+  EXPECT_TRUE(planRequestFromJson(j).obstacles[0].obstacle_class.empty());
+  EXPECT_FALSE(toJson(planRequestFromJson(j)).contains("report_support"));
+  j["report_support"] = true;
+  j["obstacles"][0]["class"] = "pedestrian";
+  const PlanRequest r = planRequestFromJson(j);
+  EXPECT_TRUE(r.report_support);
+  EXPECT_EQ(r.obstacles[0].obstacle_class, "pedestrian");
+  EXPECT_TRUE(r.obstacles[1].obstacle_class.empty());
+  // And back.
+  const json back = toJson(r);
+  EXPECT_EQ(back["report_support"], true);
+  EXPECT_EQ(back["obstacles"][0]["class"], "pedestrian");
+  EXPECT_FALSE(back["obstacles"][1].contains("class"));
+  const PlanRequest again = planRequestFromJson(back);
+  EXPECT_TRUE(again.report_support);
+  EXPECT_EQ(again.obstacles[0].obstacle_class, "pedestrian");
+  // Strict: no 1, no "true", no null for a bool; a class is a string of at most the id limit.
+  for (const json& bad : {json(1), json("true"), json(nullptr)}) {
+    json k = fullRequest();
+    k["report_support"] = bad;
+    EXPECT_EQ(fieldOf([&] { planRequestFromJson(k); }), "report_support") << bad.dump();
+  }
+  json k = fullRequest();
+  k["obstacles"][1]["class"] = 3;
+  EXPECT_EQ(fieldOf([&] { planRequestFromJson(k); }), "obstacles[1].class");
+  k["obstacles"][1]["class"] = std::string(RequestLimits::kMaxObstacleIdLength + 1, 'c');
+  EXPECT_EQ(fieldOf([&] { planRequestFromJson(k); }), "obstacles[1].class");
+  k["obstacles"][1]["class"] = std::string(RequestLimits::kMaxObstacleIdLength, 'c');
+  EXPECT_EQ(planRequestFromJson(k).obstacles[1].obstacle_class.size(),
+            RequestLimits::kMaxObstacleIdLength);
+  k["obstacles"][1]["klass"] = "vehicle";  // a typo is still refused
+  EXPECT_EQ(fieldOf([&] { planRequestFromJson(k); }), "obstacles[1].klass");
+}
+
 // ---- plan responses ----
 
 TEST(PlanResponseJson, KeysAndNullForMinusInfinity) {
@@ -289,7 +327,7 @@ TEST(PlanResponseJson, KeysAndNullForMinusInfinity) {
   r.model_version = 3;
   r.controls = {Control(1.0, 0.1)};
   r.states = {State(0, 0.5, 0, 10), State(1, 0.5, 0, 10.1)};
-  r.obstacles = {{"lead", "ckme", {Eigen::Vector2d(10.1, 0.5)}}};
+  r.obstacles = {{"lead", "ckme", {Eigen::Vector2d(10.1, 0.5)}, {}}};
   r.risk = {{-1.5, -std::numeric_limits<double>::infinity()}};
   r.epsilon = {0.1, 0.1};
   r.iterations = 12;
@@ -302,8 +340,11 @@ TEST(PlanResponseJson, KeysAndNullForMinusInfinity) {
         "risk", "iterations", "solve_ms", "cost", "attempts"})
     EXPECT_TRUE(j.contains(key)) << key;
   ASSERT_EQ(j["attempts"].size(), 1u);
-  EXPECT_EQ(j["attempts"][0],
-            json({{"kind", "cold"}, {"status", "ok"}, {"iterations", 12}, {"ms", 3.0}}));
+  EXPECT_EQ(j["attempts"][0], json({{"kind", "cold"},
+                                    {"status", "ok"},
+                                    {"iterations", 12},
+                                    {"ms", 3.0},
+                                    {"evaluation_errors", 0}}));
   // Through the wire format: the -inf bound is null, the finite one a number.
   const json w = json::parse(j.dump());
   EXPECT_EQ(w["status"], "solved");
@@ -367,7 +408,7 @@ TEST(PlanResponseJson, ReadsBackWhatToJsonWritesThroughText) {
   r.model_version = 2;
   r.controls = {Control(1.0 / 3.0, -0.1), Control(0.7, 0.0)};
   r.states = {State(0, 0.5, 0, 10), State(1.0 / 7.0, 0.5, 1e-9, 10.1)};
-  r.obstacles = {{"lead", "ckme", {Eigen::Vector2d(10.1, 0.5), Eigen::Vector2d(10.2, 0.5)}}};
+  r.obstacles = {{"lead", "ckme", {Eigen::Vector2d(10.1, 0.5), Eigen::Vector2d(10.2, 0.5)}, {}}};
   r.risk = {{-1.5, -std::numeric_limits<double>::infinity()}};
   r.epsilon = {0.1, 0.2};
   r.epsilon_effective = {{0.15, 0.25}};
@@ -412,6 +453,113 @@ TEST(PlanResponseJson, ReadsBackWhatToJsonWritesThroughText) {
   EXPECT_EQ(b.attempts[1].ms, 1.0 / 3.0);
   // Written again, the same JSON.
   EXPECT_EQ(toJson(b).dump(), toJson(r).dump());
+}
+
+// The dial's range, the ball's centre and kernel, the per-step support and the attempts'
+// evaluation errors: written when present and read back bit for bit.
+PlanResponse responseWithSupport() {
+  PlanResponse r;
+  r.request_id = "support-1";
+  r.status = PlanStatus::Solved;
+  r.planner = "drcmpc";
+  r.states = {State(0, 0.5, 0, 10), State(1, 0.5, 0, 10), State(2, 0.5, 0, 10)};
+  r.controls = {Control(0, 0), Control(0, 0)};
+  ObstaclePrediction o{
+      "lead", "ckme", {Eigen::Vector2d(10.1, 0.5), Eigen::Vector2d(10.2, 0.5)}, {}};
+  StepSupport samples_only;
+  samples_only.samples = {Eigen::Vector2d(10.0, 0.4), Eigen::Vector2d(10.3, 0.6)};
+  samples_only.weights = {0.25, 0.75};
+  StepSupport reachable;
+  reachable.samples = {Eigen::Vector2d(10.1, 0.45)};
+  reachable.weights = {1.0 / 3.0, 2.0 / 3.0};
+  reachable.has_box = true;
+  reachable.box_lo = Eigen::Vector2d(9.0, -0.5);
+  reachable.box_hi = Eigen::Vector2d(11.5, 1.75);
+  reachable.cells = {Eigen::Vector2d(9.5, 0.0)};
+  o.support = {samples_only, reachable};
+  r.obstacles = {o};
+  r.risk = {{-1.0, -0.5}};
+  r.saturation_radius = {{0.75, std::numeric_limits<double>::quiet_NaN()}};
+  r.distance_to_distributions = {{0.125, 1.0 / 7.0}};
+  r.dr_centre = "embedding";
+  r.dr_kernel_length = 1.5;
+  r.attempts = {{"cold", "ok", 9, 2.5, 4}};
+  return r;
+}
+
+TEST(PlanResponseJson, SupportDialAndEvaluationErrorsReadBack) {
+  const PlanResponse r = responseWithSupport();
+  const json j = toJson(r);
+  const json& steps = j["obstacles"][0]["support"];
+  ASSERT_EQ(steps.size(), 2u);
+  EXPECT_EQ(steps[0]["samples"], json::parse("[[10.0, 0.4], [10.3, 0.6]]"));
+  EXPECT_EQ(steps[0]["weights"], json::parse("[0.25, 0.75]"));
+  EXPECT_FALSE(steps[0].contains("box"));  // the samples' support has no box
+  EXPECT_EQ(steps[0]["cells"], json::array());
+  EXPECT_EQ(steps[1]["box"], json::parse("[[9.0, -0.5], [11.5, 1.75]]"));
+  EXPECT_EQ(j["saturation_radius"][0].dump(), "[0.75,null]");  // NaN is written as null
+  EXPECT_EQ(j["dr_centre"], "embedding");
+  EXPECT_EQ(j["dr_kernel_length"], 1.5);
+  EXPECT_EQ(j["attempts"][0]["evaluation_errors"], 4);
+
+  const PlanResponse b = planResponseFromJson(json::parse(j.dump()));
+  ASSERT_EQ(b.obstacles.size(), 1u);
+  ASSERT_EQ(b.obstacles[0].support.size(), 2u);
+  const StepSupport &s0 = b.obstacles[0].support[0], &s1 = b.obstacles[0].support[1];
+  EXPECT_EQ(s0.samples, r.obstacles[0].support[0].samples);
+  EXPECT_EQ(s0.weights, r.obstacles[0].support[0].weights);
+  EXPECT_FALSE(s0.has_box);
+  EXPECT_TRUE(s0.cells.empty());
+  EXPECT_EQ(s1.weights, r.obstacles[0].support[1].weights);
+  EXPECT_TRUE(s1.has_box);
+  EXPECT_EQ(s1.box_lo, Eigen::Vector2d(9.0, -0.5));
+  EXPECT_EQ(s1.box_hi, Eigen::Vector2d(11.5, 1.75));
+  EXPECT_EQ(s1.cells, r.obstacles[0].support[1].cells);
+  ASSERT_EQ(b.saturation_radius.size(), 1u);
+  EXPECT_EQ(b.saturation_radius[0][0], 0.75);
+  EXPECT_TRUE(std::isnan(b.saturation_radius[0][1]));
+  EXPECT_EQ(b.distance_to_distributions, r.distance_to_distributions);
+  EXPECT_EQ(b.dr_centre, "embedding");
+  EXPECT_EQ(b.dr_kernel_length, 1.5);
+  ASSERT_EQ(b.attempts.size(), 1u);
+  EXPECT_EQ(b.attempts[0].evaluation_errors, 4);
+  EXPECT_EQ(toJson(b).dump(), j.dump());
+
+  // Without them (NMPC, or report_support off) none of the keys is written.
+  PlanResponse plain = r;
+  plain.obstacles[0].support.clear();
+  plain.saturation_radius.clear();
+  plain.distance_to_distributions.clear();
+  plain.dr_centre.clear();
+  const json p = toJson(plain);
+  for (const char* key :
+       {"saturation_radius", "distance_to_distributions", "dr_centre", "dr_kernel_length"})
+    EXPECT_FALSE(p.contains(key)) << key;
+  EXPECT_FALSE(p["obstacles"][0].contains("support"));
+}
+
+TEST(PlanResponseJson, ABadSupportNamesItsField) {
+  const json good = toJson(responseWithSupport());
+  auto fieldOfBad = [&](const std::function<void(json&)>& spoil) {
+    json j = good;
+    spoil(j);
+    return fieldOf([&] { planResponseFromJson(j); });
+  };
+  EXPECT_EQ(fieldOfBad([](json& j) { j["obstacles"][0]["support"] = 1; }), "obstacles[0].support");
+  EXPECT_EQ(
+      fieldOfBad([](json& j) { j["obstacles"][0]["support"][1]["samples"][0] = json::array({1}); }),
+      "obstacles[0].support[1].samples[0]");
+  EXPECT_EQ(
+      fieldOfBad([](json& j) { j["obstacles"][0]["support"][0]["weights"] = json::array({"a"}); }),
+      "obstacles[0].support[0].weights[0]");
+  EXPECT_EQ(fieldOfBad([](json& j) {
+              j["obstacles"][0]["support"][1]["box"] = {{1, 2}};
+            }),
+            "obstacles[0].support[1].box");
+  EXPECT_EQ(fieldOfBad([](json& j) { j["saturation_radius"] = 0.5; }), "saturation_radius");
+  EXPECT_EQ(fieldOfBad([](json& j) { j["dr_kernel_length"] = "1.5"; }), "dr_kernel_length");
+  EXPECT_EQ(fieldOfBad([](json& j) { j["attempts"][0]["evaluation_errors"] = -1; }),
+            "attempts[0].evaluation_errors");
 }
 
 TEST(PlanResponseJson, ReaderNamesTheBadField) {

@@ -1,3 +1,4 @@
 # An obstacle as observed now.
 string id
 State state
+string obstacle_class  # JSON "class": "" for the configuration's default class

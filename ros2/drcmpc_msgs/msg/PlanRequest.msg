@@ -16,3 +16,4 @@ bool has_alpha
 float64 alpha
 bool has_d_safe
 float64 d_safe     # [m^2] squared safety distance
+bool report_support  # drcmpc: also send each obstacle's support per step

@@ -23,3 +23,8 @@ PlanAttempt[] attempts
 string dr_support   # drcmpc: samples | reachable ("" for nmpc and cmpc)
 Float64Sequence[] dr_support_margin  # reachable: radius margin per obstacle and step
 string fallback_cause  # fallback: not_converged | check_rejected | internal_error | worker_lost | deadline ("" otherwise)
+StepSupport[] support  # report_support: per obstacle and step, obstacle by obstacle
+Float64Sequence[] saturation_radius          # drcmpc: per obstacle and step
+Float64Sequence[] distance_to_distributions  # drcmpc: per obstacle and step
+string dr_centre         # drcmpc: distribution | embedding ("" for nmpc and cmpc)
+float64 dr_kernel_length  # [m] drcmpc: the length scale of the ball's kernel
