@@ -12,6 +12,7 @@
 
 #include "cli/args.h"
 #include "cli/commands.h"
+#include "cli/dial_table.h"
 #include "core/planner/planner.h"
 #include "io/json_read.h"
 #include "io/model_json.h"
@@ -29,7 +30,8 @@ const char* kHelp = R"(drcmpc - distributionally robust contextual MPC
 Usage:
   drcmpc plan [--model MODEL.json | --store DIR --model NAME[@V]] [--config PLANNER.json]
               REQUEST.json
-      Plan one request (JSON, see docs/api.md) and print the response as JSON.
+      Plan one request (JSON, see docs/api.md) and print the response as JSON; for DRCMPC
+      also, on stderr, each obstacle's saturation radius and distance to distributions per step.
       --model is needed for cmpc and drcmpc; use - for REQUEST.json to read stdin.
       Exit code 0 for solved/solved_soft/fallback, 2 for an invalid request or files.
   drcmpc fixture-model --out MODEL.json [--samples N] [--seed S] [--episodes E]
@@ -108,6 +110,7 @@ int cmdPlan(const Args& a) {
       resp.request_id = req_json["request_id"];
   }
   std::cout << toJson(resp).dump(2) << "\n";
+  std::cerr << dialTable(resp);
   return resp.status == PlanStatus::Invalid ? 2 : 0;
 }
 

@@ -76,6 +76,8 @@ const SchemaLimit kSchemaLimits[] = {
      [](const PlannerConfig&) { return json(L::kMaxObstacleSpeed); }},
     {"/Obstacle/allOf/1/properties/id/oneOf/0", "maxLength",
      [](const PlannerConfig&) { return json(L::kMaxObstacleIdLength); }},
+    {"/ObstacleState/properties/class", "maxLength",
+     [](const PlannerConfig&) { return json(L::kMaxObstacleIdLength); }},
     {"/PredictRequest/properties/positions", "minItems",
      [](const PlannerConfig& c) { return json(std::max(c.horizon - 1, 0)); }},
     {"/PredictRequest/properties/positions", "maxItems",

@@ -13,15 +13,21 @@ namespace {
 
 using nlohmann::json;
 
-// An obstacle may carry its id (of any type: it is unused here), as in a plan request.
+// An obstacle may carry its id (of any type) and its class, as in a plan request: both unused
+// here, the class still a name of at most the id length (as a plan request's).
 State state(const json& j, const std::string& field, bool may_have_id) {
   auto it = j.find(field);
   if (it == j.end()) throw FieldError(field, "is missing");
   if (!it->is_object()) throw FieldError(field, "must be an object");
   for (auto k = it->begin(); k != it->end(); ++k)
     if (k.key() != "px" && k.key() != "py" && k.key() != "theta" && k.key() != "v" &&
-        !(may_have_id && k.key() == "id"))
+        !(may_have_id && (k.key() == "id" || k.key() == "class")))
       throw FieldError(field + "." + k.key(), "is not a state field (px, py, theta, v)");
+  if (auto c = it->find("class"); may_have_id && c != it->end())
+    if (!c->is_string() || c->get<std::string>().size() > RequestLimits::kMaxObstacleIdLength)
+      throw FieldError(field + ".class", "must be a string of at most " +
+                                             std::to_string(RequestLimits::kMaxObstacleIdLength) +
+                                             " characters");
   using json_read::number;  // finite, or FieldError "field.key"
   return {number(*it, "px", field), number(*it, "py", field), number(*it, "theta", field),
           number(*it, "v", field)};

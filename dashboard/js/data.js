@@ -156,6 +156,11 @@
       fallbackCause: causeText(res.fallback_cause),
       drSupport: typeof res.dr_support === 'string' ? res.dr_support : null,
       drSupportMargin: Array.isArray(res.dr_support_margin) ? res.dr_support_margin : null,
+      // The dial's range per obstacle and step (docs/robustness.md), when the response has it.
+      saturationRadius: Array.isArray(res.saturation_radius) ? res.saturation_radius : null,
+      distanceToDistributions: Array.isArray(res.distance_to_distributions) ? res.distance_to_distributions : null,
+      drCentre: typeof res.dr_centre === 'string' ? res.dr_centre : null,
+      drKernelLength: isNum(res.dr_kernel_length) ? res.dr_kernel_length : null,
       maxSlack: isNum(res.max_slack) ? res.max_slack : null,
       controls: Array.isArray(res.controls) ? res.controls : [],
       epsilon: Array.isArray(res.epsilon) ? res.epsilon : null,
@@ -170,8 +175,12 @@
     };
   }
 
+  // Entry [k][i] of a per-obstacle table of a response (undefined when absent; null: not finite).
+  const tableAt = (t, k, i) => (Array.isArray(t) && Array.isArray(t[k]) ? t[k][i] : undefined);
+
   // Per planning step i = 1..N: the planned ego position, each obstacle's prediction, their
-  // planned distance, the certified bound and the radius used.
+  // planned distance, the certified bound, the radius used, and the dial's range (saturation
+  // radius, distance to distributions) when the response has it.
   function stepRows(view) {
     const n = Math.max(view.plan.length - 1, ...view.obstacles.map((o) => o.predicted.length), 0);
     const rows = [];
@@ -185,7 +194,8 @@
           view.epsilonEffective && Array.isArray(view.epsilonEffective[k])
             ? view.epsilonEffective[k][i - 1]
             : undefined;
-        return { id: o.id, predicted: q, distance: dist, risk: r, epsilonEffective: e };
+        return { id: o.id, predicted: q, distance: dist, risk: r, epsilonEffective: e,
+          saturationRadius: tableAt(view.saturationRadius, k, i - 1), distanceToDistributions: tableAt(view.distanceToDistributions, k, i - 1) };
       });
       rows.push({ i, ego: p, epsilon: view.epsilon ? view.epsilon[i - 1] : undefined, obs });
     }
@@ -204,6 +214,8 @@
       status: typeof a.status === 'string' ? a.status : '?',
       iterations: isNum(a.iterations) ? a.iterations : null,
       ms: isNum(a.ms) ? a.ms : null,
+      // Trial points at which a safety row could not be evaluated (0 when the response says none).
+      evaluationErrors: isNum(a.evaluation_errors) ? a.evaluation_errors : 0,
       fallbackCause: causeText(a.fallback_cause),
     }));
   }
@@ -251,12 +263,12 @@
   // the response has none, "-inf" where the bound is vacuous (null in the JSON).
   function stepCsv(view) {
     const lines = [['i', 'ego_x_m', 'ego_y_m', 'obstacle', 'predicted_x_m', 'predicted_y_m', 'distance_m', 'dr_bound_m2',
-      'epsilon_used', 'epsilon_asked'].join(',')];
+      'epsilon_used', 'epsilon_asked', 'saturation_radius', 'distance_to_distributions'].join(',')];
     for (const r of stepRows(view))
       for (const o of r.obs)
         lines.push([r.i, r.ego ? r.ego[0] : '', r.ego ? r.ego[1] : '', o.id, o.predicted ? o.predicted[0] : '',
           o.predicted ? o.predicted[1] : '', o.distance ?? '', o.risk === null ? '-inf' : o.risk ?? '', o.epsilonEffective ?? '',
-          r.epsilon ?? ''].map(csvField).join(','));
+          r.epsilon ?? '', o.saturationRadius ?? '', o.distanceToDistributions ?? ''].map(csvField).join(','));
     return lines.join('\n') + '\n';
   }
 
@@ -276,16 +288,30 @@
     });
     return best;
   }
-  // Minimum distance to each obstacle over an episode and whether any is below sqrt(d_safe).
+  // Minimum distance to each obstacle over an episode and whether any is below sqrt(d_safe):
+  // over the frames (the states at which each plan was made) and, when the file's summary record
+  // has them, the final states that the last step's control led to (core/sim/episode.cpp counts
+  // those too: an episode that ends while the ego still closes in is nearest at its end, and the
+  // frames alone would miss it).
   function episodeMinDistances(ep) {
     const thr = Math.sqrt(ep.dSafe);
+    const final = ep.summary && isObject(ep.summary.final_states)
+      ? frameStates(ep.summary.final_states, ep.egoId, ep.obstacleIds) : null;
+    const last = ep.frames[ep.frames.length - 1];
+    const tFinal = last && isNum(last.t) ? last.t + (isNum(ep.dt) ? ep.dt : DEFAULT_DT_S) : null;
     const out = episodeDistances(ep).map((s) => {
       let min = null;
       let at = null;
+      let atFinal = false;
       s.d.forEach((d, k) => {
         if (isNum(d) && (min === null || d < min)) [min, at] = [d, s.t[k]];
       });
-      return { id: s.id, min, t: at };
+      const q = final && final.ego && final.obstacles[s.id];
+      if (q) {
+        const d = Math.hypot(final.ego[0] - q[0], final.ego[1] - q[1]);
+        if (min === null || d < min) [min, at, atFinal] = [d, tFinal, true];
+      }
+      return { id: s.id, min, t: at, atFinal };
     });
     return { perObstacle: out, violation: out.some((o) => o.min !== null && o.min < thr), threshold: thr };
   }

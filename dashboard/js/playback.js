@@ -231,10 +231,13 @@
       if (h) lines.push(['episode', `${h.scenario || '?'}, planner ${h.planner || '?'}, behaviours ${(h.behaviors || []).join(', ') || '–'}, ε ${h.epsilon ?? 'default'}, seed ${h.seed ?? '–'}, model ${h.model ? h.model.name + ' v' + h.model.version : 'none'}`]);
       else lines.push(['session', `${ep.client}: ${ep.frames.length} plan(s) from the service log (positions are what the client sent)`]);
       lines.push(['d_safe', `${ep.dSafe} m² (threshold ${fmt.num(Math.sqrt(ep.dSafe), 3)} m)`]);
-      // From the frames themselves, so that a session (no summary record) has them too.
+      // From the frames themselves (and the summary's final states when the file has them), so
+      // that a session (no summary record) has them too.
       const md = D.episodeMinDistances(ep);
-      lines.push(['min distance (frames)', el('span', { id: 'pb-min-distance' }, md.perObstacle.map((o) => `${D.shortLabels([o.id])[0]}: ${fmt.num(o.min, 3)} m at t = ${fmt.num(o.t, 2)} s`).join(', ') || '–')]);
-      lines.push(['violation (frames)', el('span', { id: 'pb-violation', class: md.violation ? 'bad' : '' }, md.violation ? `yes: below √d_safe = ${fmt.num(md.threshold, 3)} m` : 'no')]);
+      const where = s && s.final_states ? 'frames and final state' : 'frames';
+      lines.push([`min distance (${where})`, el('span', { id: 'pb-min-distance' }, md.perObstacle.map((o) =>
+        `${D.shortLabels([o.id])[0]}: ${fmt.num(o.min, 3)} m at t = ${fmt.num(o.t, 2)} s${o.atFinal ? ' (the final state)' : ''}`).join(', ') || '–')]);
+      lines.push([`violation (${where})`, el('span', { id: 'pb-violation', class: md.violation ? 'bad' : '' }, md.violation ? `yes: below √d_safe = ${fmt.num(md.threshold, 3)} m` : 'no')]);
       if (ep.source === 'service')
         lines.push(['time', ep.timeBases.includes('sim')
           ? `simulated, k·${ep.dt} s (the request ids number consecutive steps, or each plan starts where the last one's first step ended); the log's wall-clock time is the other choice`

@@ -386,6 +386,8 @@
     const pt = (p) => (p ? `(${fmt.num(p[0])}, ${fmt.num(p[1])})` : '–');
     const thr = Math.sqrt(view.dSafe);
     const { id, class: cls, ...rest } = attrs;
+    const sat = Array.isArray(view.saturationRadius) && view.saturationRadius.length > 0;
+    const dist = Array.isArray(view.distanceToDistributions) && view.distanceToDistributions.length > 0;
     let widest = null; // the largest epsilon used / epsilon asked
     const tables = view.obstacles.map((o, k) => {
       // Short headers (the obstacle is the table's title, its full id on hover): with four
@@ -394,6 +396,10 @@
         { text: 'pred. (x, y) [m]', title: `${o.id}: predicted position at step i` }, numHeader('dist. [m]', 'planned distance ego - prediction')];
       if (dr) headers.push(numHeader('bound [m²]', 'DR-CVaR bound; <= 0 certifies the constraint'), numHeader('ε used', 'epsilon_effective'),
         ...(view.epsilon ? [numHeader('ε asked', 'the radius asked for (epsilon)')] : []));
+      // The dial's range, when the response has it: beyond ε sat. a larger radius changes nothing;
+      // ε dist. is the radius at which the ball first holds a probability distribution.
+      if (sat) headers.push(numHeader('ε sat.', 'saturation_radius: the smallest epsilon at which the worst case is the largest support loss'));
+      if (dist) headers.push(numHeader('ε dist.', 'distance_to_distributions: MMD distance from the embedding to the nearest distribution'));
       const body = rows.map((s) => {
         const c = s.obs[k];
         const cells = [el('td', { class: 'num' }, s.i), pt(s.ego), pt(c.predicted),
@@ -407,6 +413,8 @@
             c.epsilonEffective === undefined ? '–' : fmt.sig(c.epsilonEffective)));
           if (view.epsilon) cells.push(el('td', { class: 'num' }, fmt.sig(s.epsilon)));
         }
+        if (sat) cells.push(el('td', { class: 'num saturation' }, dialValue(c.saturationRadius, '∞')));
+        if (dist) cells.push(el('td', { class: 'num distance-to-distributions' }, dialValue(c.distanceToDistributions)));
         return { attrs: { 'data-i': String(s.i), class: s.i === scrub ? 'scrubbed' : null }, cells };
       });
       return el('div', { class: 'table-scroll' }, el('h4', { title: o.id, class: 'obstacle-title' }, `${labels[k]} (${o.predictorLabel})`),
@@ -421,20 +429,30 @@
       : null;
     return el('div', { id, class: `steps ${cls || ''}`.trim(), ...rest }, tables, note);
   }
+  // A saturation radius or distance to distributions; null (not finite in the response) is a
+  // radius that never saturates, and unknown for a distance.
+  const dialValue = (v, nullText = '–') => (v === undefined ? '–' : v === null ? nullText : fmt.sig(v));
+
   // The solve ladder of one response: every attempt (kind, status, iterations, ms, and the
   // fallback cause when there is one), the one whose plan was returned marked.
   function attemptsTable(view, attrs = {}) {
     const a = view.attempts || [];
     if (!a.length) return messageEl('info', 'This response lists no attempts (response.attempts).');
     // A fallback cause is a row of its own under its attempt: a column would not fit the panel.
+    // Evaluation errors (trial points at which a safety row could not be evaluated) get a column
+    // only when some attempt had any: most responses have none.
+    const evals = a.some((x) => x.evaluationErrors > 0);
     const body = a.flatMap((x, n) => [{
       attrs: { class: x.status === 'ok' ? 'attempt-ok' : null, 'data-kind': x.kind },
       cells: [el('td', { class: 'num' }, n + 1), el('td', { class: 'attempt-kind' }, x.kind),
         el('td', { class: x.status === 'ok' ? 'ok' : 'attempt-status', title: x.status }, x.status),
-        el('td', { class: 'num' }, x.iterations ?? '–'), el('td', { class: 'num' }, fmt.num(x.ms, 1))],
+        el('td', { class: 'num' }, x.iterations ?? '–'), el('td', { class: 'num' }, fmt.num(x.ms, 1)),
+        ...(evals ? [el('td', { class: x.evaluationErrors > 0 ? 'num evaluation-errors bad' : 'num evaluation-errors' }, x.evaluationErrors)] : [])],
     }, ...(x.fallbackCause ? [{ attrs: { class: 'cause-row', 'data-attempt': String(n + 1) },
-      cells: [el('td', {}), el('td', { class: 'cause', colspan: '4' }, `fallback cause: ${x.fallbackCause}`)] }] : [])]);
-    return table([numHeader('#'), 'attempt', 'status', numHeader('iters'), numHeader('ms')], body, { class: 'grid compact attempts-table', ...attrs });
+      cells: [el('td', {}), el('td', { class: 'cause', colspan: evals ? '5' : '4' }, `fallback cause: ${x.fallbackCause}`)] }] : [])]);
+    return table([numHeader('#'), 'attempt', 'status', numHeader('iters'), numHeader('ms'),
+      ...(evals ? [numHeader('eval. err.', 'evaluation_errors: trial points at which a safety row could not be evaluated (Ipopt shortened its step)')] : [])],
+    body, { class: 'grid compact attempts-table', ...attrs });
   }
 
   // The downloads of the plan on screen: its JSON (request and response) and its per-step CSV.
@@ -462,6 +480,15 @@
     return { box, input, label, set(n, max) { input.max = String(max); input.value = String(n); label.textContent = `i = ${n} of ${max}`; } };
   }
 
+  // The support of step i's DR row, when the response has it: how many samples and cells.
+  function supportText(o, i) {
+    const sup = Array.isArray(o.support) ? o.support[i - 1] : null;
+    if (!sup || typeof sup !== 'object') return '';
+    const n = Array.isArray(sup.samples) ? sup.samples.length : 0;
+    const c = Array.isArray(sup.cells) ? sup.cells.length : 0;
+    return `, support ${n} samples${c ? ` + ${c} cells` : ''}`;
+  }
+
   // What step i of a plan says: the ego's x(i), and per obstacle its prediction, distance,
   // bound, epsilon asked and used (and the reachable support's margin when there is one).
   function scrubFacts(view, i) {
@@ -478,7 +505,10 @@
           c.risk !== undefined ? `, bound ${fmt.bound(c.risk)} m²` : '',
           r.epsilon !== undefined ? `, ε asked ${fmt.sig(r.epsilon)}` : '',
           c.epsilonEffective !== undefined ? `, ε used ${fmt.sig(c.epsilonEffective)}` : '',
-          margin !== undefined ? `, support margin ${fmt.sig(margin)}` : ''));
+          margin !== undefined ? `, support margin ${fmt.sig(margin)}` : '',
+          c.saturationRadius !== undefined ? `, ε saturates at ${dialValue(c.saturationRadius, '∞')}` : '',
+          c.distanceToDistributions !== undefined ? `, ε reaches a distribution at ${dialValue(c.distanceToDistributions)}` : '',
+          supportText(o, i)));
       });
     else if (i === 0) lines.push(el('div', { class: 'muted' }, 'step 0 is the request\'s state; predictions start at step 1.'));
     return el('div', { class: 'scrub-facts' }, lines);

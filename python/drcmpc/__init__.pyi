@@ -163,6 +163,21 @@ class PlanResponse:
     def dr_support_margin(self) -> FloatArray:
         """DRCMPC reachable support: (n, N); (0, 0) otherwise."""
     @property
+    def saturation_radius(self) -> FloatArray:
+        """DRCMPC: (n, N) radius beyond which nothing changes (NaN: not finite); (0, 0) otherwise."""
+    @property
+    def distance_to_distributions(self) -> FloatArray:
+        """DRCMPC: (n, N) MMD distance from the embedding to the distributions; (0, 0) otherwise."""
+    @property
+    def dr_centre(self) -> str:
+        """DRCMPC: 'distribution' or 'embedding'; '' otherwise."""
+    @property
+    def dr_kernel_length(self) -> float:
+        """DRCMPC: [m] the ball's kernel length scale; 0 otherwise."""
+    @property
+    def support(self) -> List[List[Dict[str, Any]]]:
+        """report_support: per obstacle, per step {samples, weights, box (or None), cells}."""
+    @property
     def iterations(self) -> int: ...
     @property
     def solve_ms(self) -> float: ...
@@ -178,6 +193,9 @@ class PlanResponse:
     def attempts(self) -> List[Dict[str, Any]]: ...
     def to_dict(self) -> Dict[str, Any]:
         """The JSON API's response, as `drcmpc plan` prints it (non-finite numbers: None)."""
+    @staticmethod
+    def from_dict(response: Dict[str, Any]) -> "PlanResponse":
+        """The reverse of to_dict() (a service's answer, for example); FieldError on a bad field."""
 
 class Planner:
     """'nmpc', 'cmpc' or 'drcmpc'; thread-safe (calls serialise, GIL released while solving)."""

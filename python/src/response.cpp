@@ -2,8 +2,8 @@
 //   states, controls       views into the response's own storage (no copy): std::vector of
 //                          fixed-size Eigen vectors is one contiguous block of doubles; the array
 //                          keeps the response alive and is read-only
-//   everything per obstacle and step (predictions, risk, epsilon_effective, dr_support_margin)
-//                          copied on access (a vector of vectors is not one block); a few hundred
+//   everything per obstacle and step (predictions, risk, epsilon_effective, dr_support_margin,
+//                          saturation_radius, distance_to_distributions, support) copied on access (a vector of vectors is not one block); a few hundred
 //                          doubles at most, measured in bench/python_bench.py
 #include "python/src/response.h"
 
@@ -64,6 +64,36 @@ py::array_t<double> predictions(const PlanResponse& r) {
                          ? r.obstacles[i].predicted[k][static_cast<Eigen::Index>(c)]
                          : std::numeric_limits<double>::quiet_NaN();
   return out;
+}
+
+// (n, 2) [m], copied.
+py::array_t<double> pointsCopy(const std::vector<Eigen::Vector2d>& ps) {
+  py::array_t<double> out({ps.size(), size_t{2}});
+  auto a = out.mutable_unchecked<2>();
+  for (size_t k = 0; k < ps.size(); ++k) {
+    a(k, 0) = ps[k].x();
+    a(k, 1) = ps[k].y();
+  }
+  return out;
+}
+
+// Per obstacle, per step: {samples, weights, box, cells} as the JSON API's support (box None
+// without one).
+py::list supportCopy(const PlanResponse& r) {
+  py::list obstacles;
+  for (const ObstaclePrediction& o : r.obstacles) {
+    py::list steps;
+    for (const StepSupport& s : o.support) {
+      py::dict d;
+      d["samples"] = pointsCopy(s.samples);
+      d["weights"] = py::array_t<double>(s.weights.size(), s.weights.data());
+      d["box"] = s.has_box ? py::object(pointsCopy({s.box_lo, s.box_hi})) : py::none();
+      d["cells"] = pointsCopy(s.cells);
+      steps.append(d);
+    }
+    obstacles.append(steps);
+  }
+  return obstacles;
 }
 
 }  // namespace
@@ -152,6 +182,26 @@ the per-obstacle arrays are copied when read.)")
           "DRCMPC on the reachable support: (n, N) the radius added for the grid cells; "
           "(0, 0) otherwise.")
       .def_property_readonly(
+          "saturation_radius", [](const Response& s) { return matrixCopy(s.r.saturation_radius); },
+          "DRCMPC: (n, N) the smallest radius at which the worst-case CVaR equals the largest "
+          "support loss (larger radii change nothing; NaN when not finite); (0, 0) otherwise.")
+      .def_property_readonly(
+          "distance_to_distributions",
+          [](const Response& s) { return matrixCopy(s.r.distance_to_distributions); },
+          "DRCMPC: (n, N) the MMD distance from the CKME embedding to the nearest probability "
+          "distribution on the support; (0, 0) otherwise.")
+      .def_property_readonly(
+          "dr_centre", [](const Response& s) { return s.r.dr_centre; },
+          "DRCMPC: the ball's centre, 'distribution' or 'embedding'; '' otherwise.")
+      .def_property_readonly(
+          "dr_kernel_length", [](const Response& s) { return s.r.dr_kernel_length; },
+          "DRCMPC: the length scale [m] of the kernel that measures the ball; 0 otherwise.")
+      .def_property_readonly(
+          "support", [](const Response& s) { return supportCopy(s.r); },
+          "DRCMPC with report_support=True: per obstacle a list of N dicts (step i at [i-1]): "
+          "samples (m, 2) [m], weights (m + c,), box (2, 2) [[xmin, ymin], [xmax, ymax]] or "
+          "None, cells (c, 2) [m]. Per obstacle an empty list otherwise.")
+      .def_property_readonly(
           "iterations", [](const Response& s) { return s.r.iterations; },
           "Ipopt iterations over all attempts.")
       .def_property_readonly(
@@ -180,15 +230,26 @@ the per-obstacle arrays are copied when read.)")
               d["status"] = a.status;
               d["iterations"] = a.iterations;
               d["ms"] = a.ms;
+              d["evaluation_errors"] = a.evaluation_errors;
               out.append(d);
             }
             return out;
           },
-          "Each solve tried, in order: dicts with kind, status, iterations, ms.")
+          "Each solve tried, in order: dicts with kind, status, iterations, ms and "
+          "evaluation_errors (trial points at which a safety row could not be evaluated).")
       .def(
           "to_dict", [](const Response& s) { return toPython(toJson(s.r)); },
           "The response as the JSON API writes it (docs/api.md): what `drcmpc plan` prints, "
           "parsed (non-finite numbers are None).")
+      .def_static(
+          "from_dict",
+          [](const py::object& d) {
+            return wrapResponse(planResponseFromJson(toJsonValue(d, "")),
+                                std::numeric_limits<double>::quiet_NaN());
+          },
+          py::arg("response"),
+          "The reverse of to_dict(): a response of the JSON API (for example a service's answer) "
+          "as a PlanResponse. Raises FieldError naming a bad field.")
       .def("__repr__", [](const Response& s) {
         return "<drcmpc.PlanResponse " + std::string(toString(s.r.status)) +
                " planner=" + s.r.planner + " iterations=" + std::to_string(s.r.iterations) + ">";

@@ -220,6 +220,39 @@ test('episode files keep their time under setTimeBase (issue 28: t was undefined
   assert.ok(Math.abs(md.perObstacle[0].min - 8) < 1e-12 && md.violation === false);
 });
 
+test('the minimum distance counts the final states of the summary, as drcmpc simulate does (the playback showed more than the run row)', () => {
+  // An episode that ends while the ego closes in: nearest after the last step, in final_states.
+  const lines = [
+    { record: 'header', agents: ['ego', 'obstacle-1'], dt_s: 0.1 },
+    ...[0, 1, 2].map((k) => ({ record: 'step', k, t_s: k * 0.1, states: { ego: [k, 0.5, 0, 10], 'obstacle-1': [5, 0.5, 0, 0] } })),
+    { record: 'summary', steps: 3, min_distance_m: { 'obstacle-1': 2 }, violation: false, statuses: { solved: 3 },
+      final_states: { ego: [3, 0.5, 0, 10], 'obstacle-1': [5, 0.5, 0, 0] } },
+  ].map((r) => JSON.stringify(r)).join('\n') + '\n';
+  const ep = D.setTimeBase(D.episodesFromFile(lines, 'sim.jsonl').episodes[0], 'sim');
+  const md = D.episodeMinDistances(ep);
+  assert.equal(md.perObstacle[0].min, ep.summary.min_distance_m['obstacle-1']);
+  assert.ok(md.perObstacle[0].atFinal && Math.abs(md.perObstacle[0].t - 0.3) < 1e-12);
+  // Without a summary (a service session, an unfinished file), the frames alone.
+  ep.summary = null;
+  assert.equal(D.episodeMinDistances(ep).perObstacle[0].min, 3);
+});
+
+test('the dial\'s range and evaluation errors are read per obstacle and step', () => {
+  const view = D.planView({ ego: { px: 0, py: 0.5, theta: 0, v: 10 }, obstacles: [{ id: 'a', px: 10, py: 0.5, theta: 0, v: 1 }] },
+    { states: [[0, 0.5, 0, 10], [1, 0.5, 0, 10], [2, 0.5, 0, 10]], obstacles: [{ id: 'a', predictor: 'ckme', predicted: [[10.1, 0.5], [10.2, 0.5]] }],
+      risk: [[-1, -2]], saturation_radius: [[0.75, null]], distance_to_distributions: [[0.125, 0.25]], dr_centre: 'embedding', dr_kernel_length: 1.5,
+      attempts: [{ kind: 'cold', status: 'ok', iterations: 3, ms: 1, evaluation_errors: 4 }, { kind: 'warm', status: 'x', iterations: 1, ms: 1 }] });
+  const rows = D.stepRows(view);
+  assert.deepEqual(rows.map((r) => r.obs[0].saturationRadius), [0.75, null]);
+  assert.deepEqual(rows.map((r) => r.obs[0].distanceToDistributions), [0.125, 0.25]);
+  assert.equal(view.drCentre, 'embedding');
+  assert.equal(view.drKernelLength, 1.5);
+  assert.deepEqual(view.attempts.map((a) => a.evaluationErrors), [4, 0]);
+  const csv = D.stepCsv(view).trim().split('\n');
+  assert.ok(csv[0].endsWith(',saturation_radius,distance_to_distributions'));
+  assert.ok(csv[1].endsWith(',0.75,0.125') && csv[2].endsWith(',,0.25'), csv.join(' | '));
+});
+
 test('attempts, final rung and its family', () => {
   const res = { attempts: [{ kind: 'cold', status: 'time_limit', iterations: 138, ms: 505, fallback_cause: { why: 'deadline' } },
     { kind: 'soft', status: 'ok', iterations: 30, ms: 100 }] };

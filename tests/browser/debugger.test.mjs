@@ -240,6 +240,11 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     await page.waitForFunction((name) => document.getElementById('pb-session').textContent.includes(name), path.basename(runFile));
     await checkPlaybackData(page, runFrames, 1);
     assert.match(await page.textContent('#pb-rerun-command'), /drcmpc study/);
+    // The minimum distance is the run's own (its summary record, and so the study's row): the
+    // frames and the final state, where a short run that still closes in is nearest.
+    const runSummary = fs.readFileSync(runFile, 'utf8').split('\n').filter((l) => /"record":\s*"summary"/.test(l)).map((l) => JSON.parse(l))[0];
+    const [[runObstacle, runMin]] = Object.entries(runSummary.min_distance_m);
+    assert.match(await page.textContent('#pb-min-distance'), new RegExp(`${runObstacle}: ${runMin.toFixed(3).replace('.', '\\.')} m`));
 
     // And a service session (simulated time from its request ids).
     await chooseSession(page, 'dbg-cmpc');
@@ -387,6 +392,97 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     assert.match(pb.find((s) => s.role === 'scrub-ego').tips[0], new RegExp(`ego plan step ${i1}: \\(${responses.four[0].states[i1][0].toFixed(2)}, `));
     assert.equal(await page.locator(`#pb-steps tr.scrubbed[data-i="${i1}"], #pb-steps-table tr.scrubbed[data-i="${i1}"]`).count(), 4);
     assert.equal(((await page.textContent('#pb-scrub-facts')).match(/ε used /g) || []).length, 4);
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+
+  // The per-step support, the dial's range and the evaluation errors, drawn from a response's
+  // own fields. FIXTURE: until the core fills these fields, the response is a real `drcmpc
+  // simulate` step whose response this test extends with them (every field as docs/dashboard.md
+  // and docs/api.md describe it); the test below it asks the real service for them.
+  test('3b. support, dial range and evaluation errors from the response: N_s sample markers, the readout, the tables, the ladder (fixture response)', async () => {
+    const NS = 24;
+    const records = fs.readFileSync(simFile, 'utf8').split('\n').filter((l) => l.trim()).map((l) => JSON.parse(l));
+    const steps = records.filter((r) => r.record === 'step');
+    const sat = (i) => 0.5 + 0.01 * i;
+    const dist = (i) => 0.02 * i;
+    for (const r of steps) {
+      const res = r.response;
+      res.obstacles.forEach((o) => {
+        o.support = o.predicted.map(([x, y], i) => ({
+          samples: Array.from({ length: NS }, (_, n) => [x + 0.8 * Math.cos(n), y + 0.3 * Math.sin(n)]),
+          weights: Array.from({ length: NS }, (_, n) => (n === 0 ? 0.5 : 0.5 / (NS - 1))),
+          ...(i % 2 ? { box: [[x - 1, y - 0.5], [x + 1, y + 0.5]] } : {}),
+          cells: i % 2 ? [[x - 0.5, y], [x + 0.5, y]] : [],
+        }));
+      });
+      res.saturation_radius = res.obstacles.map((o) => o.predicted.map((_, i) => (i === 0 ? null : sat(i + 1))));
+      res.distance_to_distributions = res.obstacles.map((o) => o.predicted.map((_, i) => dist(i + 1)));
+      res.dr_centre = 'distribution';
+      res.dr_kernel_length = 1.25;
+      res.attempts[0].evaluation_errors = 3;
+    }
+    const fixture = path.join(work, 'fixture-support.jsonl');
+    fs.writeFileSync(fixture, records.map((r) => JSON.stringify(r)).join('\n') + '\n');
+
+    const { page, errors } = await openPage('#playback', SIZES[0]);
+    await page.setInputFiles('#pb-file', fixture);
+    await page.waitForFunction(() => /fixture-support/.test(document.getElementById('pb-session').textContent));
+    await page.waitForSelector('#pb-road svg.chart');
+    const i = Math.min(3, HORIZON);
+    await page.$eval('#pb-scrub', (s, i) => { s.value = String(i); s.dispatchEvent(new Event('input')); }, i);
+    await page.waitForFunction((i) => document.getElementById('pb-scrub-label').textContent.startsWith(`i = ${i} `), i);
+    const road = await series(page, 'pb-road');
+    const samples = road.find((s) => s.role === 'scrub-samples');
+    assert.ok(samples, 'the scrubber draws the step\'s samples');
+    assert.equal(samples.drawn, NS, 'one marker per sample of the support');
+    assert.equal(samples.markers, NS);
+    assert.ok(samples.sizes[0] > samples.sizes[1] * 1.5, `the heavier sample is drawn larger (${samples.sizes.slice(0, 3)})`);
+    assert.equal(road.find((s) => s.role === 'scrub-cells').drawn, 2, 'and the reachable cells at an odd step');
+    const facts = await page.textContent('#pb-scrub-facts');
+    assert.match(facts, new RegExp(`ε saturates at ${Number(sat(i).toPrecision(3))}\\b`), facts);
+    assert.match(facts, new RegExp(`ε reaches a distribution at ${Number(dist(i).toPrecision(3))}\\b`), facts);
+    assert.match(facts, new RegExp(`support ${NS} samples \\+ 2 cells`), facts);
+    // The per-step table: both columns, the scrubbed row with this step's values, infinity where
+    // the response has null.
+    const table = '#pb-steps-table table';
+    const head = await page.$$eval(`${table} th`, (t) => t.map((x) => x.textContent));
+    assert.ok(head.includes('ε sat.') && head.includes('ε dist.'), head.join(' | '));
+    const row = await page.$$eval(`${table} tr[data-i="${i}"] td`, (t) => t.map((x) => x.textContent));
+    assert.equal(row[head.indexOf('ε sat.')], String(Number(sat(i).toPrecision(3))));
+    assert.equal(row[head.indexOf('ε dist.')], String(Number(dist(i).toPrecision(3))));
+    assert.equal((await page.$$eval(`${table} tr[data-i="1"] td.saturation`, (t) => t.map((x) => x.textContent)))[0], '∞');
+    // The ladder: an evaluation-errors column with the attempt's count.
+    assert.ok((await page.$$eval('#pb-attempts th', (t) => t.map((x) => x.textContent))).includes('eval. err.'));
+    assert.equal(await page.textContent('#pb-attempts tr[data-kind] td.evaluation-errors'), '3');
+    // The wider tables still fit the panels at 1280 px.
+    assert.deepEqual(await overflowing(page), []);
+    await docShot(page, 'support', '#pb-road');
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+
+  // The same against the real service: a DRCMPC request with report_support: true, whose
+  // response's support the scrubber draws, N_s markers (the fixture model's samples per step).
+  // DISABLED until the core planner fills ObstaclePrediction::support (PlanRequest::report_support):
+  // set CORE_FILLS_SUPPORT to true when it does.
+  const CORE_FILLS_SUPPORT = false;
+  test('3c. a report_support: true DRCMPC request to the service: the scrubber draws its N_s samples', { skip: !CORE_FILLS_SUPPORT && 'the core does not fill obstacles[k].support yet' }, async () => {
+    const client = 'dbg-support';
+    const r = await service.plan({ client_id: client, request_id: `${client}-0`, planner: 'drcmpc', report_support: true,
+      ego: { px: 0, py: 0.5, theta: 0, v: 10 }, obstacles: [{ id: 'obstacle-1', px: 10, py: 0.5, theta: 0, v: 1 }], v_ref: 15, epsilon: 0.1 });
+    const model = JSON.parse(fs.readFileSync(path.join(service.dir, 'fixture.json'), 'utf8'));
+    const i = Math.min(3, HORIZON);
+    assert.equal(r.obstacles[0].support.length, HORIZON, 'a support per step');
+    const ns = r.obstacles[0].support[i - 1].samples.length;
+    assert.equal(ns, model.steps[i - 1].P.length, 'N_s samples: the model\'s');
+    const { page, errors } = await openPage(`#live?client=${client}`);
+    await page.waitForFunction((id) => document.querySelector('#live-facts dd[data-key="request id"]')?.textContent === id, `${client}-0`);
+    await page.$eval('#live-scrub', (s, i) => { s.value = String(i); s.dispatchEvent(new Event('input')); }, i);
+    await page.waitForFunction((i) => document.getElementById('live-scrub-label').textContent.startsWith(`i = ${i} `), i);
+    const samples = (await series(page, 'live-road')).find((s) => s.role === 'scrub-samples');
+    assert.equal(samples.drawn, ns);
+    assert.match(await page.textContent('#live-scrub-facts'), /ε saturates at /);
     assert.deepEqual(errors, []);
     await page.close();
   });

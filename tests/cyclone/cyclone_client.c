@@ -7,9 +7,11 @@
 //       Print every remote endpoint discovered (topic, type, reliability, durability) as JSON
 //       lines, until the service's three endpoints were seen.
 //   drcmpc-cyclone-client plan CONFIG DOMAIN TIMEOUT_S CLIENT_ID REQUEST_ID PLANNER EGO_V
-//       Send the Scenario I snapshot (ego (0, 0.5, 0, EGO_V), obstacle (10, 0.5, 0, 1)) and print
-//       the response addressed to CLIENT_ID and REQUEST_ID as one JSON object, every field of the
-//       IDL under its IDL name (non-finite numbers as null).
+//                              [REPORT_SUPPORT]
+//       Send the Scenario I snapshot (ego (0, 0.5, 0, EGO_V), obstacle (10, 0.5, 0, 1)), with
+//       report_support set when REPORT_SUPPORT is 1, and print the response addressed to
+//       CLIENT_ID and REQUEST_ID as one JSON object, every field of the IDL under its IDL name
+//       (non-finite numbers as null).
 //   drcmpc-cyclone-client events CONFIG DOMAIN TIMEOUT_S MIN_VERSION
 //       Subscribe to the model events (transient local) and print each as a JSON line, until one
 //       has version >= MIN_VERSION.
@@ -85,6 +87,39 @@ static void putRows(const dds_sequence_drcmpc_msgs_msg_dds__Float64Sequence_* ro
   putchar(']');
 }
 
+static void putPoint(const drcmpc_msgs_msg_dds__Point_* p) {
+  putchar('{');
+  putKey("x", true), putDouble(p->x);
+  putKey("y", false), putDouble(p->y);
+  putchar('}');
+}
+
+static void putPoints(const dds_sequence_drcmpc_msgs_msg_dds__Point_* s) {
+  putchar('[');
+  for (uint32_t i = 0; i < s->_length; ++i) {
+    if (i) putchar(',');
+    putPoint(&s->_buffer[i]);
+  }
+  putchar(']');
+}
+
+static void putSupport(const dds_sequence_drcmpc_msgs_msg_dds__StepSupport_* s) {
+  putchar('[');
+  for (uint32_t i = 0; i < s->_length; ++i) {
+    const drcmpc_msgs_msg_dds__StepSupport_* x = &s->_buffer[i];
+    if (i) putchar(',');
+    printf("{\"obstacle\":%d,\"step\":%d", x->obstacle, x->step);
+    putKey("samples", false), putPoints(&x->samples);
+    putKey("weights", false), putDoubles(&x->weights);
+    putKey("has_box", false), fputs(x->has_box ? "true" : "false", stdout);
+    putKey("box_lo", false), putPoint(&x->box_lo);
+    putKey("box_hi", false), putPoint(&x->box_hi);
+    putKey("cells", false), putPoints(&x->cells);
+    putchar('}');
+  }
+  putchar(']');
+}
+
 static void putState(const drcmpc_msgs_msg_dds__State_* x) {
   putchar('{');
   putKey("px", true), putDouble(x->px);
@@ -126,15 +161,9 @@ static void putResponse(const PlanResponse* r) {
     putString(o->id);
     fputs(",\"predictor\":", stdout);
     putString(o->predictor);
-    fputs(",\"predicted\":[", stdout);
-    for (uint32_t k = 0; k < o->predicted._length; ++k) {
-      printf("%s{\"x\":", k ? "," : "");
-      putDouble(o->predicted._buffer[k].x);
-      fputs(",\"y\":", stdout);
-      putDouble(o->predicted._buffer[k].y);
-      putchar('}');
-    }
-    fputs("]}", stdout);
+    fputs(",\"predicted\":", stdout);
+    putPoints(&o->predicted);
+    putchar('}');
   }
   putchar(']');
   putKey("risk", false), putRows(&r->risk);
@@ -155,12 +184,17 @@ static void putResponse(const PlanResponse* r) {
     putString(a->status);
     printf(",\"iterations\":%d,\"ms\":", a->iterations);
     putDouble(a->ms);
-    putchar('}');
+    printf(",\"evaluation_errors\":%d}", a->evaluation_errors);
   }
   putchar(']');
   putKey("dr_support", false), putString(r->dr_support);
   putKey("dr_support_margin", false), putRows(&r->dr_support_margin);
   putKey("fallback_cause", false), putString(r->fallback_cause);
+  putKey("support", false), putSupport(&r->support);
+  putKey("saturation_radius", false), putRows(&r->saturation_radius);
+  putKey("distance_to_distributions", false), putRows(&r->distance_to_distributions);
+  putKey("dr_centre", false), putString(r->dr_centre);
+  putKey("dr_kernel_length", false), putDouble(r->dr_kernel_length);
   puts("}");
 }
 
@@ -258,7 +292,7 @@ static dds_qos_t* planQos(void) {
   return q;
 }
 
-static int plan(dds_entity_t p, dds_time_t deadline, char** args) {
+static int plan(dds_entity_t p, dds_time_t deadline, char** args, bool report_support) {
   const char* client_id = args[0];
   const char* request_id = args[1];
   char* end = NULL;
@@ -288,7 +322,7 @@ static int plan(dds_entity_t p, dds_time_t deadline, char** args) {
     return 1;
   }
 
-  drcmpc_msgs_msg_dds__Obstacle_ obstacle = {"obstacle-1", {10.0, 0.5, 0.0, 1.0}};
+  drcmpc_msgs_msg_dds__Obstacle_ obstacle = {"obstacle-1", {10.0, 0.5, 0.0, 1.0}, ""};
   PlanRequest request;
   memset(&request, 0, sizeof request);
   request.client_id = (char*)client_id;
@@ -298,6 +332,7 @@ static int plan(dds_entity_t p, dds_time_t deadline, char** args) {
   request.ego = (drcmpc_msgs_msg_dds__State_){0.0, 0.5, 0.0, ego_v};
   request.obstacles._length = request.obstacles._maximum = 1;
   request.obstacles._buffer = &obstacle;
+  request.report_support = report_support;
 
   // The service's writer may learn of this reader a moment after this side matched it: a
   // response written before then would be lost (volatile), so the request is repeated every
@@ -371,7 +406,7 @@ int main(int argc, char** argv) {
   const char* usage =
       "usage: drcmpc-cyclone-client discover CONFIG DOMAIN TIMEOUT_S\n"
       "       drcmpc-cyclone-client plan CONFIG DOMAIN TIMEOUT_S CLIENT_ID REQUEST_ID PLANNER "
-      "EGO_V\n"
+      "EGO_V [REPORT_SUPPORT]\n"
       "       drcmpc-cyclone-client events CONFIG DOMAIN TIMEOUT_S MIN_VERSION\n";
   if (argc < 5) return fputs(usage, stderr), 2;
   const char* mode = argv[1];
@@ -379,7 +414,8 @@ int main(int argc, char** argv) {
   const double timeout_s = atof(argv[4]);
   if (domain < 0 || domain > 232 || timeout_s <= 0) return fputs(usage, stderr), 2;
   const bool known = (!strcmp(mode, "discover") && argc == 5) ||
-                     (!strcmp(mode, "plan") && argc == 9) || (!strcmp(mode, "events") && argc == 6);
+                     (!strcmp(mode, "plan") && (argc == 9 || argc == 10)) ||
+                     (!strcmp(mode, "events") && argc == 6);
   if (!known) return fputs(usage, stderr), 2;
   const dds_entity_t p = loopbackParticipant(argv[2], domain);
   if (p < 0) return 2;
@@ -388,7 +424,7 @@ int main(int argc, char** argv) {
   if (!strcmp(mode, "discover"))
     rc = discover(p, deadline);
   else if (!strcmp(mode, "plan"))
-    rc = plan(p, deadline, argv + 5);
+    rc = plan(p, deadline, argv + 5, argc == 10 && !strcmp(argv[9], "1"));
   else
     rc = events(p, deadline, argv[5]);
   dds_delete(DDS_CYCLONEDDS_HANDLE);

@@ -87,22 +87,42 @@ json rawJson(const drcmpc::msg::PlanResponseMsg& m) {
             {"attempts", json::array()},
             {"dr_support", m.dr_support()},
             {"dr_support_margin", rows(m.dr_support_margin())},
-            {"fallback_cause", m.fallback_cause()}};
+            {"fallback_cause", m.fallback_cause()},
+            {"support", json::array()},
+            {"saturation_radius", rows(m.saturation_radius())},
+            {"distance_to_distributions", rows(m.distance_to_distributions())},
+            {"dr_centre", m.dr_centre()},
+            {"dr_kernel_length", number(m.dr_kernel_length())}};
   for (const auto& u : m.controls()) j["controls"].push_back({{"a", u.a()}, {"delta", u.delta()}});
   for (const auto& x : m.states())
     j["states"].push_back({{"px", x.px()}, {"py", x.py()}, {"theta", x.theta()}, {"v", x.v()}});
-  for (const auto& o : m.obstacles()) {
-    json predicted = json::array();
-    for (const auto& p : o.predicted()) predicted.push_back({{"x", p.x()}, {"y", p.y()}});
+  auto points = [](const auto& ps) {
+    json out = json::array();
+    for (const auto& p : ps) out.push_back({{"x", p.x()}, {"y", p.y()}});
+    return out;
+  };
+  for (const auto& o : m.obstacles())
     j["obstacles"].push_back(
-        {{"id", o.id()}, {"predictor", o.predictor()}, {"predicted", predicted}});
+        {{"id", o.id()}, {"predictor", o.predictor()}, {"predicted", points(o.predicted())}});
+  for (const auto& s : m.support()) {
+    json weights = json::array();
+    for (double w : s.weights()) weights.push_back(number(w));
+    j["support"].push_back({{"obstacle", s.obstacle()},
+                            {"step", s.step()},
+                            {"samples", points(s.samples())},
+                            {"weights", weights},
+                            {"has_box", s.has_box()},
+                            {"box_lo", {{"x", s.box_lo().x()}, {"y", s.box_lo().y()}}},
+                            {"box_hi", {{"x", s.box_hi().x()}, {"y", s.box_hi().y()}}},
+                            {"cells", points(s.cells())}});
   }
   for (double e : m.epsilon()) j["epsilon"].push_back(number(e));
   for (const auto& a : m.attempts())
     j["attempts"].push_back({{"kind", a.kind()},
                              {"status", a.status()},
                              {"iterations", a.iterations()},
-                             {"ms", number(a.ms())}});
+                             {"ms", number(a.ms())},
+                             {"evaluation_errors", a.evaluation_errors()}});
   return j;
 }
 
@@ -112,8 +132,13 @@ bool isTiming(const std::string& pointer) {
                                     pointer.compare(pointer.size() - 3, 3, "/ms") == 0);
 }
 
+// DRCMPC asks for the support too, so that it travels both ways (report_support out, the
+// per-step support back).
 drcmpc::PlanRequest scenarioOne(const std::string& planner, const std::string& request_id) {
-  return drcmpc::wireRequestFromJson(t::scenarioOneBody(planner, request_id)).request;
+  drcmpc::PlanRequest r =
+      drcmpc::wireRequestFromJson(t::scenarioOneBody(planner, request_id)).request;
+  r.report_support = planner == "drcmpc";
+  return r;
 }
 
 json planCyclone(const t::ServiceProcess& svc, const std::string& request_id,
@@ -121,7 +146,9 @@ json planCyclone(const t::ServiceProcess& svc, const std::string& request_id,
   std::string out;
   char v[32];
   std::snprintf(v, sizeof v, "%.17g", ego_v);
-  const int rc = cyclone(svc, "plan", {"cyclone-client", request_id, planner, v}, &out);
+  const int rc =
+      cyclone(svc, "plan",
+              {"cyclone-client", request_id, planner, v, planner == "drcmpc" ? "1" : "0"}, &out);
   if (rc != 0) ADD_FAILURE() << "drcmpc-cyclone-client plan exited " << rc << ": " << out;
   const auto lines = jsonLines(out);
   return lines.empty() ? json::object() : lines.front();

@@ -116,6 +116,9 @@ def test_warm_start_and_reset():
     ({"ego": EGO, "speed": 3}, "speed"),
     ({"ego": EGO, "planner": "drcmpc"}, "planner"),
     ({"ego": EGO, "v_ref": object()}, "v_ref"),
+    ({"ego": EGO, "report_support": 1}, "report_support"),  # a bool, strictly
+    ({"ego": EGO, "obstacles": [{"id": "a", "class": 7, "px": 10, "py": 0.5, "theta": 0, "v": 1}]},
+     "obstacles[0].class"),
 ])
 def test_bad_requests_raise_field_errors(kwargs, field):
     p = drcmpc.Planner("nmpc")
@@ -127,6 +130,53 @@ def test_bad_requests_raise_field_errors(kwargs, field):
     # Nothing changed: the planner still plans, cold.
     r = p.plan(ego=EGO)
     assert r.status == "solved" and not r.warm_started
+
+
+def test_dial_and_support_properties_without_them():
+    r = drcmpc.Planner("nmpc").plan(ego=EGO, obstacles=[OBSTACLE], report_support=True)
+    assert r.saturation_radius.shape == (0, 0) and r.distance_to_distributions.shape == (0, 0)
+    assert r.dr_centre == "" and r.dr_kernel_length == 0.0
+    assert r.support == [[]]  # one obstacle, no DR rows
+    assert all(a["evaluation_errors"] == 0 for a in r.attempts)
+
+
+SUPPORT_RESPONSE = {
+    "request_id": "support-1", "status": "solved", "planner": "drcmpc",
+    "obstacles": [{"id": "lead", "predictor": "ckme", "predicted": [[10.1, 0.5], [10.2, 0.5]],
+                   "support": [
+                       {"samples": [[10.0, 0.4], [10.3, 0.6]], "weights": [0.25, 0.75],
+                        "cells": []},
+                       {"samples": [[10.1, 0.45]], "weights": [0.5, 0.5],
+                        "box": [[9.0, -0.5], [11.5, 1.75]], "cells": [[9.5, 0.0]]}]}],
+    "saturation_radius": [[0.75, None]], "distance_to_distributions": [[0.125, 0.25]],
+    "dr_centre": "embedding", "dr_kernel_length": 1.5,
+    "attempts": [{"kind": "cold", "status": "ok", "iterations": 9, "ms": 2.5,
+                  "evaluation_errors": 4}],
+}
+
+
+def test_support_and_the_dial_read_back_from_a_dict():
+    r = drcmpc.PlanResponse.from_dict(SUPPORT_RESPONSE)
+    np.testing.assert_array_equal(r.saturation_radius, [[0.75, np.nan]])
+    np.testing.assert_array_equal(r.distance_to_distributions, [[0.125, 0.25]])
+    assert r.dr_centre == "embedding" and r.dr_kernel_length == 1.5
+    assert r.attempts[0]["evaluation_errors"] == 4
+    (steps,) = r.support
+    assert len(steps) == 2
+    np.testing.assert_array_equal(steps[0]["samples"], [[10.0, 0.4], [10.3, 0.6]])
+    np.testing.assert_array_equal(steps[0]["weights"], [0.25, 0.75])
+    assert steps[0]["box"] is None and steps[0]["cells"].shape == (0, 2)
+    np.testing.assert_array_equal(steps[1]["box"], [[9.0, -0.5], [11.5, 1.75]])
+    np.testing.assert_array_equal(steps[1]["cells"], [[9.5, 0.0]])
+    d = r.to_dict()
+    for key in ("saturation_radius", "distance_to_distributions", "dr_centre", "dr_kernel_length"):
+        assert d[key] == SUPPORT_RESPONSE[key], key
+    assert d["obstacles"][0]["support"] == SUPPORT_RESPONSE["obstacles"][0]["support"]
+    bad = json.loads(json.dumps(SUPPORT_RESPONSE))
+    bad["obstacles"][0]["support"][1]["box"] = [[9.0, -0.5]]
+    with pytest.raises(drcmpc.FieldError) as e:
+        drcmpc.PlanResponse.from_dict(bad)
+    assert e.value.field == "obstacles[0].support[1].box"
 
 
 def test_bad_request_dicts():

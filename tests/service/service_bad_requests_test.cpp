@@ -93,6 +93,15 @@ std::vector<BadCase> corpus() {
       {"obstacle id as bool", planWith([](json& b) { b["obstacles"][0]["id"] = true; }), 400,
        "obstacles[0].id"},
       {"epsilon as word", planWith([](json& b) { b["epsilon"] = "big"; }), 400, "epsilon"},
+      {"report_support as 1", planWith([](json& b) { b["report_support"] = 1; }), 400,
+       "report_support"},
+      {"report_support as string", planWith([](json& b) { b["report_support"] = "true"; }), 400,
+       "report_support"},
+      {"class as number", planWith([](json& b) { b["obstacles"][0]["class"] = 2; }), 400,
+       "obstacles[0].class"},
+      {"class of 65 characters",
+       planWith([](json& b) { b["obstacles"][0]["class"] = std::string(65, 'c'); }), 400,
+       "obstacles[0].class"},
       {"u_prev.a as string", planWith([](json& b) {
          b["u_prev"] = {{"a", "1"}, {"delta", 0}};
        }),
@@ -177,6 +186,11 @@ std::vector<BadCase> corpus() {
       {"predict with a bad position",
        request("POST", "/v1/predict", "{" + predict_ok + R"(, "positions": [[1, "a"]]})"), 400,
        "positions[0]"},
+      {"predict with a class as number",
+       request("POST", "/v1/predict",
+               R"({"ego": {"px": 0, "py": 0.5, "theta": 0, "v": 10}, "obstacle": {"px": 10, )"
+               R"("py": 0.5, "theta": 0, "v": 1, "class": 3}, "positions": [[1, 0.5]]})"),
+       400, "obstacle.class"},
       {"train with config and records",
        request("POST", "/v1/train", R"({"config": {}, "records": []})", auth(kToken)), 400,
        "records"},

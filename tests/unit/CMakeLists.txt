@@ -28,6 +28,10 @@ drcmpc_test(trainer_fit_test)
 drcmpc_test(training_test)
 drcmpc_test(process_pool_test)
 drcmpc_test(reachable_support_test)
+# The CLI's table of the dial's range (cli/dial_table.h), on its own.
+drcmpc_test(dial_table_test)
+target_sources(dial_table_test PRIVATE ${PROJECT_SOURCE_DIR}/cli/dial_table.cpp)
+target_include_directories(dial_table_test PRIVATE ${PROJECT_SOURCE_DIR})
 
 # The core library has no global side effects; the programs opt into tuning/ (docs/design.md,
 # decision 10).
