@@ -93,7 +93,8 @@ TEST(OpenApi, PlanRequestDocumentsEveryFieldTheParserReads) {
   r.request_id = "every-field";
   r.planner = "drcmpc";
   r.ego << 0.0, 0.5, 0.0, 10.0;
-  r.obstacles.push_back({"o", drcmpc::State(10.0, 0.5, 0.0, 1.0)});
+  r.obstacles.push_back({"o", drcmpc::State(10.0, 0.5, 0.0, 1.0), "vehicle"});
+  r.report_support = true;
   r.v_ref = 12.0;
   r.y_ref = 0.5;
   r.goal = Eigen::Vector2d(400.0, 0.5);
@@ -117,6 +118,49 @@ TEST(OpenApi, PlanRequestDocumentsEveryFieldTheParserReads) {
   sameKeys(written["goal"], schemas["PlanRequest"]["properties"]["goal"]["properties"], "goal");
   sameKeys(written["obstacles"][0], schemas["ObstacleState"]["properties"], "ObstacleState");
   EXPECT_NO_THROW(drcmpc::planRequestFromJson(written));
+}
+
+// And the response side: every field the writer writes (a DRCMPC response with everything, the
+// per-step support on the reachable support included) is a property of PlanResponse and its
+// parts, which refuse any other (additionalProperties: false).
+TEST(OpenApi, PlanResponseDocumentsEveryFieldTheWriterWrites) {
+  drcmpc::PlanResponse r;
+  r.request_id = "every-field";
+  r.status = drcmpc::PlanStatus::SolvedSoft;
+  r.field = "ego.v";
+  r.planner = "drcmpc";
+  r.model_name = "fixture";
+  r.model_version = 1;
+  r.fallback_cause = drcmpc::FallbackCause::Deadline;
+  drcmpc::StepSupport s;
+  s.samples = {Eigen::Vector2d(10.0, 0.5)};
+  s.weights = {1.0};
+  s.has_box = true;
+  s.cells = {Eigen::Vector2d(11.0, 0.5)};
+  r.obstacles = {{"o", "ckme", {Eigen::Vector2d(10.0, 0.5)}, {s}}};
+  r.risk = {{-1.0}};
+  r.epsilon = {0.1};
+  r.epsilon_effective = {{0.1}};
+  r.dr_support = "reachable";
+  r.dr_support_margin = {{0.0}};
+  r.saturation_radius = {{0.5}};
+  r.distance_to_distributions = {{0.25}};
+  r.dr_centre = "distribution";
+  r.dr_kernel_length = 1.0;
+  r.attempts = {{"cold", "ok", 3, 1.0, 2}};
+  const json written = drcmpc::toJson(r);
+  const json spec = json::parse(std::ifstream(DRCMPC_SOURCE_DIR "/service/openapi.json"));
+  const json& res = spec["components"]["schemas"]["PlanResponse"]["properties"];
+  auto documented = [](const json& instance, const json& properties, const std::string& where) {
+    for (auto it = instance.begin(); it != instance.end(); ++it)
+      EXPECT_TRUE(properties.contains(it.key())) << where << "." << it.key();
+  };
+  documented(written, res, "PlanResponse");
+  const json& obstacle = res["obstacles"]["items"]["properties"];
+  documented(written["obstacles"][0], obstacle, "obstacles[0]");
+  documented(written["obstacles"][0]["support"][0], obstacle["support"]["items"]["properties"],
+             "obstacles[0].support[0]");
+  documented(written["attempts"][0], res["attempts"]["items"]["properties"], "attempts[0]");
 }
 
 TEST(OpenApi, TheServiceServesTheCheckedInDocumentWithTheProjectVersion) {
