@@ -397,9 +397,12 @@
       if (dr) headers.push(numHeader('bound [m²]', 'DR-CVaR bound; <= 0 certifies the constraint'), numHeader('ε used', 'epsilon_effective'),
         ...(view.epsilon ? [numHeader('ε asked', 'the radius asked for (epsilon)')] : []));
       // The dial's range, when the response has it: beyond ε sat. a larger radius changes nothing;
-      // ε dist. is the radius at which the ball first holds a probability distribution.
-      if (sat) headers.push(numHeader('ε sat.', 'saturation_radius: the smallest epsilon at which the worst case is the largest support loss'));
-      if (dist) headers.push(numHeader('ε dist.', 'distance_to_distributions: MMD distance from the embedding to the nearest distribution'));
+      // ε dist. is the radius at which the ball first holds a probability distribution. One
+      // column, the two values one above the other: two columns would not fit the half-width
+      // playback panel at 1280 px.
+      if (sat || dist) headers.push({ text: ['ε sat.', el('br'), 'ε dist.'], class: 'num dial',
+        title: 'saturation_radius (above: beyond it a larger epsilon changes nothing) and distance_to_distributions ' +
+          '(below: the MMD distance from the embedding to the nearest probability distribution)' });
       const body = rows.map((s) => {
         const c = s.obs[k];
         const cells = [el('td', { class: 'num' }, s.i), pt(s.ego), pt(c.predicted),
@@ -413,8 +416,9 @@
             c.epsilonEffective === undefined ? '–' : fmt.sig(c.epsilonEffective)));
           if (view.epsilon) cells.push(el('td', { class: 'num' }, fmt.sig(s.epsilon)));
         }
-        if (sat) cells.push(el('td', { class: 'num saturation' }, dialValue(c.saturationRadius, '∞')));
-        if (dist) cells.push(el('td', { class: 'num distance-to-distributions' }, dialValue(c.distanceToDistributions)));
+        if (sat || dist)
+          cells.push(el('td', { class: 'num dial' }, el('span', { class: 'saturation' }, dialValue(c.saturationRadius, '∞')),
+            el('span', { class: 'distance-to-distributions' }, dialValue(c.distanceToDistributions))));
         return { attrs: { 'data-i': String(s.i), class: s.i === scrub ? 'scrubbed' : null }, cells };
       });
       return el('div', { class: 'table-scroll' }, el('h4', { title: o.id, class: 'obstacle-title' }, `${labels[k]} (${o.predictorLabel})`),

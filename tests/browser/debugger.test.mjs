@@ -404,8 +404,8 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     const NS = 24;
     const records = fs.readFileSync(simFile, 'utf8').split('\n').filter((l) => l.trim()).map((l) => JSON.parse(l));
     const steps = records.filter((r) => r.record === 'step');
-    const sat = (i) => 0.5 + 0.01 * i;
-    const dist = (i) => 0.02 * i;
+    const sat = (i) => 0.512 + 0.0137 * i; // three significant digits, as real values have
+    const dist = (i) => 0.0213 * i;
     for (const r of steps) {
       const res = r.response;
       res.obstacles.forEach((o) => {
@@ -429,7 +429,7 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     await page.setInputFiles('#pb-file', fixture);
     await page.waitForFunction(() => /fixture-support/.test(document.getElementById('pb-session').textContent));
     await page.waitForSelector('#pb-road svg.chart');
-    const i = Math.min(3, HORIZON);
+    const i = Math.min(4, HORIZON); // an even step: its index i - 1 is odd, so it has a box and cells
     await page.$eval('#pb-scrub', (s, i) => { s.value = String(i); s.dispatchEvent(new Event('input')); }, i);
     await page.waitForFunction((i) => document.getElementById('pb-scrub-label').textContent.startsWith(`i = ${i} `), i);
     const road = await series(page, 'pb-road');
@@ -443,15 +443,15 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     assert.match(facts, new RegExp(`ε saturates at ${Number(sat(i).toPrecision(3))}\\b`), facts);
     assert.match(facts, new RegExp(`ε reaches a distribution at ${Number(dist(i).toPrecision(3))}\\b`), facts);
     assert.match(facts, new RegExp(`support ${NS} samples \\+ 2 cells`), facts);
-    // The per-step table: both columns, the scrubbed row with this step's values, infinity where
-    // the response has null.
+    // The per-step table: the dial's column, the scrubbed row with this step's values (the
+    // saturation radius above the distance), infinity where the response has null.
     const table = '#pb-steps-table table';
     const head = await page.$$eval(`${table} th`, (t) => t.map((x) => x.textContent));
-    assert.ok(head.includes('ε sat.') && head.includes('ε dist.'), head.join(' | '));
-    const row = await page.$$eval(`${table} tr[data-i="${i}"] td`, (t) => t.map((x) => x.textContent));
-    assert.equal(row[head.indexOf('ε sat.')], String(Number(sat(i).toPrecision(3))));
-    assert.equal(row[head.indexOf('ε dist.')], String(Number(dist(i).toPrecision(3))));
-    assert.equal((await page.$$eval(`${table} tr[data-i="1"] td.saturation`, (t) => t.map((x) => x.textContent)))[0], '∞');
+    assert.ok(head.includes('ε sat.ε dist.'), head.join(' | '));
+    const cell = (i, cls) => page.textContent(`${table} tr[data-i="${i}"] td.dial span.${cls}`);
+    assert.equal(await cell(i, 'saturation'), String(Number(sat(i).toPrecision(3))));
+    assert.equal(await cell(i, 'distance-to-distributions'), String(Number(dist(i).toPrecision(3))));
+    assert.equal(await cell(1, 'saturation'), '∞');
     // The ladder: an evaluation-errors column with the attempt's count.
     assert.ok((await page.$$eval('#pb-attempts th', (t) => t.map((x) => x.textContent))).includes('eval. err.'));
     assert.equal(await page.textContent('#pb-attempts tr[data-kind] td.evaluation-errors'), '3');
@@ -596,7 +596,7 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     assert.match(json.name, /^plan-seq\d+\.json$/);
     const csv = await fetchDownload('#live-download-csv');
     const lines = csv.text.trim().split('\n');
-    assert.equal(lines[0], 'i,ego_x_m,ego_y_m,obstacle,predicted_x_m,predicted_y_m,distance_m,dr_bound_m2,epsilon_used,epsilon_asked');
+    assert.equal(lines[0], 'i,ego_x_m,ego_y_m,obstacle,predicted_x_m,predicted_y_m,distance_m,dr_bound_m2,epsilon_used,epsilon_asked,saturation_radius,distance_to_distributions');
     assert.equal(lines.length, 1 + 4 * HORIZON, 'a line per step and obstacle');
     const first = lines[1].split(',');
     assert.equal(first[3], LONG(1));
