@@ -457,7 +457,9 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     assert.equal(await page.textContent('#pb-attempts tr[data-kind] td.evaluation-errors'), '3');
     // The wider tables still fit the panels at 1280 px.
     assert.deepEqual(await overflowing(page), []);
-    await docShot(page, 'support', '#pb-road');
+    await page.locator('#pb-scrub').scrollIntoViewIfNeeded();
+    await page.evaluate(() => window.scrollBy(0, 260));
+    await docShot(page, 'support');
     assert.deepEqual(errors, []);
     await page.close();
   });
