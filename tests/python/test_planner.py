@@ -179,6 +179,27 @@ def test_support_and_the_dial_read_back_from_a_dict():
     assert e.value.field == "obstacles[0].support[1].box"
 
 
+# DISABLED until the core planner fills PlanResponse's support (report_support): set to True
+# when it does.
+CORE_FILLS_SUPPORT = False
+
+
+@pytest.mark.skipif(not CORE_FILLS_SUPPORT, reason="the core does not fill the support yet")
+def test_drcmpc_report_support_gives_each_steps_support(model):
+    p = drcmpc.Planner("drcmpc", model=model)
+    r = p.plan(snapshot_request("drcmpc", obstacles=2, report_support=True))
+    n = p.config.horizon
+    assert len(r.support) == 2 and all(len(steps) == n for steps in r.support)
+    for steps in r.support:
+        for s in steps:
+            assert s["samples"].shape[1] == 2 and s["samples"].shape[0] > 0
+            assert s["weights"].shape[0] >= s["samples"].shape[0]
+    assert r.saturation_radius.shape == (2, n) and r.distance_to_distributions.shape == (2, n)
+    assert r.dr_centre in ("distribution", "embedding") and r.dr_kernel_length > 0
+    p.reset_warm_start()
+    assert p.plan(snapshot_request("drcmpc", obstacles=2)).support == [[], []]
+
+
 def test_bad_request_dicts():
     p = drcmpc.Planner("nmpc")
     with pytest.raises(drcmpc.FieldError) as e:

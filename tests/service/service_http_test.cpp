@@ -123,6 +123,33 @@ TEST_F(Http, PlanAnswersEveryPlannerAndLogsEachPlanOnce) {
   }
 }
 
+// report_support: the support of every DRCMPC row comes back through the planner process (the
+// worker answers in CDR, idl/drcmpc.idl's flat StepSupport_ list), and the request's class and
+// flag are what the log records. DISABLED until the core planner fills
+// ObstaclePrediction::support (PlanRequest::report_support): remove DISABLED_ when it does.
+TEST_F(Http, DISABLED_AReportSupportRequestGetsEachStepsSupportThroughThePlannerProcess) {
+  json body = t::scenarioOneBody("drcmpc", "support-1");
+  body["report_support"] = true;
+  const json r = postJson("/v1/plan", body);
+  ASSERT_TRUE(r["status"] == "solved" || r["status"] == "solved_soft") << r.dump();
+  const json support = r["obstacles"][0].value("support", json::array());
+  ASSERT_EQ(support.size(), 8u);  // a step's support per step, N = 8
+  for (const json& s : support) {
+    EXPECT_FALSE(s["samples"].empty());
+    EXPECT_GE(s["weights"].size(), s["samples"].size());  // samples first, then any cells
+  }
+  for (const char* key : {"saturation_radius", "distance_to_distributions"})
+    EXPECT_EQ(r[key].size(), 1u) << key;  // one row per obstacle
+  EXPECT_TRUE(r["dr_centre"] == "distribution" || r["dr_centre"] == "embedding") << r.dump();
+  // Without the flag, no support.
+  body["report_support"] = false;
+  body["request_id"] = "support-2";
+  EXPECT_FALSE(postJson("/v1/plan", body)["obstacles"][0].contains("support"));
+  const auto lines = t::readLogLines(svc->logDir());
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[0]["request"]["report_support"], true);
+}
+
 TEST_F(Http, PlanUsesTheNamedModelVersion) {
   ASSERT_EQ(trainAndWait()["version"], 2);
   json body = t::scenarioOneBody("cmpc", "pinned");
