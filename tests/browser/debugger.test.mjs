@@ -466,10 +466,7 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
 
   // The same against the real service: a DRCMPC request with report_support: true, whose
   // response's support the scrubber draws, N_s markers (the fixture model's samples per step).
-  // DISABLED until the core planner fills ObstaclePrediction::support (PlanRequest::report_support):
-  // set CORE_FILLS_SUPPORT to true when it does.
-  const CORE_FILLS_SUPPORT = false;
-  test('3c. a report_support: true DRCMPC request to the service: the scrubber draws its N_s samples', { skip: !CORE_FILLS_SUPPORT && 'the core does not fill obstacles[k].support yet' }, async () => {
+  test('3c. a report_support: true DRCMPC request to the service: the scrubber draws its N_s samples', async () => {
     const client = 'dbg-support';
     const r = await service.plan({ client_id: client, request_id: `${client}-0`, planner: 'drcmpc', report_support: true,
       ego: { px: 0, py: 0.5, theta: 0, v: 10 }, obstacles: [{ id: 'obstacle-1', px: 10, py: 0.5, theta: 0, v: 1 }], v_ref: 15, epsilon: 0.1 });

@@ -179,12 +179,6 @@ def test_support_and_the_dial_read_back_from_a_dict():
     assert e.value.field == "obstacles[0].support[1].box"
 
 
-# DISABLED until the core planner fills PlanResponse's support (report_support): set to True
-# when it does.
-CORE_FILLS_SUPPORT = False
-
-
-@pytest.mark.skipif(not CORE_FILLS_SUPPORT, reason="the core does not fill the support yet")
 def test_drcmpc_report_support_gives_each_steps_support(model):
     p = drcmpc.Planner("drcmpc", model=model)
     r = p.plan(snapshot_request("drcmpc", obstacles=2, report_support=True))

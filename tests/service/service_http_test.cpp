@@ -125,9 +125,8 @@ TEST_F(Http, PlanAnswersEveryPlannerAndLogsEachPlanOnce) {
 
 // report_support: the support of every DRCMPC row comes back through the planner process (the
 // worker answers in CDR, idl/drcmpc.idl's flat StepSupport_ list), and the request's class and
-// flag are what the log records. DISABLED until the core planner fills
-// ObstaclePrediction::support (PlanRequest::report_support): remove DISABLED_ when it does.
-TEST_F(Http, DISABLED_AReportSupportRequestGetsEachStepsSupportThroughThePlannerProcess) {
+// flag are what the log records.
+TEST_F(Http, AReportSupportRequestGetsEachStepsSupportThroughThePlannerProcess) {
   json body = t::scenarioOneBody("drcmpc", "support-1");
   body["report_support"] = true;
   const json r = postJson("/v1/plan", body);
