@@ -12,11 +12,18 @@ namespace drcmpc {
 namespace {
 
 ClaimResult result(const char* id, const char* claim, bool holds, std::string evidence) {
-  return {id, claim, std::move(evidence), holds ? Verdict::Holds : Verdict::DoesNotHold};
+  ClaimResult r;
+  r.id = id;
+  r.claim = claim;
+  r.evidence = std::move(evidence);
+  r.verdict = holds ? Verdict::Holds : Verdict::DoesNotHold;
+  return r;
 }
 
 ClaimResult notEvaluated(const char* id, const char* claim, std::string why) {
-  return {id, claim, std::move(why), Verdict::NotEvaluated};
+  ClaimResult r = result(id, claim, false, std::move(why));
+  r.verdict = Verdict::NotEvaluated;
+  return r;
 }
 
 // A claim judged group by group (a (scenario, behaviour) cell, a scenario, a run): it holds when
@@ -109,7 +116,7 @@ void scenarioOne(const StudyConfig& c, const std::vector<RunRow>& rows, DrSuppor
                            formatted(", margin %.3f m (barely: < %.2f m)", margin, kBarelyMargin)));
   const double dd = d->min_distance_any.value_or(NAN);
   std::string others;
-  for (double e : c.epsilons)
+  for (double e : c.sweepEpsilons(support))
     if (const RunRow* r = nominalRow(rows, s->scenario.name, PlannerSetting::drcmpc(e, support)))
       others +=
           formatted("%s%g: %.3f", others.empty() ? "" : ", ", e, r->min_distance_any.value_or(NAN));
@@ -146,7 +153,7 @@ void scenarioTwo(const StudyConfig& c, const std::vector<RunRow>& rows, DrSuppor
                            formatted(" (behaviour %s, sqrt(d_safe) = %.3f m)", n->behavior.c_str(),
                                      std::sqrt(n->d_safe))));
   std::string all;
-  for (double e : c.epsilons)
+  for (double e : c.sweepEpsilons(support))
     if (const RunRow* r = nominalRow(rows, s->scenario.name, PlannerSetting::drcmpc(e, support)))
       all += formatted("%s%g: %.3f%s", all.empty() ? "" : ", ", e,
                        r->min_distance_any.value_or(NAN), r->violation ? " (violation)" : "");
@@ -167,34 +174,39 @@ std::vector<double> distances(const std::vector<RunRow>& rows, const std::string
   return v;
 }
 
+// Claim 3a over a sweep (DRCMPC settings in ascending epsilon): in every (scenario, behaviour)
+// group, Spearman(epsilon, median) >= kRankCorrelation and the last median above the first.
+ClaimResult growsWithEpsilon(const StudyConfig& c, const std::vector<RunRow>& rows,
+                             const std::vector<PlannerSetting>& sweep, const char* id) {
+  const char* claim = "Monte Carlo: minimum distance grows with epsilon";
+  GroupTally t;
+  for (const StudyScenario& s : c.scenarios)
+    for (ObstacleBehavior b : c.behaviors) {
+      std::vector<double> e, m;
+      for (const PlannerSetting& p : sweep) {
+        const auto v = distances(rows, s.scenario.name, toString(b), p);
+        if (v.empty()) continue;
+        e.push_back(p.epsilon.value_or(NAN));
+        m.push_back(median(v));
+      }
+      if (e.size() < 2) continue;
+      const double rho = spearman(e, m);
+      const bool ok = rho >= kRankCorrelation && m.back() > m.front();
+      std::string meds;
+      for (size_t k = 0; k < e.size(); ++k) meds += formatted("%s%.3f", k ? " " : "", m[k]);
+      t.add(ok, formatted("%s/%s: medians %s (rho %.2f)%s", s.label.c_str(), toString(b),
+                          meds.c_str(), rho, ok ? "" : " x"));
+    }
+  return t.judge(id, claim, "needs Monte Carlo runs of DRCMPC at two epsilons",
+                 t.counted("(scenario, behaviour) groups, epsilon ascending") + t.evidence());
+}
+
 void monteCarloClaims(const StudyConfig& c, const std::vector<RunRow>& rows, DrSupport support,
                       std::vector<ClaimResult>& out) {
   // 3a: medians against epsilon per (scenario, behaviour).
-  {
-    const char* claim = "Monte Carlo: minimum distance grows with epsilon";
-    GroupTally t;
-    for (const StudyScenario& s : c.scenarios)
-      for (ObstacleBehavior b : c.behaviors) {
-        std::vector<double> e, m;
-        for (double x : c.epsilons) {
-          const auto v =
-              distances(rows, s.scenario.name, toString(b), PlannerSetting::drcmpc(x, support));
-          if (v.empty()) continue;
-          e.push_back(x);
-          m.push_back(median(v));
-        }
-        if (e.size() < 2) continue;
-        const double rho = spearman(e, m);
-        const bool ok = rho >= kRankCorrelation && m.back() > m.front();
-        std::string meds;
-        for (size_t k = 0; k < e.size(); ++k) meds += formatted("%s%.3f", k ? " " : "", m[k]);
-        t.add(ok, formatted("%s/%s: medians %s (rho %.2f)%s", s.label.c_str(), toString(b),
-                            meds.c_str(), rho, ok ? "" : " x"));
-      }
-    out.push_back(
-        t.judge("3a", claim, "needs Monte Carlo runs of DRCMPC at two epsilons",
-                t.counted("(scenario, behaviour) groups, epsilon ascending") + t.evidence()));
-  }
+  std::vector<PlannerSetting> sweep;
+  for (double x : c.sweepEpsilons(support)) sweep.push_back(PlannerSetting::drcmpc(x, support));
+  out.push_back(growsWithEpsilon(c, rows, sweep, "3a"));
   // 3b and 3c: NMPC's and CMPC's medians against the threshold, per scenario.
   {
     const char* c3b = "Monte Carlo: NMPC hovers around the threshold";
@@ -281,7 +293,7 @@ void computationClaims(const StudyConfig& c, const std::vector<RunRow>& rows,
     const auto cv = stepTimes(rows, s.scenario.name, kCmpc);
     std::vector<double> e, m;
     int deadline = 0, steps = 0;
-    for (double x : c.epsilons) {
+    for (double x : c.sweepEpsilons(DrSupport::Samples)) {
       const PlannerSetting dr = PlannerSetting::drcmpc(x);
       const auto v = stepTimes(rows, s.scenario.name, dr);
       if (v.empty()) continue;
@@ -395,10 +407,11 @@ bool passesEveryObstacle(const RunRow& r) {
 }
 
 // The study's goal that robustness does not freeze the ego (docs/robustness.md): in Scenario I,
-// no DRCMPC Monte Carlo run on the support, at any radius, stays behind the obstacle for its
-// whole episode. Each run is a group.
-void getsPastClaim(const StudyConfig& c, const std::vector<RunRow>& rows, DrSupport support,
-                   std::vector<ClaimResult>& out) {
+// no DRCMPC Monte Carlo run of the settings `of` picks stays behind the obstacle for its whole
+// episode. Each run is a group.
+template <typename Pick>
+ClaimResult getsPast(const StudyConfig& c, const std::vector<RunRow>& rows, Pick of,
+                     const std::string& id) {
   const char* claim =
       "Scenario I: no DRCMPC Monte Carlo run stays behind the obstacle for its whole episode";
   const StudyScenario* s = c.scenarioByLabel("I");
@@ -406,8 +419,7 @@ void getsPastClaim(const StudyConfig& c, const std::vector<RunRow>& rows, DrSupp
   std::map<std::string, int> behind_by;  // setting/behaviour -> runs that stayed behind
   for (const RunRow& r : rows) {
     if (!s || !monteCarlo(r) || r.scenario != s->scenario.name ||
-        r.setting.planner != PlannerKind::Drcmpc || r.setting.support != support ||
-        r.ego_path.empty())
+        r.setting.planner != PlannerKind::Drcmpc || !of(r.setting) || r.ego_path.empty())
       continue;
     const bool passes = passesEveryObstacle(r);
     t.add(passes);
@@ -416,7 +428,18 @@ void getsPastClaim(const StudyConfig& c, const std::vector<RunRow>& rows, DrSupp
   std::string ev = formatted("%d of %d runs stay behind", t.groups() - t.holding(), t.groups());
   for (const auto& [group, n] : behind_by)
     ev += formatted("%s %s: %d", group == behind_by.begin()->first ? ":" : ";", group.c_str(), n);
-  out.push_back(t.judge("6b", claim, "needs Monte Carlo runs of DRCMPC with their paths", ev));
+  return t.judge(id.c_str(), claim, "needs Monte Carlo runs of DRCMPC with their paths", ev);
+}
+
+// 6b on one support, any radius, with the study's model and planner configuration.
+void getsPastClaim(const StudyConfig& c, const std::vector<RunRow>& rows, DrSupport support,
+                   std::vector<ClaimResult>& out) {
+  out.push_back(getsPast(
+      c, rows,
+      [&](const PlannerSetting& p) {
+        return p.support == support && p.model.empty() && p.variant.empty();
+      },
+      "6b"));
 }
 
 // Claims 1-3 and 6 on one DR support: NMPC's and CMPC's runs against that support's DRCMPC runs.
@@ -429,7 +452,96 @@ void claimsOnOneSupport(const StudyConfig& c, const std::vector<RunRow>& rows, D
   getsPastClaim(c, rows, support, out);
 }
 
+// Claim 1c for one DRCMPC setting: its nominal Scenario I run has no violation and a larger
+// minimum distance than NMPC's and CMPC's nominal runs.
+ClaimResult largestMargin(const StudyConfig& c, const std::vector<RunRow>& rows,
+                          const PlannerSetting& setting) {
+  const char* claim = "Scenario I: DRCMPC avoids with the largest margin";
+  const StudyScenario* s = c.scenarioByLabel("I");
+  const RunRow* n = s ? nominalRow(rows, s->scenario.name, kNmpc) : nullptr;
+  const RunRow* m = s ? nominalRow(rows, s->scenario.name, kCmpc) : nullptr;
+  const RunRow* d = s ? nominalRow(rows, s->scenario.name, setting) : nullptr;
+  if (!n || !m || !d)
+    return notEvaluated("1c", claim,
+                        "needs the nominal runs of NMPC, CMPC and this setting in scenario I");
+  const double dd = d->min_distance_any.value_or(NAN);
+  return result("1c", claim,
+                !d->violation && dd > n->min_distance_any.value_or(NAN) &&
+                    dd > m->min_distance_any.value_or(NAN),
+                distanceText("DRCMPC", *d) + ", " + distanceText("NMPC", *n) + ", " +
+                    distanceText("CMPC", *m));
+}
+
+// No violation in any neutral or cooperative Monte Carlo (scenario, behaviour) cell of a setting.
+ClaimResult safeWhenNotAdversarial(const StudyConfig& c, const std::vector<RunRow>& rows,
+                                   const PlannerSetting& setting) {
+  const char* claim = "No violation with neutral or cooperative obstacles";
+  GroupTally t;
+  for (const StudyScenario& s : c.scenarios)
+    for (ObstacleBehavior b : c.behaviors) {
+      if (b == ObstacleBehavior::Adversarial) continue;
+      int n = 0, viol = 0;
+      for (const RunRow& r : rows)
+        if (monteCarlo(r) && r.scenario == s.scenario.name && r.behavior == toString(b) &&
+            r.setting == setting) {
+          ++n;
+          viol += r.violation;
+        }
+      if (n == 0) continue;
+      t.add(viol == 0, formatted("%s/%s: %d of %d", s.label.c_str(), toString(b), viol, n));
+    }
+  return t.judge("V", claim, "needs Monte Carlo runs with neutral or cooperative obstacles",
+                 "runs with a violation: " + t.evidence());
+}
+
 }  // namespace
+
+std::string DialLine::title() const {
+  std::string t = toString(support);
+  t += model.empty() ? ", study model" : ", model " + model;
+  if (!variant.empty()) t += ", " + variant;
+  return t;
+}
+
+PlannerSetting DialLine::at(double epsilon) const {
+  return PlannerSetting::dial(epsilon, support, model, variant);
+}
+
+std::vector<DialLine> dialLines(const StudyConfig& c) {
+  std::vector<DialLine> out;
+  if (!c.dial.enabled()) return out;
+  for (const PlannerSetting& p : c.dialSettings()) {
+    const DialLine l{p.model, p.variant, p.support};
+    bool seen = false;
+    for (const DialLine& o : out)
+      seen = seen || (o.model == l.model && o.variant == l.variant && o.support == l.support);
+    if (!seen) out.push_back(l);
+  }
+  return out;
+}
+
+std::vector<ClaimResult> evaluateDialClaims(const StudyConfig& c, const std::vector<RunRow>& rows) {
+  std::vector<ClaimResult> out;
+  for (const DialLine& line : dialLines(c)) {
+    std::vector<PlannerSetting> sweep;
+    for (double e : c.dial.epsilons) sweep.push_back(line.at(e));
+    ClaimResult grows = growsWithEpsilon(c, rows, sweep, "3a");
+    grows.line = line.title();
+    out.push_back(grows);
+    for (const PlannerSetting& p : sweep) {
+      std::vector<ClaimResult> at = {
+          largestMargin(c, rows, p),
+          getsPast(c, rows, [&](const PlannerSetting& q) { return q == p; }, "6b"),
+          safeWhenNotAdversarial(c, rows, p)};
+      for (ClaimResult& r : at) {
+        r.line = line.title();
+        r.epsilon = p.epsilon;
+        out.push_back(std::move(r));
+      }
+    }
+  }
+  return out;
+}
 
 const char* toString(Verdict v) {
   switch (v) {

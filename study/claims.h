@@ -37,6 +37,7 @@
 //                                    the obstacle at some step (none stays behind it throughout)
 // Claims 1-3 and 6 are judged once per DR support when a study runs more than the samples'. Runs
 // are picked by their planner setting (RunRow::setting compared with ==), never by its name.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -61,9 +62,33 @@ struct ClaimResult {
   std::string claim;  // the words of docs/problem.md section 8
   std::string evidence;
   Verdict verdict = Verdict::NotEvaluated;
+  // The dial's claims only: the line (DialLine::title) and the epsilon they are judged at (none:
+  // over the whole line).
+  std::string line;
+  std::optional<double> epsilon;
 };
 
 std::vector<ClaimResult> evaluateClaims(const StudyConfig& c, const std::vector<RunRow>& rows,
                                         const std::vector<MmdRow>& mmd);
+
+// A line of the dial: DRCMPC with one model, planner configuration and support, across the
+// dial's epsilons (StudyConfig::dial).
+struct DialLine {
+  std::string model;    // "" : the study's model
+  std::string variant;  // "" : the study's planner configuration
+  DrSupport support = DrSupport::Samples;
+  std::string title() const;  // "samples, study model", "reachable, model ns64, embedding"
+  PlannerSetting at(double epsilon) const;
+};
+std::vector<DialLine> dialLines(const StudyConfig& c);
+
+// The claims per dial setting (docs/study.md, "The dial"), each with its line and epsilon:
+//   3a per line      over the dial's epsilons, as claim 3a (every (scenario, behaviour) group)
+//   1c per epsilon   the setting's nominal Scenario I run: no violation, a larger minimum distance
+//                    than NMPC's and CMPC's nominal runs
+//   6b per epsilon   no Monte Carlo run of the setting in Scenario I stays behind the obstacle
+//   V  per epsilon   no violation in any neutral or cooperative (scenario, behaviour) cell
+// A cell the main sweep also runs is judged on the main sweep's runs (they are that cell's).
+std::vector<ClaimResult> evaluateDialClaims(const StudyConfig& c, const std::vector<RunRow>& rows);
 
 }  // namespace drcmpc

@@ -44,15 +44,17 @@ std::vector<RunSpec> enumerateRuns(const StudyConfig& c) {
     r.key = name + "." + p.name() + "." + toString(b) + "." + runLabel(run);
     out.push_back(std::move(r));
   };
+  const std::vector<PlannerSetting> settings = c.settings();
   for (size_t s = 0; s < c.scenarios.size(); ++s)
-    for (const PlannerSetting& p : c.settings()) {
+    for (const PlannerSetting& p : settings) {
       if (p.ns) {
         if (c.scenarios[s].label != c.ns_sweep.scenario) continue;
         for (int r = 0; r < c.ns_sweep.runs; ++r) add(s, p, c.ns_sweep.behavior, r);
         continue;
       }
+      const int runs = c.runsOf(p);
       for (ObstacleBehavior b : c.behaviors)
-        for (int r = 0; r < c.runs; ++r) add(s, p, b, r);
+        for (int r = 0; r < runs; ++r) add(s, p, b, r);
       if (c.nominal_runs) add(s, p, c.scenarios[s].figure_behavior, kNominalRun);
     }
   std::sort(out.begin(), out.end(),

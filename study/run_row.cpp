@@ -23,7 +23,7 @@ RunRow rowFrame(const RunSpec& spec, const StudyConfig& c, std::optional<int> mo
   if (spec.setting.ns)
     r.n_s = spec.setting.ns;
   else if (spec.setting.planner != PlannerKind::Nmpc)
-    r.n_s = model_ns;
+    r.n_s = model_ns;  // the caller's: the model this setting plans with
   r.behavior = toString(spec.behavior);
   r.run = spec.run;
   r.seed = spec.seed;

@@ -1,6 +1,8 @@
 #include "study/study_config.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cctype>
 #include <cstdio>
 #include <set>
 
@@ -45,6 +47,8 @@ std::string PlannerSetting::name() const {
   if (epsilon_from_model) s += "-emodel";
   if (epsilon) s += "-e" + shortNumber(*epsilon);
   if (ns) s += "-ns" + std::to_string(*ns);
+  if (!model.empty()) s += "-m" + model;
+  if (!variant.empty()) s += "-" + variant;
   return s;
 }
 
@@ -74,14 +78,31 @@ PlannerSetting PlannerSetting::nsSweep(double epsilon, int ns) {
   return p;
 }
 
+PlannerSetting PlannerSetting::dial(double epsilon, DrSupport support, const std::string& model,
+                                    const std::string& variant) {
+  PlannerSetting p = drcmpc(epsilon, support);
+  p.model = model;
+  p.variant = variant;
+  return p;
+}
+
 bool operator==(const PlannerSetting& a, const PlannerSetting& b) {
   return a.planner == b.planner && a.epsilon == b.epsilon && a.ns == b.ns &&
-         a.support == b.support && a.epsilon_from_model == b.epsilon_from_model;
+         a.support == b.support && a.epsilon_from_model == b.epsilon_from_model &&
+         a.model == b.model && a.variant == b.variant;
 }
 
 bool operator!=(const PlannerSetting& a, const PlannerSetting& b) { return !(a == b); }
 
 std::vector<PlannerSetting> StudyConfig::settings() const {
+  std::vector<PlannerSetting> out = mainSettings();
+  for (int ns : ns_sweep.samples) out.push_back(PlannerSetting::nsSweep(ns_sweep.epsilon, ns));
+  for (const PlannerSetting& p : dialSettings())
+    if (std::find(out.begin(), out.end(), p) == out.end()) out.push_back(p);
+  return out;
+}
+
+std::vector<PlannerSetting> StudyConfig::mainSettings() const {
   std::vector<PlannerSetting> out;
   for (PlannerKind k : {PlannerKind::Nmpc, PlannerKind::Cmpc, PlannerKind::Drcmpc}) {
     bool listed = false;
@@ -96,8 +117,57 @@ std::vector<PlannerSetting> StudyConfig::settings() const {
       if (epsilon_model) out.push_back(PlannerSetting::calibrated(support));
     }
   }
-  for (int ns : ns_sweep.samples) out.push_back(PlannerSetting::nsSweep(ns_sweep.epsilon, ns));
   return out;
+}
+
+const DialModel* DialSweep::modelByLabel(const std::string& label) const {
+  for (const DialModel& m : models)
+    if (m.label == label) return &m;
+  return nullptr;
+}
+
+const DialVariant* DialSweep::variantByLabel(const std::string& label) const {
+  for (const DialVariant& v : variants)
+    if (v.label == label) return &v;
+  return nullptr;
+}
+
+std::vector<PlannerSetting> StudyConfig::dialSettings() const {
+  std::vector<PlannerSetting> out;
+  bool dr = false;
+  for (PlannerKind p : planners) dr = dr || p == PlannerKind::Drcmpc;
+  if (!dr) return out;
+  std::vector<std::string> models = {""}, variants = {""};
+  for (const DialModel& m : dial.models) models.push_back(m.label);
+  for (const DialVariant& v : dial.variants) variants.push_back(v.label);
+  for (const std::string& m : models)
+    for (const std::string& v : variants)
+      for (DrSupport support : dial.supports)
+        for (double e : dial.epsilons) out.push_back(PlannerSetting::dial(e, support, m, v));
+  return out;
+}
+
+std::vector<double> StudyConfig::sweepEpsilons(DrSupport support) const {
+  std::set<double> out(epsilons.begin(), epsilons.end());
+  if (std::find(dial.supports.begin(), dial.supports.end(), support) != dial.supports.end())
+    out.insert(dial.epsilons.begin(), dial.epsilons.end());
+  return {out.begin(), out.end()};
+}
+
+int StudyConfig::runsOf(const PlannerSetting& p) const {
+  if (p.ns) return ns_sweep.runs;
+  const std::vector<PlannerSetting> main = mainSettings();
+  if (std::find(main.begin(), main.end(), p) != main.end()) return runs;
+  if (const DialModel* m = dial.modelByLabel(p.model); m && m->runs) return *m->runs;
+  return dial.runs;
+}
+
+PlannerConfig StudyConfig::plannerConfigOf(const PlannerSetting& p) const {
+  PlannerConfig config = effectivePlannerConfig();
+  if (const DialVariant* v = dial.variantByLabel(p.variant))
+    config = offlineConfig(v->planner_config, solver_deadline_s.value_or(0.0));
+  config.dr_support = p.support;
+  return config;
 }
 
 bool StudyConfig::needsModel() const {
@@ -126,6 +196,63 @@ std::optional<double> StudyConfig::figureEpsilon() const {
   for (double e : epsilons)
     if (e == 0.1) return e;
   return epsilons.front();
+}
+
+void StudyConfig::validateDial() const {
+  auto fail = [](const std::string& field, const std::string& why) {
+    throw FieldError(field, why);
+  };
+  bool dr = false;
+  for (PlannerKind p : planners) dr = dr || p == PlannerKind::Drcmpc;
+  if (!dr) fail("dial", "needs drcmpc among the planners");
+  if (dial.runs < 1 || dial.runs > runs) fail("dial.runs", "must be in [1, runs]");
+  std::set<double> eps;
+  for (size_t e = 0; e < dial.epsilons.size(); ++e) {
+    const std::string f = "dial.epsilons[" + std::to_string(e) + "]";
+    if (!std::isfinite(dial.epsilons[e]) || dial.epsilons[e] < 0.0)
+      fail(f, "must be a finite number >= 0");
+    if (!eps.insert(dial.epsilons[e]).second) fail(f, "is listed twice");
+    if (e > 0 && dial.epsilons[e] < dial.epsilons[e - 1])
+      fail(f, "must not be below the one before it (the dial is listed in ascending order)");
+  }
+  if (dial.epsilons.size() < 2) fail("dial.epsilons", "needs at least two epsilons");
+  if (dial.supports.empty()) fail("dial.supports", "needs at least one support");
+  for (size_t k = 0; k < dial.supports.size(); ++k)
+    for (size_t l = 0; l < k; ++l)
+      if (dial.supports[k] == dial.supports[l])
+        fail("dial.supports[" + std::to_string(k) + "]", "is listed twice");
+  // Labels become part of file names: letters, digits, '.', '_' only (no '-': it separates the
+  // parts of a setting's name).
+  auto label_ok = [](const std::string& l) {
+    if (l.empty() || l.size() > 40) return false;
+    for (char ch : l)
+      if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '.') return false;
+    return true;
+  };
+  std::set<std::string> labels;
+  for (size_t m = 0; m < dial.models.size(); ++m) {
+    const std::string f = "dial.models[" + std::to_string(m) + "]";
+    const DialModel& dm = dial.models[m];
+    if (!label_ok(dm.label))
+      fail(f + ".label", "must be 1-40 letters, digits, '_' or '.', got '" + dm.label + "'");
+    if (!labels.insert(dm.label).second) fail(f + ".label", "'" + dm.label + "' is not unique");
+    if (dm.model.kind == ModelReference::Kind::None) fail(f, "needs a model");
+    if (dm.model.kind == ModelReference::Kind::Fixture &&
+        (dm.model.fixture_samples < 1 || dm.model.fixture_samples > 4096))
+      fail(f + ".fixture.samples", "must be in [1, 4096]");
+    if (dm.runs && (*dm.runs < 1 || *dm.runs > runs)) fail(f + ".runs", "must be in [1, runs]");
+  }
+  labels.clear();
+  for (size_t v = 0; v < dial.variants.size(); ++v) {
+    const std::string f = "dial.variants[" + std::to_string(v) + "]";
+    const DialVariant& dv = dial.variants[v];
+    if (!label_ok(dv.label))
+      fail(f + ".label", "must be 1-40 letters, digits, '_' or '.', got '" + dv.label + "'");
+    if (!labels.insert(dv.label).second) fail(f + ".label", "'" + dv.label + "' is not unique");
+    std::string err;
+    if (!offlineConfig(dv.planner_config, 0.0).solver.isValid(&err))
+      fail(f + ".planner_config.solver", err);
+  }
 }
 
 void StudyConfig::validate() const {
@@ -181,11 +308,15 @@ void StudyConfig::validate() const {
   std::string err;
   if (!effectivePlannerConfig().solver.isValid(&err)) fail("planner_config.solver", err);
   std::set<std::string> setting_names;
-  for (const PlannerSetting& p : settings()) setting_names.insert(p.name());
+  for (const PlannerSetting& p : settings())
+    if (!setting_names.insert(p.name()).second)
+      fail("dial", "two planner settings are named '" + p.name() +
+                       "' (a dial label repeats another setting's name; choose another label)");
   for (size_t m = 0; m < mmd_planners.size(); ++m)
     if (!setting_names.count(mmd_planners[m]))
       fail("mmd.planners[" + std::to_string(m) + "]",
            "'" + mmd_planners[m] + "' is not one of the study's planner settings");
+  if (dial.enabled()) validateDial();
   if (ns_sweep.enabled()) {
     if (!scenarioByLabel(ns_sweep.scenario))
       fail("ns_sweep.scenario", "'" + ns_sweep.scenario + "' is not a scenario label");

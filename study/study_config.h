@@ -51,9 +51,14 @@ struct PlannerSetting {
   // the model's calibrated one (epsilon: "model", then `epsilon` is empty).
   DrSupport support = DrSupport::Samples;
   bool epsilon_from_model = false;
-  // "nmpc", "cmpc", "drcmpc-e0.1", "drcmpc-e0.1-ns16", "drcmpc-emodel", "drcmpc-reach-e0.1":
-  // file-name safe, part of run keys (the samples' support keeps the names it always had). A
-  // label: code that picks runs compares settings (==), never their names.
+  // The dial sweep (DialSweep): the label of its model ("" : the study's own) and of its planner
+  // configuration override ("": the study's planner_config as it is).
+  std::string model;
+  std::string variant;
+  // "nmpc", "cmpc", "drcmpc-e0.1", "drcmpc-e0.1-ns16", "drcmpc-emodel", "drcmpc-reach-e0.1",
+  // "drcmpc-e0.1-mns64-embedding": file-name safe, part of run keys (the samples' support keeps
+  // the names it always had). A label: code that picks runs compares settings (==), never their
+  // names.
   std::string name() const;
 
   // The settings a study runs (StudyConfig::settings), by what they are:
@@ -61,6 +66,8 @@ struct PlannerSetting {
   static PlannerSetting drcmpc(double epsilon, DrSupport support = DrSupport::Samples);
   static PlannerSetting calibrated(DrSupport support = DrSupport::Samples);  // epsilon "model"
   static PlannerSetting nsSweep(double epsilon, int ns);  // on a fixture model of that N_s
+  static PlannerSetting dial(double epsilon, DrSupport support, const std::string& model,
+                             const std::string& variant);
 };
 bool operator==(const PlannerSetting& a, const PlannerSetting& b);
 bool operator!=(const PlannerSetting& a, const PlannerSetting& b);
@@ -76,6 +83,32 @@ struct NsSweep {
   double epsilon = 0.1;
   std::uint64_t fixture_seed = 7;
   bool enabled() const { return !samples.empty(); }
+};
+
+// The robustness dial (docs/study.md, "The dial"): DRCMPC across a range of epsilon, from 0 to
+// past saturation, on each listed support, with the study's model and each listed model, with
+// the study's planner configuration and each listed override of it. A cell equal to one of the
+// main sweep's (the study's model, no override, an epsilon and support it runs) is not run twice:
+// the main sweep's runs are that cell's. Claims per dial line: study/claims.h.
+struct DialModel {
+  std::string label;  // file-name safe, part of the setting's name ("ns64")
+  ModelReference model;
+  std::optional<int> runs;  // Monte Carlo runs per cell with this model; none: the dial's
+};
+struct DialVariant {
+  std::string label;                 // file-name safe ("embedding")
+  std::string planner_config_json;   // the override, as read: merged into the study's
+  PlannerConfig planner_config;      // the study's planner_config with the override applied
+};
+struct DialSweep {
+  std::vector<double> epsilons;  // empty: no dial
+  std::vector<DrSupport> supports = {DrSupport::Samples};
+  int runs = 10;                       // Monte Carlo runs per (scenario, setting, behaviour)
+  std::vector<DialModel> models;       // besides the study's own
+  std::vector<DialVariant> variants;   // besides the study's planner_config as it is
+  bool enabled() const { return !epsilons.empty(); }
+  const DialModel* modelByLabel(const std::string& label) const;
+  const DialVariant* variantByLabel(const std::string& label) const;
 };
 
 struct StudyConfig {
@@ -105,9 +138,26 @@ struct StudyConfig {
   std::optional<double> solver_deadline_s;
   std::vector<std::string> mmd_planners = {"nmpc"};  // settings whose runs the MMD table uses
   NsSweep ns_sweep;
+  DialSweep dial;
 
-  // Every planner setting in run order: nmpc, cmpc, drcmpc per epsilon (then the N_s sweep's).
+  // Every planner setting in run order: nmpc, cmpc, drcmpc per epsilon (then the N_s sweep's,
+  // then the dial's cells that the main sweep does not run).
   std::vector<PlannerSetting> settings() const;
+  // The main sweep's settings (nmpc, cmpc, drcmpc per support and epsilon, and "model"), without
+  // the N_s sweep's and the dial's.
+  std::vector<PlannerSetting> mainSettings() const;
+  // The dial's settings, every cell (those the main sweep runs included), in the order of its
+  // lines (model, variant, support) and epsilons.
+  std::vector<PlannerSetting> dialSettings() const;
+  // The epsilons DRCMPC runs at with the study's model and planner configuration on a support:
+  // the main sweep's and the dial's (if the dial has that support), ascending.
+  std::vector<double> sweepEpsilons(DrSupport support) const;
+  // Monte Carlo runs per (scenario, behaviour) of a setting: `runs`, the dial's or its model's,
+  // the N_s sweep's.
+  int runsOf(const PlannerSetting& p) const;
+  // The planner configuration a setting runs with: effectivePlannerConfig() with its dial
+  // variant's override and its support.
+  PlannerConfig plannerConfigOf(const PlannerSetting& p) const;
   bool needsModel() const;
   // The planner configuration the runs use: offlineConfig(planner_config, solver_deadline_s).
   PlannerConfig effectivePlannerConfig() const;
@@ -119,6 +169,9 @@ struct StudyConfig {
 
   // Throws FieldError naming the field ("epsilons[2]: must be >= 0").
   void validate() const;
+
+ private:
+  void validateDial() const;
 };
 
 }  // namespace drcmpc

@@ -90,32 +90,109 @@ StudyScenario scenarioEntry(const json& j, const std::string& f, const fs::path&
   return s;
 }
 
-ModelReference modelEntry(const json& j, const fs::path& base) {
-  const std::string f = "model";
-  rejectUnknown(j, {"file", "store", "name", "fixture"}, f);
+// A model reference under the field f ("model", or "dial.models[0]": a dial entry, which also
+// holds its label and runs).
+ModelReference modelEntry(const json& j, const fs::path& base, const std::string& f,
+                          bool dial_entry = false) {
+  if (dial_entry)
+    rejectUnknown(j, {"label", "runs", "file", "store", "name", "fixture"}, f);
+  else
+    rejectUnknown(j, {"file", "store", "name", "fixture"}, f);
   ModelReference m;
   const int kinds = static_cast<int>(j.contains("file")) + static_cast<int>(j.contains("store")) +
                     static_cast<int>(j.contains("fixture"));
   if (kinds != 1)
     throw FieldError(f, "needs exactly one of \"file\", \"store\" (with \"name\") and \"fixture\"");
   if (j.contains("file")) {
-    if (j.contains("name")) throw FieldError("model.name", "goes with \"store\" only");
+    if (j.contains("name")) throw FieldError(f + ".name", "goes with \"store\" only");
     m.kind = ModelReference::Kind::File;
-    m.path = resolve(base, string(j["file"], "model.file"));
+    m.path = resolve(base, string(j["file"], f + ".file"));
   } else if (j.contains("store")) {
     m.kind = ModelReference::Kind::Store;
-    m.path = resolve(base, string(j["store"], "model.store"));
-    if (!j.contains("name")) throw FieldError("model.name", "is missing (a store needs a name)");
-    parseModelName(string(j["name"], "model.name"), "model.name", m.name, m.version);
+    m.path = resolve(base, string(j["store"], f + ".store"));
+    if (!j.contains("name")) throw FieldError(f + ".name", "is missing (a store needs a name)");
+    parseModelName(string(j["name"], f + ".name"), f + ".name", m.name, m.version);
   } else {
-    if (j.contains("name")) throw FieldError("model.name", "goes with \"store\" only");
+    if (j.contains("name")) throw FieldError(f + ".name", "goes with \"store\" only");
     m.kind = ModelReference::Kind::Fixture;
     const json& fx = j["fixture"];
-    rejectUnknown(fx, {"samples", "seed"}, "model.fixture");
-    optionalInt(fx, "samples", "model.fixture", m.fixture_samples, 1, 4096);
-    if (fx.contains("seed")) m.fixture_seed = seedFrom(fx["seed"], "model.fixture.seed");
+    rejectUnknown(fx, {"samples", "seed"}, f + ".fixture");
+    optionalInt(fx, "samples", f + ".fixture", m.fixture_samples, 1, 4096);
+    if (fx.contains("seed")) m.fixture_seed = seedFrom(fx["seed"], f + ".fixture.seed");
   }
   return m;
+}
+
+std::vector<DrSupport> supportsFrom(const json& j, const char* key, const std::string& f) {
+  const json& sup = requireArray(j, key, f);
+  std::vector<DrSupport> out;
+  for (size_t k = 0; k < sup.size(); ++k) {
+    const std::string g = f + "[" + std::to_string(k) + "]";
+    if (!sup[k].is_string() || (sup[k] != "samples" && sup[k] != "reachable"))
+      throw FieldError(g, "must be \"samples\" or \"reachable\"");
+    out.push_back(sup[k] == "reachable" ? DrSupport::Reachable : DrSupport::Samples);
+  }
+  return out;
+}
+
+std::vector<double> numbersFrom(const json& j, const char* key, const std::string& f) {
+  const json& a = requireArray(j, key, f);
+  std::vector<double> out;
+  for (size_t k = 0; k < a.size(); ++k)
+    out.push_back(toNumber(a[k], f + "[" + std::to_string(k) + "]"));
+  return out;
+}
+
+// The dial (StudyConfig::dial); study_pc: the study's planner_config as read, which each variant's
+// override is merged into (a JSON merge patch, RFC 7386).
+DialSweep dialEntry(const json& j, const fs::path& base, const json& study_pc) {
+  const std::string f = "dial";
+  rejectUnknown(j, {"epsilons", "supports", "runs", "models", "variants"}, f);
+  DialSweep d;
+  d.epsilons = numbersFrom(j, "epsilons", f + ".epsilons");
+  if (j.contains("supports")) d.supports = supportsFrom(j, "supports", f + ".supports");
+  optionalInt(j, "runs", f, d.runs, 1, 100000);
+  if (j.contains("models")) {
+    const json& models = requireArray(j, "models", f + ".models");
+    for (size_t m = 0; m < models.size(); ++m) {
+      const std::string g = f + ".models[" + std::to_string(m) + "]";
+      requireObject(models[m], g);
+      DialModel dm;
+      if (!models[m].contains("label")) throw FieldError(g + ".label", "is missing");
+      dm.label = string(models[m]["label"], g + ".label");
+      if (models[m].contains("runs")) {
+        int runs = 0;
+        optionalInt(models[m], "runs", g, runs, 1, 100000);
+        dm.runs = runs;
+      }
+      dm.model = modelEntry(models[m], base, g, true);
+      d.models.push_back(dm);
+    }
+  }
+  if (j.contains("variants")) {
+    const json& variants = requireArray(j, "variants", f + ".variants");
+    for (size_t v = 0; v < variants.size(); ++v) {
+      const std::string g = f + ".variants[" + std::to_string(v) + "]";
+      requireObject(variants[v], g);
+      rejectUnknown(variants[v], {"label", "planner_config"}, g);
+      DialVariant dv;
+      if (!variants[v].contains("label")) throw FieldError(g + ".label", "is missing");
+      dv.label = string(variants[v]["label"], g + ".label");
+      if (!variants[v].contains("planner_config") || !variants[v]["planner_config"].is_object())
+        throw FieldError(g + ".planner_config", "must be an object (the fields to override)");
+      const json& patch = variants[v]["planner_config"];
+      json merged = study_pc;
+      merged.merge_patch(patch);
+      try {
+        dv.planner_config = plannerConfigFromJson(merged);
+      } catch (const FieldError& e) {
+        throw FieldError(g + ".planner_config." + e.field(), e.what());
+      }
+      dv.planner_config_json = patch.dump();
+      d.variants.push_back(dv);
+    }
+  }
+  return d;
 }
 
 NsSweep nsSweepEntry(const json& j) {
@@ -142,9 +219,14 @@ json modelJson(const ModelReference& m) {
       return nullptr;
     case ModelReference::Kind::File:
       return {{"file", m.path}};
-    case ModelReference::Kind::Store:
-      return {{"store", m.path},
-              {"name", m.name + (m.version ? "@" + std::to_string(*m.version) : std::string())}};
+    case ModelReference::Kind::Store: {
+      std::string name = m.name;
+      if (m.version) {  // appended piece by piece: GCC 12's -Wrestrict misfires (bug 105329)
+        name += '@';
+        name += std::to_string(*m.version);
+      }
+      return {{"store", m.path}, {"name", name}};
+    }
     case ModelReference::Kind::Fixture:
       return {{"fixture", {{"samples", m.fixture_samples}, {"seed", m.fixture_seed}}}};
   }
@@ -171,7 +253,8 @@ StudyConfig studyConfigFromJson(const json& j, const fs::path& base) {
   rejectUnknown(j, {"format",   "name",           "description",       "comment",       "seed",
                     "runs",     "steps",          "nominal_runs",      "scenarios",     "planners",
                     "epsilons", "figure_epsilon", "behaviors",         "epsilon_model", "supports",
-                    "model",    "planner_config", "solver_deadline_s", "mmd",           "ns_sweep"},
+                    "model",    "planner_config", "solver_deadline_s", "mmd",           "ns_sweep",
+                    "dial"},
                 "");
   if (!j.contains("format") || j["format"] != kStudyFormat)
     throw FieldError("format", std::string("must be \"") + kStudyFormat + "\"");
@@ -200,12 +283,7 @@ StudyConfig studyConfigFromJson(const json& j, const fs::path& base) {
       throw FieldError(f, e.what());
     }
   }
-  if (j.contains("epsilons")) {
-    const json& eps = requireArray(j, "epsilons", "epsilons");
-    c.epsilons.clear();
-    for (size_t e = 0; e < eps.size(); ++e)
-      c.epsilons.push_back(toNumber(eps[e], "epsilons[" + std::to_string(e) + "]"));
-  }
+  if (j.contains("epsilons")) c.epsilons = numbersFrom(j, "epsilons", "epsilons");
   if (j.contains("figure_epsilon"))
     c.figure_epsilon = toNumber(j["figure_epsilon"], "figure_epsilon");
   if (j.contains("epsilon_model")) {
@@ -213,20 +291,12 @@ StudyConfig studyConfigFromJson(const json& j, const fs::path& base) {
       throw FieldError("epsilon_model", "must be true or false");
     c.epsilon_model = j["epsilon_model"].get<bool>();
   }
-  if (j.contains("supports")) {
-    const json& sup = requireArray(j, "supports", "supports");
-    c.supports.clear();
-    for (size_t k = 0; k < sup.size(); ++k) {
-      const std::string f = "supports[" + std::to_string(k) + "]";
-      if (!sup[k].is_string() || (sup[k] != "samples" && sup[k] != "reachable"))
-        throw FieldError(f, "must be \"samples\" or \"reachable\"");
-      c.supports.push_back(sup[k] == "reachable" ? DrSupport::Reachable : DrSupport::Samples);
-    }
-  }
+  if (j.contains("supports")) c.supports = supportsFrom(j, "supports", "supports");
   const json& behaviors = requireArray(j, "behaviors", "behaviors");
   for (size_t b = 0; b < behaviors.size(); ++b)
     c.behaviors.push_back(behaviorFrom(behaviors[b], "behaviors[" + std::to_string(b) + "]"));
-  if (j.contains("model") && !j["model"].is_null()) c.model = modelEntry(j["model"], base);
+  if (j.contains("model") && !j["model"].is_null())
+    c.model = modelEntry(j["model"], base, "model");
 
   if (auto it = j.find("planner_config"); it != j.end()) {
     json pc;
@@ -259,6 +329,8 @@ StudyConfig studyConfigFromJson(const json& j, const fs::path& base) {
       c.mmd_planners.push_back(string(mp[m], "mmd.planners[" + std::to_string(m) + "]"));
   }
   if (j.contains("ns_sweep")) c.ns_sweep = nsSweepEntry(j["ns_sweep"]);
+  if (j.contains("dial"))
+    c.dial = dialEntry(j["dial"], base, json::parse(c.planner_config_json));
   c.validate();
   return c;
 }
@@ -304,6 +376,24 @@ json toJson(const StudyConfig& c) {
     j["ns_sweep"] = {{"samples", c.ns_sweep.samples},   {"runs", c.ns_sweep.runs},
                      {"scenario", c.ns_sweep.scenario}, {"behavior", toString(c.ns_sweep.behavior)},
                      {"epsilon", c.ns_sweep.epsilon},   {"fixture_seed", c.ns_sweep.fixture_seed}};
+  if (c.dial.enabled()) {
+    json sup = json::array(), models = json::array(), variants = json::array();
+    for (DrSupport v : c.dial.supports) sup.push_back(toString(v));
+    for (const DialModel& m : c.dial.models) {
+      json e = modelJson(m.model);
+      e["label"] = m.label;
+      if (m.runs) e["runs"] = *m.runs;
+      models.push_back(e);
+    }
+    for (const DialVariant& v : c.dial.variants)
+      variants.push_back(
+          {{"label", v.label}, {"planner_config", json::parse(v.planner_config_json)}});
+    j["dial"] = {{"epsilons", c.dial.epsilons},
+                 {"supports", sup},
+                 {"runs", c.dial.runs},
+                 {"models", models},
+                 {"variants", variants}};
+  }
   return j;
 }
 

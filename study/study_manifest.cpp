@@ -17,13 +17,29 @@ json studyManifest(const StudyConfig& c, const StudyModels& m) {
              {"n_s", m.main->n_s}};
   json ns = json::array();
   for (const auto& [n, sm] : m.by_ns) ns.push_back({{"n_s", n}, {"digest", sm.digest}});
-  return {{"format", kManifestFormat}, {"study", toJson(c)}, {"model", model}, {"ns_models", ns}};
+  json out = {
+      {"format", kManifestFormat}, {"study", toJson(c)}, {"model", model}, {"ns_models", ns}};
+  // Only with a dial model, so that a study without one keeps the manifest it always had.
+  if (!m.by_label.empty()) {
+    json dial = json::array();
+    for (const auto& [label, sm] : m.by_label)
+      dial.push_back({{"label", label}, {"digest", sm.digest}, {"n_s", sm.n_s}});
+    out["dial_models"] = dial;
+  }
+  return out;
 }
 
 json manifestIdentity(const json& manifest) {
   json id = manifest;
   if (id.contains("study") && id["study"].is_object()) {
     id["study"].erase("model");
+    // Dial models are known by their digests (dial_models), not by where they were read from.
+    if (id["study"].contains("dial") && id["study"]["dial"].contains("models"))
+      for (json& m : id["study"]["dial"]["models"]) {
+        m.erase("file");
+        m.erase("store");
+        m.erase("name");
+      }
     id["study"].erase("description");
     if (id["study"].contains("scenarios") && id["study"]["scenarios"].is_array())
       for (json& s : id["study"]["scenarios"]) s.erase("source");

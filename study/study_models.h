@@ -24,6 +24,11 @@ struct StudyModel {
 struct StudyModels {
   std::optional<StudyModel> main;   // none for an NMPC-only study
   std::map<int, StudyModel> by_ns;  // the N_s sweep's fixtures
+  std::map<std::string, StudyModel> by_label;  // the dial's models (DialModel::label)
+
+  // The model a setting plans with (none for NMPC, or when the study has none).
+  const StudyModel* of(const PlannerSetting& p) const;
+  std::optional<int> nsOf(const PlannerSetting& p) const;
 };
 
 // Loads every model the study needs; nothing is written (a missing store is an error, not

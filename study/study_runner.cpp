@@ -4,6 +4,7 @@
 #include <chrono>
 #include <map>
 #include <memory>
+#include <tuple>
 
 #include "core/sim/simulator.h"
 #include "io/atomic_file.h"
@@ -35,8 +36,13 @@ void removeTemporaries(const fs::path& dir) {
 double runCostWeight(const StudyConfig& c, const RunSpec& r) {
   const double obstacles = static_cast<double>(c.scenarios[r.scenario].scenario.obstacles.size());
   switch (r.setting.planner) {
-    case PlannerKind::Drcmpc:
-      return 100.0 * obstacles * obstacles * (1.0 + r.setting.ns.value_or(8) / 8.0);
+    case PlannerKind::Drcmpc: {
+      int ns = r.setting.ns.value_or(8);
+      if (const DialModel* m = c.dial.modelByLabel(r.setting.model);
+          m && m->model.kind == ModelReference::Kind::Fixture)
+        ns = m->model.fixture_samples;
+      return 100.0 * obstacles * obstacles * (1.0 + ns / 8.0);
+    }
     case PlannerKind::Cmpc:
       return 2.0 * obstacles;
     case PlannerKind::Nmpc:
@@ -74,7 +80,7 @@ std::optional<RunRow> StudyRunner::completedRow(const RunSpec& spec) const {
   const fs::path log = runLogPath(out_, spec.key);
   std::error_code ec;
   if (!fs::exists(log, ec)) return std::nullopt;
-  const std::optional<int> ns = models_.main ? std::optional<int>(models_.main->n_s) : std::nullopt;
+  const std::optional<int> ns = models_.nsOf(spec.setting);
   std::vector<json> records;
   try {
     JsonLines lines = readJsonLinesFile(log.string());
@@ -125,23 +131,18 @@ StudyRunResult StudyRunner::run(const RunnerOptions& options) {
 
   const int workers = std::max(
       1, std::min(options.jobs > 0 ? options.jobs : coreCount(), static_cast<int>(todo.size())));
-  const PlannerConfig pc = config_.effectivePlannerConfig();
-  const std::optional<int> main_ns =
-      models_.main ? std::optional<int>(models_.main->n_s) : std::nullopt;
-  // In each worker process (after the fork): one Simulator per model, built on first use and
-  // reused, so that its NLPs are built once.
-  std::map<std::pair<int, DrSupport>, std::unique_ptr<Simulator>> sims;
+  // In each worker process (after the fork): one Simulator per (model, planner configuration,
+  // support), built on first use and reused, so that its NLPs are built once.
+  std::map<std::tuple<int, std::string, std::string, DrSupport>, std::unique_ptr<Simulator>> sims;
   auto simulator = [&](const RunSpec& s) -> Simulator& {
-    auto& sim = sims[{s.setting.ns.value_or(0), s.setting.support}];
+    const PlannerSetting& p = s.setting;
+    auto& sim = sims[{p.ns.value_or(0), p.model, p.variant, p.support}];
     if (!sim) {
-      PlannerConfig config = pc;
-      config.dr_support = s.setting.support;
-      std::shared_ptr<const FittedCkme> model;
-      if (s.setting.ns)
-        model = models_.by_ns.at(*s.setting.ns).fitted;
-      else if (models_.main)
-        model = models_.main->fitted;
-      sim = std::make_unique<Simulator>(config, model);
+      // NMPC plans without a model, but a Simulator is shared by every planner of a setting
+      // group: give it the study's model as before.
+      const StudyModel* m = models_.of(p);
+      if (!m && models_.main) m = &*models_.main;
+      sim = std::make_unique<Simulator>(config_.plannerConfigOf(p), m ? m->fitted : nullptr);
     }
     return *sim;
   };
@@ -162,8 +163,8 @@ StudyRunResult StudyRunner::run(const RunnerOptions& options) {
       const Episode e = simulator(spec).run(s, ego, opt);
       const std::string text = episodeLogText(e);
       // The row comes from the log as written, exactly as a resume would recompute it.
-      const RunRow row =
-          runRowFromLog(spec, config_, main_ns, parseJsonLines(text, spec.key).records);
+      const RunRow row = runRowFromLog(spec, config_, models_.nsOf(spec.setting),
+                                       parseJsonLines(text, spec.key).records);
       writeFileAtomically(runLogPath(out_, spec.key).string(), text);
       writeFileAtomically(runRowPath(out_, spec.key).string(), toJson(row, true).dump() + "\n");
     } catch (const std::exception& ex) {
@@ -187,7 +188,7 @@ StudyRunResult StudyRunner::run(const RunnerOptions& options) {
     }
     if (outcome.failed) {
       // Recorded, not fatal; the next invocation tries the run again.
-      const RunRow row = failedRunRow(spec, config_, main_ns, outcome.error);
+      const RunRow row = failedRunRow(spec, config_, models_.nsOf(spec.setting), outcome.error);
       writeFileAtomically(runRowPath(out_, spec.key).string(), toJson(row, true).dump() + "\n");
     }
     ++result.ran;

@@ -10,16 +10,21 @@ namespace drcmpc {
 
 std::string lineChartSvg(const LineChartSpec& spec, bool standalone) {
   const double left = 70.0, right = 20.0, top = 40.0, plot_w = 520.0, plot_h = 260.0;
-  const double bottom = 50.0 + 18.0 * static_cast<double>(spec.series.size());
+  const double bottom = (spec.caption_x.empty() ? 50.0 : 64.0) + 18.0 * static_cast<double>(spec.series.size());
   svg::Canvas c(left + plot_w + right, top + plot_h + bottom);
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
-  for (const LineSeries& s : spec.series)
+  for (const LineSeries& s : spec.series) {
     for (const auto& [x, y] : s.points) {
       x0 = std::min(x0, x);
       x1 = std::max(x1, x);
       y0 = std::min(y0, y);
       y1 = std::max(y1, y);
     }
+    for (const auto& [lo, hi] : s.spread) {
+      y0 = std::min(y0, lo);
+      y1 = std::max(y1, hi);
+    }
+  }
   if (!std::isfinite(x0)) {  // no points: any axes will do
     x0 = 1.0;
     x1 = 10.0;
@@ -56,19 +61,39 @@ std::string lineChartSvg(const LineChartSpec& spec, bool standalone) {
   c.line(left, top + plot_h, left + plot_w, top + plot_h, {"#444", "none", 1});
   c.text(left + plot_w / 2, top + plot_h + 34, spec.x_label, {12, "middle"});
   c.text(18, top + plot_h / 2, spec.y_label, {12, "middle", "#222", -90});
-  for (size_t s = 0; s < spec.series.size(); ++s) {
-    auto pts = spec.series[s].points;
-    std::sort(pts.begin(), pts.end());
-    std::vector<std::pair<double, double>> px;
-    for (const auto& [a, b] : pts) px.push_back({x(a), y(b)});
+  if (!spec.caption_x.empty())
+    c.text(left + plot_w / 2, top + plot_h + 48, spec.caption_x, {11, "middle", "#555"});
+  const size_t n_series = spec.series.size();
+  for (size_t s = 0; s < n_series; ++s) {
+    const LineSeries& series = spec.series[s];
+    std::vector<size_t> order(series.points.size());
+    for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(),
+              [&](size_t a, size_t b) { return series.points[a] < series.points[b]; });
+    std::vector<std::pair<double, double>> pts;
+    for (size_t k : order) pts.push_back(series.points[k]);
     const std::string& col = svg::palette(s);
+    // Series with bars are drawn a little apart in x, so that their bars do not hide each other.
+    const double shift = n_series > 1 && !series.spread.empty()
+                             ? (static_cast<double>(s) - 0.5 * static_cast<double>(n_series - 1)) * 4.0
+                             : 0.0;
+    std::vector<std::pair<double, double>> px;
+    for (const auto& [a, b] : pts) px.push_back({x(a) + shift, y(b)});
+    if (series.spread.size() == series.points.size())
+      for (size_t k = 0; k < order.size(); ++k) {
+        const auto& [lo, hi] = series.spread[order[k]];
+        const double bx = px[k].first;
+        c.line(bx, y(lo), bx, y(hi), {col, "none", 1.5});
+        c.line(bx - 3, y(lo), bx + 3, y(lo), {col, "none", 1.5});
+        c.line(bx - 3, y(hi), bx + 3, y(hi), {col, "none", 1.5});
+      }
     c.polyline(px, {col, "none", 2});
     for (size_t k = 0; k < px.size(); ++k) {
       c.circle(px[k].first, px[k].second, 3.5, {col, col, 1});
       c.title(spec.series[s].label + ": " + svg::tickLabel(pts[k].first) + " -> " +
               svg::tickLabel(pts[k].second));
     }
-    const double ly = top + plot_h + 56 + 18.0 * static_cast<double>(s);
+    const double ly = top + plot_h + (spec.caption_x.empty() ? 56 : 70) + 18.0 * static_cast<double>(s);
     c.rect(left, ly - 10, 12, 12, {col, col, 1});
     c.text(left + 18, ly, spec.series[s].label, {12});
   }

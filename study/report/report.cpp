@@ -51,6 +51,8 @@ std::string plannerTitle(const PlannerSetting& p) {
   else if (p.epsilon)
     t += formatted(" eps=%g", *p.epsilon);
   if (p.ns) t += formatted(" N_s=%d", *p.ns);
+  if (!p.model.empty()) t += " model " + p.model;
+  if (!p.variant.empty()) t += " " + p.variant;
   return t;
 }
 
@@ -129,7 +131,8 @@ const RunRow* figureRow(const std::vector<RunRow>& rows, const StudyScenario& s,
   return fallback;
 }
 
-std::vector<PlannerSetting> mainSettings(const StudyConfig& c) {
+// Every setting but the N_s sweep's (the per-group table's rows).
+std::vector<PlannerSetting> tableSettings(const StudyConfig& c) {
   std::vector<PlannerSetting> out;
   for (const PlannerSetting& p : c.settings())
     if (!p.ns) out.push_back(p);
@@ -144,10 +147,11 @@ struct Study {
   std::vector<RunSpec> all;
   std::vector<RunRow> rows;
   std::vector<MmdRow> mmd;
-  std::vector<ClaimResult> claims;
+  std::vector<ClaimResult> claims, dial_claims;
   std::optional<json> timing;
-  std::vector<PlannerSetting> settings;  // without the N_s sweep's
+  std::vector<PlannerSetting> settings;  // the main sweep's (box plots, trajectories)
   std::vector<std::string> series;       // their titles, in order
+  std::vector<PlannerSetting> table_settings;  // and the dial's (the per-group table)
 };
 
 Study readStudy(const fs::path& dir) {
@@ -171,8 +175,10 @@ Study readStudy(const fs::path& dir) {
       st.timing = json_read::parseFile((dir / "timing.json").string());
   } catch (const std::exception&) {
   }
-  st.settings = mainSettings(st.config);
+  st.dial_claims = evaluateDialClaims(st.config, st.rows);
+  st.settings = st.config.mainSettings();
   for (const PlannerSetting& p : st.settings) st.series.push_back(plannerTitle(p));
+  st.table_settings = tableSettings(st.config);
   return st;
 }
 
@@ -288,7 +294,7 @@ std::string addNsSweepFigure(const Study& st, std::vector<Figure>& figures) {
   spec.title = "DRCMPC solve time per step against N_s";
   spec.x_label = "N_s (training samples per step)";
   spec.y_label = "solve time per step [ms]";
-  LineSeries med{"median", {}}, p90{"p90", {}};
+  LineSeries med{"median", {}, {}}, p90{"p90", {}, {}};
   for (int n : c.ns_sweep.samples) {
     const PlannerSetting p = PlannerSetting::nsSweep(c.ns_sweep.epsilon, n);
     std::vector<double> v;
@@ -312,6 +318,78 @@ std::string addNsSweepFigure(const Study& st, std::vector<Figure>& figures) {
                  c.ns_sweep.runs),
        lineChartSvg(spec, false), lineChartSvg(spec, true)});
   return "";
+}
+
+// The share of a run's steps that ended in the braking fallback.
+double fallbackShare(const RunRow& r) {
+  const auto it = r.statuses.find("fallback");
+  return r.steps > 0 && it != r.statuses.end() ? static_cast<double>(it->second) / r.steps : 0.0;
+}
+
+// The dial (StudyConfig::dial): per scenario and behaviour, the median over the Monte Carlo runs
+// of the smallest distance and of the fallback share against epsilon, a line per dial line
+// (support, model, planner configuration), bars from the 25th to the 75th percentile.
+void addDialFigures(const Study& st, std::vector<Figure>& figures) {
+  const StudyConfig& c = st.config;
+  const std::vector<DialLine> lines = dialLines(c);
+  if (lines.empty()) return;
+  struct Measure {
+    const char* id;
+    const char* title;
+    const char* y_label;
+    double (*of)(const RunRow&);
+  };
+  const Measure measures[] = {
+      {"distance", "smallest distance", "median smallest distance [m]",
+       [](const RunRow& r) { return r.min_distance_any.value_or(NAN); }},
+      {"fallback", "fallback share", "median share of steps in the braking fallback",
+       fallbackShare}};
+  for (const StudyScenario& s : c.scenarios)
+    for (ObstacleBehavior b : c.behaviors)
+      for (const Measure& m : measures) {
+        LineChartSpec spec;
+        spec.title = formatted("Dial, scenario %s, %s obstacles: %s against epsilon",
+                               s.label.c_str(), toString(b), m.title);
+        spec.x_label = "epsilon (the MMD ball's radius)";
+        spec.y_label = m.y_label;
+        spec.caption_x = "points: median over the runs; bars: 25th to 75th percentile";
+        for (const DialLine& line : lines) {
+          LineSeries series{line.title(), {}, {}};
+          for (double e : c.dial.epsilons) {
+            std::vector<double> v;
+            for (const RunRow& r : st.rows)
+              if (!r.failed && inCell(r, s.scenario.name, toString(b), line.at(e))) {
+                const double x = m.of(r);
+                if (std::isfinite(x)) v.push_back(x);
+              }
+            if (v.empty()) continue;
+            series.points.push_back({e, median(v)});
+            series.spread.push_back({quantile(v, 0.25), quantile(v, 0.75)});
+          }
+          if (!series.points.empty()) spec.series.push_back(series);
+        }
+        if (spec.series.empty()) continue;
+        figures.push_back(
+            {std::string("dial-") + m.id + "-" + s.scenario.name + "-" + toString(b), spec.title,
+             formatted("The robustness dial: DRCMPC's Monte Carlo runs at each epsilon of the "
+                       "dial (%s), one line per support, model and planner configuration; a "
+                       "cell the main sweep also runs shows the main sweep's runs.",
+                       [&] {
+                         std::string e;
+                         for (double x : c.dial.epsilons) e += (e.empty() ? "" : ", ") + formatted("%g", x);
+                         return e;
+                       }()
+                           .c_str()),
+             lineChartSvg(spec, false), lineChartSvg(spec, true)});
+      }
+}
+
+Table dialClaimTable(const Study& st) {
+  Table t{"dial-claims", {"dial line", "epsilon", "claim", "statement", "evidence (measured)", "verdict"}, {}};
+  for (const ClaimResult& r : st.dial_claims)
+    t.rows.push_back({r.line, r.epsilon ? formatted("%g", *r.epsilon) : std::string("all"), r.id,
+                      r.claim, r.evidence, toString(r.verdict)});
+  return t;
 }
 
 Table claimTable(const Study& st) {
@@ -344,7 +422,7 @@ Table groupTable(const Study& st) {
           {}};
   for (const StudyScenario& s : st.config.scenarios)
     for (ObstacleBehavior b : st.config.behaviors)
-      for (const PlannerSetting& p : st.settings) {
+      for (const PlannerSetting& p : st.table_settings) {
         int n = 0, failed = 0, viol = 0, deadline = 0, fallback = 0;
         std::vector<double> d, ms;
         for (const RunRow& r : st.rows) {
@@ -417,11 +495,19 @@ StudyFacts studyFacts(const Study& st) {
   return f;
 }
 
+const char* const kDialClaimsNote =
+    "Per line of the dial (support, model, planner configuration): 3a over the dial's epsilons "
+    "(every (scenario, behaviour) group: Spearman of epsilon and the median smallest distance >= "
+    "0.8, the last median above the first); per epsilon: 1c (the nominal Scenario I run keeps a "
+    "larger distance than NMPC's and CMPC's, without a violation), 6b (no Monte Carlo run in "
+    "Scenario I stays behind the obstacle all episode), V (no violation in any neutral or "
+    "cooperative cell). Criteria: docs/study.md, study/claims.h.";
+
 // Everything the two documents show, in the order they show it.
 struct ReportContent {
   std::string name, description;
   StudyFacts facts;
-  Table claims, mmd, groups;
+  Table claims, dial_claims, mmd, groups;
   std::vector<Figure> figures;
   std::string ns_note;  // empty when the N_s figure is there
 };
@@ -443,6 +529,9 @@ std::string indexHtml(const ReportContent& r) {
   h += "<h2>Claims of the paper</h2>\n<p>Each verdict is computed from this study's data "
        "(claims: docs/problem.md section 8; criteria: docs/study.md, study/claims.h).</p>\n" +
        htmlTable(r.claims);
+  if (!r.dial_claims.rows.empty())
+    h += "<h2>The dial: claims per setting</h2>\n<p>" + html(kDialClaimsNote) + "</p>\n" +
+         htmlTable(r.dial_claims);
   h += "<h2>MMD between obstacle behaviours (tab:divergence)</h2>\n" + htmlTable(r.mmd) + "<p>" +
        html(r.facts.mmd_note) + "</p>\n";
   h += "<h2>Figures</h2>\n";
@@ -462,6 +551,9 @@ std::string reportMarkdown(const ReportContent& r) {
   m += "## Claims of the paper\n\nEach verdict is computed from this study's data (claims: "
        "docs/problem.md section 8; criteria: docs/study.md, study/claims.h).\n\n" +
        mdTable(r.claims);
+  if (!r.dial_claims.rows.empty())
+    m += std::string("\n## The dial: claims per setting\n\n") + kDialClaimsNote + "\n\n" +
+         mdTable(r.dial_claims);
   m += "\n## MMD between obstacle behaviours (tab:divergence)\n\n" + mdTable(r.mmd) + "\n" +
        r.facts.mmd_note + "\n\n## Figures\n\n";
   for (const Figure& f : r.figures) {
@@ -481,6 +573,7 @@ ReportResult writeReport(const fs::path& dir) {
                         st.config.description,
                         studyFacts(st),
                         claimTable(st),
+                        dialClaimTable(st),
                         mmdTableOf(st),
                         groupTable(st),
                         {},
@@ -488,6 +581,7 @@ ReportResult writeReport(const fs::path& dir) {
   addTrajectoryFigures(st, content.figures);
   addMinDistanceFigures(st, content.figures);
   addSolveTimeFigures(st, content.figures);
+  addDialFigures(st, content.figures);
   content.ns_note = addNsSweepFigure(st, content.figures);
 
   const fs::path out = dir / "report";
@@ -505,6 +599,7 @@ ReportResult writeReport(const fs::path& dir) {
   result.rows = static_cast<int>(st.rows.size());
   result.study_runs = static_cast<int>(st.all.size());
   result.claims = st.claims;
+  result.dial_claims = st.dial_claims;
   return result;
 }
 
