@@ -179,12 +179,18 @@ std::vector<double> distances(const std::vector<RunRow>& rows, const std::string
 ClaimResult growsWithEpsilon(const StudyConfig& c, const std::vector<RunRow>& rows,
                              const std::vector<PlannerSetting>& sweep, const char* id) {
   const char* claim = "Monte Carlo: minimum distance grows with epsilon";
+  // Every epsilon's median over the same runs (common random numbers): a cell with more runs
+  // (the main sweep's) contributes its first ones only.
+  const int runs = commonRuns(c, sweep);
+  std::vector<RunRow> common;
+  for (const RunRow& r : rows)
+    if (r.run < runs) common.push_back(r);
   GroupTally t;
   for (const StudyScenario& s : c.scenarios)
     for (ObstacleBehavior b : c.behaviors) {
       std::vector<double> e, m;
       for (const PlannerSetting& p : sweep) {
-        const auto v = distances(rows, s.scenario.name, toString(b), p);
+        const auto v = distances(common, s.scenario.name, toString(b), p);
         if (v.empty()) continue;
         e.push_back(p.epsilon.value_or(NAN));
         m.push_back(median(v));
@@ -496,6 +502,12 @@ ClaimResult safeWhenNotAdversarial(const StudyConfig& c, const std::vector<RunRo
 
 }  // namespace
 
+int commonRuns(const StudyConfig& c, const std::vector<PlannerSetting>& sweep) {
+  int runs = c.runs;
+  for (const PlannerSetting& p : sweep) runs = std::min(runs, c.runsOf(p));
+  return runs;
+}
+
 std::string DialLine::title() const {
   std::string t = toString(support);
   t += model.empty() ? ", study model" : ", model " + model;
@@ -531,7 +543,8 @@ std::vector<ClaimResult> evaluateDialClaims(const StudyConfig& c, const std::vec
     for (const PlannerSetting& p : sweep) {
       std::vector<ClaimResult> at = {
           largestMargin(c, rows, p),
-          getsPast(c, rows, [&](const PlannerSetting& q) { return q == p; }, "6b"),
+          getsPast(
+              c, rows, [&](const PlannerSetting& q) { return q == p; }, "6b"),
           safeWhenNotAdversarial(c, rows, p)};
       for (ClaimResult& r : at) {
         r.line = line.title();

@@ -16,7 +16,9 @@
 //   3a grows with epsilon            in every (scenario, behaviour) group: the Spearman
 //                                    correlation of epsilon and the group's median is >=
 //                                    kRankCorrelation and the median at the largest epsilon
-//                                    exceeds the one at the smallest
+//                                    exceeds the one at the smallest; over the main sweep's
+//                                    and the dial's epsilons (StudyConfig::sweepEpsilons), the
+//                                    medians over the runs every epsilon has (commonRuns)
 //   3b NMPC hovers around the        per scenario, NMPC's median over all behaviours is within
 //      threshold                     kHoverBand of sqrt(d_safe)
 //   3c CMPC slightly above it        per scenario, CMPC's median is above sqrt(d_safe) and NMPC's
@@ -81,6 +83,9 @@ struct DialLine {
   PlannerSetting at(double epsilon) const;
 };
 std::vector<DialLine> dialLines(const StudyConfig& c);
+// The Monte Carlo runs every setting of a sweep has (the smallest runsOf): claim 3a and the dial
+// figure compare epsilons over runs 0 .. commonRuns - 1 only, the same initial states for all.
+int commonRuns(const StudyConfig& c, const std::vector<PlannerSetting>& sweep);
 
 // The claims per dial setting (docs/study.md, "The dial"), each with its line and epsilon:
 //   3a per line      over the dial's epsilons, as claim 3a (every (scenario, behaviour) group)

@@ -47,8 +47,8 @@ std::vector<RunSpec> enumerateRuns(const StudyConfig& c) {
   const std::vector<PlannerSetting> settings = c.settings();
   for (size_t s = 0; s < c.scenarios.size(); ++s)
     for (const PlannerSetting& p : settings) {
+      if (!c.runsIn(p, c.scenarios[s])) continue;
       if (p.ns) {
-        if (c.scenarios[s].label != c.ns_sweep.scenario) continue;
         for (int r = 0; r < c.ns_sweep.runs; ++r) add(s, p, c.ns_sweep.behavior, r);
         continue;
       }

@@ -1,8 +1,8 @@
 #include "study/study_config.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <set>
 
@@ -162,6 +162,13 @@ int StudyConfig::runsOf(const PlannerSetting& p) const {
   return dial.runs;
 }
 
+bool StudyConfig::runsIn(const PlannerSetting& p, const StudyScenario& s) const {
+  if (p.ns) return s.label == ns_sweep.scenario;
+  const DialModel* m = dial.modelByLabel(p.model);
+  return !m || m->scenarios.empty() ||
+         std::find(m->scenarios.begin(), m->scenarios.end(), s.label) != m->scenarios.end();
+}
+
 PlannerConfig StudyConfig::plannerConfigOf(const PlannerSetting& p) const {
   PlannerConfig config = effectivePlannerConfig();
   if (const DialVariant* v = dial.variantByLabel(p.variant))
@@ -191,11 +198,12 @@ const StudyScenario* StudyConfig::scenarioByLabel(const std::string& label) cons
 std::optional<double> StudyConfig::figureEpsilon() const {
   bool dr = false;
   for (PlannerKind p : planners) dr = dr || p == PlannerKind::Drcmpc;
-  if (!dr || epsilons.empty()) return std::nullopt;
+  const std::vector<double>& swept = epsilons.empty() ? dial.epsilons : epsilons;
+  if (!dr || swept.empty()) return std::nullopt;
   if (figure_epsilon) return figure_epsilon;
-  for (double e : epsilons)
+  for (double e : swept)
     if (e == 0.1) return e;
-  return epsilons.front();
+  return swept.front();
 }
 
 void StudyConfig::validateDial() const {
@@ -241,6 +249,10 @@ void StudyConfig::validateDial() const {
         (dm.model.fixture_samples < 1 || dm.model.fixture_samples > 4096))
       fail(f + ".fixture.samples", "must be in [1, 4096]");
     if (dm.runs && (*dm.runs < 1 || *dm.runs > runs)) fail(f + ".runs", "must be in [1, runs]");
+    for (size_t k = 0; k < dm.scenarios.size(); ++k)
+      if (!scenarioByLabel(dm.scenarios[k]))
+        fail(f + ".scenarios[" + std::to_string(k) + "]",
+             "'" + dm.scenarios[k] + "' is not a scenario label");
   }
   labels.clear();
   for (size_t v = 0; v < dial.variants.size(); ++v) {
@@ -281,7 +293,8 @@ void StudyConfig::validate() const {
   std::set<PlannerKind> kinds(planners.begin(), planners.end());
   if (kinds.size() != planners.size()) fail("planners", "lists a planner twice");
   const bool dr = kinds.count(PlannerKind::Drcmpc) > 0;
-  if (dr && epsilons.empty()) fail("epsilons", "drcmpc needs at least one epsilon");
+  if (dr && epsilons.empty() && !dial.enabled() && !epsilon_model)
+    fail("epsilons", "drcmpc needs at least one epsilon (here, in the dial, or \"model\")");
   if (supports.empty()) fail("supports", "needs at least one support");
   for (size_t k = 0; k < supports.size(); ++k)
     for (size_t l = 0; l < k; ++l)
@@ -293,8 +306,9 @@ void StudyConfig::validate() const {
     if (!std::isfinite(epsilons[e]) || epsilons[e] < 0.0) fail(f, "must be a finite number >= 0");
     if (!eps.insert(epsilons[e]).second) fail(f, "is listed twice");
   }
-  if (figure_epsilon && dr && !eps.count(*figure_epsilon))
-    fail("figure_epsilon", "must be one of the epsilons");
+  if (figure_epsilon && dr && !eps.count(*figure_epsilon) &&
+      std::find(dial.epsilons.begin(), dial.epsilons.end(), *figure_epsilon) == dial.epsilons.end())
+    fail("figure_epsilon", "must be one of the epsilons (or of the dial's)");
   if (behaviors.empty()) fail("behaviors", "needs at least one behaviour");
   std::set<ObstacleBehavior> bs(behaviors.begin(), behaviors.end());
   if (bs.size() != behaviors.size()) fail("behaviors", "lists a behaviour twice");

@@ -94,18 +94,19 @@ struct DialModel {
   std::string label;  // file-name safe, part of the setting's name ("ns64")
   ModelReference model;
   std::optional<int> runs;  // Monte Carlo runs per cell with this model; none: the dial's
+  std::vector<std::string> scenarios;  // scenario labels it runs in; empty: every scenario
 };
 struct DialVariant {
-  std::string label;                 // file-name safe ("embedding")
-  std::string planner_config_json;   // the override, as read: merged into the study's
-  PlannerConfig planner_config;      // the study's planner_config with the override applied
+  std::string label;                // file-name safe ("embedding")
+  std::string planner_config_json;  // the override, as read: merged into the study's
+  PlannerConfig planner_config;     // the study's planner_config with the override applied
 };
 struct DialSweep {
   std::vector<double> epsilons;  // empty: no dial
   std::vector<DrSupport> supports = {DrSupport::Samples};
-  int runs = 10;                       // Monte Carlo runs per (scenario, setting, behaviour)
-  std::vector<DialModel> models;       // besides the study's own
-  std::vector<DialVariant> variants;   // besides the study's planner_config as it is
+  int runs = 10;  // Monte Carlo runs per (scenario, setting, behaviour); in a file: the study's
+  std::vector<DialModel> models;      // besides the study's own
+  std::vector<DialVariant> variants;  // besides the study's planner_config as it is
   bool enabled() const { return !epsilons.empty(); }
   const DialModel* modelByLabel(const std::string& label) const;
   const DialVariant* variantByLabel(const std::string& label) const;
@@ -155,6 +156,9 @@ struct StudyConfig {
   // Monte Carlo runs per (scenario, behaviour) of a setting: `runs`, the dial's or its model's,
   // the N_s sweep's.
   int runsOf(const PlannerSetting& p) const;
+  // Whether a setting runs in a scenario (the N_s sweep's in its scenario, a dial model's in its
+  // scenarios, the others everywhere).
+  bool runsIn(const PlannerSetting& p, const StudyScenario& s) const;
   // The planner configuration a setting runs with: effectivePlannerConfig() with its dial
   // variant's override and its support.
   PlannerConfig plannerConfigOf(const PlannerSetting& p) const;
@@ -164,7 +168,7 @@ struct StudyConfig {
   bool hasDeadline() const;
   const StudyScenario* scenarioByLabel(const std::string& label) const;
   // DRCMPC's epsilon in the figures and claims 1-2: figure_epsilon, else 0.1 if swept, else the
-  // first epsilon (none without DRCMPC).
+  // first epsilon (of the dial's when `epsilons` is empty; none without DRCMPC).
   std::optional<double> figureEpsilon() const;
 
   // Throws FieldError naming the field ("epsilons[2]: must be >= 0").

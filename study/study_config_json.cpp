@@ -95,7 +95,7 @@ StudyScenario scenarioEntry(const json& j, const std::string& f, const fs::path&
 ModelReference modelEntry(const json& j, const fs::path& base, const std::string& f,
                           bool dial_entry = false) {
   if (dial_entry)
-    rejectUnknown(j, {"label", "runs", "file", "store", "name", "fixture"}, f);
+    rejectUnknown(j, {"label", "runs", "scenarios", "file", "store", "name", "fixture"}, f);
   else
     rejectUnknown(j, {"file", "store", "name", "fixture"}, f);
   ModelReference m;
@@ -144,13 +144,14 @@ std::vector<double> numbersFrom(const json& j, const char* key, const std::strin
 }
 
 // The dial (StudyConfig::dial); study_pc: the study's planner_config as read, which each variant's
-// override is merged into (a JSON merge patch, RFC 7386).
-DialSweep dialEntry(const json& j, const fs::path& base, const json& study_pc) {
+// override is merged into (a JSON merge patch, RFC 7386); its runs default to the study's.
+DialSweep dialEntry(const json& j, const fs::path& base, const json& study_pc, int study_runs) {
   const std::string f = "dial";
   rejectUnknown(j, {"epsilons", "supports", "runs", "models", "variants"}, f);
   DialSweep d;
   d.epsilons = numbersFrom(j, "epsilons", f + ".epsilons");
   if (j.contains("supports")) d.supports = supportsFrom(j, "supports", f + ".supports");
+  d.runs = study_runs;
   optionalInt(j, "runs", f, d.runs, 1, 100000);
   if (j.contains("models")) {
     const json& models = requireArray(j, "models", f + ".models");
@@ -164,6 +165,11 @@ DialSweep dialEntry(const json& j, const fs::path& base, const json& study_pc) {
         int runs = 0;
         optionalInt(models[m], "runs", g, runs, 1, 100000);
         dm.runs = runs;
+      }
+      if (models[m].contains("scenarios")) {
+        const json& sc = requireArray(models[m], "scenarios", g + ".scenarios");
+        for (size_t k = 0; k < sc.size(); ++k)
+          dm.scenarios.push_back(string(sc[k], g + ".scenarios[" + std::to_string(k) + "]"));
       }
       dm.model = modelEntry(models[m], base, g, true);
       d.models.push_back(dm);
@@ -295,8 +301,7 @@ StudyConfig studyConfigFromJson(const json& j, const fs::path& base) {
   const json& behaviors = requireArray(j, "behaviors", "behaviors");
   for (size_t b = 0; b < behaviors.size(); ++b)
     c.behaviors.push_back(behaviorFrom(behaviors[b], "behaviors[" + std::to_string(b) + "]"));
-  if (j.contains("model") && !j["model"].is_null())
-    c.model = modelEntry(j["model"], base, "model");
+  if (j.contains("model") && !j["model"].is_null()) c.model = modelEntry(j["model"], base, "model");
 
   if (auto it = j.find("planner_config"); it != j.end()) {
     json pc;
@@ -330,7 +335,7 @@ StudyConfig studyConfigFromJson(const json& j, const fs::path& base) {
   }
   if (j.contains("ns_sweep")) c.ns_sweep = nsSweepEntry(j["ns_sweep"]);
   if (j.contains("dial"))
-    c.dial = dialEntry(j["dial"], base, json::parse(c.planner_config_json));
+    c.dial = dialEntry(j["dial"], base, json::parse(c.planner_config_json), c.runs);
   c.validate();
   return c;
 }
@@ -383,6 +388,7 @@ json toJson(const StudyConfig& c) {
       json e = modelJson(m.model);
       e["label"] = m.label;
       if (m.runs) e["runs"] = *m.runs;
+      if (!m.scenarios.empty()) e["scenarios"] = m.scenarios;
       models.push_back(e);
     }
     for (const DialVariant& v : c.dial.variants)

@@ -22,8 +22,8 @@ struct StudyModel {
 };
 
 struct StudyModels {
-  std::optional<StudyModel> main;   // none for an NMPC-only study
-  std::map<int, StudyModel> by_ns;  // the N_s sweep's fixtures
+  std::optional<StudyModel> main;              // none for an NMPC-only study
+  std::map<int, StudyModel> by_ns;             // the N_s sweep's fixtures
   std::map<std::string, StudyModel> by_label;  // the dial's models (DialModel::label)
 
   // The model a setting plans with (none for NMPC, or when the study has none).

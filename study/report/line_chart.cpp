@@ -10,7 +10,8 @@ namespace drcmpc {
 
 std::string lineChartSvg(const LineChartSpec& spec, bool standalone) {
   const double left = 70.0, right = 20.0, top = 40.0, plot_w = 520.0, plot_h = 260.0;
-  const double bottom = (spec.caption_x.empty() ? 50.0 : 64.0) + 18.0 * static_cast<double>(spec.series.size());
+  const double bottom =
+      (spec.caption_x.empty() ? 50.0 : 64.0) + 18.0 * static_cast<double>(spec.series.size());
   svg::Canvas c(left + plot_w + right, top + plot_h + bottom);
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const LineSeries& s : spec.series) {
@@ -74,9 +75,10 @@ std::string lineChartSvg(const LineChartSpec& spec, bool standalone) {
     for (size_t k : order) pts.push_back(series.points[k]);
     const std::string& col = svg::palette(s);
     // Series with bars are drawn a little apart in x, so that their bars do not hide each other.
-    const double shift = n_series > 1 && !series.spread.empty()
-                             ? (static_cast<double>(s) - 0.5 * static_cast<double>(n_series - 1)) * 4.0
-                             : 0.0;
+    const double shift =
+        n_series > 1 && !series.spread.empty()
+            ? (static_cast<double>(s) - 0.5 * static_cast<double>(n_series - 1)) * 4.0
+            : 0.0;
     std::vector<std::pair<double, double>> px;
     for (const auto& [a, b] : pts) px.push_back({x(a) + shift, y(b)});
     if (series.spread.size() == series.points.size())
@@ -93,7 +95,8 @@ std::string lineChartSvg(const LineChartSpec& spec, bool standalone) {
       c.title(spec.series[s].label + ": " + svg::tickLabel(pts[k].first) + " -> " +
               svg::tickLabel(pts[k].second));
     }
-    const double ly = top + plot_h + (spec.caption_x.empty() ? 56 : 70) + 18.0 * static_cast<double>(s);
+    const double ly =
+        top + plot_h + (spec.caption_x.empty() ? 56 : 70) + 18.0 * static_cast<double>(s);
     c.rect(left, ly - 10, 12, 12, {col, col, 1});
     c.text(left + 18, ly, spec.series[s].label, {12});
   }

@@ -149,8 +149,8 @@ struct Study {
   std::vector<MmdRow> mmd;
   std::vector<ClaimResult> claims, dial_claims;
   std::optional<json> timing;
-  std::vector<PlannerSetting> settings;  // the main sweep's (box plots, trajectories)
-  std::vector<std::string> series;       // their titles, in order
+  std::vector<PlannerSetting> settings;        // the main sweep's (box plots, trajectories)
+  std::vector<std::string> series;             // their titles, in order
   std::vector<PlannerSetting> table_settings;  // and the dial's (the per-group table)
 };
 
@@ -339,11 +339,10 @@ void addDialFigures(const Study& st, std::vector<Figure>& figures) {
     const char* y_label;
     double (*of)(const RunRow&);
   };
-  const Measure measures[] = {
-      {"distance", "smallest distance", "median smallest distance [m]",
-       [](const RunRow& r) { return r.min_distance_any.value_or(NAN); }},
-      {"fallback", "fallback share", "median share of steps in the braking fallback",
-       fallbackShare}};
+  const Measure measures[] = {{"distance", "smallest distance", "median smallest distance [m]",
+                               [](const RunRow& r) { return r.min_distance_any.value_or(NAN); }},
+                              {"fallback", "fallback share",
+                               "median share of steps in the braking fallback", fallbackShare}};
   for (const StudyScenario& s : c.scenarios)
     for (ObstacleBehavior b : c.behaviors)
       for (const Measure& m : measures) {
@@ -355,10 +354,14 @@ void addDialFigures(const Study& st, std::vector<Figure>& figures) {
         spec.caption_x = "points: median over the runs; bars: 25th to 75th percentile";
         for (const DialLine& line : lines) {
           LineSeries series{line.title(), {}, {}};
-          for (double e : c.dial.epsilons) {
+          std::vector<PlannerSetting> sweep;
+          for (double e : c.dial.epsilons) sweep.push_back(line.at(e));
+          const int runs = commonRuns(c, sweep);  // the same initial states at every epsilon
+          for (const PlannerSetting& p : sweep) {
+            const double e = *p.epsilon;
             std::vector<double> v;
             for (const RunRow& r : st.rows)
-              if (!r.failed && inCell(r, s.scenario.name, toString(b), line.at(e))) {
+              if (!r.failed && r.run < runs && inCell(r, s.scenario.name, toString(b), p)) {
                 const double x = m.of(r);
                 if (std::isfinite(x)) v.push_back(x);
               }
@@ -372,11 +375,13 @@ void addDialFigures(const Study& st, std::vector<Figure>& figures) {
         figures.push_back(
             {std::string("dial-") + m.id + "-" + s.scenario.name + "-" + toString(b), spec.title,
              formatted("The robustness dial: DRCMPC's Monte Carlo runs at each epsilon of the "
-                       "dial (%s), one line per support, model and planner configuration; a "
-                       "cell the main sweep also runs shows the main sweep's runs.",
+                       "dial (%s), one line per support, model and planner configuration, each "
+                       "epsilon over the same runs (the line's first runs where the main sweep "
+                       "runs more).",
                        [&] {
                          std::string e;
-                         for (double x : c.dial.epsilons) e += (e.empty() ? "" : ", ") + formatted("%g", x);
+                         for (double x : c.dial.epsilons)
+                           e += (e.empty() ? "" : ", ") + formatted("%g", x);
                          return e;
                        }()
                            .c_str()),
@@ -385,7 +390,9 @@ void addDialFigures(const Study& st, std::vector<Figure>& figures) {
 }
 
 Table dialClaimTable(const Study& st) {
-  Table t{"dial-claims", {"dial line", "epsilon", "claim", "statement", "evidence (measured)", "verdict"}, {}};
+  Table t{"dial-claims",
+          {"dial line", "epsilon", "claim", "statement", "evidence (measured)", "verdict"},
+          {}};
   for (const ClaimResult& r : st.dial_claims)
     t.rows.push_back({r.line, r.epsilon ? formatted("%g", *r.epsilon) : std::string("all"), r.id,
                       r.claim, r.evidence, toString(r.verdict)});

@@ -9,8 +9,9 @@
 #      files untouched, runs only the others) and the merge still equals the unsharded study.
 # The cluster is stopped and every file removed on exit, pass or fail. Nothing is skipped: no
 # Slurm, or a cluster that does not come up, is a failure.
-# Takes about 2.5 minutes on two busy cores (137-152 s measured): the smoke study's 42 runs three
-# times (unsharded, sharded, requeued).
+# Took about 2.5 minutes on two busy cores (137-152 s measured) when the smoke study had 42 runs;
+# it has 82 since its dial (about twice as long): the smoke study three times (unsharded,
+# sharded, requeued).
 # Usage: slurm_test.sh DRCMPC_BINARY SOURCE_DIR
 set -euo pipefail
 
@@ -85,7 +86,7 @@ step "the unsharded smoke study (the reference)"
 build/bin/drcmpc study --config "${CONFIG}" --out "${work}/reference" --model "${MODEL}" \
   --jobs 2 >"${work}/reference.log" 2>&1 || fail "the unsharded study: $(tail -n 5 "${work}/reference.log")"
 total_runs="$(($(wc -l <"${work}/reference/summary.csv") - 1))"
-((total_runs == 42)) || fail "the smoke study has ${total_runs} runs, expected 42"
+((total_runs == 82)) || fail "the smoke study has ${total_runs} runs, expected 82"
 
 # summary.csv without the measured solve times (every other column is a function of the seed).
 deterministic_csv() {
@@ -154,7 +155,7 @@ eval "${submit_array}"
 jid="${jid%%;*}"
 task="${jid}_1"
 shard_dir="${OUT}/shard-1"
-shard_runs=$(((total_runs + shards - 1) / shards)) # shard 1 of 4 holds ceil(42/4) runs
+shard_runs=$(((total_runs + shards - 1) / shards)) # shard 1 of 4 holds ceil(82/4) runs
 count_logs() { find "${shard_dir}/runs" -name '*.jsonl' 2>/dev/null | wc -l; }
 deadline=$((SECONDS + patience))
 until (($(count_logs) >= 2)); do

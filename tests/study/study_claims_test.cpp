@@ -291,5 +291,128 @@ TEST(Claims, ComputationClaimsReadTheSolveTimes) {
   EXPECT_EQ(claim(evaluateClaims(c, rows, {}), "5c").verdict, Verdict::DoesNotHold);
 }
 
+// The dial's claims per setting (evaluateDialClaims), on a study with a main cell at epsilon 0.5
+// (6 runs) and a dial of 0, 0.2, 0.5 with 3 runs per cell.
+StudyConfig dialStudy() {
+  StudyConfig c = twoScenarios();
+  c.runs = 6;
+  c.epsilons = {0.5};
+  c.dial.epsilons = {0.0, 0.2, 0.5};
+  c.dial.runs = 3;
+  c.behaviors = {ObstacleBehavior::Neutral, ObstacleBehavior::Cooperative,
+                 ObstacleBehavior::Adversarial};
+  return c;
+}
+
+PlannerSetting dialAt(double e) { return PlannerSetting::dial(e, DrSupport::Samples, "", ""); }
+
+const ClaimResult& dialClaim(const std::vector<ClaimResult>& all, const std::string& id,
+                             std::optional<double> epsilon) {
+  for (const ClaimResult& c : all)
+    if (c.id == id && c.epsilon == epsilon && c.line == "samples, study model") return c;
+  throw std::runtime_error("no dial claim " + id);
+}
+
+TEST(DialClaims, GrowsWithEpsilonComparesTheSameRunsAtEveryEpsilon) {
+  const StudyConfig c = dialStudy();
+  ASSERT_EQ(dialLines(c).size(), 1u);
+  EXPECT_EQ(commonRuns(c, {dialAt(0.0), dialAt(0.2), dialAt(0.5)}), 3);
+  auto rowsWith = [&](double at0, double at02, double at05, double extra) {
+    std::vector<RunRow> rows;
+    for (int r = 0; r < 3; ++r) {
+      rows.push_back(row("scenario1", dialAt(0.0), r, at0 + 0.01 * r));
+      rows.push_back(row("scenario1", dialAt(0.2), r, at02 + 0.01 * r));
+      rows.push_back(row("scenario1", dialAt(0.5), r, at05 + 0.01 * r));
+    }
+    // The main cell's runs 3-5, which the dial's other epsilons do not have.
+    for (int r = 3; r < 6; ++r) rows.push_back(row("scenario1", dialAt(0.5), r, extra));
+    return rows;
+  };
+  // Over runs 0-2 the medians grow (1.0, 1.1, 1.2); all six runs at 0.5 would give 0.65.
+  const auto grows = evaluateDialClaims(c, rowsWith(1.0, 1.1, 1.2, 0.1));
+  EXPECT_EQ(dialClaim(grows, "3a", std::nullopt).verdict, Verdict::Holds)
+      << dialClaim(grows, "3a", std::nullopt).evidence;
+  // The main claim 3a runs over the same sweep, with the same common runs.
+  EXPECT_EQ(claim(evaluateClaims(c, rowsWith(1.0, 1.1, 1.2, 0.1), {}), "3a").verdict,
+            Verdict::Holds);
+  const auto falls = evaluateDialClaims(c, rowsWith(1.2, 1.1, 1.0, 5.0));
+  EXPECT_EQ(dialClaim(falls, "3a", std::nullopt).verdict, Verdict::DoesNotHold);
+  const auto flat_then_down = evaluateDialClaims(c, rowsWith(1.0, 1.2, 1.1, 5.0));  // rho 0.5
+  EXPECT_EQ(dialClaim(flat_then_down, "3a", std::nullopt).verdict, Verdict::DoesNotHold);
+}
+
+TEST(DialClaims, GetsPastAndViolationsAreJudgedAtEachEpsilon) {
+  const StudyConfig c = dialStudy();
+  auto run = [](const PlannerSetting& p, int id, double ego_speed, const char* behavior,
+                double distance) {
+    RunRow r = row("scenario1", p, id, distance);
+    r.behavior = behavior;
+    r.obstacle_paths.assign(1, {});
+    for (int k = 0; k <= 20; ++k) {
+      r.ego_path.emplace_back(ego_speed * k, 0.5);
+      r.obstacle_paths[0].emplace_back(10.0 + k, 0.5);
+    }
+    return r;
+  };
+  std::vector<RunRow> rows;
+  for (int r = 0; r < 3; ++r) {
+    rows.push_back(run(dialAt(0.0), r, 2.0, "neutral", 0.9));
+    rows.push_back(run(dialAt(0.0), r, 2.0, "adversarial", r == 0 ? 0.5 : 0.9));
+    rows.push_back(run(dialAt(0.2), r, 2.0, "cooperative", r == 1 ? 0.6 : 0.9));
+    rows.push_back(run(dialAt(0.5), r, r == 2 ? 1.0 : 2.0, "neutral", 1.2));
+  }
+  const auto v = evaluateDialClaims(c, rows);
+  // 6b: at 0.5 one run keeps behind the obstacle; at 0 and 0.2 every run gets past.
+  EXPECT_EQ(dialClaim(v, "6b", 0.0).verdict, Verdict::Holds);
+  EXPECT_EQ(dialClaim(v, "6b", 0.2).verdict, Verdict::Holds);
+  EXPECT_EQ(dialClaim(v, "6b", 0.5).verdict, Verdict::DoesNotHold)
+      << dialClaim(v, "6b", 0.5).evidence;
+  // V: a violation with a cooperative obstacle at 0.2 counts; an adversarial one at 0 does not.
+  EXPECT_EQ(dialClaim(v, "V", 0.0).verdict, Verdict::Holds) << dialClaim(v, "V", 0.0).evidence;
+  EXPECT_EQ(dialClaim(v, "V", 0.2).verdict, Verdict::DoesNotHold);
+  EXPECT_NE(dialClaim(v, "V", 0.2).evidence.find("I/cooperative: 1 of 3"), std::string::npos)
+      << dialClaim(v, "V", 0.2).evidence;
+  EXPECT_EQ(dialClaim(v, "V", 0.5).verdict, Verdict::Holds);
+}
+
+TEST(DialClaims, LargestMarginIsJudgedOnEachEpsilonsNominalRun) {
+  const StudyConfig c = dialStudy();
+  std::vector<RunRow> rows = {row("scenario1", kNmpc, kNominalRun, 0.6),
+                              row("scenario1", kCmpc, kNominalRun, 0.8),
+                              row("scenario1", dialAt(0.0), kNominalRun, 0.75),
+                              row("scenario1", dialAt(0.2), kNominalRun, 1.0)};
+  const auto v = evaluateDialClaims(c, rows);
+  EXPECT_EQ(dialClaim(v, "1c", 0.0).verdict, Verdict::DoesNotHold);  // below CMPC's 0.8
+  EXPECT_EQ(dialClaim(v, "1c", 0.2).verdict, Verdict::Holds) << dialClaim(v, "1c", 0.2).evidence;
+  EXPECT_EQ(dialClaim(v, "1c", 0.5).verdict, Verdict::NotEvaluated);  // no nominal run
+  rows.push_back(row("scenario1", dialAt(0.5), kNominalRun, 0.5));    // a violation
+  EXPECT_EQ(dialClaim(evaluateDialClaims(c, rows), "1c", 0.5).verdict, Verdict::DoesNotHold);
+}
+
+// A line per (model, planner configuration, support); a model's runs are not another's.
+TEST(DialClaims, EachLineIsJudgedOnItsOwnRuns) {
+  StudyConfig c = dialStudy();
+  c.dial.models = {DialModel{"ns64", {}, std::nullopt, {}}};
+  c.dial.models[0].model.kind = ModelReference::Kind::Fixture;
+  const std::vector<DialLine> lines = dialLines(c);
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[1].title(), "samples, model ns64");
+  std::vector<RunRow> rows;
+  for (int r = 0; r < 3; ++r)
+    for (double e : {0.0, 0.2, 0.5}) {
+      rows.push_back(row("scenario1", dialAt(e), r, 1.0 + e));       // grows
+      rows.push_back(row("scenario1", lines[1].at(e), r, 1.0 - e));  // falls
+    }
+  const auto v = evaluateDialClaims(c, rows);
+  int judged = 0;
+  for (const ClaimResult& r : v)
+    if (r.id == "3a") {
+      ++judged;
+      EXPECT_EQ(r.verdict, r.line == "samples, study model" ? Verdict::Holds : Verdict::DoesNotHold)
+          << r.line << ": " << r.evidence;
+    }
+  EXPECT_EQ(judged, 2);
+}
+
 }  // namespace
 }  // namespace drcmpc

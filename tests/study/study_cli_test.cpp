@@ -277,7 +277,7 @@ TEST_F(StudyCli, MalformedConfigurationIsRefusedAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-// The smoke study of CI, end to end: every figure and the claims table in the report.
+// The smoke study of CI, end to end: every figure, the claims table and the dial's in the report.
 TEST(StudySmoke, SmokeStudyAndReportHaveEveryFigureAndTheClaims) {
   const fs::path dir = scratch("smoke");
   const Result r = run({"study", "--config", kSource + "/config/studies/smoke.json", "--out",
@@ -297,6 +297,32 @@ TEST(StudySmoke, SmokeStudyAndReportHaveEveryFigureAndTheClaims) {
     EXPECT_EQ(svg.rfind("<?xml", 0), 0u) << id;
     EXPECT_NE(svg.find("</svg>"), std::string::npos) << id;
   }
+  // The dial: a figure per scenario, behaviour and measure, with a line per dial line (the ns16
+  // model's in Scenario I only).
+  for (const std::string scenario : {"scenario1", "scenario2"})
+    for (const char* behavior : {"neutral", "cooperative", "adversarial"})
+      for (const char* measure : {"distance", "fallback"}) {
+        const std::string id = std::string("dial-") + measure + "-" + scenario + "-" + behavior;
+        EXPECT_NE(html.find("<figure id=\"" + id + "\">\n<svg"), std::string::npos) << id;
+        const std::string svg = readFile(dir / "report" / (id + ".svg"));
+        for (const char* line : {"samples, study model", "samples, study model, alpha0.2"})
+          EXPECT_NE(svg.find(line), std::string::npos) << id << ": " << line;
+        EXPECT_EQ(svg.find("model ns16") != std::string::npos, scenario == "scenario1") << id;
+      }
+  // The dial's claims: 3a per line, 1c, 6b and V at each of its two epsilons, each judged.
+  const size_t dial = html.find("<table id=\"dial-claims\">");
+  ASSERT_NE(dial, std::string::npos);
+  EXPECT_NE(md.find("## The dial: claims per setting"), std::string::npos);
+  int dial_rows = 0;
+  for (size_t at = html.find("<tr><td>samples, ", dial); at != std::string::npos;
+       at = html.find("<tr><td>samples, ", at + 1))
+    ++dial_rows;
+  EXPECT_EQ(dial_rows, 4 * (1 + 3 * 2));
+  EXPECT_EQ(html.find("<td class=\"na\">", dial), std::string::npos)
+      << "a dial claim of the smoke study was not evaluated";
+  for (const char* line :
+       {"dial samples, study model: 3a ", "dial samples, model ns16, alpha0.2: "})
+    EXPECT_NE(rep.out.find(line), std::string::npos) << line << "\n" << rep.out;
   // No N_s sweep in the smoke study: the report says where that is measured instead.
   EXPECT_NE(html.find("id=\"solvetime-ns-note\""), std::string::npos);
   EXPECT_NE(html.find("docs/benchmarks.md"), std::string::npos);
@@ -315,7 +341,10 @@ TEST(StudySmoke, SmokeStudyAndReportHaveEveryFigureAndTheClaims) {
   EXPECT_NE(md.find("## Claims"), std::string::npos);
   const json summary = json_read::parseFile((dir / "summary.json").string());
   EXPECT_TRUE(summary["complete"].get<bool>());
-  EXPECT_EQ(summary["rows"].size(), 42u);  // 2 x 3 settings x (3 behaviours x 2 runs + nominal)
+  // 2 x 3 settings x (3 behaviours x 2 runs + nominal), and the dial's cells that the main
+  // sweep does not run: 3 of the study's model x 2 scenarios and 4 of ns16 in Scenario I, each
+  // 3 behaviours x 1 run + nominal.
+  EXPECT_EQ(summary["rows"].size(), 42u + 40u);
   fs::remove_all(dir);
 }
 

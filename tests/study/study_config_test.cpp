@@ -1,8 +1,10 @@
 // Study configuration files, run enumeration, seeds and shards, rows and manifests.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "io/json_read.h"
@@ -26,7 +28,10 @@ TEST(StudyConfig, PaperStudyIsTheSpecsMonteCarlo) {
   ASSERT_EQ(c.scenarios.size(), 2u);
   EXPECT_EQ(c.runs, 25);
   EXPECT_EQ(c.steps, 80);
-  EXPECT_EQ(c.epsilons, (std::vector<double>{0.05, 0.1, 0.2, 0.4, 0.8}));
+  // The epsilon sweep is the dial's (no main sweep besides the calibrated radius).
+  EXPECT_TRUE(c.epsilons.empty());
+  EXPECT_EQ(c.dial.epsilons, (std::vector<double>{0, 0.05, 0.1, 0.2, 0.4, 1.0}));
+  EXPECT_EQ(c.figureEpsilon(), 0.1);
   EXPECT_EQ(c.model.kind, ModelReference::Kind::Store);
   EXPECT_EQ(c.model.name, "default");
   EXPECT_EQ(fs::path(c.model.path).filename(), "models");
@@ -42,16 +47,22 @@ TEST(StudyConfig, PaperStudyIsTheSpecsMonteCarlo) {
   std::vector<std::string> names;
   for (const PlannerSetting& p : c.settings())
     if (!p.ns) names.push_back(p.name());
-  // DRCMPC on both supports, each at every epsilon and at the calibrated radius; the samples'
-  // settings keep their names.
-  EXPECT_EQ(names, (std::vector<std::string>{
-                       "nmpc", "cmpc", "drcmpc-e0.05", "drcmpc-e0.1", "drcmpc-e0.2", "drcmpc-e0.4",
-                       "drcmpc-e0.8", "drcmpc-emodel", "drcmpc-reach-e0.05", "drcmpc-reach-e0.1",
-                       "drcmpc-reach-e0.2", "drcmpc-reach-e0.4", "drcmpc-reach-e0.8",
-                       "drcmpc-reach-emodel"}));
-  // 2 scenarios x 14 settings x 3 behaviours x 25 runs, a nominal run per (scenario, setting),
-  // and the N_s sweep's 4 x 3 runs.
-  EXPECT_EQ(enumerateRuns(c).size(), 2100u + 28u + 12u);
+  // DRCMPC at the calibrated radius on both supports, then the dial: each support at each of
+  // its epsilons with the study's model, then with the N_s = 64 fixture; the samples' settings
+  // keep their names.
+  std::vector<std::string> expected = {"nmpc", "cmpc", "drcmpc-emodel", "drcmpc-reach-emodel"};
+  for (const char* model : {"", "-mns64"})
+    for (const char* support : {"", "-reach"})
+      for (const char* e : {"0", "0.05", "0.1", "0.2", "0.4", "1"})
+        expected.push_back(std::string("drcmpc") + support + "-e" + e + model);
+  EXPECT_EQ(names, expected);
+  // 2 scenarios x 4 settings x (3 behaviours x 25 runs + a nominal run), the N_s sweep's 4 x 3
+  // runs, the study model's dial 2 scenarios x 12 settings x (3 x 6 + 1), the N_s = 64 dial in
+  // Scenario I only: 12 settings x (3 x 4 + 1).
+  EXPECT_EQ(enumerateRuns(c).size(), 608u + 12u + 456u + 156u);
+  EXPECT_EQ(c.runsOf(PlannerSetting::calibrated(DrSupport::Reachable)), 25);
+  EXPECT_EQ(c.runsOf(PlannerSetting::dial(0.4, DrSupport::Reachable, "", "")), 6);
+  EXPECT_EQ(c.runsOf(PlannerSetting::dial(0.4, DrSupport::Samples, "ns64", "")), 4);
 }
 
 TEST(StudyConfig, SeedsAreCommonAcrossPlannersAndBehavioursAndDifferAcrossRuns) {
@@ -173,6 +184,81 @@ TEST(StudyConfig, MalformedConfigurationsNameTheField) {
        "ns_sweep.samples[1]"},
       {[](json& j) { j["solver_deadline_s"] = 0; }, "solver_deadline_s"},
       {[](json& j) {
+         j["dial"] = {{"epsilons", {0, 0.1}}, {"runs", 3}};
+       },
+       "dial.runs"},
+      {[](json& j) {
+         j["dial"] = {{"epsilons", {0, 0.2, 0.1}}};
+       },
+       "dial.epsilons[2]"},
+      {[](json& j) {
+         j["dial"] = {{"epsilons", {0, -0.1}}};
+       },
+       "dial.epsilons[1]"},
+      {[](json& j) {
+         j["dial"] = {{"epsilons", {0.1}}};
+       },
+       "dial.epsilons"},
+      {[](json& j) {
+         j["dial"] = {{"epsilons", {0, 0.1}}, {"supports", {"grid"}}};
+       },
+       "dial.supports[0]"},
+      {[](json& j) {
+         j["dial"] = {{"epsilons", {0, 0.1}}, {"span", 2}};
+       },
+       "dial.span"},
+      {[](json& j) {
+         j["dial"] = {{"epsilons", {0, 0.1}},
+                      {"models", {{{"label", "n-64"}, {"fixture", {{"samples", 64}}}}}}};
+       },
+       "dial.models[0].label"},
+      {[](json& j) {
+         j["dial"] = {{"epsilons", {0, 0.1}},
+                      {"models", {{{"label", "ns64"}, {"fixture", {{"samples", 0}}}}}}};
+       },
+       "dial.models[0].fixture.samples"},
+      {[](json& j) {
+         j["dial"] = {{"epsilons", {0, 0.1}}, {"models", {{{"label", "ns64"}}}}};
+       },
+       "dial.models[0]"},
+      {[](json& j) {
+         j["dial"] = {{"epsilons", {0, 0.1}},
+                      {"models",
+                       {{{"label", "ns64"}, {"fixture", json::object()}, {"scenarios", {"III"}}}}}};
+       },
+       "dial.models[0].scenarios[0]"},
+      {[](json& j) {
+         j["dial"] = {{"epsilons", {0, 0.1}},
+                      {"models", {{{"label", "ns64"}, {"fixture", json::object()}, {"runs", 5}}}}};
+       },
+       "dial.models[0].runs"},
+      {[](json& j) {
+         j["dial"] = {{"epsilons", {0, 0.1}},
+                      {"variants", {{{"label", "x"}, {"planner_config", {{"alpha", "high"}}}}}}};
+       },
+       "dial.variants[0].planner_config.alpha"},
+      {[](json& j) {
+         j["dial"] = {{"epsilons", {0, 0.1}},
+                      {"variants", {{{"label", "x"}, {"planner_config", {{"no_such", 1}}}}}}};
+       },
+       "dial.variants[0].planner_config.no_such"},
+      {[](json& j) {
+         j["dial"] = {{"epsilons", {0, 0.1}}, {"variants", {{{"label", "x"}}}}};
+       },
+       "dial.variants[0].planner_config"},
+      {[](json& j) {
+         // "ns16" as a variant's label would name a setting like the N_s sweep's.
+         j["ns_sweep"] = {{"samples", {16}}, {"scenario", "I"}, {"epsilon", 0.1}};
+         j["dial"] = {{"epsilons", {0, 0.1}},
+                      {"variants", {{{"label", "ns16"}, {"planner_config", json::object()}}}}};
+       },
+       "dial"},
+      {[](json& j) {
+         j["planners"] = {"nmpc", "cmpc"};
+         j["dial"] = {{"epsilons", {0, 0.1}}};
+       },
+       "dial"},
+      {[](json& j) {
          j["planner_config"] = {{"horizon", 0}};
        },
        "planner_config.horizon"},
@@ -197,6 +283,58 @@ TEST(StudyConfig, InlineFormReadsBackAsTheSameStudy) {
   EXPECT_EQ(enumerateRuns(back).size(), enumerateRuns(c).size());
 }
 
+// The dial: its cells cross models, planner configurations, supports and epsilons; a cell the
+// main sweep runs is not run twice (and keeps the main sweep's runs); a dial-only cell has the
+// dial's runs (or its model's), in its model's scenarios; a variant is the study's planner
+// configuration with the override merged in.
+TEST(StudyConfig, DialCrossesItsLinesAndReusesTheMainSweepsCells) {
+  json j = smokeJson();
+  j["planner_config"] = {{"v_ref", 12.0}};
+  j["dial"] = {
+      {"epsilons", {0, 0.1, 0.5}},
+      {"supports", {"samples", "reachable"}},
+      {"runs", 1},
+      {"models", {{{"label", "ns16"}, {"fixture", {{"samples", 16}}}, {"scenarios", {"I"}}}}},
+      {"variants", {{{"label", "a2"}, {"planner_config", {{"alpha", 0.2}}}}}}};
+  const StudyConfig c = studyConfigFromJson(j, kStudies);
+  // 2 models x 2 configurations x 2 supports x 3 epsilons, one of them the main sweep's.
+  EXPECT_EQ(c.dialSettings().size(), 24u);
+  const std::vector<PlannerSetting> all = c.settings();
+  EXPECT_EQ(all.size(), 3u + 23u);
+  const PlannerSetting main_cell = PlannerSetting::drcmpc(0.1);
+  EXPECT_EQ(std::count(all.begin(), all.end(), main_cell), 1);
+  EXPECT_EQ(PlannerSetting::dial(0.1, DrSupport::Samples, "", ""), main_cell);
+  EXPECT_EQ(c.runsOf(main_cell), 2);
+  EXPECT_EQ(c.runsOf(PlannerSetting::dial(0.5, DrSupport::Samples, "", "")), 1);
+  EXPECT_EQ(PlannerSetting::dial(0.5, DrSupport::Reachable, "ns16", "a2").name(),
+            "drcmpc-reach-e0.5-mns16-a2");
+  // The planner configuration of a variant: the override on top of the study's.
+  const PlannerConfig plain = c.plannerConfigOf(main_cell);
+  const PlannerConfig varied =
+      c.plannerConfigOf(PlannerSetting::dial(0.5, DrSupport::Reachable, "", "a2"));
+  EXPECT_EQ(plain.v_ref, 12.0);
+  EXPECT_EQ(varied.v_ref, 12.0);
+  EXPECT_EQ(varied.alpha, 0.2);
+  EXPECT_NE(plain.alpha, 0.2);
+  EXPECT_EQ(varied.dr_support, DrSupport::Reachable);
+  // Runs: the ns16 model's only in Scenario I; every key unique; the main cell's runs once.
+  std::map<std::string, int> per_setting;
+  for (const RunSpec& r : enumerateRuns(c)) {
+    ++per_setting[r.setting.name()];
+    if (r.setting.model == "ns16") {
+      EXPECT_EQ(c.scenarios[r.scenario].label, "I") << r.key;
+    }
+  }
+  EXPECT_EQ(per_setting["drcmpc-e0.1"], 2 * (3 * 2 + 1));
+  EXPECT_EQ(per_setting["drcmpc-e0.5"], 2 * (3 * 1 + 1));
+  EXPECT_EQ(per_setting["drcmpc-reach-e0-mns16-a2"], 3 * 1 + 1);
+  // The configuration reads back as itself (the manifest's form).
+  const StudyConfig back = studyConfigFromJson(toJson(c), "/nowhere");
+  EXPECT_EQ(toJson(back), toJson(c));
+  EXPECT_EQ(back.plannerConfigOf(PlannerSetting::dial(0, DrSupport::Samples, "", "a2")).alpha, 0.2);
+  EXPECT_EQ(enumerateRuns(back).size(), enumerateRuns(c).size());
+}
+
 TEST(StudyManifest, IdentityIgnoresWhereTheModelCameFromButNotTheStudy) {
   StudyConfig c = loadStudyConfig(kStudies + "/smoke.json");
   StudyModels m;
@@ -215,6 +353,19 @@ TEST(StudyManifest, IdentityIgnoresWhereTheModelCameFromButNotTheStudy) {
             "model.digest");
   // The manifest alone describes the study.
   EXPECT_EQ(enumerateRuns(configFromManifest(a)).size(), enumerateRuns(c).size());
+
+  // A dial model is known by its digest, not by where it was read from.
+  c.dial.models = {DialModel{"trained", {}, 1, {}}};
+  c.dial.models[0].model.kind = ModelReference::Kind::Store;
+  c.dial.models[0].model.path = "/store/a";
+  c.dial.models[0].model.name = "ns64";
+  m.by_label["trained"] = StudyModel{nullptr, "ns64", 1, "00000000000000aa", 64};
+  const json d = studyManifest(c, m);
+  c.dial.models[0].model.path = "/store/b";
+  EXPECT_EQ(firstDifference(manifestIdentity(d), manifestIdentity(studyManifest(c, m))), "");
+  m.by_label["trained"].digest = "00000000000000bb";
+  EXPECT_EQ(firstDifference(manifestIdentity(d), manifestIdentity(studyManifest(c, m))),
+            "dial_models[0].digest");
 }
 
 TEST(RunRow, JsonRoundTripKeepsEveryField) {
