@@ -31,11 +31,11 @@ int reportCommand(int argc, char** argv) {
   }
   for (const std::string& line : order) {
     std::printf("dial %s:", line.c_str());
-    for (const char* id : {"3a", "1c", "6b", "V"}) {
+    for (const char* id : {"3a", "S", "1c", "6b", "V"}) {
       const auto [held, judged] = by_line[line][id];
       std::printf(" %s %d/%d", id, held, judged);
     }
-    std::printf(" (holding/judged; 3a over the line, the others per epsilon)\n");
+    std::printf(" (holding/judged; 3a and S over the line, the others per epsilon)\n");
   }
   return 0;
 }

@@ -500,6 +500,31 @@ ClaimResult safeWhenNotAdversarial(const StudyConfig& c, const std::vector<RunRo
                  "runs with a violation: " + t.evidence());
 }
 
+// Whether a dial line reaches past saturation: its largest epsilon exceeds the median (over its
+// Monte Carlo runs) of the saturation radius its responses report.
+ClaimResult pastSaturation(const std::vector<RunRow>& rows,
+                           const std::vector<PlannerSetting>& sweep) {
+  const char* claim = "The dial reaches past saturation";
+  std::vector<double> saturation, to_distributions;
+  for (const RunRow& r : rows) {
+    if (!monteCarlo(r) || std::find(sweep.begin(), sweep.end(), r.setting) == sweep.end()) continue;
+    if (r.saturation_radius_median) saturation.push_back(*r.saturation_radius_median);
+    if (r.distance_to_distributions_median)
+      to_distributions.push_back(*r.distance_to_distributions_median);
+  }
+  if (saturation.empty() || sweep.empty())
+    return notEvaluated("S", claim, "the responses of the line's runs report no saturation_radius");
+  const double largest = sweep.back().epsilon.value_or(NAN), m = median(saturation);
+  std::string ev = formatted(
+      "largest epsilon %g; saturation radius reported: median %.3f over %zu runs (run medians "
+      "%.3f to %.3f)",
+      largest, m, saturation.size(), *std::min_element(saturation.begin(), saturation.end()),
+      *std::max_element(saturation.begin(), saturation.end()));
+  if (!to_distributions.empty())
+    ev += formatted("; distance to the distributions: median %.3f", median(to_distributions));
+  return result("S", claim, largest > m, ev);
+}
+
 }  // namespace
 
 int commonRuns(const StudyConfig& c, const std::vector<PlannerSetting>& sweep) {
@@ -537,9 +562,10 @@ std::vector<ClaimResult> evaluateDialClaims(const StudyConfig& c, const std::vec
   for (const DialLine& line : dialLines(c)) {
     std::vector<PlannerSetting> sweep;
     for (double e : c.dial.epsilons) sweep.push_back(line.at(e));
-    ClaimResult grows = growsWithEpsilon(c, rows, sweep, "3a");
-    grows.line = line.title();
-    out.push_back(grows);
+    for (ClaimResult r : {growsWithEpsilon(c, rows, sweep, "3a"), pastSaturation(rows, sweep)}) {
+      r.line = line.title();
+      out.push_back(std::move(r));
+    }
     for (const PlannerSetting& p : sweep) {
       std::vector<ClaimResult> at = {
           largestMargin(c, rows, p),

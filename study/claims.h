@@ -89,6 +89,9 @@ int commonRuns(const StudyConfig& c, const std::vector<PlannerSetting>& sweep);
 
 // The claims per dial setting (docs/study.md, "The dial"), each with its line and epsilon:
 //   3a per line      over the dial's epsilons, as claim 3a (every (scenario, behaviour) group)
+//   S  per line      the largest epsilon exceeds the median over the line's Monte Carlo runs of
+//                    the saturation radius the responses report (RunRow::saturation_radius_median;
+//                    not evaluated when they report none)
 //   1c per epsilon   the setting's nominal Scenario I run: no violation, a larger minimum distance
 //                    than NMPC's and CMPC's nominal runs
 //   6b per epsilon   no Monte Carlo run of the setting in Scenario I stays behind the obstacle

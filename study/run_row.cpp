@@ -6,6 +6,7 @@
 
 #include "io/episode_log.h"
 #include "io/json_read.h"
+#include "study/stats.h"
 
 namespace drcmpc {
 namespace {
@@ -84,7 +85,38 @@ std::vector<Eigen::Vector2d> pathFrom(const json& j, const std::string& f) {
   return out;
 }
 
+void collectNumbers(const json& j, std::vector<double>& out) {
+  if (j.is_number()) {
+    out.push_back(j.get<double>());
+  } else if (j.is_array()) {
+    for (const json& v : j) collectNumbers(v, out);
+  }
+}
+
+void collectReported(const json& j, const std::string& key, std::vector<double>& out) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (it.key() == key)
+        collectNumbers(*it, out);
+      else
+        collectReported(*it, key, out);
+  } else if (j.is_array()) {
+    for (const json& v : j) collectReported(v, key, out);
+  }
+}
+
+std::optional<double> medianOf(std::vector<double> v) {
+  if (v.empty()) return std::nullopt;
+  return median(std::move(v));
+}
+
 }  // namespace
+
+std::vector<double> reportedValues(const json& response, const std::string& key) {
+  std::vector<double> out;
+  collectReported(response, key, out);
+  return out;
+}
 
 RunRow runRowFromLog(const RunSpec& spec, const StudyConfig& c, std::optional<int> model_ns,
                      const std::vector<json>& records) {
@@ -132,14 +164,19 @@ RunRow runRowFromLog(const RunSpec& spec, const StudyConfig& c, std::optional<in
   r.solve_ms_max = number(ms, "max", "log.summary.solve_ms");
   r.iterations_median = number(summary, "iterations_median", "log.summary");
 
+  std::vector<double> saturation, to_distributions;
   for (const json& rec : records) {
     if (rec.value("record", "") != "step") continue;
     const json& resp = rec.at("response");
+    collectReported(resp, "saturation_radius", saturation);
+    collectReported(resp, "distance_to_distributions", to_distributions);
     r.solve_ms_steps.push_back(number(resp, "solve_ms", "log.step.response"));
     r.iterations_steps.push_back(static_cast<int>(
         integer(resp.at("iterations"), "log.step.response.iterations", 0, 100000000)));
     if (resp.value("solver_status", "") == "time_limit") ++r.deadline_steps;
   }
+  r.saturation_radius_median = medianOf(std::move(saturation));
+  r.distance_to_distributions_median = medianOf(std::move(to_distributions));
   return r;
 }
 
@@ -188,7 +225,9 @@ json toJson(const RunRow& r, bool detail) {
              {{"median", r.solve_ms_median}, {"p90", r.solve_ms_p90}, {"max", r.solve_ms_max}}},
             {"iterations_median", r.iterations_median},
             {"statuses", r.statuses},
-            {"deadline_steps", r.deadline_steps}};
+            {"deadline_steps", r.deadline_steps},
+            {"saturation_radius_median", optionalJson(r.saturation_radius_median)},
+            {"distance_to_distributions_median", optionalJson(r.distance_to_distributions_median)}};
   if (detail) {
     json paths = json::array();
     for (const auto& p : r.obstacle_paths) paths.push_back(pathJson(p));
@@ -252,6 +291,8 @@ RunRow runRowFromJson(const json& j, const RunSpec& spec) {
     r.statuses[it.key()] = static_cast<int>(integer(*it, "row.statuses." + it.key(), 0, 100000000));
   r.deadline_steps =
       static_cast<int>(integer(j.at("deadline_steps"), "row.deadline_steps", 0, 100000000));
+  r.saturation_radius_median = optionalFrom(j, "saturation_radius_median", f);
+  r.distance_to_distributions_median = optionalFrom(j, "distance_to_distributions_median", f);
   if (auto d = j.find("detail"); d != j.end()) {
     for (const json& v : d->at("solve_ms_steps"))
       r.solve_ms_steps.push_back(toNumber(v, "row.detail.solve_ms_steps"));

@@ -11,6 +11,12 @@
 //                      ego starts to move out of its lane (claim 1 compares it between planners)
 //   deadline_steps     steps whose last solver attempt ended at the solver's deadline: their
 //                      outcome depends on the machine's speed, not only on the seed
+//   saturation_radius_median, distance_to_distributions_median
+//                      the medians over the run's steps and obstacles of what DRCMPC's responses
+//                      report under these names (the smallest epsilon past which the worst case
+//                      is the largest support loss; the distance from the CKME embedding to the
+//                      nearest distribution), wherever in the response they are; none when the
+//                      responses do not report them (NMPC, CMPC, a planner without the fields)
 // Detail fields (rows/ only, not in summary.*): per-step solve times and iterations for the
 // report's box plots, and the agents' paths for the MMD table.
 #include <Eigen/Dense>
@@ -55,6 +61,7 @@ struct RunRow {
   double iterations_median = 0.0;
   std::map<std::string, int> statuses;
   int deadline_steps = 0;
+  std::optional<double> saturation_radius_median, distance_to_distributions_median;
 
   std::vector<double> solve_ms_steps;
   std::vector<int> iterations_steps;
@@ -69,6 +76,10 @@ struct RunRow {
 // model CMPC/DRCMPC used. Throws FieldError when the log lacks a record or field it needs.
 RunRow runRowFromLog(const RunSpec& spec, const StudyConfig& c, std::optional<int> model_ns,
                      const std::vector<nlohmann::json>& records);
+// Every number a response reports under `key`, at any depth (a number, or an array of numbers,
+// as the value of an object member named key), in the order the JSON's members iterate.
+std::vector<double> reportedValues(const nlohmann::json& response, const std::string& key);
+
 // A run that threw: recorded, not fatal.
 RunRow failedRunRow(const RunSpec& spec, const StudyConfig& c, std::optional<int> model_ns,
                     const std::string& error);

@@ -505,7 +505,9 @@ StudyFacts studyFacts(const Study& st) {
 const char* const kDialClaimsNote =
     "Per line of the dial (support, model, planner configuration): 3a over the dial's epsilons "
     "(every (scenario, behaviour) group: Spearman of epsilon and the median smallest distance >= "
-    "0.8, the last median above the first); per epsilon: 1c (the nominal Scenario I run keeps a "
+    "0.8, the last median above the first); S (the largest epsilon is past the median saturation "
+    "radius the planner reported in the line's runs); per epsilon: 1c (the nominal Scenario I run "
+    "keeps a "
     "larger distance than NMPC's and CMPC's, without a violation), 6b (no Monte Carlo run in "
     "Scenario I stays behind the obstacle all episode), V (no violation in any neutral or "
     "cooperative cell). Criteria: docs/study.md, study/claims.h.";

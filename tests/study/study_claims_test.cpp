@@ -414,5 +414,22 @@ TEST(DialClaims, EachLineIsJudgedOnItsOwnRuns) {
   EXPECT_EQ(judged, 2);
 }
 
+// S: the dial's largest epsilon against the saturation radius the responses reported.
+TEST(DialClaims, PastSaturationComparesTheLargestEpsilonWithTheReportedRadius) {
+  const StudyConfig c = dialStudy();
+  std::vector<RunRow> rows;
+  for (int r = 0; r < 3; ++r)
+    for (double e : {0.0, 0.2, 0.5}) rows.push_back(row("scenario1", dialAt(e), r, 1.0));
+  EXPECT_EQ(dialClaim(evaluateDialClaims(c, rows), "S", std::nullopt).verdict,
+            Verdict::NotEvaluated);
+  for (RunRow& r : rows) r.saturation_radius_median = 0.3 + 0.01 * r.run;
+  const ClaimResult past = dialClaim(evaluateDialClaims(c, rows), "S", std::nullopt);
+  EXPECT_EQ(past.verdict, Verdict::Holds) << past.evidence;
+  EXPECT_NE(past.evidence.find("median 0.310"), std::string::npos) << past.evidence;
+  for (RunRow& r : rows) r.saturation_radius_median = 0.6;
+  EXPECT_EQ(dialClaim(evaluateDialClaims(c, rows), "S", std::nullopt).verdict,
+            Verdict::DoesNotHold);
+}
+
 }  // namespace
 }  // namespace drcmpc

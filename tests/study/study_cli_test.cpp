@@ -309,19 +309,24 @@ TEST(StudySmoke, SmokeStudyAndReportHaveEveryFigureAndTheClaims) {
           EXPECT_NE(svg.find(line), std::string::npos) << id << ": " << line;
         EXPECT_EQ(svg.find("model ns16") != std::string::npos, scenario == "scenario1") << id;
       }
-  // The dial's claims: 3a per line, 1c, 6b and V at each of its two epsilons, each judged.
+  // The dial's claims: 3a and S per line, 1c, 6b and V at each of its two epsilons, each judged
+  // but S (judged only when the planner's responses report a saturation radius).
   const size_t dial = html.find("<table id=\"dial-claims\">");
   ASSERT_NE(dial, std::string::npos);
   EXPECT_NE(md.find("## The dial: claims per setting"), std::string::npos);
+  const std::string table = html.substr(dial, html.find("</table>", dial) - dial);
   int dial_rows = 0;
-  for (size_t at = html.find("<tr><td>samples, ", dial); at != std::string::npos;
-       at = html.find("<tr><td>samples, ", at + 1))
+  for (size_t at = table.find("<tr><td>samples, "); at != std::string::npos;
+       at = table.find("<tr><td>samples, ", at + 1)) {
     ++dial_rows;
-  EXPECT_EQ(dial_rows, 4 * (1 + 3 * 2));
-  EXPECT_EQ(html.find("<td class=\"na\">", dial), std::string::npos)
-      << "a dial claim of the smoke study was not evaluated";
+    const std::string tr = table.substr(at, table.find("</tr>", at) - at);
+    if (tr.find("class=\"na\"") != std::string::npos) {
+      EXPECT_NE(tr.find("<td>S</td>"), std::string::npos) << "not evaluated: " << tr;
+    }
+  }
+  EXPECT_EQ(dial_rows, 4 * (2 + 3 * 2));
   for (const char* line :
-       {"dial samples, study model: 3a ", "dial samples, model ns16, alpha0.2: "})
+       {"dial samples, study model: 3a ", "dial samples, model ns16, alpha0.2: 3a "})
     EXPECT_NE(rep.out.find(line), std::string::npos) << line << "\n" << rep.out;
   // No N_s sweep in the smoke study: the report says where that is measured instead.
   EXPECT_NE(html.find("id=\"solvetime-ns-note\""), std::string::npos);

@@ -368,6 +368,23 @@ TEST(StudyManifest, IdentityIgnoresWhereTheModelCameFromButNotTheStudy) {
             "dial_models[0].digest");
 }
 
+// The dial's range as the responses report it: every number under the name, at any depth.
+TEST(RunRow, ReportedValuesAreFoundWhereverTheResponseHasThem) {
+  const json response = {
+      {"status", "solved"},
+      {"saturation_radius", 0.9},
+      {"obstacles",
+       {{{"id", "obstacle-1"},
+         {"saturation_radius", {0.1, 0.2}},
+         {"distance_to_distributions", 0.05}},
+        {{"id", "obstacle-2"}, {"dr", {{"saturation_radius", {{0.3}, {0.4}}}}}}}}};
+  std::vector<double> saturation = reportedValues(response, "saturation_radius");
+  std::sort(saturation.begin(), saturation.end());
+  EXPECT_EQ(saturation, (std::vector<double>{0.1, 0.2, 0.3, 0.4, 0.9}));
+  EXPECT_EQ(reportedValues(response, "distance_to_distributions"), (std::vector<double>{0.05}));
+  EXPECT_TRUE(reportedValues(response, "radius_added").empty());
+}
+
 TEST(RunRow, JsonRoundTripKeepsEveryField) {
   RunSpec spec;
   spec.key = "scenario2.drcmpc-reach-e0.1.adversarial.r004";
@@ -396,6 +413,8 @@ TEST(RunRow, JsonRoundTripKeepsEveryField) {
   r.iterations_median = 61;
   r.statuses = {{"solved", 1}, {"fallback", 1}};
   r.deadline_steps = 1;
+  r.saturation_radius_median = 0.42;
+  r.distance_to_distributions_median = 0.07;
   r.solve_ms_steps = {40.5, 1001.0};
   r.iterations_steps = {61, 500};
   r.ego_path = {{0, 0.5}, {1, 0.5}, {2, 0.6}};
