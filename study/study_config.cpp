@@ -231,19 +231,18 @@ void StudyConfig::validateDial() const {
         fail("dial.supports[" + std::to_string(k) + "]", "is listed twice");
   // Labels become part of file names: letters, digits, '.', '_' only (no '-': it separates the
   // parts of a setting's name).
-  auto label_ok = [](const std::string& l) {
-    if (l.empty() || l.size() > 40) return false;
-    for (char ch : l)
-      if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '.') return false;
-    return true;
-  };
   std::set<std::string> labels;
+  auto check_label = [&](const std::string& f, const std::string& l) {
+    bool ok = !l.empty() && l.size() <= 40;
+    for (char ch : l)
+      ok = ok && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '.');
+    if (!ok) fail(f + ".label", "must be 1-40 letters, digits, '_' or '.', got '" + l + "'");
+    if (!labels.insert(l).second) fail(f + ".label", "'" + l + "' is not unique");
+  };
   for (size_t m = 0; m < dial.models.size(); ++m) {
     const std::string f = "dial.models[" + std::to_string(m) + "]";
     const DialModel& dm = dial.models[m];
-    if (!label_ok(dm.label))
-      fail(f + ".label", "must be 1-40 letters, digits, '_' or '.', got '" + dm.label + "'");
-    if (!labels.insert(dm.label).second) fail(f + ".label", "'" + dm.label + "' is not unique");
+    check_label(f, dm.label);
     if (dm.model.kind == ModelReference::Kind::None) fail(f, "needs a model");
     if (dm.model.kind == ModelReference::Kind::Fixture &&
         (dm.model.fixture_samples < 1 || dm.model.fixture_samples > 4096))
@@ -258,9 +257,7 @@ void StudyConfig::validateDial() const {
   for (size_t v = 0; v < dial.variants.size(); ++v) {
     const std::string f = "dial.variants[" + std::to_string(v) + "]";
     const DialVariant& dv = dial.variants[v];
-    if (!label_ok(dv.label))
-      fail(f + ".label", "must be 1-40 letters, digits, '_' or '.', got '" + dv.label + "'");
-    if (!labels.insert(dv.label).second) fail(f + ".label", "'" + dv.label + "' is not unique");
+    check_label(f, dv.label);
     std::string err;
     if (!offlineConfig(dv.planner_config, 0.0).solver.isValid(&err))
       fail(f + ".planner_config.solver", err);

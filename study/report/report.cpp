@@ -131,11 +131,13 @@ const RunRow* figureRow(const std::vector<RunRow>& rows, const StudyScenario& s,
   return fallback;
 }
 
-// Every setting but the N_s sweep's (the per-group table's rows).
-std::vector<PlannerSetting> tableSettings(const StudyConfig& c) {
+// Every setting but the N_s sweep's (the per-group table's rows); with `plain`, only those with
+// the study's model and planner configuration (the box plots' and trajectories' series: the main
+// sweep and the dial's cells of the study's own model).
+std::vector<PlannerSetting> settingsOf(const StudyConfig& c, bool plain) {
   std::vector<PlannerSetting> out;
   for (const PlannerSetting& p : c.settings())
-    if (!p.ns) out.push_back(p);
+    if (!p.ns && (!plain || (p.model.empty() && p.variant.empty()))) out.push_back(p);
   return out;
 }
 
@@ -176,9 +178,9 @@ Study readStudy(const fs::path& dir) {
   } catch (const std::exception&) {
   }
   st.dial_claims = evaluateDialClaims(st.config, st.rows);
-  st.settings = st.config.mainSettings();
+  st.settings = settingsOf(st.config, true);
   for (const PlannerSetting& p : st.settings) st.series.push_back(plannerTitle(p));
-  st.table_settings = tableSettings(st.config);
+  st.table_settings = settingsOf(st.config, false);
   return st;
 }
 

@@ -9,9 +9,9 @@
 #      files untouched, runs only the others) and the merge still equals the unsharded study.
 # The cluster is stopped and every file removed on exit, pass or fail. Nothing is skipped: no
 # Slurm, or a cluster that does not come up, is a failure.
-# Took about 2.5 minutes on two busy cores (137-152 s measured) when the smoke study had 42 runs;
-# it has 82 since its dial (about twice as long): the smoke study three times (unsharded,
-# sharded, requeued).
+# Takes about 2-2.5 minutes on two busy cores (137-152 s measured with the smoke study's former
+# 42 runs, 127 s with its 82 since the dial, load average 8-10): the smoke study three times
+# (unsharded, sharded, requeued).
 # Usage: slurm_test.sh DRCMPC_BINARY SOURCE_DIR
 set -euo pipefail
 
