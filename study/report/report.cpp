@@ -349,8 +349,8 @@ void addDialFigures(const Study& st, std::vector<Figure>& figures) {
     for (ObstacleBehavior b : c.behaviors)
       for (const Measure& m : measures) {
         LineChartSpec spec;
-        spec.title = formatted("Dial, scenario %s, %s obstacles: %s against epsilon",
-                               s.label.c_str(), toString(b), m.title);
+        spec.title =
+            formatted("Dial: %s, scenario %s, %s obstacles", m.title, s.label.c_str(), toString(b));
         spec.x_label = "epsilon (the MMD ball's radius)";
         spec.y_label = m.y_label;
         spec.caption_x = "points: median over the runs; bars: 25th to 75th percentile";
