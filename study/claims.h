@@ -16,7 +16,9 @@
 //   3a grows with epsilon            in every (scenario, behaviour) group: the Spearman
 //                                    correlation of epsilon and the group's median is >=
 //                                    kRankCorrelation and the median at the largest epsilon
-//                                    exceeds the one at the smallest
+//                                    exceeds the one at the smallest; over the main sweep's
+//                                    and the dial's epsilons (StudyConfig::sweepEpsilons), the
+//                                    medians over the runs every epsilon has (commonRuns)
 //   3b NMPC hovers around the        per scenario, NMPC's median over all behaviours is within
 //      threshold                     kHoverBand of sqrt(d_safe)
 //   3c CMPC slightly above it        per scenario, CMPC's median is above sqrt(d_safe) and NMPC's
@@ -37,6 +39,7 @@
 //                                    the obstacle at some step (none stays behind it throughout)
 // Claims 1-3 and 6 are judged once per DR support when a study runs more than the samples'. Runs
 // are picked by their planner setting (RunRow::setting compared with ==), never by its name.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -61,9 +64,39 @@ struct ClaimResult {
   std::string claim;  // the words of docs/problem.md section 8
   std::string evidence;
   Verdict verdict = Verdict::NotEvaluated;
+  // The dial's claims only: the line (DialLine::title) and the epsilon they are judged at (none:
+  // over the whole line).
+  std::string line;
+  std::optional<double> epsilon;
 };
 
 std::vector<ClaimResult> evaluateClaims(const StudyConfig& c, const std::vector<RunRow>& rows,
                                         const std::vector<MmdRow>& mmd);
+
+// A line of the dial: DRCMPC with one model, planner configuration and support, across the
+// dial's epsilons (StudyConfig::dial).
+struct DialLine {
+  std::string model;    // "" : the study's model
+  std::string variant;  // "" : the study's planner configuration
+  DrSupport support = DrSupport::Samples;
+  std::string title() const;  // "samples, study model", "reachable, model ns64, embedding"
+  PlannerSetting at(double epsilon) const;
+};
+std::vector<DialLine> dialLines(const StudyConfig& c);
+// The Monte Carlo runs every setting of a sweep has (the smallest runsOf): claim 3a and the dial
+// figure compare epsilons over runs 0 .. commonRuns - 1 only, the same initial states for all.
+int commonRuns(const StudyConfig& c, const std::vector<PlannerSetting>& sweep);
+
+// The claims per dial setting (docs/study.md, "The dial"), each with its line and epsilon:
+//   3a per line      over the dial's epsilons, as claim 3a (every (scenario, behaviour) group)
+//   S  per line      the largest epsilon exceeds the median over the line's Monte Carlo runs of
+//                    the saturation radius the responses report (RunRow::saturation_radius_median;
+//                    not evaluated when they report none)
+//   1c per epsilon   the setting's nominal Scenario I run: no violation, a larger minimum distance
+//                    than NMPC's and CMPC's nominal runs
+//   6b per epsilon   no Monte Carlo run of the setting in Scenario I stays behind the obstacle
+//   V  per epsilon   no violation in any neutral or cooperative (scenario, behaviour) cell
+// A cell the main sweep also runs is judged on the main sweep's runs (they are that cell's).
+std::vector<ClaimResult> evaluateDialClaims(const StudyConfig& c, const std::vector<RunRow>& rows);
 
 }  // namespace drcmpc
