@@ -1,12 +1,19 @@
 #pragma once
 // Small checked readers for the JSON files of io/ (scenarios, episode logs, training and study
 // configurations): each names the field it fails on. `field` is the full dotted path.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -94,7 +101,22 @@ inline void optionalBool(const json& j, const char* key, const std::string& pref
 // The parse_error id of a number too large for a double (nlohmann::json's out_of_range id).
 constexpr int kNumberOverflow = 406;
 
-inline json parseStrict(std::string_view text) {
+// Bounds on what one parse may build, checked as it goes: a 1 MB text of "[]," is 349,000
+// arrays (tens of megabytes) before any field could be checked.
+struct SizeLimits {
+  std::size_t max_values = static_cast<std::size_t>(-1);      // every value, containers included
+  std::size_t max_containers = static_cast<std::size_t>(-1);  // arrays and objects
+};
+
+// Thrown by parseStrict past a SizeLimits bound; what() says which.
+class SizeExceeded : public std::runtime_error {
+ public:
+  SizeExceeded(const std::string& what, bool containers_)
+      : std::runtime_error(what), containers(containers_) {}
+  bool containers;  // the bound on arrays and objects (else on values)
+};
+
+inline json parseStrict(std::string_view text, const SizeLimits& limits = {}) {
   struct Level {
     bool is_object = false;
     std::set<std::string> keys;
@@ -122,10 +144,19 @@ inline json parseStrict(std::string_view text) {
   auto element_done = [&levels] {
     if (!levels.empty() && !levels.back().is_object) ++levels.back().index;
   };
+  std::size_t values = 0, containers = 0;
+  auto count = [&](bool container) {
+    if (++values > limits.max_values)
+      throw SizeExceeded("more than " + std::to_string(limits.max_values) + " JSON values", false);
+    if (container && ++containers > limits.max_containers)
+      throw SizeExceeded(
+          "more than " + std::to_string(limits.max_containers) + " JSON arrays and objects", true);
+  };
   const json::parser_callback_t check = [&](int, json::parse_event_t event, json& value) {
     switch (event) {
       case json::parse_event_t::object_start:
       case json::parse_event_t::array_start:
+        count(true);
         levels.push_back(Level{event == json::parse_event_t::object_start, {}, {}, 0});
         break;
       case json::parse_event_t::key: {
@@ -141,6 +172,7 @@ inline json parseStrict(std::string_view text) {
         element_done();
         break;
       case json::parse_event_t::value:
+        count(false);
         element_done();
         break;
     }
@@ -163,14 +195,47 @@ inline std::string syntaxError(const json::parse_error& e) {
   return what;
 }
 
+// Why path cannot be read as a regular file ("" when it can), without ever blocking: a FIFO
+// (or a device) named as a file would block an open() until a writer appears, so it is opened
+// with O_NONBLOCK and then refused by fstat unless it is a regular file. On success the text is
+// in *text.
+inline std::string readRegularFile(const std::string& path, std::string* text) {
+  if (path.find('\0') != std::string::npos) return "contains a NUL byte";
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) return std::string("cannot be opened (") + std::strerror(errno) + ")";
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    return "is not a regular file";
+  }
+  if (!text) {
+    ::close(fd);
+    return "";
+  }
+  std::string out;
+  char chunk[65536];
+  for (;;) {
+    const ssize_t n = ::read(fd, chunk, sizeof chunk);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      ::close(fd);
+      return std::string("cannot be read (") + std::strerror(errno) + ")";
+    }
+    if (n == 0) break;
+    out.append(chunk, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  *text = std::move(out);
+  return "";
+}
+
 // Parses a whole file; errors name the file (and line/column for syntax errors).
 inline json parseFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw FieldError("file", "cannot open '" + path + "'");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  std::string text;
+  if (const std::string why = readRegularFile(path, &text); !why.empty())
+    throw FieldError("file", "'" + path + "' " + why);
   try {
-    return parseStrict(ss.str());
+    return parseStrict(text);
   } catch (const json::parse_error& e) {
     throw FieldError("file", "'" + path + "' is not valid JSON: " + syntaxError(e));
   }

@@ -8,6 +8,8 @@
 #include <poll.h>
 #include <sys/socket.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstring>
 
 namespace drcmpc::service {
@@ -27,18 +29,15 @@ void addressOf(const sockaddr_storage& addr, std::string& ip, int& port) {
   ip = text;
 }
 
-// One request that has arrived whole: reads come from its bytes (then end of stream), writes go
-// to the socket within the write timeout.
+// One request that has arrived whole: reads come from its bytes (then end of stream), writes
+// are collected into the response, which the gate sends (ConnectionGate::respond): a client
+// that does not read holds no request thread.
 class ArrivedStream : public httplib::Stream {
  public:
-  ArrivedStream(const ArrivedConnection& c, int write_timeout_ms)
-      : c_(c), write_timeout_ms_(write_timeout_ms) {}
+  explicit ArrivedStream(const ArrivedConnection& c) : c_(c) {}
 
   bool is_readable() const override { return offset_ < c_.request.size(); }
-  bool is_writable() const override {
-    pollfd p{c_.fd, POLLOUT, 0};
-    return ::poll(&p, 1, write_timeout_ms_) > 0 && (p.revents & POLLOUT);
-  }
+  bool is_writable() const override { return true; }
   ssize_t read(char* ptr, size_t size) override {
     const std::size_t n = std::min(size, c_.request.size() - offset_);
     std::memcpy(ptr, c_.request.data() + offset_, n);
@@ -53,8 +52,8 @@ class ArrivedStream : public httplib::Stream {
       continue_dropped_ = true;
       return static_cast<ssize_t>(size);
     }
-    if (!is_writable()) return -1;
-    return ::send(c_.fd, ptr, size, MSG_NOSIGNAL);
+    response_.append(ptr, size);
+    return static_cast<ssize_t>(size);
   }
   void get_remote_ip_and_port(std::string& ip, int& port) const override {
     sockaddr_storage addr{};
@@ -70,12 +69,25 @@ class ArrivedStream : public httplib::Stream {
   }
   socket_t socket() const override { return c_.fd; }
 
+  std::string& response() { return response_; }
+  // The response's own headers say "Connection: close" (a refusal after which the rest of the
+  // bytes cannot be trusted to be a next request).
+  bool responseCloses() const {
+    std::string head = response_.substr(0, response_.find("\r\n\r\n") + 2);
+    std::transform(head.begin(), head.end(), head.begin(),
+                   [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+    return head.find("\r\nconnection: close\r\n") != std::string::npos;
+  }
+
  private:
   const ArrivedConnection& c_;
-  int write_timeout_ms_;
+  std::string response_;
   std::size_t offset_ = 0;
   bool continue_dropped_ = false;
 };
+
+// A request body at least this large (a rejected 1 MB body, say) leaves memory worth trimming.
+constexpr std::size_t kLargeRequest = 64u << 10;
 
 }  // namespace
 
@@ -101,22 +113,29 @@ bool GatedServer::process_and_close_socket(socket_t sock) {
 }
 
 void GatedServer::serve(ArrivedConnection c) {
-  ArrivedStream stream(c, static_cast<int>(write_timeout_sec_ * 1000 + write_timeout_usec_ / 1000));
-  const bool last = draining_ || static_cast<std::size_t>(c.served + 1) >= keep_alive_max_count_;
+  ArrivedStream stream(c);
+  // Not closed when draining: a request that arrives from now on gets 503 shutting_down from
+  // the gate, which a client can tell from a dropped connection.
+  const bool last = static_cast<std::size_t>(c.served + 1) >= keep_alive_max_count_;
   bool client_closes = false;
   const bool ok = process_request(stream, last, client_closes, nullptr);
-  if (!ok || last || client_closes)
-    gate_->close(c);
-  else
-    gate_->resume(std::move(c));
+  const bool close_after = !ok || last || client_closes || stream.responseCloses();
+  if (c.request.size() >= kLargeRequest) gate_->noteLargeRelease();
+  std::string response = std::move(stream.response());
+  if (response.empty()) return gate_->close(c);
+  gate_->respond(std::move(c), std::move(response), close_after);
 }
 
 void GatedServer::widenBacklog(int connections) { ::listen(svr_sock_, connections); }
 
 void GatedServer::drain() {
   if (draining_.exchange(true)) return;
-  gate_->stop();                    // no new requests; waiting connections closed
+  gate_->stopAccepting();           // new requests: 503 shutting_down
   connection_threads_->shutdown();  // requests that arrived are answered
+  gate_->stop();                    // their responses sent; every connection closed
 }
+
+int GatedServer::openConnections() const { return gate_->openConnections(); }
+int GatedServer::connectionsSending() const { return gate_->connectionsSending(); }
 
 }  // namespace drcmpc::service

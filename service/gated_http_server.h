@@ -29,6 +29,10 @@ class GatedServer : public httplib::Server {
   // other connection.
   void drain();
 
+  // For /metrics: open connections, and those whose response waits for the client to read it.
+  int openConnections() const;
+  int connectionsSending() const;
+
  private:
   // httplib calls this, on its accept thread's task queue, for each accepted connection.
   bool process_and_close_socket(socket_t sock) override;

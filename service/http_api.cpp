@@ -29,7 +29,6 @@ using nlohmann::json;
 using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
 
 constexpr std::size_t kMaxLogPage = 1000;
-constexpr std::size_t kMaxLogPageBytes = 8u << 20;
 
 // Bodies go out uncompressed (the pre-routing handler below drops Accept-Encoding). httplib
 // compresses a body for any client that accepts it, and browsers always accept Brotli, which
@@ -108,6 +107,10 @@ HttpLimits limitsOf(const HttpConfig& h) {
   l.max_connections_per_peer = h.max_connections_per_peer;
   l.max_header_bytes = h.max_header_bytes;
   l.body_limit_bytes = h.body_limit_bytes;
+  l.replace_at_peer_cap = h.at_peer_cap == "replace_oldest_waiting";
+  l.send_timeout_ms = h.send_timeout_ms;
+  l.max_buffered_response_bytes = h.max_buffered_response_bytes;
+  l.shutdown_grace_ms = h.shutdown_grace_ms;
   return l;
 }
 
@@ -144,7 +147,7 @@ struct HttpApi::Impl {
   explicit Impl(ServiceContext& c)
       : ctx(c),
         capture(c.config.http.capture_file),
-        openapi_text(openApiDocument(c.planner_config).dump(2)),
+        openapi_text(openApiDocument(c.planner_config, c.config.request_bounds).dump(2)),
         server(limitsOf(c.config.http), c.config.http.threads,
                [this](int status, const std::string& code, const std::string& message,
                       const std::string& field, const std::string& request_line) {
@@ -228,7 +231,8 @@ struct HttpApi::Impl {
   }
 
   json body(const httplib::Request& req) const {
-    return parseBodyObject(req.body, ctx.config.http.max_json_depth);
+    const HttpConfig& h = ctx.config.http;
+    return parseBodyObject(req.body, {h.max_json_depth, h.max_json_values, h.max_json_containers});
   }
 
   // --- routes -----------------------------------------------------------------------------
@@ -292,7 +296,7 @@ struct HttpApi::Impl {
 
   void predictRoute(const httplib::Request& req, httplib::Response& res) {
     const PredictRequest p = predictRequestFromJson(body(req));
-    validatePredictRequest(p, ctx.planner_config);
+    validatePredictRequest(p, ctx.planner_config, ctx.config.request_bounds);
     std::shared_ptr<const ServedModel> model =
         p.model ? ctx.models.resolve(*p.model) : ctx.models.active(ctx.config.models.default_name);
     if (!model)
@@ -412,6 +416,8 @@ struct HttpApi::Impl {
     JobInfo job;
     try {
       job = ctx.jobs.submit(kind, name, std::move(work));
+    } catch (const JobQueueFull& e) {
+      throw ApiError(503, "busy", e.what(), "");
     } catch (const std::runtime_error& e) {
       throw ApiError(503, "shutting_down", e.what());
     }
@@ -430,12 +436,15 @@ struct HttpApi::Impl {
     const std::uint64_t after = queryNumber(req, "after", 0, 0, ~0ull >> 1);
     const std::size_t limit = queryNumber(req, "limit", 100, 1, kMaxLogPage);
     LogPage page = ctx.log.read(after, limit);
-    // A page stops at about kMaxLogPageBytes (at least one record): a thousand records of
-    // megabytes each (lines written before strings were capped) would be gigabytes.
+    // A page stops at about log.max_page_bytes (at least one record): a thousand records of
+    // megabytes each (lines written before strings were capped) would be gigabytes. The gate
+    // reads a connection's next request only once this page is out (service/
+    // http_connection_gate.h), so a client holds one page at a time, however it pipelines.
+    const std::size_t max_bytes = ctx.config.log.max_page_bytes;
     std::size_t bytes = 0, kept = 0;
     for (; kept < page.records.size(); ++kept) {
       bytes += page.records[kept].dump(-1, ' ', false, json::error_handler_t::replace).size();
-      if (kept > 0 && bytes > kMaxLogPageBytes) break;
+      if (kept > 0 && bytes > max_bytes) break;
     }
     page.records.resize(kept);
     json problems = json::array();
@@ -464,6 +473,8 @@ struct HttpApi::Impl {
     g.log_seq = ctx.log.lastSeq();
     g.jobs_by_state = ctx.jobs.countByState();
     g.worker_restarts = ctx.pool.restarts();
+    g.http_connections = server.openConnections();
+    g.http_connections_sending = server.connectionsSending();
     res.status = 200;
     setBody(res, ctx.metrics.render(g), "text/plain; version=0.0.4; charset=utf-8");
   }

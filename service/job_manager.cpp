@@ -1,5 +1,6 @@
 #include "service/job_manager.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -85,6 +86,14 @@ JobManager::~JobManager() { shutdown(); }
 JobInfo JobManager::submit(const std::string& kind, const std::string& model, JobWork work) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (stopping_) throw std::runtime_error("the service is shutting down");
+  const std::size_t waiting =
+      static_cast<std::size_t>(std::count_if(jobs_.begin(), jobs_.end(), [](const auto& entry) {
+        return entry.second.state == JobState::Queued || entry.second.state == JobState::Running;
+      }));
+  if (waiting >= max_waiting_)
+    throw JobQueueFull("jobs: " + std::to_string(waiting) +
+                       " training jobs are queued or running already, the limit "
+                       "(max_jobs_waiting); retry once one has finished");
   JobInfo info;
   info.id = "job-" + prefix_ + "-" + std::to_string(next_++);
   info.kind = kind;
@@ -98,6 +107,11 @@ JobInfo JobManager::submit(const std::string& kind, const std::string& model, Jo
   save();
   wake_.notify_one();
   return info;
+}
+
+void JobManager::setMaxWaiting(std::size_t n) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  max_waiting_ = n;
 }
 
 std::optional<JobInfo> JobManager::get(const std::string& id) const {

@@ -47,6 +47,12 @@ class JobCancelled : public std::runtime_error {
   JobCancelled() : std::runtime_error("cancelled: the service is shutting down") {}
 };
 
+// submit() past the bound on jobs waiting (queued or running).
+class JobQueueFull : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 class JobManager {
  public:
   // on_success runs on the job thread after the work returned (serve the new version).
@@ -57,7 +63,10 @@ class JobManager {
   JobManager(const JobManager&) = delete;
   JobManager& operator=(const JobManager&) = delete;
 
+  // Throws JobQueueFull when max_waiting jobs are queued or running already (a client posting
+  // jobs in a loop would otherwise queue hours of training), runtime_error when stopping.
   JobInfo submit(const std::string& kind, const std::string& model, JobWork work);
+  void setMaxWaiting(std::size_t n);
   std::optional<JobInfo> get(const std::string& id) const;
   std::map<std::string, int> countByState() const;
   // Cancels the running job at its next progress report, fails the queued ones, joins.
@@ -70,6 +79,7 @@ class JobManager {
   void save();    // mutex_ held: write the records file
 
   const std::size_t max_kept_;
+  std::size_t max_waiting_ = static_cast<std::size_t>(-1);
   const std::string records_file_;
   std::function<void(const JobInfo&)> on_success_;
   mutable std::mutex mutex_;

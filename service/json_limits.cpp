@@ -30,14 +30,21 @@ int jsonNestingDepth(std::string_view text, int limit) {
   return deepest;
 }
 
-nlohmann::json parseBodyObject(std::string_view body, int max_depth) {
+nlohmann::json parseBodyObject(std::string_view body, const BodyLimits& limits) {
+  const int max_depth = limits.max_depth;
   if (jsonNestingDepth(body, max_depth) > max_depth)
     throw ApiError(400, "too_deep",
                    "body: JSON nesting deeper than " + std::to_string(max_depth) + " levels",
                    "body");
   nlohmann::json j;
   try {
-    j = json_read::parseStrict(body);  // FieldError on a duplicate key
+    // FieldError on a duplicate key; SizeExceeded past the counts.
+    j = json_read::parseStrict(body, {limits.max_values, limits.max_containers});
+  } catch (const json_read::SizeExceeded& e) {
+    throw ApiError(400, "too_large",
+                   std::string("body: ") + e.what() +
+                       (e.containers ? " (http.max_json_containers)" : " (http.max_json_values)"),
+                   "body");
   } catch (const nlohmann::json::parse_error& e) {
     if (e.id == json_read::kNumberOverflow)  // 1e999; JSON has no infinities
       throw ApiError(400, "malformed_json", "body: a number is too large for a double", "body");

@@ -1,5 +1,6 @@
 // drcmpc-service --config config/service.json [--ready-file PATH]
 // Serves plans over HTTP and DDS until SIGINT or SIGTERM, then shuts down gracefully (exit 0).
+#include <malloc.h>
 #include <pthread.h>
 #include <unistd.h>
 
@@ -103,6 +104,15 @@ int main(int argc, char** argv) {
     usage(valued ? a + " needs a value" : "unknown argument " + a);
   }
   if (config_path.empty()) usage("--config CONFIG.json is required");
+
+  // The serving process builds and drops request-sized buffers (bodies up to
+  // http.body_limit_bytes, responses of megabytes) on many threads. glibc's sliding mmap
+  // threshold rose to 32 MiB after the first freed megabyte, so later buffers stayed in its
+  // arenas (one per thread, up to 8 per core), and 16 rejected 1 MB bodies at once left
+  // hundreds of megabytes resident. A fixed threshold returns each large buffer when it is
+  // freed; few arenas keep what the gate's malloc_trim must go through small.
+  mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+  mallopt(M_ARENA_MAX, 4);
 
   // Block the stop signals in every thread (threads inherit the mask) and take them in one
   // thread with sigwait, where stopping the service is safe (no async-signal restrictions).

@@ -120,6 +120,13 @@ std::string Metrics::render(const MetricsSnapshot& g) const {
   o << "# HELP drcmpc_worker_restarts_total Planner processes restarted after they died.\n"
        "# TYPE drcmpc_worker_restarts_total counter\ndrcmpc_worker_restarts_total "
     << g.worker_restarts << "\n";
+  o << "# HELP drcmpc_http_connections Open HTTP connections.\n"
+       "# TYPE drcmpc_http_connections gauge\ndrcmpc_http_connections "
+    << g.http_connections << "\n";
+  o << "# HELP drcmpc_http_connections_sending Open HTTP connections whose response waits for "
+       "the client to read it.\n"
+       "# TYPE drcmpc_http_connections_sending gauge\ndrcmpc_http_connections_sending "
+    << g.http_connections_sending << "\n";
   o << "# HELP drcmpc_model_active_version Active version of each model.\n"
        "# TYPE drcmpc_model_active_version gauge\n";
   for (const auto& [name, v] : g.active_versions)

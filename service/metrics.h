@@ -20,6 +20,8 @@ struct MetricsSnapshot {
   std::uint64_t log_seq = 0;
   std::map<std::string, int> jobs_by_state;
   std::uint64_t worker_restarts = 0;
+  int http_connections = 0;          // open HTTP connections
+  int http_connections_sending = 0;  // of them, waiting for their client to read a response
 };
 
 class Metrics {

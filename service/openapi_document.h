@@ -9,9 +9,11 @@
 #include <nlohmann/json.hpp>
 
 #include "core/planner/planner_config.h"
+#include "core/planner/request_validation.h"
 
 namespace drcmpc::service {
 
-nlohmann::ordered_json openApiDocument(const PlannerConfig& planner);
+nlohmann::ordered_json openApiDocument(const PlannerConfig& planner,
+                                       const RequestBounds& bounds = {});
 
 }  // namespace drcmpc::service

@@ -7,10 +7,22 @@
 #include "io/plan_json.h"
 
 namespace drcmpc::service {
+namespace {
+
+// A refused request's strings as echoed (in the answer and the response log): the client's, of
+// any length (a 100,000-character planner name over DDS came back whole), so cut to their
+// limit with "..." after it.
+std::string clipped(const std::string& text, std::size_t limit) {
+  return text.size() <= limit ? text : text.substr(0, limit) + "...";
+}
+
+}  // namespace
 
 PlanGateway::PlanGateway(PlannerConfig config, ModelRegistry& models, WorkerPool& pool,
-                         ResponseLog& log, Metrics& metrics, std::string default_model)
+                         ResponseLog& log, Metrics& metrics, std::string default_model,
+                         RequestBounds bounds)
     : config_(std::move(config)),
+      bounds_(bounds),
       models_(models),
       pool_(pool),
       log_(log),
@@ -58,15 +70,15 @@ void PlanGateway::submit(PlanCall call, std::function<void(PlanOutcome&&)> done)
     out.code = code;
     out.message = message;
     out.field = field;
-    out.response.request_id = call.request.request_id;
-    out.response.planner = call.request.planner;
+    out.response.request_id = clipped(call.request.request_id, RequestLimits::kMaxRequestIdLength);
+    out.response.planner = clipped(call.request.planner, RequestLimits::kMaxPlannerNameLength);
     done(std::move(out));
   };
   auto invalid = [&](std::shared_ptr<const ServedModel> model, const std::string& field,
                      const std::string& message) {
     PlanResponse r;
-    r.request_id = call.request.request_id;
-    r.planner = call.request.planner;
+    r.request_id = clipped(call.request.request_id, RequestLimits::kMaxRequestIdLength);
+    r.planner = clipped(call.request.planner, RequestLimits::kMaxPlannerNameLength);
     r.status = PlanStatus::Invalid;
     r.field = field;
     r.message = field + ": " + message;
@@ -110,7 +122,7 @@ void PlanGateway::submit(PlanCall call, std::function<void(PlanOutcome&&)> done)
                        "' needs a CKME model and the default "
                        "model '" +
                        default_model_ + "' does not exist");
-  if (auto error = validateRequest(call.request, config_))
+  if (auto error = validateRequest(call.request, config_, bounds_))
     return invalid(model, error->field, error->message);
 
   PlanJob job;

@@ -11,6 +11,7 @@
 
 #include "core/planner/plan_types.h"
 #include "core/planner/planner_config.h"
+#include "core/planner/request_validation.h"
 #include "service/metrics.h"
 #include "service/model_registry.h"
 #include "service/response_log.h"
@@ -48,7 +49,7 @@ struct PlanOutcome {
 class PlanGateway {
  public:
   PlanGateway(PlannerConfig config, ModelRegistry& models, WorkerPool& pool, ResponseLog& log,
-              Metrics& metrics, std::string default_model);
+              Metrics& metrics, std::string default_model, RequestBounds bounds = {});
 
   // done runs exactly once, before submit returns when call.blocking (or the request is refused),
   // on a pool thread otherwise. It must not throw.
@@ -60,6 +61,7 @@ class PlanGateway {
               const std::function<void(PlanOutcome&&)>& done);
 
   const PlannerConfig config_;
+  const RequestBounds bounds_;  // the service's request_bounds
   ModelRegistry& models_;
   WorkerPool& pool_;
   ResponseLog& log_;

@@ -62,11 +62,20 @@ PredictRequest predictRequestFromJson(const json& j) {
   return r;
 }
 
-void validatePredictRequest(const PredictRequest& p, const PlannerConfig& config) {
+void validatePredictRequest(const PredictRequest& p, const PlannerConfig& config,
+                            const RequestBounds& bounds) {
+  for (std::size_t k = 0; k < p.positions.size(); ++k)
+    if (p.positions[k].cwiseAbs().maxCoeff() > bounds.max_position) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%g", bounds.max_position);
+      throw FieldError("positions[" + std::to_string(k) + "]",
+                       std::string("must lie within ") + text +
+                           " m of the origin in x and y (request_bounds.max_position_m)");
+    }
   PlanRequest r;
   r.ego = p.ego;
   r.obstacles.push_back({"obstacle", p.obstacle});
-  if (auto error = validateRequest(r, config)) {
+  if (auto error = validateRequest(r, config, bounds)) {
     std::string field = error->field;
     if (field.rfind("obstacles[0]", 0) == 0) field = "obstacle" + field.substr(12);
     throw FieldError(field, error->message);

@@ -15,6 +15,7 @@
 
 #include "core/model/bicycle.h"
 #include "core/planner/planner_config.h"
+#include "core/planner/request_validation.h"
 #include "core/predict/fitted_ckme.h"
 #include "wire/model_ref.h"
 
@@ -35,7 +36,8 @@ struct PredictRequest {
 PredictRequest predictRequestFromJson(const nlohmann::json& j);
 // The checks /v1/plan applies (core/planner/request_validation.h) to the ego and the obstacle:
 // one validation for both routes. Throws FieldError naming the field ("obstacle.v").
-void validatePredictRequest(const PredictRequest& request, const PlannerConfig& config);
+void validatePredictRequest(const PredictRequest& request, const PlannerConfig& config,
+                            const RequestBounds& bounds = {});
 // Throws FieldError("positions") when fewer than N-1 positions are given for the model's N.
 nlohmann::json predict(std::shared_ptr<const FittedCkme> model, const PredictRequest& request);
 

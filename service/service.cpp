@@ -66,7 +66,7 @@ struct Service::Parts {
         WorkerCommand{selfExecutable(), config.planner_config, config.models.store},
         models.active(config.models.default_name));
     gateway = std::make_unique<PlanGateway>(planner_config, models, *pool, log, metrics,
-                                            config.models.default_name);
+                                            config.models.default_name, config.request_bounds);
     training = makeProcessTrainingBackend(selfExecutable(), config.models.store,
                                           config.training_base_dir, config.training_files_dir);
     // A finished job's version is served before the job reads as succeeded.
@@ -75,6 +75,7 @@ struct Service::Parts {
         static_cast<std::size_t>(config.max_jobs_kept),
         [this](const JobInfo& job) { models.refresh(job.model); },
         config.models.store + "/jobs.json");
+    jobs->setMaxWaiting(static_cast<std::size_t>(config.max_jobs_waiting));
     if (config.dds.enabled) dds = std::make_unique<DdsBridge>(config.dds, *gateway);
     models.setEventSink([this](const ModelEvent& e) {
       metrics.modelEvent();

@@ -1,6 +1,7 @@
 #include "service/service_config.h"
 #include "io/json_read.h"
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -55,6 +56,17 @@ class Section {
       if (!allow_empty && out.empty()) throw FieldError(name(key), "must not be empty");
     }
   }
+  // A number in (0, hi].
+  void positive(const std::string& key, double& out, double hi) {
+    if (const json* v = find(key)) {
+      if (!v->is_number() || !(v->get<double>() > 0.0) || v->get<double>() > hi) {
+        char text[32];
+        std::snprintf(text, sizeof text, "%g", hi);
+        throw FieldError(name(key), std::string("must be a number in (0, ") + text + "]");
+      }
+      out = v->get<double>();
+    }
+  }
   const json* object(const std::string& key) {
     const json* v = find(key);
     if (v && !v->is_object()) throw FieldError(name(key), "must be an object");
@@ -103,6 +115,14 @@ ServiceConfig serviceConfigFromJson(const json& j, const std::string& base_dir) 
     s.integer("max_connections_per_peer", c.http.max_connections_per_peer, 1, 900);
     s.size("max_header_bytes", c.http.max_header_bytes, 1024, 1 << 20);
     s.string("capture_file", c.http.capture_file);
+    s.size("max_json_values", c.http.max_json_values, 1000, 100000000);
+    s.size("max_json_containers", c.http.max_json_containers, 100, 100000000);
+    s.string("at_peer_cap", c.http.at_peer_cap, false);
+    if (c.http.at_peer_cap != "replace_oldest_waiting" && c.http.at_peer_cap != "refuse")
+      throw FieldError("http.at_peer_cap", "must be \"replace_oldest_waiting\" or \"refuse\"");
+    s.integer("send_timeout_ms", c.http.send_timeout_ms, 100, 600000);
+    s.size("max_buffered_response_bytes", c.http.max_buffered_response_bytes, 0, 1ll << 34);
+    s.integer("shutdown_grace_ms", c.http.shutdown_grace_ms, 0, 60000);
     if (const json* t = s.find("token"); t && !t->is_null()) {
       if (!t->is_string() || t->get<std::string>().size() < 8)
         throw FieldError("http.token", "must be null or a string of at least 8 characters");
@@ -129,6 +149,25 @@ ServiceConfig serviceConfigFromJson(const json& j, const std::string& base_dir) 
     Section s(*l, "log");
     s.string("dir", c.log.dir, false);
     s.size("rotate_bytes", c.log.rotate_bytes, 4096, 1ll << 40);
+    s.size("max_page_bytes", c.log.max_page_bytes, 1024, 1ll << 30);
+    s.finish();
+  }
+  if (const json* b = top.object("request_bounds")) {
+    Section s(*b, "request_bounds");
+    using L = RequestLimits;
+    RequestBounds& r = c.request_bounds;
+    // Each may tighten the planner's own bound, never loosen it (the planner checks that too).
+    s.positive("max_position_m", r.max_position, L::kMaxPosition);
+    s.positive("max_obstacle_distance_m", r.max_obstacle_distance, L::kMaxObstacleDistance);
+    s.positive("max_obstacle_speed_mps", r.max_obstacle_speed, L::kMaxObstacleSpeed);
+    s.positive("max_epsilon", r.max_epsilon, L::kMaxEpsilon);
+    s.positive("max_d_safe_m2", r.max_d_safe, L::kMaxDSafe);
+    if (const json* v = s.find("min_alpha")) {
+      if (!v->is_number() || v->get<double>() < L::kMinAlpha || v->get<double>() >= 0.5)
+        throw FieldError("request_bounds.min_alpha",
+                         "must be a number in [" + std::to_string(L::kMinAlpha) + ", 0.5)");
+      r.min_alpha = v->get<double>();
+    }
     s.finish();
   }
   top.integer("workers", c.workers, 0, 256);
@@ -136,6 +175,7 @@ ServiceConfig serviceConfigFromJson(const json& j, const std::string& base_dir) 
   top.string("planner_config", c.planner_config);
   top.string("dashboard_dir", c.dashboard_dir);
   top.integer("max_jobs_kept", c.max_jobs_kept, 1, 100000);
+  top.integer("max_jobs_waiting", c.max_jobs_waiting, 1, 1000);
   top.string("training_base_dir", c.training_base_dir, false);
   top.string("training_files_dir", c.training_files_dir, false);
   top.finish();

@@ -15,6 +15,7 @@
 
 #include "io/episode_log.h"
 #include "io/json_field_error.h"
+#include "io/json_read.h"
 #include "service/worker_protocol.h"
 #include "trainer/train_config.h"
 
@@ -94,7 +95,7 @@ class ProcessTrainingBackend final : public TrainingBackend {
       // Name the field inside the request body ("config.fit.samples").
       std::string message = e.what();
       if (message.rfind(e.field() + ": ", 0) == 0) message.erase(0, e.field().size() + 2);
-      throw FieldError("config." + e.field(), message);
+      throw FieldError("config." + e.field(), withoutServerPaths(message));
     }
   }
 
@@ -162,7 +163,11 @@ class ProcessTrainingBackend final : public TrainingBackend {
     for (std::size_t k = 0; k < cases.size(); ++k) {
       if (!cases[k].is_string()) continue;
       const std::string field = "config.data.cases[" + std::to_string(k) + "]";
-      const fs::path p = cases[k].get<std::string>();
+      const std::string text = cases[k].get<std::string>();
+      // A path is cut at a NUL byte by every system call: "a.json\0x" would read a.json.
+      if (text.find('\0') != std::string::npos)
+        throw FieldError(field, "must not contain a NUL byte");
+      const fs::path p = text;
       if (p.is_absolute())
         throw FieldError(field, "must be a path relative to the service's training_base_dir");
       const fs::path resolved = fs::weakly_canonical(fs::path(base_dir_) / p, ec);
@@ -172,7 +177,26 @@ class ProcessTrainingBackend final : public TrainingBackend {
         throw FieldError(field, "'" + p.string() +
                                     "' is outside the folder the service reads training files "
                                     "from (training_files_dir)");
+      // Opened without blocking: a FIFO would hold this request's thread until a writer came.
+      if (const std::string why = json_read::readRegularFile(resolved.string(), nullptr);
+          !why.empty())
+        throw FieldError(field + ".file", "'" + p.string() + "' " + why);
     }
+  }
+
+  // A message with the service's own folders taken out: a client learns the paths it sent,
+  // relative to training_base_dir, never where the service lives.
+  std::string withoutServerPaths(std::string message) const {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    for (std::string dir : {base_dir_, fs::weakly_canonical(base_dir_, ec).string(), files_dir_,
+                            fs::weakly_canonical(files_dir_, ec).string()}) {
+      if (dir.empty() || dir == ".") continue;
+      if (dir.back() != '/') dir += '/';
+      for (std::size_t at; (at = message.find(dir)) != std::string::npos;)
+        message.erase(at, dir.size());
+    }
+    return message;
   }
 
   std::string exe_, store_, base_dir_, files_dir_;

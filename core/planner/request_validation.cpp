@@ -15,6 +15,14 @@ std::string num(double v) {
   return buf;
 }
 
+// Characters (Unicode code points) of UTF-8 text: the limits are in characters, as documented,
+// so that an id in a non-Latin script gets as many as one in ASCII.
+std::size_t characters(const std::string& text) {
+  std::size_t n = 0;
+  for (unsigned char c : text) n += (c & 0xC0) != 0x80;
+  return n;
+}
+
 }  // namespace
 
 // States and inputs may exceed their bounds by this much: a plan's own x(1) satisfies the bounds
@@ -22,14 +30,18 @@ std::string num(double v) {
 // closed loop that feeds it back must not be refused. The planner clamps them into the bounds.
 constexpr double kBoundTolerance = 1e-6;
 
-std::optional<ValidationError> validateRequest(const PlanRequest& r, const PlannerConfig& c) {
-  if (r.request_id.size() > RequestLimits::kMaxRequestIdLength)
+std::optional<ValidationError> validateRequest(const PlanRequest& r, const PlannerConfig& c,
+                                               const RequestBounds& b) {
+  if (characters(r.request_id) > RequestLimits::kMaxRequestIdLength)
     return ValidationError{
         "request_id",
         "is longer than " + std::to_string(RequestLimits::kMaxRequestIdLength) + " characters"};
   for (int k = 0; k < 4; ++k) {
     const std::string f = std::string("ego.") + kStateNames[k];
     if (!std::isfinite(r.ego[k])) return ValidationError{f, "must be a finite number"};
+    if ((k == kPx || k == kPy) && std::abs(r.ego[k]) > b.max_position)
+      return ValidationError{f, "is " + num(r.ego[k]) + ", beyond the bound of " +
+                                    num(b.max_position) + " m (request_bounds.max_position_m)"};
     if (r.ego[k] < c.state_bounds.lo[k] - kBoundTolerance ||
         r.ego[k] > c.state_bounds.hi[k] + kBoundTolerance)
       return ValidationError{f, "is " + num(r.ego[k]) + ", outside the state bounds [" +
@@ -55,7 +67,7 @@ std::optional<ValidationError> validateRequest(const PlanRequest& r, const Plann
     const std::string base = "obstacles[" + std::to_string(o) + "]";
     const ObstacleObservation& ob = r.obstacles[o];
     if (ob.id.empty()) return ValidationError{base + ".id", "must not be empty"};
-    if (ob.id.size() > L::kMaxObstacleIdLength)
+    if (characters(ob.id) > L::kMaxObstacleIdLength)
       return ValidationError{
           base + ".id",
           "is longer than " + std::to_string(L::kMaxObstacleIdLength) + " characters"};
@@ -65,17 +77,17 @@ std::optional<ValidationError> validateRequest(const PlanRequest& r, const Plann
       if (!std::isfinite(ob.state[k]))
         return ValidationError{base + "." + kStateNames[k], "must be a finite number"};
     for (int k : {kPx, kPy})
-      if (std::abs(ob.state[k] - r.ego[k]) > L::kMaxObstacleDistance)
+      if (std::abs(ob.state[k] - r.ego[k]) > b.max_obstacle_distance)
         return ValidationError{base + "." + kStateNames[k],
                                "is " + num(ob.state[k]) + ", more than " +
-                                   num(L::kMaxObstacleDistance) + " m from the ego's"};
+                                   num(b.max_obstacle_distance) + " m from the ego's"};
     if (std::abs(ob.state[kTheta]) > L::kMaxHeading)
       return ValidationError{base + ".theta", "must be within [-4 pi, 4 pi] rad"};
     if (ob.state[kV] < 0.0)
       return ValidationError{base + ".v", "must be >= 0 (reversing is not modelled)"};
-    if (ob.state[kV] > L::kMaxObstacleSpeed)
+    if (ob.state[kV] > b.max_obstacle_speed)
       return ValidationError{base + ".v", "is " + num(ob.state[kV]) + ", above the limit of " +
-                                              num(L::kMaxObstacleSpeed) + " m/s"};
+                                              num(b.max_obstacle_speed) + " m/s"};
   }
   if (r.v_ref && (!std::isfinite(*r.v_ref) || *r.v_ref < c.state_bounds.lo[kV] ||
                   *r.v_ref > c.state_bounds.hi[kV]))
@@ -89,14 +101,19 @@ std::optional<ValidationError> validateRequest(const PlanRequest& r, const Plann
                                         num(c.state_bounds.hi[kPy]) + "]"};
   if (r.goal)
     for (int k = 0; k < 2; ++k)
-      if (!std::isfinite((*r.goal)[k]))
-        return ValidationError{std::string("goal.") + kStateNames[k], "must be a finite number"};
-  if (r.d_safe && (!std::isfinite(*r.d_safe) || *r.d_safe <= 0.0))
-    return ValidationError{"d_safe", "must be a finite number > 0 [m^2]"};
-  if (r.alpha && (!std::isfinite(*r.alpha) || *r.alpha <= 0.0 || *r.alpha >= 1.0))
-    return ValidationError{"alpha", "must be in the open interval (0, 1)"};
-  if (r.epsilon && (!std::isfinite(*r.epsilon) || *r.epsilon < 0.0))
-    return ValidationError{"epsilon", "must be a finite number >= 0 or \"model\""};
+      if (!std::isfinite((*r.goal)[k]) || std::abs((*r.goal)[k]) > b.max_position)
+        return ValidationError{std::string("goal.") + kStateNames[k],
+                               "must be a finite number within " + num(b.max_position) +
+                                   " m of the origin (request_bounds.max_position_m)"};
+  if (r.d_safe && (!std::isfinite(*r.d_safe) || *r.d_safe <= 0.0 || *r.d_safe > b.max_d_safe))
+    return ValidationError{"d_safe", "must be a number in (0, " + num(b.max_d_safe) +
+                                         "] [m^2] (request_bounds.max_d_safe_m2)"};
+  if (r.alpha && (!std::isfinite(*r.alpha) || *r.alpha < b.min_alpha || *r.alpha >= 1.0))
+    return ValidationError{"alpha",
+                           "must be in [" + num(b.min_alpha) + ", 1) (request_bounds.min_alpha)"};
+  if (r.epsilon && (!std::isfinite(*r.epsilon) || *r.epsilon < 0.0 || *r.epsilon > b.max_epsilon))
+    return ValidationError{"epsilon", "must be a number in [0, " + num(b.max_epsilon) +
+                                          "] or \"model\" (request_bounds.max_epsilon)"};
   return std::nullopt;
 }
 

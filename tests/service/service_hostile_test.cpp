@@ -5,7 +5,10 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <csignal>
 
 #include <atomic>
 #include <chrono>
@@ -19,85 +22,16 @@
 // clang-format on
 #include <gtest/gtest.h>
 
+#include "hostile_client.h"
 #include "service/token_file.h"
 #include "service_process.h"
 #include "service_requests.h"
 
 using nlohmann::json;
 namespace t = drcmpc::test;
-using Clock = std::chrono::steady_clock;
+using namespace drcmpc::test::hostile;
 
 namespace {
-
-double msSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
-// A TCP connection to the service from a chosen loopback source address (127.0.0.0/8 is all
-// loopback), so that a test can play several peers.
-int connectFrom(const std::string& source, int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in from{};
-  from.sin_family = AF_INET;
-  inet_pton(AF_INET, source.c_str(), &from.sin_addr);
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&from), sizeof from) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  sockaddr_in to{};
-  to.sin_family = AF_INET;
-  to.sin_port = htons(static_cast<uint16_t>(port));
-  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&to), sizeof to) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
-}
-
-// Everything the server sends until it closes or timeout passes; closed tells which.
-std::string readUntilClosed(int fd, std::chrono::milliseconds timeout, bool* closed) {
-  std::string in;
-  *closed = false;
-  const auto until = Clock::now() + timeout;
-  for (;;) {
-    const auto left =
-        std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now()).count();
-    if (left <= 0) return in;
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, static_cast<int>(left)) <= 0) return in;
-    char buf[4096];
-    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
-    if (n <= 0) {
-      *closed = true;
-      return in;
-    }
-    in.append(buf, static_cast<std::size_t>(n));
-  }
-}
-
-// A thread joined when it goes out of scope (a failed ASSERT returns early), stop set first.
-struct JoinedThread {
-  std::atomic<bool>& stop;
-  std::thread thread;
-  ~JoinedThread() {
-    stop = true;
-    if (thread.joinable()) thread.join();
-  }
-};
-
-int statusOf(const std::string& response) {
-  if (response.rfind("HTTP/1.1 ", 0) != 0) return 0;
-  return std::stoi(response.substr(9, 3));
-}
-
-long rssKb(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
-  return -1;
-}
 
 std::string planText() { return t::scenarioOneBody("nmpc", "normal").dump(); }
 
@@ -209,11 +143,11 @@ TEST(Hostile, BadContentLengthIsRefusedAtOnce) {
   }
 }
 
-// Item 2: at most http.max_connections_per_peer connections from one address; the next one is
-// refused at once (503) while other peers are served.
+// Item 2: at most http.max_connections_per_peer connections from one address; with
+// http.at_peer_cap "refuse" the next one is refused at once (503) while other peers are served.
 TEST(Hostile, ConnectionsPerPeerAreCapped) {
   t::ServiceOptions o;
-  o.extra = {{"http", {{"max_connections_per_peer", 4}}}};
+  o.extra = {{"http", {{"max_connections_per_peer", 4}, {"at_peer_cap", "refuse"}}}};
   t::ServiceProcess svc(o);
   svc.start();
   std::vector<int> held;
@@ -455,4 +389,323 @@ TEST(Hostile, ClientRefusesABadClientIdWithStatus2) {
   EXPECT_EQ(status, 2) << err;
   EXPECT_NE(err.find("client_id"), std::string::npos) << err;
   std::filesystem::remove(file);
+}
+
+// --- round two: slow readers, memory given back, blocking files, local users, framing -------
+
+namespace {
+
+std::string tempDir(const std::string& name) {
+  const std::string dir = testing::TempDir() + "/" + name + "-" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+}  // namespace
+
+// Slow readers: 8 connections (twice http.threads) each pipeline 4 requests for an 8 MB file
+// with a 1 KB receive buffer and never read. Their responses wait in the gate, not on request
+// threads: a normal client's health and plan requests are answered within a second each.
+TEST(Hostile, SlowReadersOfLargeResponsesHoldNoThread) {
+  const std::string dashboard = tempDir("hostile-slow-readers");
+  std::ofstream(dashboard + "/index.html") << "<html></html>";
+  std::ofstream(dashboard + "/big.txt") << std::string(8u << 20, 'x');
+  t::ServiceOptions o;
+  o.dashboard_dir = dashboard;
+  o.extra = {{"http", {{"threads", 4}, {"send_timeout_ms", 60000}}}};
+  t::ServiceProcess svc(o);
+  svc.start();
+  std::vector<int> readers;
+  for (int k = 0; k < 8; ++k) {
+    const int fd = connectFrom("127.0.0.3", svc.port(), 1024);
+    ASSERT_GE(fd, 0);
+    std::string pipelined;
+    for (int r = 0; r < 4; ++r) pipelined += "GET /big.txt HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+    ASSERT_TRUE(sendAll(fd, pipelined));
+    readers.push_back(fd);
+  }
+  // Observable: every slow reader's first response is waiting for its client.
+  EXPECT_TRUE(waitFor(
+      [&] { return metric("127.0.0.2", svc.port(), "drcmpc_http_connections_sending") >= 8; },
+      std::chrono::seconds(20)));
+  httplib::Client normal("127.0.0.1", svc.port());
+  normal.set_read_timeout(1, 0);
+  normal.set_connection_timeout(1, 0);
+  for (int k = 0; k < 20; ++k) {
+    const auto start = Clock::now();
+    auto r = k % 4 == 0 ? normal.Post("/v1/plan", planText(), "application/json")
+                        : normal.Get("/v1/health");
+    ASSERT_TRUE(r) << "request " << k << " got no answer within 1 s";
+    EXPECT_EQ(r->status, 200) << r->body;
+    EXPECT_LT(msSince(start), 1000.0);
+  }
+  // Each slow reader holds one response: its pipelined next requests are not read yet.
+  EXPECT_EQ(metric("127.0.0.2", svc.port(), "drcmpc_http_connections_sending"), 8);
+  for (int fd : readers) ::close(fd);
+  std::filesystem::remove_all(dashboard);
+}
+
+// Rejected bodies give memory back: 16 clients at once, 4 times each, post 1 MB bodies of 349,000
+// empty arrays. Each is refused while it is parsed (400 too_large, before the rest is built) and
+// the service's resident memory returns to within 1.2x of what it was before.
+TEST(Hostile, RejectedLargeBodiesGiveTheirMemoryBack) {
+  t::ServiceProcess svc;
+  svc.start();
+  httplib::Client c("127.0.0.1", svc.port());
+  for (int k = 0; k < 20; ++k) {
+    auto r = c.Post("/v1/plan", planText(), "application/json");
+    ASSERT_TRUE(r);
+    r = c.Post("/v1/plan", R"({"planner": "nmpc"})", "application/json");
+    ASSERT_TRUE(r);
+  }
+  const long before = rssKb(svc.pid());
+  std::string body = R"({"planner": "nmpc", "request_id": "big", "obstacles": [)";
+  for (int k = 0; k < 349000; ++k) body += "[],";
+  body += "[]]}";
+  ASSERT_LT(body.size(), 1u << 20);
+  std::atomic<int> too_large{0}, answered{0};
+  std::vector<std::thread> clients;
+  for (int k = 0; k < 16; ++k)
+    clients.emplace_back([&] {
+      httplib::Client h("127.0.0.1", svc.port());
+      h.set_read_timeout(30, 0);
+      for (int round = 0; round < 4; ++round) {
+        auto r = h.Post("/v1/plan", body, "application/json");
+        if (!r) continue;
+        ++answered;
+        if (r->status == 400 && r->body.find("\"too_large\"") != std::string::npos) ++too_large;
+      }
+    });
+  for (auto& th : clients) th.join();
+  EXPECT_EQ(answered, 64);
+  EXPECT_EQ(too_large, 64);
+  long after = 0;
+  const bool back = waitFor(
+      [&] {
+        after = rssKb(svc.pid());
+        return after <= before * 12 / 10;
+      },
+      std::chrono::seconds(10));
+  EXPECT_TRUE(back) << "RSS " << before << " kB before, " << after << " kB after";
+}
+
+// Training files are opened without blocking: a FIFO (or anything not a regular file) named as
+// a scenario is refused at once, a NUL byte in a path is refused rather than cut, and the
+// errors name the field without the service's own folders.
+TEST(Hostile, BlockingOrCutTrainingFilesAreRefusedAtOnce) {
+  const std::string dir = tempDir("hostile-fifo");
+  ASSERT_EQ(::mkfifo((dir + "/fifo.json").c_str(), 0600), 0);
+  std::filesystem::copy_file(std::string(DRCMPC_SOURCE_DIR) + "/config/scenarios/data_case1.json",
+                             dir + "/real.json");
+  t::ServiceOptions o;
+  o.extra = {{"training_base_dir", dir}, {"training_files_dir", dir}};
+  t::ServiceProcess svc(o);
+  svc.start();
+  std::vector<std::thread> posts;
+  std::atomic<int> refused{0};
+  std::vector<std::string> bodies(16);
+  for (int k = 0; k < 16; ++k)
+    posts.emplace_back([&, k] {
+      httplib::Client c("127.0.0.1", svc.port());
+      c.set_read_timeout(3, 0);
+      json config = t::tinyTrainConfig();
+      config["data"]["cases"] = {"fifo.json"};
+      auto r = c.Post("/v1/train", json{{"config", config}}.dump(), "application/json");
+      if (!r) return;
+      bodies[k] = r->body;
+      if (r->status == 400 &&
+          json::parse(r->body)["error"]["field"] == "config.data.cases[0].file" &&
+          r->body.find("not a regular file") != std::string::npos &&
+          r->body.find(dir) == std::string::npos)
+        ++refused;
+    });
+  httplib::Client normal("127.0.0.1", svc.port());
+  normal.set_read_timeout(1, 0);
+  auto h = normal.Get("/v1/health");
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->status, 200);
+  for (auto& th : posts) th.join();
+  EXPECT_EQ(refused, 16) << bodies[0];
+  json config = t::tinyTrainConfig();
+  config["data"]["cases"] = {std::string("real.json\0../fifo.json", 22)};
+  auto r = normal.Post("/v1/train", json{{"config", config}}.dump(), "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 400) << r->body;
+  EXPECT_NE(r->body.find("NUL"), std::string::npos) << r->body;
+  // A file that is not valid JSON: named relative to training_base_dir, not by its full path.
+  std::ofstream(dir + "/broken.json") << "{ not json";
+  config["data"]["cases"] = {"broken.json"};
+  r = normal.Post("/v1/train", json{{"config", config}}.dump(), "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 400) << r->body;
+  EXPECT_EQ(r->body.find(dir), std::string::npos) << r->body;
+  svc.stop();
+  std::filesystem::remove_all(dir);
+}
+
+// One local user holding max_connections_per_peer idle connections does not lock out a second
+// one from the same address (every local client is 127.0.0.1): the new connection replaces the
+// longest-idle one and is served at once.
+TEST(Hostile, ASecondLocalUserIsServedWhileTheFirstHoldsThePeerCap) {
+  t::ServiceOptions o;
+  o.extra = {{"http", {{"max_connections_per_peer", 4}, {"idle_timeout_ms", 60000}}}};
+  t::ServiceProcess svc(o);
+  svc.start();
+  std::vector<int> held;
+  for (int k = 0; k < 4; ++k) held.push_back(connectFrom("127.0.0.1", svc.port()));
+  // Observable: the four are open (asked from another address; the gauge counts itself too).
+  ASSERT_TRUE(waitFor(
+      [&] {
+        return metric("127.0.0.2", svc.port(), "drcmpc_http_connections",
+                      std::chrono::milliseconds(5000)) >= 5;
+      },
+      std::chrono::seconds(30)));
+  httplib::Client second("127.0.0.1", svc.port());
+  second.set_read_timeout(1, 0);
+  const auto start = Clock::now();
+  auto r = second.Get("/v1/health");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200) << r->body;
+  EXPECT_LT(msSince(start), 1000.0);
+  // The longest-idle connection of the first user made room.
+  bool closed = false;
+  readUntilClosed(held[0], std::chrono::milliseconds(3000), &closed);
+  EXPECT_TRUE(closed);
+  for (int fd : held) ::close(fd);
+}
+
+// Strict framing: after a refusal that says "Connection: close" the connection closes (the rest
+// is not a next request); a header name with a space, an HTTP/1.1 request without Host, two
+// Origin headers and a bearer token with whitespace after it are refused.
+TEST(Hostile, AmbiguousFramingIsRefused) {
+  t::ServiceOptions o;
+  o.token = kToken;
+  t::ServiceProcess svc(o);
+  svc.start();
+  const std::string smuggled = "GET /v1/models HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+  std::string answer = exchange("127.0.0.1", svc.port(),
+                                "POST /v1/plan HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                                "Content-Type: application/json\r\n\r\n" +
+                                    smuggled);
+  EXPECT_EQ(statusOf(answer), 411) << answer;
+  EXPECT_EQ(responseCount(answer), 1) << answer;
+  answer = exchange("127.0.0.1", svc.port(),
+                    "POST /v1/plan HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json"
+                    "\r\nContent-Length : 2\r\n\r\n{}" +
+                        smuggled);
+  EXPECT_EQ(statusOf(answer), 400) << answer;
+  EXPECT_EQ(responseCount(answer), 1) << answer;
+  answer = exchange("127.0.0.1", svc.port(), "GET /v1/health HTTP/1.1\r\n\r\n");
+  EXPECT_EQ(statusOf(answer), 400) << answer;
+  EXPECT_NE(answer.find("\"field\":\"Host\""), std::string::npos) << answer;
+  const std::string own = "http://127.0.0.1:" + std::to_string(svc.port());
+  const std::string activate_body = R"({"version": 1})";
+  auto activate = [&](const std::string& headers) {
+    return exchange("127.0.0.1", svc.port(),
+                    "POST /v1/models/fixture/activate HTTP/1.1\r\nHost: 127.0.0.1:" +
+                        std::to_string(svc.port()) +
+                        "\r\nContent-Type: application/json\r\nConnection: close\r\n"
+                        "Content-Length: " +
+                        std::to_string(activate_body.size()) + "\r\n" + headers + "\r\n" +
+                        activate_body);
+  };
+  answer = activate("Authorization: Bearer " + kToken + "\r\n");
+  EXPECT_EQ(statusOf(answer), 200) << answer;
+  answer = activate("Authorization: Bearer " + kToken + "\r\nOrigin: " + own +
+                    "\r\nOrigin: http://evil.example\r\n");
+  EXPECT_EQ(statusOf(answer), 400) << answer;
+  EXPECT_NE(answer.find("\"field\":\"Origin\""), std::string::npos) << answer;
+  answer = activate("Authorization: Bearer " + kToken + " \r\n");
+  EXPECT_NE(statusOf(answer), 200) << answer;
+  EXPECT_NE(answer.find("\"field\":\"Authorization\""), std::string::npos) << answer;
+}
+
+// Physical bounds on the numbers of a request (request_bounds): refused 400 naming the field,
+// never planned into a fallback. Ids are limited in characters, not bytes.
+TEST(Hostile, UnphysicalNumbersAreRefusedNamingTheField) {
+  t::ServiceProcess svc;
+  svc.start();
+  httplib::Client c("127.0.0.1", svc.port());
+  auto field_of = [&](const json& body, const char* path = "/v1/plan") {
+    auto r = c.Post(path, body.dump(), "application/json");
+    if (!r) return std::string("no answer");
+    if (r->status != 400) return std::to_string(r->status) + " " + r->body.substr(0, 200);
+    return json::parse(r->body)["error"]["field"].get<std::string>();
+  };
+  json far = t::scenarioOneBody("nmpc", "far", 1e19);
+  EXPECT_EQ(field_of(far), "ego.px");
+  for (const auto& [key, value] : std::vector<std::pair<std::string, double>>{
+           {"epsilon", 1e308}, {"d_safe", 1e308}, {"alpha", 1e-308}}) {
+    json b = t::scenarioOneBody("drcmpc", "risk");
+    b[key] = value;
+    EXPECT_EQ(field_of(b), key);
+  }
+  const json predict = {{"ego", {{"px", 0}, {"py", 0.5}, {"theta", 0}, {"v", 10}}},
+                        {"obstacle", {{"px", 10}, {"py", 0.5}, {"theta", 0}, {"v", 1}}},
+                        {"positions", json::array({{1e308, 0.0}})}};
+  EXPECT_EQ(field_of(predict, "/v1/predict"), "positions[0]");
+  // 64 characters of two bytes each: within the documented 64 characters.
+  json wide = t::scenarioOneBody("nmpc", "wide");
+  std::string id;
+  for (int k = 0; k < 64; ++k) id += "\xc3\xa9";  // e-acute
+  wide["obstacles"][0]["id"] = id;
+  auto r = c.Post("/v1/plan", wide.dump(), "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200) << r->body;
+  // A 100,000-character planner name is not kept or echoed whole.
+  json longname = t::scenarioOneBody("nmpc", "long-planner");
+  longname["planner"] = std::string(100000, 'p');
+  r = c.Post("/v1/plan", longname.dump(), "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 400);
+  EXPECT_LT(r->body.size(), 1000u);
+  auto log = c.Get("/v1/log?limit=1000");
+  ASSERT_TRUE(log);
+  EXPECT_EQ(log->body.find(std::string(1000, 'p')), std::string::npos);
+}
+
+// The training job queue is bounded (max_jobs_waiting): beyond it, 503 busy.
+TEST(Hostile, TheTrainingQueueIsBounded) {
+  t::ServiceOptions o;
+  o.extra = {{"max_jobs_waiting", 2}};
+  t::ServiceProcess svc(o);
+  svc.start();
+  httplib::Client c("127.0.0.1", svc.port());
+  std::vector<int> statuses;
+  for (int k = 0; k < 4; ++k) {
+    auto r = c.Post("/v1/train", json{{"config", t::longTrainConfig()}}.dump(), "application/json");
+    ASSERT_TRUE(r);
+    statuses.push_back(r->status);
+    if (k >= 2) {
+      EXPECT_NE(r->body.find("max_jobs_waiting"), std::string::npos) << r->body;
+    }
+  }
+  EXPECT_EQ(statuses, (std::vector<int>{202, 202, 503, 503}));
+}
+
+// A request sent on a kept-alive connection after SIGTERM gets 503 shutting_down, not a
+// silent disconnect.
+TEST(Hostile, ARequestAfterSigtermGets503ShuttingDown) {
+  t::ServiceOptions o;
+  o.extra = {{"http", {{"shutdown_grace_ms", 3000}}}};
+  t::ServiceProcess svc(o);
+  svc.start();
+  const int fd = connectFrom("127.0.0.1", svc.port());
+  ASSERT_GE(fd, 0);
+  const std::string health = "GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+  ASSERT_TRUE(sendAll(fd, health));
+  ASSERT_EQ(statusOf(readResponse(fd, std::chrono::milliseconds(3000))), 200);
+  svc.signal(SIGTERM);
+  // Until the service has taken the signal, requests are answered as usual.
+  std::string answer;
+  for (int k = 0; k < 200; ++k) {
+    if (!sendAll(fd, health)) break;
+    answer = readResponse(fd, std::chrono::milliseconds(3000));
+    if (statusOf(answer) != 200) break;
+  }
+  EXPECT_EQ(statusOf(answer), 503) << answer;
+  EXPECT_NE(answer.find("shutting_down"), std::string::npos) << answer;
+  ::close(fd);
+  EXPECT_EQ(svc.wait(), 0);
 }
