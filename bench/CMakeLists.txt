@@ -8,6 +8,10 @@ if(TARGET drcmpc_service_harness)
   add_executable(service_bench service_bench.cpp)
   target_link_libraries(service_bench PRIVATE drcmpc_clients drcmpc_service_harness)
   drcmpc_use_ipopt_tuning(service_bench)
+  # Hostile local clients (slow readers, rejected bodies, FIFOs, one user holding the per-peer
+  # cap) against the real service: the table of docs/benchmarks.md "Hostile clients".
+  add_executable(hostile_bench hostile_bench.cpp)
+  target_link_libraries(hostile_bench PRIVATE drcmpc_service_harness)
 endif()
 
 # The worked example of docs/robustness.md (prints a markdown table; not a timing).

@@ -163,9 +163,9 @@ ServiceConfig serviceConfigFromJson(const json& j, const std::string& base_dir) 
     s.positive("max_epsilon", r.max_epsilon, L::kMaxEpsilon);
     s.positive("max_d_safe_m2", r.max_d_safe, L::kMaxDSafe);
     if (const json* v = s.find("min_alpha")) {
+      static_assert(L::kMinAlpha == 1e-9, "the message below names the bound");
       if (!v->is_number() || v->get<double>() < L::kMinAlpha || v->get<double>() >= 0.5)
-        throw FieldError("request_bounds.min_alpha",
-                         "must be a number in [" + std::to_string(L::kMinAlpha) + ", 0.5)");
+        throw FieldError("request_bounds.min_alpha", "must be a number in [1e-9, 0.5)");
       r.min_alpha = v->get<double>();
     }
     s.finish();

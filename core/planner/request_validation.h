@@ -30,7 +30,7 @@ struct RequestLimits {
   // radius of 1e308 or an alpha of 1e-308 has no feasible plan), so they are refused instead.
   static constexpr double kMaxEpsilon = 1e3;  // Wasserstein radius
   static constexpr double kMaxDSafe = 1e4;    // [m^2] squared safety distance (100 m)
-  static constexpr double kMinAlpha = 1e-6;   // risk level; alpha < 1 as well
+  static constexpr double kMinAlpha = 1e-9;   // risk level; alpha < 1 as well
   static constexpr std::size_t kMaxRequestIdLength = 256;
   static constexpr std::size_t kMaxObstacleIdLength = 64;
   static constexpr std::size_t kMaxPlannerNameLength = 32;
