@@ -86,6 +86,15 @@ std::string planBody(int k) {
   return t::scenarioOneBody("nmpc", t::tag("hostile-bench-", k), 0.05 * (k % 200)).dump();
 }
 
+// n plans, one after another: records for /v1/log, or a warmed-up service.
+void sendPlans(int port, int n) {
+  NormalClient client(port);
+  for (int k = 0; k < n; ++k) {
+    bool ok = false;
+    client.request("POST", "/v1/plan", planBody(k), &ok);
+  }
+}
+
 struct Row {
   std::string probe, measured, must;
 };
@@ -93,12 +102,12 @@ struct Row {
 Row slowReaders(double seconds) {
   t::ServiceProcess svc;
   svc.start();
-  NormalClient filler(svc.port());
-  for (int k = 0; k < 300; ++k) {
-    bool ok = false;
-    filler.request("POST", "/v1/plan", planBody(k), &ok);
-  }
+  sendPlans(svc.port(), 300);  // about 300 records: a page of /v1/log?limit=1000
   const long rss_before = rssKb(svc.pid());
+  const std::size_t page_bytes =
+      exchange("127.0.0.1", svc.port(),
+               "GET /v1/log?limit=1000 HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n")
+          .size();
   std::vector<int> readers;
   for (int k = 0; k < 16; ++k) {
     const int fd = connectFrom("127.0.0.1", svc.port(), 1024);
@@ -127,10 +136,10 @@ Row slowReaders(double seconds) {
   char text[400];
   std::snprintf(text, sizeof text,
                 "health p99 %.1f ms (max %.1f), plan p99 %.1f ms (max %.1f), %d of %zu failed; "
-                "%.0f responses waiting for their readers; RSS %.1f -> %.1f MB",
+                "%.0f responses of %.0f KB waiting for their readers; RSS %.1f -> %.1f MB",
                 percentile(health, 0.99), percentile(health, 1.0), percentile(plan, 0.99),
                 percentile(plan, 1.0), failed, health.size() + plan.size(), sending,
-                rss_before / 1024.0, rss_during / 1024.0);
+                page_bytes / 1024.0, rss_before / 1024.0, rss_during / 1024.0);
   return {
       "16 slow readers of /v1/log?limit=1000 (4 pipelined each): a normal client's health "
       "and plan latency",
@@ -140,11 +149,7 @@ Row slowReaders(double seconds) {
 Row memoryGivenBack() {
   t::ServiceProcess svc;
   svc.start();
-  NormalClient warm(svc.port());
-  for (int k = 0; k < 20; ++k) {
-    bool ok = false;
-    warm.request("POST", "/v1/plan", planBody(k), &ok);
-  }
+  sendPlans(svc.port(), 20);
   const long before = rssKb(svc.pid());
   std::string big = R"({"planner": "nmpc", "request_id": "big", "obstacles": [)";
   for (int k = 0; k < 349000; ++k) big += "[],";

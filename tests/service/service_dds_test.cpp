@@ -211,3 +211,17 @@ TEST(Dds, AFullQueueAnswersBusyAtOnce) {
   EXPECT_EQ(other, 0);
   EXPECT_EQ(t::readLogLines(svc.logDir()).size(), static_cast<std::size_t>(solved.load()));
 }
+
+// A hostile client's 100,000-character planner name is answered invalid without being echoed
+// whole: the response carries it cut to 32 characters and "...".
+TEST(Dds, ALongPlannerNameIsNotEchoedWhole) {
+  auto svc = t::startWithDds();
+  DdsPlanClient c(svc->domain(), kProfile);
+  ASSERT_TRUE(c.waitForService(20s));
+  auto r = c.plan(scenarioOne(std::string(100000, 'p')), "", 30s);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->status(), "invalid");
+  EXPECT_EQ(r->field(), "planner");
+  EXPECT_LE(r->planner().size(), 40u);
+  EXPECT_LE(r->message().size(), 200u);
+}
