@@ -94,7 +94,7 @@ struct PlannerConfig {
   // of the iterations, and a cap of 200 instead of 500 changed no outcome there.
   std::string dr_mu_strategy = "adaptive";
   int dr_max_iterations = 200;
-  DrSupport dr_support = DrSupport::Samples;
+  DrSupport dr_support = DrSupport::Reachable;
   // "reachable": the declared obstacle classes' physical limits (a request's obstacles[i].class
   // names one; default_obstacle_class otherwise) and the grid of support cells.
   std::map<std::string, ObstacleLimits> obstacle_classes = defaultObstacleClasses();

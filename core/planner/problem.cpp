@@ -50,8 +50,9 @@ PlannerProblems::PlannerProblems(PlannerKind kind, const PlannerConfig& config,
     throw std::invalid_argument(std::string(toString(kind_)) + " needs a CKME model");
   if (kind_ == PlannerKind::Drcmpc && config_.dr_support == DrSupport::Reachable && lifted())
     throw std::invalid_argument(
-        "dr_support \"reachable\" needs dr_formulation \"condensed\" (and, with dr_centre "
-        "\"embedding\", dr_radius_reaches_distributions true)");
+        "dr_support \"reachable\" (the default) needs dr_formulation \"condensed\" (and, with "
+        "dr_centre \"embedding\", dr_radius_reaches_distributions true): the lifted rows have "
+        "the samples' support only, dr_support \"samples\"");
   for (const auto& [name, limits] : config_.obstacle_classes)
     if (const std::string e = limits.validate(); !e.empty())
       throw std::invalid_argument("obstacle_classes." + name + "." + e);

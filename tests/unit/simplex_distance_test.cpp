@@ -68,6 +68,8 @@ TEST(SimplexDistance, DrcmpcCertificateIsNeverVacuousByDefault) {
 
 TEST(SimplexDistance, PaperRadiusIsKeptWhenAsked) {
   PlannerConfig c = test::testConfig();
+  c.dr_centre = DrCentre::Embedding;  // the paper's centre, whose radius is widened by default
+  c.dr_support = DrSupport::Samples;
   c.dr_radius_reaches_distributions = false;
   PlannerSuite suite(c, test::fixtureCkme());
   const PlanResponse r = suite.plan(test::scenarioOneRequest("drcmpc"));

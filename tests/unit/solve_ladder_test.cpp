@@ -102,6 +102,7 @@ TEST_P(Ladder, ColdThenWarm) {
       PlannerConfig c = testConfig();
       c.dr_warm_start = mode;
       c.dr_formulation = form;
+      if (form == DrFormulation::Lifted) c.dr_support = DrSupport::Samples;  // its only support
       PlannerSuite suite(c, sharedCkme());
       const PlanRequest first = requestWith(name, n);
       const PlanResponse a = suite.plan(first);
@@ -145,6 +146,7 @@ TEST_P(LadderSoft, InfeasibleHardProblemReachesSoft) {
     EXPECT_EQ(kinds(r), (Kinds{"cold", "soft", "braking"})) << describe(r);
     PlannerConfig lifted = testConfig();
     lifted.dr_formulation = DrFormulation::Lifted;
+    lifted.dr_support = DrSupport::Samples;
     PlannerSuite lifted_suite(lifted, sharedCkme());
     const PlanResponse l = lifted_suite.plan(req);
     EXPECT_EQ(l.status, PlanStatus::SolvedSoft) << describe(l);
