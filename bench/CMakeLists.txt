@@ -13,3 +13,11 @@ endif()
 # The worked example of docs/robustness.md (prints a markdown table; not a timing).
 add_executable(robustness_example robustness_example.cpp)
 target_link_libraries(robustness_example PRIVATE drcmpc_core drcmpc_io)
+
+# The family of independent instances (bench/independent_instances.h): both DR formulations,
+# cold and in a closed loop; prints a markdown table (docs/benchmarks.md, "Independent instances").
+add_library(drcmpc_independent_instances STATIC independent_instances.cpp)
+target_link_libraries(drcmpc_independent_instances PUBLIC drcmpc_core)
+add_executable(family_bench family_bench.cpp)
+target_link_libraries(family_bench PRIVATE drcmpc_independent_instances drcmpc_io)
+drcmpc_use_ipopt_tuning(family_bench)

@@ -3,6 +3,7 @@
 #include "core/risk/certified_bound.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -32,7 +33,18 @@ constexpr int kMaxBacktracks = 60;
 // Cold starts from the exact solver from this many samples on (coldStart()).
 constexpr int kManySamples = 48;
 
+std::atomic<long> g_failed_solves{0};
+
+void countFailure(int& failures) {
+  ++failures;
+  g_failed_solves.fetch_add(1, std::memory_order_relaxed);
+}
+
 }  // namespace
+
+long SmoothedCertificate::failedSolvesInProcess() {
+  return g_failed_solves.load(std::memory_order_relaxed);
+}
 
 void SmoothedCertificate::setFeatures(const Mat& phi) {
   if (phi.rows() < 1 || phi.cols() < 1 || !phi.allFinite())
@@ -304,11 +316,13 @@ bool SmoothedCertificate::solve(const Vec& c, const Vec& b) {
   if (!ok && !unbounded_) ok = coldStart();
   has_solution_ = ok;
   if (!ok) {
+    countFailure(failed_solves_);
     value_ = std::numeric_limits<double>::quiet_NaN();
     return false;
   }
   value_ = f_.dot(z_) + shift_;
   if (provesUnbounded()) {
+    countFailure(failed_solves_);
     has_solution_ = false;
     value_ = std::numeric_limits<double>::quiet_NaN();
     return false;

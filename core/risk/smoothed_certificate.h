@@ -75,6 +75,15 @@ class SmoothedCertificate {
   double value() const { return value_; }
   int newtonSteps() const { return steps_; }
   void resetWarmStart() { has_solution_ = false; }
+  // Solves that found no minimiser since the last call: each is a row the outer solver could not
+  // evaluate (an evaluation error, PlanAttempt::evaluation_errors).
+  int takeFailedSolves() {
+    const int n = failed_solves_;
+    failed_solves_ = 0;
+    return n;
+  }
+  // The same, counted over every certificate of the process (for benchmarks).
+  static long failedSolvesInProcess();
 
   // After a successful solve: the minimiser's certificate (t, g0, w) and dG/dc, dG/db.
   double t() const { return z_(0) - shift_; }
@@ -133,6 +142,7 @@ class SmoothedCertificate {
   bool unbounded_ = false;  // the last solve proved B = -inf
   double value_ = 0;
   int steps_ = 0;
+  int failed_solves_ = 0;
   // Derivative data at the solution.
   Vec gc_, gb_, vp_, a1v_, a2v_, qmv_, gq_;
   Mat rhs_, jx_, fx_, d1_, d2_;
