@@ -12,6 +12,7 @@
 //
 //   build/bin/family_bench [--seed=25] [--count=300] [--loop=20] [--cpu=60]
 //                          [--only=ID,ID,...] [--write=DIR] [--csv=FILE]
+//                          [--form=lifted|condensed] [--print-level=N]
 // --write=DIR also writes every instance as DIR/model-ID.json and DIR/request-ID.json (the
 // files `drcmpc plan --model DIR/model-ID.json DIR/request-ID.json` reads).
 #include <algorithm>
@@ -40,6 +41,8 @@ struct Options {
   double cpu = 60.0;
   std::set<int> only;
   std::string write_dir, csv;
+  int print_level = 0;  // Ipopt's, for looking at one instance
+  int forms = 3;        // bit 0: lifted, bit 1: condensed
 };
 
 // One plan() as the tables count it.
@@ -85,6 +88,7 @@ Run runInstance(const IndependentInstance& inst, std::shared_ptr<const FittedCkm
   PlannerConfig config;
   config.dr_formulation = form;
   config.solver.max_cpu_time = opt.cpu;
+  config.solver.print_level = opt.print_level;
   auto planner = makePlanner(PlannerKind::Drcmpc, config, std::move(model));
   Run run;
   PlanResponse resp;
@@ -145,6 +149,14 @@ bool parse(int argc, char** argv, Options& opt) {
       opt.write_dir = v;
     } else if (const char* v = value("csv")) {
       opt.csv = v;
+    } else if (const char* v = value("print-level")) {
+      opt.print_level = std::atoi(v);
+    } else if (const char* v = value("form")) {
+      opt.forms = std::string(v) == "lifted" ? 1 : std::string(v) == "condensed" ? 2 : 0;
+      if (!opt.forms) {
+        std::fprintf(stderr, "family_bench: --form must be lifted or condensed\n");
+        return false;
+      }
     } else {
       std::fprintf(stderr, "family_bench: unknown argument '%s'\n", a.c_str());
       return false;
@@ -178,7 +190,7 @@ int run(const Options& opt) {
     }
     auto model = std::make_shared<const FittedCkme>(inst.model);
     for (int f = 0; f < 2; ++f) {
-      runs[f].push_back(runInstance(inst, model, forms[f], opt));
+      runs[f].push_back(opt.forms & (1 << f) ? runInstance(inst, model, forms[f], opt) : Run{});
       if (csv) {
         const Run& r = runs[f].back();
         auto line = [&](const char* phase, int step, const Outcome& o) {

@@ -32,6 +32,12 @@ constexpr int kMaxWarmSteps = 25;
 constexpr int kMaxBacktracks = 60;
 // Cold starts from the exact solver from this many samples on (coldStart()).
 constexpr int kManySamples = 48;
+// A centring whose decrement has not halved over this many steps, while Newton's method should
+// converge quadratically (decrement^2 below kStallDecrement), is following a direction along
+// which the barrier problem is unbounded or nearly so (the ball barely holds a distribution):
+// stop instead of spending every remaining step (it had cost 350 steps per evaluation).
+constexpr int kStallSteps = 8;
+constexpr double kStallDecrement = 10.0;
 
 std::atomic<long> g_failed_solves{0};
 
@@ -162,6 +168,7 @@ double SmoothedCertificate::lineSearch(double mu) {
 
 bool SmoothedCertificate::centre(double mu, double decrement, int max_steps) {
   double previous = std::numeric_limits<double>::infinity();
+  double history[kStallSteps] = {};  // the last kStallSteps decrements^2
   for (int it = 0;; ++it) {
     newtonSystem(mu);
     if (!factored_) return false;
@@ -173,6 +180,9 @@ bool SmoothedCertificate::centre(double mu, double decrement, int max_steps) {
     // quadratic convergence stops (the decrement no longer shrinks) rounding is the floor.
     if (lam2 <= kRoundingDecrement * kRoundingDecrement && lam2 > 0.25 * previous) return true;
     previous = lam2;
+    history[it % kStallSteps] = lam2;
+    if (it >= kStallSteps && lam2 < kStallDecrement && lam2 > 0.5 * history[(it + 1) % kStallSteps])
+      return false;
     if (it >= max_steps) return false;
     // Near the centre the Newton step itself is best (quadratic convergence); further out the
     // exact line search along it. The backtracking only absorbs rounding.
