@@ -20,10 +20,28 @@ constexpr RungNames kSoftRung{AttemptKind::Soft, AttemptKind::SoftWarm,
 
 }  // namespace
 
-SolveLadder::SolveLadder(PlannerProblems& problems, const Situation& situation, PlanResponse& out)
-    : problems_(problems), s_(situation), out_(out), widen_(problems.safetyKind().widensRadius()) {}
+SolveLadder::SolveLadder(PlannerProblems& problems, const Situation& situation, PlanResponse& out,
+                         PlannerProblems* lifted_fallback)
+    : problems_(problems),
+      lifted_fallback_(lifted_fallback),
+      s_(situation),
+      out_(out),
+      widen_(problems.safetyKind().widensRadius()) {}
 
 bool SolveLadder::climb() {
+  if (climbRungs()) return true;
+  if (!lifted_fallback_ || problems_.kind() != PlannerKind::Drcmpc || problems_.lifted() ||
+      !lifted_fallback_->lifted())
+    return false;
+  SolveLadder lifted(*lifted_fallback_, s_, out_);
+  lifted.kind_prefix_ = "lifted_";
+  out_.message += "condensed rows gave no plan: the lifted form; ";
+  if (lifted.climbRungs()) return true;
+  failure_ = lifted.failure();
+  return false;
+}
+
+bool SolveLadder::climbRungs() {
   const PlanRequest& r = s_.request;
   Instance& inst = problems_.instance(static_cast<int>(r.obstacles.size()));
   inst_ = &inst;
@@ -56,7 +74,8 @@ void SolveLadder::widenAtStart(Problem& p) {
 SolveSummary SolveLadder::attempt(AttemptKind kind, Problem& p, bool with_multipliers) {
   const SolveSummary s = p.solver->solve(p.point, with_multipliers);
   out_.iterations += s.iterations;
-  out_.attempts.push_back({toString(kind), toString(s.status), s.iterations, s.solve_ms});
+  out_.attempts.push_back(
+      {std::string(kind_prefix_) + toString(kind), toString(s.status), s.iterations, s.solve_ms});
   return s;
 }
 

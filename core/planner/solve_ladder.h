@@ -24,6 +24,12 @@
 //   Converged, it is `solved` when every slack is within constraint_tolerance and the plan
 //   passes the hard problem's check, else `solved_soft` when it passes the soft check; a
 //   rejected or failed soft solve leads to
+//   lifted rungs       condensed DRCMPC with a lifted fallback (the constructor's
+//                      `lifted_fallback`): the same ladder on the lifted form's problems, its
+//                      attempts logged with the prefix "lifted_" (lifted_cold, lifted_soft, ...).
+//                      The condensed rows can fail where the lifted form solves (inner solves
+//                      without a minimiser at Ipopt's trial points); braking is worse than the
+//                      lifted form's slower solve.
 //   braking            the braking plan (core/planner/braking_plan.h): `fallback`, with the
 //                      cause of the last rung's failure (FallbackCause)
 //
@@ -40,8 +46,11 @@ namespace drcmpc {
 
 class SolveLadder {
  public:
-  // situation: the validated request (core/planner/problem.h).
-  SolveLadder(PlannerProblems& problems, const Situation& situation, PlanResponse& out);
+  // situation: the validated request (core/planner/problem.h). lifted_fallback: the lifted
+  // DRCMPC's problems for the same model and configuration, climbed when condensed DRCMPC's
+  // rungs gave no plan (nullptr: none; ignored unless `problems` are condensed DRCMPC's).
+  SolveLadder(PlannerProblems& problems, const Situation& situation, PlanResponse& out,
+              PlannerProblems* lifted_fallback = nullptr);
   // Tries the hard rungs, then the soft one. True when a plan was accepted (it is in `out`
   // with its status); false when the braking rung is next. May throw on internal errors.
   bool climb();
@@ -62,12 +71,16 @@ class SolveLadder {
   // fails); returns the summary of the last solve (`solved` itself when nothing needed it).
   SolveSummary widenAtSolution(Problem& p, const SolveSummary& solved, AttemptKind warm_kind,
                                AttemptKind cold_kind, bool& warm);
+  // The hard and soft rungs of this ladder's problems, in the order the situation asks.
+  bool climbRungs();
   // Solves p from its current point and logs the attempt.
   SolveSummary attempt(AttemptKind kind, Problem& p, bool with_multipliers);
   // Marks the last attempt accepted or rejected; returns whether it was accepted.
   bool judge(const PlanVerdict& verdict, const char* problem);
 
   PlannerProblems& problems_;
+  PlannerProblems* lifted_fallback_;
+  const char* kind_prefix_ = "";  // "lifted_" on the fallback's ladder
   const Situation& s_;
   PlanResponse& out_;
   Instance* inst_ = nullptr;  // this request's problems (set by climb())

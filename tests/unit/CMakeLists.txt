@@ -28,6 +28,9 @@ drcmpc_test(trainer_fit_test)
 drcmpc_test(training_test)
 drcmpc_test(process_pool_test)
 drcmpc_test(reachable_support_test)
+# The family's generator is the benchmark's own (bench/), compiled in so that tests need no bench.
+drcmpc_test(independent_instances_test)
+target_sources(independent_instances_test PRIVATE ${PROJECT_SOURCE_DIR}/bench/independent_instances.cpp)
 
 # The core library has no global side effects; the programs opt into tuning/ (docs/design.md,
 # decision 10).
