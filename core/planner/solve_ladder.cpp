@@ -1,10 +1,17 @@
 #include "core/planner/solve_ladder.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <string>
 
 namespace drcmpc {
 namespace {
+
+// [m^2] A step-1 row violated by more than this at the start is violated at every point the
+// hard problem allows (its p(1) differs from the start's by the solver's constraint tolerance):
+// far above kDrBoundLimit and the plan check's tolerances, far below any real violation.
+constexpr double kProvenViolation = 1e-4;
 
 // What differs between the two rungs' solves: the attempt kinds they log, and their names.
 struct RungNames {
@@ -61,7 +68,38 @@ bool SolveLadder::climbRungs() {
   soft_first_ = inst.soft.remembers() &&
                 inst.soft.rememberedSlack() > problems_.config().solver.constraint_tolerance;
   if (soft_first_) return climb(Rung::Soft) || climb(Rung::Hard);
+  // x(0) alone violates a step-1 row: no plan satisfies the hard problem; only the soft one can
+  // give one.
+  const double violation = firstStepViolation();
+  if (violation > kProvenViolation) {
+    soft_first_ = true;
+    out_.message += "hard problem: infeasible, x(0) violates a step-1 safety row by " +
+                    std::to_string(violation) + "; ";
+    return climb(Rung::Soft);
+  }
   return climb(Rung::Hard) || climb(Rung::Soft);
+}
+
+double SolveLadder::firstStepViolation() {
+  Problem& p = inst_->hard;
+  if (p.safety.empty()) return -std::numeric_limits<double>::infinity();
+  const PrimalDual kept = p.point;
+  problems_.setParameters(p, s_, eps_eff_);
+  problems_.startPoint(p, s_, /*allow_warm=*/false);
+  double worst = -std::numeric_limits<double>::infinity();
+  if (problems_.kind() == PlannerKind::Drcmpc) {
+    // The exact bound at the requested radii (widening only raises it): -inf (a ball without a
+    // distribution) decides nothing.
+    PlanResponse probe;
+    problems_.fillPlan(p, *inst_, s_, eps_eff_, probe);
+    for (const std::vector<double>& row : probe.risk)
+      if (!row.empty() && std::isfinite(row.front())) worst = std::max(worst, row.front());
+  } else {
+    const PlanRules rules = problems_.rules(p, s_, /*hard=*/true);
+    if (rules.safety_excess.size() > 0) worst = rules.safety_excess.col(0).maxCoeff();
+  }
+  p.point = kept;
+  return worst;
 }
 
 void SolveLadder::widenAtStart(Problem& p) {

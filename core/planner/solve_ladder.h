@@ -3,7 +3,11 @@
 // (AttemptKind, core/planner/plan_status.h), each logged in PlanResponse::attempts:
 //
 //   After a plan with positive slack the soft problem goes first (then the hard one): the
-//   situation is most likely still infeasible, which Ipopt takes long to prove.
+//   situation is most likely still infeasible, which Ipopt takes long to prove. When x(0) alone
+//   makes a safety row of step 1 fail (p(1) = p(0) + Ts v(0) (cos th(0), sin th(0)) whatever the
+//   controls, and so are the step's prediction and bound), the hard problem is infeasible for
+//   certain: the ladder goes straight to the soft rung (Ipopt had needed 20-500 iterations to
+//   give up on it, e.g. with an obstacle on the ego).
 //   hard problem (safety rows as posed)
 //     cold | warm      warm when warm starts are on, a previous hard solution exists and x(0) is
 //                      within warm_start_radius of its x(1); DRCMPC's lifted form starts cold
@@ -73,6 +77,10 @@ class SolveLadder {
                                AttemptKind cold_kind, bool& warm);
   // The hard and soft rungs of this ladder's problems, in the order the situation asks.
   bool climbRungs();
+  // The largest violation of a step-1 safety row at the hard problem's cold start: the exact
+  // DR bound (DRCMPC) or the point row's excess (NMPC, CMPC), which x(0) alone decides. Leaves
+  // the problem's point (its warm-start memory) as it was.
+  double firstStepViolation();
   // Solves p from its current point and logs the attempt.
   SolveSummary attempt(AttemptKind kind, Problem& p, bool with_multipliers);
   // Marks the last attempt accepted or rejected; returns whether it was accepted.

@@ -126,7 +126,8 @@ TEST_P(Ladder, ColdThenWarm) {
 }
 
 // An obstacle exactly where the ego will be at step 1 (its own state): the hard safety row at
-// step 1 cannot hold, so the soft rung gives the plan (solved_soft, a positive slack).
+// step 1 cannot hold whatever the controls (x(0) decides p(1)), so the ladder skips the hard
+// problem and the soft rung gives the plan (solved_soft, a positive slack).
 // (With no obstacle there is no safety row to violate: SoftRungWithoutObstacles below.)
 class LadderSoft : public ::testing::TestWithParam<Case> {};
 
@@ -142,7 +143,7 @@ TEST_P(LadderSoft, InfeasibleHardProblemReachesSoft) {
     // Known weakness of the condensed rows (the default): with an obstacle exactly on the ego,
     // the inner problem fails at Ipopt's first trial points and both rungs fail; the ladder
     // still runs them in order and brakes. The lifted form softens it (below).
-    EXPECT_EQ(kinds(r), (Kinds{"cold", "soft", "braking"})) << describe(r);
+    EXPECT_EQ(kinds(r), (Kinds{"soft", "braking"})) << describe(r);
     PlannerConfig lifted = testConfig();
     lifted.dr_formulation = DrFormulation::Lifted;
     PlannerSuite lifted_suite(lifted, sharedCkme());
@@ -152,8 +153,9 @@ TEST_P(LadderSoft, InfeasibleHardProblemReachesSoft) {
   }
   ASSERT_EQ(r.status, PlanStatus::SolvedSoft) << describe(r);
   checkLog(r);
-  EXPECT_EQ(withoutWidening(kinds(r)), (Kinds{"cold", "soft"})) << describe(r);
-  EXPECT_NE(r.attempts.front().status, "ok");
+  EXPECT_EQ(withoutWidening(kinds(r)), Kinds{"soft"}) << describe(r);
+  EXPECT_NE(r.message.find("x(0) violates a step-1 safety row"), std::string::npos)
+      << describe(r);
   EXPECT_GT(r.max_slack, 0.0);
   ASSERT_EQ(r.obstacles.size(), static_cast<size_t>(n));
   if (name == "drcmpc") {
