@@ -338,6 +338,16 @@ bool SmoothedCertificate::solve(const Vec& c, const Vec& b) {
     return false;
   }
   derivatives();
+  // Far from the central path (Ipopt's trial points, a ball that barely holds a distribution)
+  // the Newton matrix can be so ill-conditioned that the implicit derivatives overflow although
+  // the centring converged: a row without finite derivatives is not evaluated either (the outer
+  // solver backtracks), never handed over as NaN.
+  if (!std::isfinite(value_) || !gc_.allFinite() || !gb_.allFinite()) {
+    countFailure(failed_solves_);
+    has_solution_ = false;
+    value_ = std::numeric_limits<double>::quiet_NaN();
+    return false;
+  }
   return true;
 }
 
@@ -398,6 +408,13 @@ void SmoothedCertificate::chain(const Mat& Cx, const Mat& Bx, Vec& grad, Mat& he
   hess -= (gq_ * qv.transpose() + qv * gq_.transpose() + sv * jqj) / q2;
   hess += (2.0 * sv / (q2 * cone_slack_)) * gq_ * gq_.transpose();
   hess = 0.5 * (hess + hess.transpose()).eval();
+  // The gradient is finite (solve() refused the row otherwise), but the curvature's third
+  // derivatives can still overflow on a nearly singular Newton matrix: then the row contributes
+  // no curvature at this point (a Hessian approximation Ipopt can use) instead of NaN.
+  if (!hess.allFinite()) {
+    hess.setZero();
+    ++sanitised_hessians_;
+  }
 }
 
 }  // namespace drcmpc

@@ -84,6 +84,8 @@ class SmoothedCertificate {
   }
   // The same, counted over every certificate of the process (for benchmarks).
   static long failedSolvesInProcess();
+  // chain() calls whose curvature overflowed and was dropped (a zero Hessian block).
+  int sanitisedHessians() const { return sanitised_hessians_; }
 
   // After a successful solve: the minimiser's certificate (t, g0, w) and dG/dc, dG/db.
   double t() const { return z_(0) - shift_; }
@@ -94,7 +96,8 @@ class SmoothedCertificate {
 
   // Chain rule through theta(x): Cx = dc/dx (m x nx), Bx = db/dx (r x nx). Writes the gradient
   // dG/dx and the curvature through theta's first derivatives, Theta_x^T (d2G/dtheta2) Theta_x;
-  // the caller adds gradientC() . d2c/dx2 + gradientB() . d2b/dx2.
+  // the caller adds gradientC() . d2c/dx2 + gradientB() . d2b/dx2. A curvature that overflows
+  // (a nearly singular Newton matrix) is written as zero, never as NaN.
   void chain(const Mat& Cx, const Mat& Bx, Vec& grad, Mat& hess);
 
  private:
@@ -143,6 +146,7 @@ class SmoothedCertificate {
   double value_ = 0;
   int steps_ = 0;
   int failed_solves_ = 0;
+  int sanitised_hessians_ = 0;
   // Derivative data at the solution.
   Vec gc_, gb_, vp_, a1v_, a2v_, qmv_, gq_;
   Mat rhs_, jx_, fx_, d1_, d2_;
