@@ -11,6 +11,9 @@
 #include "core/planner/planner.h"
 #include "core/planner/problem.h"
 #include "core/planner/solve_ladder.h"
+#include "core/predict/rbf_kernel.h"
+#include "core/risk/embedding_features.h"
+#include "core/risk/smoothed_certificate.h"
 #include "io/model_json.h"
 
 namespace drcmpc::test {
@@ -146,6 +149,39 @@ TEST(LiftedFallback, TakesOverWhereTheCondensedRowsGiveNoPlan) {
   if (out.status == PlanStatus::Solved)
     for (const auto& row : out.risk)
       for (double b : row) EXPECT_TRUE(std::isfinite(b) && b <= 1e-6) << b;
+}
+
+// A row evaluated where its ball holds no distribution (CKME weights far outside the simplex and a
+// small radius): the inner solve says so (false, counted as a failed solve, which the condensed
+// rows turn into an evaluation error for Ipopt); a solvable point right after gives finite
+// values and derivatives again.
+TEST(EmptyBall, TheInnerSolveSignalsAnEvaluationErrorAndRecovers) {
+  Eigen::MatrixXd Y(5, 2);
+  Y << 0, 0, 0.3, 0, 0, 0.4, 0.5, 0.5, 1, 0;
+  const Eigen::MatrixXd phi = embeddingFeatures(RbfKernel(0.4).gram(Y), {});
+  SmoothedCertificate cert;
+  cert.setFeatures(phi);
+  cert.setParameters(0.01, 0.1, 1e-3);
+  const Eigen::VectorXd c = (Eigen::VectorXd(5) << -0.2, -0.1, -0.3, -0.4, -0.05).finished();
+  Eigen::VectorXd far(5);
+  far << 6, -5, 0, 0, 0;  // sums to one, far from every distribution
+  const long before = SmoothedCertificate::failedSolvesInProcess();
+  EXPECT_FALSE(cert.solve(c, phi.transpose() * far));
+  EXPECT_EQ(cert.takeFailedSolves(), 1);
+  EXPECT_EQ(cert.takeFailedSolves(), 0);
+  EXPECT_EQ(SmoothedCertificate::failedSolvesInProcess() - before, 1);
+  const Eigen::VectorXd uniform = Eigen::VectorXd::Constant(5, 0.2);
+  ASSERT_TRUE(cert.solve(c, phi.transpose() * uniform));
+  EXPECT_TRUE(std::isfinite(cert.value()));
+  EXPECT_LE(cert.value(), c.maxCoeff() + cert.gap());
+  EXPECT_TRUE(cert.gradientC().allFinite());
+  EXPECT_TRUE(cert.gradientB().allFinite());
+  Eigen::VectorXd grad;
+  Eigen::MatrixXd hess;
+  cert.chain(Eigen::MatrixXd::Identity(5, 5), Eigen::MatrixXd::Zero(phi.cols(), 5), grad, hess);
+  EXPECT_TRUE(grad.allFinite());
+  EXPECT_TRUE(hess.allFinite());
+  EXPECT_EQ(cert.takeFailedSolves(), 0);
 }
 
 }  // namespace
