@@ -36,10 +36,11 @@ SolveLadder::SolveLadder(PlannerProblems& problems, const Situation& situation, 
       widen_(problems.safetyKind().widensRadius()) {}
 
 bool SolveLadder::climb() {
+  const bool fallback = lifted_fallback_ && problems_.kind() == PlannerKind::Drcmpc &&
+                        !problems_.lifted() && lifted_fallback_->lifted();
+  rows_failed_ends_rungs_ = fallback;
   if (climbRungs()) return true;
-  if (!lifted_fallback_ || problems_.kind() != PlannerKind::Drcmpc || problems_.lifted() ||
-      !lifted_fallback_->lifted())
-    return false;
+  if (!fallback) return false;
   SolveLadder lifted(*lifted_fallback_, s_, out_);
   lifted.kind_prefix_ = "lifted_";
   out_.message += "condensed rows gave no plan: the lifted form; ";
@@ -77,7 +78,10 @@ bool SolveLadder::climbRungs() {
                     std::to_string(violation) + "; ";
     return climb(Rung::Soft);
   }
-  return climb(Rung::Hard) || climb(Rung::Soft);
+  if (climb(Rung::Hard)) return true;
+  // The condensed rows failed (not an infeasibility): the lifted rungs go next.
+  if (rows_failed_ends_rungs_ && hard_failed_) return false;
+  return climb(Rung::Soft);
 }
 
 double SolveLadder::firstStepViolation() {
@@ -180,6 +184,7 @@ bool SolveLadder::climb(Rung rung) {
   // The first rung tried says whether the plan started warm (the hard one, unless the soft one
   // went first).
   if (hard || soft_first_) out_.warm_started = warm;
+  if (hard) hard_failed_ = !s.usable() && s.status != SolveStatus::Infeasible;
   if (!s.usable()) {
     p.forget();
     failure_ =

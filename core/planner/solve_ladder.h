@@ -33,7 +33,10 @@
 //                      attempts logged with the prefix "lifted_" (lifted_cold, lifted_soft, ...).
 //                      The condensed rows can fail where the lifted form solves (inner solves
 //                      without a minimiser at Ipopt's trial points); braking is worse than the
-//                      lifted form's slower solve.
+//                      lifted form's slower solve. When the condensed hard solve failed other than
+//                      by infeasibility, the lifted rungs come before the condensed soft one,
+//                      which is then skipped: on the same rows it failed the same way (36 of 37
+//                      such instances of the independent family, bench/family_bench.cpp).
 //   braking            the braking plan (core/planner/braking_plan.h): `fallback`, with the
 //                      cause of the last rung's failure (FallbackCause)
 //
@@ -89,6 +92,10 @@ class SolveLadder {
   PlannerProblems& problems_;
   PlannerProblems* lifted_fallback_;
   const char* kind_prefix_ = "";  // "lifted_" on the fallback's ladder
+  // With a lifted fallback: a hard solve that failed other than by infeasibility ends this
+  // ladder's rungs (the lifted ones follow). hard_failed_: the hard rung's last solve failed so.
+  bool rows_failed_ends_rungs_ = false;
+  bool hard_failed_ = false;
   const Situation& s_;
   PlanResponse& out_;
   Instance* inst_ = nullptr;  // this request's problems (set by climb())

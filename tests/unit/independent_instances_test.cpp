@@ -104,8 +104,8 @@ TEST(HostileInstances, AnObstacleOnTheEgosFirstPlannedPosition) {
 }
 
 // The lifted rungs: with condensed problems that cannot converge (an iteration limit of 2), the
-// ladder brakes without a fallback and plans through the lifted form's rungs with one, logging
-// them as lifted_* attempts.
+// ladder brakes without a fallback (after the condensed soft rung) and, with one, plans through
+// the lifted form's rungs right after the failed hard solve, logging them as lifted_* attempts.
 TEST(LiftedFallback, TakesOverWhereTheCondensedRowsGiveNoPlan) {
   const IndependentInstance inst = makeIndependentInstance(kSeed, 0);
   auto model = std::make_shared<const FittedCkme>(inst.model);
@@ -131,6 +131,8 @@ TEST(LiftedFallback, TakesOverWhereTheCondensedRowsGiveNoPlan) {
     PlanResponse out;
     SolveLadder ladder(condensed, s, out);
     EXPECT_FALSE(ladder.climb()) << describe(out);
+    ASSERT_EQ(out.attempts.size(), 2u) << describe(out);
+    EXPECT_EQ(out.attempts[1].kind, "soft") << describe(out);
     for (const PlanAttempt& a : out.attempts)
       EXPECT_EQ(a.kind.rfind("lifted_", 0), std::string::npos);
   }
@@ -140,7 +142,10 @@ TEST(LiftedFallback, TakesOverWhereTheCondensedRowsGiveNoPlan) {
   ASSERT_TRUE(ladder.climb()) << describe(out);
   EXPECT_TRUE(out.status == PlanStatus::Solved || out.status == PlanStatus::SolvedSoft)
       << describe(out);
-  ASSERT_GE(out.attempts.size(), 3u) << describe(out);
+  // cold (max_iterations), then the lifted rungs; the condensed soft rung is skipped.
+  ASSERT_GE(out.attempts.size(), 2u) << describe(out);
+  EXPECT_EQ(out.attempts.front().kind, "cold") << describe(out);
+  EXPECT_EQ(out.attempts[1].kind, "lifted_cold") << describe(out);
   EXPECT_EQ(out.attempts.back().status, "ok") << describe(out);
   EXPECT_EQ(out.attempts.back().kind.rfind("lifted_", 0), 0u) << describe(out);
   int sum = 0;
