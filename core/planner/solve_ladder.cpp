@@ -102,6 +102,13 @@ double SolveLadder::firstStepViolation() {
     const PlanRules rules = problems_.rules(p, s_, /*hard=*/true);
     if (rules.safety_excess.size() > 0) worst = rules.safety_excess.col(0).maxCoeff();
   }
+  if (worst > kProvenViolation && widen_) {
+    // The radii the hard rung would have been solved at (widened at its own start, warm or
+    // cold), so that skipping it changes only the order of solves, not the soft rung's rows.
+    p.point = kept;
+    problems_.startPoint(p, s_, !problems_.safetyKind().startsCold());
+    widenAtStart(p);
+  }
   p.point = kept;
   return worst;
 }

@@ -82,7 +82,8 @@ class SolveLadder {
   bool climbRungs();
   // The largest violation of a step-1 safety row at the hard problem's cold start: the exact
   // DR bound (DRCMPC) or the point row's excess (NMPC, CMPC), which x(0) alone decides. Leaves
-  // the problem's point (its warm-start memory) as it was.
+  // the problem's point (its warm-start memory) as it was; when the violation proves the hard
+  // problem infeasible, widens the radii as the hard rung's start would have.
   double firstStepViolation();
   // Solves p from its current point and logs the attempt.
   SolveSummary attempt(AttemptKind kind, Problem& p, bool with_multipliers);
