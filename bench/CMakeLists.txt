@@ -18,6 +18,7 @@ target_link_libraries(robustness_example PRIVATE drcmpc_core drcmpc_io)
 # cold and in a closed loop; prints a markdown table (docs/benchmarks.md, "Independent instances").
 add_library(drcmpc_independent_instances STATIC independent_instances.cpp)
 target_link_libraries(drcmpc_independent_instances PUBLIC drcmpc_core)
+# Without tuning/: Ipopt's own CpuTime (process CPU time), so that --cpu is a CPU limit and the
+# outcomes do not depend on the machine's load (tuning/ makes max_cpu_time a wall-clock deadline).
 add_executable(family_bench family_bench.cpp)
 target_link_libraries(family_bench PRIVATE drcmpc_independent_instances drcmpc_io)
-drcmpc_use_ipopt_tuning(family_bench)

@@ -8,7 +8,9 @@
 // then the instances where condensed does worse than lifted.
 //
 // Every solve gets a long per-solve CPU limit (--cpu, default 60 s, instead of the planner's
-// 0.5 s): outcomes and iterations then do not depend on the machine's load; times do.
+// 0.5 s). This program does not link tuning/, so that Ipopt's max_cpu_time is process CPU time
+// (with tuning/ it is a wall-clock deadline): outcomes and iterations then do not depend on the
+// machine's load; times do.
 //
 //   build/bin/family_bench [--seed=25] [--count=300] [--loop=20] [--cpu=60]
 //                          [--only=ID,ID,...] [--write=DIR] [--csv=FILE]
