@@ -154,8 +154,7 @@ TEST_P(LadderSoft, InfeasibleHardProblemReachesSoft) {
   ASSERT_EQ(r.status, PlanStatus::SolvedSoft) << describe(r);
   checkLog(r);
   EXPECT_EQ(withoutWidening(kinds(r)), Kinds{"soft"}) << describe(r);
-  EXPECT_NE(r.message.find("x(0) violates a step-1 safety row"), std::string::npos)
-      << describe(r);
+  EXPECT_NE(r.message.find("x(0) violates a step-1 safety row"), std::string::npos) << describe(r);
   EXPECT_GT(r.max_slack, 0.0);
   ASSERT_EQ(r.obstacles.size(), static_cast<size_t>(n));
   if (name == "drcmpc") {
