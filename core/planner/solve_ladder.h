@@ -35,7 +35,7 @@
 //                      without a minimiser at Ipopt's trial points); braking is worse than the
 //                      lifted form's slower solve. When the condensed hard solve failed other than
 //                      by infeasibility, the lifted rungs come before the condensed soft one,
-//                      which is then skipped: on the same rows it failed the same way (36 of 37
+//                      which is then skipped: on the same rows it failed the same way (135 of 148
 //                      such instances of the independent family, bench/family_bench.cpp).
 //   braking            the braking plan (core/planner/braking_plan.h): `fallback`, with the
 //                      cause of the last rung's failure (FallbackCause)
