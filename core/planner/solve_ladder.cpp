@@ -1,10 +1,17 @@
 #include "core/planner/solve_ladder.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <string>
 
 namespace drcmpc {
 namespace {
+
+// [m^2] A step-1 row violated by more than this at the start is violated at every point the
+// hard problem allows (its p(1) differs from the start's by the solver's constraint tolerance):
+// far above kDrBoundLimit and the plan check's tolerances, far below any real violation.
+constexpr double kProvenViolation = 1e-4;
 
 // What differs between the two rungs' solves: the attempt kinds they log, and their names.
 struct RungNames {
@@ -20,10 +27,29 @@ constexpr RungNames kSoftRung{AttemptKind::Soft, AttemptKind::SoftWarm,
 
 }  // namespace
 
-SolveLadder::SolveLadder(PlannerProblems& problems, const Situation& situation, PlanResponse& out)
-    : problems_(problems), s_(situation), out_(out), widen_(problems.safetyKind().widensRadius()) {}
+SolveLadder::SolveLadder(PlannerProblems& problems, const Situation& situation, PlanResponse& out,
+                         PlannerProblems* lifted_fallback)
+    : problems_(problems),
+      lifted_fallback_(lifted_fallback),
+      s_(situation),
+      out_(out),
+      widen_(problems.safetyKind().widensRadius()) {}
 
 bool SolveLadder::climb() {
+  const bool fallback = lifted_fallback_ && problems_.kind() == PlannerKind::Drcmpc &&
+                        !problems_.lifted() && lifted_fallback_->lifted();
+  rows_failed_ends_rungs_ = fallback;
+  if (climbRungs()) return true;
+  if (!fallback) return false;
+  SolveLadder lifted(*lifted_fallback_, s_, out_);
+  lifted.kind_prefix_ = "lifted_";
+  out_.message += "condensed rows gave no plan: the lifted form; ";
+  if (lifted.climbRungs()) return true;
+  failure_ = lifted.failure();
+  return false;
+}
+
+bool SolveLadder::climbRungs() {
   const PlanRequest& r = s_.request;
   Instance& inst = problems_.instance(static_cast<int>(r.obstacles.size()));
   inst_ = &inst;
@@ -43,7 +69,48 @@ bool SolveLadder::climb() {
   soft_first_ = inst.soft.remembers() &&
                 inst.soft.rememberedSlack() > problems_.config().solver.constraint_tolerance;
   if (soft_first_) return climb(Rung::Soft) || climb(Rung::Hard);
-  return climb(Rung::Hard) || climb(Rung::Soft);
+  // x(0) alone violates a step-1 row: no plan satisfies the hard problem; only the soft one can
+  // give one.
+  const double violation = firstStepViolation();
+  if (violation > kProvenViolation) {
+    soft_first_ = true;
+    out_.message += "hard problem: infeasible, x(0) violates a step-1 safety row by " +
+                    std::to_string(violation) + "; ";
+    return climb(Rung::Soft);
+  }
+  if (climb(Rung::Hard)) return true;
+  // The condensed rows failed (not an infeasibility): the lifted rungs go next.
+  if (rows_failed_ends_rungs_ && hard_failed_) return false;
+  return climb(Rung::Soft);
+}
+
+double SolveLadder::firstStepViolation() {
+  Problem& p = inst_->hard;
+  if (p.safety.empty()) return -std::numeric_limits<double>::infinity();
+  const PrimalDual kept = p.point;
+  problems_.setParameters(p, s_, eps_eff_);
+  problems_.startPoint(p, s_, /*allow_warm=*/false);
+  double worst = -std::numeric_limits<double>::infinity();
+  if (problems_.kind() == PlannerKind::Drcmpc) {
+    // The exact bound at the requested radii (widening only raises it): -inf (a ball without a
+    // distribution) decides nothing.
+    PlanResponse probe;
+    problems_.fillPlan(p, *inst_, s_, eps_eff_, probe);
+    for (const std::vector<double>& row : probe.risk)
+      if (!row.empty() && std::isfinite(row.front())) worst = std::max(worst, row.front());
+  } else {
+    const PlanRules rules = problems_.rules(p, s_, /*hard=*/true);
+    if (rules.safety_excess.size() > 0) worst = rules.safety_excess.col(0).maxCoeff();
+  }
+  if (worst > kProvenViolation && widen_) {
+    // The radii the hard rung would have been solved at (widened at its own start, warm or
+    // cold), so that skipping it changes only the order of solves, not the soft rung's rows.
+    p.point = kept;
+    problems_.startPoint(p, s_, !problems_.safetyKind().startsCold());
+    widenAtStart(p);
+  }
+  p.point = kept;
+  return worst;
 }
 
 void SolveLadder::widenAtStart(Problem& p) {
@@ -56,7 +123,8 @@ void SolveLadder::widenAtStart(Problem& p) {
 SolveSummary SolveLadder::attempt(AttemptKind kind, Problem& p, bool with_multipliers) {
   const SolveSummary s = p.solver->solve(p.point, with_multipliers);
   out_.iterations += s.iterations;
-  out_.attempts.push_back({toString(kind), toString(s.status), s.iterations, s.solve_ms});
+  out_.attempts.push_back(
+      {std::string(kind_prefix_) + toString(kind), toString(s.status), s.iterations, s.solve_ms});
   return s;
 }
 
@@ -123,6 +191,7 @@ bool SolveLadder::climb(Rung rung) {
   // The first rung tried says whether the plan started warm (the hard one, unless the soft one
   // went first).
   if (hard || soft_first_) out_.warm_started = warm;
+  if (hard) hard_failed_ = !s.usable() && s.status != SolveStatus::Infeasible;
   if (!s.usable()) {
     p.forget();
     failure_ =

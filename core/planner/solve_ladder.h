@@ -3,7 +3,11 @@
 // (AttemptKind, core/planner/plan_status.h), each logged in PlanResponse::attempts:
 //
 //   After a plan with positive slack the soft problem goes first (then the hard one): the
-//   situation is most likely still infeasible, which Ipopt takes long to prove.
+//   situation is most likely still infeasible, which Ipopt takes long to prove. When x(0) alone
+//   makes a safety row of step 1 fail (p(1) = p(0) + Ts v(0) (cos th(0), sin th(0)) whatever the
+//   controls, and so are the step's prediction and bound), the hard problem is infeasible for
+//   certain: the ladder goes straight to the soft rung (Ipopt had needed 20-500 iterations to
+//   give up on it, e.g. with an obstacle on the ego).
 //   hard problem (safety rows as posed)
 //     cold | warm      warm when warm starts are on, a previous hard solution exists and x(0) is
 //                      within warm_start_radius of its x(1); DRCMPC's lifted form starts cold
@@ -24,6 +28,15 @@
 //   Converged, it is `solved` when every slack is within constraint_tolerance and the plan
 //   passes the hard problem's check, else `solved_soft` when it passes the soft check; a
 //   rejected or failed soft solve leads to
+//   lifted rungs       condensed DRCMPC with a lifted fallback (the constructor's
+//                      `lifted_fallback`): the same ladder on the lifted form's problems, its
+//                      attempts logged with the prefix "lifted_" (lifted_cold, lifted_soft, ...).
+//                      The condensed rows can fail where the lifted form solves (inner solves
+//                      without a minimiser at Ipopt's trial points); braking is worse than the
+//                      lifted form's slower solve. When the condensed hard solve failed other than
+//                      by infeasibility, the lifted rungs come before the condensed soft one,
+//                      which is then skipped: on the same rows it failed the same way (135 of 148
+//                      such instances of the independent family, bench/family_bench.cpp).
 //   braking            the braking plan (core/planner/braking_plan.h): `fallback`, with the
 //                      cause of the last rung's failure (FallbackCause)
 //
@@ -40,8 +53,11 @@ namespace drcmpc {
 
 class SolveLadder {
  public:
-  // situation: the validated request (core/planner/problem.h).
-  SolveLadder(PlannerProblems& problems, const Situation& situation, PlanResponse& out);
+  // situation: the validated request (core/planner/problem.h). lifted_fallback: the lifted
+  // DRCMPC's problems for the same model and configuration, climbed when condensed DRCMPC's
+  // rungs gave no plan (nullptr: none; ignored unless `problems` are condensed DRCMPC's).
+  SolveLadder(PlannerProblems& problems, const Situation& situation, PlanResponse& out,
+              PlannerProblems* lifted_fallback = nullptr);
   // Tries the hard rungs, then the soft one. True when a plan was accepted (it is in `out`
   // with its status); false when the braking rung is next. May throw on internal errors.
   bool climb();
@@ -62,12 +78,25 @@ class SolveLadder {
   // fails); returns the summary of the last solve (`solved` itself when nothing needed it).
   SolveSummary widenAtSolution(Problem& p, const SolveSummary& solved, AttemptKind warm_kind,
                                AttemptKind cold_kind, bool& warm);
+  // The hard and soft rungs of this ladder's problems, in the order the situation asks.
+  bool climbRungs();
+  // The largest violation of a step-1 safety row at the hard problem's cold start: the exact
+  // DR bound (DRCMPC) or the point row's excess (NMPC, CMPC), which x(0) alone decides. Leaves
+  // the problem's point (its warm-start memory) as it was; when the violation proves the hard
+  // problem infeasible, widens the radii as the hard rung's start would have.
+  double firstStepViolation();
   // Solves p from its current point and logs the attempt.
   SolveSummary attempt(AttemptKind kind, Problem& p, bool with_multipliers);
   // Marks the last attempt accepted or rejected; returns whether it was accepted.
   bool judge(const PlanVerdict& verdict, const char* problem);
 
   PlannerProblems& problems_;
+  PlannerProblems* lifted_fallback_;
+  const char* kind_prefix_ = "";  // "lifted_" on the fallback's ladder
+  // With a lifted fallback: a hard solve that failed other than by infeasibility ends this
+  // ladder's rungs (the lifted ones follow). hard_failed_: the hard rung's last solve failed so.
+  bool rows_failed_ends_rungs_ = false;
+  bool hard_failed_ = false;
   const Situation& s_;
   PlanResponse& out_;
   Instance* inst_ = nullptr;  // this request's problems (set by climb())

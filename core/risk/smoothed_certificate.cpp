@@ -3,6 +3,7 @@
 #include "core/risk/certified_bound.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -31,8 +32,25 @@ constexpr int kMaxWarmSteps = 25;
 constexpr int kMaxBacktracks = 60;
 // Cold starts from the exact solver from this many samples on (coldStart()).
 constexpr int kManySamples = 48;
+// A centring whose decrement has not halved over this many steps, while Newton's method should
+// converge quadratically (decrement^2 below kStallDecrement), is following a direction along
+// which the barrier problem is unbounded or nearly so (the ball barely holds a distribution):
+// stop instead of spending every remaining step (it had cost 350 steps per evaluation).
+constexpr int kStallSteps = 8;
+constexpr double kStallDecrement = 10.0;
+
+std::atomic<long> g_failed_solves{0};
+
+void countFailure(int& failures) {
+  ++failures;
+  g_failed_solves.fetch_add(1, std::memory_order_relaxed);
+}
 
 }  // namespace
+
+long SmoothedCertificate::failedSolvesInProcess() {
+  return g_failed_solves.load(std::memory_order_relaxed);
+}
 
 void SmoothedCertificate::setFeatures(const Mat& phi) {
   if (phi.rows() < 1 || phi.cols() < 1 || !phi.allFinite())
@@ -150,6 +168,7 @@ double SmoothedCertificate::lineSearch(double mu) {
 
 bool SmoothedCertificate::centre(double mu, double decrement, int max_steps) {
   double previous = std::numeric_limits<double>::infinity();
+  double history[kStallSteps] = {};  // the last kStallSteps decrements^2
   for (int it = 0;; ++it) {
     newtonSystem(mu);
     if (!factored_) return false;
@@ -161,6 +180,9 @@ bool SmoothedCertificate::centre(double mu, double decrement, int max_steps) {
     // quadratic convergence stops (the decrement no longer shrinks) rounding is the floor.
     if (lam2 <= kRoundingDecrement * kRoundingDecrement && lam2 > 0.25 * previous) return true;
     previous = lam2;
+    history[it % kStallSteps] = lam2;
+    if (it >= kStallSteps && lam2 < kStallDecrement && lam2 > 0.5 * history[(it + 1) % kStallSteps])
+      return false;
     if (it >= max_steps) return false;
     // Near the centre the Newton step itself is best (quadratic convergence); further out the
     // exact line search along it. The backtracking only absorbs rounding.
@@ -304,16 +326,28 @@ bool SmoothedCertificate::solve(const Vec& c, const Vec& b) {
   if (!ok && !unbounded_) ok = coldStart();
   has_solution_ = ok;
   if (!ok) {
+    countFailure(failed_solves_);
     value_ = std::numeric_limits<double>::quiet_NaN();
     return false;
   }
   value_ = f_.dot(z_) + shift_;
   if (provesUnbounded()) {
+    countFailure(failed_solves_);
     has_solution_ = false;
     value_ = std::numeric_limits<double>::quiet_NaN();
     return false;
   }
   derivatives();
+  // Far from the central path (Ipopt's trial points, a ball that barely holds a distribution)
+  // the Newton matrix can be so ill-conditioned that the implicit derivatives overflow although
+  // the centring converged: a row without finite derivatives is not evaluated either (the outer
+  // solver backtracks), never handed over as NaN.
+  if (!std::isfinite(value_) || !gc_.allFinite() || !gb_.allFinite()) {
+    countFailure(failed_solves_);
+    has_solution_ = false;
+    value_ = std::numeric_limits<double>::quiet_NaN();
+    return false;
+  }
   return true;
 }
 
@@ -374,6 +408,13 @@ void SmoothedCertificate::chain(const Mat& Cx, const Mat& Bx, Vec& grad, Mat& he
   hess -= (gq_ * qv.transpose() + qv * gq_.transpose() + sv * jqj) / q2;
   hess += (2.0 * sv / (q2 * cone_slack_)) * gq_ * gq_.transpose();
   hess = 0.5 * (hess + hess.transpose()).eval();
+  // The gradient is finite (solve() refused the row otherwise), but the curvature's third
+  // derivatives can still overflow on a nearly singular Newton matrix: then the row contributes
+  // no curvature at this point (a Hessian approximation Ipopt can use) instead of NaN.
+  if (!hess.allFinite()) {
+    hess.setZero();
+    ++sanitised_hessians_;
+  }
 }
 
 }  // namespace drcmpc

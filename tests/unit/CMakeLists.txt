@@ -33,6 +33,9 @@ drcmpc_test(dial_test)
 drcmpc_test(dial_table_test)
 target_sources(dial_table_test PRIVATE ${PROJECT_SOURCE_DIR}/cli/dial_table.cpp)
 target_include_directories(dial_table_test PRIVATE ${PROJECT_SOURCE_DIR})
+# The family's generator is the benchmark's own (bench/), compiled in so that tests need no bench.
+drcmpc_test(independent_instances_test)
+target_sources(independent_instances_test PRIVATE ${PROJECT_SOURCE_DIR}/bench/independent_instances.cpp)
 
 # The core library has no global side effects; the programs opt into tuning/ (docs/design.md,
 # decision 10).
