@@ -3,6 +3,7 @@
 // validates a request and resolves its parameters; the problems live in problem.h, the order
 // of solves in solve_ladder.h.
 #include <chrono>
+#include <memory>
 #include <string>
 
 #include "core/planner/planner.h"
@@ -18,11 +19,31 @@ class MpcPlanner final : public Planner {
   MpcPlanner(PlannerKind kind, const PlannerConfig& config, std::shared_ptr<const FittedCkme> m)
       : problems_(kind, config, std::move(m)) {}
   PlannerKind kind() const override { return problems_.kind(); }
-  void resetWarmStart() override { problems_.resetWarmStart(); }
+  void resetWarmStart() override {
+    problems_.resetWarmStart();
+    if (lifted_fallback_) lifted_fallback_->resetWarmStart();
+  }
   PlanResponse plan(const PlanRequest& request) noexcept override;
 
  private:
+  // Condensed DRCMPC on the samples' support: the same problems in the lifted form, the ladder's
+  // last rungs before braking (core/planner/solve_ladder.h). Built on first use; the lifted rows
+  // have no reachable support, so there is none for it.
+  PlannerProblems* liftedFallback() {
+    const PlannerConfig& c = problems_.config();
+    if (problems_.kind() != PlannerKind::Drcmpc || problems_.lifted() ||
+        c.dr_support != DrSupport::Samples)
+      return nullptr;
+    if (!lifted_fallback_) {
+      PlannerConfig lifted = c;
+      lifted.dr_formulation = DrFormulation::Lifted;
+      lifted_fallback_ =
+          std::make_unique<PlannerProblems>(PlannerKind::Drcmpc, lifted, problems_.model());
+    }
+    return lifted_fallback_.get();
+  }
   PlannerProblems problems_;
+  std::unique_ptr<PlannerProblems> lifted_fallback_;
 };
 
 PlanResponse MpcPlanner::plan(const PlanRequest& request) noexcept {
@@ -74,7 +95,7 @@ PlanResponse MpcPlanner::plan(const PlanRequest& request) noexcept {
         s.epsilon[i - 1] = *e;
       }
     }
-    SolveLadder ladder(problems_, s, out);
+    SolveLadder ladder(problems_, s, out, liftedFallback());
     if (ladder.climb()) return finish();
     cause = ladder.failure();
   } catch (const std::exception& e) {

@@ -123,8 +123,8 @@ void SolveLadder::widenAtStart(Problem& p) {
 SolveSummary SolveLadder::attempt(AttemptKind kind, Problem& p, bool with_multipliers) {
   const SolveSummary s = p.solver->solve(p.point, with_multipliers);
   out_.iterations += s.iterations;
-  out_.attempts.push_back(
-      {std::string(kind_prefix_) + toString(kind), toString(s.status), s.iterations, s.solve_ms});
+  out_.attempts.push_back({std::string(kind_prefix_) + toString(kind), toString(s.status),
+                           s.iterations, s.solve_ms, s.evaluation_errors});
   return s;
 }
 

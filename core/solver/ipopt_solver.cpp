@@ -80,6 +80,8 @@ class NlpAdapter final : public Ipopt::TNLP {
   PrimalDual* point = nullptr;
   bool warm = false;
   double final_objective = 0.0;
+  int evaluation_errors = 0;  // this solve's (reset before each)
+  int iterations = 0;         // the last iteration the callback saw
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h,
                     IndexStyleEnum& style) override {
@@ -118,19 +120,21 @@ class NlpAdapter final : public Ipopt::TNLP {
     }
     return true;
   }
+  // Every evaluation that is not finite is an evaluation error for Ipopt (it backtracks) and is
+  // counted: no NaN or Inf is used as a value.
   bool eval_f(Index n, const Number* x, bool, Number& f) override {
     f = nlp_.objective(load(n, x));
-    return std::isfinite(f);
+    return finite(std::isfinite(f));
   }
   bool eval_grad_f(Index n, const Number* x, bool, Number* g) override {
     Eigen::Map<Eigen::VectorXd> grad(g, n);
     nlp_.gradient(load(n, x), grad);
-    return true;
+    return finite(grad.allFinite());
   }
   bool eval_g(Index n, const Number* x, bool, Index m, Number* g) override {
     Eigen::Map<Eigen::VectorXd> gv(g, m);
     nlp_.constraintValues(load(n, x), gv);
-    return gv.allFinite();
+    return finite(gv.allFinite());
   }
   bool eval_jac_g(Index n, const Number* x, bool, Index, Index nele, Index* iRow, Index* jCol,
                   Number* values) override {
@@ -143,7 +147,7 @@ class NlpAdapter final : public Ipopt::TNLP {
       return true;
     }
     nlp_.jacobianValues(load(n, x), values);
-    return true;
+    return finite(Eigen::Map<const Eigen::VectorXd>(values, nele).allFinite());
   }
   bool eval_h(Index n, const Number* x, bool, Number obj_factor, Index m, const Number* lambda,
               bool, Index nele, Index* iRow, Index* jCol, Number* values) override {
@@ -157,6 +161,14 @@ class NlpAdapter final : public Ipopt::TNLP {
     }
     nlp_.hessianValues(load(n, x), obj_factor, Eigen::Map<const Eigen::VectorXd>(lambda, m),
                        values);
+    return finite(Eigen::Map<const Eigen::VectorXd>(values, nele).allFinite());
+  }
+  // Iterations as Ipopt reports them to the callback: its Statistics() are not valid after a
+  // solve that stopped on an error, which would log such an attempt as 0 iterations.
+  bool intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number, Number, Number, Number,
+                             Number, Number, Number, Number, Index, const Ipopt::IpoptData*,
+                             Ipopt::IpoptCalculatedQuantities*) override {
+    iterations = static_cast<int>(iter);
     return true;
   }
   void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L,
@@ -172,6 +184,10 @@ class NlpAdapter final : public Ipopt::TNLP {
   }
 
  private:
+  bool finite(bool ok) {
+    if (!ok) ++evaluation_errors;
+    return ok;
+  }
   const Eigen::VectorXd& load(Index n, const Number* x) {
     x_ = Eigen::Map<const Eigen::VectorXd>(x, n);
     return x_;
@@ -249,13 +265,16 @@ SolveSummary IpoptSolver::solve(PrimalDual& point, bool warm) {
     o->SetStringValue("warm_start_init_point", use_warm ? "yes" : "no");
     o->SetNumericValue("mu_init", use_warm ? impl_->options.mu_init_warm : 0.1);
     impl_->tnlp->point = &point;
+    impl_->tnlp->evaluation_errors = 0;
+    impl_->tnlp->iterations = 0;
     std::unique_lock<std::mutex> lock(mumpsMutex());
     const Ipopt::ApplicationReturnStatus st = impl_->app->OptimizeTNLP(impl_->tnlp);
     lock.unlock();
     out.status = mapStatus(st);
     out.message = "ipopt status " + std::to_string(static_cast<int>(st));
     auto stats = impl_->app->Statistics();
-    if (Ipopt::IsValid(stats)) out.iterations = stats->IterationCount();
+    out.iterations = Ipopt::IsValid(stats) ? stats->IterationCount() : impl_->tnlp->iterations;
+    out.evaluation_errors = impl_->tnlp->evaluation_errors;
     out.objective = impl_->tnlp->final_objective;
   } catch (const std::exception& e) {
     out.status = SolveStatus::Failed;

@@ -25,6 +25,9 @@ struct SolveSummary {
   SolveStatus status = SolveStatus::Failed;
   std::string message;
   int iterations = 0;
+  // Points at which the NLP could not be evaluated (a value, gradient, Jacobian or Hessian not
+  // finite): reported to Ipopt as evaluation errors, so that it shortened its step.
+  int evaluation_errors = 0;
   double objective = 0.0;
   double solve_ms = 0.0;
   bool usable() const {
