@@ -81,12 +81,12 @@ TrainConfig trainConfigFromJson(const json& j, const std::string& base_dir) {
   }
   if (auto it = j.find("fit"); it != j.end()) {
     const std::string f = "fit";
-    rejectUnknown(*it,
-                  {"samples", "lambda", "input_length_scale", "length_scale_points",
-                   "search_restarts", "search_budget", "search_evaluation_points",
-                   "min_output_length_scale_m", "ambiguity_length_scale_m", "random_subsets",
-                   "test_fraction", "epsilon"},
-                  f);
+    rejectUnknown(
+        *it,
+        {"samples", "lambda", "input_length_scale", "length_scale_points", "search_restarts",
+         "search_budget", "search_evaluation_points", "min_output_length_scale_m",
+         "ambiguity_length_scale_m", "random_subsets", "test_fraction", "epsilon"},
+        f);
     FitOptions& o = c.fit;
     optionalInt(*it, "samples", f, o.samples, 1, 4096);
     optionalNumber(*it, "lambda", f, o.lambda);
