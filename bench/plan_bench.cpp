@@ -64,8 +64,8 @@ void BM_Plan(benchmark::State& state) {
   PlannerConfig config;
   if (g_deadline_s > 0.0) config.solver.max_cpu_time = g_deadline_s;
   config.dr_formulation = state.range(4) == 0 ? DrFormulation::Lifted : DrFormulation::Condensed;
-  // The lifted rows have the samples' support only.
-  if (config.dr_formulation == DrFormulation::Lifted) config.dr_support = DrSupport::Samples;
+  // Explicit for every row (the default is the reachable support; the lifted rows have the
+  // samples' only).
   config.dr_support = state.range(5) == 0 ? DrSupport::Samples : DrSupport::Reachable;
   auto planner = makePlanner(kind, config, kind == PlannerKind::Nmpc ? nullptr : model(samples));
   PlanRequest r = start(kind, obstacles);
