@@ -89,6 +89,8 @@ Run runInstance(const IndependentInstance& inst, std::shared_ptr<const FittedCkm
                 DrFormulation form, const Options& opt) {
   PlannerConfig config;
   config.dr_formulation = form;
+  // Both formulations on the one support they share (the lifted rows have no reachable cells).
+  config.dr_support = DrSupport::Samples;
   config.solver.max_cpu_time = opt.cpu;
   config.solver.print_level = opt.print_level;
   auto planner = makePlanner(PlannerKind::Drcmpc, config, std::move(model));

@@ -78,14 +78,22 @@ Eigen::RowVectorXd EmbeddingBootstrap::distances(const std::vector<int>& r) cons
   for (Eigen::Index a = 0; a < ns; ++a) d.row(r[static_cast<size_t>(a)]) -= beta_r.row(a);
   if (virtual_sample_) d.row(ns) = -d.topRows(ns).colwise().sum();
   if (centre_ == DrCentre::Distribution) {
-    // The completed weights of the embedding (beta, 1 - sum beta) and of the refit (beta - d);
-    // each is replaced by its centre, and d by the difference of the centres.
+    // Each embedding replaced by its centre, the simplex projection of its completed weights on
+    // its own samples (as the planner would centre the refit CKME, whose samples are the
+    // resampled pairs, repeats included); the refit's centre is then collapsed onto the originals.
     for (Eigen::Index c = 0; c < d.cols(); ++c) {
-      Eigen::VectorXd mu = Eigen::VectorXd::Zero(d.rows());
+      Eigen::VectorXd mu(ns + (virtual_sample_ ? 1 : 0)), refit(mu.size());
       mu.head(ns) = beta_.col(c);
-      if (virtual_sample_) mu[ns] = 1.0 - mu.head(ns).sum();
-      const Eigen::VectorXd refit = mu - d.col(c);
-      d.col(c) = distributionCentre(mu) - distributionCentre(refit);
+      refit.head(ns) = beta_r.col(c);
+      if (virtual_sample_) {
+        mu[ns] = 1.0 - mu.head(ns).sum();
+        refit[ns] = 1.0 - refit.head(ns).sum();
+      }
+      const Eigen::VectorXd refit_centre = distributionCentre(refit);
+      Eigen::VectorXd col = distributionCentre(mu);
+      for (Eigen::Index a = 0; a < ns; ++a) col[r[static_cast<size_t>(a)]] -= refit_centre[a];
+      if (virtual_sample_) col[ns] -= refit_centre[ns];
+      d.col(c) = col;
     }
   }
   const Eigen::RowVectorXd d2 = (d.array() * (Ky_ * d).array()).colwise().sum();

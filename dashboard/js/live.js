@@ -168,6 +168,11 @@
           state.backfill = null;
           const p = await api.get(`/v1/log?after=${b.after}&limit=${b.limit}`);
           if (add((p.records || []).filter((r) => r.seq <= b.after + b.limit))) update();
+          // A page may stop short at the service's byte cap (log.max_page_bytes): the rest of
+          // the backfill is the next poll's.
+          const end = b.after + b.limit;
+          if (typeof p.next_after === 'number' && p.next_after > b.after && p.next_after < end)
+            state.backfill = { after: p.next_after, limit: end - p.next_after };
           section.dataset.backfilled = String(state.records.length);
         }
         let added = 0;
@@ -178,7 +183,10 @@
           added += add(p.records || []);
           problems = problems.concat(p.problems || []);
           state.after = typeof p.next_after === 'number' ? p.next_after : state.after;
-          if (!p.records || p.records.length < 1000) break;
+          // Caught up when the page reaches the log's last seq (a page may stop short of 1000 at
+          // the service's byte cap, log.max_page_bytes).
+          if (!p.records || !p.records.length) break;
+          if (typeof p.last_seq === 'number' ? state.after >= p.last_seq : p.records.length < 1000) break;
         }
         state.error = null;
         state.problems = problems;

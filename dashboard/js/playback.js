@@ -107,8 +107,11 @@
         for (;;) {
           const p = await api.get(`/v1/log?after=${after}&limit=1000`);
           records.push(...(p.records || []));
-          if (!p.records || p.records.length < 1000 || records.length >= MAX_LOG_RECORDS) break;
+          // A page may stop short of the limit at the service's byte cap (log.max_page_bytes): the
+          // log is read to its end when next_after reaches last_seq.
+          if (!p.records || !p.records.length || records.length >= MAX_LOG_RECORDS) break;
           after = p.next_after;
+          if (typeof p.last_seq === 'number' && after >= p.last_seq) break;
         }
         const sessions = D.sessionsFromLog(records);
         // Newest sessions first.

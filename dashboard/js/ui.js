@@ -417,8 +417,8 @@
           if (view.epsilon) cells.push(el('td', { class: 'num' }, fmt.sig(s.epsilon)));
         }
         if (sat || dist)
-          cells.push(el('td', { class: 'num dial' }, el('span', { class: 'saturation' }, dialValue(c.saturationRadius, '∞')),
-            el('span', { class: 'distance-to-distributions' }, dialValue(c.distanceToDistributions))));
+          cells.push(el('td', { class: 'num dial' }, el('span', { class: 'saturation' }, dialValue(c.saturationRadius, '∞', 2)),
+            el('span', { class: 'distance-to-distributions' }, dialValue(c.distanceToDistributions, '–', 2))));
         return { attrs: { 'data-i': String(s.i), class: s.i === scrub ? 'scrubbed' : null }, cells };
       });
       return el('div', { class: 'table-scroll' }, el('h4', { title: o.id, class: 'obstacle-title' }, `${labels[k]} (${o.predictorLabel})`),
@@ -435,7 +435,10 @@
   }
   // A saturation radius or distance to distributions; null (not finite in the response) is a
   // radius that never saturates, and unknown for a distance.
-  const dialValue = (v, nullText = '–') => (v === undefined ? '–' : v === null ? nullText : fmt.sig(v));
+  // Radii in epsilon's units: a solver's 1e-16 is a radius of 0 (a long exponent would push the
+  // table out of its panel); the table has room for two digits, the readout for three.
+  const dialValue = (v, nullText = '–', digits = 3) =>
+    (v === undefined ? '–' : v === null ? nullText : Math.abs(v) < 5e-4 ? '0' : fmt.sig(v, digits));
 
   // The solve ladder of one response: every attempt (kind, status, iterations, ms, and the
   // fallback cause when there is one), the one whose plan was returned marked.

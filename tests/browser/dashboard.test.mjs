@@ -698,8 +698,11 @@ describe('dashboard', { concurrency: false }, () => {
     const { page } = await openPage('#live');
     await page.waitForSelector('#live-list tr[data-seq]');
     await service.stop();
-    await page.waitForSelector('#live-feed-msg .msg-error', { timeout: 15000 });
-    assert.match(await page.textContent('#live-feed-msg'), /does not answer/);
+    // While it stops the service answers 503 shutting_down (http.shutdown_grace_ms), then nothing:
+    // the page says each in turn, ending at "does not answer".
+    await page.waitForFunction(() => /does not answer/.test(document.getElementById('live-feed-msg')?.textContent ?? ''),
+      null, { timeout: 15000 });
+    assert.ok(await page.locator('#live-feed-msg .msg-error').count() > 0);
     await page.waitForFunction(() => /unreachable/.test(document.getElementById('status').textContent), null, { timeout: 15000 });
     // The responses loaded before stay on screen.
     assert.ok((await page.locator('#live-list tr[data-seq]').count()) > 0);

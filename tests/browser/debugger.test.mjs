@@ -449,8 +449,8 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     const head = await page.$$eval(`${table} th`, (t) => t.map((x) => x.textContent));
     assert.ok(head.includes('ε sat.ε dist.'), head.join(' | '));
     const cell = (i, cls) => page.textContent(`${table} tr[data-i="${i}"] td.dial span.${cls}`);
-    assert.equal(await cell(i, 'saturation'), String(Number(sat(i).toPrecision(3))));
-    assert.equal(await cell(i, 'distance-to-distributions'), String(Number(dist(i).toPrecision(3))));
+    assert.equal(await cell(i, 'saturation'), String(Number(sat(i).toPrecision(2))));
+    assert.equal(await cell(i, 'distance-to-distributions'), String(Number(dist(i).toPrecision(2))));
     assert.equal(await cell(1, 'saturation'), '∞');
     // The ladder: an evaluation-errors column with the attempt's count.
     assert.ok((await page.$$eval('#pb-attempts th', (t) => t.map((x) => x.textContent))).includes('eval. err.'));
@@ -474,7 +474,10 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     const i = Math.min(3, HORIZON);
     assert.equal(r.obstacles[0].support.length, HORIZON, 'a support per step');
     const ns = r.obstacles[0].support[i - 1].samples.length;
-    assert.equal(ns, model.steps[i - 1].P.length, 'N_s samples: the model\'s');
+    // The DR samples: the model's N_s, and in the residual output form the virtual sample at the
+    // constant-velocity point that completes the CKME weights to one.
+    const virtual = (model.output ?? 'residual_cv') === 'residual_cv' ? 1 : 0;
+    assert.equal(ns, model.steps[i - 1].P.length + virtual, 'N_s samples (and the virtual one): the model\'s');
     const { page, errors } = await openPage(`#live?client=${client}`);
     await page.waitForFunction((id) => document.querySelector('#live-facts dd[data-key="request id"]')?.textContent === id, `${client}-0`);
     await page.$eval('#live-scrub', (s, i) => { s.value = String(i); s.dispatchEvent(new Event('input')); }, i);

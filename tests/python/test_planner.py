@@ -58,7 +58,7 @@ def test_drcmpc_plan_arrays(model):
     assert r.epsilon.shape == (n,) and (r.epsilon == 0.1).all()
     assert r.epsilon_effective.shape == (2, n) and (r.epsilon_effective >= 0.1).all()
     assert r.predictions.shape == (2, n, 2) and r.predictors == ["ckme", "ckme"]
-    assert r.dr_support == "samples" and r.model_name == model.name
+    assert r.dr_support == "reachable" and r.model_name == model.name
 
 
 def test_to_dict_is_the_json_api_response(model):
@@ -237,7 +237,7 @@ def test_planner_construction_errors(model_path, tmp_path):
 
 def test_planner_config_load(source_dir, tmp_path):
     c = drcmpc.PlannerConfig.load(source_dir / "config" / "planner.json")
-    assert c.horizon == 8 and c.dt == 0.1 and c.d_safe == 0.5 and c.dr_support == "samples"
+    assert c.horizon == 8 and c.dt == 0.1 and c.d_safe == 0.5 and c.dr_support == "reachable"
     d = drcmpc.PlannerConfig()
     assert d.horizon == 8 and d.max_obstacles == 16
     assert drcmpc.PlannerConfig.from_dict({"horizon": 5}).horizon == 5

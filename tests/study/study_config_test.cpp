@@ -30,7 +30,7 @@ TEST(StudyConfig, PaperStudyIsTheSpecsMonteCarlo) {
   EXPECT_EQ(c.steps, 80);
   // The epsilon sweep is the dial's (no main sweep besides the calibrated radius).
   EXPECT_TRUE(c.epsilons.empty());
-  EXPECT_EQ(c.dial.epsilons, (std::vector<double>{0, 0.05, 0.1, 0.2, 0.4, 1.0}));
+  EXPECT_EQ(c.dial.epsilons, (std::vector<double>{0, 0.025, 0.05, 0.1, 0.15, 0.3}));
   EXPECT_EQ(c.figureEpsilon(), 0.1);
   EXPECT_EQ(c.model.kind, ModelReference::Kind::Store);
   EXPECT_EQ(c.model.name, "default");
@@ -53,7 +53,7 @@ TEST(StudyConfig, PaperStudyIsTheSpecsMonteCarlo) {
   std::vector<std::string> expected = {"nmpc", "cmpc", "drcmpc-emodel", "drcmpc-reach-emodel"};
   for (const char* model : {"", "-mns64"})
     for (const char* support : {"", "-reach"})
-      for (const char* e : {"0", "0.05", "0.1", "0.2", "0.4", "1"})
+      for (const char* e : {"0", "0.025", "0.05", "0.1", "0.15", "0.3"})
         expected.push_back(std::string("drcmpc") + support + "-e" + e + model);
   EXPECT_EQ(names, expected);
   // 2 scenarios x 4 settings x (3 behaviours x 25 runs + a nominal run), the N_s sweep's 4 x 3

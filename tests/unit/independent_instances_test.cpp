@@ -73,17 +73,24 @@ void expectStatusAndFiniteNumbers(const PlanResponse& r) {
 }
 
 // Obstacles on the ego, or on its first planned position p(1) = p(0) + Ts v (cos th, sin th),
-// the others 10 m apart ahead; both formulations, 1, 2 and 4 obstacles.
+// the others 10 m apart ahead; both formulations on the samples' support and the condensed
+// rows on the reachable one (the default), 1, 2 and 4 obstacles.
 void planWithObstacleAt(double ahead) {
   const IndependentInstance inst = makeIndependentInstance(kSeed, 0);
   auto model = std::make_shared<const FittedCkme>(inst.model);
-  for (DrFormulation form : {DrFormulation::Lifted, DrFormulation::Condensed}) {
+  const std::pair<DrFormulation, DrSupport> settings[] = {
+      {DrFormulation::Lifted, DrSupport::Samples},
+      {DrFormulation::Condensed, DrSupport::Samples},
+      {DrFormulation::Condensed, DrSupport::Reachable}};
+  for (const auto& [form, support] : settings) {
     PlannerConfig config;
     config.dr_formulation = form;
+    config.dr_support = support;
     config.solver.max_cpu_time = 5.0;  // a status either way; the bound keeps the test short
     auto planner = makePlanner(PlannerKind::Drcmpc, config, model);
     for (int n : {1, 2, 4}) {
-      SCOPED_TRACE(std::string(toString(form)) + ", " + std::to_string(n) + " obstacles");
+      SCOPED_TRACE(std::string(toString(form)) + " on " + toString(support) + ", " +
+                   std::to_string(n) + " obstacles");
       PlanRequest r = inst.request;
       r.obstacles.clear();
       const State& ego = r.ego;
@@ -110,12 +117,14 @@ TEST(LiftedFallback, TakesOverWhereTheCondensedRowsGiveNoPlan) {
   const IndependentInstance inst = makeIndependentInstance(kSeed, 0);
   auto model = std::make_shared<const FittedCkme>(inst.model);
   PlannerConfig starved;
+  starved.dr_support = DrSupport::Samples;  // the lifted fallback's support
   starved.solver.max_cpu_time = 60.0;
   starved.solver.max_iterations = 2;
   starved.dr_max_iterations = 2;
   PlannerConfig lifted_config;
   lifted_config.solver.max_cpu_time = 60.0;
   lifted_config.dr_formulation = DrFormulation::Lifted;
+  lifted_config.dr_support = DrSupport::Samples;
   PlannerProblems condensed(PlannerKind::Drcmpc, starved, model);
   PlannerProblems lifted(PlannerKind::Drcmpc, lifted_config, model);
   ASSERT_FALSE(condensed.lifted());

@@ -658,7 +658,11 @@ TEST(PlannerConfigJson, ReachableSupportFieldsAreRead) {
   EXPECT_EQ(c.obstacle_classes.at("vehicle").a_max, 2.0);
   EXPECT_EQ(c.obstacle_classes.at("vehicle").y_max, 3.5);
   EXPECT_EQ(c.obstacle_classes.at("vehicle").v_max, ObstacleLimits{}.v_max);
-  EXPECT_EQ(plannerConfigFromJson(json::object()).dr_support, DrSupport::Samples);
+  const PlannerConfig defaults = plannerConfigFromJson(json::object());
+  EXPECT_EQ(defaults.dr_support, DrSupport::Reachable);
+  EXPECT_EQ(defaults.dr_centre, DrCentre::Distribution);
+  EXPECT_EQ(defaults.default_obstacle_class, "car");
+  EXPECT_EQ(defaults.obstacle_classes.at("car").a_max, 4.0);
   for (const auto& [text, field] : std::vector<std::pair<const char*, const char*>>{
            {R"({"dr_support": "grid"})", "dr_support"},
            {R"({"dr_support_grid": {"spacing": 0}})", "dr_support_grid.spacing"},

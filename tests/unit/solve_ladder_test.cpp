@@ -208,13 +208,16 @@ INSTANTIATE_TEST_SUITE_P(PlannersAndObstacles, Ladder, ::testing::ValuesIn(cases
 INSTANTIATE_TEST_SUITE_P(PlannersAndObstacles, LadderSoft, ::testing::ValuesIn(cases({1, 2, 4})),
                          caseName);
 
-// A requested radius of 0: the effective radius is the MMD distance to the nearest
-// distribution at the start point's plan, which the solution moves away from, so the hard
-// problem is re-solved with the radii widened at the solution.
+// Around the embedding (the paper's centre), a requested radius of 0: the effective radius is
+// the MMD distance to the nearest distribution at the start point's plan, which the solution
+// moves away from, so the hard problem is re-solved with the radii widened at the solution.
 TEST(LadderDrcmpc, NarrowRadiusIsWidenedAtTheSolution) {
+  PlannerConfig c = testConfig();
+  c.dr_centre = DrCentre::Embedding;
+  c.dr_support = DrSupport::Samples;
   for (int n : {1, 2, 4}) {
     SCOPED_TRACE(n);
-    PlannerSuite suite(testConfig(), sharedCkme());
+    PlannerSuite suite(c, sharedCkme());
     PlanRequest req = requestWith("drcmpc", n);
     req.epsilon = 0.0;
     const PlanResponse r = suite.plan(req);
@@ -232,6 +235,27 @@ TEST(LadderDrcmpc, NarrowRadiusIsWidenedAtTheSolution) {
         EXPECT_TRUE(std::isfinite(r.risk[o][i])) << "obstacle " << o << " step " << i + 1;
         EXPECT_LE(r.risk[o][i], kDrBoundLimit);
         EXPECT_GT(r.epsilon_effective[o][i], 0.0);
+      }
+  }
+}
+
+// Around a distribution (the default centre) a radius of 0 needs no widening: the ball holds its
+// centre, and the radius used is the condensed rows' floor, nothing more.
+TEST(LadderDrcmpc, ZeroRadiusAroundADistributionIsNotWidened) {
+  for (int n : {1, 2, 4}) {
+    SCOPED_TRACE(n);
+    PlannerSuite suite(testConfig(), sharedCkme());
+    PlanRequest req = requestWith("drcmpc", n);
+    req.epsilon = 0.0;
+    const PlanResponse r = suite.plan(req);
+    ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
+    checkLog(r);
+    EXPECT_EQ(kinds(r), Kinds{"cold"}) << describe(r);
+    for (size_t o = 0; o < r.risk.size(); ++o)
+      for (size_t i = 0; i < r.risk[o].size(); ++i) {
+        EXPECT_TRUE(std::isfinite(r.risk[o][i])) << "obstacle " << o << " step " << i + 1;
+        EXPECT_LE(r.risk[o][i], kDrBoundLimit);
+        EXPECT_EQ(r.epsilon_effective[o][i], 0.005);
       }
   }
 }

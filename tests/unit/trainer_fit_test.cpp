@@ -15,6 +15,7 @@
 
 #include "core/predict/fitted_ckme.h"
 #include "core/predict/rbf_kernel.h"
+#include "core/risk/simplex_distance.h"
 #include "trainer/ckme_fit.h"
 #include "trainer/epsilon_bootstrap.h"
 #include "trainer/fixture_model.h"
@@ -209,17 +210,18 @@ TEST(CkmeFit, SearchedSubsetBeatsRandomSubsetsAndConstantVelocityOnHeldOutEpisod
     EXPECT_LT(r.test_pairs, r.pairs);
     if (r.i == 1) {
       // One step ahead the bicycle model's position update is the constant-velocity prediction
-      // itself, so every residual is exactly 0: zero-variance outputs, the output length scale
-      // falls back to its floor and every embedding is the same point (epsilon 0).
+      // itself, so every residual is exactly 0: zero-variance outputs, and every embedding is the
+      // same point (epsilon 0). The output length scale is the declared ambiguity geometry.
       EXPECT_EQ(r.mse_constant_velocity, 0.0);
       EXPECT_EQ(r.mse_selected, 0.0);
-      EXPECT_EQ(r.output_length_scale, kDegenerateLengthScale);
+      EXPECT_EQ(r.output_length_scale, FitOptions{}.ambiguity_length_scale);
       ASSERT_TRUE(r.epsilon.has_value());
       EXPECT_LT(*r.epsilon, 1e-12);
       continue;
     }
     EXPECT_LT(r.mse_selected, r.mse_random_median) << "step " << r.i;
     EXPECT_LT(r.mse_selected, r.mse_constant_velocity) << "step " << r.i;
+    EXPECT_EQ(r.output_length_scale, FitOptions{}.ambiguity_length_scale) << "step " << r.i;
     ASSERT_TRUE(r.epsilon.has_value());
     EXPECT_GT(*r.epsilon, 0.0) << "step " << r.i;
   }
@@ -253,7 +255,9 @@ TEST(EpsilonBootstrap, DistanceIsTheRkhsDistanceOfTheRefittedEmbedding) {
   const Eigen::Index ns = d.Z.rows();
   const StepDataset ds = buildStepDataset(ContextSpec{}, 6, episodes());
   const Eigen::MatrixXd contexts = ds.Z.middleRows(100, 7);
-  const EmbeddingBootstrap boot(d, m.lambda, m.output, contexts);
+  // The paper's distance, between the embeddings themselves; the distribution centre's below.
+  const EmbeddingBootstrap boot(d, m.lambda, m.output, contexts, DrCentre::Embedding);
+  const EmbeddingBootstrap centred(d, m.lambda, m.output, contexts, DrCentre::Distribution);
   // The identity resample refits the same CKME.
   std::vector<int> identity(static_cast<size_t>(ns));
   for (int a = 0; a < ns; ++a) identity[static_cast<size_t>(a)] = a;
@@ -268,6 +272,7 @@ TEST(EpsilonBootstrap, DistanceIsTheRkhsDistanceOfTheRefittedEmbedding) {
     dr.P.row(a) = d.P.row(r[static_cast<size_t>(a)]);
   }
   const Eigen::RowVectorXd got = boot.distances(r);
+  const Eigen::RowVectorXd got_centred = centred.distances(r);
   // All samples: [Y; 0; Y'; 0], weights [beta; 1 - sum beta; -beta'; -(1 - sum beta')].
   Eigen::MatrixXd Y(2 * ns + 2, 2);
   Y << d.P, Eigen::RowVector2d::Zero(), dr.P, Eigen::RowVector2d::Zero();
@@ -288,6 +293,14 @@ TEST(EpsilonBootstrap, DistanceIsTheRkhsDistanceOfTheRefittedEmbedding) {
     const double expect = std::sqrt(std::max(w.dot(K * w), 0.0));
     EXPECT_NEAR(got[c], expect, 1e-7) << "context " << c;
     largest = std::max(largest, expect);
+    // Around the distribution centre: each completed weight vector is first projected onto the
+    // simplex (on its own samples), then the same RKHS distance.
+    Eigen::VectorXd full(ns + 1), full2(ns + 1);
+    full << b, 1.0 - b.sum();
+    full2 << b2, 1.0 - b2.sum();
+    Eigen::VectorXd wc(2 * ns + 2);
+    wc << projectOntoSimplex(full), -projectOntoSimplex(full2);
+    EXPECT_NEAR(got_centred[c], std::sqrt(std::max(wc.dot(K * wc), 0.0)), 1e-7) << "context " << c;
   }
   EXPECT_GT(largest, 1e-3) << "the resample should move the embedding";
 }
