@@ -28,6 +28,6 @@ struct SaturationRadius {
 // weights), losses: m, alpha in (0, 1]. Throws std::invalid_argument on mismatched sizes.
 SaturationRadius saturationRadius(const Eigen::MatrixXd& phi, const Eigen::VectorXd& centre,
                                   const Eigen::VectorXd& losses, double alpha,
-                                  int max_iterations = 2000, double tolerance = 1e-12);
+                                  int max_iterations = 400, double tolerance = 1e-10);
 
 }  // namespace drcmpc
