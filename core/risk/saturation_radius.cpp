@@ -49,21 +49,9 @@ SaturationRadius saturationRadius(const Eigen::MatrixXd& phi, const Eigen::Vecto
   const Eigen::Array<bool, -1, 1> top = losses.array() >= top_loss - tie;
 
   SaturationRadius out;
-  const Eigen::MatrixXd G = phi.transpose() * phi;
-  const double L =
-      std::max(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(G).eigenvalues().maxCoeff(), 1e-12);
-  Eigen::VectorXd w = projectOntoTail(centre, top, alpha), y = w, prev = w;
-  double theta = 1.0;
-  for (int it = 0; it < max_iterations; ++it) {
-    out.iterations = it + 1;
-    const Eigen::VectorXd grad = phi * (phi.transpose() * (y - centre));
-    prev = w;
-    w = projectOntoTail(y - grad / L, top, alpha);
-    const double theta_next = 0.5 * (1.0 + std::sqrt(1.0 + 4.0 * theta * theta));
-    y = w + ((theta - 1.0) / theta_next) * (w - prev);
-    theta = theta_next;
-    if ((w - prev).lpNorm<Eigen::Infinity>() < tolerance) break;
-  }
+  const Eigen::VectorXd w = nearestInMmd(
+      phi, centre, [&](const Eigen::VectorXd& v) { return projectOntoTail(v, top, alpha); },
+      max_iterations, tolerance, &out.iterations);
   out.w = w;
   out.radius = (phi.transpose() * (w - centre)).norm();
   return out;

@@ -9,11 +9,12 @@
 // max_j c_j. B is non-decreasing and concave in eps on [0, eps_sat] and constant after it: a radius
 // past eps_sat asks nothing more of the plan.
 //
-// Solved by accelerated projected gradient (FISTA). The projection onto the feasible set is the
-// simplex projection when that already puts alpha on J; otherwise the constraint is active at the
-// projection (a convex set cut by a half-space), and the set splits into alpha times the simplex
-// on J and (1 - alpha) times the simplex on the rest. The radius is evaluated at the final
-// feasible w, so it is an upper bound of eps_sat: the ball of that radius does saturate.
+// Solved by accelerated projected gradient (FISTA: nearestInMmd, core/risk/simplex_distance.h).
+// The projection onto the feasible set is the simplex projection when that already puts alpha on
+// J; otherwise the constraint is active at the projection (a convex set cut by a half-space), and
+// the set splits into alpha times the simplex on J and (1 - alpha) times the simplex on the rest.
+// The radius is evaluated at the final feasible w, so it is an upper bound of eps_sat: the ball
+// of that radius does saturate.
 #include <Eigen/Dense>
 
 namespace drcmpc {

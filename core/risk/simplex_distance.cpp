@@ -22,28 +22,36 @@ Eigen::VectorXd projectOntoSimplex(const Eigen::VectorXd& v) {
   return (v.array() - tau).max(0.0).matrix();
 }
 
-SimplexDistance mmdDistanceToSimplex(const Eigen::MatrixXd& phi, const Eigen::VectorXd& beta,
-                                     int max_iterations, double tolerance) {
-  SimplexDistance out;
-  // Lipschitz constant of the gradient Phi Phi^T (mu - beta): the largest eigenvalue of
+Eigen::VectorXd nearestInMmd(const Eigen::MatrixXd& phi, const Eigen::VectorXd& target,
+                             const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& project,
+                             int max_iterations, double tolerance, int* iterations) {
+  // Lipschitz constant of the gradient Phi Phi^T (w - target): the largest eigenvalue of
   // Phi^T Phi (r x r, small).
   const Eigen::MatrixXd G = phi.transpose() * phi;
   const double L =
       std::max(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(G).eigenvalues().maxCoeff(), 1e-12);
-  Eigen::VectorXd mu = projectOntoSimplex(beta), y = mu, prev = mu;
+  Eigen::VectorXd w = project(target), y = w, prev = w;
   double theta = 1.0;
-  for (int it = 0; it < max_iterations; ++it) {
-    out.iterations = it + 1;
-    const Eigen::VectorXd grad = phi * (phi.transpose() * (y - beta));
-    prev = mu;
-    mu = projectOntoSimplex(y - grad / L);
+  int it = 0;
+  while (it < max_iterations) {
+    ++it;
+    const Eigen::VectorXd grad = phi * (phi.transpose() * (y - target));
+    prev = w;
+    w = project(y - grad / L);
     const double theta_next = 0.5 * (1.0 + std::sqrt(1.0 + 4.0 * theta * theta));
-    y = mu + ((theta - 1.0) / theta_next) * (mu - prev);
+    y = w + ((theta - 1.0) / theta_next) * (w - prev);
     theta = theta_next;
-    if ((mu - prev).lpNorm<Eigen::Infinity>() < tolerance) break;
+    if ((w - prev).lpNorm<Eigen::Infinity>() < tolerance) break;
   }
-  out.mu = mu;
-  out.distance = (phi.transpose() * (mu - beta)).norm();
+  if (iterations) *iterations = it;
+  return w;
+}
+
+SimplexDistance mmdDistanceToSimplex(const Eigen::MatrixXd& phi, const Eigen::VectorXd& beta,
+                                     int max_iterations, double tolerance) {
+  SimplexDistance out;
+  out.mu = nearestInMmd(phi, beta, projectOntoSimplex, max_iterations, tolerance, &out.iterations);
+  out.distance = (phi.transpose() * (out.mu - beta)).norm();
   return out;
 }
 

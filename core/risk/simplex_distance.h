@@ -13,11 +13,21 @@
 // distance is evaluated at the returned feasible mu, so it is an upper bound of d(beta): the
 // widened ball is guaranteed to hold that mu.
 #include <Eigen/Dense>
+#include <functional>
 
 namespace drcmpc {
 
 // Euclidean projection of v onto the probability simplex.
 Eigen::VectorXd projectOntoSimplex(const Eigen::VectorXd& v);
+
+// The nearest point to `target` in the MMD geometry over a closed convex set C given by its
+// Euclidean projection: min over w in C of 0.5 ||Phi^T (w - target)||^2, by accelerated projected
+// gradient (FISTA) from project(target), until an iterate moves by less than `tolerance` (max
+// norm) or after max_iterations. Returns a point of C (the last iterate); *iterations, if given,
+// the steps taken. Shared by the distance to the simplex and the saturation radius.
+Eigen::VectorXd nearestInMmd(const Eigen::MatrixXd& phi, const Eigen::VectorXd& target,
+                             const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& project,
+                             int max_iterations, double tolerance, int* iterations = nullptr);
 
 struct SimplexDistance {
   double distance = 0.0;  // ||Phi^T (mu - beta)|| at mu
