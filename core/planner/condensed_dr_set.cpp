@@ -88,7 +88,8 @@ class CondensedDrKind final : public SafetyKind {
   // A ball of radius ~0 around the nominal embedding leaves the inner barrier problem almost no
   // interior (its dual is nearly a point) and Newton's method stalls: on the Scenario I
   // snapshot, radii 0 and 0.02 braked, 0.05 solved. 0.05 is the study's smallest radius.
-  // Around a distribution the ball holds its centre at every radius ; see kMinimumRadiusAroundDistribution.
+  // Around a distribution the ball holds its centre at every radius and the inner problem only
+  // needs some interior: kMinimumRadiusAroundDistribution (Dial.* and LadderDrcmpc.* plan at 0).
   double minimumRadius() const override {
     return config_.dr_centre == DrCentre::Embedding ? 0.05 : kMinimumRadiusAroundDistribution;
   }
