@@ -552,6 +552,16 @@ TEST(Hostile, ASecondLocalUserIsServedWhileTheFirstHoldsThePeerCap) {
   o.extra = {{"http", {{"max_connections_per_peer", 4}, {"idle_timeout_ms", 60000}}}};
   t::ServiceProcess svc(o);
   svc.start();
+  // The harness's own start-up connection (from 127.0.0.1) must be gone first: while the gate
+  // still holds it, it counts against 127.0.0.1's cap, and the fourth connection below would
+  // replace it (or, were it closed a moment later, leave three). Observable: only the asking
+  // connection (from another address) is open.
+  ASSERT_TRUE(waitFor(
+      [&] {
+        return metric("127.0.0.2", svc.port(), "drcmpc_http_connections",
+                      std::chrono::milliseconds(5000)) == 1;
+      },
+      std::chrono::seconds(30)));
   std::vector<int> held;
   for (int k = 0; k < 4; ++k) held.push_back(connectFrom("127.0.0.1", svc.port()));
   // Observable: the four are open (asked from another address; the gauge counts itself too).
