@@ -58,12 +58,4 @@ void BallCentre::evaluate(DrCentre centre, const Eigen::VectorXd& k) const {
   e_.noalias() -= M_.transpose() * k;
 }
 
-Eigen::VectorXd BallCentre::weights(DrCentre centre, const Eigen::VectorXd& k) const {
-  Eigen::VectorXd beta = a_;
-  beta.noalias() += A_.transpose() * k;
-  Eigen::VectorXd w = Eigen::VectorXd::Zero(phi_.rows());
-  w.head(a_.size()) = centre == DrCentre::Embedding ? beta : distributionCentre(beta);
-  return w;
-}
-
 }  // namespace drcmpc

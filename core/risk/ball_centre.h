@@ -50,8 +50,6 @@ class BallCentre {
   const Eigen::VectorXd& b() const { return b_; }
   const Eigen::VectorXd& e() const { return e_; }
   const Eigen::MatrixXd& M() const { return M_; }
-  // The centre's weights over the whole support (zero beyond the samples) at kernel vector k.
-  Eigen::VectorXd weights(DrCentre centre, const Eigen::VectorXd& k) const;
 
  private:
   Eigen::VectorXd a_;      // sample weights beta = a + A^T k (m)

@@ -36,13 +36,6 @@ void DrCondensedConstraint::setCentre(DrCentre centre) {
   resetWarmStart();
 }
 
-Eigen::VectorXd DrCondensedConstraint::centreWeights(int i, const Eigen::VectorXd& x) const {
-  stackPlan(layout_, x, i - 1, plan_);
-  predictor_.context(i, plan_, context_);
-  predictor_.ckme().step(i).kernelVector(context_, kernel_);
-  return steps_[static_cast<size_t>(i - 1)].centre.weights(centre_, kernel_);
-}
-
 void DrCondensedConstraint::setParameters(double d_safe, double alpha,
                                           const Eigen::VectorXd& epsilon_per_step, double gap) {
   if (epsilon_per_step.size() != layout_.horizon)

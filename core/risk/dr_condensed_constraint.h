@@ -47,8 +47,6 @@ class DrCondensedConstraint final : public ConstraintSet {
   // warm starts.
   void setCentre(DrCentre centre);
   DrCentre centre() const { return centre_; }
-  // The centre's weights over step i's whole support at plan x (zero beyond the samples).
-  Eigen::VectorXd centreWeights(int i, const Eigen::VectorXd& x) const;
   // The reachable support (core/risk/reachable_support.h): per step i, the cells (absolute
   // positions) added to the samples as support points, their features from `features`, and the
   // radius grown by the discretisation margin. An empty list of cells at a step leaves that
