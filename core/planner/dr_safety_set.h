@@ -43,40 +43,24 @@ class DrSafetySetOver : public SafetySetOver<Rows> {
     }
   }
 
+  double exactBound(const Eigen::VectorXd& x, const SafetyParameters& p, int i) override {
+    return boundAt(x, p, i);
+  }
+
   void report(const Eigen::VectorXd& x, const SafetyParameters& p, PlanResponse& out) override {
-    const FittedCkme& ckme = predictor_.ckme();
     std::vector<double> bounds, saturation, distance;
     ObstaclePrediction* prediction =
         p.report_support ? &out.obstacles[static_cast<size_t>(obstacle_)] : nullptr;
     for (int i = 1; i <= layout_.horizon; ++i) {
-      stackPlan(layout_, x, i - 1, plan_);
-      predictor_.context(i, plan_, z_);
-      const DrStepData& dr = ckme.dr(i);
-      const Eigen::Vector2d position = x.segment<2>(layout_.x(i, kPx));
-      input_.c.resize(dr.Y.rows());
-      sampleLosses(position, predictor_.base(i), dr.Y, p.d_safe, input_.c);
-      // The ball's centre from its definition (ball_centre.h), not from the rows' maps.
-      const Eigen::VectorXd embedding = ckme.sampleWeights(ckme.step(i).beta(z_));
-      input_.beta = centre_ == DrCentre::Embedding ? embedding : distributionCentre(embedding);
-      input_.phi = dr.phi;
-      input_.epsilon = p.epsilon[i - 1];
-      input_.alpha = p.alpha;
-      // The same support as the rows (the reachable cells and their margin, if any).
-      extendCertifiedInput(i, position, input_);
+      bounds.push_back(boundAt(x, p, i));
+      // The dial's range on the same support (boundAt left it in input_): the radius past which
+      // B is the largest loss (less any margin the support adds, so that it compares with
+      // epsilon_effective), and how far the CKME embedding is from every distribution on it.
       const double margin = input_.epsilon - p.epsilon[i - 1];
-      bound_solver_.solve(input_, 1e-10, bound_result_);
-      // The solver's bound is the objective at its final feasible point: >= B, and within
-      // 1e-10 of it once converged. max_j c_j is another upper bound of B (every distribution's
-      // CVaR of c is at most max_j c_j); it keeps an inner solve that stalled (a ball of radius
-      // ~0 touching the simplex) from reporting a loose positive bound for far-away samples.
-      bounds.push_back(std::min(bound_result_.bound, input_.c.maxCoeff()));
-      // The dial's range on the same support: the radius past which B is the largest loss (less
-      // any margin the support adds, so that it compares with epsilon_effective), and how far the
-      // CKME embedding is from every distribution on the support.
       saturation.push_back(std::max(
           saturationRadius(input_.phi, input_.beta, input_.c, p.alpha).radius - margin, 0.0));
       Eigen::VectorXd embedding_on_support = Eigen::VectorXd::Zero(input_.phi.rows());
-      embedding_on_support.head(embedding.size()) = embedding;
+      embedding_on_support.head(embedding_.size()) = embedding_;
       distance.push_back(mmdDistanceToSimplex(input_.phi, embedding_on_support).distance);
       if (prediction) prediction->support.push_back(stepSupport(i, input_.beta));
     }
@@ -128,10 +112,37 @@ class DrSafetySetOver : public SafetySetOver<Rows> {
   DrCentre centre_;
 
  private:
+  // Step i's exact bound at plan x; leaves the step's certified input in input_ and the CKME
+  // embedding's weights in embedding_ (for the rest of the report).
+  double boundAt(const Eigen::VectorXd& x, const SafetyParameters& p, int i) {
+    const FittedCkme& ckme = predictor_.ckme();
+    stackPlan(layout_, x, i - 1, plan_);
+    predictor_.context(i, plan_, z_);
+    const DrStepData& dr = ckme.dr(i);
+    const Eigen::Vector2d position = x.segment<2>(layout_.x(i, kPx));
+    input_.c.resize(dr.Y.rows());
+    sampleLosses(position, predictor_.base(i), dr.Y, p.d_safe, input_.c);
+    // The ball's centre from its definition (ball_centre.h), not from the rows' maps.
+    embedding_ = ckme.sampleWeights(ckme.step(i).beta(z_));
+    input_.beta = centre_ == DrCentre::Embedding ? embedding_ : distributionCentre(embedding_);
+    input_.phi = dr.phi;
+    input_.epsilon = p.epsilon[i - 1];
+    input_.alpha = p.alpha;
+    // The same support as the rows (the reachable cells and their margin, if any).
+    extendCertifiedInput(i, position, input_);
+    bound_solver_.solve(input_, 1e-10, bound_result_);
+    // The solver's bound is the objective at its final feasible point: >= B, and within
+    // 1e-10 of it once converged. max_j c_j is another upper bound of B (every distribution's
+    // CVaR of c is at most max_j c_j); it keeps an inner solve that stalled (a ball of radius
+    // ~0 touching the simplex) from reporting a loose positive bound for far-away samples.
+    return std::min(bound_result_.bound, input_.c.maxCoeff());
+  }
+
   bool vacuous_allowed_;
   CertifiedBoundSolver bound_solver_;  // reused: no allocation per certified bound
   CertifiedBoundInput input_;
   CertifiedBoundResult bound_result_;
+  Eigen::VectorXd embedding_;
   mutable Eigen::VectorXd plan_, z_;
 };
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -261,6 +262,17 @@ void PlannerProblems::fillPlan(Problem& p, const Instance& inst, const Situation
   safety_kind_->describe(s.epsilon, out);
   for (size_t o = 0; o < p.safety.size(); ++o)
     p.safety[o]->report(x, safetyParameters(s, radius, static_cast<int>(o)), out);
+}
+
+double PlannerProblems::firstStepBound(Problem& p, const Situation& s,
+                                       const Eigen::MatrixXd& radius) {
+  double worst = -std::numeric_limits<double>::infinity();
+  for (size_t o = 0; o < p.safety.size(); ++o) {
+    const double b =
+        p.safety[o]->exactBound(p.point.x, safetyParameters(s, radius, static_cast<int>(o)), 1);
+    if (std::isfinite(b)) worst = std::max(worst, b);
+  }
+  return worst;
 }
 
 PlanRules PlannerProblems::rules(const Problem& p, const Situation& s, bool hard) const {

@@ -102,6 +102,10 @@ class PlannerProblems {
   // step at `radius`).
   void fillPlan(Problem& p, const Instance& inst, const Situation& s, const Eigen::MatrixXd& radius,
                 PlanResponse& out);
+  // The largest finite exact certified bound at step 1 over the obstacles of p's point, at
+  // `radius` (what fillPlan reports as each obstacle's first risk); -inf if none is finite or
+  // the kind has no bound.
+  double firstStepBound(Problem& p, const Situation& s, const Eigen::MatrixXd& radius);
   // The plan check's rules for p's solution: the hard problem's (slacks ignored) or the soft's.
   PlanRules rules(const Problem& p, const Situation& s, bool hard) const;
 

@@ -13,6 +13,7 @@
 // kind is one file implementing both interfaces and one line there (docs/design.md, "How to add a
 // safety constraint").
 #include <Eigen/Dense>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -74,6 +75,15 @@ class SafetySet : public ConstraintSet {
     (void)x;
     (void)parameters;
     (void)out;
+  }
+  // The exact certified bound at step i of plan x alone, as report() writes it into `risk`
+  // (the solve ladder's test of whether x(0) already violates a step-1 row, without the rest of
+  // the report); -inf for sets without a bound.
+  virtual double exactBound(const Eigen::VectorXd& x, const SafetyParameters& parameters, int i) {
+    (void)x;
+    (void)parameters;
+    (void)i;
+    return -std::numeric_limits<double>::infinity();
   }
   // The plan check's rules for this obstacle at solution x (plan_check.h): the hard problem's
   // (slacks ignored) or the soft one's (each row within its slack).

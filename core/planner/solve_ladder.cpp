@@ -93,11 +93,8 @@ double SolveLadder::firstStepViolation() {
   double worst = -std::numeric_limits<double>::infinity();
   if (problems_.kind() == PlannerKind::Drcmpc) {
     // The exact bound at the requested radii (widening only raises it): -inf (a ball without a
-    // distribution) decides nothing.
-    PlanResponse probe;
-    problems_.fillPlan(p, *inst_, s_, eps_eff_, probe);
-    for (const std::vector<double>& row : probe.risk)
-      if (!row.empty() && std::isfinite(row.front())) worst = std::max(worst, row.front());
+    // distribution) decides nothing. Step 1 alone: the rest of the report is not needed here.
+    worst = problems_.firstStepBound(p, s_, eps_eff_);
   } else {
     const PlanRules rules = problems_.rules(p, s_, /*hard=*/true);
     if (rules.safety_excess.size() > 0) worst = rules.safety_excess.col(0).maxCoeff();
