@@ -36,6 +36,12 @@ target_include_directories(dial_table_test PRIVATE ${PROJECT_SOURCE_DIR})
 # The family's generator is the benchmark's own (bench/), compiled in so that tests need no bench.
 drcmpc_test(independent_instances_test)
 target_sources(independent_instances_test PRIVATE ${PROJECT_SOURCE_DIR}/bench/independent_instances.cpp)
+# The family's fixed 20-instance subset, without tuning/: its solve limit is Ipopt's CPU time, so
+# that the outcomes do not depend on the machine's load.
+add_executable(family_subset_test family_subset_test.cpp ${PROJECT_SOURCE_DIR}/bench/independent_instances.cpp)
+target_link_libraries(family_subset_test PRIVATE drcmpc_core drcmpc_io GTest::gtest_main)
+target_include_directories(family_subset_test PRIVATE ${PROJECT_SOURCE_DIR})
+gtest_discover_tests(family_subset_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The core library has no global side effects; the programs opt into tuning/ (docs/design.md,
 # decision 10).
