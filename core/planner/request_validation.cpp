@@ -118,6 +118,12 @@ std::optional<ValidationError> validateRequest(const PlanRequest& r, const Plann
   if (r.alpha && (!std::isfinite(*r.alpha) || *r.alpha < b.min_alpha || *r.alpha >= 1.0))
     return ValidationError{"alpha",
                            "must be in [" + num(b.min_alpha) + ", 1) (request_bounds.min_alpha)"};
+  // JSON's epsilon is one value; a DDS sample has both has_epsilon and epsilon_from_model, and a
+  // writer that sets both must not have one of them silently ignored.
+  if (r.epsilon && r.epsilon_from_model)
+    return ValidationError{"epsilon",
+                           "is both a number and \"model\" (has_epsilon and epsilon_from_model "
+                           "are both set): give one"};
   if (r.epsilon && (!std::isfinite(*r.epsilon) || *r.epsilon < 0.0 || *r.epsilon > b.max_epsilon))
     return ValidationError{"epsilon", "must be a number in [0, " + num(b.max_epsilon) +
                                           "] or \"model\" (request_bounds.max_epsilon)"};

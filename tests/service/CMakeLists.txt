@@ -46,6 +46,10 @@ drcmpc_service_test(service_drive_test)
 # Its busy-service test puts a small httplib front between drcmpc-client drive and the service.
 target_link_libraries(service_drive_test PRIVATE PkgConfig::HTTPLIB)
 
+# The bad-input corpus of the plan request (bad_input_corpus.h), over HTTP and over DDS.
+drcmpc_service_test(service_bad_input_test)
+target_sources(service_bad_input_test PRIVATE bad_input_corpus.cpp)
+
 # The wire library's rules on their own (no service process).
 add_executable(wire_client_id_test wire_client_id_test.cpp)
 target_link_libraries(wire_client_id_test PRIVATE drcmpc_wire GTest::gtest_main)
