@@ -23,6 +23,42 @@ std::size_t characters(const std::string& text) {
   return n;
 }
 
+// Whether text is well-formed UTF-8 (RFC 3629: no overlong forms, no surrogates, nothing past
+// U+10FFFF). A JSON body always is (its parser refuses anything else); a DDS string is any
+// bytes, and the response log, which is JSON, could only record such an id with replacement
+// characters, not as it was sent.
+bool isUtf8(const std::string& text) {
+  const auto* s = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned char c = s[i];
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    std::size_t length = 0;
+    unsigned char lo = 0x80, hi = 0xBF;  // the second byte's range
+    if (c >= 0xC2 && c <= 0xDF) {
+      length = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      length = 3;
+      if (c == 0xE0) lo = 0xA0;  // overlong
+      if (c == 0xED) hi = 0x9F;  // surrogates
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      length = 4;
+      if (c == 0xF0) lo = 0x90;  // overlong
+      if (c == 0xF4) hi = 0x8F;  // past U+10FFFF
+    } else {
+      return false;
+    }
+    if (i + length > n || s[i + 1] < lo || s[i + 1] > hi) return false;
+    for (std::size_t k = 2; k < length; ++k)
+      if ((s[i + k] & 0xC0) != 0x80) return false;
+    i += length;
+  }
+  return true;
+}
+
 }  // namespace
 
 // States and inputs may exceed their bounds by this much: a plan's own x(1) satisfies the bounds
@@ -32,6 +68,7 @@ constexpr double kBoundTolerance = 1e-6;
 
 std::optional<ValidationError> validateRequest(const PlanRequest& r, const PlannerConfig& c,
                                                const RequestBounds& b) {
+  if (!isUtf8(r.request_id)) return ValidationError{"request_id", "is not UTF-8 text"};
   if (characters(r.request_id) > RequestLimits::kMaxRequestIdLength)
     return ValidationError{
         "request_id",
@@ -67,6 +104,7 @@ std::optional<ValidationError> validateRequest(const PlanRequest& r, const Plann
     const std::string base = "obstacles[" + std::to_string(o) + "]";
     const ObstacleObservation& ob = r.obstacles[o];
     if (ob.id.empty()) return ValidationError{base + ".id", "must not be empty"};
+    if (!isUtf8(ob.id)) return ValidationError{base + ".id", "is not UTF-8 text"};
     if (characters(ob.id) > L::kMaxObstacleIdLength)
       return ValidationError{
           base + ".id",

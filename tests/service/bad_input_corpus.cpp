@@ -22,12 +22,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Why a transport cannot send an entry.
 const char* const kJsonHasNoNaN =
     "JSON has no NaN or Infinity: the literal is a syntax error and 1e999 overflows (both "
-    "refused naming the body); the string \"NaN\" is this field's wrong-type entry";
+    "refused naming the body); a string (\"NaN\", \"Infinity\") is this field's wrong-type entry";
 const char* const kDdsIsTyped = "the DDS type fixes each member's type";
 const char* const kDdsHasEveryMember = "a DDS sample has every member";
 const char* const kDdsHasEachMemberOnce = "a DDS struct has each member once";
 const char* const kNotInIdl = "PlanRequest_ (idl/drcmpc.idl) has no y_ref and no goal";
 const char* const kJsonEpsilonIsOneValue = "JSON's epsilon is one value, a number or \"model\"";
+const char* const kJsonIsUtf8 =
+    "a JSON text is UTF-8: bytes that are not are refused by the parser, naming the body";
 const char* const kEmptyModelIsDefaultOverDds =
     "over DDS the empty model is the default model (idl/drcmpc.idl)";
 
@@ -117,7 +119,10 @@ BadInput number(const std::string& path, double x, const std::string& field = ""
   v.kind = Kind::Number;
   v.number = x;
   BadInput e = make(path, v, field);
-  if (!std::isfinite(x)) e.not_http = kJsonHasNoNaN;
+  if (!std::isfinite(x)) {
+    e.not_http = kJsonHasNoNaN;
+    e.http_raw = std::isnan(x) ? "NaN" : x > 0 ? "Infinity" : "-Infinity";
+  }
   return e;
 }
 
@@ -145,6 +150,14 @@ BadInput missing(const std::string& path, const std::string& field = "") {
   return e;
 }
 
+// Bytes that are not UTF-8 in a string: over DDS a string is any bytes.
+BadInput notUtf8(const std::string& path, const std::string& bytes = "car\xff\xc3") {
+  BadInput e = text(path, bytes);
+  e.not_http = kJsonIsUtf8;
+  e.http_raw = "\"" + bytes + "\"";
+  return e;
+}
+
 BadInput obstacles(std::size_t n) {
   BadValue v;
   v.kind = Kind::Obstacles;
@@ -152,9 +165,10 @@ BadInput obstacles(std::size_t n) {
   return make("obstacles", v, "obstacles");
 }
 
-BadInput unknownModel(const std::string& s) {
+BadInput unknownModel(const std::string& s, const std::string& code) {
   BadInput e = text("model", s);
   e.http_status = 404;
+  e.http_code = code;
   return e;
 }
 
@@ -173,13 +187,13 @@ std::vector<BadInput> build() {
   // A number every request has: missing, of the wrong type, non-finite.
   auto requiredNumber = [&](const std::string& path) {
     add(missing(path));
-    add(wrongType(path, "0"));
+    add(wrongType(path, "NaN"));
     add(wrongType(path, nullptr));
     nonFinite(path);
   };
   // An optional number: null is "absent" (valid), so only a string is of the wrong type.
   auto optionalNumber = [&](const std::string& path) {
-    add(wrongType(path, "0.1"));
+    add(wrongType(path, "Infinity"));
     nonFinite(path);
   };
 
@@ -187,22 +201,25 @@ std::vector<BadInput> build() {
   add(text("request_id", long_id));
   add(text("request_id", huge));
   add(wrongType("request_id", 7));
+  add(notUtf8("request_id"));
   // planner: nmpc | cmpc | drcmpc (absent: nmpc).
   add(text("planner", "mppi"));
   add(text("planner", ""));
   add(text("planner", "NMPC"));
   add(text("planner", huge));
+  add(notUtf8("planner"));
   add(wrongType("planner", 5));
   add(wrongType("planner", nullptr));
   // model: "name" or "name@version" of a stored model.
-  add(unknownModel("nope"));
-  add(unknownModel("fixture@99"));
+  add(unknownModel("nope", "unknown_model"));
+  add(unknownModel("fixture@99", "unknown_version"));
   add(text("model", "../etc"));
   add(text("model", "fixture@two"));
   add(text("model", "fixture@0"));
   add(text("model", "fixture@"));
   add(text("model", std::string(65, 'm')));
   add(text("model", huge));
+  add(notUtf8("model"));
   {
     BadInput empty = text("model", "");
     empty.not_dds = kEmptyModelIsDefaultOverDds;
@@ -216,6 +233,7 @@ std::vector<BadInput> build() {
   add(text("client_id", "car/7"));
   add(text("client_id", std::string(201, 'c')));
   add(text("client_id", huge));
+  add(notUtf8("client_id"));
   add(wrongType("client_id", 5));
 
   // ego: an object of four finite numbers within the state bounds, |px| <= 1e6.
@@ -262,6 +280,11 @@ std::vector<BadInput> build() {
   for (int k = 0; k < 65; ++k) accented += "\xc3\xa9";
   add(text("obstacles[0].id", accented));
   add(text("obstacles[0].id", huge));
+  add(notUtf8("obstacles[0].id"));
+  add(notUtf8("obstacles[0].id", "\xc0\xaf"));          // an overlong '/'
+  add(notUtf8("obstacles[0].id", "car\xed\xa0\x80"));   // a surrogate
+  add(notUtf8("obstacles[0].id", "\xf4\x90\x80\x80"));  // past U+10FFFF
+  add(notUtf8("obstacles[0].id", "car\xe2\x82"));       // cut short
   add(wrongType("obstacles[0].id", true));
   add(wrongType("obstacles[0].id", 1.5));
   add(wrongType("obstacles[0].id", nullptr));
@@ -273,6 +296,7 @@ std::vector<BadInput> build() {
   add(text("obstacles[0].class", "truck"));
   add(text("obstacles[0].class", std::string(65, 'k')));
   add(text("obstacles[0].class", huge));
+  add(notUtf8("obstacles[0].class"));
   add(wrongType("obstacles[0].class", 2));
   for (const char* k :
        {"obstacles[0].px", "obstacles[0].py", "obstacles[0].theta", "obstacles[0].v"})
@@ -400,9 +424,19 @@ std::string BadValue::describe() const {
       }
       std::snprintf(buf, sizeof buf, "%.17g", number);
       return buf;
-    case Kind::Text:
+    case Kind::Text: {
       if (text.size() > 40) return "a string of " + std::to_string(text.size()) + " bytes";
-      return json(text).dump(-1, ' ', false, json::error_handler_t::replace);
+      std::string out = "\"";  // bytes past ASCII as \xHH: the text need not be UTF-8
+      for (unsigned char ch : text) {
+        if (ch >= 0x20 && ch < 0x7f) {
+          out += static_cast<char>(ch);
+        } else {
+          std::snprintf(buf, sizeof buf, "\\x%02x", ch);
+          out += buf;
+        }
+      }
+      return out + "\"";
+    }
     case Kind::Json:
       return "JSON " + json_value.dump();
     case Kind::Missing:
@@ -483,6 +517,18 @@ std::string httpBody(const BadInput& e, const std::string& request_id) {
   return body.dump(-1, ' ', false, json::error_handler_t::strict);
 }
 
+std::string httpRawBody(const BadInput& e, const std::string& request_id) {
+  if (e.http_raw.empty()) throw std::logic_error(e.describe() + ": has no raw JSON text");
+  // The entry's path with a placeholder string, then the placeholder's JSON replaced.
+  BadInput placeholder = e;
+  placeholder.not_http.clear();
+  placeholder.value.kind = Kind::Text;
+  placeholder.value.text = "@bad-input-placeholder@";
+  std::string body = httpBody(placeholder, request_id);
+  const std::string quoted = json(placeholder.value.text).dump();
+  return body.replace(body.find(quoted), quoted.size(), e.http_raw);
+}
+
 msg::PlanRequestMsg ddsRequest(const BadInput& e, const std::string& request_id) {
   if (!e.not_dds.empty()) throw std::logic_error(e.describe() + ": not sent over DDS");
   msg::PlanRequestMsg m;
@@ -553,6 +599,7 @@ const std::vector<std::pair<std::string, std::string>>& ddsMembersWithoutBadValu
 
 const std::vector<ValidationRule>& validationRules() {
   static const std::vector<ValidationRule> rules = {
+      {R"(request_id)", "is not UTF-8 text"},
       {R"(request_id)", "is longer than"},
       {R"(ego\.(px|py|theta|v))", "must be a finite number"},
       {R"(ego\.(px|py))", "beyond the bound"},
@@ -561,6 +608,7 @@ const std::vector<ValidationRule>& validationRules() {
       {R"(u_prev\.(a|delta))", "outside the input bounds"},
       {R"(obstacles)", "are allowed"},
       {R"(obstacles\[\d+\]\.id)", "must not be empty"},
+      {R"(obstacles\[\d+\]\.id)", "is not UTF-8 text"},
       {R"(obstacles\[\d+\]\.id)", "is longer than"},
       {R"(obstacles\[\d+\]\.id)", "is not unique"},
       {R"(obstacles\[\d+\]\.(px|py|theta|v))", "must be a finite number"},

@@ -43,7 +43,12 @@ struct BadInput {
   // one transport.
   std::string not_http;
   std::string not_dds;
-  int http_status = 400;  // 404 for a model the store does not hold
+  // An entry HTTP cannot send as a JSON value may still have a text that would carry it (NaN,
+  // Infinity, bytes that are not UTF-8): the JSON text put in the value's place, which the
+  // service must refuse as a malformed body. "" : none.
+  std::string http_raw;
+  int http_status = 400;                      // 404 for a model the store does not hold
+  std::string http_code = "invalid_request";  // the answer's error.code
 
   std::string describe() const { return path + " = " + value.describe(); }
 };
@@ -56,6 +61,8 @@ const std::vector<BadInput>& badInputCorpus();
 nlohmann::json goodRequestBody(const std::string& request_id);
 // The body of one entry's request over HTTP (call only when not_http is empty).
 std::string httpBody(const BadInput& entry, const std::string& request_id);
+// The body with the entry's http_raw text in the value's place (call only when it has one).
+std::string httpRawBody(const BadInput& entry, const std::string& request_id);
 // The DDS message of one entry's request (call only when not_dds is empty): client_id
 // "bad-input" unless the entry sets it.
 msg::PlanRequestMsg ddsRequest(const BadInput& entry, const std::string& request_id);

@@ -285,12 +285,19 @@ TEST(BadInput, OverHttpEachIsRefusedNamingTheFieldAndTheNextPlanIsSolved) {
   LongSolveLimit limit;
   t::ServiceProcess svc(limit.options(false));
   svc.start();
-  std::size_t sent = 0;
+  std::size_t sent = 0, raw_sent = 0;
   int good = 0;
   std::map<std::string, std::vector<std::string>> not_sent;
   for (const t::BadInput& e : t::badInputCorpus()) {
     if (!e.not_http.empty()) {
       not_sent[e.not_http].push_back(e.describe());
+      if (!e.http_raw.empty()) {
+        // What a client could write instead is a malformed body, refused as one.
+        ++raw_sent;
+        const t::RawReply r = t::rawHttp(svc.port(), postPlan(t::httpRawBody(e, "raw")));
+        EXPECT_EQ(r.status, 400) << "HTTP raw " << e.http_raw << ": " << r.body.substr(0, 300);
+        EXPECT_EQ(json::parse(r.body)["error"]["field"], "body") << r.body.substr(0, 300);
+      }
       continue;
     }
     ++sent;
@@ -303,6 +310,7 @@ TEST(BadInput, OverHttpEachIsRefusedNamingTheFieldAndTheNextPlanIsSolved) {
     ASSERT_TRUE(body.contains("error")) << what << ": " << r.body.substr(0, 300);
     EXPECT_EQ(body["error"]["field"], e.field) << what << ": " << body.dump();
     EXPECT_FALSE(body["error"]["message"].get<std::string>().empty()) << what;
+    EXPECT_EQ(body["error"]["code"], e.http_code) << what;
 
     const json g = goodBody(good++);
     const t::RawReply ok = t::rawHttp(svc.port(), postPlan(g.dump()), 120s);
@@ -317,6 +325,10 @@ TEST(BadInput, OverHttpEachIsRefusedNamingTheFieldAndTheNextPlanIsSolved) {
                      "the " + g["planner"].get<std::string>() + " plan after " + what);
   }
   printTally("HTTP", sent, not_sent);
+  std::printf(
+      "HTTP: %zu of those sent as the raw JSON text that would carry them, each refused "
+      "as a malformed body\n",
+      raw_sent);
   EXPECT_GE(sent, 120u);
   // Only the good plans were logged: a refusal changes nothing.
   const auto lines = t::readLogLines(svc.logDir());
@@ -386,8 +398,9 @@ TEST(BadInput, OverDdsEachIsAnsweredInvalidNamingTheFieldAndTheNextPlanIsSolved)
     EXPECT_EQ(r->status(), "invalid") << what << ": " << r->message();
     EXPECT_EQ(r->field(), e.field) << what << ": " << r->message();
     EXPECT_FALSE(r->message().empty()) << what;
-    EXPECT_LE(r->message().size() + r->planner().size() + r->field().size(), kMaxRefusalBytes)
-        << what << ": " << r->message().substr(0, 300);
+    EXPECT_LE(r->message().size(), kMaxRefusalBytes) << what << ": " << r->message().substr(0, 300);
+    // The planner name is echoed cut to its limit and "..." (service/plan_gateway.cpp).
+    EXPECT_LE(r->planner().size(), drcmpc::RequestLimits::kMaxPlannerNameLength + 3) << what;
     EXPECT_TRUE(r->states().empty() && r->controls().empty()) << what;
 
     // The good request: the wire form of the HTTP test's; every fourth with its optional

@@ -1,6 +1,8 @@
 // A corpus of bad requests against the real service: each gets the right 4xx with the one error
 // format naming the field, changes nothing (no log line, no model change), and the service
-// keeps answering.
+// keeps answering. These are the HTTP level (syntax, framing, tokens, routes) and the other
+// endpoints' bodies; the plan request's fields have their own corpus, sent over HTTP and DDS
+// alike (bad_input_corpus.h, service_bad_input_test.cpp).
 #include <gtest/gtest.h>
 
 #include <functional>
@@ -28,13 +30,6 @@ std::string request(const std::string& method, const std::string& path, const st
 
 std::string plan(const json& body) { return request("POST", "/v1/plan", body.dump()); }
 
-// Scenario I with one change applied.
-std::string planWith(const std::function<void(json&)>& change) {
-  json b = t::scenarioOneBody("cmpc", "bad");
-  change(b);
-  return plan(b);
-}
-
 struct BadCase {
   std::string name;
   std::string bytes;
@@ -56,14 +51,6 @@ std::vector<BadCase> corpus() {
   for (int k = 0; k < 100; ++k) deep += "[";
   for (int k = 0; k < 100; ++k) deep += "]";
   deep += "}";
-  json many = t::scenarioOneBody("nmpc", "many");
-  many["obstacles"] = json::array();
-  for (int k = 0; k < 10000; ++k)
-    many["obstacles"].push_back({{"id", k}, {"px", 20}, {"py", 1.5}, {"theta", 0}, {"v", 1}});
-  json seventeen = t::scenarioOneBody("nmpc", "17");
-  for (int k = 0; k < 16; ++k)
-    seventeen["obstacles"].push_back(
-        {{"id", t::tag("o", k)}, {"px", 30 + k}, {"py", 1.5}, {"theta", 0}, {"v", 1}});
   const std::string predict_ok =
       R"("ego": {"px": 0, "py": 0.5, "theta": 0, "v": 10}, "obstacle": {"px": 10, "py": 0.5, "theta": 0, "v": 1})";
   return {
@@ -76,74 +63,6 @@ std::vector<BadCase> corpus() {
        request("POST", "/v1/plan", R"({"ego": {"px": 1e999, "py": 0.5, "theta": 0, "v": 1}})"), 400,
        "body"},
       {"nesting too deep", request("POST", "/v1/plan", deep), 400, "body"},
-      // Types
-      {"number as string", planWith([](json& b) { b["ego"]["px"] = "0"; }), 400, "ego.px"},
-      {"number as null", planWith([](json& b) { b["ego"]["v"] = nullptr; }), 400, "ego.v"},
-      {"NaN as string", planWith([](json& b) { b["ego"]["py"] = "NaN"; }), 400, "ego.py"},
-      {"Infinity as string", planWith([](json& b) { b["obstacles"][0]["px"] = "Infinity"; }), 400,
-       "obstacles[0].px"},
-      {"ego as array", planWith([](json& b) {
-         b["ego"] = json::array({0, 0.5, 0, 10});
-       }),
-       400, "ego"},
-      {"planner as number", planWith([](json& b) { b["planner"] = 5; }), 400, "planner"},
-      {"request_id as number", planWith([](json& b) { b["request_id"] = 7; }), 400, "request_id"},
-      {"obstacles as string", planWith([](json& b) { b["obstacles"] = "none"; }), 400, "obstacles"},
-      {"obstacle as number", planWith([](json& b) { b["obstacles"][0] = 3; }), 400, "obstacles[0]"},
-      {"obstacle id as bool", planWith([](json& b) { b["obstacles"][0]["id"] = true; }), 400,
-       "obstacles[0].id"},
-      {"epsilon as word", planWith([](json& b) { b["epsilon"] = "big"; }), 400, "epsilon"},
-      {"report_support as 1", planWith([](json& b) { b["report_support"] = 1; }), 400,
-       "report_support"},
-      {"report_support as string", planWith([](json& b) { b["report_support"] = "true"; }), 400,
-       "report_support"},
-      {"class as number", planWith([](json& b) { b["obstacles"][0]["class"] = 2; }), 400,
-       "obstacles[0].class"},
-      {"class of 65 characters",
-       planWith([](json& b) { b["obstacles"][0]["class"] = std::string(65, 'c'); }), 400,
-       "obstacles[0].class"},
-      {"u_prev.a as string", planWith([](json& b) {
-         b["u_prev"] = {{"a", "1"}, {"delta", 0}};
-       }),
-       400, "u_prev.a"},
-      {"client_id as number", planWith([](json& b) { b["client_id"] = 5; }), 400, "client_id"},
-      {"client_id with a quote", planWith([](json& b) { b["client_id"] = "car'7"; }), 400,
-       "client_id"},
-      {"client_id empty", planWith([](json& b) { b["client_id"] = ""; }), 400, "client_id"},
-      {"client_id of 201 characters",
-       planWith([](json& b) { b["client_id"] = std::string(201, 'c'); }), 400, "client_id"},
-      // Missing fields
-      {"no ego", planWith([](json& b) { b.erase("ego"); }), 400, "ego"},
-      {"ego without v", planWith([](json& b) { b["ego"].erase("v"); }), 400, "ego.v"},
-      {"obstacle without px", planWith([](json& b) { b["obstacles"][0].erase("px"); }), 400,
-       "obstacles[0].px"},
-      // Values
-      {"ego.py outside the road", planWith([](json& b) { b["ego"]["py"] = 5; }), 400, "ego.py"},
-      {"negative speed", planWith([](json& b) { b["ego"]["v"] = -1; }), 400, "ego.v"},
-      {"alpha above 1", planWith([](json& b) { b["alpha"] = 1.5; }), 400, "alpha"},
-      {"d_safe zero", planWith([](json& b) { b["d_safe"] = 0; }), 400, "d_safe"},
-      {"reversing obstacle", planWith([](json& b) { b["obstacles"][0]["v"] = -2; }), 400,
-       "obstacles[0].v"},
-      {"duplicate obstacle ids",
-       planWith([](json& b) { b["obstacles"].push_back(b["obstacles"][0]); }), 400,
-       "obstacles[1].id"},
-      {"v_ref too fast", planWith([](json& b) { b["v_ref"] = 100; }), 400, "v_ref"},
-      {"u_prev beyond the steering limit", planWith([](json& b) {
-         b["u_prev"] = {{"a", 0}, {"delta", 2}};
-       }),
-       400, "u_prev.delta"},
-      {"unknown field", planWith([](json& b) { b["egoo"] = 1; }), 400, "egoo"},
-      // Huge arrays
-      {"17 obstacles", plan(seventeen), 400, "obstacles"},
-      {"10000 obstacles", plan(many), 400, "obstacles"},
-      // Unknown planner or model
-      {"unknown planner", planWith([](json& b) { b["planner"] = "mppi"; }), 400, "planner"},
-      {"unknown model", planWith([](json& b) { b["model"] = "nope"; }), 404, "model"},
-      {"unknown model version", planWith([](json& b) { b["model"] = "fixture@99"; }), 404, "model"},
-      {"model name with a path", planWith([](json& b) { b["model"] = "../etc"; }), 400, "model"},
-      {"model version not a number", planWith([](json& b) { b["model"] = "fixture@two"; }), 400,
-       "model"},
-      {"model as number", planWith([](json& b) { b["model"] = 5; }), 400, "model"},
       // Size and framing
       {"body over 1 MiB", request("POST", "/v1/plan", std::string(2 << 20, ' ')), 413, "body"},
       {"chunked body",

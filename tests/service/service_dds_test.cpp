@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
-#include <cmath>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fstream>
@@ -80,72 +79,9 @@ TEST(Dds, EachClientGetsOnlyItsOwnResponsesThroughTheContentFilter) {
   EXPECT_EQ(t::readLogLines(svc->logDir()).size(), 40u);
 }
 
-TEST(Dds, BadRequestsAreAnsweredInvalidNamingTheField) {
-  auto svc = t::startWithDds();
-  DdsPlanClient c(svc->domain(), kProfile);
-  ASSERT_TRUE(c.waitForService(20s));
-  // DDS doubles can carry NaN, which JSON cannot.
-  auto nan = scenarioOne("cmpc");
-  nan.ego[0] = std::nan("");
-  auto r = c.plan(nan, "", 30s);
-  ASSERT_TRUE(r.has_value());
-  EXPECT_EQ(r->status(), "invalid");
-  EXPECT_EQ(r->field(), "ego.px");
-  r = c.plan(scenarioOne("cmpc"), "nope@3", 30s);
-  ASSERT_TRUE(r.has_value());
-  EXPECT_EQ(r->status(), "invalid");
-  EXPECT_EQ(r->field(), "model");
-  r = c.plan(scenarioOne("teb"), "", 30s);
-  ASSERT_TRUE(r.has_value());
-  EXPECT_EQ(r->field(), "planner");
-  r = c.plan(scenarioOne("nmpc"), "", 30s);  // and still answering
-  ASSERT_TRUE(r.has_value());
-  EXPECT_EQ(r->status(), "solved");
-  EXPECT_EQ(t::readLogLines(svc->logDir()).size(), 1u);  // only the plan
-}
-
-TEST(Dds, AClientIdOutsideTheRuleIsAnsweredInvalidNamingClientId) {
-  auto svc = t::startWithDds();
-  using namespace eprosima::fastdds::dds;
-  // A raw participant: DdsPlanClient refuses such an id before sending, and a filtered reader
-  // could not be made for it; this one reads every response.
-  drcmpc::dds::Participant p(svc->domain(), kProfile);
-  DataReader* responses = p.subscriber()->create_datareader(
-      p.responseTopic(), drcmpc::dds::Participant::planReaderQos());
-  DataWriter* requests =
-      p.publisher()->create_datawriter(p.requestTopic(), drcmpc::dds::Participant::planWriterQos());
-  ASSERT_NE(responses, nullptr);
-  ASSERT_NE(requests, nullptr);
-  PublicationMatchedStatus matched;
-  for (int k = 0; k < 2000 && matched.current_count == 0; ++k) {
-    requests->get_publication_matched_status(matched);
-    if (matched.current_count == 0) std::this_thread::sleep_for(10ms);
-  }
-  ASSERT_GT(matched.current_count, 0);
-  SubscriptionMatchedStatus heard;
-  for (int k = 0; k < 2000 && heard.current_count == 0; ++k) {
-    responses->get_subscription_matched_status(heard);
-    if (heard.current_count == 0) std::this_thread::sleep_for(10ms);
-  }
-  ASSERT_GT(heard.current_count, 0);
-  drcmpc::PlanRequest request = scenarioOne("nmpc");
-  request.request_id = "bad-client-id";
-  drcmpc::msg::PlanRequestMsg m = drcmpc::dds::toMsg(request, "car 7'", "");
-  ASSERT_TRUE(requests->write(&m));
-  drcmpc::msg::PlanResponseMsg r;
-  SampleInfo info;
-  bool got = false;
-  for (int k = 0; k < 3000 && !got; ++k) {
-    while (!got && responses->take_next_sample(&r, &info) ==
-                       eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
-      got = info.valid_data && r.request_id() == "bad-client-id";
-    if (!got) std::this_thread::sleep_for(10ms);
-  }
-  ASSERT_TRUE(got);
-  EXPECT_EQ(r.status(), "invalid");
-  EXPECT_EQ(r.field(), "client_id");
-  EXPECT_TRUE(t::readLogLines(svc->logDir()).empty());  // refused before planning
-}
+// Bad requests over DDS (NaN, Inf, out of range, long strings, bad client ids, too many
+// obstacles, the has_* flags) are the bad-input corpus's: bad_input_corpus.h,
+// service_bad_input_test.cpp.
 
 TEST(Dds, ActivationsArePublishedAsModelEvents) {
   auto svc = t::startWithDds();
@@ -210,18 +146,4 @@ TEST(Dds, AFullQueueAnswersBusyAtOnce) {
   EXPECT_GT(solved, 0);
   EXPECT_EQ(other, 0);
   EXPECT_EQ(t::readLogLines(svc.logDir()).size(), static_cast<std::size_t>(solved.load()));
-}
-
-// A hostile client's 100,000-character planner name is answered invalid without being echoed
-// whole: the response carries it cut to 32 characters and "...".
-TEST(Dds, ALongPlannerNameIsNotEchoedWhole) {
-  auto svc = t::startWithDds();
-  DdsPlanClient c(svc->domain(), kProfile);
-  ASSERT_TRUE(c.waitForService(20s));
-  auto r = c.plan(scenarioOne(std::string(100000, 'p')), "", 30s);
-  ASSERT_TRUE(r.has_value());
-  EXPECT_EQ(r->status(), "invalid");
-  EXPECT_EQ(r->field(), "planner");
-  EXPECT_LE(r->planner().size(), 40u);
-  EXPECT_LE(r->message().size(), 200u);
 }
