@@ -9,6 +9,7 @@
 // rule of core/planner/request_validation.cpp has an entry.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -49,7 +50,7 @@ std::string readText(const std::string& path) {
 
 // The longest answer to a refusal: its message names the field and may quote the start of the
 // value, never the whole of a 100,000-character one.
-constexpr std::size_t kMaxRefusalBytes = 4096;
+constexpr std::size_t kMaxRefusalBytes = 512;
 
 // A refused request's id as the answer echoes it (service/plan_gateway.cpp: cut to 256
 // characters and "...").
@@ -87,11 +88,14 @@ class LongSolveLimit {
   std::string dir_;
 };
 
-// The k-th good request: the three planners in turn, every fifth without obstacles.
+// The k-th good request: the three planners in turn, every fifth without obstacles, every other
+// one's obstacle id of 2-, 3- and 4-byte UTF-8 characters (valid text, which the UTF-8 rule must
+// let through).
 json goodBody(int k) {
   json b = t::goodRequestBody(t::tag("good-", k));
   static const char* const planners[] = {"nmpc", "cmpc", "drcmpc"};
   b["planner"] = planners[k % 3];
+  if (k % 2 == 1) b["obstacles"][0]["id"] = "car-\xc3\xbc-\xe8\xbb\x8a-\xf0\x9f\x9a\x97";
   if (k % 5 == 4) b["obstacles"] = json::array();
   return b;
 }
@@ -117,11 +121,14 @@ void expectSolvedPlan(const std::string& status, const std::vector<std::array<do
 }
 
 // Prints how many entries a transport sent and why it did not send the others.
-void printTally(const char* transport, std::size_t sent,
+void printTally(const char* transport, std::size_t sent, std::size_t longest,
                 const std::map<std::string, std::vector<std::string>>& not_sent) {
   std::size_t skipped = 0;
   for (const auto& [reason, entries] : not_sent) skipped += entries.size();
-  std::printf("%s: %zu bad-input entries sent, %zu not expressible:\n", transport, sent, skipped);
+  std::printf(
+      "%s: %zu bad-input entries sent (the longest refusal %zu bytes), %zu not "
+      "expressible:\n",
+      transport, sent, longest, skipped);
   for (const auto& [reason, entries] : not_sent) {
     std::printf("  %zu because %s:", entries.size(), reason.c_str());
     for (const std::string& e : entries) std::printf(" [%s]", e.c_str());
@@ -285,7 +292,7 @@ TEST(BadInput, OverHttpEachIsRefusedNamingTheFieldAndTheNextPlanIsSolved) {
   LongSolveLimit limit;
   t::ServiceProcess svc(limit.options(false));
   svc.start();
-  std::size_t sent = 0, raw_sent = 0;
+  std::size_t sent = 0, raw_sent = 0, longest = 0;
   int good = 0;
   std::map<std::string, std::vector<std::string>> not_sent;
   for (const t::BadInput& e : t::badInputCorpus()) {
@@ -305,6 +312,7 @@ TEST(BadInput, OverHttpEachIsRefusedNamingTheFieldAndTheNextPlanIsSolved) {
     const t::RawReply r = t::rawHttp(svc.port(), postPlan(t::httpBody(e, t::tag("bad-", sent))));
     EXPECT_EQ(r.status, e.http_status) << what << ": " << r.body.substr(0, 300);
     EXPECT_LE(r.body.size(), kMaxRefusalBytes) << what << ": " << r.body.substr(0, 300);
+    longest = std::max(longest, r.body.size());
     json body;
     ASSERT_NO_THROW(body = json::parse(r.body)) << what << ": " << r.body.substr(0, 300);
     ASSERT_TRUE(body.contains("error")) << what << ": " << r.body.substr(0, 300);
@@ -324,7 +332,7 @@ TEST(BadInput, OverHttpEachIsRefusedNamingTheFieldAndTheNextPlanIsSolved) {
     expectSolvedPlan(p["status"], states, controls,
                      "the " + g["planner"].get<std::string>() + " plan after " + what);
   }
-  printTally("HTTP", sent, not_sent);
+  printTally("HTTP", sent, longest, not_sent);
   std::printf(
       "HTTP: %zu of those sent as the raw JSON text that would carry them, each refused "
       "as a malformed body\n",
@@ -382,7 +390,7 @@ TEST(BadInput, OverDdsEachIsAnsweredInvalidNamingTheFieldAndTheNextPlanIsSolved)
     return std::nullopt;
   };
 
-  std::size_t sent = 0;
+  std::size_t sent = 0, longest = 0;
   int good = 0;
   std::map<std::string, std::vector<std::string>> not_sent;
   for (const t::BadInput& e : t::badInputCorpus()) {
@@ -398,6 +406,7 @@ TEST(BadInput, OverDdsEachIsAnsweredInvalidNamingTheFieldAndTheNextPlanIsSolved)
     EXPECT_EQ(r->status(), "invalid") << what << ": " << r->message();
     EXPECT_EQ(r->field(), e.field) << what << ": " << r->message();
     EXPECT_FALSE(r->message().empty()) << what;
+    longest = std::max(longest, r->message().size());
     EXPECT_LE(r->message().size(), kMaxRefusalBytes) << what << ": " << r->message().substr(0, 300);
     // The planner name is echoed cut to its limit and "..." (service/plan_gateway.cpp).
     EXPECT_LE(r->planner().size(), drcmpc::RequestLimits::kMaxPlannerNameLength + 3) << what;
@@ -424,7 +433,7 @@ TEST(BadInput, OverDdsEachIsAnsweredInvalidNamingTheFieldAndTheNextPlanIsSolved)
     expectSolvedPlan(plan->status(), states, controls,
                      "the " + ok.planner() + " plan after " + what + " (" + plan->message() + ")");
   }
-  printTally("DDS", sent, not_sent);
+  printTally("DDS", sent, longest, not_sent);
   EXPECT_GE(sent, 100u);
   const auto lines = t::readLogLines(svc.logDir());
   ASSERT_EQ(lines.size(), static_cast<std::size_t>(good));
