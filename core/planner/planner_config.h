@@ -60,7 +60,7 @@ struct PlannerConfig {
   double v_ref = 15.0;        // [m/s] default target speed
   double d_safe = 0.5;        // [m^2] default squared safety distance
   double alpha = 0.1;         // default CVaR level
-  double epsilon = 0.1;       // default MMD radius
+  double epsilon = 0.05;      // default MMD radius (the middle of the dial: docs/design.md, 18)
   int max_obstacles = 16;     // requests with more are invalid
   double soft_penalty = 1e4;  // rho of the exact L1 penalty on softened safety rows
   // Warm start only when the new x(0) is within this distance of the previous plan's x(1)
