@@ -1,3 +1,4 @@
+add_subdirectory(oracle)  # the independent oracle of plans (docs/testing.md)
 add_subdirectory(unit)
 add_subdirectory(study)
 add_subdirectory(install)  # cmake --install, then examples/embed/ built against the prefix

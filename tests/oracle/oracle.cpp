@@ -1,0 +1,474 @@
+#include "oracle.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <set>
+#include <sstream>
+
+#include "io/model_json.h"
+#include "worst_case.h"
+
+namespace drcmpc::oracle {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+struct Failure {
+  std::string why;
+};
+
+void require(bool condition, const std::string& why) {
+  if (!condition) throw Failure{why};
+}
+
+Eigen::MatrixXd rbfGram(const Eigen::MatrixXd& X, double length) {
+  const Eigen::Index m = X.rows();
+  Eigen::MatrixXd K(m, m);
+  for (Eigen::Index a = 0; a < m; ++a)
+    for (Eigen::Index b = 0; b < m; ++b)
+      K(a, b) = std::exp(-(X.row(a) - X.row(b)).squaredNorm() / (2.0 * length * length));
+  return K;
+}
+
+// The range of cos (sin) over an interval of angles: the ends, and every extremum inside.
+std::pair<double, double> trigRange(double lo, double hi, bool sine) {
+  auto f = [&](double t) { return sine ? std::sin(t) : std::cos(t); };
+  double a = std::min(f(lo), f(hi)), b = std::max(f(lo), f(hi));
+  // Extrema of cos at k pi, of sin at pi/2 + k pi.
+  const double offset = sine ? 0.5 * kPi : 0.0;
+  for (double k = std::ceil((lo - offset) / kPi); offset + k * kPi <= hi; k += 1.0) {
+    const double v = f(offset + k * kPi) > 0 ? 1.0 : -1.0;
+    a = std::min(a, v);
+    b = std::max(b, v);
+  }
+  return {a, b};
+}
+
+std::pair<double, double> product(std::pair<double, double> x, std::pair<double, double> y) {
+  const double c[4] = {x.first * y.first, x.first * y.second, x.second * y.first,
+                       x.second * y.second};
+  return {*std::min_element(c, c + 4), *std::max_element(c, c + 4)};
+}
+
+// The cells of a reported support, with half-widths recovered from the grid they form
+// (docs/robustness.md: a regular grid over R_i within a window, cells of side <= spacing; a
+// dimension with a single cell spans the box, whose extent is then below the window).
+struct Cell {
+  Eigen::Vector2d centre, half;
+};
+
+std::vector<Cell> recoverCells(const std::vector<Eigen::Vector2d>& centres, const Box& box,
+                               const OracleConfig& config, const std::string& where) {
+  std::vector<Cell> cells;
+  if (centres.empty()) return cells;
+  Eigen::Vector2d half;
+  for (int d = 0; d < 2; ++d) {
+    std::vector<double> values;
+    for (const Eigen::Vector2d& c : centres) values.push_back(c[d]);
+    std::sort(values.begin(), values.end());
+    std::vector<double> unique;
+    for (double v : values)
+      if (unique.empty() || v - unique.back() > 1e-9) unique.push_back(v);
+    if (unique.size() == 1) {
+      half[d] = 0.5 * (box.hi[d] - box.lo[d]);
+      require(std::abs(unique[0] - 0.5 * (box.lo[d] + box.hi[d])) <= kSupportTolerance,
+              where + ": a single cell column is not centred on the reachable box");
+    } else {
+      half[d] = 0.5 * (unique[1] - unique[0]);
+      for (size_t k = 1; k < unique.size(); ++k)
+        require(std::abs(unique[k] - unique[k - 1] - 2.0 * half[d]) <= kSupportTolerance,
+                where + ": the cells do not form a regular grid");
+      require(2.0 * half[d] * static_cast<double>(unique.size()) <=
+                  2.0 * config.grid_window + kSupportTolerance,
+              where + ": the cells cover more than the window");
+    }
+    require(2.0 * half[d] <= config.grid_spacing + kSupportTolerance,
+            where + ": a cell is wider than the grid spacing");
+  }
+  for (const Eigen::Vector2d& c : centres) {
+    const Cell cell{c, half};
+    for (int d = 0; d < 2; ++d)
+      require(c[d] - half[d] >= box.lo[d] - kSupportTolerance &&
+                  c[d] + half[d] <= box.hi[d] + kSupportTolerance,
+              where + ": cell (" + num(c[0]) + ", " + num(c[1]) +
+                  ") reaches outside the oracle's reachable box");
+    cells.push_back(cell);
+  }
+  return cells;
+}
+
+double cellLoss(const Eigen::Vector2d& p, const Cell& cell, double d_safe) {
+  double d2 = 0.0;
+  for (int d = 0; d < 2; ++d) {
+    const double out = std::abs(p[d] - cell.centre[d]) - cell.half[d];
+    if (out > 0.0) d2 += out * out;
+  }
+  return d_safe - d2;
+}
+
+void checkShapeDynamicsBounds(const PlanRequest& req, const OracleConfig& c,
+                              const PlanResponse& r) {
+  const size_t N = static_cast<size_t>(c.horizon);
+  require(r.controls.size() == N && r.states.size() == N + 1,
+          "shape: " + std::to_string(r.controls.size()) + " controls and " +
+              std::to_string(r.states.size()) + " states for horizon " + std::to_string(N));
+  require(r.states[0] == req.ego, "x(0) differs from the request's ego state");
+  const std::vector<State> sim = resimulate(req.ego, r.controls, c.dt, c.wheelbase);
+  const char* names[] = {"px", "py", "theta", "v"};
+  for (size_t k = 1; k <= N; ++k)
+    for (int j = 0; j < 4; ++j) {
+      const double gap = std::abs(r.states[k][j] - sim[k][j]);
+      require(gap <= kDynamicsTolerance, "dynamics: x(" + std::to_string(k) + ")." + names[j] +
+                                             " is " + num(gap) +
+                                             " off the oracle's re-simulation of the controls");
+    }
+  for (size_t k = 0; k < N; ++k)
+    for (int j = 0; j < 2; ++j) {
+      const double u = r.controls[k][j];
+      require(u >= c.control_lo[j] - kBoundTolerance && u <= c.control_hi[j] + kBoundTolerance,
+              "bounds: u(" + std::to_string(k) + ")." + (j == 0 ? "a" : "delta") + " = " +
+                  num(u) + " outside [" + num(c.control_lo[j]) + ", " + num(c.control_hi[j]) +
+                  "]");
+    }
+  Eigen::Vector4d lo = c.state_lo, hi = c.state_hi;
+  // py(1) follows from x(0) alone; the box is widened to hold it (docs/problem.md section 2.2).
+  const double py1 = req.ego[1] + c.dt * req.ego[3] * std::sin(req.ego[2]);
+  lo[1] = std::min(lo[1], py1);
+  hi[1] = std::max(hi[1], py1);
+  for (size_t k = 1; k <= N; ++k)
+    for (int j = 0; j < 4; ++j) {
+      const double x = r.states[k][j];
+      require(x >= lo[j] - kBoundTolerance && x <= hi[j] + kBoundTolerance,
+              "bounds: x(" + std::to_string(k) + ")." + names[j] + " = " + num(x) +
+                  " outside [" + num(lo[j]) + ", " + num(hi[j]) + "]");
+    }
+}
+
+double requestedEpsilon(const CkmeModel& model, const PlanRequest& req, const OracleConfig& c,
+                        int i) {
+  if (req.epsilon_from_model) {
+    const auto& e = model.steps[static_cast<size_t>(i - 1)].epsilon;
+    require(e.has_value(), "the request asks for the model's epsilon, the model has none");
+    return *e;
+  }
+  return req.epsilon.value_or(c.epsilon);
+}
+
+void checkDrStep(const CkmeModel& model, const PlanRequest& req, const OracleConfig& c,
+                 const PlanResponse& r, size_t o, int i, const Eigen::VectorXd& beta,
+                 const Eigen::Vector2d& base, OracleVerdict& v) {
+  const std::string where = "DR: obstacle " + std::to_string(o) + " step " + std::to_string(i);
+  const CkmeStepData& st = model.steps[static_cast<size_t>(i - 1)];
+  const bool virtual_sample = model.output == CkmeOutput::ResidualCv;
+  const double d_safe = req.d_safe.value_or(c.d_safe), alpha = req.alpha.value_or(c.alpha);
+  const Eigen::Vector2d p = r.states[static_cast<size_t>(i)].head<2>();
+
+  // The support: the samples (absolute), the virtual sample, then any cells.
+  std::vector<Eigen::Vector2d> points;
+  for (Eigen::Index j = 0; j < st.P.rows(); ++j) points.push_back(base + st.P.row(j).transpose());
+  if (virtual_sample) points.push_back(base);
+  const Eigen::Index samples = static_cast<Eigen::Index>(points.size());
+  Eigen::VectorXd weights(samples);
+  weights.head(beta.size()) = beta;
+  if (virtual_sample) weights[samples - 1] = 1.0 - beta.sum();
+  const Eigen::VectorXd centre =
+      c.centre_distribution ? projectOntoScaledSimplex(weights, 1.0) : weights;
+
+  std::vector<Cell> cells;
+  const bool reported = r.obstacles[o].support.size() == static_cast<size_t>(c.horizon);
+  if (reported) {
+    const StepSupport& s = r.obstacles[o].support[static_cast<size_t>(i - 1)];
+    require(s.samples.size() == static_cast<size_t>(samples),
+            where + ": the reported support has " + std::to_string(s.samples.size()) +
+                " samples, the oracle " + std::to_string(samples));
+    for (Eigen::Index j = 0; j < samples; ++j)
+      require((s.samples[static_cast<size_t>(j)] - points[static_cast<size_t>(j)]).norm() <=
+                  kPredictionTolerance,
+              where + ": reported sample " + std::to_string(j) + " is " +
+                  num((s.samples[static_cast<size_t>(j)] - points[static_cast<size_t>(j)]).norm()) +
+                  " m from the oracle's");
+    for (Eigen::Index j = 0; j < samples && static_cast<size_t>(j) < s.weights.size(); ++j)
+      require(std::abs(s.weights[static_cast<size_t>(j)] - centre[j]) <= 1e-6,
+              where + ": the reported centre's weight " + std::to_string(j) + " is " +
+                  num(s.weights[static_cast<size_t>(j)]) + ", the oracle's " + num(centre[j]));
+    if (c.support_reachable) {
+      const std::string& cls = req.obstacles[o].obstacle_class.empty()
+                                   ? c.default_class
+                                   : req.obstacles[o].obstacle_class;
+      const auto limits = c.classes.find(cls);
+      require(limits != c.classes.end(), where + ": the oracle knows no class '" + cls + "'");
+      const Box box = reachableBoxes(req.obstacles[o].state, limits->second, c.dt,
+                                     c.horizon)[static_cast<size_t>(i - 1)];
+      require(s.has_box, where + ": the reachable support reports no box");
+      require((s.box_lo - box.lo).cwiseAbs().maxCoeff() <= kSupportTolerance &&
+                  (s.box_hi - box.hi).cwiseAbs().maxCoeff() <= kSupportTolerance,
+              where + ": the reported reachable box [" + num(s.box_lo[0]) + ", " +
+                  num(s.box_hi[0]) + "] x [" + num(s.box_lo[1]) + ", " + num(s.box_hi[1]) +
+                  "] differs from the oracle's [" + num(box.lo[0]) + ", " + num(box.hi[0]) +
+                  "] x [" + num(box.lo[1]) + ", " + num(box.hi[1]) + "]");
+      cells = recoverCells(s.cells, box, c, where);
+    }
+  }
+  const Eigen::Index m = samples + static_cast<Eigen::Index>(cells.size());
+  Eigen::MatrixXd X(m, 2);
+  Eigen::VectorXd l(m), cw = Eigen::VectorXd::Zero(m);
+  double rho = 0.0;
+  for (Eigen::Index j = 0; j < samples; ++j) {
+    X.row(j) = points[static_cast<size_t>(j)].transpose();
+    l[j] = d_safe - (p - points[static_cast<size_t>(j)]).squaredNorm();
+  }
+  cw.head(samples) = centre;
+  for (size_t k = 0; k < cells.size(); ++k) {
+    const Eigen::Index j = samples + static_cast<Eigen::Index>(k);
+    X.row(j) = cells[k].centre.transpose();
+    l[j] = c.cell_losses ? cellLoss(p, cells[k], d_safe) : d_safe - (p - cells[k].centre).squaredNorm();
+    rho = std::max(rho, cells[k].half.norm());
+  }
+
+  const double eps = requestedEpsilon(model, req, c, i);
+  require(r.epsilon.size() == static_cast<size_t>(c.horizon) &&
+              std::abs(r.epsilon[static_cast<size_t>(i - 1)] - eps) <= 1e-12,
+          where + ": the reported epsilon is not the requested " + num(eps));
+  require(r.epsilon_effective.size() > o &&
+              r.epsilon_effective[o].size() == static_cast<size_t>(c.horizon),
+          where + ": no epsilon_effective reported");
+  const double effective = r.epsilon_effective[o][static_cast<size_t>(i - 1)];
+  require(effective >= eps - 1e-12, where + ": epsilon_effective " + num(effective) +
+                                        " is below the requested radius " + num(eps));
+  double radius = effective;
+  if (!cells.empty() && c.grid_margin) {
+    const double length = st.output_length_scale;
+    radius += std::sqrt(std::max(0.0, 2.0 - 2.0 * std::exp(-rho * rho / (2.0 * length * length))));
+  }
+
+  WorstCaseInput in;
+  in.l = l;
+  in.c = cw;
+  in.K = rbfGram(X, st.output_length_scale);
+  in.epsilon = radius;
+  in.alpha = alpha;
+  const WorstCaseResult w = worstCaseCvar(in);
+
+  require(r.risk.size() > o && r.risk[o].size() == static_cast<size_t>(c.horizon),
+          where + ": no DR bound reported");
+  const double B = r.risk[o][static_cast<size_t>(i - 1)];
+  v.dr.push_back({static_cast<int>(o), i, radius, w.lower, w.upper, B, static_cast<int>(m),
+                  !cells.empty()});
+  if (!std::isfinite(B)) {
+    require(!c.centre_distribution && B < 0 && w.lower == -kInf,
+            where + ": reported bound " + num(B) + " but the oracle found a distribution in the "
+                                                   "ball with CVaR " + num(w.lower));
+    return;
+  }
+  require(w.lower <= kDrSafetyTolerance,
+          where + ": the oracle's worst case CVaR " + num(w.lower) + " m^2 (radius " +
+              num(radius) + ", " + std::to_string(m) + " support points, dual bound " +
+              num(w.upper) + ") is above " + num(kDrSafetyTolerance) + ": not safe");
+  require(B >= w.lower - kDrBoundTolerance,
+          where + ": the reported bound " + num(B) + " m^2 is below the CVaR " + num(w.lower) +
+              " of a distribution the oracle found in the ball: it does not bound");
+}
+
+void check(const CkmeModel* model, const PlanRequest& req, const OracleConfig& c,
+           const PlanResponse& r, OracleVerdict& v) {
+  require(r.status == PlanStatus::Solved,
+          std::string("status ") + toString(r.status) + ": only solved plans are checked");
+  checkShapeDynamicsBounds(req, c, r);
+  const bool nmpc = req.planner == "nmpc", dr = req.planner == "drcmpc";
+  require(nmpc || model, req.planner + " needs the model");
+  require(r.obstacles.size() == req.obstacles.size(), "the response has " +
+                                                          std::to_string(r.obstacles.size()) +
+                                                          " obstacles, the request " +
+                                                          std::to_string(req.obstacles.size()));
+  if (model)
+    require(model->horizon == c.horizon && static_cast<int>(model->steps.size()) == c.horizon,
+            "the model's horizon differs from the planner's");
+  const double d_safe = req.d_safe.value_or(c.d_safe);
+  v.obstacles = static_cast<int>(req.obstacles.size());
+  if (dr) require(r.risk.size() == req.obstacles.size(), "DR: one row of bounds per obstacle");
+  for (size_t o = 0; o < req.obstacles.size(); ++o) {
+    const State& ob = req.obstacles[o].state;
+    require(r.obstacles[o].predicted.size() == static_cast<size_t>(c.horizon),
+            "obstacle " + std::to_string(o) + ": wrong number of predictions");
+    std::vector<Eigen::Vector2d> own;
+    for (int i = 1; i <= c.horizon; ++i) {
+      const std::string where = "obstacle " + std::to_string(o) + " step " + std::to_string(i);
+      Eigen::Vector2d q;
+      Eigen::VectorXd beta;
+      Eigen::Vector2d base;
+      if (nmpc) {
+        q = ob.head<2>() + i * c.dt * ob[3] * Eigen::Vector2d(std::cos(ob[2]), std::sin(ob[2]));
+      } else {
+        beta = ckmeWeights(*model, i, ckmeContext(*model, i, r.states, ob));
+        base = ckmeBase(*model, i, req.ego, ob);
+        q = base + model->steps[static_cast<size_t>(i - 1)].P.transpose() * beta;
+      }
+      own.push_back(q);
+      const double off = (r.obstacles[o].predicted[static_cast<size_t>(i - 1)] - q).norm();
+      require(off <= kPredictionTolerance,
+              where + ": the reported prediction is " + num(off) + " m from the oracle's");
+      if (dr) {
+        checkDrStep(*model, req, c, r, o, i, beta, base, v);
+      } else {
+        const double d2 = (r.states[static_cast<size_t>(i)].head<2>() - q).squaredNorm();
+        require(d2 >= d_safe - kPointSafetyTolerance,
+                where + ": squared distance " + num(d2) + " m^2 to the oracle's prediction is "
+                                                          "below d_safe " + num(d_safe));
+      }
+    }
+    v.predicted.push_back(std::move(own));
+  }
+}
+
+std::mutex tally_mutex;
+OracleTally tally;
+
+void record(const PlanRequest& req, const OracleVerdict& v) {
+  std::lock_guard<std::mutex> lock(tally_mutex);
+  ++tally.checked;
+  ++tally.by_planner[req.planner];
+  ++tally.by_obstacles[std::min(static_cast<int>(req.obstacles.size()), 4)];
+  if (!v.ok) {
+    ++tally.failed;
+    if (tally.firstFailure.empty()) tally.firstFailure = req.request_id + ": " + v.why;
+  }
+}
+
+}  // namespace
+
+std::vector<State> resimulate(const State& x0, const std::vector<Control>& controls, double dt,
+                              double wheelbase) {
+  std::vector<State> x{x0};
+  for (const Control& u : controls) {
+    const State& s = x.back();
+    State n;
+    n << s[0] + dt * s[3] * std::cos(s[2]), s[1] + dt * s[3] * std::sin(s[2]),
+        s[2] + dt * s[3] * std::tan(u[1]) / wheelbase, s[3] + dt * u[0];
+    x.push_back(n);
+  }
+  return x;
+}
+
+Eigen::VectorXd ckmeContext(const CkmeModel& model, int i, const std::vector<State>& ego,
+                            const State& obstacle) {
+  const Eigen::Vector2d o(model.frame == CkmeFrame::EgoRelativeX ? ego[0][0] : 0.0, 0.0);
+  const bool velocity = model.context == CkmeContext::PaperObstacleVelocity;
+  Eigen::VectorXd z(2 * (i + 1) + (velocity ? 2 : 0));
+  const Eigen::Vector2d p0 = ego[0].head<2>();
+  z.segment<2>(0) = p0 - o;
+  for (int k = 1; k < i; ++k) z.segment<2>(2 * k) = ego[static_cast<size_t>(k)].head<2>() - p0;
+  z.segment<2>(2 * i) = obstacle.head<2>() - o;
+  if (velocity)
+    z.segment<2>(2 * i + 2) =
+        obstacle[3] * Eigen::Vector2d(std::cos(obstacle[2]), std::sin(obstacle[2]));
+  return z;
+}
+
+Eigen::VectorXd ckmeWeights(const CkmeModel& model, int i, const Eigen::VectorXd& z) {
+  const CkmeStepData& st = model.steps[static_cast<size_t>(i - 1)];
+  const Eigen::Index n = st.Z.rows();
+  Eigen::MatrixXd A = rbfGram(st.Z, st.input_length_scale);
+  A.diagonal().array() += static_cast<double>(n) * model.lambda;
+  Eigen::VectorXd k(n);
+  for (Eigen::Index j = 0; j < n; ++j)
+    k[j] = std::exp(-(st.Z.row(j).transpose() - z).squaredNorm() /
+                    (2.0 * st.input_length_scale * st.input_length_scale));
+  return A.ldlt().solve(k);
+}
+
+Eigen::Vector2d ckmeBase(const CkmeModel& model, int i, const State& ego0, const State& ob) {
+  if (model.output == CkmeOutput::ResidualCv)
+    return ob.head<2>() + i * model.dt * ob[3] * Eigen::Vector2d(std::cos(ob[2]), std::sin(ob[2]));
+  return {model.frame == CkmeFrame::EgoRelativeX ? ego0[0] : 0.0, 0.0};
+}
+
+std::vector<Box> reachableBoxes(const State& x0, const ClassLimits& lim, double dt, int horizon) {
+  // Interval Euler on the bicycle, each bound of py, theta and v widened to hold x0's value.
+  double px_lo = x0[0], px_hi = x0[0], py_lo = x0[1], py_hi = x0[1];
+  double th_lo = x0[2], th_hi = x0[2], v_lo = x0[3], v_hi = x0[3];
+  const double ylo = std::min(lim.y_min, x0[1]), yhi = std::max(lim.y_max, x0[1]);
+  const double tlo = std::min(lim.theta_min, x0[2]), thi = std::max(lim.theta_max, x0[2]);
+  const double vlo = std::min(lim.v_min, x0[3]), vhi = std::max(lim.v_max, x0[3]);
+  std::vector<Box> boxes;
+  for (int k = 0; k < horizon; ++k) {
+    const auto vx = product({v_lo, v_hi}, trigRange(th_lo, th_hi, false));
+    const auto vy = product({v_lo, v_hi}, trigRange(th_lo, th_hi, true));
+    const double yaw = dt * std::max(std::abs(v_lo), std::abs(v_hi)) * std::tan(lim.steer_max) /
+                       lim.wheelbase;
+    px_lo += dt * vx.first;
+    px_hi += dt * vx.second;
+    py_lo = std::clamp(py_lo + dt * vy.first, ylo, yhi);
+    py_hi = std::clamp(py_hi + dt * vy.second, ylo, yhi);
+    const double nth_lo = std::clamp(th_lo - yaw, tlo, thi), nth_hi = std::clamp(th_hi + yaw, tlo, thi);
+    th_lo = nth_lo;
+    th_hi = nth_hi;
+    const double nv_lo = std::clamp(v_lo + dt * lim.a_min, vlo, vhi),
+                 nv_hi = std::clamp(v_hi + dt * lim.a_max, vlo, vhi);
+    v_lo = nv_lo;
+    v_hi = nv_hi;
+    boxes.push_back({{px_lo, py_lo}, {px_hi, py_hi}});
+  }
+  return boxes;
+}
+
+OracleVerdict inspectPlan(const CkmeModel* model, const PlanRequest& request,
+                          const OracleConfig& config, const PlanResponse& response) {
+  OracleVerdict v;
+  try {
+    check(model, request, config, response, v);
+  } catch (const Failure& f) {
+    v.ok = false;
+    v.why = f.why;
+  }
+  return v;
+}
+
+OracleVerdict checkSolvedPlan(const CkmeModel* model, const PlanRequest& request,
+                              const OracleConfig& config, const PlanResponse& response) {
+  OracleVerdict v = inspectPlan(model, request, config, response);
+  record(request, v);
+  return v;
+}
+
+OracleVerdict checkSolvedPlan(const std::string& model_file, const PlanRequest& request,
+                              const OracleConfig& config, const PlanResponse& response) {
+  const CkmeModel model = loadModelFile(model_file);
+  return checkSolvedPlan(&model, request, config, response);
+}
+
+OracleTally oracleTally() {
+  std::lock_guard<std::mutex> lock(tally_mutex);
+  return tally;
+}
+
+std::string oracleSummary() {
+  const OracleTally t = oracleTally();
+  std::ostringstream s;
+  s << "oracle: " << t.checked << " solved plans checked, " << t.failed << " failed";
+  if (t.checked > 0) {
+    s << " (";
+    bool first = true;
+    for (const auto& [planner, n] : t.by_planner) {
+      s << (first ? "" : ", ") << planner << " " << n;
+      first = false;
+    }
+    s << "; obstacles";
+    for (const auto& [n_obs, n] : t.by_obstacles)
+      s << " " << n_obs << (n_obs == 4 ? "+" : "") << ": " << n;
+    s << ")";
+  }
+  if (!t.firstFailure.empty()) s << "; first failure: " << t.firstFailure;
+  return s.str();
+}
+
+}  // namespace drcmpc::oracle

@@ -1,0 +1,132 @@
+#pragma once
+// An independent oracle for plans (docs/testing.md): it recomputes, from the definitions in
+// docs/problem.md, docs/robustness.md and docs/model-format.md and with no code of core/ (only the
+// model file's data struct and the plain request/response structs are shared), what a `solved`
+// plan promises, and says whether the plan keeps the promise:
+//
+//   dynamics   its own forward-Euler bicycle re-simulates the controls from x(0): every returned
+//              state within kDynamicsTolerance of the simulated one (per component)
+//   bounds     every control and state x(1..N) within the configuration's boxes (py's widened to
+//              include py(1), which x(0) alone fixes) to kBoundTolerance
+//   predictions  constant velocity (NMPC) or the CKME mean recomputed from the model (own Gram,
+//              own regularised solve, own context from the plan) equal the reported ones to
+//              kPredictionTolerance
+//   safety     NMPC, CMPC: ||p(i) - q_i||^2 >= d_safe - kPointSafetyTolerance at the oracle's own
+//              prediction q_i. DRCMPC: the worst-case CVaR over the MMD ball (full Gram matrix of
+//              the output kernel over the support, the centre recomputed from the CKME weights)
+//              by the oracle's own primal method (worst_case.h): its primal value W_lo, a CVaR
+//              attained by a distribution in the ball, must be <= kDrSafetyTolerance (the safety
+//              promise), and the reported bound `risk` >= W_lo - kDrBoundTolerance (the bound
+//              really bounds).
+//
+// The support: dr_support "samples" = the N_s CKME samples (+ the virtual residual-0 sample in
+// the residual_cv form); "reachable" = those plus the reachable cells, which the oracle takes from
+// the response's support report (PlanRequest::report_support) after checking them against its
+// own reachable box (own interval arithmetic on the obstacle class's limits). Without a report
+// the oracle checks the samples' part of the support only (a sub-support: still a lower bound).
+#include <Eigen/Dense>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/planner/plan_types.h"   // PlanRequest, PlanResponse: read as plain data
+#include "core/predict/ckme_model.h"  // the model file's data (io/model_json.h reads it)
+
+namespace drcmpc::oracle {
+
+// Tolerances (docs/testing.md says why each is what it is).
+inline constexpr double kDynamicsTolerance = 1e-6;     // [state units] per component
+inline constexpr double kBoundTolerance = 1e-6;        // [units of the bound]
+inline constexpr double kPredictionTolerance = 1e-6;   // [m]
+inline constexpr double kPointSafetyTolerance = 1e-6;  // [m^2]
+inline constexpr double kDrSafetyTolerance = 1e-5;     // [m^2] on the primal worst-case CVaR
+inline constexpr double kDrBoundTolerance = 1e-6;      // [m^2] reported bound >= primal - this
+inline constexpr double kSupportTolerance = 1e-9;      // [m] reported box and cells vs own box
+
+struct ClassLimits {
+  double v_min = 0.0, v_max = 15.0;  // [m/s]
+  double a_min = -4.0, a_max = 4.0;  // [m/s^2]
+  double steer_max = 0.5;            // [rad]
+  double wheelbase = 2.5;            // [m]
+  double theta_min = 0.0, theta_max = 6.283185307179586;
+  double y_min = 0.0, y_max = 2.0;  // [m]
+};
+
+// The part of a planner's configuration a plan's promise depends on (config_view.h fills it from
+// a PlannerConfig by reading its fields).
+struct OracleConfig {
+  int horizon = 8;
+  double dt = 0.1, wheelbase = 2.5;
+  Eigen::Vector4d state_lo{-1e19, 0.0, 0.0, 0.0}, state_hi{1e19, 2.0, 6.283185307179586, 15.0};
+  Eigen::Vector2d control_lo{-4.0, -0.5}, control_hi{4.0, 0.5};
+  double d_safe = 0.5, alpha = 0.1, epsilon = 0.1;  // defaults when the request has none
+  bool centre_distribution = true;                  // dr_centre "distribution" (else "embedding")
+  bool support_reachable = true;                    // dr_support "reachable" (else "samples")
+  double grid_spacing = 0.25, grid_window = 0.5;    // dr_support_grid [m]
+  bool cell_losses = true, grid_margin = false;
+  std::map<std::string, ClassLimits> classes;
+  std::string default_class = "car";
+};
+
+// One DR step's recomputation, for reports and tests.
+struct DrStepCheck {
+  int obstacle = 0, step = 0;
+  double radius = 0.0;       // the ball's radius the oracle used
+  double primal = 0.0;       // W_lo
+  double dual = 0.0;         // W's upper bound
+  double reported = 0.0;     // the response's risk
+  int support_points = 0;    // m
+  bool cells_checked = false;
+};
+
+struct OracleVerdict {
+  bool ok = true;
+  std::string why;  // the first failure: what, where, by how much
+  int obstacles = 0;
+  std::vector<DrStepCheck> dr;
+  // The oracle's own predictions p_obs(1..N) per obstacle (CKME mean or constant velocity).
+  std::vector<std::vector<Eigen::Vector2d>> predicted;
+};
+
+// The oracle's Euler bicycle: x(0..N) from x0 under u(0..N-1).
+std::vector<State> resimulate(const State& x0, const std::vector<Control>& controls, double dt,
+                              double wheelbase);
+
+// The CKME sample weights beta(z) = (K_Z + N_s lambda I)^{-1} k(z) of step i (1..N) at context
+// z, and the context z_i of the ego's positions p(0..i-1) and the obstacle's state.
+Eigen::VectorXd ckmeWeights(const CkmeModel& model, int i, const Eigen::VectorXd& z);
+Eigen::VectorXd ckmeContext(const CkmeModel& model, int i, const std::vector<State>& ego,
+                            const State& obstacle);
+// The world position step i's outputs are added to (constant velocity or the frame's origin).
+Eigen::Vector2d ckmeBase(const CkmeModel& model, int i, const State& ego0, const State& obstacle);
+
+// The reachable box R_1..R_N of an obstacle observed in `state` under `limits`.
+struct Box {
+  Eigen::Vector2d lo, hi;
+};
+std::vector<Box> reachableBoxes(const State& state, const ClassLimits& limits, double dt,
+                                int horizon);
+
+// Checks a response with status `solved` against its request. model: null for NMPC.
+OracleVerdict checkSolvedPlan(const CkmeModel* model, const PlanRequest& request,
+                              const OracleConfig& config, const PlanResponse& response);
+// Loads the model file (io/model_json.h) first.
+OracleVerdict checkSolvedPlan(const std::string& model_file, const PlanRequest& request,
+                              const OracleConfig& config, const PlanResponse& response);
+// The same check without counting it in the tally (for tests that hand the oracle a plan they
+// broke on purpose).
+OracleVerdict inspectPlan(const CkmeModel* model, const PlanRequest& request,
+                          const OracleConfig& config, const PlanResponse& response);
+
+// Process-wide tally of checkSolvedPlan's verdicts, by planner and by obstacle count (capped at 4+).
+struct OracleTally {
+  long checked = 0, failed = 0;
+  std::map<std::string, long> by_planner;
+  std::map<int, long> by_obstacles;
+  std::string firstFailure;
+};
+OracleTally oracleTally();
+// "oracle: N solved plans checked, M failed (nmpc 10, ...; obstacles 0: 3, ...)".
+std::string oracleSummary();
+
+}  // namespace drcmpc::oracle
