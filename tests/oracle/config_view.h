@@ -25,7 +25,7 @@ inline OracleConfig oracleConfig(const PlannerConfig& p) {
   c.cell_losses = p.dr_support_grid.cell_losses;
   c.grid_margin = p.dr_support_grid.margin;
   for (const auto& [name, l] : p.obstacle_classes)
-    c.classes[name] = {l.v_min,     l.v_max,     l.a_min, l.a_max, l.steer_max,
+    c.classes[name] = {l.v_min,     l.v_max,     l.a_min,     l.a_max, l.steer_max,
                        l.wheelbase, l.theta_min, l.theta_max, l.y_min, l.y_max};
   c.default_class = p.default_obstacle_class;
   return c;

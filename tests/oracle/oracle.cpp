@@ -136,9 +136,8 @@ void checkShapeDynamicsBounds(const PlanRequest& req, const OracleConfig& c,
     for (int j = 0; j < 2; ++j) {
       const double u = r.controls[k][j];
       require(u >= c.control_lo[j] - kBoundTolerance && u <= c.control_hi[j] + kBoundTolerance,
-              "bounds: u(" + std::to_string(k) + ")." + (j == 0 ? "a" : "delta") + " = " +
-                  num(u) + " outside [" + num(c.control_lo[j]) + ", " + num(c.control_hi[j]) +
-                  "]");
+              "bounds: u(" + std::to_string(k) + ")." + (j == 0 ? "a" : "delta") + " = " + num(u) +
+                  " outside [" + num(c.control_lo[j]) + ", " + num(c.control_hi[j]) + "]");
     }
   Eigen::Vector4d lo = c.state_lo, hi = c.state_hi;
   // py(1) follows from x(0) alone; the box is widened to hold it (docs/problem.md section 2.2).
@@ -149,8 +148,8 @@ void checkShapeDynamicsBounds(const PlanRequest& req, const OracleConfig& c,
     for (int j = 0; j < 4; ++j) {
       const double x = r.states[k][j];
       require(x >= lo[j] - kBoundTolerance && x <= hi[j] + kBoundTolerance,
-              "bounds: x(" + std::to_string(k) + ")." + names[j] + " = " + num(x) +
-                  " outside [" + num(lo[j]) + ", " + num(hi[j]) + "]");
+              "bounds: x(" + std::to_string(k) + ")." + names[j] + " = " + num(x) + " outside [" +
+                  num(lo[j]) + ", " + num(hi[j]) + "]");
     }
 }
 
@@ -231,7 +230,8 @@ void checkDrStep(const CkmeModel& model, const PlanRequest& req, const OracleCon
   for (size_t k = 0; k < cells.size(); ++k) {
     const Eigen::Index j = samples + static_cast<Eigen::Index>(k);
     X.row(j) = cells[k].centre.transpose();
-    l[j] = c.cell_losses ? cellLoss(p, cells[k], d_safe) : d_safe - (p - cells[k].centre).squaredNorm();
+    l[j] = c.cell_losses ? cellLoss(p, cells[k], d_safe)
+                         : d_safe - (p - cells[k].centre).squaredNorm();
     rho = std::max(rho, cells[k].half.norm());
   }
 
@@ -263,17 +263,19 @@ void checkDrStep(const CkmeModel& model, const PlanRequest& req, const OracleCon
           where + ": no DR bound reported");
   const double B = r.risk[o][static_cast<size_t>(i - 1)];
   v.dr.push_back({static_cast<int>(o), i, radius, w.lower, w.upper, B, static_cast<int>(m),
-                  !cells.empty()});
+                  !cells.empty(), w.inner_iterations});
   if (!std::isfinite(B)) {
     require(!c.centre_distribution && B < 0 && w.lower == -kInf,
-            where + ": reported bound " + num(B) + " but the oracle found a distribution in the "
-                                                   "ball with CVaR " + num(w.lower));
+            where + ": reported bound " + num(B) +
+                " but the oracle found a distribution in the "
+                "ball with CVaR " +
+                num(w.lower));
     return;
   }
   require(w.lower <= kDrSafetyTolerance,
-          where + ": the oracle's worst case CVaR " + num(w.lower) + " m^2 (radius " +
-              num(radius) + ", " + std::to_string(m) + " support points, dual bound " +
-              num(w.upper) + ") is above " + num(kDrSafetyTolerance) + ": not safe");
+          where + ": the oracle's worst case CVaR " + num(w.lower) + " m^2 (radius " + num(radius) +
+              ", " + std::to_string(m) + " support points, dual bound " + num(w.upper) +
+              ") is above " + num(kDrSafetyTolerance) + ": not safe");
   require(B >= w.lower - kDrBoundTolerance,
           where + ": the reported bound " + num(B) + " m^2 is below the CVaR " + num(w.lower) +
               " of a distribution the oracle found in the ball: it does not bound");
@@ -286,10 +288,9 @@ void check(const CkmeModel* model, const PlanRequest& req, const OracleConfig& c
   checkShapeDynamicsBounds(req, c, r);
   const bool nmpc = req.planner == "nmpc", dr = req.planner == "drcmpc";
   require(nmpc || model, req.planner + " needs the model");
-  require(r.obstacles.size() == req.obstacles.size(), "the response has " +
-                                                          std::to_string(r.obstacles.size()) +
-                                                          " obstacles, the request " +
-                                                          std::to_string(req.obstacles.size()));
+  require(r.obstacles.size() == req.obstacles.size(),
+          "the response has " + std::to_string(r.obstacles.size()) + " obstacles, the request " +
+              std::to_string(req.obstacles.size()));
   if (model)
     require(model->horizon == c.horizon && static_cast<int>(model->steps.size()) == c.horizon,
             "the model's horizon differs from the planner's");
@@ -321,9 +322,10 @@ void check(const CkmeModel* model, const PlanRequest& req, const OracleConfig& c
         checkDrStep(*model, req, c, r, o, i, beta, base, v);
       } else {
         const double d2 = (r.states[static_cast<size_t>(i)].head<2>() - q).squaredNorm();
-        require(d2 >= d_safe - kPointSafetyTolerance,
-                where + ": squared distance " + num(d2) + " m^2 to the oracle's prediction is "
-                                                          "below d_safe " + num(d_safe));
+        require(d2 >= d_safe - kPointSafetyTolerance, where + ": squared distance " + num(d2) +
+                                                          " m^2 to the oracle's prediction is "
+                                                          "below d_safe " +
+                                                          num(d_safe));
       }
     }
     v.predicted.push_back(std::move(own));
@@ -403,13 +405,14 @@ std::vector<Box> reachableBoxes(const State& x0, const ClassLimits& lim, double 
   for (int k = 0; k < horizon; ++k) {
     const auto vx = product({v_lo, v_hi}, trigRange(th_lo, th_hi, false));
     const auto vy = product({v_lo, v_hi}, trigRange(th_lo, th_hi, true));
-    const double yaw = dt * std::max(std::abs(v_lo), std::abs(v_hi)) * std::tan(lim.steer_max) /
-                       lim.wheelbase;
+    const double yaw =
+        dt * std::max(std::abs(v_lo), std::abs(v_hi)) * std::tan(lim.steer_max) / lim.wheelbase;
     px_lo += dt * vx.first;
     px_hi += dt * vx.second;
     py_lo = std::clamp(py_lo + dt * vy.first, ylo, yhi);
     py_hi = std::clamp(py_hi + dt * vy.second, ylo, yhi);
-    const double nth_lo = std::clamp(th_lo - yaw, tlo, thi), nth_hi = std::clamp(th_hi + yaw, tlo, thi);
+    const double nth_lo = std::clamp(th_lo - yaw, tlo, thi),
+                 nth_hi = std::clamp(th_hi + yaw, tlo, thi);
     th_lo = nth_lo;
     th_hi = nth_hi;
     const double nv_lo = std::clamp(v_lo + dt * lim.a_min, vlo, vhi),

@@ -29,7 +29,7 @@
 #include <string>
 #include <vector>
 
-#include "core/planner/plan_types.h"   // PlanRequest, PlanResponse: read as plain data
+#include "core/planner/plan_types.h"  // PlanRequest, PlanResponse: read as plain data
 #include "core/predict/ckme_model.h"  // the model file's data (io/model_json.h reads it)
 
 namespace drcmpc::oracle {
@@ -71,12 +71,13 @@ struct OracleConfig {
 // One DR step's recomputation, for reports and tests.
 struct DrStepCheck {
   int obstacle = 0, step = 0;
-  double radius = 0.0;       // the ball's radius the oracle used
-  double primal = 0.0;       // W_lo
-  double dual = 0.0;         // W's upper bound
-  double reported = 0.0;     // the response's risk
-  int support_points = 0;    // m
+  double radius = 0.0;     // the ball's radius the oracle used
+  double primal = 0.0;     // W_lo
+  double dual = 0.0;       // W's upper bound
+  double reported = 0.0;   // the response's risk
+  int support_points = 0;  // m
   bool cells_checked = false;
+  int iterations = 0;  // the worst case's projected-gradient iterations
 };
 
 struct OracleVerdict {

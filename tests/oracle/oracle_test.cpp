@@ -106,7 +106,8 @@ TEST(OracleWorstCase, MatchesBruteForceOnTinySupports) {
     EXPECT_NEAR(discreteCvar(in.l, w.p, in.alpha), w.lower, 1e-12);
     if (w.lower < in.l.maxCoeff() - 1e-6) ++active;
   }
-  EXPECT_GE(active, 10) << "too few instances where the ball, not the support, limits the worst case";
+  EXPECT_GE(active, 10)
+      << "too few instances where the ball, not the support, limits the worst case";
 }
 
 TEST(OracleWorstCase, ZeroRadiusIsTheCentresCvarAndAHugeOneTheLargestLoss) {

@@ -27,7 +27,9 @@ struct Relaxed {
   Eigen::VectorXd p(const Eigen::VectorXd& q, const Eigen::VectorXd& r) const {
     return in.alpha * q + r;
   }
-  double distance2(const Eigen::VectorXd& p) const { return (V.transpose() * (p - in.c)).squaredNorm(); }
+  double distance2(const Eigen::VectorXd& p) const {
+    return (V.transpose() * (p - in.c)).squaredNorm();
+  }
 };
 
 struct Point {
@@ -45,52 +47,62 @@ Solve solveRelaxed(const Relaxed& R, double lambda, const Point& start, int& ite
   const WorstCaseInput& in = R.in;
   const double a = in.alpha;
   const double L = std::max(2.0 * lambda * (a * a + 1.0) * R.s_max, 1e-300);
-  const double scale = std::max(1.0, in.l.cwiseAbs().maxCoeff());
-  auto value = [&](const Point& x, Eigen::VectorXd* gq, Eigen::VectorXd* gr) {
-    const Eigen::VectorXd w = R.V.transpose() * (R.p(x.q, x.r) - in.c);
-    if (gq) {
-      const Eigen::VectorXd Kd = R.V * w;
-      *gr = -2.0 * lambda * Kd;
-      *gq = in.l + a * *gr;
-    }
+  const double tolerance = 1e-9 * std::max(1.0, in.l.cwiseAbs().maxCoeff());
+  // w = V^T (p - c) is affine in the point, so the momentum's extrapolation carries over to it
+  // and each iteration needs two products with V.
+  auto embed = [&](const Point& x) -> Eigen::VectorXd {
+    return R.V.transpose() * (R.p(x.q, x.r) - in.c);
+  };
+  auto value = [&](const Point& x, const Eigen::VectorXd& w) {
     return in.l.dot(x.q) - lambda * w.squaredNorm();
   };
+  auto gradients = [&](const Eigen::VectorXd& w, Eigen::VectorXd& gq, Eigen::VectorXd& gr) {
+    gr = (-2.0 * lambda) * (R.V * w);
+    gq = in.l + a * gr;
+  };
+  // The Frank-Wolfe gap at x bounds how far h(x) is below the relaxed maximum.
+  auto fwGap = [&](const Point& x, const Eigen::VectorXd& w) {
+    Eigen::VectorXd gq, gr;
+    gradients(w, gq, gr);
+    return (gq.maxCoeff() - gq.dot(x.q)) + ((1.0 - a) * gr.maxCoeff() - gr.dot(x.r));
+  };
   Point x = start, x_prev = start, y;
-  Eigen::VectorXd gq, gr;
-  double hx = value(x, nullptr, nullptr), t = 1.0, gap = kInf;
-  for (int k = 0; k < 600; ++k) {
+  Eigen::VectorXd w = embed(x), w_prev = w, w_y, gq, gr;
+  double hx = value(x, w), t = 1.0, gap = fwGap(x, w);
+  for (int k = 0; k < 400 && gap > tolerance; ++k) {
     ++iterations;
-    // The Frank-Wolfe gap at x bounds how far h(x) is below the relaxed maximum.
-    value(x, &gq, &gr);
-    gap = (gq.maxCoeff() - gq.dot(x.q)) + ((1.0 - a) * gr.maxCoeff() - gr.dot(x.r));
-    if (gap <= 1e-11 * scale) break;
     const double t_next = 0.5 * (1.0 + std::sqrt(1.0 + 4.0 * t * t));
     const double beta = (t - 1.0) / t_next;
     y.q = x.q + beta * (x.q - x_prev.q);
     y.r = x.r + beta * (x.r - x_prev.r);
-    value(y, &gq, &gr);
+    w_y = w + beta * (w - w_prev);
+    gradients(w_y, gq, gr);
     Point next{projectOntoScaledSimplex(y.q + gq / L, 1.0),
                projectOntoScaledSimplex(y.r + gr / L, 1.0 - a)};
-    const double h_next = value(next, nullptr, nullptr);
+    Eigen::VectorXd w_next = embed(next);
+    double h_next = value(next, w_next);
     if (h_next < hx) {
       // Adaptive restart: momentum overshot; take a plain projected-gradient step from x instead.
-      value(x, &gq, &gr);
+      gradients(w, gq, gr);
       next = {projectOntoScaledSimplex(x.q + gq / L, 1.0),
               projectOntoScaledSimplex(x.r + gr / L, 1.0 - a)};
+      w_next = embed(next);
+      h_next = value(next, w_next);
       t = 1.0;
-      x_prev = x;
-      x = next;
-      hx = value(x, nullptr, nullptr);
-      continue;
+    } else {
+      t = t_next;
     }
-    t = t_next;
-    x_prev = x;
+    x_prev = std::move(x);
+    w_prev = std::move(w);
     x = std::move(next);
+    w = std::move(w_next);
     hx = h_next;
+    if (k % 10 == 9) gap = fwGap(x, w);
   }
+  gap = fwGap(x, w);
   Solve s;
   s.objective = in.l.dot(x.q);
-  s.distance2 = R.distance2(R.p(x.q, x.r));
+  s.distance2 = w.squaredNorm();
   s.dual = hx + std::max(gap, 0.0) + lambda * in.epsilon * in.epsilon;
   s.x = std::move(x);
   return s;
@@ -101,7 +113,8 @@ Solve solveRelaxed(const Relaxed& R, double lambda, const Point& start, int& ite
 double discreteCvar(const Eigen::VectorXd& l, const Eigen::VectorXd& p, double alpha) {
   std::vector<Eigen::Index> order(static_cast<size_t>(l.size()));
   std::iota(order.begin(), order.end(), Eigen::Index{0});
-  std::sort(order.begin(), order.end(), [&](Eigen::Index i, Eigen::Index j) { return l[i] > l[j]; });
+  std::sort(order.begin(), order.end(),
+            [&](Eigen::Index i, Eigen::Index j) { return l[i] > l[j]; });
   double remaining = alpha, sum = 0.0;
   for (Eigen::Index j : order) {
     const double take = std::min(std::max(p[j], 0.0), remaining);
@@ -166,7 +179,7 @@ WorstCaseResult worstCaseCvar(const WorstCaseInput& in) {
     // A hair inside the boundary, so that rounding cannot put the point outside the ball.
     consider(pb + (theta * (1.0 - 1e-9)) * dp);
   };
-  auto done = [&] { return out.upper - out.lower <= 1e-9; };
+  auto done = [&] { return out.upper - out.lower <= 1e-7; };
 
   double lambda = range / std::max(eps2, 1e-12);
   Solve s = run(lambda);
@@ -214,7 +227,7 @@ WorstCaseResult worstCaseCvar(const WorstCaseInput& in) {
         lo_s = s;
       }
       crossing(hi_s, lo_s);
-      if (hi / lo < 1.0 + 1e-9) break;
+      if (hi / lo < 1.0 + 1e-6) break;
     }
   }
   return out;

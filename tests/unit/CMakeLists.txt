@@ -37,6 +37,14 @@ target_include_directories(dial_table_test PRIVATE ${PROJECT_SOURCE_DIR})
 drcmpc_test(independent_instances_test)
 target_sources(independent_instances_test PRIVATE ${PROJECT_SOURCE_DIR}/bench/independent_instances.cpp)
 
+# Every solved plan of the planner, ladder and closed-loop tests goes through the independent
+# oracle (tests/oracle, docs/testing.md).
+drcmpc_test(closed_loop_oracle_test)
+foreach(t planner_test solve_ladder_test reachable_support_test simplex_distance_test
+          closed_loop_oracle_test)
+  target_link_libraries(${t} PRIVATE drcmpc_test_oracle)
+endforeach()
+
 # The core library has no global side effects; the programs opt into tuning/ (docs/design.md,
 # decision 10).
 add_test(NAME CoreLibrary.NoGlobalSideEffects
