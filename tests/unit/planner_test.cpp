@@ -8,8 +8,11 @@
 #include <numbers>
 #include <utility>
 
+#include "config_view.h"
 #include "core/planner/planner.h"
 #include "core/planner/request_validation.h"
+#include "oracle.h"
+#include "oracle_gtest.h"
 #include "test_fixtures.h"
 
 namespace drcmpc {
@@ -33,13 +36,33 @@ std::shared_ptr<const FittedCkme> sharedCkme() {
   return m;
 }
 
+// Scenario I's request, asking for the DR support so that the oracle checks the reachable cells
+// too (without it, it checks the samples' part of the support).
+PlanRequest scenarioOne(const std::string& planner) {
+  PlanRequest r = scenarioOneRequest(planner);
+  r.report_support = true;
+  return r;
+}
+
 std::string describe(const PlanResponse& r) {
   return std::string(toString(r.status)) + " [" + r.field + "] " + r.message +
          " (solver: " + r.solver_status + ")";
 }
 
+// A solved plan also goes through the independent oracle (tests/oracle, docs/testing.md): its
+// own simulation, predictions and worst-case CVaR, not the planner's numbers.
+void checkWithOracle(const PlanRequest& req, const PlanResponse& r, const PlannerConfig& c,
+                     const CkmeModel* model = nullptr) {
+  if (r.status != PlanStatus::Solved) return;
+  if (!model) model = &sharedCkme()->model();
+  const oracle::OracleVerdict v = oracle::checkSolvedPlan(req.planner == "nmpc" ? nullptr : model,
+                                                          req, oracle::oracleConfig(c), r);
+  EXPECT_TRUE(v.ok) << req.planner << " " << req.request_id << ": " << v.why;
+}
+
 // Every property a solved plan must have, whatever the planner.
 void checkPlan(const PlanRequest& req, const PlanResponse& r, const PlannerConfig& c) {
+  checkWithOracle(req, r, c);
   const int N = c.horizon;
   ASSERT_EQ(r.states.size(), static_cast<size_t>(N + 1)) << describe(r);
   ASSERT_EQ(r.controls.size(), static_cast<size_t>(N)) << describe(r);
@@ -104,7 +127,7 @@ TEST_P(PlannerScenario, ScenarioOne) {
   const std::string name = GetParam();
   const PlannerConfig c = testConfig();
   PlannerSuite suite(c, sharedCkme());
-  const PlanRequest req = scenarioOneRequest(name);
+  const PlanRequest req = scenarioOne(name);
   const PlanResponse r = suite.plan(req);
   ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
   EXPECT_FALSE(r.warm_started);
@@ -135,7 +158,7 @@ TEST_P(PlannerScenario, ScenarioOne) {
 void runRecedingHorizon(const std::string& name, const PlannerConfig& c, bool require_solved) {
   const BicycleModel model;
   PlannerSuite suite(c, sharedCkme());
-  PlanRequest req = scenarioOneRequest(name);
+  PlanRequest req = scenarioOne(name);
   for (int t = 0; t < 10; ++t) {
     req.request_id = "rh-" + std::to_string(t);
     const PlanResponse r = suite.plan(req);
@@ -190,7 +213,7 @@ TEST_P(PlannerScenario, ScenarioTwoTwoObstacles) {
   const std::string name = GetParam();
   const PlannerConfig c = testConfig();
   PlannerSuite suite(c, sharedCkme());
-  PlanRequest req = scenarioOneRequest(name);
+  PlanRequest req = scenarioOne(name);
   req.request_id = "scenario-2";
   req.obstacles.push_back({"obstacle-2", State(20.0, 1.5, 0.0, 1.0)});
   const PlanResponse r = suite.plan(req);
@@ -213,14 +236,14 @@ TEST_P(PlannerScenario, ObstacleOnTopOfTheEgo) {
   const std::string name = GetParam();
   const PlannerConfig c = testConfig();
   PlannerSuite suite(c, sharedCkme());
-  PlanRequest slow = scenarioOneRequest(name);
+  PlanRequest slow = scenarioOne(name);
   slow.obstacles[0].state = State(0.0, 0.5, 0.0, 1.0);
   const PlanResponse rs = suite.plan(slow);
   ASSERT_EQ(rs.status, PlanStatus::Solved) << describe(rs);
   checkPlan(slow, rs, c);
   if (name != "drcmpc") checkPointSafety(rs, c.d_safe);
 
-  PlanRequest req = scenarioOneRequest(name);
+  PlanRequest req = scenarioOne(name);
   req.obstacles[0].state = req.ego;  // (0, 0.5, 0, 10)
   const PlanResponse r = suite.plan(req);
   ASSERT_EQ(r.status, PlanStatus::SolvedSoft) << describe(r);
@@ -238,7 +261,7 @@ INSTANTIATE_TEST_SUITE_P(Planners, PlannerScenario, ::testing::Values("nmpc", "c
 TEST(Planner, ResetWarmStartStartsCold) {
   const PlannerConfig c = testConfig();
   auto p = makePlanner(PlannerKind::Nmpc, c);
-  PlanRequest req = scenarioOneRequest("nmpc");
+  PlanRequest req = scenarioOne("nmpc");
   PlanResponse r = p->plan(req);
   ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
   req.ego = r.states[1];
@@ -252,30 +275,34 @@ TEST(Planner, ResetWarmStartStartsCold) {
 TEST(Planner, RequestOverridesAreUsed) {
   const PlannerConfig c = testConfig();
   PlannerSuite suite(c, sharedCkme());
-  PlanRequest req = scenarioOneRequest("drcmpc");
+  PlanRequest req = scenarioOne("drcmpc");
   req.epsilon = 0.05;
   req.d_safe = 1.0;
   const PlanResponse r = suite.plan(req);
   ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
   checkRisk(r, 1, c.horizon, 0.05);
+  checkWithOracle(req, r, c);
 
-  PlanRequest n = scenarioOneRequest("nmpc");
+  PlanRequest n = scenarioOne("nmpc");
   n.d_safe = 2.0;
   const PlanResponse rn = suite.plan(n);
   ASSERT_EQ(rn.status, PlanStatus::Solved) << describe(rn);
   checkPointSafety(rn, 2.0);
+  checkWithOracle(n, rn, c);
 }
 
 TEST(Planner, EpsilonFromModel) {
   const PlannerConfig c = testConfig();
   FixtureOptions o;
   o.epsilon = 0.2;
-  PlannerSuite suite(c, std::make_shared<const FittedCkme>(makeFixtureModel(o)));
-  PlanRequest req = scenarioOneRequest("drcmpc");
+  const auto ckme = std::make_shared<const FittedCkme>(makeFixtureModel(o));
+  PlannerSuite suite(c, ckme);
+  PlanRequest req = scenarioOne("drcmpc");
   req.epsilon_from_model = true;
   const PlanResponse r = suite.plan(req);
   ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
   checkRisk(r, 1, c.horizon, 0.2);
+  checkWithOracle(req, r, c, &ckme->model());
 }
 
 TEST(Planner, BrakingPlan) {
@@ -335,7 +362,7 @@ TEST_P(PlannerScenario, EgoOnTheRoadEdgeHeadingOut) {
   const std::string name = GetParam();
   const PlannerConfig c = testConfig();
   PlannerSuite suite(c, sharedCkme());
-  PlanRequest req = scenarioOneRequest(name);
+  PlanRequest req = scenarioOne(name);
   req.ego = State(0.0, 2.0, 0.05, 10.0);
   req.obstacles[0].state = State(10.0, 0.5, 0.0, 1.0);
   const PlanResponse r = suite.plan(req);
@@ -347,6 +374,7 @@ TEST_P(PlannerScenario, EgoOnTheRoadEdgeHeadingOut) {
     EXPECT_GE(r.states[k][kTheta], -1e-7) << "step " << k;
   }
   EXPECT_NEAR(r.states[1][kPy], py1, 1e-9);
+  checkWithOracle(req, r, c);
 }
 
 // The fallback path itself: with an iteration budget of 1 neither problem can converge.
@@ -357,7 +385,7 @@ TEST(Planner, FallbackBrakes) {
   PlannerSuite suite(c, sharedCkme());
   for (const char* name : {"nmpc", "cmpc", "drcmpc"}) {
     SCOPED_TRACE(name);
-    const PlanRequest req = scenarioOneRequest(name);
+    const PlanRequest req = scenarioOne(name);
     const PlanResponse r = suite.plan(req);
     ASSERT_EQ(r.status, PlanStatus::Fallback) << describe(r);
     EXPECT_FALSE(r.message.empty());
@@ -403,7 +431,7 @@ void expectInvalid(const PlanResponse& r, const std::string& field) {
 
 template <class Edit>
 void expectInvalidFor(const std::string& field, Edit edit, const char* planner = "nmpc") {
-  PlanRequest req = scenarioOneRequest(planner);
+  PlanRequest req = scenarioOne(planner);
   edit(req);
   expectInvalid(planWith(req), field);
 }
@@ -451,7 +479,7 @@ TEST(PlannerInvalid, TooManyObstacles) {
 TEST(PlannerInvalid, BoundaryValuesAreAccepted) {
   // Every limit itself is inside: 16 obstacles, py = 2, theta = 0, v = 15, a = -4, delta = 0.5,
   // epsilon = 0, alpha just inside (0, 1), v_ref = 0.
-  PlanRequest r = scenarioOneRequest("drcmpc");
+  PlanRequest r = scenarioOne("drcmpc");
   r.obstacles.clear();
   for (int o = 0; o < 16; ++o)
     r.obstacles.push_back(
@@ -496,21 +524,21 @@ TEST(PlannerInvalid, UnknownPlanner) {
 TEST(PlannerInvalid, CmpcWithoutAModel) {
   PlannerSuite suite(testConfig(), nullptr);
   EXPECT_FALSE(suite.hasModel());
-  expectInvalid(suite.plan(scenarioOneRequest("cmpc")), "planner");
-  expectInvalid(suite.plan(scenarioOneRequest("drcmpc")), "planner");
+  expectInvalid(suite.plan(scenarioOne("cmpc")), "planner");
+  expectInvalid(suite.plan(scenarioOne("drcmpc")), "planner");
   // NMPC needs no model.
-  EXPECT_EQ(suite.plan(scenarioOneRequest("nmpc")).status, PlanStatus::Solved);
+  EXPECT_EQ(suite.plan(scenarioOne("nmpc")).status, PlanStatus::Solved);
 }
 TEST(PlannerInvalid, EpsilonFromModelWithoutCalibratedEpsilons) {
   CkmeModel m = makeFixtureModel(FixtureOptions{});
   for (CkmeStepData& s : m.steps) s.epsilon.reset();
   auto ckme = std::make_shared<const FittedCkme>(std::move(m));
-  PlanRequest req = scenarioOneRequest("drcmpc");
+  PlanRequest req = scenarioOne("drcmpc");
   req.epsilon_from_model = true;
   expectInvalid(planWith(req, ckme), "epsilon");
 }
 TEST(PlannerInvalid, InvalidResponseCarriesTheRequestId) {
-  PlanRequest req = scenarioOneRequest("nmpc");
+  PlanRequest req = scenarioOne("nmpc");
   req.ego[kPx] = kNaN;
   const PlanResponse r = planWith(req);
   EXPECT_EQ(r.request_id, "scenario-1");

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <random>
 
+#include "config_view.h"
 #include "core/planner/planner.h"
 #include "core/predict/rbf_kernel.h"
 #include "core/predict/reachable_set.h"
@@ -18,6 +19,8 @@
 #include "core/sim/scenario.h"
 #include "core/sim/simulator.h"
 #include "io/scenario_json.h"
+#include "oracle.h"
+#include "oracle_gtest.h"
 #include "test_fixtures.h"
 
 namespace drcmpc::test {
@@ -366,9 +369,11 @@ TEST(SupportCertificate, BoundIsNonDecreasingInEpsilon) {
 TEST(ReachablePlanner, DistanceToTheReachableSetGrowsWithEpsilon) {
   PlannerConfig c = testConfig();
   c.dr_support = DrSupport::Reachable;
-  PlannerSuite suite(c, fixtureCkme());
+  const auto ckme = fixtureCkme();
+  PlannerSuite suite(c, ckme);
   PlanRequest req = scenarioOneRequest("drcmpc");
   req.ego = State(6.0, 0.9, 0.0, 10.0);
+  req.report_support = true;  // the oracle checks the cells the certificate used
   const std::vector<PositionBox> boxes =
       reachableBoxes(req.obstacles[0].state, c.obstacleLimits(""), c.model.dt, c.horizon);
   double last = 0.0;
@@ -380,6 +385,11 @@ TEST(ReachablePlanner, DistanceToTheReachableSetGrowsWithEpsilon) {
     EXPECT_EQ(r.dr_support, "reachable");
     ASSERT_EQ(r.risk.size(), 1u);
     for (double b : r.risk[0]) EXPECT_LE(b, 1e-6);
+    // The same promise recomputed by the independent oracle (tests/oracle).
+    const oracle::OracleVerdict v =
+        oracle::checkSolvedPlan(&ckme->model(), req, oracle::oracleConfig(c), r);
+    EXPECT_TRUE(v.ok) << "eps " << eps << ": " << v.why;
+    for (const oracle::DrStepCheck& s : v.dr) EXPECT_TRUE(s.cells_checked) << "step " << s.step;
     double d = 1e9;
     for (int i = 1; i <= c.horizon; ++i)
       d = std::min(d, distanceToBox(r.states[static_cast<size_t>(i)].head<2>(), boxes[i - 1]));

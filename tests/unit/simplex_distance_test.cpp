@@ -5,8 +5,11 @@
 
 #include <cmath>
 
+#include "config_view.h"
 #include "core/planner/planner.h"
 #include "core/predict/rbf_kernel.h"
+#include "oracle.h"
+#include "oracle_gtest.h"
 #include "test_fixtures.h"
 
 namespace drcmpc {
@@ -53,10 +56,22 @@ TEST(SimplexDistance, MatchesBruteForce) {
   }
 }
 
+// The independent oracle's verdict on a solved plan (tests/oracle, docs/testing.md).
+void expectOracleAccepts(const FittedCkme& ckme, const PlanRequest& req, const PlannerConfig& c,
+                         const PlanResponse& r) {
+  const oracle::OracleVerdict v =
+      oracle::checkSolvedPlan(&ckme.model(), req, oracle::oracleConfig(c), r);
+  EXPECT_TRUE(v.ok) << v.why;
+}
+
 TEST(SimplexDistance, DrcmpcCertificateIsNeverVacuousByDefault) {
-  PlannerSuite suite(test::testConfig(), test::fixtureCkme());
-  const PlanResponse r = suite.plan(test::scenarioOneRequest("drcmpc"));
+  const auto ckme = test::fixtureCkme();
+  PlannerSuite suite(test::testConfig(), ckme);
+  PlanRequest req = test::scenarioOneRequest("drcmpc");
+  req.report_support = true;
+  const PlanResponse r = suite.plan(req);
   ASSERT_EQ(r.status, PlanStatus::Solved) << r.message;
+  expectOracleAccepts(*ckme, req, test::testConfig(), r);
   ASSERT_EQ(r.risk.size(), 1u);
   ASSERT_EQ(r.epsilon_effective.size(), 1u);
   for (int i = 0; i < 8; ++i) {
@@ -71,10 +86,14 @@ TEST(SimplexDistance, PaperRadiusIsKeptWhenAsked) {
   c.dr_centre = DrCentre::Embedding;  // the paper's centre, whose radius is widened by default
   c.dr_support = DrSupport::Samples;
   c.dr_radius_reaches_distributions = false;
-  PlannerSuite suite(c, test::fixtureCkme());
-  const PlanResponse r = suite.plan(test::scenarioOneRequest("drcmpc"));
+  const auto ckme = test::fixtureCkme();
+  PlannerSuite suite(c, ckme);
+  const PlanRequest req = test::scenarioOneRequest("drcmpc");
+  const PlanResponse r = suite.plan(req);
   ASSERT_EQ(r.status, PlanStatus::Solved) << r.message;
   for (int i = 0; i < 8; ++i) EXPECT_EQ(r.epsilon_effective[0][i], r.epsilon[i]);
+  // The paper's radius around the signed embedding: the oracle's ball is the same.
+  expectOracleAccepts(*ckme, req, c, r);
 }
 
 }  // namespace

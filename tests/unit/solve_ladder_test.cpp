@@ -9,10 +9,13 @@
 #include <string>
 #include <vector>
 
+#include "config_view.h"
 #include "core/planner/braking_plan.h"
 #include "core/planner/plan_check.h"
 #include "core/planner/planner.h"
 #include "core/planner/problem.h"
+#include "oracle.h"
+#include "oracle_gtest.h"
 #include "test_fixtures.h"
 
 namespace drcmpc::test {
@@ -30,6 +33,14 @@ std::string describe(const PlanResponse& r) {
   for (const PlanAttempt& a : r.attempts)
     s += " [" + a.kind + ": " + a.status + ", " + std::to_string(a.iterations) + " it]";
   return s;
+}
+
+// A solved plan also goes through the independent oracle (tests/oracle, docs/testing.md).
+void checkWithOracle(const PlanRequest& req, const PlanResponse& r, const PlannerConfig& c) {
+  if (r.status != PlanStatus::Solved) return;
+  const CkmeModel* model = req.planner == "nmpc" ? nullptr : &sharedCkme()->model();
+  const oracle::OracleVerdict v = oracle::checkSolvedPlan(model, req, oracle::oracleConfig(c), r);
+  EXPECT_TRUE(v.ok) << req.planner << " with " << req.obstacles.size() << " obstacles: " << v.why;
 }
 
 Kinds kinds(const PlanResponse& r) {
@@ -67,6 +78,7 @@ Kinds withoutWidening(const Kinds& k) {
 // Scenario I's ego with n obstacles ahead in both lanes, spread along the road.
 PlanRequest requestWith(const std::string& planner, int n, double spacing = 6.0) {
   PlanRequest r = scenarioOneRequest(planner);
+  r.report_support = true;  // the oracle checks the reachable cells too
   r.obstacles.clear();
   for (int o = 0; o < n; ++o)
     r.obstacles.push_back({"obstacle-" + std::to_string(o + 1),
@@ -108,6 +120,7 @@ TEST_P(Ladder, ColdThenWarm) {
       const PlanResponse a = suite.plan(first);
       ASSERT_EQ(a.status, PlanStatus::Solved) << describe(a);
       checkLog(a);
+      checkWithOracle(first, a, c);
       EXPECT_EQ(withoutWidening(kinds(a)), Kinds{"cold"}) << describe(a);
       EXPECT_FALSE(a.warm_started);
       if (name == "drcmpc") {
@@ -115,9 +128,11 @@ TEST_P(Ladder, ColdThenWarm) {
         for (const auto& row : a.risk)
           for (double b : row) EXPECT_TRUE(std::isfinite(b) && b <= kDrBoundLimit) << b;
       }
-      const PlanResponse b = suite.plan(nextRequest(first, a));
+      const PlanRequest second = nextRequest(first, a);
+      const PlanResponse b = suite.plan(second);
       ASSERT_EQ(b.status, PlanStatus::Solved) << describe(b);
       checkLog(b);
+      checkWithOracle(second, b, c);
       // dr_warm_start is the lifted form's: condensed DRCMPC (the default) starts warm.
       const bool warm = name != "drcmpc" || mode != DrWarmStart::Cold ||
                         c.dr_formulation == DrFormulation::Condensed;
@@ -223,6 +238,7 @@ TEST(LadderDrcmpc, NarrowRadiusIsWidenedAtTheSolution) {
     const PlanResponse r = suite.plan(req);
     ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
     checkLog(r);
+    checkWithOracle(req, r, c);
     // The widened re-solve moves the plan again, and where the ball then misses every
     // distribution (bound -inf) the check rejects it and the soft rung takes over.
     const Kinds k = kinds(r);
@@ -250,6 +266,7 @@ TEST(LadderDrcmpc, ZeroRadiusAroundADistributionIsNotWidened) {
     const PlanResponse r = suite.plan(req);
     ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
     checkLog(r);
+    checkWithOracle(req, r, testConfig());
     EXPECT_EQ(kinds(r), Kinds{"cold"}) << describe(r);
     for (size_t o = 0; o < r.risk.size(); ++o)
       for (size_t i = 0; i < r.risk[o].size(); ++i) {
@@ -352,9 +369,10 @@ TEST(LadderBraking, AFallbackSaysWhetherItRanOutOfIterationsOrTime) {
     EXPECT_EQ(r.fallback_cause, FallbackCause::Deadline) << describe(r);
   }
   // A solved plan has no cause.
-  const PlanResponse ok =
-      makePlanner(PlannerKind::Nmpc, testConfig())->plan(requestWith("nmpc", 1));
+  const PlanRequest good = requestWith("nmpc", 1);
+  const PlanResponse ok = makePlanner(PlannerKind::Nmpc, testConfig())->plan(good);
   ASSERT_EQ(ok.status, PlanStatus::Solved) << describe(ok);
+  checkWithOracle(good, ok, testConfig());
   EXPECT_EQ(ok.fallback_cause, FallbackCause::None);
 }
 
