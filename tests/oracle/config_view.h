@@ -24,6 +24,8 @@ inline OracleConfig oracleConfig(const PlannerConfig& p) {
   c.grid_window = p.dr_support_grid.window;
   c.cell_losses = p.dr_support_grid.cell_losses;
   c.grid_margin = p.dr_support_grid.margin;
+  c.feature_rel_tol = p.features.rel_tol;
+  c.feature_max_rank = p.features.max_rank;
   for (const auto& [name, l] : p.obstacle_classes)
     c.classes[name] = {l.v_min,     l.v_max,     l.a_min,     l.a_max, l.steer_max,
                        l.wheelbase, l.theta_min, l.theta_max, l.y_min, l.y_max};

@@ -60,6 +60,21 @@ std::pair<double, double> product(std::pair<double, double> x, std::pair<double,
   return {*std::min_element(c, c + 4), *std::max_element(c, c + 4)};
 }
 
+// K less all but its r leading eigen-directions (eigenvalues >= rel_tol of the largest, at most
+// max_rank, at least one): the Gram matrix of the planner's features.
+Eigen::MatrixXd truncatedGram(const Eigen::MatrixXd& K, double rel_tol, int max_rank) {
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(K);
+  const Eigen::VectorXd& s = es.eigenvalues();  // ascending
+  const Eigen::Index m = K.rows();
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(m, m);
+  for (Eigen::Index k = 0; k < std::min<Eigen::Index>(m, max_rank); ++k) {
+    const Eigen::Index j = m - 1 - k;
+    if (k > 0 && s[j] < rel_tol * s[m - 1]) break;
+    T += std::max(s[j], 0.0) * es.eigenvectors().col(j) * es.eigenvectors().col(j).transpose();
+  }
+  return T;
+}
+
 // The cells of a reported support, with half-widths recovered from the grid they form
 // (docs/robustness.md: a regular grid over R_i within a window, cells of side <= spacing; a
 // dimension with a single cell spans the box, whose extent is then below the window).
@@ -258,12 +273,17 @@ void checkDrStep(const CkmeModel& model, const PlanRequest& req, const OracleCon
   in.epsilon = radius;
   in.alpha = alpha;
   const WorstCaseResult w = worstCaseCvar(in);
+  WorstCaseInput in_features = in;
+  in_features.K =
+      truncatedGram(in.K, c.feature_rel_tol,
+                    cells.empty() ? c.feature_max_rank : std::max(c.feature_max_rank, 20));
+  const WorstCaseResult wf = worstCaseCvar(in_features);
 
   require(r.risk.size() > o && r.risk[o].size() == static_cast<size_t>(c.horizon),
           where + ": no DR bound reported");
   const double B = r.risk[o][static_cast<size_t>(i - 1)];
-  v.dr.push_back({static_cast<int>(o), i, radius, w.lower, w.upper, B, static_cast<int>(m),
-                  !cells.empty(), w.inner_iterations});
+  v.dr.push_back({static_cast<int>(o), i, radius, w.lower, w.upper, wf.lower, wf.upper, B,
+                  static_cast<int>(m), !cells.empty(), w.inner_iterations + wf.inner_iterations});
   if (!std::isfinite(B)) {
     require(!c.centre_distribution && B < 0 && w.lower == -kInf,
             where + ": reported bound " + num(B) +
@@ -276,9 +296,13 @@ void checkDrStep(const CkmeModel& model, const PlanRequest& req, const OracleCon
           where + ": the oracle's worst case CVaR " + num(w.lower) + " m^2 (radius " + num(radius) +
               ", " + std::to_string(m) + " support points, dual bound " + num(w.upper) +
               ") is above " + num(kDrSafetyTolerance) + ": not safe");
-  require(B >= w.lower - kDrBoundTolerance,
-          where + ": the reported bound " + num(B) + " m^2 is below the CVaR " + num(w.lower) +
+  require(B >= wf.lower - kDrBoundTolerance,
+          where + ": the reported bound " + num(B) + " m^2 is below the CVaR " + num(wf.lower) +
               " of a distribution the oracle found in the ball: it does not bound");
+  require(B <= wf.upper + kDrTightnessTolerance,
+          where + ": the reported bound " + num(B) + " m^2 is above the oracle's dual bound " +
+              num(wf.upper) + " of the worst case over the features' ball (primal " +
+              num(wf.lower) + "): it is looser than its definition");
 }
 
 void check(const CkmeModel* model, const PlanRequest& req, const OracleConfig& c,

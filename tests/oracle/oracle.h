@@ -16,8 +16,12 @@
 //              the output kernel over the support, the centre recomputed from the CKME weights)
 //              by the oracle's own primal method (worst_case.h): its primal value W_lo, a CVaR
 //              attained by a distribution in the ball, must be <= kDrSafetyTolerance (the safety
-//              promise), and the reported bound `risk` >= W_lo - kDrBoundTolerance (the bound
-//              really bounds).
+//              promise). The planner measures its ball in truncated features (Phi Phi^T = K less
+//              the dropped eigen-directions, docs/problem.md section 5.3), a ball that holds the
+//              full one; over that ball, recomputed by the oracle's own eigendecomposition, the
+//              reported bound `risk` must lie between the oracle's primal and dual values:
+//              risk >= W_lo - kDrBoundTolerance (the bound really bounds) and
+//              risk <= W_up + kDrTightnessTolerance (it is the worst case it claims to be).
 //
 // The support: dr_support "samples" = the N_s CKME samples (+ the virtual residual-0 sample in
 // the residual_cv form); "reachable" = those plus the reachable cells, which the oracle takes from
@@ -41,6 +45,7 @@ inline constexpr double kPredictionTolerance = 1e-6;   // [m]
 inline constexpr double kPointSafetyTolerance = 1e-6;  // [m^2]
 inline constexpr double kDrSafetyTolerance = 1e-5;     // [m^2] on the primal worst-case CVaR
 inline constexpr double kDrBoundTolerance = 1e-6;      // [m^2] reported bound >= primal - this
+inline constexpr double kDrTightnessTolerance = 1e-6;  // [m^2] reported bound <= dual + this
 inline constexpr double kSupportTolerance = 1e-9;      // [m] reported box and cells vs own box
 
 struct ClassLimits {
@@ -64,6 +69,10 @@ struct OracleConfig {
   bool support_reachable = true;                    // dr_support "reachable" (else "samples")
   double grid_spacing = 0.25, grid_window = 0.5;    // dr_support_grid [m]
   bool cell_losses = true, grid_margin = false;
+  // The features the planner measures its ball in (features.rel_tol, features.max_rank; a support
+  // with cells keeps at least 20 directions, docs/robustness.md).
+  double feature_rel_tol = 1e-4;
+  int feature_max_rank = 12;
   std::map<std::string, ClassLimits> classes;
   std::string default_class = "car";
 };
@@ -71,11 +80,12 @@ struct OracleConfig {
 // One DR step's recomputation, for reports and tests.
 struct DrStepCheck {
   int obstacle = 0, step = 0;
-  double radius = 0.0;     // the ball's radius the oracle used
-  double primal = 0.0;     // W_lo
-  double dual = 0.0;       // W's upper bound
-  double reported = 0.0;   // the response's risk
-  int support_points = 0;  // m
+  double radius = 0.0;                                // the ball's radius the oracle used
+  double primal = 0.0;                                // W_lo over the full kernel's ball
+  double dual = 0.0;                                  // W's upper bound over the full kernel's ball
+  double primal_features = 0.0, dual_features = 0.0;  // the same over the features' ball
+  double reported = 0.0;                              // the response's risk
+  int support_points = 0;                             // m
   bool cells_checked = false;
   int iterations = 0;  // the worst case's projected-gradient iterations
 };

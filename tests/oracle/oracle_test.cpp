@@ -271,10 +271,17 @@ TEST_F(OraclePlans, ABrokenPlanFails) {
     // The reported bounds are the planner's at d_safe 0.5, so they no longer bound either.
     EXPECT_NE(expectFails(&m, wider, r, "a d_safe it was not planned for").find("does not bound"),
               std::string::npos);
-    // With bounds that do bound (raised out of the way), the safety promise itself fails.
+    // Every loss, and so every CVaR, moves by 10 - 0.5: with the bounds moved alike they are
+    // right again, and the safety promise itself fails.
     for (auto& row : r.risk)
-      for (double& b : row) b = 1e3;
-    EXPECT_NE(expectFails(&m, wider, r, "d_safe 10 and raised bounds").find("not safe"),
+      for (double& b : row) b += 9.5;
+    EXPECT_NE(expectFails(&m, wider, r, "d_safe 10 and moved bounds").find("not safe"),
+              std::string::npos);
+  }
+  {  // a DR bound raised: it still bounds, but is not the worst case it claims to be
+    PlanResponse r = rd;
+    r.risk[0][6] += 1e-3;
+    EXPECT_NE(expectFails(&m, dr, r, "a raised bound").find("looser than its definition"),
               std::string::npos);
   }
   {  // CMPC: a reported prediction moved; then a plan unsafe against the oracle's own prediction

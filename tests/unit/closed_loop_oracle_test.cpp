@@ -65,8 +65,10 @@ TEST_P(ClosedLoopOracle, EverySolvedStepPassesTheOracle) {
   const CkmeModel* model = planner == "nmpc" ? nullptr : &sharedCkme()->model();
   int solved = 0, steps = 0;
   // DRCMPC: the oracle's largest worst case, how far the reported bound lies above it (the
-  // features' truncated ball is larger than the kernel's), and its own primal-dual gap.
-  double largest_primal = -1e300, largest_excess = 0.0, largest_gap = 0.0;
+  // features' truncated ball is larger than the kernel's) and above the worst case over the
+  // features' ball, and the oracle's own primal-dual gap.
+  double largest_primal = -1e300, largest_excess = 0.0, largest_gap = 0.0,
+         largest_features_excess = 0.0;
   for (ObstacleBehavior behavior :
        {ObstacleBehavior::ConstantVelocity, ObstacleBehavior::Neutral}) {
     suite.resetWarmStart();
@@ -85,6 +87,7 @@ TEST_P(ClosedLoopOracle, EverySolvedStepPassesTheOracle) {
         largest_primal = std::max(largest_primal, d.primal);
         largest_excess = std::max(largest_excess, d.reported - d.primal);
         largest_gap = std::max(largest_gap, d.dual - d.primal);
+        largest_features_excess = std::max(largest_features_excess, d.reported - d.primal_features);
       }
     }
   }
@@ -92,7 +95,8 @@ TEST_P(ClosedLoopOracle, EverySolvedStepPassesTheOracle) {
             << " steps solved and checked";
   if (planner == "drcmpc" && n > 0)
     std::cout << "; worst case at most " << largest_primal << " m^2, reported bound at most "
-              << largest_excess << " above it, oracle's gap at most " << largest_gap;
+              << largest_excess << " above it and " << largest_features_excess
+              << " above the features' ball's, oracle's gap at most " << largest_gap;
   std::cout << "\n";
   // Most steps of these episodes are solvable: a planner that stopped solving would leave the
   // oracle nothing to check.
