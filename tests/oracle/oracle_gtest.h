@@ -1,11 +1,14 @@
 #pragma once
-// Prints the oracle's tally at the end of a test binary ("oracle: N solved plans checked, M
-// failed ..."), so that every run's output says how many plans the oracle saw. Include it in one
-// file of each test binary that uses the oracle.
+// The oracle in GoogleTest: a check that EXPECTs a solved plan to pass, and the tally printed at
+// the end of the test binary ("oracle: N solved plans checked, M failed ..."), so that every run's
+// output says how many plans the oracle saw. Include it in one file of each test binary that uses
+// the oracle.
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <string>
 
+#include "config_view.h"
 #include "oracle.h"
 
 namespace drcmpc::oracle {
@@ -17,5 +20,18 @@ class OracleReport : public ::testing::Environment {
 
 inline ::testing::Environment* const kOracleReport =
     ::testing::AddGlobalTestEnvironment(new OracleReport);
+
+// A response with status solved must pass the oracle (other statuses promise nothing it checks).
+// model: the one the planner was built from (ignored for NMPC). Returns the verdict.
+inline OracleVerdict expectOracleAccepts(const CkmeModel* model, const PlanRequest& request,
+                                         const PlannerConfig& config, const PlanResponse& response,
+                                         const std::string& context = "") {
+  if (response.status != PlanStatus::Solved) return {};
+  const OracleVerdict v = checkSolvedPlan(request.planner == "nmpc" ? nullptr : model, request,
+                                          oracleConfig(config), response);
+  EXPECT_TRUE(v.ok) << request.planner << " " << request.request_id << " with "
+                    << request.obstacles.size() << " obstacles" << context << ": " << v.why;
+  return v;
+}
 
 }  // namespace drcmpc::oracle

@@ -10,9 +10,7 @@
 #include <string>
 #include <tuple>
 
-#include "config_view.h"
 #include "core/sim/simulator.h"
-#include "oracle.h"
 #include "oracle_gtest.h"
 #include "test_fixtures.h"
 
@@ -50,7 +48,6 @@ class ClosedLoopOracle : public ::testing::TestWithParam<Case> {};
 TEST_P(ClosedLoopOracle, EverySolvedStepPassesTheOracle) {
   const auto& [planner, n] = GetParam();
   const PlannerConfig config = offlineConfig(testConfig());
-  const oracle::OracleConfig view = oracle::oracleConfig(config);
   // The ego's plans come from a suite of the same configuration that also reports the support,
   // so that the oracle can check the reachable cells the certificate used.
   PlannerSuite suite(config, sharedCkme());
@@ -80,9 +77,9 @@ TEST_P(ClosedLoopOracle, EverySolvedStepPassesTheOracle) {
       ASSERT_NE(step.response.status, PlanStatus::Invalid) << step.response.message;
       if (step.response.status != PlanStatus::Solved) continue;
       ++solved;
-      const oracle::OracleVerdict v =
-          oracle::checkSolvedPlan(model, step.request, view, step.response);
-      EXPECT_TRUE(v.ok) << toString(behavior) << " step " << step.k << ": " << v.why;
+      const oracle::OracleVerdict v = oracle::expectOracleAccepts(
+          model, step.request, config, step.response,
+          std::string(", ") + toString(behavior) + " step " + std::to_string(step.k));
       for (const oracle::DrStepCheck& d : v.dr) {
         largest_primal = std::max(largest_primal, d.primal);
         largest_excess = std::max(largest_excess, d.reported - d.primal);

@@ -8,10 +8,8 @@
 #include <numbers>
 #include <utility>
 
-#include "config_view.h"
 #include "core/planner/planner.h"
 #include "core/planner/request_validation.h"
-#include "oracle.h"
 #include "oracle_gtest.h"
 #include "test_fixtures.h"
 
@@ -53,11 +51,7 @@ std::string describe(const PlanResponse& r) {
 // own simulation, predictions and worst-case CVaR, not the planner's numbers.
 void checkWithOracle(const PlanRequest& req, const PlanResponse& r, const PlannerConfig& c,
                      const CkmeModel* model = nullptr) {
-  if (r.status != PlanStatus::Solved) return;
-  if (!model) model = &sharedCkme()->model();
-  const oracle::OracleVerdict v = oracle::checkSolvedPlan(req.planner == "nmpc" ? nullptr : model,
-                                                          req, oracle::oracleConfig(c), r);
-  EXPECT_TRUE(v.ok) << req.planner << " " << req.request_id << ": " << v.why;
+  oracle::expectOracleAccepts(model ? model : &sharedCkme()->model(), req, c, r);
 }
 
 // Every property a solved plan must have, whatever the planner.

@@ -9,7 +9,6 @@
 #include <cmath>
 #include <random>
 
-#include "config_view.h"
 #include "core/planner/planner.h"
 #include "core/predict/rbf_kernel.h"
 #include "core/predict/reachable_set.h"
@@ -19,7 +18,6 @@
 #include "core/sim/scenario.h"
 #include "core/sim/simulator.h"
 #include "io/scenario_json.h"
-#include "oracle.h"
 #include "oracle_gtest.h"
 #include "test_fixtures.h"
 
@@ -387,8 +385,7 @@ TEST(ReachablePlanner, DistanceToTheReachableSetGrowsWithEpsilon) {
     for (double b : r.risk[0]) EXPECT_LE(b, 1e-6);
     // The same promise recomputed by the independent oracle (tests/oracle).
     const oracle::OracleVerdict v =
-        oracle::checkSolvedPlan(&ckme->model(), req, oracle::oracleConfig(c), r);
-    EXPECT_TRUE(v.ok) << "eps " << eps << ": " << v.why;
+        oracle::expectOracleAccepts(&ckme->model(), req, c, r, ", eps " + std::to_string(eps));
     for (const oracle::DrStepCheck& s : v.dr) EXPECT_TRUE(s.cells_checked) << "step " << s.step;
     double d = 1e9;
     for (int i = 1; i <= c.horizon; ++i)

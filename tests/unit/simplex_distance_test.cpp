@@ -5,10 +5,8 @@
 
 #include <cmath>
 
-#include "config_view.h"
 #include "core/planner/planner.h"
 #include "core/predict/rbf_kernel.h"
-#include "oracle.h"
 #include "oracle_gtest.h"
 #include "test_fixtures.h"
 
@@ -56,14 +54,6 @@ TEST(SimplexDistance, MatchesBruteForce) {
   }
 }
 
-// The independent oracle's verdict on a solved plan (tests/oracle, docs/testing.md).
-void expectOracleAccepts(const FittedCkme& ckme, const PlanRequest& req, const PlannerConfig& c,
-                         const PlanResponse& r) {
-  const oracle::OracleVerdict v =
-      oracle::checkSolvedPlan(&ckme.model(), req, oracle::oracleConfig(c), r);
-  EXPECT_TRUE(v.ok) << v.why;
-}
-
 TEST(SimplexDistance, DrcmpcCertificateIsNeverVacuousByDefault) {
   const auto ckme = test::fixtureCkme();
   PlannerSuite suite(test::testConfig(), ckme);
@@ -71,7 +61,7 @@ TEST(SimplexDistance, DrcmpcCertificateIsNeverVacuousByDefault) {
   req.report_support = true;
   const PlanResponse r = suite.plan(req);
   ASSERT_EQ(r.status, PlanStatus::Solved) << r.message;
-  expectOracleAccepts(*ckme, req, test::testConfig(), r);
+  oracle::expectOracleAccepts(&ckme->model(), req, test::testConfig(), r);
   ASSERT_EQ(r.risk.size(), 1u);
   ASSERT_EQ(r.epsilon_effective.size(), 1u);
   for (int i = 0; i < 8; ++i) {
@@ -93,7 +83,7 @@ TEST(SimplexDistance, PaperRadiusIsKeptWhenAsked) {
   ASSERT_EQ(r.status, PlanStatus::Solved) << r.message;
   for (int i = 0; i < 8; ++i) EXPECT_EQ(r.epsilon_effective[0][i], r.epsilon[i]);
   // The paper's radius around the signed embedding: the oracle's ball is the same.
-  expectOracleAccepts(*ckme, req, c, r);
+  oracle::expectOracleAccepts(&ckme->model(), req, c, r);
 }
 
 }  // namespace

@@ -9,12 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "config_view.h"
 #include "core/planner/braking_plan.h"
 #include "core/planner/plan_check.h"
 #include "core/planner/planner.h"
 #include "core/planner/problem.h"
-#include "oracle.h"
 #include "oracle_gtest.h"
 #include "test_fixtures.h"
 
@@ -37,10 +35,7 @@ std::string describe(const PlanResponse& r) {
 
 // A solved plan also goes through the independent oracle (tests/oracle, docs/testing.md).
 void checkWithOracle(const PlanRequest& req, const PlanResponse& r, const PlannerConfig& c) {
-  if (r.status != PlanStatus::Solved) return;
-  const CkmeModel* model = req.planner == "nmpc" ? nullptr : &sharedCkme()->model();
-  const oracle::OracleVerdict v = oracle::checkSolvedPlan(model, req, oracle::oracleConfig(c), r);
-  EXPECT_TRUE(v.ok) << req.planner << " with " << req.obstacles.size() << " obstacles: " << v.why;
+  oracle::expectOracleAccepts(&sharedCkme()->model(), req, c, r);
 }
 
 Kinds kinds(const PlanResponse& r) {
