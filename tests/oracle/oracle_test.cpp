@@ -3,11 +3,15 @@
 // solved plan passes while a deliberately broken one fails (one break at a time).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "config_view.h"
 #include "core/planner/planner.h"
+#include "io/model_json.h"
 #include "oracle.h"
 #include "oracle_gtest.h"
 #include "test_fixtures.h"
@@ -212,6 +216,23 @@ TEST_F(OraclePlans, SolvedPlansOfEveryPlannerPass) {
       }
     }
   }
+}
+
+// The model as a file: the oracle reads it with the model file reader and reaches the same verdict.
+TEST_F(OraclePlans, ReadsTheModelFile) {
+  const std::string path =
+      ::testing::TempDir() + "oracle_model_" + std::to_string(::getpid()) + ".json";
+  saveModelFile(model()->model(), path);
+  PlannerSuite suite(config, model());
+  PlanRequest req = test::scenarioOneRequest("drcmpc");
+  const PlanResponse r = solve(suite, req);
+  ASSERT_EQ(r.status, PlanStatus::Solved) << r.message;
+  const OracleVerdict v = checkSolvedPlan(path, req, view, r);
+  EXPECT_TRUE(v.ok) << v.why;
+  ASSERT_EQ(v.dr.size(), 8u);
+  const OracleVerdict same = inspectPlan(&model()->model(), req, view, r);
+  for (size_t k = 0; k < v.dr.size(); ++k) EXPECT_NEAR(v.dr[k].primal, same.dr[k].primal, 1e-9);
+  std::remove(path.c_str());
 }
 
 TEST_F(OraclePlans, ABrokenPlanFails) {
