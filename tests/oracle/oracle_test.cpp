@@ -218,6 +218,53 @@ TEST_F(OraclePlans, SolvedPlansOfEveryPlannerPass) {
   }
 }
 
+// Every model form (residual or position outputs, ego-relative or absolute frame) under every
+// DR configuration (support, centre, formulation): each solved plan passes.
+TEST_F(OraclePlans, EveryModelFormAndDrConfiguration) {
+  int checked = 0, tried = 0;
+  for (CkmeOutput output : {CkmeOutput::ResidualCv, CkmeOutput::Position})
+    for (CkmeFrame frame : {CkmeFrame::EgoRelativeX, CkmeFrame::Absolute}) {
+      const auto ckme = test::fixtureCkme(8, output, frame);
+      struct Setting {
+        const char* planner;
+        DrSupport support;
+        DrCentre centre;
+        DrFormulation formulation;
+      };
+      for (const Setting& set :
+           {Setting{"cmpc", DrSupport::Reachable, DrCentre::Distribution, DrFormulation::Condensed},
+            Setting{"drcmpc", DrSupport::Reachable, DrCentre::Distribution,
+                    DrFormulation::Condensed},
+            Setting{"drcmpc", DrSupport::Samples, DrCentre::Distribution, DrFormulation::Condensed},
+            Setting{"drcmpc", DrSupport::Samples, DrCentre::Embedding, DrFormulation::Condensed},
+            Setting{"drcmpc", DrSupport::Samples, DrCentre::Distribution, DrFormulation::Lifted}}) {
+        PlannerConfig c = config;
+        c.dr_support = set.support;
+        c.dr_centre = set.centre;
+        c.dr_formulation = set.formulation;
+        PlannerSuite suite(c, ckme);
+        PlanRequest req = test::scenarioOneRequest(set.planner);
+        req.ego = State(6.0, 0.9, 0.0, 10.0);  // beside the obstacle: the constraint matters
+        const PlanResponse r = solve(suite, req);
+        ++tried;
+        SCOPED_TRACE(std::string(toString(output)) + " " + toString(frame) + " " + set.planner +
+                     " " + toString(set.support) + " " + toString(set.centre) + " " +
+                     toString(set.formulation));
+        ASSERT_NE(r.status, PlanStatus::Invalid) << r.message;
+        if (r.status != PlanStatus::Solved) {
+          std::cout << "not solved (" << toString(r.status) << "): " << toString(output) << " "
+                    << toString(frame) << " " << set.planner << " " << toString(set.support) << " "
+                    << toString(set.centre) << " " << toString(set.formulation) << "\n";
+          continue;
+        }
+        ++checked;
+        const OracleVerdict v = checkSolvedPlan(&ckme->model(), req, oracleConfig(c), r);
+        EXPECT_TRUE(v.ok) << v.why;
+      }
+    }
+  EXPECT_GE(checked, tried / 2) << "too few solved plans to check";
+}
+
 // The model as a file: the oracle reads it with the model file reader and reaches the same verdict.
 TEST_F(OraclePlans, ReadsTheModelFile) {
   const std::string path =
