@@ -4,16 +4,15 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
-#include <set>
 #include <sstream>
 
+#include "ckme_oracle.h"
 #include "io/model_json.h"
 #include "worst_case.h"
 
 namespace drcmpc::oracle {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string num(double v) {
@@ -29,35 +28,6 @@ struct Failure {
 
 void require(bool condition, const std::string& why) {
   if (!condition) throw Failure{why};
-}
-
-Eigen::MatrixXd rbfGram(const Eigen::MatrixXd& X, double length) {
-  const Eigen::Index m = X.rows();
-  Eigen::MatrixXd K(m, m);
-  for (Eigen::Index a = 0; a < m; ++a)
-    for (Eigen::Index b = 0; b < m; ++b)
-      K(a, b) = std::exp(-(X.row(a) - X.row(b)).squaredNorm() / (2.0 * length * length));
-  return K;
-}
-
-// The range of cos (sin) over an interval of angles: the ends, and every extremum inside.
-std::pair<double, double> trigRange(double lo, double hi, bool sine) {
-  auto f = [&](double t) { return sine ? std::sin(t) : std::cos(t); };
-  double a = std::min(f(lo), f(hi)), b = std::max(f(lo), f(hi));
-  // Extrema of cos at k pi, of sin at pi/2 + k pi.
-  const double offset = sine ? 0.5 * kPi : 0.0;
-  for (double k = std::ceil((lo - offset) / kPi); offset + k * kPi <= hi; k += 1.0) {
-    const double v = f(offset + k * kPi) > 0 ? 1.0 : -1.0;
-    a = std::min(a, v);
-    b = std::max(b, v);
-  }
-  return {a, b};
-}
-
-std::pair<double, double> product(std::pair<double, double> x, std::pair<double, double> y) {
-  const double c[4] = {x.first * y.first, x.first * y.second, x.second * y.first,
-                       x.second * y.second};
-  return {*std::min_element(c, c + 4), *std::max_element(c, c + 4)};
 }
 
 // K less all but its r leading eigen-directions (eigenvalues >= rel_tol of the largest, at most
@@ -371,82 +341,6 @@ void record(const PlanRequest& req, const OracleVerdict& v) {
 }
 
 }  // namespace
-
-std::vector<State> resimulate(const State& x0, const std::vector<Control>& controls, double dt,
-                              double wheelbase) {
-  std::vector<State> x{x0};
-  for (const Control& u : controls) {
-    const State& s = x.back();
-    State n;
-    n << s[0] + dt * s[3] * std::cos(s[2]), s[1] + dt * s[3] * std::sin(s[2]),
-        s[2] + dt * s[3] * std::tan(u[1]) / wheelbase, s[3] + dt * u[0];
-    x.push_back(n);
-  }
-  return x;
-}
-
-Eigen::VectorXd ckmeContext(const CkmeModel& model, int i, const std::vector<State>& ego,
-                            const State& obstacle) {
-  const Eigen::Vector2d o(model.frame == CkmeFrame::EgoRelativeX ? ego[0][0] : 0.0, 0.0);
-  const bool velocity = model.context == CkmeContext::PaperObstacleVelocity;
-  Eigen::VectorXd z(2 * (i + 1) + (velocity ? 2 : 0));
-  const Eigen::Vector2d p0 = ego[0].head<2>();
-  z.segment<2>(0) = p0 - o;
-  for (int k = 1; k < i; ++k) z.segment<2>(2 * k) = ego[static_cast<size_t>(k)].head<2>() - p0;
-  z.segment<2>(2 * i) = obstacle.head<2>() - o;
-  if (velocity)
-    z.segment<2>(2 * i + 2) =
-        obstacle[3] * Eigen::Vector2d(std::cos(obstacle[2]), std::sin(obstacle[2]));
-  return z;
-}
-
-Eigen::VectorXd ckmeWeights(const CkmeModel& model, int i, const Eigen::VectorXd& z) {
-  const CkmeStepData& st = model.steps[static_cast<size_t>(i - 1)];
-  const Eigen::Index n = st.Z.rows();
-  Eigen::MatrixXd A = rbfGram(st.Z, st.input_length_scale);
-  A.diagonal().array() += static_cast<double>(n) * model.lambda;
-  Eigen::VectorXd k(n);
-  for (Eigen::Index j = 0; j < n; ++j)
-    k[j] = std::exp(-(st.Z.row(j).transpose() - z).squaredNorm() /
-                    (2.0 * st.input_length_scale * st.input_length_scale));
-  return A.ldlt().solve(k);
-}
-
-Eigen::Vector2d ckmeBase(const CkmeModel& model, int i, const State& ego0, const State& ob) {
-  if (model.output == CkmeOutput::ResidualCv)
-    return ob.head<2>() + i * model.dt * ob[3] * Eigen::Vector2d(std::cos(ob[2]), std::sin(ob[2]));
-  return {model.frame == CkmeFrame::EgoRelativeX ? ego0[0] : 0.0, 0.0};
-}
-
-std::vector<Box> reachableBoxes(const State& x0, const ClassLimits& lim, double dt, int horizon) {
-  // Interval Euler on the bicycle, each bound of py, theta and v widened to hold x0's value.
-  double px_lo = x0[0], px_hi = x0[0], py_lo = x0[1], py_hi = x0[1];
-  double th_lo = x0[2], th_hi = x0[2], v_lo = x0[3], v_hi = x0[3];
-  const double ylo = std::min(lim.y_min, x0[1]), yhi = std::max(lim.y_max, x0[1]);
-  const double tlo = std::min(lim.theta_min, x0[2]), thi = std::max(lim.theta_max, x0[2]);
-  const double vlo = std::min(lim.v_min, x0[3]), vhi = std::max(lim.v_max, x0[3]);
-  std::vector<Box> boxes;
-  for (int k = 0; k < horizon; ++k) {
-    const auto vx = product({v_lo, v_hi}, trigRange(th_lo, th_hi, false));
-    const auto vy = product({v_lo, v_hi}, trigRange(th_lo, th_hi, true));
-    const double yaw =
-        dt * std::max(std::abs(v_lo), std::abs(v_hi)) * std::tan(lim.steer_max) / lim.wheelbase;
-    px_lo += dt * vx.first;
-    px_hi += dt * vx.second;
-    py_lo = std::clamp(py_lo + dt * vy.first, ylo, yhi);
-    py_hi = std::clamp(py_hi + dt * vy.second, ylo, yhi);
-    const double nth_lo = std::clamp(th_lo - yaw, tlo, thi),
-                 nth_hi = std::clamp(th_hi + yaw, tlo, thi);
-    th_lo = nth_lo;
-    th_hi = nth_hi;
-    const double nv_lo = std::clamp(v_lo + dt * lim.a_min, vlo, vhi),
-                 nv_hi = std::clamp(v_hi + dt * lim.a_max, vlo, vhi);
-    v_lo = nv_lo;
-    v_hi = nv_hi;
-    boxes.push_back({{px_lo, py_lo}, {px_hi, py_hi}});
-  }
-  return boxes;
-}
 
 OracleVerdict inspectPlan(const CkmeModel* model, const PlanRequest& request,
                           const OracleConfig& config, const PlanResponse& response) {

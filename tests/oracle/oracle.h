@@ -33,8 +33,11 @@
 #include <string>
 #include <vector>
 
+#include "bicycle_oracle.h"
+#include "ckme_oracle.h"
 #include "core/planner/plan_types.h"  // PlanRequest, PlanResponse: read as plain data
 #include "core/predict/ckme_model.h"  // the model file's data (io/model_json.h reads it)
+#include "reachable_oracle.h"
 
 namespace drcmpc::oracle {
 
@@ -47,15 +50,6 @@ inline constexpr double kDrSafetyTolerance = 1e-5;     // [m^2] on the primal wo
 inline constexpr double kDrBoundTolerance = 1e-6;      // [m^2] reported bound >= primal - this
 inline constexpr double kDrTightnessTolerance = 1e-6;  // [m^2] reported bound <= dual + this
 inline constexpr double kSupportTolerance = 1e-9;      // [m] reported box and cells vs own box
-
-struct ClassLimits {
-  double v_min = 0.0, v_max = 15.0;  // [m/s]
-  double a_min = -4.0, a_max = 4.0;  // [m/s^2]
-  double steer_max = 0.5;            // [rad]
-  double wheelbase = 2.5;            // [m]
-  double theta_min = 0.0, theta_max = 6.283185307179586;
-  double y_min = 0.0, y_max = 2.0;  // [m]
-};
 
 // The part of a planner's configuration a plan's promise depends on (config_view.h fills it from
 // a PlannerConfig by reading its fields).
@@ -98,25 +92,6 @@ struct OracleVerdict {
   // The oracle's own predictions p_obs(1..N) per obstacle (CKME mean or constant velocity).
   std::vector<std::vector<Eigen::Vector2d>> predicted;
 };
-
-// The oracle's Euler bicycle: x(0..N) from x0 under u(0..N-1).
-std::vector<State> resimulate(const State& x0, const std::vector<Control>& controls, double dt,
-                              double wheelbase);
-
-// The CKME sample weights beta(z) = (K_Z + N_s lambda I)^{-1} k(z) of step i (1..N) at context
-// z, and the context z_i of the ego's positions p(0..i-1) and the obstacle's state.
-Eigen::VectorXd ckmeWeights(const CkmeModel& model, int i, const Eigen::VectorXd& z);
-Eigen::VectorXd ckmeContext(const CkmeModel& model, int i, const std::vector<State>& ego,
-                            const State& obstacle);
-// The world position step i's outputs are added to (constant velocity or the frame's origin).
-Eigen::Vector2d ckmeBase(const CkmeModel& model, int i, const State& ego0, const State& obstacle);
-
-// The reachable box R_1..R_N of an obstacle observed in `state` under `limits`.
-struct Box {
-  Eigen::Vector2d lo, hi;
-};
-std::vector<Box> reachableBoxes(const State& state, const ClassLimits& limits, double dt,
-                                int horizon);
 
 // Checks a response with status `solved` against its request. model: null for NMPC.
 OracleVerdict checkSolvedPlan(const CkmeModel* model, const PlanRequest& request,
