@@ -11,7 +11,7 @@
 #include <Eigen/Dense>
 #include <vector>
 
-#include "core/model/bicycle.h"       // State
+#include "bicycle_oracle.h"           // State
 #include "core/predict/ckme_model.h"  // the model file's data
 
 namespace drcmpc::oracle {

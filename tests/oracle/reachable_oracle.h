@@ -10,7 +10,7 @@
 #include <Eigen/Dense>
 #include <vector>
 
-#include "core/model/bicycle.h"  // State
+#include "bicycle_oracle.h"  // State
 
 namespace drcmpc::oracle {
 
