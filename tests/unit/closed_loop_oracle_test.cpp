@@ -1,4 +1,5 @@
-// Closed-loop episodes of NMPC, CMPC and DRCMPC among 0-4 obstacles, every `solved` step checked
+// Closed-loop episodes of NMPC, CMPC and DRCMPC among 0-4 obstacles (and DRCMPC on the samples'
+// support among 1-2), every `solved` step checked
 // by the independent oracle (tests/oracle, docs/testing.md): its own re-simulation of the controls,
 // its own CKME predictions (CMPC's safety is measured against them, not against the planner's
 // reported ones), and its own worst-case CVaR over the MMD ball for DRCMPC. Short episodes of
@@ -46,8 +47,13 @@ using Case = std::tuple<std::string, int>;
 class ClosedLoopOracle : public ::testing::TestWithParam<Case> {};
 
 TEST_P(ClosedLoopOracle, EverySolvedStepPassesTheOracle) {
-  const auto& [planner, n] = GetParam();
-  const PlannerConfig config = offlineConfig(testConfig());
+  const auto& [name, n] = GetParam();
+  // "drcmpc_samples": DRCMPC on the paper's support, the samples alone.
+  const bool samples = name == "drcmpc_samples";
+  const std::string planner = samples ? "drcmpc" : name;
+  PlannerConfig base = testConfig();
+  if (samples) base.dr_support = DrSupport::Samples;
+  const PlannerConfig config = offlineConfig(base);
   // The ego's plans come from a suite of the same configuration that also reports the support,
   // so that the oracle can check the reachable cells the certificate used.
   PlannerSuite suite(config, sharedCkme());
@@ -88,7 +94,7 @@ TEST_P(ClosedLoopOracle, EverySolvedStepPassesTheOracle) {
       }
     }
   }
-  std::cout << planner << " with " << n << " obstacles: " << solved << " of " << steps
+  std::cout << name << " with " << n << " obstacles: " << solved << " of " << steps
             << " steps solved and checked";
   if (planner == "drcmpc" && n > 0)
     std::cout << "; worst case at most " << largest_primal << " m^2, reported bound at most "
@@ -100,13 +106,18 @@ TEST_P(ClosedLoopOracle, EverySolvedStepPassesTheOracle) {
   EXPECT_GE(solved, steps * 3 / 4);
 }
 
+std::string caseName(const ::testing::TestParamInfo<Case>& info) {
+  return std::get<0>(info.param) + "_" + std::to_string(std::get<1>(info.param)) + "_obstacles";
+}
+
 INSTANTIATE_TEST_SUITE_P(Planners, ClosedLoopOracle,
                          ::testing::Combine(::testing::Values("nmpc", "cmpc", "drcmpc"),
                                             ::testing::Values(0, 1, 2, 3, 4)),
-                         [](const auto& info) {
-                           return std::get<0>(info.param) + "_" +
-                                  std::to_string(std::get<1>(info.param)) + "_obstacles";
-                         });
+                         caseName);
+INSTANTIATE_TEST_SUITE_P(SamplesSupport, ClosedLoopOracle,
+                         ::testing::Combine(::testing::Values("drcmpc_samples"),
+                                            ::testing::Values(1, 2)),
+                         caseName);
 
 }  // namespace
 }  // namespace drcmpc::test
