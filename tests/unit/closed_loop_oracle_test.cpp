@@ -1,9 +1,9 @@
 // Closed-loop episodes of NMPC, CMPC and DRCMPC among 0-4 obstacles (and DRCMPC on the samples'
-// support among 1-2), every `solved` step checked
-// by the independent oracle (tests/oracle, docs/testing.md): its own re-simulation of the controls,
-// its own CKME predictions (CMPC's safety is measured against them, not against the planner's
-// reported ones), and its own worst-case CVaR over the MMD ball for DRCMPC. Short episodes of
-// the default horizon: many cheap solves rather than long runs.
+// support among 1-2), every `solved` step checked by the independent oracle (tests/oracle,
+// docs/testing.md): its own re-simulation of the controls, its own CKME predictions (CMPC's
+// safety is measured against them, not against the planner's reported ones), and its own
+// worst-case CVaR over the MMD ball for DRCMPC. Short episodes of the default horizon: many cheap
+// solves rather than long runs.
 #include <gtest/gtest.h>
 
 #include <algorithm>
