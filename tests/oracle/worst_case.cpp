@@ -179,7 +179,7 @@ WorstCaseResult worstCaseCvar(const WorstCaseInput& in) {
     // A hair inside the boundary, so that rounding cannot put the point outside the ball.
     consider(pb + (theta * (1.0 - 1e-9)) * dp);
   };
-  auto done = [&] { return out.upper - out.lower <= 1e-7; };
+  auto done = [&] { return out.upper - out.lower <= 1e-6; };
 
   double lambda = range / std::max(eps2, 1e-12);
   Solve s = run(lambda);
@@ -227,7 +227,7 @@ WorstCaseResult worstCaseCvar(const WorstCaseInput& in) {
         lo_s = s;
       }
       crossing(hi_s, lo_s);
-      if (hi / lo < 1.0 + 1e-6) break;
+      if (hi / lo < 1.0 + 1e-5) break;
     }
   }
   return out;
