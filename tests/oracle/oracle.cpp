@@ -255,17 +255,23 @@ void checkDrStep(const CkmeModel& model, const PlanRequest& req, const OracleCon
   v.dr.push_back({static_cast<int>(o), i, radius, w.lower, w.upper, wf.lower, wf.upper, B,
                   static_cast<int>(m), !cells.empty(), w.inner_iterations + wf.inner_iterations});
   if (!std::isfinite(B)) {
-    require(!c.centre_distribution && B < 0 && w.lower == -kInf,
+    // -inf: the planner found no distribution in its ball (the paper's radius around a signed
+    // centre, where that is allowed): the oracle must find none in that ball either.
+    require(!c.centre_distribution && B < 0 && wf.lower == -kInf,
             where + ": reported bound " + num(B) +
-                " but the oracle found a distribution in the "
-                "ball with CVaR " +
-                num(w.lower));
+                " but the oracle found a distribution in the ball with CVaR " + num(wf.lower));
     return;
   }
   require(w.lower <= kDrSafetyTolerance,
           where + ": the oracle's worst case CVaR " + num(w.lower) + " m^2 (radius " + num(radius) +
               ", " + std::to_string(m) + " support points, dual bound " + num(w.upper) +
               ") is above " + num(kDrSafetyTolerance) + ": not safe");
+  // The planner's own set, the features' ball, holds the kernel's: its worst case must be safe
+  // too (this also covers a kernel ball that holds no distribution around a signed centre).
+  require(wf.lower <= kDrSafetyTolerance,
+          where + ": the oracle's worst case CVaR over the features' ball " + num(wf.lower) +
+              " m^2 (radius " + num(radius) + ") is above " + num(kDrSafetyTolerance) +
+              ": not safe");
   require(B >= wf.lower - kDrBoundTolerance,
           where + ": the reported bound " + num(B) + " m^2 is below the CVaR " + num(wf.lower) +
               " of a distribution the oracle found in the ball: it does not bound");

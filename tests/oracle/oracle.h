@@ -19,7 +19,8 @@
 //              promise). The planner measures its ball in truncated features (Phi Phi^T = K less
 //              the dropped eigen-directions, docs/problem.md section 5.3), a ball that holds the
 //              full one; over that ball, recomputed by the oracle's own eigendecomposition, the
-//              reported bound `risk` must lie between the oracle's primal and dual values:
+//              reported bound `risk` must lie between the oracle's primal and dual values, and
+//              the primal value there must be safe too:
 //              risk >= W_lo - kDrBoundTolerance (the bound really bounds) and
 //              risk <= W_up + kDrTightnessTolerance (it is the worst case it claims to be).
 //
