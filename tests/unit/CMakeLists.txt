@@ -43,6 +43,14 @@ target_link_libraries(family_subset_test PRIVATE drcmpc_core drcmpc_io GTest::gt
 target_include_directories(family_subset_test PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(family_subset_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+# Every solved plan of the planner, ladder and closed-loop tests goes through the independent
+# oracle (tests/oracle, docs/testing.md).
+drcmpc_test(closed_loop_oracle_test)
+foreach(t planner_test solve_ladder_test reachable_support_test simplex_distance_test
+          closed_loop_oracle_test)
+  target_link_libraries(${t} PRIVATE drcmpc_test_oracle)
+endforeach()
+
 # The core library has no global side effects; the programs opt into tuning/ (docs/design.md,
 # decision 10).
 add_test(NAME CoreLibrary.NoGlobalSideEffects

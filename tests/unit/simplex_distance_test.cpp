@@ -7,6 +7,7 @@
 
 #include "core/planner/planner.h"
 #include "core/predict/rbf_kernel.h"
+#include "oracle_gtest.h"
 #include "test_fixtures.h"
 
 namespace drcmpc {
@@ -54,9 +55,13 @@ TEST(SimplexDistance, MatchesBruteForce) {
 }
 
 TEST(SimplexDistance, DrcmpcCertificateIsNeverVacuousByDefault) {
-  PlannerSuite suite(test::testConfig(), test::fixtureCkme());
-  const PlanResponse r = suite.plan(test::scenarioOneRequest("drcmpc"));
+  const auto ckme = test::fixtureCkme();
+  PlannerSuite suite(test::testConfig(), ckme);
+  PlanRequest req = test::scenarioOneRequest("drcmpc");
+  req.report_support = true;
+  const PlanResponse r = suite.plan(req);
   ASSERT_EQ(r.status, PlanStatus::Solved) << r.message;
+  oracle::expectOracleAccepts(&ckme->model(), req, test::testConfig(), r);
   ASSERT_EQ(r.risk.size(), 1u);
   ASSERT_EQ(r.epsilon_effective.size(), 1u);
   for (int i = 0; i < 8; ++i) {
@@ -71,10 +76,14 @@ TEST(SimplexDistance, PaperRadiusIsKeptWhenAsked) {
   c.dr_centre = DrCentre::Embedding;  // the paper's centre, whose radius is widened by default
   c.dr_support = DrSupport::Samples;
   c.dr_radius_reaches_distributions = false;
-  PlannerSuite suite(c, test::fixtureCkme());
-  const PlanResponse r = suite.plan(test::scenarioOneRequest("drcmpc"));
+  const auto ckme = test::fixtureCkme();
+  PlannerSuite suite(c, ckme);
+  const PlanRequest req = test::scenarioOneRequest("drcmpc");
+  const PlanResponse r = suite.plan(req);
   ASSERT_EQ(r.status, PlanStatus::Solved) << r.message;
   for (int i = 0; i < 8; ++i) EXPECT_EQ(r.epsilon_effective[0][i], r.epsilon[i]);
+  // The paper's radius around the signed embedding: the oracle's ball is the same.
+  oracle::expectOracleAccepts(&ckme->model(), req, c, r);
 }
 
 }  // namespace
