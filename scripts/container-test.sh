@@ -125,7 +125,21 @@ step "built in $((SECONDS - build_start)) s; image ${size_mb} MB"
 
 # 3. Run it with a configuration of our own: a free port and a DDS domain nobody else uses.
 port="$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')"
-domain=$((100 + $$ % 100))
+# The DDS tests run beside this one on domains 100..199, each holding a lock file while it uses
+# its domain (tests/service/service_process.cpp): take a domain the same way, so that no test's
+# service answers another's clients. flock's lock lasts as long as this shell holds the file
+# open, and ends with it (even when the shell is killed).
+domain=""
+for k in $(seq 0 99); do
+  candidate=$((100 + ($$ + k) % 100))
+  exec {domain_lock}>"/tmp/drcmpc-test-dds-domain-${candidate}.lock"
+  if flock -n "${domain_lock}"; then
+    domain="${candidate}"
+    break
+  fi
+  exec {domain_lock}>&-
+done
+[[ -n "${domain}" ]] || fail "no free DDS domain in 100..199 (every lock file is held)"
 python3 - "${port}" "${domain}" docker/service.json "${work}/service.json" <<'PY'
 import json, sys
 port, domain, src, dst = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3], sys.argv[4]
@@ -136,11 +150,12 @@ json.dump(c, open(dst, "w"), indent=1)
 PY
 chmod 644 "${work}/service.json"
 step "podman run (127.0.0.1:${port}, DDS domain ${domain})"
+# The container does not keep the domain lock: this script holds it until it ends.
 podman run -d --name "${name}" "${podman_opts[@]}" --network host \
   -e DRCMPC_HTTP_PORT="${port}" \
   -v "${work}/service.json:/etc/drcmpc/service.json:ro" \
   -v "${name}-models:/var/lib/drcmpc/models" -v "${name}-logs:/var/lib/drcmpc/logs" \
-  "${image}" >/dev/null
+  "${image}" >/dev/null {domain_lock}>&-
 url="http://127.0.0.1:${port}"
 
 # 4. Health from the host (the service publishes the fixture model as 'default' at first start).

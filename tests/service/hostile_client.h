@@ -11,12 +11,15 @@
 #include <sys/types.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <functional>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace drcmpc::test::hostile {
 
@@ -25,6 +28,35 @@ using Clock = std::chrono::steady_clock;
 inline double msSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
+
+// How long a functional test waits for an answer before it calls the service hung. Only a hang
+// fails it: the hostile connections in these tests hold for 60 s (their configured timeouts),
+// so a service they locked out misses this, while a slow answer on a loaded machine (the suite
+// runs beside the container and Slurm tests) does not. How fast the answers are is measured by
+// bench/hostile_bench.cpp, which has the latency targets.
+constexpr std::chrono::seconds kHangTimeout{20};
+
+// Latencies a functional test sees on the way: printed when it ends (ctest -V, or
+// --output-on-failure), never asserted.
+class LatencyReport {
+ public:
+  explicit LatencyReport(std::string what) : what_(std::move(what)) {}
+  LatencyReport(const LatencyReport&) = delete;
+  LatencyReport& operator=(const LatencyReport&) = delete;
+  void add(double ms) { ms_.push_back(ms); }
+  ~LatencyReport() {
+    if (ms_.empty()) return;
+    std::vector<double> s = ms_;
+    std::sort(s.begin(), s.end());
+    std::printf(
+        "[ latency  ] %s: %zu answers, median %.1f ms, max %.1f ms (reported, not asserted)\n",
+        what_.c_str(), s.size(), s[s.size() / 2], s.back());
+  }
+
+ private:
+  std::string what_;
+  std::vector<double> ms_;
+};
 
 // A TCP connection to the service from a chosen loopback source address (127.0.0.0/8 is all
 // loopback), so that a test can play several peers. receive_buffer > 0 shrinks the socket's
@@ -175,6 +207,14 @@ inline bool waitFor(const std::function<bool()>& done, std::chrono::milliseconds
     if (Clock::now() >= until) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
+}
+
+// Polls the gauge `name` of /metrics (asked from source, which is one more connection) until
+// holds(value) or kHangTimeout; whether it held. The synchronisation of these tests: the gate's
+// own count of what it holds, instead of a sleep that hopes it is enough.
+inline bool waitForGauge(const std::string& source, int port, const std::string& name,
+                         const std::function<bool(double)>& holds) {
+  return waitFor([&] { return holds(metric(source, port, name)); }, kHangTimeout);
 }
 
 }  // namespace drcmpc::test::hostile

@@ -146,6 +146,7 @@ std::vector<int> plannerProcesses(int service_pid) {
 TEST(Concurrency, AKilledPlannerProcessIsRestartedAndItsRequestGetsTheBrakingPlan) {
   t::ServiceOptions o;
   o.workers = 1;
+  o.max_cpu_time = t::kNoSolveDeadline;  // the restarted worker's plan must be `solved`
   t::ServiceProcess svc(o);
   svc.start();
   HttpClient http(svc.url());

@@ -53,8 +53,10 @@ TEST(Dds, RoundTripFromASeparateClientProcess) {
   EXPECT_EQ(svc->stop(), 0);
 }
 
+// The tests that require `solved` run the service without a solve deadline: a loaded machine
+// must not end a solve at the time limit (ServiceOptions::max_cpu_time).
 TEST(Dds, EachClientGetsOnlyItsOwnResponsesThroughTheContentFilter) {
-  auto svc = t::startWithDds();
+  auto svc = t::startWithDds(t::withoutSolveDeadline());
   DdsPlanClient a(svc->domain(), kProfile, "client-a");
   DdsPlanClient b(svc->domain(), kProfile, "client-b");
   EXPECT_TRUE(a.filtered());

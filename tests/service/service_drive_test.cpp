@@ -168,8 +168,13 @@ void expectSameEpisode(const std::vector<json>& a, const std::vector<json>& b, d
 
 }  // namespace
 
+// The episodes driven through the service must be those of `drcmpc simulate`, which has no solve
+// deadline: so the service has none either (ServiceOptions::max_cpu_time). With the default
+// 0.5 s, wall-clock, a loaded machine could end a solve at the time limit that the local run
+// lets converge, and the episodes would differ for a reason that is not the closed loop's
+// (t::withoutSolveDeadline).
 TEST(Drive, HttpNmpcEpisodeIsTheLocalSimulationWithOneLogLinePerStep) {
-  t::ServiceProcess svc;
+  t::ServiceProcess svc(t::withoutSolveDeadline());
   svc.start();
   const std::string out = svc.dir() + "/drive.jsonl";
   const Ran d = run(
@@ -184,10 +189,10 @@ TEST(Drive, HttpNmpcEpisodeIsTheLocalSimulationWithOneLogLinePerStep) {
   EXPECT_TRUE(episode.front()["model"].is_null());  // NMPC uses no model
   expectOneLogLinePerStep(episode, linesOf(serviceLog(svc.url()), "drive-http"), "http");
 
-  // The same episode simulated locally. NMPC solves take milliseconds, far from the service's
-  // 0.5 s deadline (local simulation has none), and the service's one sequential client is
-  // always served by the same planner process, whose warm starts then follow the local
-  // planner's: the episodes agree to the last bit (the JSON numbers round-trip exactly).
+  // The same episode simulated locally. Neither run has a solve deadline, and the service's one
+  // sequential client is always served by the same planner process, whose warm starts then
+  // follow the local planner's: the episodes agree to the last bit (the JSON numbers
+  // round-trip exactly).
   const std::string local = svc.dir() + "/local.jsonl";
   const Ran l = simulateLocally({"--planner", "nmpc", "--behavior", "neutral", "--seed", "7",
                                  "--steps", "15", "--out", local});
@@ -197,7 +202,7 @@ TEST(Drive, HttpNmpcEpisodeIsTheLocalSimulationWithOneLogLinePerStep) {
 }
 
 TEST(Drive, DdsNmpcEpisodeIsTheLocalSimulationWithOneLogLinePerStep) {
-  t::ServiceOptions o;
+  t::ServiceOptions o = t::withoutSolveDeadline();
   o.dds = true;
   t::ServiceProcess svc(o);
   svc.start();
@@ -221,21 +226,10 @@ TEST(Drive, DdsNmpcEpisodeIsTheLocalSimulationWithOneLogLinePerStep) {
 }
 
 // DRCMPC with the service's default model (the fixture) against a local run with the same model
-// file. DRCMPC solves take up to hundreds of milliseconds, so under the service's real-time
-// deadline (max_cpu_time 0.5 s, wall-clock) a loaded machine ends some of them at the time limit
-// while the local, deadline-free run converges: the episodes then differ for a reason that is
-// not the closed loop's. This service therefore gets a deadline of an hour (none in effect), as
-// drcmpc simulate has none, and the episodes must agree.
+// file. DRCMPC solves take up to hundreds of milliseconds, so this one, more than the NMPC
+// episodes, needs the service without a solve deadline (withoutSolveDeadline) to agree.
 TEST(Drive, HttpDrcmpcEpisodeWithoutDeadlineIsTheLocalSimulation) {
-  t::ServiceOptions o;
-  t::ServiceProcess svc(o);
-  json planner = json::parse(std::ifstream(kPlannerConfig));
-  planner["solver"]["max_cpu_time"] = 3600.0;  // the largest the service accepts
-  const std::string planner_path = svc.dir() + "/planner-offline.json";
-  std::ofstream(planner_path) << planner.dump(2);
-  json config = json::parse(std::ifstream(svc.configPath()));
-  config["planner_config"] = planner_path;
-  std::ofstream(svc.configPath()) << config.dump(2);
+  t::ServiceProcess svc(t::withoutSolveDeadline());
   svc.start();
 
   const std::string out = svc.dir() + "/drive.jsonl";

@@ -38,7 +38,8 @@ std::string planText() { return t::scenarioOneBody("nmpc", "normal").dump(); }
 }  // namespace
 
 // Item 2: 100 connections that send a header byte now and then, or nothing, from ten peer
-// addresses; a well-behaved client's plan request is still served within a second, each time.
+// addresses; a well-behaved client's plan request is still served, each time (how fast is
+// printed here and measured by bench/hostile_bench.cpp).
 TEST(Hostile, SlowAndSilentConnectionsDoNotLockOutANormalClient) {
   t::ServiceOptions o;
   o.extra = {{"http", {{"threads", 4}, {"request_timeout_ms", 60000}, {"idle_timeout_ms", 60000}}}};
@@ -62,16 +63,20 @@ TEST(Hostile, SlowAndSilentConnectionsDoNotLockOutANormalClient) {
                            std::this_thread::sleep_for(std::chrono::milliseconds(200));
                          }
                        })};
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // every hostile one is held
+  // Observable: the gate holds every hostile connection (and the asking one, from an address
+  // of its own).
+  ASSERT_TRUE(waitForGauge("127.0.0.12", svc.port(), "drcmpc_http_connections",
+                           [](double n) { return n >= 101; }));
   httplib::Client normal("127.0.0.1", svc.port());
-  normal.set_read_timeout(5, 0);
+  normal.set_read_timeout(kHangTimeout);
+  LatencyReport latency("plan beside 100 slow and silent connections");
   for (int round = 0; round < 5; ++round) {
     const auto start = Clock::now();
     auto r = normal.Post("/v1/plan", planText(), "application/json");
-    const double ms = msSince(start);
-    ASSERT_TRUE(r) << "round " << round;
+    latency.add(msSince(start));
+    ASSERT_TRUE(r) << "round " << round << ": no answer within " << kHangTimeout.count() << " s";
     EXPECT_EQ(r->status, 200) << r->body;
-    EXPECT_LT(ms, 1000.0) << "round " << round;
+    // Pacing, not synchronisation: the dribble goes on between the rounds.
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
   }
   done = true;
@@ -107,11 +112,15 @@ TEST(Hostile, SlowRequestsTimeOutAndIdleConnectionsClose) {
                            std::this_thread::sleep_for(std::chrono::milliseconds(100));
                          }
                        })};
+  // Without the timeouts neither would end: the slow request's header never completes, and the
+  // idle connection sends nothing. So kHangTimeout catches a missing timeout, and only a lower
+  // bound (not closed before the configured time) is asserted; how late it came is printed.
   bool closed = false;
-  readUntilClosed(idle, std::chrono::milliseconds(5000), &closed);
+  readUntilClosed(idle, kHangTimeout, &closed);
+  const double idle_ms = msSince(start);
   EXPECT_TRUE(closed);
-  EXPECT_LT(msSince(start), 3000.0);
-  const std::string answer = readUntilClosed(slow, std::chrono::milliseconds(5000), &closed);
+  EXPECT_GE(idle_ms, 700.0);
+  const std::string answer = readUntilClosed(slow, kHangTimeout, &closed);
   const double slow_ms = msSince(start);
   stop = true;
   dribble.thread.join();
@@ -119,24 +128,34 @@ TEST(Hostile, SlowRequestsTimeOutAndIdleConnectionsClose) {
   EXPECT_NE(answer.find("request_timeout_ms"), std::string::npos) << answer;
   EXPECT_TRUE(closed);
   EXPECT_GE(slow_ms, 900.0);
-  EXPECT_LT(slow_ms, 3000.0);
+  std::printf(
+      "[ latency  ] idle closed after %.0f ms (idle_timeout_ms 800), slow request 408 after "
+      "%.0f ms (request_timeout_ms 1000); reported, not asserted\n",
+      idle_ms, slow_ms);
   ::close(idle);
   ::close(slow);
 }
 
 // Items 2 and 9: a Content-Length over the limit (413) or not a whole number (400) is refused
-// at once, without waiting for a body that never comes.
+// at once, without waiting for a body that never comes. A service that waited would answer 408
+// when request_timeout_ms (here a minute) ran out, or nothing within kHangTimeout: the status
+// tells, not a stopwatch (the time is printed).
 TEST(Hostile, BadContentLengthIsRefusedAtOnce) {
-  t::ServiceProcess svc;
+  t::ServiceOptions o;
+  o.extra = {{"http", {{"request_timeout_ms", 60000}}}};
+  t::ServiceProcess svc(o);
   svc.start();
+  LatencyReport latency("refusal of a bad Content-Length");
   for (const auto& [length, status] : std::vector<std::pair<std::string, int>>{
            {"1073741824", 413}, {"-1", 400}, {"12abc", 400}, {"99999999999999999999", 400}}) {
     const auto start = Clock::now();
-    const t::RawReply r = t::rawHttp(
-        svc.port(), "POST /v1/plan HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: " + length +
-                        "\r\nContent-Type: application/json\r\n\r\n{");
+    const t::RawReply r =
+        t::rawHttp(svc.port(),
+                   "POST /v1/plan HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: " + length +
+                       "\r\nContent-Type: application/json\r\n\r\n{",
+                   kHangTimeout);
+    latency.add(msSince(start));
     EXPECT_EQ(r.status, status) << length << ": " << r.body;
-    EXPECT_LT(msSince(start), 1000.0) << length;
     const json body = json::parse(r.body, nullptr, false);
     ASSERT_TRUE(body.is_object()) << r.body;
     EXPECT_EQ(body["error"]["field"], status == 413 ? "body" : "Content-Length") << r.body;
@@ -150,13 +169,18 @@ TEST(Hostile, ConnectionsPerPeerAreCapped) {
   o.extra = {{"http", {{"max_connections_per_peer", 4}, {"at_peer_cap", "refuse"}}}};
   t::ServiceProcess svc(o);
   svc.start();
+  // Observable, instead of a sleep: first the harness's start-up connection is gone (only the
+  // asking one is open), then the gate holds the four (and the asking one).
+  ASSERT_TRUE(waitForGauge("127.0.0.2", svc.port(), "drcmpc_http_connections",
+                           [](double n) { return n == 1; }));
   std::vector<int> held;
   for (int k = 0; k < 4; ++k) held.push_back(connectFrom("127.0.0.7", svc.port()));
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_TRUE(waitForGauge("127.0.0.2", svc.port(), "drcmpc_http_connections",
+                           [](double n) { return n >= 5; }));
   const int extra = connectFrom("127.0.0.7", svc.port());
   ASSERT_GE(extra, 0);
   bool closed = false;
-  const std::string answer = readUntilClosed(extra, std::chrono::milliseconds(3000), &closed);
+  const std::string answer = readUntilClosed(extra, kHangTimeout, &closed);
   EXPECT_EQ(statusOf(answer), 503) << answer;
   EXPECT_NE(answer.find("max_connections_per_peer"), std::string::npos) << answer;
   EXPECT_TRUE(closed);
@@ -357,12 +381,13 @@ TEST(Hostile, AJobInterruptedByARestartReadsFailed) {
     ASSERT_TRUE(r);
     ASSERT_EQ(r->status, 202) << r->body;
     id = json::parse(r->body)["job"]["id"];
-    for (int k = 0; k < 200; ++k) {
-      auto j = c.Get("/v1/jobs/" + id);
-      ASSERT_TRUE(j);
-      if (json::parse(j->body)["job"]["state"] == "running") break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
+    // Interrupted while it runs (observable: its state), not while it waits for a worker.
+    ASSERT_TRUE(waitFor(
+        [&] {
+          auto j = c.Get("/v1/jobs/" + id);
+          return j && json::parse(j->body)["job"]["state"] == "running";
+        },
+        kHangTimeout));
   }
   svc.kill9();
   svc.start();
@@ -406,7 +431,8 @@ std::string tempDir(const std::string& name) {
 
 // Slow readers: 8 connections (twice http.threads) each pipeline 4 requests for an 8 MB file
 // with a 1 KB receive buffer and never read. Their responses wait in the gate, not on request
-// threads: a normal client's health and plan requests are answered within a second each.
+// threads: a normal client's health and plan requests are answered (were the threads held,
+// not before send_timeout_ms, a minute: kHangTimeout tells; the latencies are printed).
 TEST(Hostile, SlowReadersOfLargeResponsesHoldNoThread) {
   const std::string dashboard = tempDir("hostile-slow-readers");
   std::ofstream(dashboard + "/index.html") << "<html></html>";
@@ -426,19 +452,19 @@ TEST(Hostile, SlowReadersOfLargeResponsesHoldNoThread) {
     readers.push_back(fd);
   }
   // Observable: every slow reader's first response is waiting for its client.
-  EXPECT_TRUE(waitFor(
-      [&] { return metric("127.0.0.2", svc.port(), "drcmpc_http_connections_sending") >= 8; },
-      std::chrono::seconds(20)));
+  EXPECT_TRUE(waitForGauge("127.0.0.2", svc.port(), "drcmpc_http_connections_sending",
+                           [](double n) { return n >= 8; }));
   httplib::Client normal("127.0.0.1", svc.port());
-  normal.set_read_timeout(1, 0);
-  normal.set_connection_timeout(1, 0);
+  normal.set_read_timeout(kHangTimeout);
+  normal.set_connection_timeout(kHangTimeout);
+  LatencyReport latency("health and plan beside 8 slow readers");
   for (int k = 0; k < 20; ++k) {
     const auto start = Clock::now();
     auto r = k % 4 == 0 ? normal.Post("/v1/plan", planText(), "application/json")
                         : normal.Get("/v1/health");
-    ASSERT_TRUE(r) << "request " << k << " got no answer within 1 s";
+    latency.add(msSince(start));
+    ASSERT_TRUE(r) << "request " << k << " got no answer within " << kHangTimeout.count() << " s";
     EXPECT_EQ(r->status, 200) << r->body;
-    EXPECT_LT(msSince(start), 1000.0);
   }
   // Each slow reader holds one response: its pipelined next requests are not read yet.
   EXPECT_EQ(metric("127.0.0.2", svc.port(), "drcmpc_http_connections_sending"), 8);
@@ -507,8 +533,9 @@ TEST(Hostile, BlockingOrCutTrainingFilesAreRefusedAtOnce) {
   std::vector<std::string> bodies(16);
   for (int k = 0; k < 16; ++k)
     posts.emplace_back([&, k] {
+      // A FIFO opened blocking would hold the request for good: kHangTimeout tells.
       httplib::Client c("127.0.0.1", svc.port());
-      c.set_read_timeout(3, 0);
+      c.set_read_timeout(kHangTimeout);
       json config = t::tinyTrainConfig();
       config["data"]["cases"] = {"fifo.json"};
       auto r = c.Post("/v1/train", json{{"config", config}}.dump(), "application/json");
@@ -521,7 +548,7 @@ TEST(Hostile, BlockingOrCutTrainingFilesAreRefusedAtOnce) {
         ++refused;
     });
   httplib::Client normal("127.0.0.1", svc.port());
-  normal.set_read_timeout(1, 0);
+  normal.set_read_timeout(kHangTimeout);
   auto h = normal.Get("/v1/health");
   ASSERT_TRUE(h);
   EXPECT_EQ(h->status, 200);
@@ -556,31 +583,25 @@ TEST(Hostile, ASecondLocalUserIsServedWhileTheFirstHoldsThePeerCap) {
   // still holds it, it counts against 127.0.0.1's cap, and the fourth connection below would
   // replace it (or, were it closed a moment later, leave three). Observable: only the asking
   // connection (from another address) is open.
-  ASSERT_TRUE(waitFor(
-      [&] {
-        return metric("127.0.0.2", svc.port(), "drcmpc_http_connections",
-                      std::chrono::milliseconds(5000)) == 1;
-      },
-      std::chrono::seconds(30)));
+  ASSERT_TRUE(waitForGauge("127.0.0.2", svc.port(), "drcmpc_http_connections",
+                           [](double n) { return n == 1; }));
   std::vector<int> held;
   for (int k = 0; k < 4; ++k) held.push_back(connectFrom("127.0.0.1", svc.port()));
   // Observable: the four are open (asked from another address; the gauge counts itself too).
-  ASSERT_TRUE(waitFor(
-      [&] {
-        return metric("127.0.0.2", svc.port(), "drcmpc_http_connections",
-                      std::chrono::milliseconds(5000)) >= 5;
-      },
-      std::chrono::seconds(30)));
+  ASSERT_TRUE(waitForGauge("127.0.0.2", svc.port(), "drcmpc_http_connections",
+                           [](double n) { return n >= 5; }));
+  // Locked out, the second user would wait for idle_timeout_ms (a minute): kHangTimeout tells.
   httplib::Client second("127.0.0.1", svc.port());
-  second.set_read_timeout(1, 0);
+  second.set_read_timeout(kHangTimeout);
   const auto start = Clock::now();
   auto r = second.Get("/v1/health");
+  LatencyReport latency("second local user at the peer cap");
+  latency.add(msSince(start));
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 200) << r->body;
-  EXPECT_LT(msSince(start), 1000.0);
   // The longest-idle connection of the first user made room.
   bool closed = false;
-  readUntilClosed(held[0], std::chrono::milliseconds(3000), &closed);
+  readUntilClosed(held[0], kHangTimeout, &closed);
   EXPECT_TRUE(closed);
   for (int fd : held) ::close(fd);
 }
@@ -705,13 +726,13 @@ TEST(Hostile, ARequestAfterSigtermGets503ShuttingDown) {
   ASSERT_GE(fd, 0);
   const std::string health = "GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
   ASSERT_TRUE(sendAll(fd, health));
-  ASSERT_EQ(statusOf(readResponse(fd, std::chrono::milliseconds(3000))), 200);
+  ASSERT_EQ(statusOf(readResponse(fd, kHangTimeout)), 200);
   svc.signal(SIGTERM);
   // Until the service has taken the signal, requests are answered as usual.
   std::string answer;
   for (int k = 0; k < 200; ++k) {
     if (!sendAll(fd, health)) break;
-    answer = readResponse(fd, std::chrono::milliseconds(3000));
+    answer = readResponse(fd, kHangTimeout);
     if (statusOf(answer) != 200) break;
   }
   EXPECT_EQ(statusOf(answer), 503) << answer;

@@ -142,6 +142,12 @@ ServiceProcess::ServiceProcess(ServiceOptions options) : options_(std::move(opti
     config["http"]["capture_file"] =
         (fs::path(capture) / (fs::path(dir_).filename().string() + ".jsonl")).string();
   }
+  if (options_.max_cpu_time) {
+    json planner = json::parse(std::ifstream(sourceDir() + "/config/planner.json"));
+    planner["solver"]["max_cpu_time"] = *options_.max_cpu_time;
+    std::ofstream(dir_ + "/planner.json") << planner.dump(2) << "\n";
+    config["planner_config"] = dir_ + "/planner.json";
+  }
   config.merge_patch(options_.extra);
   std::ofstream(configPath()) << config.dump(2) << "\n";
 }

@@ -17,6 +17,10 @@
 
 namespace drcmpc::test {
 
+// The largest solver.max_cpu_time the service accepts: a per-solve deadline that no solve of a
+// test reaches, however loaded the machine.
+constexpr double kNoSolveDeadline = 3600.0;
+
 struct ServiceOptions {
   bool dds = false;
   int domain = -1;  // -1: a domain no other test on this machine holds (tests run in parallel)
@@ -24,9 +28,20 @@ struct ServiceOptions {
   int queue_capacity = 64;
   std::optional<std::string> token;
   std::size_t rotate_bytes = 16u << 20;
-  std::string dashboard_dir;                        // "" : none
+  std::string dashboard_dir;  // "" : none
+  // Set: the service plans with config/planner.json but this solver.max_cpu_time [s]. The
+  // default (0.5 s) is wall-clock, so on a loaded machine a solve can end at the deadline
+  // instead of converging; a test that requires `solved`, or the same plan as a deadline-free
+  // local run, sets kNoSolveDeadline so that its outcome does not depend on the load.
+  std::optional<double> max_cpu_time;
   nlohmann::json extra = nlohmann::json::object();  // merged into the configuration last
 };
+
+// options with max_cpu_time = kNoSolveDeadline.
+inline ServiceOptions withoutSolveDeadline(ServiceOptions options = {}) {
+  options.max_cpu_time = kNoSolveDeadline;
+  return options;
+}
 
 class ServiceProcess {
  public:

@@ -19,6 +19,11 @@ namespace t = drcmpc::test;
 TEST(Shutdown, SigtermAnswersAdmittedRequestsFlushesTheLogAndExitsZero) {
   t::ServiceOptions o;
   o.workers = 1;
+  // Slow solves by configuration, so that the state waited on below lasts: DRCMPC among 16
+  // obstacles takes 0.3-1 s a solve here (against ~0.1 s for 4), and without a solve deadline
+  // it is never cut short. The first request holds the one worker for that long while the
+  // other three, sent at the same moment, wait in the queue.
+  o.max_cpu_time = t::kNoSolveDeadline;
   t::ServiceProcess svc(o);
   svc.start();
   constexpr int kClients = 4;
@@ -28,10 +33,8 @@ TEST(Shutdown, SigtermAnswersAdmittedRequestsFlushesTheLogAndExitsZero) {
   for (int c = 0; c < kClients; ++c)
     clients.emplace_back([&, c] {
       HttpClient http(svc.url());
-      // Four obstacles make every plan long enough (a first solve of a new obstacle count,
-      // then ~60 ms each) for all clients to be admitted before the first answer.
       json body = t::scenarioOneBody("drcmpc", t::tag("in-flight-", c));
-      for (int o = 2; o <= 4; ++o)
+      for (int o = 2; o <= 16; ++o)
         body["obstacles"].push_back({{"id", "obstacle-" + std::to_string(o)},
                                      {"px", 10.0 + 6.0 * (o - 1)},
                                      {"py", o % 2 == 0 ? 1.5 : 0.5},
@@ -42,10 +45,12 @@ TEST(Shutdown, SigtermAnswersAdmittedRequestsFlushesTheLogAndExitsZero) {
       if (r.status == 200) ++ok;
     });
   // Wait until the single worker is busy and every other request waits in its queue (admitted:
-  // the signal must not catch a request still arriving).
+  // the signal must not catch a request still arriving). Polled, not slept: the state lasts a
+  // whole solve, far longer than one poll.
   HttpClient probe(svc.url());
   bool queued = false;
-  for (int k = 0; k < 5000 && !queued; ++k) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!queued && std::chrono::steady_clock::now() < until) {
     const auto h = probe.get("/v1/health");
     queued = h.status == 200 && json::parse(h.body)["queue_depth"].get<int>() >= kClients - 1;
     if (!queued) std::this_thread::sleep_for(std::chrono::milliseconds(1));
