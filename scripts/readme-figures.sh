@@ -9,6 +9,9 @@
 #   scripts/readme-figures.sh --check README.md   fails (exit 1, with a diff) when the block
 #                                             between the markers in README.md differs
 #   scripts/readme-figures.sh --write README.md   replaces that block
+#   ... --logs DIR                            also keeps the nine episode logs in DIR
+#                                             (PLANNER-BEHAVIOUR.jsonl), for
+#                                             tests/readme/check_figures.py
 #
 # Environment: DRCMPC_BIN (default build/bin/drcmpc); MODEL_STORE, a store that already holds
 # "default" to reuse (default: a temporary store, trained here, about a minute on 2 cores).
@@ -21,17 +24,28 @@ cd "${repo_root}"
 drcmpc="${DRCMPC_BIN:-build/bin/drcmpc}"
 mode="print"
 target=""
-case "${1:-}" in
-  --check | --write)
-    mode="${1#--}"
-    target="${2:?$1 needs the README file}"
-    ;;
-  "") ;;
-  *)
-    echo "usage: $0 [--check FILE | --write FILE]" >&2
-    exit 2
-    ;;
-esac
+logs=""
+usage() {
+  echo "usage: $0 [--check FILE | --write FILE] [--logs DIR]" >&2
+  exit 2
+}
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --check | --write)
+      [[ $# -ge 2 ]] || usage
+      mode="${1#--}"
+      target="$2"
+      shift
+      ;;
+    --logs)
+      [[ $# -ge 2 ]] || usage
+      logs="$2"
+      shift
+      ;;
+    *) usage ;;
+  esac
+  shift
+done
 [[ -x "${drcmpc}" ]] || { echo "readme-figures: no ${drcmpc} (build first)" >&2; exit 2; }
 
 work="$(mktemp -d)"
@@ -51,6 +65,11 @@ for behavior in neutral cooperative adversarial; do
       --out "${work}/${planner}-${behavior}.jsonl" >/dev/null
   done
 done
+
+if [[ -n "${logs}" ]]; then
+  mkdir -p "${logs}"
+  cp "${work}"/*.jsonl "${logs}/"
+fi
 
 python3 - "${work}" >"${work}/block.md" <<'PY'
 import json, sys

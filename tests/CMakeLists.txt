@@ -11,18 +11,18 @@ if(DRCMPC_BUILD_SERVICE)
   add_subdirectory(container)  # docker/Dockerfile with podman
 endif()
 
-# The README's deterministic tables are what the current build measures: the script trains the
-# default model and runs the nine Scenario I episodes (a few minutes on 2 cores; a high COST
-# starts it early, beside the rest of the suite).
+# The README's measured blocks, each checked twice (tests/readme/readme_test.sh): the generating
+# script's output now must be what the README holds, and tests/readme/check_*.py recompute what
+# the README states from the raw data behind it (episode logs, the study's per-run rows).
+# readme.figures: the script trains the default model and runs the nine Scenario I episodes (a
+# few minutes on 2 cores; a high COST starts it early, beside the rest of the suite).
 add_test(NAME readme.figures
-         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/readme-figures.sh --check README.md)
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme/readme_test.sh figures)
 set_tests_properties(readme.figures PROPERTIES
   ENVIRONMENT "DRCMPC_BIN=$<TARGET_FILE:drcmpc>" COST 40000 TIMEOUT 1200)
 
-# The README's violations tables of the paper study are those of its committed summary
-# (docs/results/paper-study/summary.csv): the study itself takes half an hour, its summary does not.
-find_package(Python3 REQUIRED COMPONENTS Interpreter)
+# readme.study_tables: the violations tables and the claims table of the paper study, against its
+# committed summary (docs/results/paper-study/summary.csv): the study itself takes half an hour,
+# its summary does not.
 add_test(NAME readme.study_tables
-         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/readme-study-tables.py
-                 --check README.md
-         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme/readme_test.sh study_tables)
