@@ -26,9 +26,11 @@ target_compile_options(decoder_fuzz PRIVATE -O1 -g -fno-omit-frame-pointer
 target_link_options(decoder_fuzz PRIVATE -fsanitize=address,undefined)
 target_link_libraries(decoder_fuzz PRIVATE drcmpc_trainer drcmpc_io drcmpc_wire drcmpc_core
                                            nlohmann_json::nlohmann_json)
-# In the normal suite (scripts/test.sh): 20 s of mutations over the committed seed corpus.
+# In the normal suite (scripts/test.sh): 60,000 mutations over the committed seed corpus, seed 1
+# (a count, not a time: the same inputs on every machine and at any load; about 10 s of CPU, 17 s
+# of wall time at load 5 on 2 cores). The run fails if a decoder got none.
 add_test(NAME fuzz.decoders
-         COMMAND decoder_fuzz ${CMAKE_CURRENT_SOURCE_DIR}/corpus 20 1
+         COMMAND decoder_fuzz ${CMAKE_CURRENT_SOURCE_DIR}/corpus 60000 1
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-set_tests_properties(fuzz.decoders PROPERTIES TIMEOUT 120 ENVIRONMENT
+set_tests_properties(fuzz.decoders PROPERTIES TIMEOUT 300 ENVIRONMENT
   "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")

@@ -3,18 +3,20 @@
 // predict request, training configuration, model file, planner and service configuration,
 // episode-log lines) and the CDR decoder of the DDS plan request.
 //
-//   decoder_fuzz CORPUS_DIR SECONDS [SEED]
+//   decoder_fuzz CORPUS_DIR MUTATIONS [SEED]
 //   decoder_fuzz --encode-cdr PLAN.json OUT.bin   (makes a cdr_ seed from a plan request)
 //
 // Each corpus file's name says its decoder (plan_*.json, predict_*, train_*, model_*, planner_*,
 // service_*, log_*, cdr_*). The driver decodes every file as it is, then mutated copies
 // (deterministic in SEED: byte flips, insertions of JSON tokens, deletions, duplications,
-// splices) until SECONDS have passed. An input may be refused, but only with the decoder's own
-// error carrying a message (and a field where the decoder names one); anything else (another
-// exception, a crash, a sanitizer report) ends the run with status 1 and the input in
-// decoder_fuzz-failure.bin for a replay. No libFuzzer: the project compiler is GCC.
+// splices), MUTATIONS of them: a count, not a time, so that a run does the same work (the same
+// inputs, for the same SEED) however loaded the machine is. An input may be refused, but only
+// with the decoder's own error carrying a message (and a field where the decoder names one);
+// anything else (another exception, a crash, a sanitizer report) ends the run with status 1 and
+// the input in decoder_fuzz-failure.bin for a replay. A run in which some decoder of the corpus
+// got no mutated input at all fails too (status 1): it would pass without testing that decoder.
+// No libFuzzer: the project compiler is GCC.
 #include <Eigen/Dense>
-#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -247,11 +249,17 @@ int encodeCdr(const std::string& json_path, const std::string& out_path) {
 int main(int argc, char** argv) {
   if (argc == 4 && std::string(argv[1]) == "--encode-cdr") return encodeCdr(argv[2], argv[3]);
   if (argc < 3) {
-    std::fprintf(stderr, "usage: decoder_fuzz CORPUS_DIR SECONDS [SEED]\n");
+    std::fprintf(stderr, "usage: decoder_fuzz CORPUS_DIR MUTATIONS [SEED]\n");
     return 2;
   }
   const fs::path corpus = argv[1];
-  const double seconds = std::atof(argv[2]);
+  char* end = nullptr;
+  const unsigned long long mutations = std::strtoull(argv[2], &end, 10);
+  if (end == argv[2] || *end != '\0' || argv[2][0] == '-' || mutations == 0) {
+    std::fprintf(stderr, "decoder_fuzz: MUTATIONS must be a whole number >= 1, not '%s'\n",
+                 argv[2]);
+    return 2;
+  }
   Random rng{argc > 3 ? std::strtoull(argv[3], nullptr, 10) | 1 : 0x9e3779b97f4a7c15ull};
   g_config_dir = (corpus / "../../../config").lexically_normal().string();
 
@@ -286,10 +294,10 @@ int main(int argc, char** argv) {
     if (!decodeOnce(kind, bytes)) return fail(kind, bytes);
   }
 
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   std::size_t runs = 0;
   std::map<std::string, std::size_t> per_kind;
-  while (std::chrono::steady_clock::now() < until) {
+  for (const auto& [kind, bytes] : inputs) per_kind[kind] = 0;
+  while (runs < mutations) {
     const auto& [kind, bytes] = inputs[rng.below(inputs.size())];
     const std::string input = mutate(bytes, all, rng);
     g_current = &input;  // for a sanitizer report, which ends the process
@@ -299,6 +307,13 @@ int main(int argc, char** argv) {
   }
   std::printf("decoder_fuzz: %zu corpus inputs, %zu mutated inputs (", inputs.size(), runs);
   for (const auto& [kind, n] : per_kind) std::printf(" %s %zu", kind.c_str(), n);
-  std::printf(" ), no failure\n");
+  std::printf(" )\n");
+  for (const auto& [kind, n] : per_kind)
+    if (n == 0) {
+      std::fprintf(stderr, "decoder_fuzz: no mutated input for decoder '%s': raise MUTATIONS\n",
+                   kind.c_str());
+      return 1;
+    }
+  std::printf("decoder_fuzz: no failure\n");
   return 0;
 }

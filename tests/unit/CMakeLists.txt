@@ -10,9 +10,9 @@ function(drcmpc_test name)
 endfunction()
 
 drcmpc_test(ocp_derivatives_test)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/certified_bound_test.cpp)
-  drcmpc_test(certified_bound_test)
-endif()
+# Every test is registered unconditionally: a missing source stops the configure step, loudly,
+# instead of the test vanishing from the suite.
+drcmpc_test(certified_bound_test)
 drcmpc_test(smoothed_certificate_test)
 drcmpc_test(model_kernel_test)
 drcmpc_test(ckme_test)

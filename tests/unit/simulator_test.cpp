@@ -2,7 +2,9 @@
 // the episode log a run writes; determinism; and the Scenario I outcome the paper reports.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/sim/simulator.h"
 #include "io/episode_log.h"
@@ -194,9 +196,26 @@ TEST(Simulator, PlanSourceNeedsNoLocalModelForDrcmpc) {
   EXPECT_EQ(sim.run(scenarioFile("scenario1.json"), ego, opt).steps.size(), 2u);
 }
 
-// Claim 1 (docs/problem.md section 8), adversarial obstacle: NMPC breaks the safety distance,
-// DRCMPC does not. Both minimum distances are printed; the assertion is on what holds here
-// (docs/design.md records the numbers): DRCMPC keeps sqrt(d_safe).
+// The least ego-obstacle distance over an episode, recomputed from its recorded true states (every
+// step and the final states), not from the simulator's summary.
+double leastDistanceFromStates(const Episode& e) {
+  double least = std::numeric_limits<double>::infinity();
+  auto over = [&least](const std::vector<State>& states) {
+    for (size_t i = 1; i < states.size(); ++i)
+      least = std::min(least, (states[i].head<2>() - states[0].head<2>()).norm());
+  };
+  for (const StepRecord& step : e.steps) over(step.states);
+  over(e.summary.final_states);
+  return least;
+}
+
+// Claim 1 (docs/problem.md section 8), adversarial obstacle: the paper has NMPC break the safety
+// distance and DRCMPC keep it. Both distances are recomputed from the episodes' states and
+// checked against the summaries. What this build does is asserted: DRCMPC keeps sqrt(d_safe) in
+// every state of the episode; NMPC, here, keeps it too (docs/design.md records the numbers and
+// the study's claim 1a judges it over many runs, "does not hold"), so the test asserts that
+// outcome and fails the day NMPC starts breaking the distance, when claim 1a's text, README and
+// this test must change together.
 TEST(Simulator, ScenarioOneAdversarialNmpcAndDrcmpcMinimumDistances) {
   auto model = test::fixtureCkme();
   Simulator sim(test::testConfig(), model);
@@ -207,12 +226,22 @@ TEST(Simulator, ScenarioOneAdversarialNmpcAndDrcmpcMinimumDistances) {
   dr.planner = PlannerKind::Drcmpc;
   const Episode en = sim.run(s, nmpc, opt);
   const Episode ed = sim.run(s, dr, opt);
+  const double threshold = std::sqrt(s.d_safe);
+  const double dn = leastDistanceFromStates(en), dd = leastDistanceFromStates(ed);
   std::printf(
-      "Scenario I adversarial: min distance NMPC %.3f m, DRCMPC %.3f m (sqrt(d_safe) %.3f)\n",
-      en.summary.min_distance[0], ed.summary.min_distance[0], std::sqrt(s.d_safe));
-  EXPECT_GE(ed.summary.min_distance[0], std::sqrt(s.d_safe) - 1e-3);
-  EXPECT_FALSE(ed.summary.violation);
-  EXPECT_EQ(ed.summary.steps, 80);
+      "Scenario I adversarial: min distance NMPC %.3f m, DRCMPC %.3f m (sqrt(d_safe) %.3f)\n", dn,
+      dd, threshold);
+  ASSERT_EQ(en.steps.size(), 80u);
+  ASSERT_EQ(ed.steps.size(), 80u);
+  // The summaries say what the states say.
+  EXPECT_NEAR(en.summary.min_distance[0], dn, 1e-12);
+  EXPECT_NEAR(ed.summary.min_distance[0], dd, 1e-12);
+  EXPECT_EQ(en.summary.violation, dn < threshold - kViolationTolerance);
+  EXPECT_EQ(ed.summary.violation, dd < threshold - kViolationTolerance);
+  // DRCMPC keeps the safety distance.
+  EXPECT_GE(dd, threshold - kViolationTolerance);
+  // NMPC, in this build, does not break it (see above): the paper's claim does not hold here.
+  EXPECT_GE(dn, threshold - kViolationTolerance);
 }
 
 }  // namespace
