@@ -12,7 +12,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -94,6 +96,80 @@ size_t countLogs(const fs::path& dir) {
     if (e.path().extension() == ".jsonl") ++n;
   return n;
 }
+
+// The verdict report.md gives claim `id`: the last cell of its row "| id | ... | verdict |" (the
+// claims table; the dial's rows start with their line's name instead).
+std::string reportedVerdict(const std::string& md, const std::string& id) {
+  const size_t at = md.find("\n| " + id + " | ");
+  if (at == std::string::npos) return "missing";
+  const std::string row = md.substr(at + 1, md.find('\n', at + 1) - at - 1);
+  const size_t end = row.rfind(" |");
+  const size_t begin = row.rfind("| ", end - 1);
+  return row.substr(begin + 2, end - begin - 2);
+}
+
+// A study's claim verdicts recomputed from its summary.json rows with none of study/claims.cpp:
+// a run's least distance against sqrt(d_safe_m2) of the scenario file (a violation below it by
+// more than the simulator's 1e-6 m tolerance).
+class RecomputedClaims {
+ public:
+  explicit RecomputedClaims(const json& rows) : rows_(rows) {}
+
+  static double threshold(const std::string& scenario) {
+    const json s = json_read::parseFile(kSource + "/config/scenarios/" + scenario + ".json");
+    return std::sqrt(s.at("d_safe_m2").get<double>());
+  }
+  static constexpr double kTolerance = 1e-6;  // [m], core/sim/episode.h's kViolationTolerance
+  // The least distance of the one nominal run of setting in scenario (NaN if there is none).
+  double nominalDistance(const std::string& scenario, const std::string& setting) const {
+    std::vector<double> d;
+    for (const json& r : rows_)
+      if (r.at("nominal").get<bool>() && !r.at("failed").get<bool>() &&
+          r.at("setting") == setting && r.at("scenario") == scenario)
+        d.push_back(r.at("min_distance_any_m").get<double>());
+    EXPECT_EQ(d.size(), 1u) << scenario << " " << setting;
+    return d.size() == 1 ? d[0] : std::nan("");
+  }
+  // 1a and 2a: the nominal NMPC run of the scenario violates.
+  std::string nominalNmpcViolates(const std::string& scenario) const {
+    return verdict(nominalDistance(scenario, "nmpc") < threshold(scenario) - kTolerance);
+  }
+  // 1c: the nominal DRCMPC run (at setting) keeps the distance, farther than NMPC's and CMPC's.
+  std::string drcmpcKeepsTheLargestMargin(const std::string& scenario,
+                                          const std::string& setting) const {
+    const double dr = nominalDistance(scenario, setting);
+    return verdict(dr >= threshold(scenario) - kTolerance &&
+                   dr > nominalDistance(scenario, "nmpc") &&
+                   dr > nominalDistance(scenario, "cmpc"));
+  }
+  // 2b: the nominal DRCMPC run (at setting) keeps the distance.
+  std::string drcmpcKeepsTheDistance(const std::string& scenario,
+                                     const std::string& setting) const {
+    return verdict(nominalDistance(scenario, setting) >= threshold(scenario) - kTolerance);
+  }
+  // 3b: in every scenario, the median of NMPC's Monte Carlo distances is within band of the
+  // threshold.
+  std::string nmpcMedianWithin(double band, const std::vector<std::string>& scenarios) const {
+    bool all = true;
+    for (const std::string& scenario : scenarios) {
+      std::vector<double> d;
+      for (const json& r : rows_)
+        if (!r.at("nominal").get<bool>() && !r.at("failed").get<bool>() &&
+            r.at("setting") == "nmpc" && r.at("scenario") == scenario)
+          d.push_back(r.at("min_distance_any_m").get<double>());
+      EXPECT_FALSE(d.empty()) << scenario;
+      std::sort(d.begin(), d.end());
+      const size_t n = d.size();
+      const double median = n % 2 ? d[n / 2] : 0.5 * (d[n / 2 - 1] + d[n / 2]);
+      all = all && std::abs(median - threshold(scenario)) <= band;
+    }
+    return verdict(all);
+  }
+
+ private:
+  static std::string verdict(bool holds) { return holds ? "holds" : "does not hold"; }
+  const json& rows_;
+};
 
 fs::path scratch(const std::string& name) {
   const fs::path p =
@@ -346,6 +422,19 @@ TEST(StudySmoke, SmokeStudyAndReportHaveEveryFigureAndTheClaims) {
   EXPECT_NE(md.find("## Claims"), std::string::npos);
   const json summary = json_read::parseFile((dir / "summary.json").string());
   EXPECT_TRUE(summary["complete"].get<bool>());
+  // Verdicts, not only their presence: 1a, 1c, 2a, 2b and 3b recomputed from the raw rows (the
+  // figure's DRCMPC is the study's epsilon 0.1; the band of 3b is the criterion docs/study.md
+  // states, 0.15 m). Some hold and some do not in this study, so a verdict flipped either way
+  // fails.
+  const RecomputedClaims recomputed(summary["rows"]);
+  EXPECT_EQ(reportedVerdict(md, "1a"), recomputed.nominalNmpcViolates("scenario1"));
+  EXPECT_EQ(reportedVerdict(md, "1c"),
+            recomputed.drcmpcKeepsTheLargestMargin("scenario1", "drcmpc-e0.1"));
+  EXPECT_EQ(reportedVerdict(md, "2a"), recomputed.nominalNmpcViolates("scenario2"));
+  EXPECT_EQ(reportedVerdict(md, "2b"),
+            recomputed.drcmpcKeepsTheDistance("scenario2", "drcmpc-e0.1"));
+  EXPECT_EQ(reportedVerdict(md, "3b"),
+            recomputed.nmpcMedianWithin(0.15, {"scenario1", "scenario2"}));
   // 2 x 3 settings x (3 behaviours x 2 runs + nominal), and the dial's cells that the main
   // sweep does not run: 3 of the study's model x 2 scenarios and 4 of ns16 in Scenario I, each
   // 3 behaviours x 1 run + nominal.
