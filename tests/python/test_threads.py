@@ -81,16 +81,19 @@ def test_the_gil_is_released_while_solving(model):
     planner.plan(request)  # the first call builds lazily what it needs
     ticks = [0]
     stop = threading.Event()
+    ticking = threading.Event()
 
     def counter():
         while not stop.is_set():
             ticks[0] += 1
+            ticking.set()
             time.sleep(0.0005)
 
     t = threading.Thread(target=counter)
     t.start()
     try:
-        time.sleep(0.01)
+        # The counter runs before the solve starts: waited on, not slept for.
+        assert ticking.wait(60), "the counter thread never ran"
         planner.reset_warm_start()
         before = ticks[0]
         r = planner.plan(request)
