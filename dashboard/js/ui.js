@@ -265,9 +265,14 @@
     drawSvg(div, (w) => Dash.svg.lineChart(spec, w, height) + Dash.svg.legend(spec.series));
   }
   let resizeTimer = null;
+  let resizeRedraws = 0;
   root.addEventListener('resize', () => {
     clearTimeout(resizeTimer);
-    resizeTimer = setTimeout(() => redrawSvg(document, true), 150);
+    resizeTimer = setTimeout(() => {
+      redrawSvg(document, true);
+      // Observable state for the browser tests: how many resizes the charts have followed.
+      document.body.dataset.resizeRedraws = String(++resizeRedraws);
+    }, 150);
   });
   // Redraws the visible charts whose container changed width (or all, after a resize).
   function redrawSvg(container, all) {

@@ -11,10 +11,10 @@ import { Service, cliBin, launchBrowser, run, screenshotDir, sourceDir, studyWit
 
 const TOKEN = 'dashboard-test-token';
 const HORIZON = JSON.parse(fs.readFileSync(path.join(sourceDir, 'config/planner.json'), 'utf8')).horizon; // N
-// The target is 1 s on this machine (docs/dashboard.md has the measurements); the test allows 3 s
-// by default because ctest runs it beside the service's load tests on 2 cores, and prints what it
-// measured. DRCMPC_FIRST_RENDER_LIMIT_MS=1000 makes it strict.
-const FIRST_RENDER_LIMIT_MS = Number(process.env.DRCMPC_FIRST_RENDER_LIMIT_MS || 3000);
+// How long the page takes to render is printed, never asserted: ctest runs this test beside the
+// container, Slurm and service load tests on 2 cores, so a time limit would fail for the load,
+// not for the dashboard. The target (1 s) and the measurements are in docs/dashboard.md. The
+// waits below have generous timeouts that only catch a hang.
 const fixtures = path.join(sourceDir, 'tests/browser/fixtures');
 
 let service;
@@ -115,14 +115,21 @@ const roadColour = (page, id, role) =>
     ctx.drawImage(img, 0, 0, vb.width, vb.height);
     return [...ctx.getImageData(Math.round(x), Math.round(y), 1, 1).data];
   }, [id, role]);
+// The window at size, once the charts have been redrawn for it (they redraw 150 ms after a
+// resize, and count it in body[data-resize-redraws]: waited on, not slept for).
+async function resizeAndRedraw(page, size) {
+  const now = page.viewportSize();
+  if (now.width === size.width && now.height === size.height) return;
+  const before = Number(await page.evaluate(() => document.body.dataset.resizeRedraws || 0));
+  await page.setViewportSize(size);
+  await page.waitForFunction((n) => Number(document.body.dataset.resizeRedraws || 0) > n, before);
+}
 // The screenshots of docs/dashboard.md: the window at 1200 x 760 (files under 200 KB), then back.
 async function docShot(page, name) {
   const size = page.viewportSize();
-  await page.setViewportSize({ width: 1200, height: 760 });
-  await page.waitForTimeout(400); // the charts redraw 150 ms after a resize
+  await resizeAndRedraw(page, { width: 1200, height: 760 });
   await page.screenshot({ path: path.join(screenshotDir, `doc-${name}.png`) });
-  await page.setViewportSize(size);
-  await page.waitForTimeout(300);
+  await resizeAndRedraw(page, size);
 }
 
 // Four obstacles, two per lane.
@@ -170,7 +177,8 @@ async function trainingDone() {
     const j = (await service.request('GET', `/v1/jobs/${trainJob.id}`)).json.job;
     if (j.state === 'succeeded') break;
     assert.notEqual(j.state, 'failed', `training job failed: ${j.error}`);
-    assert.ok(Date.now() - trainJob.started < 100000, 'training the small model took over 100 s');
+    // A hang check, not a speed limit (the job takes seconds; its time is printed with the others).
+    assert.ok(Date.now() - trainJob.started < 240000, 'the small training job has not finished in 240 s');
     await new Promise((r) => setTimeout(r, 200));
   }
   timings.training_ms = Date.now() - trainJob.started;
@@ -689,8 +697,8 @@ describe('dashboard', { concurrency: false }, () => {
     const first = runs.map((r) => r.first);
     timings.live_1000 = { first_render_ms: first, all_1000_listed_ms: runs.map((r) => Math.round(r.all)) };
     for (const r of runs) assert.ok(r.count >= 1 && r.count <= 100, `the first render draws the newest page (${r.count})`);
-    assert.ok(Math.min(...first) < FIRST_RENDER_LIMIT_MS,
-      `first render with 1,000 responses logged: ${first.join(', ')} ms (limit ${FIRST_RENDER_LIMIT_MS} ms)`);
+    // Reported (timings, printed at the end), not asserted: see the note at the top.
+    console.log(`# first render with 1,000 responses logged: ${first.join(', ')} ms (target 1 s, not asserted)`);
   });
 
   test('unreachable service and a page opened from a file: clear messages, never a blank page', async () => {

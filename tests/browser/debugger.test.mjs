@@ -33,7 +33,8 @@ async function openPage(hash = '#live', viewport = { width: 1400, height: 900 })
 }
 // The screenshots of docs/dashboard.md (docs/images/dashboard-*.png are copies).
 async function docShot(page, name, selector = null) {
-  await page.waitForTimeout(300);
+  // Two animation frames: what the page has drawn is painted (a frame, not a guessed sleep).
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
   const file = path.join(screenshotDir, `doc-${name}.png`);
   if (selector) await page.locator(selector).screenshot({ path: file });
   else await page.screenshot({ path: file });

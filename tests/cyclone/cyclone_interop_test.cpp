@@ -284,7 +284,7 @@ TEST(Cyclone, ALateSubscriberGetsTheActiveModel) {
 }
 
 TEST(Cyclone, MalformedRequestsAreAnsweredInvalidNamingTheFieldAndTheServiceStaysUp) {
-  auto svc = t::startWithDds();
+  auto svc = t::startWithDds(t::withoutSolveDeadline());  // the last plan must be `solved`
   json r = planCyclone(*svc, "negative-speed", "nmpc", -1.0);
   EXPECT_EQ(r["status"], "invalid");
   EXPECT_EQ(r["field"], "ego.v");
