@@ -140,20 +140,28 @@ for k in $(seq 0 99); do
   exec {domain_lock}>&-
 done
 [[ -n "${domain}" ]] || fail "no free DDS domain in 100..199 (every lock file is held)"
-python3 - "${port}" "${domain}" docker/service.json "${work}/service.json" <<'PY'
+# The plan below must be solved: the image's planner configuration with no solve deadline (its
+# 0.5 s is wall-clock, and this test runs beside the rest of the suite), mounted beside it.
+python3 - "${port}" "${domain}" docker/service.json "${work}/service.json" config/planner.json \
+  "${work}/planner.json" <<'PY'
 import json, sys
-port, domain, src, dst = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3], sys.argv[4]
+port, domain, src, dst, planner_src, planner_dst = int(sys.argv[1]), int(sys.argv[2]), *sys.argv[3:7]
 c = json.load(open(src))
 c["http"]["port"] = port
 c["dds"]["domain"] = domain
+c["planner_config"] = "planner-test.json"
 json.dump(c, open(dst, "w"), indent=1)
+p = json.load(open(planner_src))
+p["solver"]["max_cpu_time"] = 3600.0  # the largest the service accepts
+json.dump(p, open(planner_dst, "w"), indent=1)
 PY
-chmod 644 "${work}/service.json"
+chmod 644 "${work}/service.json" "${work}/planner.json"
 step "podman run (127.0.0.1:${port}, DDS domain ${domain})"
 # The container does not keep the domain lock: this script holds it until it ends.
 podman run -d --name "${name}" "${podman_opts[@]}" --network host \
   -e DRCMPC_HTTP_PORT="${port}" \
   -v "${work}/service.json:/etc/drcmpc/service.json:ro" \
+  -v "${work}/planner.json:/etc/drcmpc/planner-test.json:ro" \
   -v "${name}-models:/var/lib/drcmpc/models" -v "${name}-logs:/var/lib/drcmpc/logs" \
   "${image}" >/dev/null {domain_lock}>&-
 url="http://127.0.0.1:${port}"

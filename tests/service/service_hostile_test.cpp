@@ -97,11 +97,13 @@ TEST(Hostile, SlowRequestsTimeOutAndIdleConnectionsClose) {
   o.extra = {{"http", {{"request_timeout_ms", 1000}, {"idle_timeout_ms", 800}}}};
   t::ServiceProcess svc(o);
   svc.start();
+  // Before the connections: the service's timers start after this, so the lower bounds below
+  // hold however late this thread runs.
+  const auto start = Clock::now();
   const int idle = connectFrom("127.0.0.1", svc.port());
   const int slow = connectFrom("127.0.0.1", svc.port());
   ASSERT_GE(idle, 0);
   ASSERT_GE(slow, 0);
-  const auto start = Clock::now();
   std::atomic<bool> stop{false};
   JoinedThread dribble{stop, std::thread([slow, &stop] {
                          const std::string header =
@@ -119,7 +121,7 @@ TEST(Hostile, SlowRequestsTimeOutAndIdleConnectionsClose) {
   readUntilClosed(idle, kHangTimeout, &closed);
   const double idle_ms = msSince(start);
   EXPECT_TRUE(closed);
-  EXPECT_GE(idle_ms, 700.0);
+  EXPECT_GE(idle_ms, 795.0);  // not before idle_timeout_ms (5 ms for rounding)
   const std::string answer = readUntilClosed(slow, kHangTimeout, &closed);
   const double slow_ms = msSince(start);
   stop = true;
@@ -127,7 +129,7 @@ TEST(Hostile, SlowRequestsTimeOutAndIdleConnectionsClose) {
   EXPECT_EQ(statusOf(answer), 408) << answer;
   EXPECT_NE(answer.find("request_timeout_ms"), std::string::npos) << answer;
   EXPECT_TRUE(closed);
-  EXPECT_GE(slow_ms, 900.0);
+  EXPECT_GE(slow_ms, 995.0);  // not before request_timeout_ms
   std::printf(
       "[ latency  ] idle closed after %.0f ms (idle_timeout_ms 800), slow request 408 after "
       "%.0f ms (request_timeout_ms 1000); reported, not asserted\n",
