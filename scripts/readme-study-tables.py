@@ -14,6 +14,7 @@ all its Monte Carlo runs of that scenario. The N_s sweep and the nominal runs ar
 import csv
 import difflib
 import pathlib
+import re
 import statistics
 import sys
 
@@ -22,19 +23,24 @@ END = "<!-- /readme-study -->"
 BEHAVIOURS = ["neutral", "cooperative", "adversarial"]
 
 
+def parse(setting):
+    """(support reachable?, epsilon or None for the model's, model label or "") of a DRCMPC
+    setting: drcmpc[-reach]-e<epsilon|model>[-m<model label>] (docs/study.md)."""
+    m = re.fullmatch(r"drcmpc(-reach)?-e(model|[0-9.]+)(?:-m([A-Za-z0-9_]+))?", setting)
+    if not m:
+        raise ValueError("not a DRCMPC setting of the study: " + setting)
+    return bool(m.group(1)), None if m.group(2) == "model" else float(m.group(2)), m.group(3) or ""
+
+
 def title(setting):
     if setting == "nmpc":
         return "NMPC"
     if setting == "cmpc":
         return "CMPC"
-    name = "DRCMPC"
-    rest = setting[len("drcmpc"):]
-    if rest.startswith("-reach"):
-        name += " reachable"
-        rest = rest[len("-reach"):]
-    if rest == "-emodel":
-        return name + " eps model"
-    return name + " eps " + rest[len("-e"):]
+    reach, eps, model = parse(setting)
+    name = "DRCMPC" + (" reachable" if reach else "")
+    name += " eps model" if eps is None else " eps %g" % eps
+    return name + (" (model %s)" % model if model else "")
 
 
 def block(rows):
@@ -47,8 +53,12 @@ def block(rows):
             if r["scenario_label"] == label and r["setting"] not in settings:
                 settings.append(r["setting"])
         order = {"nmpc": 0, "cmpc": 1}
-        settings.sort(key=lambda s: (order.get(s, 2), "-reach" in s, "emodel" in s,
-                                     float(s.rsplit("-e", 1)[1]) if "-e" in s and "emodel" not in s else 0))
+        def key(s):
+            if s in order:
+                return (order[s], False, "", False, 0.0)
+            reach, eps, model = parse(s)
+            return (2, reach, model, eps is None, eps or 0.0)
+        settings.sort(key=key)
         if out:
             out.append("")
         out.append("| Scenario %s | %s | fallback steps |" % (label, " | ".join(BEHAVIOURS)))

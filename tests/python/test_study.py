@@ -63,7 +63,8 @@ def test_load_a_study(tiny_study):
 def test_load_the_committed_paper_study(source_dir):
     """Only summary.csv and mmd.csv are kept there: rows come typed from the CSV."""
     s = drcmpc.study.load(source_dir / "docs" / "results" / "paper-study")
-    assert len(s.rows) == 2140 and s.runs == {} and s.manifest is None
+    lines = (source_dir / "docs" / "results" / "paper-study" / "summary.csv").read_text().splitlines()
+    assert len(s.rows) == len(lines) - 1 > 0 and s.runs == {} and s.manifest is None
     r = s.rows[0]
     assert isinstance(r["violation"], bool) and isinstance(r["steps"], int)
     assert isinstance(r["min_distance_any_m"], float) and isinstance(r["key"], str)

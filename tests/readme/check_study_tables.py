@@ -59,10 +59,11 @@ def setting_of(title):
     rest, s = t[len("DRCMPC"):], "drcmpc"
     if rest.startswith(" reachable"):
         s, rest = s + "-reach", rest[len(" reachable"):]
-    m = re.fullmatch(r" eps (\S+)", rest)
+    m = re.fullmatch(r" eps (\S+)(?: \(model ([A-Za-z0-9_]+)\))?", rest)
     if not m:
         raise ValueError("unknown DRCMPC title '%s'" % t)
-    return s + ("-emodel" if m.group(1) == "model" else "-e" + m.group(1))
+    s += "-emodel" if m.group(1) == "model" else "-e" + m.group(1)
+    return s + ("-m" + m.group(2) if m.group(2) else "")
 
 
 def distance(r):

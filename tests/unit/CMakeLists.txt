@@ -39,7 +39,7 @@ target_sources(independent_instances_test PRIVATE ${PROJECT_SOURCE_DIR}/bench/in
 # The family's fixed 20-instance subset, without tuning/: its solve limit is Ipopt's CPU time, so
 # that the outcomes do not depend on the machine's load.
 add_executable(family_subset_test family_subset_test.cpp ${PROJECT_SOURCE_DIR}/bench/independent_instances.cpp)
-target_link_libraries(family_subset_test PRIVATE drcmpc_core drcmpc_io GTest::gtest_main)
+target_link_libraries(family_subset_test PRIVATE drcmpc_core drcmpc_io drcmpc_test_oracle GTest::gtest_main)
 target_include_directories(family_subset_test PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(family_subset_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 

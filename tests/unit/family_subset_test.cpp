@@ -15,6 +15,7 @@
 #include "bench/independent_instances.h"
 #include "core/planner/planner.h"
 #include "io/model_json.h"
+#include "oracle_gtest.h"
 
 namespace drcmpc::test {
 namespace {
@@ -33,13 +34,19 @@ bool gavePlan(const PlanResponse& r) {
   return r.status == PlanStatus::Solved || r.status == PlanStatus::SolvedSoft;
 }
 
+// Planned cold; a solved plan must also pass the independent oracle (tests/oracle).
 PlanResponse planCold(const IndependentInstance& inst, std::shared_ptr<const FittedCkme> model,
                       DrFormulation form) {
   PlannerConfig config;
   config.dr_formulation = form;
   config.dr_support = DrSupport::Samples;  // the one support both formulations have
   config.solver.max_cpu_time = 120.0;      // CPU seconds: an outcome, not a race with the clock
-  return makePlanner(PlannerKind::Drcmpc, config, std::move(model))->plan(inst.request);
+  PlanRequest request = inst.request;
+  request.report_support = true;  // what the oracle checks the support against
+  const PlanResponse r = makePlanner(PlannerKind::Drcmpc, config, model)->plan(request);
+  oracle::expectOracleAccepts(&model->model(), request, config, r,
+                              std::string(" (") + toString(form) + ")");
+  return r;
 }
 
 class FamilySubset : public ::testing::TestWithParam<int> {};

@@ -128,7 +128,7 @@ TEST_P(PlannerScenario, ScenarioOne) {
   EXPECT_GT(r.iterations, 0);
   checkPlan(req, r, c);
   if (name == "drcmpc") {
-    checkRisk(r, 1, c.horizon, 0.1);
+    checkRisk(r, 1, c.horizon, c.epsilon);  // the default radius
     EXPECT_EQ(r.model_name, "fixture");
     EXPECT_EQ(r.model_version, 1);
   } else {
@@ -214,7 +214,7 @@ TEST_P(PlannerScenario, ScenarioTwoTwoObstacles) {
   ASSERT_EQ(r.status, PlanStatus::Solved) << describe(r);
   checkPlan(req, r, c);
   if (name == "drcmpc")
-    checkRisk(r, 2, c.horizon, 0.1);
+    checkRisk(r, 2, c.horizon, c.epsilon);
   else
     checkPointSafety(r, c.d_safe);
 }
