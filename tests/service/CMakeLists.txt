@@ -33,13 +33,21 @@ function(drcmpc_service_test name)
                                   FIXTURES_SETUP service_traffic)
 endfunction()
 
+# The independent oracle on the service's answers (service_oracle.h): the tests that plan feasible
+# situations hand it every solved answer.
+add_library(drcmpc_service_oracle STATIC service_oracle.cpp)
+target_link_libraries(drcmpc_service_oracle PUBLIC drcmpc_test_oracle drcmpc_io drcmpc_wire
+                                                   drcmpc_service_harness GTest::gtest)
+
 drcmpc_service_test(service_config_test)
 drcmpc_service_test(service_log_test)
 drcmpc_service_test(service_http_test)
+target_link_libraries(service_http_test PRIVATE drcmpc_service_oracle)
 drcmpc_service_test(service_bad_requests_test)
 drcmpc_service_test(service_concurrency_test)
 drcmpc_service_test(service_training_test)
 drcmpc_service_test(service_dds_test)
+target_link_libraries(service_dds_test PRIVATE drcmpc_service_oracle)
 drcmpc_service_test(service_shutdown_test)
 drcmpc_service_test(service_openapi_test)
 drcmpc_service_test(service_drive_test)
@@ -49,6 +57,7 @@ target_link_libraries(service_drive_test PRIVATE PkgConfig::HTTPLIB)
 # The bad-input corpus of the plan request (bad_input_corpus.h), over HTTP and over DDS.
 drcmpc_service_test(service_bad_input_test)
 target_sources(service_bad_input_test PRIVATE bad_input_corpus.cpp)
+target_link_libraries(service_bad_input_test PRIVATE drcmpc_service_oracle)
 
 # The wire library's rules on their own (no service process).
 add_executable(wire_client_id_test wire_client_id_test.cpp)

@@ -3,7 +3,8 @@
 // one service process per transport. Each must be refused naming the field, with an answer of
 // bounded size (a 100,000-character value is not echoed whole), and the good request sent after
 // it must be solved: the service's planner has a 60 s solve limit instead of the 0.5 s
-// deadline, so "solved" does not depend on the machine's load. Nothing refused is logged.
+// deadline, so "solved" does not depend on the machine's load. Each good plan passes the
+// independent oracle (service_oracle.h). Nothing refused is logged.
 // BadInputCorpus.* checks the corpus itself against the request's definitions: every field of
 // service/openapi.json's PlanRequest, every member of idl/drcmpc.idl's PlanRequest_ and every
 // rule of core/planner/request_validation.cpp has an entry.
@@ -28,6 +29,7 @@
 #include "io/json_field_error.h"
 #include "io/planner_config_json.h"
 #include "io/wire_json.h"
+#include "service_oracle.h"
 #include "service_process.h"
 #include "service_requests.h"
 #include "wire/dds_convert.h"
@@ -90,11 +92,13 @@ class LongSolveLimit {
 
 // The k-th good request: the three planners in turn, every fifth without obstacles, every other
 // one's obstacle id of 2-, 3- and 4-byte UTF-8 characters (valid text, which the UTF-8 rule must
-// let through).
+// let through). DRCMPC asks for the support report, which the oracle needs for the reachable
+// cells.
 json goodBody(int k) {
   json b = t::goodRequestBody(t::tag("good-", k));
   static const char* const planners[] = {"nmpc", "cmpc", "drcmpc"};
   b["planner"] = planners[k % 3];
+  if (k % 3 == 2) b["report_support"] = true;
   if (k % 2 == 1) b["obstacles"][0]["id"] = "car-\xc3\xbc-\xe8\xbb\x8a-\xf0\x9f\x9a\x97";
   if (k % 5 == 4) b["obstacles"] = json::array();
   return b;
@@ -292,6 +296,7 @@ TEST(BadInput, OverHttpEachIsRefusedNamingTheFieldAndTheNextPlanIsSolved) {
   LongSolveLimit limit;
   t::ServiceProcess svc(limit.options(false));
   svc.start();
+  t::ServiceOracle oracle(svc);
   std::size_t sent = 0, raw_sent = 0, longest = 0;
   int good = 0;
   std::map<std::string, std::vector<std::string>> not_sent;
@@ -331,6 +336,7 @@ TEST(BadInput, OverHttpEachIsRefusedNamingTheFieldAndTheNextPlanIsSolved) {
     for (const json& u : p["controls"]) controls.push_back(u.get<std::array<double, 2>>());
     expectSolvedPlan(p["status"], states, controls,
                      "the " + g["planner"].get<std::string>() + " plan after " + what);
+    oracle.expectAccepts(g, p, " after " + what);
   }
   printTally("HTTP", sent, longest, not_sent);
   std::printf(
@@ -351,6 +357,7 @@ TEST(BadInput, OverDdsEachIsAnsweredInvalidNamingTheFieldAndTheNextPlanIsSolved)
   LongSolveLimit limit;
   t::ServiceProcess svc(limit.options(true));
   svc.start();
+  t::ServiceOracle oracle(svc);
   // A raw participant: DdsPlanClient refuses a bad client id before sending and filters
   // responses on its own; this one sends any sample and reads every response.
   drcmpc::dds::Participant p(svc.domain(), t::loopbackProfile());
@@ -432,6 +439,8 @@ TEST(BadInput, OverDdsEachIsAnsweredInvalidNamingTheFieldAndTheNextPlanIsSolved)
     for (const auto& u : plan->controls()) controls.push_back({u.a(), u.delta()});
     expectSolvedPlan(plan->status(), states, controls,
                      "the " + ok.planner() + " plan after " + what + " (" + plan->message() + ")");
+    // The request as the service reads the sample (a cleared flag: the configuration's value).
+    oracle.expectAccepts(drcmpc::dds::fromMsg(ok).request, *plan, " after " + what);
   }
   printTally("DDS", sent, longest, not_sent);
   EXPECT_GE(sent, 100u);

@@ -11,6 +11,8 @@
 #include "clients/dds_plan_client.h"
 #include "clients/http_client.h"
 #include "idl/drcmpc.h"
+#include "io/plan_json.h"
+#include "service_oracle.h"
 #include "service_process.h"
 #include "service_requests.h"
 #include "wire/dds_convert.h"
@@ -26,16 +28,25 @@ namespace {
 
 const std::string kProfile = t::loopbackProfile();
 
+// DRCMPC requests ask for the support report: the oracle needs the reachable cells to recompute
+// the planner's worst case (docs/testing.md).
 drcmpc::PlanRequest scenarioOne(const std::string& planner) {
-  return drcmpc::wireRequestFromJson(t::scenarioOneBody(planner, "")).request;
+  nlohmann::json body = t::scenarioOneBody(planner, "");
+  if (planner == "drcmpc") body["report_support"] = true;
+  return drcmpc::wireRequestFromJson(body).request;
 }
 
 }  // namespace
 
+// The tests that require `solved` run the service without a solve deadline: a loaded machine
+// must not end a solve at the time limit (ServiceOptions::max_cpu_time). Each solved answer
+// passes the independent oracle (service_oracle.h).
 TEST(Dds, RoundTripFromASeparateClientProcess) {
-  auto svc = t::startWithDds();
+  auto svc = t::startWithDds(t::withoutSolveDeadline());
+  t::ServiceOracle oracle(*svc);
   const std::string request = svc->dir() + "/request.json";
-  std::ofstream(request) << t::scenarioOneBody("cmpc", "dds-round-trip").dump();
+  const json body = t::scenarioOneBody("cmpc", "dds-round-trip");
+  std::ofstream(request) << body.dump();
   std::string out;
   const int rc = t::runCommand({t::clientBinary(), "plan", "--dds", "--domain",
                                 std::to_string(svc->domain()), "--profile", kProfile, request},
@@ -43,7 +54,8 @@ TEST(Dds, RoundTripFromASeparateClientProcess) {
   ASSERT_EQ(rc, 0) << out << svc->stderrText();
   const json r = json::parse(out);
   EXPECT_EQ(r["request_id"], "dds-round-trip");
-  EXPECT_TRUE(r["status"] == "solved" || r["status"] == "solved_soft" || r["status"] == "fallback");
+  EXPECT_EQ(r["status"], "solved") << out;
+  oracle.expectAccepts(body, r, " through drcmpc-client over DDS");
   EXPECT_EQ(r["model"]["name"], "fixture");
   EXPECT_EQ(r["states"].size(), 9u);
   const auto lines = t::readLogLines(svc->logDir());
@@ -53,10 +65,9 @@ TEST(Dds, RoundTripFromASeparateClientProcess) {
   EXPECT_EQ(svc->stop(), 0);
 }
 
-// The tests that require `solved` run the service without a solve deadline: a loaded machine
-// must not end a solve at the time limit (ServiceOptions::max_cpu_time).
 TEST(Dds, EachClientGetsOnlyItsOwnResponsesThroughTheContentFilter) {
   auto svc = t::startWithDds(t::withoutSolveDeadline());
+  t::ServiceOracle oracle(*svc);
   DdsPlanClient a(svc->domain(), kProfile, "client-a");
   DdsPlanClient b(svc->domain(), kProfile, "client-b");
   EXPECT_TRUE(a.filtered());
@@ -64,10 +75,12 @@ TEST(Dds, EachClientGetsOnlyItsOwnResponsesThroughTheContentFilter) {
   ASSERT_TRUE(a.waitForService(20s));
   ASSERT_TRUE(b.waitForService(20s));
   std::vector<std::string> errors;
+  std::vector<drcmpc::msg::PlanResponseMsg> b_answers;
   std::thread tb([&] {
     for (int k = 0; k < 20; ++k) {
       auto r = b.plan(scenarioOne("nmpc"), "", 30s);
       if (!r || r->client_id() != "client-b") errors.push_back("b " + std::to_string(k));
+      if (r) b_answers.push_back(*r);
     }
   });
   for (int k = 0; k < 20; ++k) {
@@ -75,8 +88,14 @@ TEST(Dds, EachClientGetsOnlyItsOwnResponsesThroughTheContentFilter) {
     ASSERT_TRUE(r.has_value()) << k;
     EXPECT_EQ(r->client_id(), "client-a");
     EXPECT_EQ(r->status(), "solved");
+    oracle.expectAccepts(scenarioOne("nmpc"), *r, " for client-a");
   }
   tb.join();
+  // Client b's answers, checked here (the oracle's EXPECTs belong to the test's thread).
+  for (const auto& r : b_answers) {
+    EXPECT_EQ(r.status(), "solved");
+    oracle.expectAccepts(scenarioOne("nmpc"), r, " for client-b");
+  }
   EXPECT_TRUE(errors.empty()) << errors.front();
   EXPECT_EQ(t::readLogLines(svc->logDir()).size(), 40u);
 }
@@ -119,6 +138,7 @@ TEST(Dds, AFullQueueAnswersBusyAtOnce) {
   o.queue_capacity = 1;
   t::ServiceProcess svc(o);
   svc.start();
+  t::ServiceOracle oracle(svc);
   constexpr int kClients = 6;
   std::vector<std::unique_ptr<DdsPlanClient>> clients;
   for (int c = 0; c < kClients; ++c) {
@@ -126,6 +146,9 @@ TEST(Dds, AFullQueueAnswersBusyAtOnce) {
     ASSERT_TRUE(clients.back()->waitForService(20s)) << c;
   }
   std::atomic<int> solved{0}, busy{0}, other{0}, ready{0};
+  // This service keeps the 0.5 s deadline (a slow queue is the point), so an answer may be a
+  // fallback; those that are solved must pass the oracle. Collected per client, checked after.
+  std::vector<std::vector<drcmpc::msg::PlanResponseMsg>> answers(kClients);
   std::vector<std::thread> threads;
   for (int c = 0; c < kClients; ++c)
     threads.emplace_back([&, c] {
@@ -139,11 +162,16 @@ TEST(Dds, AFullQueueAnswersBusyAtOnce) {
           ++busy;
         else if (r->status() == "invalid")
           ++other;
-        else
+        else {
           ++solved;
+          answers[c].push_back(*r);
+        }
       }
     });
   for (auto& th : threads) th.join();
+  for (const auto& client : answers)
+    for (const auto& r : client)
+      oracle.expectAccepts(scenarioOne("drcmpc"), r, " beside a full queue");
   EXPECT_GT(busy, 0);
   EXPECT_GT(solved, 0);
   EXPECT_EQ(other, 0);

@@ -8,6 +8,10 @@
 #include <thread>
 
 #include "clients/http_client.h"
+#include "io/model_json.h"
+#include "io/plan_json.h"
+#include "io/wire_json.h"
+#include "service_oracle.h"
 #include "service_process.h"
 #include "service_requests.h"
 
@@ -21,10 +25,13 @@ namespace {
 
 const std::string kToken = "test-token-0123456789";
 
+// The service plans without a solve deadline (a loaded machine must not end a solve at the time
+// limit), so that every plan of Scenario I must come back `solved`, and each one passes the
+// independent oracle (service_oracle.h) with the fixture model and the service's configuration.
 class Http : public ::testing::Test {
  protected:
   void SetUp() override {
-    t::ServiceOptions o;
+    t::ServiceOptions o = t::withoutSolveDeadline();
     o.token = kToken;
     svc = std::make_unique<t::ServiceProcess>(o);
     // A dashboard folder with a file, a subfolder, a hidden file and a symlink leading out.
@@ -42,6 +49,7 @@ class Http : public ::testing::Test {
     std::ofstream(svc->configPath()) << config.dump(2);
     svc->start();
     http = std::make_unique<HttpClient>(svc->url(), kToken);
+    oracle = std::make_unique<t::ServiceOracle>(*svc);
   }
 
   json getJson(const std::string& path, int expect = 200) {
@@ -53,6 +61,14 @@ class Http : public ::testing::Test {
     const HttpReply r = http->post(path, body.dump());
     EXPECT_EQ(r.status, expect) << path << ": " << r.body;
     return json::parse(r.body);
+  }
+  // Plans body (a feasible situation) with the fixture model: the answer must be solved and pass
+  // the oracle.
+  json planSolved(const json& body) {
+    const json r = postJson("/v1/plan", body);
+    EXPECT_EQ(r["status"], "solved") << r.dump().substr(0, 400);
+    oracle->expectAccepts(body, r, " over HTTP");
+    return r;
   }
   // Starts a fixture training job and waits until it has finished; returns the job.
   json trainAndWait(const json& config = t::tinyTrainConfig()) {
@@ -69,6 +85,7 @@ class Http : public ::testing::Test {
 
   std::unique_ptr<t::ServiceProcess> svc;
   std::unique_ptr<HttpClient> http;
+  std::unique_ptr<t::ServiceOracle> oracle;
   std::string dash;
 };
 
@@ -86,12 +103,11 @@ TEST_F(Http, HealthReportsTheDefaultModelAndTheQueue) {
 
 TEST_F(Http, PlanAnswersEveryPlannerAndLogsEachPlanOnce) {
   for (const char* planner : {"nmpc", "cmpc", "drcmpc"}) {
-    const json r = postJson("/v1/plan", t::scenarioOneBody(planner, std::string("id-") + planner));
+    json body = t::scenarioOneBody(planner, std::string("id-") + planner);
+    if (std::string(planner) == "drcmpc") body["report_support"] = true;  // the oracle's cells
+    const json r = planSolved(body);
     EXPECT_EQ(r["request_id"], std::string("id-") + planner);
     EXPECT_EQ(r["planner"], planner);
-    EXPECT_TRUE(r["status"] == "solved" || r["status"] == "solved_soft" ||
-                r["status"] == "fallback")
-        << r["status"];
     EXPECT_EQ(r["states"].size(), 9u);  // N + 1 with N = 8
     EXPECT_EQ(r["controls"].size(), 8u);
     // The solve ladder's log survives the worker's DDS message: at least one attempt, the last
@@ -129,8 +145,8 @@ TEST_F(Http, PlanAnswersEveryPlannerAndLogsEachPlanOnce) {
 TEST_F(Http, AReportSupportRequestGetsEachStepsSupportThroughThePlannerProcess) {
   json body = t::scenarioOneBody("drcmpc", "support-1");
   body["report_support"] = true;
-  const json r = postJson("/v1/plan", body);
-  ASSERT_TRUE(r["status"] == "solved" || r["status"] == "solved_soft") << r.dump();
+  const json r = planSolved(body);
+  ASSERT_EQ(r["status"], "solved") << r.dump();
   const json support = r["obstacles"][0].value("support", json::array());
   ASSERT_EQ(support.size(), 8u);  // a step's support per step, N = 8
   for (const json& s : support) {
@@ -143,7 +159,12 @@ TEST_F(Http, AReportSupportRequestGetsEachStepsSupportThroughThePlannerProcess) 
   // Without the flag, no support.
   body["report_support"] = false;
   body["request_id"] = "support-2";
-  EXPECT_FALSE(postJson("/v1/plan", body)["obstacles"][0].contains("support"));
+  // Not handed to the oracle: without the report it knows only the samples' part of the
+  // support, whose worst case can lie below the planner's bound over samples and cells, and its
+  // tightness check then fails a right plan (the same situation with the report passes above).
+  const json r2 = postJson("/v1/plan", body);
+  EXPECT_EQ(r2["status"], "solved") << r2.dump().substr(0, 400);
+  EXPECT_FALSE(r2["obstacles"][0].contains("support"));
   const auto lines = t::readLogLines(svc->logDir());
   ASSERT_EQ(lines.size(), 2u);
   EXPECT_EQ(lines[0]["request"]["report_support"], true);
@@ -153,11 +174,22 @@ TEST_F(Http, PlanUsesTheNamedModelVersion) {
   ASSERT_EQ(trainAndWait()["version"], 2);
   json body = t::scenarioOneBody("cmpc", "pinned");
   body["model"] = "fixture@1";
-  EXPECT_EQ(postJson("/v1/plan", body)["model"]["version"], 1);
+  EXPECT_EQ(planSolved(body)["model"]["version"], 1);
+  // Version 2 is the training job's: the oracle checks those plans with the file the service
+  // serves for it.
+  const drcmpc::CkmeModel v2 = drcmpc::modelFromJson(getJson("/v1/models/fixture?version=2"));
+  const auto expectV2 = [&](const json& sent) {
+    const json r = postJson("/v1/plan", sent);
+    EXPECT_EQ(r["model"]["version"], 2);
+    EXPECT_EQ(r["status"], "solved") << r.dump().substr(0, 400);
+    drcmpc::oracle::expectOracleAccepts(&v2, drcmpc::wireRequestFromJson(sent).request,
+                                        oracle->config(), drcmpc::planResponseFromJson(r),
+                                        " with model version 2");
+  };
   body["model"] = "fixture";
-  EXPECT_EQ(postJson("/v1/plan", body)["model"]["version"], 2);
+  expectV2(body);
   body.erase("model");
-  EXPECT_EQ(postJson("/v1/plan", body)["model"]["version"], 2);
+  expectV2(body);
 }
 
 TEST_F(Http, PredictGivesTheCkmeMeanAndTheConstantVelocityPoints) {
@@ -233,7 +265,7 @@ TEST_F(Http, ActivateSwitchesVersionsAndNeedsTheToken) {
   EXPECT_EQ(r["version"], 1);
   EXPECT_EQ(r["previous_version"], 2);
   EXPECT_EQ(getJson("/v1/models/fixture/versions")["active_version"], 1);
-  EXPECT_EQ(postJson("/v1/plan", t::scenarioOneBody("cmpc", "after"))["model"]["version"], 1);
+  EXPECT_EQ(planSolved(t::scenarioOneBody("cmpc", "after"))["model"]["version"], 1);
 
   HttpClient anonymous(svc->url());
   EXPECT_EQ(anonymous.post("/v1/models/fixture/activate", R"({"version": 2})").status, 401);
@@ -246,8 +278,7 @@ TEST_F(Http, ActivateSwitchesVersionsAndNeedsTheToken) {
 }
 
 TEST_F(Http, LogPagesByAfterAndLimit) {
-  for (int k = 0; k < 5; ++k)
-    postJson("/v1/plan", t::scenarioOneBody("nmpc", t::tag("log-", k), 0.1 * k));
+  for (int k = 0; k < 5; ++k) planSolved(t::scenarioOneBody("nmpc", t::tag("log-", k), 0.1 * k));
   const json all = getJson("/v1/log");
   ASSERT_EQ(all["records"].size(), 5u);
   EXPECT_EQ(all["last_seq"], 5);
@@ -261,7 +292,7 @@ TEST_F(Http, LogPagesByAfterAndLimit) {
 }
 
 TEST_F(Http, MetricsSpeakPrometheusText) {
-  postJson("/v1/plan", t::scenarioOneBody("nmpc", "m"));
+  planSolved(t::scenarioOneBody("nmpc", "m"));
   http->get("/v1/nothing");
   const HttpReply r = http->get("/metrics");
   ASSERT_EQ(r.status, 200);
