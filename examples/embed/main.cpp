@@ -1,7 +1,10 @@
 // Plans a Scenario I snapshot in-process with DRCMPC: ego at (0, 0.5) heading east at 10 m/s, an
-// obstacle 10 m ahead at 1 m/s. Prints the package version, then the response as JSON.
+// obstacle 10 m ahead at 1 m/s. Prints the package version, then the response as JSON; with a
+// second argument, also writes the request it planned there (JSON, as `drcmpc plan` reads it), so
+// that a checker can recompute the plan from the same inputs.
 #include <cstdio>
 #include <exception>
+#include <fstream>
 #include <iostream>
 #include <memory>
 
@@ -10,8 +13,8 @@
 #include "io/plan_json.h"
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: embed_plan MODEL.json\n");
+  if (argc != 2 && argc != 3) {
+    std::fprintf(stderr, "usage: embed_plan MODEL.json [REQUEST_OUT.json]\n");
     return 2;
   }
   const drcmpc::PlannerConfig config;  // the library's defaults
@@ -32,6 +35,11 @@ int main(int argc, char** argv) {
   request.obstacles.push_back({"obstacle-1", drcmpc::State(10.0, 0.5, 0.0, 1.0)});
   request.v_ref = 15.0;
   request.epsilon = 0.1;
+  request.report_support = true;  // each step's support in the response, for a checker
+  if (argc == 3 && !(std::ofstream(argv[2]) << drcmpc::toJson(request).dump() << "\n")) {
+    std::fprintf(stderr, "embed_plan: cannot write %s\n", argv[2]);
+    return 2;
+  }
 
   const drcmpc::PlanResponse response = planner->plan(request);
   std::printf("drcmpc %s\n", DRCMPC_PACKAGE_VERSION);

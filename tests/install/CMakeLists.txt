@@ -1,6 +1,7 @@
 # The planner as a library: install this build into a temporary prefix, then configure, build and
 # run examples/embed/ against that prefix alone (tests/install/embed_test.sh).
-set(embed_test_args ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} $<TARGET_FILE:drcmpc>)
+set(embed_test_args ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} $<TARGET_FILE:drcmpc>
+                    $<TARGET_FILE:drcmpc-oracle-check>)
 if(DRCMPC_BUILD_SERVICE)
   list(APPEND embed_test_args $<TARGET_FILE:drcmpc-service>)
 endif()

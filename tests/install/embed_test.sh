@@ -2,12 +2,14 @@
 # install.embed_example: `cmake --install` into a temporary prefix, then examples/embed/ is
 # configured against that prefix only (find_package(drcmpc)), built, and run on the fixture model.
 # Checks: the prefix holds the package configuration and only the core/ and io/ headers; the
-# example plans the Scenario I snapshot (solved, with DRCMPC's risk bounds); the package's
+# example plans the Scenario I snapshot (solved, with a finite DRCMPC risk bound at every step,
+# and the plan passes the independent oracle, drcmpc-oracle-check, with the library's default
+# planner configuration the example plans with); the package's
 # drcmpc_VERSION is the version the programs print; a missing model file is a clear error.
-# Usage: embed_test.sh BUILD_DIR SOURCE_DIR DRCMPC_BIN [DRCMPC_SERVICE_BIN]
+# Usage: embed_test.sh BUILD_DIR SOURCE_DIR DRCMPC_BIN ORACLE_CHECK_BIN [DRCMPC_SERVICE_BIN]
 # (DRCMPC_EMBED_COMPILER_LAUNCHER: a compiler launcher for the example, e.g. ccache)
 set -euo pipefail
-build_dir=$1 source_dir=$2 drcmpc_bin=$3 service_bin=${4:-}
+build_dir=$1 source_dir=$2 drcmpc_bin=$3 oracle_check=$4 service_bin=${5:-}
 launcher=${DRCMPC_EMBED_COMPILER_LAUNCHER:-}
 
 fail() {
@@ -42,7 +44,8 @@ cmake --build "${work}/build" -j2 >"${work}/build.log" 2>&1 || {
 }
 
 "${drcmpc_bin}" fixture-model --out "${work}/model.json" >/dev/null
-"${work}/build/embed_plan" "${work}/model.json" >"${work}/out.txt" || fail "embed_plan exited $?"
+"${work}/build/embed_plan" "${work}/model.json" "${work}/request.json" >"${work}/out.txt" ||
+  fail "embed_plan exited $?"
 
 version_line="$(head -n 1 "${work}/out.txt")"
 cli_version="$("${drcmpc_bin}" --version)"
@@ -61,9 +64,25 @@ assert r["status"] in ("solved", "solved_soft"), r["status"]
 assert r["planner"] == "drcmpc", r["planner"]
 n = len(r["states"])
 assert n > 1 and len(r["controls"]) == n - 1, (n, len(r["controls"]))
-assert r["risk"] and all(b is None or b <= 1e-6 for row in r["risk"] for b in row), r["risk"]
+assert r["risk"], r["risk"]
+# A solved DR plan bounds every step (a null is a vacuous bound, allowed only when softened).
+finite = all(b is not None and b <= 1e-6 for row in r["risk"] for b in row)
+assert finite or (r["status"] == "solved_soft" and all(b is None or b <= 1e-6 for row in r["risk"] for b in row)), r["risk"]
 print("install.embed_example: %s in %d iterations, %d states" % (r["status"], r["iterations"], n))
 ' || fail "the example's plan: $(head -c 400 "${work}/out.txt")"
+
+# The independent oracle on the same plan: the example plans with the library's defaults, which
+# an empty planner configuration gives.
+tail -n +2 "${work}/out.txt" >"${work}/response.json"
+echo '{}' >"${work}/defaults.json"
+"${oracle_check}" --model "${work}/model.json" --request "${work}/request.json" \
+  --response "${work}/response.json" --config "${work}/defaults.json" >"${work}/oracle.txt" ||
+  fail "the example's plan fails the oracle: $(cat "${work}/oracle.txt")"
+cat "${work}/oracle.txt"
+status="$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["status"])' "${work}/response.json")"
+if [[ ${status} == solved ]]; then
+  grep -q "embed-scenario-1: ok" "${work}/oracle.txt" || fail "the oracle did not check the solved plan: $(cat "${work}/oracle.txt")"
+fi
 
 set +e
 "${work}/build/embed_plan" "${work}/no-such-model.json" >/dev/null 2>"${work}/err.txt"
