@@ -17,13 +17,18 @@
 #     compile inside the image (docker/Dockerfile's runtime-prebuilt). The test command does so:
 #     its --prepare builds the runtime packages' layers (`runtime-base`) beside the host build,
 #     and the test adds the host's programs once they exist.
+#   - `--oracle-check BIN`: the plan from the host must also pass the independent oracle
+#     (tests/oracle/, docs/testing.md): BIN (drcmpc-oracle-check) recomputes it from the model the
+#     service serves (GET /v1/models/default), the request and the mounted planner configuration.
+#     The test command passes it.
 # Needs root (rootful podman) and podman, runc, debootstrap, curl, python3 (scripts/packages.txt).
 set -euo pipefail
 
 prepare_only=0
 binaries=""
+oracle_check=""
 usage() {
-  echo "usage: scripts/container-test.sh [--prepare] [--binaries DIR]" >&2
+  echo "usage: scripts/container-test.sh [--prepare] [--binaries DIR] [--oracle-check BIN]" >&2
   exit 2
 }
 while [[ $# -gt 0 ]]; do
@@ -32,6 +37,11 @@ while [[ $# -gt 0 ]]; do
     --binaries)
       [[ $# -ge 2 ]] || usage
       binaries="$(realpath -m "$2")"
+      shift
+      ;;
+    --oracle-check)
+      [[ $# -ge 2 ]] || usage
+      oracle_check="$(realpath -m "$2")"
       shift
       ;;
     *) usage ;;
@@ -184,18 +194,37 @@ python3 -c 'import json, sys; h = json.loads(sys.argv[1]); assert h.get("status"
   "${health}" || fail "/v1/health: ${health}"
 step "health: ${health}"
 
-# 5. One plan from the host.
+# 5. One plan from the host: Scenario I with DRCMPC, asking for the support report (the oracle
+# needs the reachable cells). Solved (no solve deadline), with a finite DR bound at every step.
+python3 -c '
+import json, sys
+r = json.load(open(sys.argv[1])); r["report_support"] = True
+json.dump(r, open(sys.argv[2], "w"))
+' config/requests/scenario1.json "${work}/request.json"
 plan="$(curl -fsS --max-time 30 -H 'Content-Type: application/json' \
-  --data-binary @config/requests/scenario1.json "${url}/v1/plan")" || fail "POST /v1/plan"
+  --data-binary @"${work}/request.json" "${url}/v1/plan")" || fail "POST /v1/plan"
+printf '%s\n' "${plan}" >"${work}/response.json"
 python3 - "${plan}" <<'PY' || fail "POST /v1/plan answered: ${plan:0:400}"
 import json, sys
 r = json.loads(sys.argv[1])
-assert r["status"] in ("solved", "solved_soft"), r["status"]
+assert r["status"] == "solved", r["status"]
 n = len(r["states"])
 assert n > 1 and len(r["controls"]) == n - 1, (n, len(r["controls"]))
 assert r["obstacles"] and r["obstacles"][0]["predictor"] == "ckme", r["obstacles"]
+assert r["risk"] and all(b is not None and b <= 1e-6 for row in r["risk"] for b in row), r["risk"]
 print("container-test: plan status %s, %d states, model %s" % (r["status"], n, r["model"]))
 PY
+if [[ -n "${oracle_check}" ]]; then
+  [[ -x "${oracle_check}" ]] || fail "--oracle-check: no program ${oracle_check}"
+  curl -fsS --max-time 30 "${url}/v1/models/default" >"${work}/model.json" ||
+    fail "GET /v1/models/default"
+  "${oracle_check}" --model "${work}/model.json" --request "${work}/request.json" \
+    --response "${work}/response.json" --config "${work}/planner.json" >"${work}/oracle.txt" ||
+    fail "the plan fails the oracle: $(cat "${work}/oracle.txt")"
+  grep -q "scenario-1-snapshot: ok" "${work}/oracle.txt" ||
+    fail "the oracle did not check the plan: $(cat "${work}/oracle.txt")"
+  echo "container-test: oracle: $(cat "${work}/oracle.txt")"
+fi
 
 # 6. The image's own health check, then a graceful stop: SIGTERM, exit status 0.
 podman healthcheck run "${name}" >/dev/null || fail "the image's HEALTHCHECK reports unhealthy"
@@ -206,4 +235,4 @@ code="$(podman inspect --format '{{.State.ExitCode}}' "${name}")"
   fail "exit status ${code} after SIGTERM (want 0)"
 }
 podman logs "${name}" 2>&1 | tail -n 3
-step "PASSED (health, plan, health check, graceful stop)"
+step "PASSED (health, plan${oracle_check:+ and its oracle check}, health check, graceful stop)"
