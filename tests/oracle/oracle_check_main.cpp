@@ -54,8 +54,17 @@ auto readAs(const std::string& what, const std::string& path, Reader reader) {
 
 int main(int argc, char** argv) {
   using namespace drcmpc;
-  const CommandLine a =
-      parseCommandLine(kProgram, argc, argv, 1, {"--model", "--request", "--response", "--config"});
+  const CommandLine a = parseCommandLine(
+      kProgram, argc, argv, 1, {"--model", "--request", "--response", "--config"}, {"--help"});
+  if (a.flag("--help")) {
+    std::printf(
+        "usage: %s --model MODEL.json --request REQUEST.json --response RESPONSE.json\n"
+        "       [--config PLANNER.json]  (default %s)\n"
+        "Checks a solved plan with the independent oracle (docs/testing.md). Exit 0: it passes,\n"
+        "or the status is not solved (nothing to check); 1: it fails; 2: bad input.\n",
+        kProgram, DRCMPC_DEFAULT_PLANNER_CONFIG);
+    return 0;
+  }
   for (const char* required : {"--model", "--request", "--response"})
     if (!a.has(required)) usageError(kProgram, std::string(required) + " is required");
   if (!a.positional.empty()) usageError(kProgram, "unexpected argument " + a.positional.front());

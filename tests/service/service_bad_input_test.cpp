@@ -344,6 +344,7 @@ TEST(BadInput, OverHttpEachIsRefusedNamingTheFieldAndTheNextPlanIsSolved) {
       "as a malformed body\n",
       raw_sent);
   EXPECT_GE(sent, 120u);
+  EXPECT_EQ(oracle.checked(), good);  // every good plan solved and checked
   // Only the good plans were logged: a refusal changes nothing.
   const auto lines = t::readLogLines(svc.logDir());
   ASSERT_EQ(lines.size(), static_cast<std::size_t>(good));
@@ -444,6 +445,7 @@ TEST(BadInput, OverDdsEachIsAnsweredInvalidNamingTheFieldAndTheNextPlanIsSolved)
   }
   printTally("DDS", sent, longest, not_sent);
   EXPECT_GE(sent, 100u);
+  EXPECT_EQ(oracle.checked(), good);  // every good plan solved and checked
   const auto lines = t::readLogLines(svc.logDir());
   ASSERT_EQ(lines.size(), static_cast<std::size_t>(good));
   for (const json& line : lines) EXPECT_EQ(line["source"], "dds");
