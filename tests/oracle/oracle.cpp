@@ -170,6 +170,8 @@ void checkDrStep(const CkmeModel& model, const PlanRequest& req, const OracleCon
 
   std::vector<Cell> cells;
   const bool reported = r.obstacles[o].support.size() == static_cast<size_t>(c.horizon);
+  // Whether the oracle sees the planner's whole support (a reachable one needs the report).
+  const bool whole_support = reported || !c.support_reachable;
   if (reported) {
     const StepSupport& s = r.obstacles[o].support[static_cast<size_t>(i - 1)];
     require(s.samples.size() == static_cast<size_t>(samples),
@@ -266,6 +268,16 @@ void checkDrStep(const CkmeModel& model, const PlanRequest& req, const OracleCon
           where + ": the oracle's worst case CVaR " + num(w.lower) + " m^2 (radius " + num(radius) +
               ", " + std::to_string(m) + " support points, dual bound " + num(w.upper) +
               ") is above " + num(kDrSafetyTolerance) + ": not safe");
+  if (!whole_support) {
+    // The reachable support without its report: the oracle knows the samples' part only. The
+    // kernel's ball on that sub-support lies inside the kernel's ball on the whole support, so
+    // its worst case still bounds the true one from below (the two checks above and this one);
+    // the features' ball of a sub-support has other features, so it bounds nothing.
+    require(B >= w.lower - kDrBoundTolerance,
+            where + ": the reported bound " + num(B) + " m^2 is below the CVaR " + num(w.lower) +
+                " of a distribution the oracle found in the kernel's ball: it does not bound");
+    return;
+  }
   // The planner's own set, the features' ball, holds the kernel's: its worst case must be safe
   // too (this also covers a kernel ball that holds no distribution around a signed centre).
   require(wf.lower <= kDrSafetyTolerance,

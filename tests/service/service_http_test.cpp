@@ -159,10 +159,9 @@ TEST_F(Http, AReportSupportRequestGetsEachStepsSupportThroughThePlannerProcess) 
   // Without the flag, no support.
   body["report_support"] = false;
   body["request_id"] = "support-2";
-  // Not handed to the oracle: without the report it knows only the samples' part of the
-  // support, whose worst case can lie below the planner's bound over samples and cells, and its
-  // tightness check then fails a right plan (the same situation with the report passes above).
-  const json r2 = postJson("/v1/plan", body);
+  // Without the report the oracle knows only the samples' part of the support: it checks the
+  // safety and that the bound bounds, not the bound's tightness (docs/testing.md).
+  const json r2 = planSolved(body);
   EXPECT_EQ(r2["status"], "solved") << r2.dump().substr(0, 400);
   EXPECT_FALSE(r2["obstacles"][0].contains("support"));
   const auto lines = t::readLogLines(svc->logDir());
