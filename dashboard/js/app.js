@@ -50,10 +50,14 @@
     const parseHash = () => {
       const h = (root.location.hash || '#live').slice(1);
       const q = h.indexOf('?');
-      return { tab: q < 0 ? h : h.slice(0, q), params: new URLSearchParams(q < 0 ? '' : h.slice(q + 1)) };
+      const id = q < 0 ? h : h.slice(0, q);
+      return { tab: views[id] ? id : 'live', params: new URLSearchParams(q < 0 ? '' : h.slice(q + 1)) };
     };
     function setParams(tab, params) {
-      if (tab !== current) return;
+      // A tab key or a tab link changes the URL at once but its hashchange runs later: a view that
+      // writes its parameters in between (the live feed's poll does, every second) would overwrite
+      // the new tab's URL with its own, and the other tab would never open.
+      if (tab !== current || parseHash().tab !== current) return;
       const q = new URLSearchParams();
       for (const [k, v] of Object.entries(params)) if (v !== null && v !== undefined && v !== '') q.set(k, String(v));
       const hash = `#${tab}${[...q].length ? '?' + q.toString() : ''}`;
@@ -81,8 +85,7 @@
     });
     function route() {
       if (writing) return;
-      const { tab: id, params } = parseHash();
-      const tab = views[id] ? id : 'live';
+      const { tab, params } = parseHash();
       if (tab !== current) {
         if (current) views[current].hide();
         for (const [t] of TABS) {

@@ -770,6 +770,11 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     await page.waitForFunction(() => document.body.dataset.view === 'models');
     await page.keyboard.press('ArrowRight');
     await page.waitForFunction(() => document.body.dataset.view === 'live');
+    // A view that writes its parameters between a tab change and its hashchange (the live feed's
+    // poll, once a second) does not undo the change: under load it did, and the tab stayed on Live.
+    await page.evaluate(() => { location.hash = '#models'; window.Dash.app.setParams('live', { seq: 1 }); });
+    await page.waitForFunction(() => document.body.dataset.view === 'models');
+    assert.equal(await page.evaluate(() => location.hash), '#models');
     // Space plays and pauses playback; a click on the distance chart seeks.
     await page.goto(`${service.url}/#playback`);
     await chooseSession(page, 'dbg-cmpc');
