@@ -72,6 +72,10 @@ else
 fi
 
 echo "=== tests (ctest)"
+# Every process that runs the independent oracle (tests/oracle) adds its count of checked solved
+# plans to this ledger; the whole suite's total is printed after ctest's summary.
+export DRCMPC_ORACLE_LEDGER="${repo_root}/build/oracle-ledger.tsv"
+rm -f "${DRCMPC_ORACLE_LEDGER}"
 ctest_log="$(mktemp)"
 trap 'rm -f "${ctest_log}"; stop_prepare' EXIT
 set +e
@@ -82,6 +86,34 @@ set -e
 
 if [[ ${ctest_rc} -eq 0 ]] && ! grep -Eq '^100% tests passed, 0 tests failed out of [1-9][0-9]*' "${ctest_log}"; then
   echo "TEST RUN FAILED: ctest exited 0 but printed no '100% tests passed' summary line" >&2
+  exit 1
+fi
+
+# The oracle's total over the suite (docs/testing.md): at least 1,000 solved plans, each of the
+# three planners and every obstacle count from 0 to 4+ among them, none failed.
+oracle_total="$(awk -F'\t' '
+  { checked += $2; failed += $3; soft += $4
+    n = split($5, p, ","); for (i = 1; i <= n; ++i) { split(p[i], kv, ":"); planner[kv[1]] += kv[2] }
+    n = split($6, o, ","); for (i = 1; i <= n; ++i) { split(o[i], kv, ":"); obstacles[kv[1]] += kv[2] } }
+  END {
+    line = sprintf("oracle (whole suite): %d solved plans checked (%d of them solved_soft), %d failed; ", checked, soft, failed)
+    short = ""
+    for (k = 0; k <= 4; ++k) {
+      line = line sprintf("%sobstacles %s%s %d", k ? ", " : "", k, k == 4 ? "+" : "", obstacles[k])
+      if (obstacles[k] == 0) short = short " obstacles " k
+    }
+    split("nmpc cmpc drcmpc", names, " ")
+    for (i = 1; i <= 3; ++i) {
+      line = line sprintf("%s%s %d", i == 1 ? "; " : ", ", names[i], planner[names[i]])
+      if (planner[names[i]] == 0) short = short " " names[i]
+    }
+    if (checked < 1000) short = short " (under 1,000 plans)"
+    if (failed > 0) short = short " (failures)"
+    print line (short == "" ? "" : "\nshort of the target:" short)
+  }' "${DRCMPC_ORACLE_LEDGER}" 2>/dev/null || echo "oracle (whole suite): no ledger at ${DRCMPC_ORACLE_LEDGER}")"
+echo "${oracle_total}"
+if [[ ${ctest_rc} -eq 0 && ( ! -s "${DRCMPC_ORACLE_LEDGER}" || "${oracle_total}" == *"short of the target"* ) ]]; then
+  echo "TEST RUN FAILED: the oracle's count over the suite is short of its target (above)" >&2
   exit 1
 fi
 exit "${ctest_rc}"

@@ -22,7 +22,8 @@ target_link_libraries(drcmpc-cyclone-client PRIVATE CycloneDDS::ddsc m)
 
 add_executable(cyclone_interop_test cyclone_interop_test.cpp)
 target_link_libraries(cyclone_interop_test PRIVATE drcmpc_service drcmpc_clients
-                                                   drcmpc_service_harness GTest::gtest_main)
+                                                   drcmpc_service_harness drcmpc_service_oracle
+                                                   GTest::gtest_main)
 target_compile_definitions(cyclone_interop_test PRIVATE
   DRCMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DRCMPC_CYCLONE_CLIENT_BIN="$<TARGET_FILE:drcmpc-cyclone-client>")

@@ -17,6 +17,7 @@
 #include "clients/dds_plan_client.h"
 #include "clients/http_client.h"
 #include "io/wire_json.h"
+#include "service_oracle.h"
 #include "service_process.h"
 #include "service_requests.h"
 
@@ -207,6 +208,7 @@ TEST(Cyclone, GetsTheSamePlanAsTheFastDdsClientFieldByField) {
   o.workers = 1;
   o.extra = {{"planner_config", planner_file}};
   auto svc = t::startWithDds(o);  // its planner processes read the file whenever they start
+  t::ServiceOracle oracle(*svc);  // with the planner file above, which service.json names
 
   DdsPlanClient fast(svc->domain(), kFastDdsProfile, "fastdds-client");
   ASSERT_TRUE(fast.waitForService(20s));
@@ -214,6 +216,8 @@ TEST(Cyclone, GetsTheSamePlanAsTheFastDdsClientFieldByField) {
     const std::string id = "same-" + planner_name;
     const auto fast_reply = fast.plan(scenarioOne(planner_name, id), "", 30s);
     ASSERT_TRUE(fast_reply.has_value()) << planner_name;
+    // The independent oracle checks the Fast DDS answer; Cyclone's must equal it field by field.
+    oracle.expectAccepts(scenarioOne(planner_name, id), *fast_reply, " over Fast DDS");
     const json fast_json = rawJson(*fast_reply);
     const json cyclone_json = planCyclone(*svc, id, planner_name, 10.0);
     ASSERT_FALSE(cyclone_json.empty());
@@ -247,6 +251,7 @@ TEST(Cyclone, GetsTheSamePlanAsTheFastDdsClientFieldByField) {
     }
     EXPECT_EQ(a.size(), b.size()) << planner_name << ": the responses have different fields";
   }
+  EXPECT_EQ(oracle.checked(), 2) << "both answers were solved or solved_soft: the oracle saw both";
   EXPECT_EQ(svc->stop(), 0);
   std::remove(planner_file.c_str());
 }

@@ -1,7 +1,12 @@
 #include "oracle.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <mutex>
 #include <sstream>
@@ -148,9 +153,10 @@ double requestedEpsilon(const CkmeModel& model, const PlanRequest& req, const Or
   return req.epsilon.value_or(c.epsilon);
 }
 
+// allowance: what a softened plan's rows may exceed the hard promise by (max_slack / alpha).
 void checkDrStep(const CkmeModel& model, const PlanRequest& req, const OracleConfig& c,
                  const PlanResponse& r, size_t o, int i, const Eigen::VectorXd& beta,
-                 const Eigen::Vector2d& base, OracleVerdict& v) {
+                 const Eigen::Vector2d& base, double allowance, OracleVerdict& v) {
   const std::string where = "DR: obstacle " + std::to_string(o) + " step " + std::to_string(i);
   const CkmeStepData& st = model.steps[static_cast<size_t>(i - 1)];
   const bool virtual_sample = model.output == CkmeOutput::ResidualCv;
@@ -264,10 +270,11 @@ void checkDrStep(const CkmeModel& model, const PlanRequest& req, const OracleCon
                 " but the oracle found a distribution in the ball with CVaR " + num(wf.lower));
     return;
   }
-  require(w.lower <= kDrSafetyTolerance,
-          where + ": the oracle's worst case CVaR " + num(w.lower) + " m^2 (radius " + num(radius) +
-              ", " + std::to_string(m) + " support points, dual bound " + num(w.upper) +
-              ") is above " + num(kDrSafetyTolerance) + ": not safe");
+  const double safe = kDrSafetyTolerance + allowance;
+  require(w.lower <= safe, where + ": the oracle's worst case CVaR " + num(w.lower) +
+                               " m^2 (radius " + num(radius) + ", " + std::to_string(m) +
+                               " support points, dual bound " + num(w.upper) + ") is above " +
+                               num(safe) + ": not safe");
   if (!whole_support) {
     // The reachable support without its report: the oracle knows the samples' part only. The
     // kernel's ball on that sub-support lies inside the kernel's ball on the whole support, so
@@ -280,10 +287,9 @@ void checkDrStep(const CkmeModel& model, const PlanRequest& req, const OracleCon
   }
   // The planner's own set, the features' ball, holds the kernel's: its worst case must be safe
   // too (this also covers a kernel ball that holds no distribution around a signed centre).
-  require(wf.lower <= kDrSafetyTolerance,
-          where + ": the oracle's worst case CVaR over the features' ball " + num(wf.lower) +
-              " m^2 (radius " + num(radius) + ") is above " + num(kDrSafetyTolerance) +
-              ": not safe");
+  require(wf.lower <= safe, where + ": the oracle's worst case CVaR over the features' ball " +
+                                num(wf.lower) + " m^2 (radius " + num(radius) + ") is above " +
+                                num(safe) + ": not safe");
   require(B >= wf.lower - kDrBoundTolerance,
           where + ": the reported bound " + num(B) + " m^2 is below the CVaR " + num(wf.lower) +
               " of a distribution the oracle found in the ball: it does not bound");
@@ -295,8 +301,15 @@ void checkDrStep(const CkmeModel& model, const PlanRequest& req, const OracleCon
 
 void check(const CkmeModel* model, const PlanRequest& req, const OracleConfig& c,
            const PlanResponse& r, OracleVerdict& v) {
-  require(r.status == PlanStatus::Solved,
-          std::string("status ") + toString(r.status) + ": only solved plans are checked");
+  const bool soft = r.status == PlanStatus::SolvedSoft;
+  require(r.status == PlanStatus::Solved || soft,
+          std::string("status ") + toString(r.status) +
+              ": only solved and solved_soft plans are checked");
+  // A softened plan keeps the hard promise up to its slack (docs/api.md): each point row within
+  // max_slack [m^2], each DR bound within max_slack / alpha.
+  require(!soft || (std::isfinite(r.max_slack) && r.max_slack >= 0.0),
+          "solved_soft: max_slack " + num(r.max_slack) + " is not a finite slack");
+  const double slack = soft ? r.max_slack : 0.0;
   checkShapeDynamicsBounds(req, c, r);
   const bool nmpc = req.planner == "nmpc", dr = req.planner == "drcmpc";
   require(nmpc || model, req.planner + " needs the model");
@@ -331,13 +344,13 @@ void check(const CkmeModel* model, const PlanRequest& req, const OracleConfig& c
       require(off <= kPredictionTolerance,
               where + ": the reported prediction is " + num(off) + " m from the oracle's");
       if (dr) {
-        checkDrStep(*model, req, c, r, o, i, beta, base, v);
+        checkDrStep(*model, req, c, r, o, i, beta, base, slack / req.alpha.value_or(c.alpha), v);
       } else {
         const double d2 = (r.states[static_cast<size_t>(i)].head<2>() - q).squaredNorm();
-        require(d2 >= d_safe - kPointSafetyTolerance, where + ": squared distance " + num(d2) +
-                                                          " m^2 to the oracle's prediction is "
-                                                          "below d_safe " +
-                                                          num(d_safe));
+        require(d2 >= d_safe - slack - kPointSafetyTolerance,
+                where + ": squared distance " + num(d2) +
+                    " m^2 to the oracle's prediction is below d_safe " + num(d_safe) +
+                    (soft ? " less the slack " + num(slack) : std::string()));
       }
     }
     v.predicted.push_back(std::move(own));
@@ -347,9 +360,10 @@ void check(const CkmeModel* model, const PlanRequest& req, const OracleConfig& c
 std::mutex tally_mutex;
 OracleTally tally;
 
-void record(const PlanRequest& req, const OracleVerdict& v) {
+void record(const PlanRequest& req, bool soft, const OracleVerdict& v) {
   std::lock_guard<std::mutex> lock(tally_mutex);
   ++tally.checked;
+  if (soft) ++tally.soft;
   ++tally.by_planner[req.planner];
   ++tally.by_obstacles[std::min(static_cast<int>(req.obstacles.size()), 4)];
   if (!v.ok) {
@@ -375,7 +389,7 @@ OracleVerdict inspectPlan(const CkmeModel* model, const PlanRequest& request,
 OracleVerdict checkSolvedPlan(const CkmeModel* model, const PlanRequest& request,
                               const OracleConfig& config, const PlanResponse& response) {
   OracleVerdict v = inspectPlan(model, request, config, response);
-  record(request, v);
+  record(request, response.status == PlanStatus::SolvedSoft, v);
   return v;
 }
 
@@ -393,7 +407,8 @@ OracleTally oracleTally() {
 std::string oracleSummary() {
   const OracleTally t = oracleTally();
   std::ostringstream s;
-  s << "oracle: " << t.checked << " solved plans checked, " << t.failed << " failed";
+  s << "oracle: " << t.checked << " solved plans checked (" << t.soft << " of them solved_soft), "
+    << t.failed << " failed";
   if (t.checked > 0) {
     s << " (";
     bool first = true;
@@ -408,6 +423,32 @@ std::string oracleSummary() {
   }
   if (!t.firstFailure.empty()) s << "; first failure: " << t.firstFailure;
   return s.str();
+}
+
+void appendTallyToLedger(const std::string& program) {
+  const char* path = std::getenv("DRCMPC_ORACLE_LEDGER");
+  const OracleTally t = oracleTally();
+  if (path == nullptr || *path == '\0' || t.checked == 0) return;
+  std::ostringstream line;
+  line << program << '\t' << t.checked << '\t' << t.failed << '\t' << t.soft << '\t';
+  bool first = true;
+  for (const auto& [planner, n] : t.by_planner) {
+    line << (first ? "" : ",") << planner << ':' << n;
+    first = false;
+  }
+  line << '\t';
+  first = true;
+  for (const auto& [n_obs, n] : t.by_obstacles) {
+    line << (first ? "" : ",") << n_obs << ':' << n;
+    first = false;
+  }
+  line << '\n';
+  const std::string text = line.str();
+  const int fd = ::open(path, O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+  // A ledger that cannot be written loses the suite's count, not a test's result: say so and go on.
+  if (fd < 0 || ::write(fd, text.data(), text.size()) != static_cast<ssize_t>(text.size()))
+    std::fprintf(stderr, "oracle: could not append to the ledger %s\n", path);
+  if (fd >= 0) ::close(fd);
 }
 
 }  // namespace drcmpc::oracle

@@ -94,7 +94,9 @@ struct OracleVerdict {
   std::vector<std::vector<Eigen::Vector2d>> predicted;
 };
 
-// Checks a response with status `solved` against its request. model: null for NMPC.
+// Checks a response with status `solved` (or `solved_soft`: the safety rows within its max_slack,
+// the DR bounds within max_slack / alpha, everything else as for solved) against its request.
+// model: null for NMPC.
 OracleVerdict checkSolvedPlan(const CkmeModel* model, const PlanRequest& request,
                               const OracleConfig& config, const PlanResponse& response);
 // Loads the model file (io/model_json.h) first.
@@ -108,6 +110,7 @@ OracleVerdict inspectPlan(const CkmeModel* model, const PlanRequest& request,
 // Process-wide tally of checkSolvedPlan's verdicts, by planner and by obstacle count (capped at 4+).
 struct OracleTally {
   long checked = 0, failed = 0;
+  long soft = 0;  // of the checked, how many were solved_soft
   std::map<std::string, long> by_planner;
   std::map<int, long> by_obstacles;
   std::string firstFailure;
@@ -115,5 +118,12 @@ struct OracleTally {
 OracleTally oracleTally();
 // "oracle: N solved plans checked, M failed (nmpc 10, ...; obstacles 0: 3, ...)".
 std::string oracleSummary();
+// Appends this process's tally, as one line, to the file DRCMPC_ORACLE_LEDGER names (nothing when
+// it is unset or nothing was checked): the test binaries and drcmpc-oracle-check each add theirs,
+// and scripts/test.sh prints the whole suite's count after ctest's summary. One write(2) with
+// O_APPEND, so that the lines of tests running in parallel do not interleave. The line:
+// PROGRAM <tab> CHECKED <tab> FAILED <tab> SOLVED_SOFT <tab> planner:n,... <tab> obstacles:n,...
+// (obstacles 4 = 4+).
+void appendTallyToLedger(const std::string& program);
 
 }  // namespace drcmpc::oracle

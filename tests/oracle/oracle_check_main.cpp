@@ -60,8 +60,9 @@ int main(int argc, char** argv) {
     std::printf(
         "usage: %s --model MODEL.json --request REQUEST.json --response RESPONSE.json\n"
         "       [--config PLANNER.json]  (default %s)\n"
-        "Checks a solved plan with the independent oracle (docs/testing.md). Exit 0: it passes,\n"
-        "or the status is not solved (nothing to check); 1: it fails; 2: bad input.\n",
+        "Checks a solved (or solved_soft) plan with the independent oracle (docs/testing.md).\n"
+        "Exit 0: it passes, or the status is fallback/invalid (nothing to check); 1: it fails;\n"
+        "2: bad input.\n",
         kProgram, DRCMPC_DEFAULT_PLANNER_CONFIG);
     return 0;
   }
@@ -84,7 +85,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %s\n", kProgram, e.what());
     return 2;
   }
-  if (response.status != PlanStatus::Solved) {
+  if (response.status != PlanStatus::Solved && response.status != PlanStatus::SolvedSoft) {
     std::printf("%s: status %s, not solved: nothing to check\n", response.request_id.c_str(),
                 toString(response.status));
     return 0;
@@ -92,6 +93,7 @@ int main(int argc, char** argv) {
   const oracle::OracleVerdict v =
       oracle::checkSolvedPlan(request.planner == "nmpc" ? nullptr : &model, request,
                               oracle::oracleConfig(config), response);
+  oracle::appendTallyToLedger(kProgram);
   if (!v.ok) {
     std::printf("%s: FAILED: %s\n", response.request_id.c_str(), v.why.c_str());
     return 1;

@@ -44,6 +44,15 @@ JSON
   [[ ${out} == *"check-${planner}: ok"* ]] || fail "no verdict for ${planner}: ${out}"
 done
 
+# The suite's tally (docs/testing.md): a passing check appends one line to the ledger it is given
+# (program, checked, failed, solved_soft, per planner, per obstacle count).
+ledger="${work}/ledger.tsv"
+DRCMPC_ORACLE_LEDGER="${ledger}" "${check}" --model "${work}/model.json" \
+  --request "${work}/request-drcmpc.json" --response "${work}/response-drcmpc.json" \
+  --config "${work}/planner.json" >/dev/null || fail "the DRCMPC plan fails the oracle"
+[[ "$(cat "${ledger}")" == $'drcmpc-oracle-check\t1\t0\t0\tdrcmpc:1\t1:1' ]] ||
+  fail "the ledger line is not the one check: $(cat -A "${ledger}")"
+
 # Corruptions of the DRCMPC plan, one at a time: each must fail the oracle with exit 1.
 corrupt() {
   local name=$1 edit=$2
@@ -54,7 +63,9 @@ exec(sys.argv[3])
 json.dump(r, open(sys.argv[2], "w"))
 ' "${work}/response-drcmpc.json" "${work}/${name}.json" "${edit}"
   local code=0
-  out=$("${check}" --model "${work}/model.json" --request "${work}/request-drcmpc.json" \
+  # A plan broken on purpose must fail, and must not count in the suite's oracle tally (an empty
+  # DRCMPC_ORACLE_LEDGER: nothing is appended).
+  out=$(DRCMPC_ORACLE_LEDGER= "${check}" --model "${work}/model.json" --request "${work}/request-drcmpc.json" \
     --response "${work}/${name}.json" --config "${work}/planner.json") || code=$?
   echo "${name}: exit ${code}: ${out}"
   [[ ${code} == 1 ]] || fail "${name}: exit ${code} (want 1): ${out}"

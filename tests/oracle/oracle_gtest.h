@@ -5,6 +5,7 @@
 // the oracle.
 #include <gtest/gtest.h>
 
+#include <cerrno>
 #include <iostream>
 #include <string>
 
@@ -15,18 +16,22 @@ namespace drcmpc::oracle {
 
 class OracleReport : public ::testing::Environment {
  public:
-  void TearDown() override { std::cout << oracleSummary() << std::endl; }
+  void TearDown() override {
+    std::cout << oracleSummary() << std::endl;
+    appendTallyToLedger(program_invocation_short_name);  // glibc's basename of argv[0]
+  }
 };
 
 inline ::testing::Environment* const kOracleReport =
     ::testing::AddGlobalTestEnvironment(new OracleReport);
 
-// A response with status solved must pass the oracle (other statuses promise nothing it checks).
+// A response with status solved or solved_soft must pass the oracle (fallback and invalid promise
+// nothing it checks).
 // model: the one the planner was built from (ignored for NMPC). Returns the verdict.
 inline OracleVerdict expectOracleAccepts(const CkmeModel* model, const PlanRequest& request,
                                          const PlannerConfig& config, const PlanResponse& response,
                                          const std::string& context = "") {
-  if (response.status != PlanStatus::Solved) return {};
+  if (response.status != PlanStatus::Solved && response.status != PlanStatus::SolvedSoft) return {};
   const OracleVerdict v = checkSolvedPlan(request.planner == "nmpc" ? nullptr : model, request,
                                           oracleConfig(config), response);
   EXPECT_TRUE(v.ok) << request.planner << " " << request.request_id << " with "

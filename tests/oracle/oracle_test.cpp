@@ -282,6 +282,31 @@ TEST_F(OraclePlans, ReadsTheModelFile) {
   std::remove(path.c_str());
 }
 
+// A softened plan (the obstacle on the ego: no plan keeps d_safe at step 1) passes with its slack
+// and fails without it, for every planner: the oracle holds solved_soft to its own promise.
+TEST_F(OraclePlans, ASoftenedPlanPassesWithinItsSlackOnly) {
+  PlannerSuite suite(config, model());
+  for (const char* planner : {"nmpc", "cmpc", "drcmpc"}) {
+    SCOPED_TRACE(planner);
+    const CkmeModel* m = std::string(planner) == "nmpc" ? nullptr : &model()->model();
+    PlanRequest req = test::scenarioOneRequest(planner);
+    req.obstacles[0].state = req.ego;
+    const PlanResponse r = solve(suite, req);
+    ASSERT_EQ(r.status, PlanStatus::SolvedSoft) << r.message;
+    ASSERT_GT(r.max_slack, 1e-3);
+    const OracleVerdict v = checkSolvedPlan(m, req, view, r);
+    EXPECT_TRUE(v.ok) << v.why;
+    PlanResponse tight = r;
+    tight.max_slack = 0.0;
+    const OracleVerdict vt = inspectPlan(m, req, view, tight);
+    EXPECT_FALSE(vt.ok) << "a softened plan passed with its slack set to 0";
+    EXPECT_NE(vt.why.find("safe"), std::string::npos) << vt.why;
+    PlanResponse claimed = r;
+    claimed.status = PlanStatus::Solved;
+    EXPECT_FALSE(inspectPlan(m, req, view, claimed).ok) << "a softened plan passed as solved";
+  }
+}
+
 TEST_F(OraclePlans, ABrokenPlanFails) {
   PlannerSuite suite(config, model());
   PlanRequest nmpc = test::scenarioOneRequest("nmpc");

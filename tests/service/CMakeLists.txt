@@ -45,14 +45,16 @@ drcmpc_service_test(service_http_test)
 target_link_libraries(service_http_test PRIVATE drcmpc_service_oracle)
 drcmpc_service_test(service_bad_requests_test)
 drcmpc_service_test(service_concurrency_test)
+target_link_libraries(service_concurrency_test PRIVATE drcmpc_service_oracle)
 drcmpc_service_test(service_training_test)
 drcmpc_service_test(service_dds_test)
 target_link_libraries(service_dds_test PRIVATE drcmpc_service_oracle)
 drcmpc_service_test(service_shutdown_test)
+target_link_libraries(service_shutdown_test PRIVATE drcmpc_service_oracle)
 drcmpc_service_test(service_openapi_test)
 drcmpc_service_test(service_drive_test)
 # Its busy-service test puts a small httplib front between drcmpc-client drive and the service.
-target_link_libraries(service_drive_test PRIVATE PkgConfig::HTTPLIB)
+target_link_libraries(service_drive_test PRIVATE PkgConfig::HTTPLIB drcmpc_service_oracle)
 
 # The bad-input corpus of the plan request (bad_input_corpus.h), over HTTP and over DDS.
 drcmpc_service_test(service_bad_input_test)

@@ -7,11 +7,13 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <set>
 #include <thread>
 
 #include "clients/http_client.h"
+#include "service_oracle.h"
 #include "service_process.h"
 #include "service_requests.h"
 
@@ -59,6 +61,15 @@ TEST(Concurrency, EightClientsTimesFiveHundredPlansOneLogLineEach) {
   EXPECT_EQ(ids.size(), lines.size());
   ASSERT_EQ(per_client.size(), static_cast<std::size_t>(kClients));
   for (const auto& [client, n] : per_client) EXPECT_EQ(n, kRequests) << client;
+  // Every solved answer is a plan for its own request (eight clients' warm starts share two
+  // planner processes), by the independent oracle. The solve deadline is on, so how many were
+  // solved depends on the load; none may fail.
+  t::ServiceOracle oracle(svc);
+  for (std::size_t k = 0; k < lines.size(); ++k)
+    oracle.expectAccepts(lines[k]["request"], lines[k]["response"],
+                         " at log line " + std::to_string(k + 1));
+  std::cout << oracle.checked() << " of " << lines.size() << " answers solved and checked\n";
+  EXPECT_GT(oracle.checked(), 0);
   EXPECT_EQ(svc.stop(), 0);
 }
 
@@ -164,9 +175,11 @@ TEST(Concurrency, AKilledPlannerProcessIsRestartedAndItsRequestGetsTheBrakingPla
   EXPECT_EQ(j["fallback_cause"], "worker_lost");
   EXPECT_EQ(j["attempts"].back()["kind"], "braking");
   EXPECT_LE(j["controls"][0][0].get<double>(), 0.0);  // braking
-  r = http.post("/v1/plan", t::scenarioOneBody("nmpc", "after").dump());
+  const json after = t::scenarioOneBody("nmpc", "after");
+  r = http.post("/v1/plan", after.dump());
   ASSERT_EQ(r.status, 200) << r.body;
   EXPECT_EQ(json::parse(r.body)["status"], "solved");
+  t::ServiceOracle(svc).expectAccepts(after, json::parse(r.body), " from the restarted worker");
   EXPECT_NE(http.get("/metrics").body.find("drcmpc_worker_restarts_total 1"), std::string::npos);
   const auto restarted = plannerProcesses(svc.pid());
   ASSERT_EQ(restarted.size(), 1u);

@@ -21,6 +21,7 @@
 
 #include "clients/http_client.h"
 #include "io/episode_log.h"
+#include "service_oracle.h"
 #include "service_process.h"
 
 using drcmpc::clients::HttpClient;
@@ -142,6 +143,17 @@ void expectOneLogLinePerStep(const std::vector<json>& episode, const std::vector
   }
 }
 
+// Every step the service answered solved (or solved_soft) passes the independent oracle, checked
+// with the model and planner configuration the service plans with; most steps must be among them
+// (the service runs without a solve deadline), so that the check cannot pass on nothing.
+void expectOracleAcceptsEpisode(const t::ServiceProcess& svc, const std::vector<json>& episode) {
+  t::ServiceOracle oracle(svc);
+  for (size_t k = 1; k + 1 < episode.size(); ++k)
+    oracle.expectAccepts(episode[k]["request"], episode[k]["response"],
+                         " at step " + std::to_string(k - 1) + " of the driven episode");
+  EXPECT_GE(oracle.checked(), static_cast<int>(episode.size() - 2) * 3 / 4);
+}
+
 // Both logs' trajectories (every agent, every step, the final states) agree to `tol`, and so
 // do the applied controls and the statuses.
 void expectSameEpisode(const std::vector<json>& a, const std::vector<json>& b, double tol) {
@@ -188,6 +200,7 @@ TEST(Drive, HttpNmpcEpisodeIsTheLocalSimulationWithOneLogLinePerStep) {
   expectEpisodeLog(episode, 15, "nmpc", "neutral");
   EXPECT_TRUE(episode.front()["model"].is_null());  // NMPC uses no model
   expectOneLogLinePerStep(episode, linesOf(serviceLog(svc.url()), "drive-http"), "http");
+  expectOracleAcceptsEpisode(svc, episode);
 
   // The same episode simulated locally. Neither run has a solve deadline, and the service's one
   // sequential client is always served by the same planner process, whose warm starts then
@@ -216,6 +229,7 @@ TEST(Drive, DdsNmpcEpisodeIsTheLocalSimulationWithOneLogLinePerStep) {
   const auto episode = records(out);
   expectEpisodeLog(episode, 12, "nmpc", "adversarial");
   expectOneLogLinePerStep(episode, linesOf(serviceLog(svc.url()), "drive-dds"), "dds");
+  expectOracleAcceptsEpisode(svc, episode);
 
   const std::string local = svc.dir() + "/local.jsonl";
   const Ran l = simulateLocally({"--planner", "nmpc", "--behavior", "adversarial", "--seed", "3",
@@ -245,6 +259,7 @@ TEST(Drive, HttpDrcmpcEpisodeWithoutDeadlineIsTheLocalSimulation) {
   for (size_t k = 1; k + 1 < episode.size(); ++k)
     EXPECT_EQ(episode[k]["response"]["model"]["name"], "fixture");
   expectOneLogLinePerStep(episode, linesOf(serviceLog(svc.url()), "drive-dr"), "http");
+  expectOracleAcceptsEpisode(svc, episode);
 
   const std::string local = svc.dir() + "/local.jsonl";
   const Ran l = simulateLocally({"--planner", "drcmpc", "--epsilon", "0.2", "--model",

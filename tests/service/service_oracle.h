@@ -1,8 +1,8 @@
 #pragma once
 // The independent oracle (tests/oracle/, docs/testing.md) on the service's answers: the model the
 // service plans with (the harness's fixture model file, the store's version 1) and the planner
-// configuration its service.json names, read once from the service's folder. Every `solved`
-// answer handed to it must pass; the tally is printed at the end of the test binary.
+// configuration its service.json names, read once from the service's folder. Every `solved` (and
+// `solved_soft`) answer handed to it must pass; the tally is printed at the end of the test binary.
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -34,7 +34,7 @@ class ServiceOracle {
 
   const CkmeModel& model() const { return model_; }
   const PlannerConfig& config() const { return config_; }
-  // How many solved answers this oracle has checked.
+  // How many solved and solved_soft answers this oracle has checked.
   int checked() const { return checked_; }
 
  private:

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "clients/http_client.h"
+#include "service_oracle.h"
 #include "service_process.h"
 #include "service_requests.h"
 
@@ -68,6 +69,10 @@ TEST(Shutdown, SigtermAnswersAdmittedRequestsFlushesTheLogAndExitsZero) {
   const auto lines = t::readLogLines(svc.logDir());
   EXPECT_EQ(lines.size(), static_cast<std::size_t>(kClients));
   EXPECT_NE(svc.stderrText().find("stopped"), std::string::npos);
+  // The answers given while stopping are whole plans: each solved one passes the oracle.
+  t::ServiceOracle oracle(svc);
+  for (const json& line : lines)
+    oracle.expectAccepts(line["request"], line["response"], " answered during the shutdown");
 }
 
 TEST(Shutdown, SigintExitsZeroToo) {

@@ -66,7 +66,7 @@ TEST_P(ClosedLoopOracle, EverySolvedStepPassesTheOracle) {
   };
   Simulator sim(config, sharedCkme());
   const CkmeModel* model = planner == "nmpc" ? nullptr : &sharedCkme()->model();
-  int solved = 0, steps = 0;
+  int solved = 0, softened = 0, steps = 0;
   // DRCMPC: the oracle's largest worst case, how far the reported bound lies above it (the
   // features' truncated ball is larger than the kernel's) and above the worst case over the
   // features' ball, and the oracle's own primal-dual gap.
@@ -81,8 +81,12 @@ TEST_P(ClosedLoopOracle, EverySolvedStepPassesTheOracle) {
     for (const StepRecord& step : e.steps) {
       ++steps;
       ASSERT_NE(step.response.status, PlanStatus::Invalid) << step.response.message;
-      if (step.response.status != PlanStatus::Solved) continue;
-      ++solved;
+      // solved_soft steps too: the oracle holds them to the hard promise less their slack.
+      if (step.response.status == PlanStatus::SolvedSoft) ++softened;
+      if (step.response.status != PlanStatus::Solved &&
+          step.response.status != PlanStatus::SolvedSoft)
+        continue;
+      if (step.response.status == PlanStatus::Solved) ++solved;
       const oracle::OracleVerdict v = oracle::expectOracleAccepts(
           model, step.request, config, step.response,
           std::string(", ") + toString(behavior) + " step " + std::to_string(step.k));
@@ -95,7 +99,7 @@ TEST_P(ClosedLoopOracle, EverySolvedStepPassesTheOracle) {
     }
   }
   std::cout << name << " with " << n << " obstacles: " << solved << " of " << steps
-            << " steps solved and checked";
+            << " steps solved, " << softened << " solved_soft, all of them checked";
   if (planner == "drcmpc" && n > 0)
     std::cout << "; worst case at most " << largest_primal << " m^2, reported bound at most "
               << largest_excess << " above it and " << largest_features_excess

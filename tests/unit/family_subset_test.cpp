@@ -14,6 +14,7 @@
 
 #include "bench/independent_instances.h"
 #include "core/planner/planner.h"
+#include "describe_response.h"
 #include "io/model_json.h"
 #include "oracle_gtest.h"
 
@@ -22,13 +23,6 @@ namespace {
 
 constexpr std::uint64_t kSeed = 25;  // family_bench's default family
 constexpr int kSubset = 20;
-
-std::string describe(const PlanResponse& r) {
-  std::string s = std::string(toString(r.status)) + " (" + r.message + ") attempts:";
-  for (const PlanAttempt& a : r.attempts)
-    s += " [" + a.kind + ": " + a.status + ", " + std::to_string(a.iterations) + " it]";
-  return s;
-}
 
 bool gavePlan(const PlanResponse& r) {
   return r.status == PlanStatus::Solved || r.status == PlanStatus::SolvedSoft;

@@ -14,19 +14,13 @@
 #include "core/predict/rbf_kernel.h"
 #include "core/risk/embedding_features.h"
 #include "core/risk/smoothed_certificate.h"
+#include "describe_response.h"
 #include "io/model_json.h"
 
 namespace drcmpc::test {
 namespace {
 
 constexpr std::uint64_t kSeed = 25;
-
-std::string describe(const PlanResponse& r) {
-  std::string s = std::string(toString(r.status)) + " (" + r.message + ") attempts:";
-  for (const PlanAttempt& a : r.attempts)
-    s += " [" + a.kind + ": " + a.status + ", " + std::to_string(a.iterations) + " it]";
-  return s;
-}
 
 TEST(IndependentInstances, AreReproducibleAndOrdinaryModelFiles) {
   const IndependentInstance a = makeIndependentInstance(kSeed, 7);
@@ -160,9 +154,10 @@ TEST(LiftedFallback, TakesOverWhereTheCondensedRowsGiveNoPlan) {
   int sum = 0;
   for (const PlanAttempt& a : out.attempts) sum += a.iterations;
   EXPECT_EQ(sum, out.iterations);
-  if (out.status == PlanStatus::Solved)
+  if (out.status == PlanStatus::Solved) {
     for (const auto& row : out.risk)
       for (double b : row) EXPECT_TRUE(std::isfinite(b) && b <= 1e-6) << b;
+  }
 }
 
 // A row evaluated where its ball holds no distribution (CKME weights far outside the simplex and a

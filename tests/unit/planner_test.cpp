@@ -10,6 +10,7 @@
 
 #include "core/planner/planner.h"
 #include "core/planner/request_validation.h"
+#include "describe_response.h"
 #include "oracle_gtest.h"
 #include "test_fixtures.h"
 
@@ -40,11 +41,6 @@ PlanRequest scenarioOne(const std::string& planner) {
   PlanRequest r = scenarioOneRequest(planner);
   r.report_support = true;
   return r;
-}
-
-std::string describe(const PlanResponse& r) {
-  return std::string(toString(r.status)) + " [" + r.field + "] " + r.message +
-         " (solver: " + r.solver_status + ")";
 }
 
 // A solved plan also goes through the independent oracle (tests/oracle, docs/testing.md): its

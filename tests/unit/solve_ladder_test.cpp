@@ -13,6 +13,7 @@
 #include "core/planner/plan_check.h"
 #include "core/planner/planner.h"
 #include "core/planner/problem.h"
+#include "describe_response.h"
 #include "oracle_gtest.h"
 #include "test_fixtures.h"
 
@@ -24,13 +25,6 @@ using Kinds = std::vector<std::string>;
 std::shared_ptr<const FittedCkme> sharedCkme() {
   static const auto m = fixtureCkme();
   return m;
-}
-
-std::string describe(const PlanResponse& r) {
-  std::string s = std::string(toString(r.status)) + " (" + r.message + ") attempts:";
-  for (const PlanAttempt& a : r.attempts)
-    s += " [" + a.kind + ": " + a.status + ", " + std::to_string(a.iterations) + " it]";
-  return s;
 }
 
 // A solved plan also goes through the independent oracle (tests/oracle, docs/testing.md).
