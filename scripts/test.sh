@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# The test command: build, check formatting, run the whole ctest suite.
-# Exit status: the format check's (if it fails) or ctest's.
+# The test command: build, check formatting, run the whole ctest suite, and print the independent
+# oracle's count of checked plans over the suite (docs/testing.md).
+# Exit status: the format check's (if it fails), ctest's, or 1 when every test passed but the
+# oracle's count is short of its target.
 set -euo pipefail
 
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -89,14 +91,22 @@ if [[ ${ctest_rc} -eq 0 ]] && ! grep -Eq '^100% tests passed, 0 tests failed out
   exit 1
 fi
 
-# The oracle's total over the suite (docs/testing.md): at least 1,000 solved plans, each of the
-# three planners and every obstacle count from 0 to 4+ among them, none failed.
-oracle_total="$(awk -F'\t' '
+# The oracle's total over the suite (docs/testing.md): at least 1,000 solved plans from tests whose
+# count does not depend on the load (service_concurrency_test's does: its solve deadline is on),
+# each of the three planners and every obstacle count from 0 to 4+ among them, none failed.
+oracle_short=""
+if [[ ! -s "${DRCMPC_ORACLE_LEDGER}" ]]; then
+  oracle_total="oracle (whole suite): no plans checked (no ledger at ${DRCMPC_ORACLE_LEDGER})"
+  oracle_short=yes
+elif ! oracle_total="$(awk -F'\t' '
+  NF != 6 { print "oracle (whole suite): a malformed ledger line " NR ": " $0; bad = 1; exit 1 }
   { checked += $2; failed += $3; soft += $4
+    if ($1 != "service_concurrency_test") steady += $2
     n = split($5, p, ","); for (i = 1; i <= n; ++i) { split(p[i], kv, ":"); planner[kv[1]] += kv[2] }
     n = split($6, o, ","); for (i = 1; i <= n; ++i) { split(o[i], kv, ":"); obstacles[kv[1]] += kv[2] } }
   END {
-    line = sprintf("oracle (whole suite): %d solved plans checked (%d of them solved_soft), %d failed; ", checked, soft, failed)
+    if (bad) exit 1
+    line = sprintf("oracle (whole suite): %d solved plans checked (%d of them solved_soft, %d outside the concurrency test), %d failed; ", checked, soft, steady, failed)
     short = ""
     for (k = 0; k <= 4; ++k) {
       line = line sprintf("%sobstacles %s%s %d", k ? ", " : "", k, k == 4 ? "+" : "", obstacles[k])
@@ -107,12 +117,15 @@ oracle_total="$(awk -F'\t' '
       line = line sprintf("%s%s %d", i == 1 ? "; " : ", ", names[i], planner[names[i]])
       if (planner[names[i]] == 0) short = short " " names[i]
     }
-    if (checked < 1000) short = short " (under 1,000 plans)"
+    if (steady < 1000) short = short " (under 1,000 plans outside the concurrency test)"
     if (failed > 0) short = short " (failures)"
     print line (short == "" ? "" : "\nshort of the target:" short)
-  }' "${DRCMPC_ORACLE_LEDGER}" 2>/dev/null || echo "oracle (whole suite): no ledger at ${DRCMPC_ORACLE_LEDGER}")"
+  }' "${DRCMPC_ORACLE_LEDGER}")"; then
+  oracle_short=yes
+fi
 echo "${oracle_total}"
-if [[ ${ctest_rc} -eq 0 && ( ! -s "${DRCMPC_ORACLE_LEDGER}" || "${oracle_total}" == *"short of the target"* ) ]]; then
+if [[ ${oracle_total} == *"short of the target"* ]]; then oracle_short=yes; fi
+if [[ ${ctest_rc} -eq 0 && -n ${oracle_short} ]]; then
   echo "TEST RUN FAILED: the oracle's count over the suite is short of its target (above)" >&2
   exit 1
 fi

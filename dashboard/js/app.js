@@ -47,17 +47,21 @@
     // and on a pasted link.
     let current = null;
     let writing = false;
+    // The URL route() last applied, or setParams last wrote. A tab key, a tab link or a pasted
+    // link changes the URL at once, but its hashchange (and so route()) runs later: a view that
+    // writes its parameters in between (the live feed's poll does, every second) would overwrite
+    // that URL with its own, and the new tab would never open, or the link's selection would be
+    // lost. So a view writes only over the URL that is already applied.
+    let routed = null;
     const parseHash = () => {
       const h = (root.location.hash || '#live').slice(1);
       const q = h.indexOf('?');
       const id = q < 0 ? h : h.slice(0, q);
-      return { tab: views[id] ? id : 'live', params: new URLSearchParams(q < 0 ? '' : h.slice(q + 1)) };
+      const known = Object.prototype.hasOwnProperty.call(views, id); // not '#constructor'
+      return { tab: known ? id : 'live', params: new URLSearchParams(q < 0 ? '' : h.slice(q + 1)) };
     };
     function setParams(tab, params) {
-      // A tab key or a tab link changes the URL at once but its hashchange runs later: a view that
-      // writes its parameters in between (the live feed's poll does, every second) would overwrite
-      // the new tab's URL with its own, and the other tab would never open.
-      if (tab !== current || parseHash().tab !== current) return;
+      if (tab !== current || root.location.hash !== routed) return;
       const q = new URLSearchParams();
       for (const [k, v] of Object.entries(params)) if (v !== null && v !== undefined && v !== '') q.set(k, String(v));
       const hash = `#${tab}${[...q].length ? '?' + q.toString() : ''}`;
@@ -65,6 +69,7 @@
       writing = true;
       root.history.replaceState(null, '', hash);
       writing = false;
+      routed = root.location.hash; // as the browser serialises it
     }
     Dash.app = { views, setParams };
     for (const [id, label] of TABS) {
@@ -85,6 +90,7 @@
     });
     function route() {
       if (writing) return;
+      routed = root.location.hash; // before show and applyParams, which may write their own
       const { tab, params } = parseHash();
       if (tab !== current) {
         if (current) views[current].hide();

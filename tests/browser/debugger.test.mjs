@@ -770,11 +770,28 @@ describe('dashboard as a planning debugger', { concurrency: false }, () => {
     await page.waitForFunction(() => document.body.dataset.view === 'models');
     await page.keyboard.press('ArrowRight');
     await page.waitForFunction(() => document.body.dataset.view === 'live');
-    // A view that writes its parameters between a tab change and its hashchange (the live feed's
+    // A view that writes its parameters between a URL change and its hashchange (the live feed's
     // poll, once a second) does not undo the change: under load it did, and the tab stayed on Live.
-    await page.evaluate(() => { location.hash = '#models'; window.Dash.app.setParams('live', { seq: 1 }); });
+    // The interleaving is made by hand: both run in one task, so the hashchange is still queued.
+    const written = await page.evaluate(() => {
+      location.hash = '#models';
+      window.Dash.app.setParams('live', { seq: 1 });
+      return location.hash;
+    });
+    assert.equal(written, '#models');
     await page.waitForFunction(() => document.body.dataset.view === 'models');
-    assert.equal(await page.evaluate(() => location.hash), '#models');
+    // The same within a tab: a pasted link's selection is not overwritten by the view's old one.
+    await page.evaluate(() => { location.hash = '#live'; });
+    await page.waitForFunction(() => document.body.dataset.view === 'live');
+    const seqs = await page.$$eval('#live-list tr[data-seq]', (rows) => rows.map((tr) => Number(tr.dataset.seq)));
+    const pasted = seqs.find((q) => q !== 1 && q !== seqs[0]) ?? seqs[0];
+    const kept = await page.evaluate((q) => {
+      location.hash = `#live?seq=${q}`;
+      window.Dash.app.setParams('live', { seq: 1 });
+      return location.hash;
+    }, pasted);
+    assert.equal(kept, `#live?seq=${pasted}`);
+    await page.waitForFunction((q) => window.Dash.app.views.live.state.selected === q, pasted);
     // Space plays and pauses playback; a click on the distance chart seeks.
     await page.goto(`${service.url}/#playback`);
     await chooseSession(page, 'dbg-cmpc');

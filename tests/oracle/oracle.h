@@ -2,7 +2,8 @@
 // An independent oracle for plans (docs/testing.md): it recomputes, from the definitions in
 // docs/problem.md, docs/robustness.md and docs/model-format.md and with no code of core/ (only the
 // model file's data struct and the plain request/response structs are shared), what a `solved`
-// plan promises, and says whether the plan keeps the promise:
+// plan promises (a `solved_soft` one: the same, its safety rows within its slack), and says
+// whether the plan keeps the promise:
 //
 //   dynamics   its own forward-Euler bicycle re-simulates the controls from x(0): every returned
 //              state within kDynamicsTolerance of the simulated one (per component)
@@ -116,12 +117,14 @@ struct OracleTally {
   std::string firstFailure;
 };
 OracleTally oracleTally();
-// "oracle: N solved plans checked, M failed (nmpc 10, ...; obstacles 0: 3, ...)".
+// "oracle: N solved plans checked (S of them solved_soft), M failed (nmpc 10, ...; obstacles 0:
+// 3, ...)".
 std::string oracleSummary();
 // Appends this process's tally, as one line, to the file DRCMPC_ORACLE_LEDGER names (nothing when
 // it is unset or nothing was checked): the test binaries and drcmpc-oracle-check each add theirs,
-// and scripts/test.sh prints the whole suite's count after ctest's summary. One write(2) with
-// O_APPEND, so that the lines of tests running in parallel do not interleave. The line:
+// and scripts/test.sh prints the whole suite's count after ctest's summary. One short write(2)
+// with O_APPEND, so that on a local file system the lines of tests running in parallel do not
+// interleave (the build directory is local; NFS does not keep that promise). The line:
 // PROGRAM <tab> CHECKED <tab> FAILED <tab> SOLVED_SOFT <tab> planner:n,... <tab> obstacles:n,...
 // (obstacles 4 = 4+).
 void appendTallyToLedger(const std::string& program);

@@ -1,6 +1,6 @@
 #pragma once
 // The oracle in GoogleTest: a check that EXPECTs a solved plan to pass, and the tally printed at
-// the end of the test binary ("oracle: N solved plans checked, M failed ..."), so that every run's
+// the end of the test binary ("oracle: N solved plans checked ..."), so that every run's
 // output says how many plans the oracle saw. Include it in one file of each test binary that uses
 // the oracle.
 #include <gtest/gtest.h>

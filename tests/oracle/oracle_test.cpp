@@ -301,6 +301,15 @@ TEST_F(OraclePlans, ASoftenedPlanPassesWithinItsSlackOnly) {
     const OracleVerdict vt = inspectPlan(m, req, view, tight);
     EXPECT_FALSE(vt.ok) << "a softened plan passed with its slack set to 0";
     EXPECT_NE(vt.why.find("safe"), std::string::npos) << vt.why;
+    if (std::string(planner) != "drcmpc") {
+      // A point row's slack is exactly what it lacks of d_safe: half of it is too little (so the
+      // slack is measured, not taken as leave to skip the check). The DR allowance, slack / alpha,
+      // is looser than a condensed row needs, so halving it does not bite there.
+      PlanResponse half = r;
+      half.max_slack *= 0.5;
+      EXPECT_FALSE(inspectPlan(m, req, view, half).ok)
+          << "a softened plan passed on half its slack";
+    }
     PlanResponse claimed = r;
     claimed.status = PlanStatus::Solved;
     EXPECT_FALSE(inspectPlan(m, req, view, claimed).ok) << "a softened plan passed as solved";

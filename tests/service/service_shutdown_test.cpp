@@ -35,6 +35,7 @@ TEST(Shutdown, SigtermAnswersAdmittedRequestsFlushesTheLogAndExitsZero) {
     clients.emplace_back([&, c] {
       HttpClient http(svc.url());
       json body = t::scenarioOneBody("drcmpc", t::tag("in-flight-", c));
+      body["report_support"] = true;  // so that the oracle sees the whole reachable support
       for (int o = 2; o <= 16; ++o)
         body["obstacles"].push_back({{"id", "obstacle-" + std::to_string(o)},
                                      {"px", 10.0 + 6.0 * (o - 1)},
@@ -73,6 +74,7 @@ TEST(Shutdown, SigtermAnswersAdmittedRequestsFlushesTheLogAndExitsZero) {
   t::ServiceOracle oracle(svc);
   for (const json& line : lines)
     oracle.expectAccepts(line["request"], line["response"], " answered during the shutdown");
+  EXPECT_EQ(oracle.checked(), kClients) << "without a solve deadline every answer is a plan";
 }
 
 TEST(Shutdown, SigintExitsZeroToo) {
