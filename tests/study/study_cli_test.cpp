@@ -17,6 +17,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <thread>
@@ -147,27 +149,112 @@ class RecomputedClaims {
                                      const std::string& setting) const {
     return verdict(nominalDistance(scenario, setting) >= threshold(scenario) - kTolerance);
   }
+  // 1b: the nominal CMPC run keeps the distance, by less than `barely` [m].
+  std::string cmpcBarelyAvoids(const std::string& scenario, double barely) const {
+    const double d = nominalDistance(scenario, "cmpc"), th = threshold(scenario);
+    return verdict(d >= th - kTolerance && d - th < barely);
+  }
+  // 1d: the nominal DRCMPC run (at setting) starts its lane change before NMPC's and CMPC's (a
+  // run that never changes lane: +inf, so that two such runs are not "earlier").
+  std::string drcmpcChangesLaneFirst(const std::string& scenario,
+                                     const std::string& setting) const {
+    const double dr = nominalLaneChange(scenario, setting);
+    return verdict(dr < nominalLaneChange(scenario, "nmpc") &&
+                   dr < nominalLaneChange(scenario, "cmpc"));
+  }
   // 3b: in every scenario, the median of NMPC's Monte Carlo distances is within band of the
   // threshold.
   std::string nmpcMedianWithin(double band, const std::vector<std::string>& scenarios) const {
     bool all = true;
+    for (const std::string& scenario : scenarios)
+      all = all && std::abs(monteCarloMedian(scenario, "nmpc") - threshold(scenario)) <= band;
+    return verdict(all);
+  }
+  // 3c: in every scenario, CMPC's Monte Carlo median is above the threshold and above NMPC's,
+  // and at most `slightly` [m] above the threshold.
+  std::string cmpcMedianSlightlyAbove(double slightly,
+                                      const std::vector<std::string>& scenarios) const {
+    bool all = true;
     for (const std::string& scenario : scenarios) {
-      std::vector<double> d;
-      for (const json& r : rows_)
-        if (!r.at("nominal").get<bool>() && !r.at("failed").get<bool>() &&
-            r.at("setting") == "nmpc" && r.at("scenario") == scenario)
-          d.push_back(r.at("min_distance_any_m").get<double>());
-      EXPECT_FALSE(d.empty()) << scenario;
-      std::sort(d.begin(), d.end());
-      const size_t n = d.size();
-      const double median = n % 2 ? d[n / 2] : 0.5 * (d[n / 2 - 1] + d[n / 2]);
-      all = all && std::abs(median - threshold(scenario)) <= band;
+      const double c = monteCarloMedian(scenario, "cmpc"), th = threshold(scenario);
+      all = all && c > th && c > monteCarloMedian(scenario, "nmpc") && c - th <= slightly;
     }
+    return verdict(all);
+  }
+  // 4: in every scenario of mmd.csv, the smallest different-behaviour MMD (biased estimate) is at
+  // least `ratio` times the largest same-behaviour one. Read with its own CSV split: the file
+  // has no quoted fields, and a quote fails the test rather than being misread.
+  static std::string mmdFarApart(const fs::path& mmd_csv, double ratio) {
+    std::ifstream in(mmd_csv);
+    std::string line;
+    EXPECT_TRUE(std::getline(in, line)) << mmd_csv;
+    const auto split = [](const std::string& l) {
+      std::vector<std::string> out(1);
+      for (char ch : l) {
+        if (ch == ',')
+          out.emplace_back();
+        else
+          out.back().push_back(ch);
+      }
+      return out;
+    };
+    const std::vector<std::string> header = split(line);
+    const auto column = [&](const std::string& name) {
+      const auto at = std::find(header.begin(), header.end(), name);
+      EXPECT_NE(at, header.end()) << "mmd.csv has no column " << name;
+      return static_cast<size_t>(at - header.begin());
+    };
+    const size_t sc = column("scenario"), a = column("behavior_a"), b = column("behavior_b"),
+                 v = column("mmd_biased");
+    std::map<std::string, std::pair<double, double>> by_scenario;  // largest same, smallest cross
+    while (std::getline(in, line)) {
+      EXPECT_EQ(line.find('"'), std::string::npos) << "a quoted field in mmd.csv: " << line;
+      const std::vector<std::string> f = split(line);
+      if (f.size() != header.size()) {
+        ADD_FAILURE() << "mmd.csv row with " << f.size() << " fields: " << line;
+        continue;
+      }
+      auto& [same, cross] =
+          by_scenario.try_emplace(f[sc], -1.0, std::numeric_limits<double>::infinity())
+              .first->second;
+      const double mmd = std::stod(f[v]);
+      if (f[a] == f[b])
+        same = std::max(same, mmd);
+      else
+        cross = std::min(cross, mmd);
+    }
+    EXPECT_FALSE(by_scenario.empty()) << mmd_csv;
+    bool all = true;
+    for (const auto& [scenario, sc_pair] : by_scenario)
+      all = all && sc_pair.second >= ratio * sc_pair.first;
     return verdict(all);
   }
 
  private:
   static std::string verdict(bool holds) { return holds ? "holds" : "does not hold"; }
+  // The nominal run's lane_change_t_s (null: it never changed lane, +inf).
+  double nominalLaneChange(const std::string& scenario, const std::string& setting) const {
+    for (const json& r : rows_)
+      if (r.at("nominal").get<bool>() && !r.at("failed").get<bool>() &&
+          r.at("setting") == setting && r.at("scenario") == scenario)
+        return r.at("lane_change_t_s").is_null() ? std::numeric_limits<double>::infinity()
+                                                 : r.at("lane_change_t_s").get<double>();
+    ADD_FAILURE() << "no nominal run of " << setting << " in " << scenario;
+    return std::nan("");
+  }
+  // The median least distance of the setting's Monte Carlo (not nominal) runs, every behaviour.
+  double monteCarloMedian(const std::string& scenario, const std::string& setting) const {
+    std::vector<double> d;
+    for (const json& r : rows_)
+      if (!r.at("nominal").get<bool>() && !r.at("failed").get<bool>() &&
+          r.at("setting") == setting && r.at("scenario") == scenario)
+        d.push_back(r.at("min_distance_any_m").get<double>());
+    EXPECT_FALSE(d.empty()) << scenario << " " << setting;
+    if (d.empty()) return std::nan("");
+    std::sort(d.begin(), d.end());
+    const size_t n = d.size();
+    return n % 2 ? d[n / 2] : 0.5 * (d[n / 2 - 1] + d[n / 2]);
+  }
   const json& rows_;
 };
 
@@ -422,10 +509,11 @@ TEST(StudySmoke, SmokeStudyAndReportHaveEveryFigureAndTheClaims) {
   EXPECT_NE(md.find("## Claims"), std::string::npos);
   const json summary = json_read::parseFile((dir / "summary.json").string());
   EXPECT_TRUE(summary["complete"].get<bool>());
-  // Verdicts, not only their presence: 1a, 1c, 2a, 2b and 3b recomputed from the raw rows (the
-  // figure's DRCMPC is the study's epsilon 0.1; the band of 3b is the criterion docs/study.md
-  // states, 0.15 m). Some hold and some do not in this study, so a verdict flipped either way
-  // fails.
+  // Verdicts, not only their presence: 1a-1d, 2a, 2b, 3b, 3c recomputed from the raw rows and 4
+  // from mmd.csv (the figure's DRCMPC is the study's epsilon 0.1; the thresholds are the criteria
+  // docs/study.md states: 0.3 m for "barely" and "slightly", 0.15 m for "hovers", a ratio of 10
+  // for "far"). Some hold and some do not in this study, so a verdict flipped either way fails.
+  // (3a is the Spearman rule over groups, 5 is solve times: not recomputed here.)
   const RecomputedClaims recomputed(summary["rows"]);
   EXPECT_EQ(reportedVerdict(md, "1a"), recomputed.nominalNmpcViolates("scenario1"));
   EXPECT_EQ(reportedVerdict(md, "1c"),
@@ -435,6 +523,17 @@ TEST(StudySmoke, SmokeStudyAndReportHaveEveryFigureAndTheClaims) {
             recomputed.drcmpcKeepsTheDistance("scenario2", "drcmpc-e0.1"));
   EXPECT_EQ(reportedVerdict(md, "3b"),
             recomputed.nmpcMedianWithin(0.15, {"scenario1", "scenario2"}));
+  EXPECT_EQ(reportedVerdict(md, "1b"), recomputed.cmpcBarelyAvoids("scenario1", 0.3));
+  EXPECT_EQ(reportedVerdict(md, "1d"),
+            recomputed.drcmpcChangesLaneFirst("scenario1", "drcmpc-e0.1"));
+  EXPECT_EQ(reportedVerdict(md, "3c"),
+            recomputed.cmpcMedianSlightlyAbove(0.3, {"scenario1", "scenario2"}));
+  EXPECT_EQ(reportedVerdict(md, "4"), RecomputedClaims::mmdFarApart(dir / "mmd.csv", 10.0));
+  std::cout << "claims recomputed: 1a " << reportedVerdict(md, "1a") << ", 1b "
+            << reportedVerdict(md, "1b") << ", 1c " << reportedVerdict(md, "1c") << ", 1d "
+            << reportedVerdict(md, "1d") << ", 2a " << reportedVerdict(md, "2a") << ", 2b "
+            << reportedVerdict(md, "2b") << ", 3b " << reportedVerdict(md, "3b") << ", 3c "
+            << reportedVerdict(md, "3c") << ", 4 " << reportedVerdict(md, "4") << "\n";
   // 2 x 3 settings x (3 behaviours x 2 runs + nominal), and the dial's cells that the main
   // sweep does not run: 3 of the study's model x 2 scenarios and 4 of ns16 in Scenario I, each
   // 3 behaviours x 1 run + nominal.
