@@ -234,7 +234,7 @@ void monteCarloClaims(const StudyConfig& c, const std::vector<RunRow>& rows, DrS
       }
       if (!cv.empty() && !nv.empty()) {
         const double mc = median(cv), mn = median(nv);
-        above.add(mc > th && mc >= mn && mc - th <= kSlightlyAbove,
+        above.add(mc > th && mc > mn && mc - th <= kSlightlyAbove,
                   formatted("%s: CMPC median %.3f m, NMPC %.3f m, threshold %.3f m (slightly: <= "
                             "+%.2f)",
                             s.label.c_str(), mc, mn, th, kSlightlyAbove));

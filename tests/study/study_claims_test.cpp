@@ -232,6 +232,15 @@ TEST(Claims, NmpcHoversAndCmpcIsSlightlyAbove) {
   auto v = evaluateClaims(c, rows, {});
   EXPECT_EQ(claim(v, "3b").verdict, Verdict::Holds) << claim(v, "3b").evidence;
   EXPECT_EQ(claim(v, "3c").verdict, Verdict::Holds) << claim(v, "3c").evidence;
+  // "Above NMPC's median" is strict: CMPC's runs equal to NMPC's (both above the threshold and
+  // within its band) are not above it.
+  std::vector<RunRow> tied;
+  for (int r = 0; r < 4; ++r)
+    for (const PlannerSetting& s : {kNmpc, kCmpc})
+      tied.push_back(row("scenario1", s, r, 0.75 + 0.03 * r));  // both medians 0.795
+  v = evaluateClaims(c, tied, {});
+  EXPECT_EQ(claim(v, "3b").verdict, Verdict::Holds) << claim(v, "3b").evidence;
+  EXPECT_EQ(claim(v, "3c").verdict, Verdict::DoesNotHold) << claim(v, "3c").evidence;
   for (RunRow& r : rows) r.min_distance_any = *r.min_distance_any + 1.0;
   v = evaluateClaims(c, rows, {});
   EXPECT_EQ(claim(v, "3b").verdict, Verdict::DoesNotHold);

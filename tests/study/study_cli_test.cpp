@@ -206,6 +206,7 @@ class RecomputedClaims {
     };
     const size_t sc = column("scenario"), a = column("behavior_a"), b = column("behavior_b"),
                  v = column("mmd_biased");
+    if (std::max({sc, a, b, v}) >= header.size()) return "mmd.csv: a column is missing";
     std::map<std::string, std::pair<double, double>> by_scenario;  // largest same, smallest cross
     while (std::getline(in, line)) {
       EXPECT_EQ(line.find('"'), std::string::npos) << "a quoted field in mmd.csv: " << line;
@@ -223,11 +224,14 @@ class RecomputedClaims {
       else
         cross = std::min(cross, mmd);
     }
-    EXPECT_FALSE(by_scenario.empty()) << mmd_csv;
-    bool all = true;
-    for (const auto& [scenario, sc_pair] : by_scenario)
+    // A scenario without both kinds of pair says nothing; none that says anything: not evaluated.
+    bool all = true, any = false;
+    for (const auto& [scenario, sc_pair] : by_scenario) {
+      if (sc_pair.first < 0.0 || !std::isfinite(sc_pair.second)) continue;
+      any = true;
       all = all && sc_pair.second >= ratio * sc_pair.first;
-    return verdict(all);
+    }
+    return any ? verdict(all) : "not evaluated";
   }
 
  private:
@@ -513,7 +517,8 @@ TEST(StudySmoke, SmokeStudyAndReportHaveEveryFigureAndTheClaims) {
   // from mmd.csv (the figure's DRCMPC is the study's epsilon 0.1; the thresholds are the criteria
   // docs/study.md states: 0.3 m for "barely" and "slightly", 0.15 m for "hovers", a ratio of 10
   // for "far"). Some hold and some do not in this study, so a verdict flipped either way fails.
-  // (3a is the Spearman rule over groups, 5 is solve times: not recomputed here.)
+  // (Not recomputed here: 3a, the Spearman rule over groups; 5a-5c, solve times; 6a, 6b and the
+  // dial's per-setting claims.)
   const RecomputedClaims recomputed(summary["rows"]);
   EXPECT_EQ(reportedVerdict(md, "1a"), recomputed.nominalNmpcViolates("scenario1"));
   EXPECT_EQ(reportedVerdict(md, "1c"),
