@@ -302,9 +302,8 @@ void checkDrStep(const CkmeModel& model, const PlanRequest& req, const OracleCon
 void check(const CkmeModel* model, const PlanRequest& req, const OracleConfig& c,
            const PlanResponse& r, OracleVerdict& v) {
   const bool soft = r.status == PlanStatus::SolvedSoft;
-  require(r.status == PlanStatus::Solved || soft,
-          std::string("status ") + toString(r.status) +
-              ": only solved and solved_soft plans are checked");
+  require(oracleChecks(r.status), std::string("status ") + toString(r.status) +
+                                      ": only solved and solved_soft plans are checked");
   // A softened plan keeps the hard promise up to its slack (docs/api.md): each point row within
   // max_slack [m^2], each DR bound within max_slack / alpha.
   require(!soft || (std::isfinite(r.max_slack) && r.max_slack >= 0.0),

@@ -95,6 +95,12 @@ struct OracleVerdict {
   std::vector<std::vector<Eigen::Vector2d>> predicted;
 };
 
+// The statuses whose plans promise what the oracle checks: solved and solved_soft (fallback and
+// invalid answers promise nothing it can check).
+inline bool oracleChecks(PlanStatus s) {
+  return s == PlanStatus::Solved || s == PlanStatus::SolvedSoft;
+}
+
 // Checks a response with status `solved` (or `solved_soft`: the safety rows within its max_slack,
 // the DR bounds within max_slack / alpha, everything else as for solved) against its request.
 // model: null for NMPC.

@@ -85,7 +85,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %s\n", kProgram, e.what());
     return 2;
   }
-  if (response.status != PlanStatus::Solved && response.status != PlanStatus::SolvedSoft) {
+  if (!oracle::oracleChecks(response.status)) {
     std::printf("%s: status %s, not solved: nothing to check\n", response.request_id.c_str(),
                 toString(response.status));
     return 0;

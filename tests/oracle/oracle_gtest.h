@@ -31,7 +31,7 @@ inline ::testing::Environment* const kOracleReport =
 inline OracleVerdict expectOracleAccepts(const CkmeModel* model, const PlanRequest& request,
                                          const PlannerConfig& config, const PlanResponse& response,
                                          const std::string& context = "") {
-  if (response.status != PlanStatus::Solved && response.status != PlanStatus::SolvedSoft) return {};
+  if (!oracleChecks(response.status)) return {};
   const OracleVerdict v = checkSolvedPlan(request.planner == "nmpc" ? nullptr : model, request,
                                           oracleConfig(config), response);
   EXPECT_TRUE(v.ok) << request.planner << " " << request.request_id << " with "

@@ -24,8 +24,7 @@ ServiceOracle::ServiceOracle(const ServiceProcess& svc) {
 oracle::OracleVerdict ServiceOracle::expectAccepts(const PlanRequest& request,
                                                    const PlanResponse& response,
                                                    const std::string& what) {
-  if (response.status == PlanStatus::Solved || response.status == PlanStatus::SolvedSoft)
-    ++checked_;
+  if (oracle::oracleChecks(response.status)) ++checked_;
   return oracle::expectOracleAccepts(&model_, request, config_, response, what);
 }
 

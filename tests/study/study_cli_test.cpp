@@ -124,13 +124,8 @@ class RecomputedClaims {
   static constexpr double kTolerance = 1e-6;  // [m], core/sim/episode.h's kViolationTolerance
   // The least distance of the one nominal run of setting in scenario (NaN if there is none).
   double nominalDistance(const std::string& scenario, const std::string& setting) const {
-    std::vector<double> d;
-    for (const json& r : rows_)
-      if (r.at("nominal").get<bool>() && !r.at("failed").get<bool>() &&
-          r.at("setting") == setting && r.at("scenario") == scenario)
-        d.push_back(r.at("min_distance_any_m").get<double>());
-    EXPECT_EQ(d.size(), 1u) << scenario << " " << setting;
-    return d.size() == 1 ? d[0] : std::nan("");
+    const json* r = nominalRow(scenario, setting);
+    return r ? r->at("min_distance_any_m").get<double>() : std::nan("");
   }
   // 1a and 2a: the nominal NMPC run of the scenario violates.
   std::string nominalNmpcViolates(const std::string& scenario) const {
@@ -236,15 +231,26 @@ class RecomputedClaims {
 
  private:
   static std::string verdict(bool holds) { return holds ? "holds" : "does not hold"; }
-  // The nominal run's lane_change_t_s (null: it never changed lane, +inf).
-  double nominalLaneChange(const std::string& scenario, const std::string& setting) const {
+  // The one nominal (not failed) run of setting in scenario; null, and a failure, unless there is
+  // exactly one.
+  const json* nominalRow(const std::string& scenario, const std::string& setting) const {
+    const json* found = nullptr;
+    int n = 0;
     for (const json& r : rows_)
       if (r.at("nominal").get<bool>() && !r.at("failed").get<bool>() &&
-          r.at("setting") == setting && r.at("scenario") == scenario)
-        return r.at("lane_change_t_s").is_null() ? std::numeric_limits<double>::infinity()
-                                                 : r.at("lane_change_t_s").get<double>();
-    ADD_FAILURE() << "no nominal run of " << setting << " in " << scenario;
-    return std::nan("");
+          r.at("setting") == setting && r.at("scenario") == scenario) {
+        found = &r;
+        ++n;
+      }
+    EXPECT_EQ(n, 1) << scenario << " " << setting;
+    return n == 1 ? found : nullptr;
+  }
+  // The nominal run's lane_change_t_s (null: it never changed lane, +inf).
+  double nominalLaneChange(const std::string& scenario, const std::string& setting) const {
+    const json* r = nominalRow(scenario, setting);
+    if (!r) return std::nan("");
+    const json& t = r->at("lane_change_t_s");
+    return t.is_null() ? std::numeric_limits<double>::infinity() : t.get<double>();
   }
   // The median least distance of the setting's Monte Carlo (not nominal) runs, every behaviour.
   double monteCarloMedian(const std::string& scenario, const std::string& setting) const {
@@ -534,11 +540,10 @@ TEST(StudySmoke, SmokeStudyAndReportHaveEveryFigureAndTheClaims) {
   EXPECT_EQ(reportedVerdict(md, "3c"),
             recomputed.cmpcMedianSlightlyAbove(0.3, {"scenario1", "scenario2"}));
   EXPECT_EQ(reportedVerdict(md, "4"), RecomputedClaims::mmdFarApart(dir / "mmd.csv", 10.0));
-  std::cout << "claims recomputed: 1a " << reportedVerdict(md, "1a") << ", 1b "
-            << reportedVerdict(md, "1b") << ", 1c " << reportedVerdict(md, "1c") << ", 1d "
-            << reportedVerdict(md, "1d") << ", 2a " << reportedVerdict(md, "2a") << ", 2b "
-            << reportedVerdict(md, "2b") << ", 3b " << reportedVerdict(md, "3b") << ", 3c "
-            << reportedVerdict(md, "3c") << ", 4 " << reportedVerdict(md, "4") << "\n";
+  std::cout << "claims recomputed:";
+  for (const char* id : {"1a", "1b", "1c", "1d", "2a", "2b", "3b", "3c", "4"})
+    std::cout << " " << id << " " << reportedVerdict(md, id) << ";";
+  std::cout << "\n";
   // 2 x 3 settings x (3 behaviours x 2 runs + nominal), and the dial's cells that the main
   // sweep does not run: 3 of the study's model x 2 scenarios and 4 of ns16 in Scenario I, each
   // 3 behaviours x 1 run + nominal.

@@ -82,11 +82,11 @@ TEST_P(ClosedLoopOracle, EverySolvedStepPassesTheOracle) {
       ++steps;
       ASSERT_NE(step.response.status, PlanStatus::Invalid) << step.response.message;
       // solved_soft steps too: the oracle holds them to the hard promise less their slack.
-      if (step.response.status == PlanStatus::SolvedSoft) ++softened;
-      if (step.response.status != PlanStatus::Solved &&
-          step.response.status != PlanStatus::SolvedSoft)
-        continue;
-      if (step.response.status == PlanStatus::Solved) ++solved;
+      if (!oracle::oracleChecks(step.response.status)) continue;
+      if (step.response.status == PlanStatus::Solved)
+        ++solved;
+      else
+        ++softened;
       const oracle::OracleVerdict v = oracle::expectOracleAccepts(
           model, step.request, config, step.response,
           std::string(", ") + toString(behavior) + " step " + std::to_string(step.k));
